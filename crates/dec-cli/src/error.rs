@@ -1,0 +1,24 @@
+//! The CLI's error type and its exit codes.
+
+use thiserror::Error;
+
+/// Everything that can stop a command.
+#[derive(Debug, Error)]
+pub enum CliError {
+    /// Bad input from the user: a file, a value or a parameter. Exit 2.
+    #[error("{0}")]
+    Input(String),
+    /// Writing the output failed, or a computation failed. Exit 3.
+    #[error("{0}")]
+    Failure(String),
+}
+
+impl CliError {
+    /// The process exit status for this error.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Failure(_) => 3,
+        }
+    }
+}

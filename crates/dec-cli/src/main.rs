@@ -1,0 +1,49 @@
+//! `dec`: command-line front end of the DEC balance-model toolkit.
+//!
+//! A thin shell: parse arguments, call the library crates, print JSON or CSV.
+//! Exit status: 0 success; 1 the verdict asked for by `--fail-unstable` is
+//! `unstable`; 2 bad input (arguments, files, parameters), with one message on
+//! stderr and nothing on stdout; 3 an output or numerical failure.
+
+mod error;
+mod input;
+mod stability;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Analyse and simulate the DEC model of human and humanoid balance.
+#[derive(Debug, Parser)]
+#[command(name = "dec", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Eigenvalues, Lemma 1 and the exact stability conditions, as one JSON report.
+    Stability(stability::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let outcome = match cli.command {
+        Command::Stability(args) => stability::run(&args),
+    };
+    match outcome {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

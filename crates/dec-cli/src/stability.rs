@@ -1,0 +1,38 @@
+//! `dec stability`: the stability report as JSON.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use dec_stability::{analyse, Verdict};
+
+use crate::error::CliError;
+use crate::input::{load_model, print_stdout};
+
+/// Arguments of `dec stability`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Parameter file (JSON, SI units); default: the embedded human preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Exit with status 1 when the verdict is `unstable`.
+    #[arg(long)]
+    fail_unstable: bool,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let model = load_model(args.params.as_deref())?;
+    let report =
+        analyse(&model).map_err(|e| CliError::Input(format!("stability analysis: {e}")))?;
+    let mut text = serde_json::to_string_pretty(&report)
+        .map_err(|e| CliError::Failure(format!("cannot serialise the report: {e}")))?;
+    text.push('\n');
+    print_stdout(&text)?;
+    Ok(
+        if args.fail_unstable && report.verdict == Verdict::Unstable {
+            ExitCode::from(1)
+        } else {
+            ExitCode::SUCCESS
+        },
+    )
+}

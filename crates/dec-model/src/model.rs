@@ -1,0 +1,132 @@
+//! The reduced four-state model ẋ = A x + B(u), derived from the component
+//! equations in [`crate::components`] (see `docs/derivation.md`).
+//!
+//! State x = [x1, x2, x3, x4] = [α_BS, α̇_BS, α̂_BS, α_FS] (rad, rad/s, rad, rad);
+//! input u = α̇_FS, the platform tilt speed in rad/s.
+
+use nalgebra::{Matrix4, Vector4};
+use serde::Serialize;
+
+use crate::error::ParamsError;
+use crate::nonlinearity::{dead_band, g_of_u};
+use crate::params::Params;
+
+/// The coefficients of the reduced system, paper eqs. (a_1)–(b), with the
+/// paper's two errata corrected (a4 and the 1/J_B of f).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Coefficients {
+    /// a1 = (K_p^p + K_d^a c_L + m g h - K_G) / J_B, paper eq. (a_1); 1/s².
+    pub a1: f64,
+    /// a2 = (K_d^a + K_d^p) / J_B; 1/s.
+    pub a2: f64,
+    /// a3 = (K_p^a - c_L K_d^a) / J_B; 1/s².
+    pub a3: f64,
+    /// a4 = (-K_p^p - c_L K_d^a) / J_B. The paper prints +K_p^p; the component
+    /// equations give -K_p^p (the passive torque acts on α_BF = α_BS - α_FS). 1/s².
+    pub a4: f64,
+    /// b = c_L, paper eq. (b); 1/s.
+    pub b: f64,
+}
+
+/// A validated DEC model: the parameters, the resolved K_G and the reduced coefficients.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    params: Params,
+    gravity_compensation_gain: f64,
+    coefficients: Coefficients,
+}
+
+impl Model {
+    /// Validates `params` and derives the reduced coefficients.
+    pub fn new(params: Params) -> Result<Self, ParamsError> {
+        params.validate()?;
+        let k_g = params
+            .gravity_compensation_gain()
+            .ok_or(ParamsError::GravityCompensation {
+                found: "got neither",
+            })?;
+        let j = params.body.inertia;
+        let kpp = params.passive.stiffness;
+        let kdp = params.passive.damping;
+        let kpa = params.controller.kp;
+        let kda = params.controller.kd;
+        let c_l = params.sensory.leak_rate;
+        let mgh = params.gravity_torque_gain();
+        let coefficients = Coefficients {
+            a1: (kpp + kda * c_l + mgh - k_g) / j,
+            a2: (kda + kdp) / j,
+            a3: (kpa - c_l * kda) / j,
+            a4: (-kpp - c_l * kda) / j,
+            b: c_l,
+        };
+        Ok(Self {
+            params,
+            gravity_compensation_gain: k_g,
+            coefficients,
+        })
+    }
+
+    /// The human preset, [`Params::human`].
+    pub fn human() -> Self {
+        Self::new(Params::human()).expect("the embedded human preset is valid")
+    }
+
+    /// The parameters this model was built from.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// K_G in N·m/rad, resolved from `gain` or `fraction`.
+    pub fn gravity_compensation_gain(&self) -> f64 {
+        self.gravity_compensation_gain
+    }
+
+    /// a1..a4 and b.
+    pub fn coefficients(&self) -> Coefficients {
+        self.coefficients
+    }
+
+    /// The state matrix, paper eq. (system_mat):
+    ///
+    /// ```text
+    /// A = [ 0   1   0   0  ]
+    ///     [ a1  a2  a3  a4 ]
+    ///     [ b   1  -b  -b  ]
+    ///     [ 0   0   0   0  ]
+    /// ```
+    pub fn a_matrix(&self) -> Matrix4<f64> {
+        let c = self.coefficients;
+        Matrix4::new(
+            0.0, 1.0, 0.0, 0.0, //
+            c.a1, c.a2, c.a3, c.a4, //
+            c.b, 1.0, -c.b, -c.b, //
+            0.0, 0.0, 0.0, 0.0,
+        )
+    }
+
+    /// The dead band ρ(u) of the tilt speed with this model's θ, paper eq. (deadband).
+    pub fn dead_band(&self, tilt_speed: f64) -> f64 {
+        dead_band(tilt_speed, self.params.sensory.dead_band)
+    }
+
+    /// g(u) = ρ(u) - u, paper eq. (g); rad/s.
+    pub fn g(&self, tilt_speed: f64) -> f64 {
+        g_of_u(tilt_speed, self.params.sensory.dead_band)
+    }
+
+    /// f(u) = (K_d^a g(u) - K_d^p u) / J_B; rad/s². The paper omits the 1/J_B.
+    pub fn f(&self, tilt_speed: f64) -> f64 {
+        let p = &self.params;
+        (p.controller.kd * self.g(tilt_speed) - p.passive.damping * tilt_speed) / p.body.inertia
+    }
+
+    /// B(u) = [0, f(u), g(u), u]ᵀ, paper eq. (system_mat).
+    pub fn input(&self, tilt_speed: f64) -> Vector4<f64> {
+        Vector4::new(0.0, self.f(tilt_speed), self.g(tilt_speed), tilt_speed)
+    }
+
+    /// ẋ = A x + B(u), the reduced model's right-hand side.
+    pub fn derivative(&self, state: &Vector4<f64>, tilt_speed: f64) -> Vector4<f64> {
+        self.a_matrix() * state + self.input(tilt_speed)
+    }
+}

@@ -1,0 +1,125 @@
+//! The reduced form A x + B(u) must equal the component equations at every
+//! state and input; the paper's printed a4 and f(u) must not.
+
+use dec_model::components::{reduced_state_derivative, PhysicalState};
+use dec_model::{GravityCompensation, Model, Params};
+use nalgebra::Vector4;
+use proptest::prelude::*;
+
+fn params_strategy() -> impl Strategy<Value = Params> {
+    (
+        (1.0..200.0f64, 0.3..2.5f64, 1.0..300.0f64, 1.0..25.0f64),
+        (-500.0..500.0f64, -200.0..200.0f64),
+        (prop::bool::ANY, -2.0..2.0f64),
+        (0.0..1.0f64, 0.0..0.1f64),
+        (-5000.0..5000.0f64, -3000.0..3000.0f64),
+    )
+        .prop_map(
+            |((m, h, j, g), (kpp, kdp), (as_gain, kg), (cl, th), (kpa, kda))| {
+                let mut p = Params::human();
+                p.body.mass = m;
+                p.body.com_height = h;
+                p.body.inertia = j;
+                p.body.gravity = g;
+                p.passive.stiffness = kpp;
+                p.passive.damping = kdp;
+                p.gravity_compensation = if as_gain {
+                    GravityCompensation {
+                        gain: Some(kg * 1000.0),
+                        fraction: None,
+                    }
+                } else {
+                    GravityCompensation {
+                        gain: None,
+                        fraction: Some(kg),
+                    }
+                };
+                p.sensory.leak_rate = cl;
+                p.sensory.dead_band = th;
+                p.controller.kp = kpa;
+                p.controller.kd = kda;
+                p
+            },
+        )
+}
+
+fn state_strategy() -> impl Strategy<Value = Vector4<f64>> {
+    prop::array::uniform4(-1.0..1.0f64).prop_map(Vector4::from)
+}
+
+fn close(a: &Vector4<f64>, b: &Vector4<f64>, scale: f64) -> bool {
+    (a - b).amax() <= 1e-12 * scale.max(1.0)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn reduced_form_equals_components(params in params_strategy(), x in state_strategy(), u in -0.5..0.5f64) {
+        let model = Model::new(params.clone()).unwrap();
+        let reduced = model.derivative(&x, u);
+        let truth = reduced_state_derivative(&params, model.gravity_compensation_gain(), &x, u);
+        // Scale: the largest torque term divided by J_B.
+        let scale = (model.a_matrix().amax() + model.f(u).abs() + 1.0) * 4.0;
+        prop_assert!(close(&reduced, &truth, scale), "reduced {reduced:?} vs components {truth:?}");
+    }
+
+    #[test]
+    fn physical_state_round_trips(x in state_strategy()) {
+        let back = PhysicalState::from_reduced(&x).to_reduced();
+        prop_assert!((back - x).amax() <= 1e-15);
+    }
+}
+
+/// The paper prints a4 = (K_p^p - c_L K_d^a)/J_B and f(u) = K_d^a g(u) - K_d^p u;
+/// both disagree with its own component equations whenever the platform is tilted
+/// (a4) or moving (f).
+#[test]
+fn paper_printed_a4_and_f_contradict_the_components() {
+    let model = Model::human();
+    let p = model.params();
+    let j = p.body.inertia;
+    let c = model.coefficients();
+    let paper_a4 = (p.passive.stiffness - p.sensory.leak_rate * p.controller.kd) / j;
+
+    let tilted = Vector4::new(0.0, 0.0, 0.0, 0.1);
+    let truth = reduced_state_derivative(p, model.gravity_compensation_gain(), &tilted, 0.0);
+    assert!((truth[1] - c.a4 * 0.1).abs() < 1e-14);
+    assert!(
+        (truth[1] - paper_a4 * 0.1).abs() > 0.4,
+        "paper a4 would agree"
+    );
+
+    let u = 0.1;
+    let truth =
+        reduced_state_derivative(p, model.gravity_compensation_gain(), &Vector4::zeros(), u);
+    let paper_f = p.controller.kd * model.g(u) - p.passive.damping * u;
+    assert!((truth[1] - model.f(u)).abs() < 1e-13);
+    assert!((truth[1] - paper_f).abs() > 1.0, "paper f would agree");
+}
+
+/// Hand-computed values for the human preset.
+#[test]
+fn human_preset_coefficients_by_hand() {
+    let model = Model::human();
+    let k_g = 0.8 * 80.0 * 9.81 * 1.80;
+    assert!((model.gravity_compensation_gain() - k_g).abs() < 1e-12);
+    let c = model.coefficients();
+    let mgh = 80.0 * 9.81 * 1.80;
+    assert!((c.a1 - (157.31 + -1000.0 * 0.0125 + mgh - k_g) / 71.55).abs() < 1e-13);
+    assert!((c.a2 - (-1000.0 + 39.32) / 71.55).abs() < 1e-14);
+    assert!((c.a3 - (-1200.0 + 0.0125 * 1000.0) / 71.55).abs() < 1e-13);
+    assert!((c.a4 - (-157.31 + 0.0125 * 1000.0) / 71.55).abs() < 1e-13);
+    assert_eq!(c.b, 0.0125);
+}
+
+#[test]
+fn dead_band_is_continuous_and_odd() {
+    let th = 0.0028;
+    for &u in &[-1.0, -th, -th / 2.0, 0.0, th / 2.0, th, 1.0] {
+        assert_eq!(dec_model::dead_band(u, th), -dec_model::dead_band(-u, th));
+    }
+    assert_eq!(dec_model::dead_band(th, th), 0.0);
+    assert_eq!(dec_model::dead_band(0.5, 0.0), 0.5);
+    assert_eq!(dec_model::dead_band(0.01, th), 0.01 - th);
+}

@@ -1,0 +1,46 @@
+//! # dec-stability
+//!
+//! Stability of the DEC model ẋ = A x + B(u): the eigenvalues of A (with
+//! `faer`), the multiplicities of those on the imaginary axis (zero always
+//! among them), the paper's Lemma 1, the Routh–Hurwitz test, and the exact
+//! conditions the paper gets wrong.
+//!
+//! The characteristic polynomial of the reduced matrix factors exactly,
+//! p(λ) = (λ + c_L)(λ² - a2 λ - (a1 + a3)), so for c_L > 0 the three non-zero
+//! eigenvalues are stable exactly when a2 < 0 and a1 + a3 < 0. Lemma 1 asks for
+//! less (a2 < c_L) and is therefore not sufficient.
+//!
+//! ```
+//! use dec_model::{Model, Params};
+//! use dec_stability::{analyse, Verdict};
+//!
+//! // The paper's parameters with K_d^a = -39: Lemma 1 holds, yet unstable.
+//! let mut params = Params::human();
+//! params.controller.kd = -39.0;
+//! let report = analyse(&Model::new(params)?)?;
+//! assert!(report.lemma1.all_hold);
+//! assert_eq!(report.verdict, Verdict::Unstable);
+//! assert!(!report.exact_conditions.lemma1_sufficient_here);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod complex_serde;
+mod eigen;
+mod error;
+mod exact;
+mod lemma1;
+mod polynomial;
+mod report;
+mod spectrum;
+
+pub use eigen::{eigenvalues, sort_eigenvalues};
+pub use error::StabilityError;
+pub use exact::ExactConditions;
+pub use lemma1::{Inequality, Lemma1};
+pub use polynomial::{
+    quadratic_roots, routh_hurwitz, CharacteristicPolynomial, Factorisation, RouthHurwitz,
+};
+pub use report::{
+    analyse, analyse_with, Eigenvalue, Polynomials, ResolvedParameters, StabilityReport, Verdict,
+};
+pub use spectrum::{AxisEigenvalue, Tolerances, ZeroEigenvalue};
