@@ -176,16 +176,23 @@ pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, 
         );
     }
     if lemma1.all_hold && !exact.reduced_matrix_stable {
-        warnings.push(
+        warnings.push(if p.sensory.leak_rate > 0.0 {
             "Lemma 1 counterexample: all three inequalities hold, yet the reduced matrix is not \
              stable (Lemma 1 is necessary, not sufficient)"
-                .to_string(),
-        );
+                .to_string()
+        } else {
+            "Lemma 1's inequalities hold, but its assumption c_L > 0 does not: the leak root \
+             -c_L is 0, so the reduced matrix is not stable"
+                .to_string()
+        });
     }
-    if exact.reduced_matrix_stable != (verdict != Verdict::Unstable) && p.sensory.leak_rate > 0.0 {
+    let scale = a.iter().map(|v| v * v).sum::<f64>().sqrt().max(1.0);
+    let numerically_stable = values.iter().filter(|z| z.re < -tol.axis * scale).count() == 3;
+    if numerically_stable != exact.reduced_matrix_stable {
         warnings.push(format!(
-            "the exact conditions and the numerical eigenvalues disagree (closed-form \
-             discrepancy {closed_form_discrepancy:e}): the parameters sit on a stability boundary"
+            "the exact conditions and the numerical eigenvalues disagree on whether the three \
+             non-zero eigenvalues are stable (closed-form discrepancy {closed_form_discrepancy:e}): \
+             the parameters sit on a stability boundary, within rounding"
         ));
     }
 
