@@ -140,8 +140,10 @@ pub fn analyse(model: &Model) -> Result<StabilityReport, StabilityError> {
 pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, StabilityError> {
     let a = model.a_matrix();
     let values = eigenvalues(&a)?;
-    let axis = analyse_axis(&a, &values, tol)?;
     let coefficients = model.coefficients();
+    let mut spectrum: Vec<Complex64> = Factorisation::of(&coefficients).roots().to_vec();
+    spectrum.push(Complex64::new(0.0, 0.0));
+    let axis = analyse_axis(&a, &spectrum, tol)?;
     let poly = CharacteristicPolynomial::of(&coefficients);
     let factorisation = Factorisation::of(&coefficients);
     let lemma1 = Lemma1::of(model);
@@ -150,9 +152,7 @@ pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, 
 
     let (verdict, verdict_reason) = decide(&axis.right_half_plane, &axis.on_axis);
 
-    let mut closed_form: Vec<Complex64> = exact.closed_form_eigenvalues.clone();
-    closed_form.push(Complex64::new(0.0, 0.0));
-    let closed_form_discrepancy = matched_distance(&values, &closed_form);
+    let closed_form_discrepancy = matched_distance(&values, &spectrum);
 
     let p = model.params();
     let mut warnings = Vec::new();
@@ -231,21 +231,18 @@ fn decide(right_half_plane: &[Complex64], on_axis: &[AxisEigenvalue]) -> (Verdic
     if let Some(z) = right_half_plane.first() {
         return (
             Verdict::Unstable,
-            format!(
-                "eigenvalue {} {} {}i has positive real part",
-                z.re,
-                if z.im < 0.0 { "-" } else { "+" },
-                z.im.abs()
-            ),
+            format!("eigenvalue {} has positive real part", show(*z)),
         );
     }
     if let Some(d) = on_axis.iter().find(|e| !e.semisimple) {
         return (
             Verdict::Unstable,
             format!(
-                "eigenvalue {}i on the imaginary axis is defective (algebraic multiplicity {}, \
+                "eigenvalue {} on the imaginary axis is defective (algebraic multiplicity {}, \
                  geometric {}): a Jordan block grows polynomially",
-                d.value.im, d.algebraic_multiplicity, d.geometric_multiplicity
+                show(d.value),
+                d.algebraic_multiplicity,
+                d.geometric_multiplicity
             ),
         );
     }
@@ -259,8 +256,9 @@ fn decide(right_half_plane: &[Complex64], on_axis: &[AxisEigenvalue]) -> (Verdic
         .iter()
         .map(|e| {
             format!(
-                "{}i (multiplicity {})",
-                e.value.im, e.algebraic_multiplicity
+                "{} (multiplicity {})",
+                show(e.value),
+                e.algebraic_multiplicity
             )
         })
         .collect();
@@ -272,6 +270,20 @@ fn decide(right_half_plane: &[Complex64], on_axis: &[AxisEigenvalue]) -> (Verdic
             list.join(", ")
         ),
     )
+}
+
+/// A complex number for a sentence, to 6 decimals.
+fn show(z: Complex64) -> String {
+    match (z.re == 0.0, z.im == 0.0) {
+        (_, true) => format!("{:.6}", z.re),
+        (true, false) => format!("{:.6}i", z.im),
+        (false, false) => format!(
+            "{:.6} {} {:.6}i",
+            z.re,
+            if z.im < 0.0 { "-" } else { "+" },
+            z.im.abs()
+        ),
+    }
 }
 
 /// The largest distance between the two lists after greedy nearest matching.

@@ -1,15 +1,20 @@
 //! Multiplicities of the eigenvalues on the imaginary axis, zero among them.
 //!
 //! Floating-point eigenvalues cannot decide multiplicity exactly, so the
-//! decisions use the tolerances of [`Tolerances`], which the report states:
+//! decisions use the tolerances of [`Tolerances`], which the report states. They
+//! are made on the closed-form spectrum {0, -c_L, (a2 ± √(a2² + 4(a1 + a3)))/2}
+//! rather than on an eigenvalue solver's output: a solver splits a defective
+//! eigenvalue of multiplicity k by about ε^(1/k)·‖A‖ (1e-7 here for k = 2),
+//! which cannot be told apart from two distinct eigenvalues 1e-7 apart, while
+//! the closed forms carry only the rounding of the coefficients. faer's
+//! eigenvalues are checked against them (`closed_form_discrepancy`).
 //!
-//! 1. eigenvalues closer than `cluster · max(1, ‖A‖_F)` form one cluster (a
-//!    defective eigenvalue of multiplicity k splits by about ε^(1/k)·‖A‖ under
-//!    rounding, so this must be far above ε: √ε ≈ 1.5e-8 for a double one);
+//! 1. eigenvalues closer than `cluster · max(1, ‖A‖_F)` form one cluster;
 //! 2. a cluster lies on the imaginary axis when the real part of its mean is at
-//!    most `axis · max(1, ‖A‖_F)` (the mean of a split cluster is accurate to ε);
+//!    most `axis · max(1, ‖A‖_F)` in magnitude;
 //! 3. its geometric multiplicity is 4 - rank(A - μI) for the cluster's point μ
-//!    on the axis, the rank counting singular values above `rank · max(1, σ_max)`.
+//!    on the axis, the rank counting faer's singular values above
+//!    `rank · max(1, σ_max)`.
 //!
 //! The cluster at zero is taken at μ = 0 exactly and always counts as on the
 //! axis: x4 integrates u, so 0 is an eigenvalue of A by structure.
@@ -35,8 +40,8 @@ pub struct Tolerances {
 impl Default for Tolerances {
     fn default() -> Self {
         Self {
-            cluster: 1e-6,
-            axis: 1e-10,
+            cluster: 1e-9,
+            axis: 1e-12,
             rank: 1e-10,
         }
     }
