@@ -275,7 +275,8 @@ fn decide(right_half_plane: &[Complex64], on_axis: &[AxisEigenvalue]) -> (Verdic
 /// A complex number for a sentence, to 6 decimals.
 fn show(z: Complex64) -> String {
     match (z.re == 0.0, z.im == 0.0) {
-        (_, true) => format!("{:.6}", z.re),
+        (true, true) => "0".to_string(),
+        (false, true) => format!("{:.6}", z.re),
         (true, false) => format!("{:.6}i", z.im),
         (false, false) => format!(
             "{:.6} {} {:.6}i",
