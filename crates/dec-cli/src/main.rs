@@ -7,6 +7,7 @@
 
 mod error;
 mod input;
+mod reproduce;
 mod stability;
 
 use std::process::ExitCode;
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Eigenvalues, Lemma 1 and the exact stability conditions, as one JSON report.
     Stability(stability::Args),
+    /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
+    Reproduce(reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +41,7 @@ fn main() -> ExitCode {
     };
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
     };
     match outcome {
         Ok(code) => code,

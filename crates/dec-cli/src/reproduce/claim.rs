@@ -1,0 +1,75 @@
+//! One claim of the paper and what re-computing it showed.
+
+use serde::Serialize;
+
+/// How a claim fared.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// The computation confirms the claim.
+    Holds,
+    /// The computation contradicts the claim.
+    Fails,
+    /// The claim holds under one reading of the paper and not another.
+    HoldsUnderReading(String),
+}
+
+impl Verdict {
+    /// The verdict as a short phrase for report.md.
+    pub fn phrase(&self) -> String {
+        match self {
+            Verdict::Holds => "holds".to_string(),
+            Verdict::Fails => "fails".to_string(),
+            Verdict::HoldsUnderReading(reading) => format!("holds under reading {reading}"),
+        }
+    }
+}
+
+/// A numbered claim with the command that checks it, the result and the verdict.
+#[derive(Debug, Clone, Serialize)]
+pub struct Claim {
+    /// 1-based, in the order of the report.
+    pub id: usize,
+    /// Short name.
+    pub title: String,
+    /// Where the paper makes it.
+    pub source: String,
+    /// What the paper says, paraphrased.
+    pub statement: String,
+    /// A `dec` command (or test) that re-derives it.
+    pub command: String,
+    /// What the computation gave, with numbers.
+    pub result: String,
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+/// Formats a float with 6 significant digits, the precision of the report
+/// (stable across platforms, unlike the last bits of an eigenvalue solver).
+pub fn sig(v: f64) -> String {
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    let magnitude = v.abs().log10().floor() as i32;
+    if (-4..6).contains(&magnitude) {
+        let decimals = (5 - magnitude).max(0) as usize;
+        let text = format!("{v:.decimals$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        }
+    } else {
+        format!("{v:.5e}")
+    }
+}
+
+/// A rounding-level quantity: its value when above `floor`, else "below `floor`"
+/// (the last bits differ between platforms and would make the report unstable).
+pub fn at_most(v: f64, floor: f64) -> String {
+    if v < floor {
+        format!("below {floor:e}")
+    } else {
+        sig(v)
+    }
+}

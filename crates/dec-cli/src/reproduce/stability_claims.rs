@@ -1,0 +1,288 @@
+//! The paper's claims about the model and its stability, re-derived.
+
+use dec_model::components::reduced_state_derivative;
+use dec_model::{Model, Params};
+use dec_stability::{analyse, eigenvalues, StabilityReport, Verdict as Stability};
+use faer::Mat;
+use nalgebra::Vector4;
+use num_complex::Complex64;
+
+use super::claim::{at_most, sig, Claim, Verdict};
+use crate::error::CliError;
+
+fn analysed(params: Params) -> Result<(Model, StabilityReport), CliError> {
+    let model = Model::new(params).map_err(|e| CliError::Failure(e.to_string()))?;
+    let report = analyse(&model).map_err(|e| CliError::Failure(e.to_string()))?;
+    Ok((model, report))
+}
+
+/// The paper's parameters with K_d^a = -39: Lemma 1 holds, the system is unstable.
+pub fn counterexample_params() -> Params {
+    let mut p = Params::human();
+    p.controller.kd = -39.0;
+    p
+}
+
+fn eig_list(report: &StabilityReport) -> String {
+    let parts: Vec<String> = report
+        .eigenvalues
+        .iter()
+        .map(|e| {
+            if e.im == 0.0 {
+                sig(e.re)
+            } else {
+                format!(
+                    "{} {} {}i",
+                    sig(e.re),
+                    if e.im < 0.0 { "-" } else { "+" },
+                    sig(e.im.abs())
+                )
+            }
+        })
+        .collect();
+    format!("{{{}}}", parts.join(", "))
+}
+
+/// All claims of this module, numbered from `first_id`.
+pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
+    let (human_model, human) = analysed(Params::human())?;
+    let (_, literal) = analysed(Params::paper_literal())?;
+    let (_, counter) = analysed(counterexample_params())?;
+    let mut out = Vec::new();
+    let mut push = |title: &str,
+                    source: &str,
+                    statement: &str,
+                    command: &str,
+                    result: String,
+                    verdict: Verdict| {
+        out.push(Claim {
+            id: first_id + out.len(),
+            title: title.to_string(),
+            source: source.to_string(),
+            statement: statement.to_string(),
+            command: command.to_string(),
+            result,
+            verdict,
+        });
+    };
+
+    push(
+        "The designed gains satisfy Lemma 1",
+        "Example.tex, Simulation: \"by (ineq1)-(ineq3), we design K_p^a = -1200, K_d^a = -1000\"",
+        "With the table's parameters, K_p^a = -1200 N·m/rad and K_d^a = -1000 N·m·s/rad satisfy (ineq1)-(ineq3).",
+        "dec stability --params params/human.json; dec stability --params params/paper-literal.json",
+        format!(
+            "K_G read as 0.8·m·g·h = {} N·m/rad: all three hold (margins {}, {}, {}), verdict {}. \
+             K_G read as 0.8 N·m/rad: (ineq3) fails ({} is not below {}), verdict {}, eigenvalues {}.",
+            sig(human.parameters.gravity_compensation_gain),
+            sig(human.lemma1.ineq1.margin),
+            sig(human.lemma1.ineq2.margin),
+            sig(human.lemma1.ineq3.margin),
+            human.verdict.as_str(),
+            sig(literal.lemma1.ineq3.lhs),
+            sig(literal.lemma1.ineq3.rhs),
+            literal.verdict.as_str(),
+            eig_list(&literal)
+        ),
+        if human.lemma1.all_hold && !literal.lemma1.all_hold {
+            Verdict::HoldsUnderReading("K_G = 0.8·m·g·h (fraction)".to_string())
+        } else {
+            Verdict::Fails
+        },
+    );
+
+    let spectrum_gap = [
+        &Params::human(),
+        &Params::paper_literal(),
+        &counterexample_params(),
+    ]
+    .into_iter()
+    .map(|p| spectrum_split_error(p))
+    .collect::<Result<Vec<f64>, CliError>>()?
+    .into_iter()
+    .fold(0.0, f64::max);
+    push(
+        "The spectrum is {0} ∪ eig(Ã)",
+        "system.tex, proof of Lemma 1",
+        "eig(A) = {0} ∪ eig(Ã) with Ã the upper-left 3×3 block.",
+        "dec stability (eigenvalues) against faer's eigenvalues of Ã",
+        format!(
+            "For both presets and the counterexample, faer's eigenvalues of A and {{0}} ∪ eig(Ã) \
+             agree: largest distance {}. The last row of A is zero, so the block structure is exact.",
+            at_most(spectrum_gap, 1e-12)
+        ),
+        if spectrum_gap < 1e-10 { Verdict::Holds } else { Verdict::Fails },
+    );
+
+    push(
+        "The gains place the three remaining eigenvalues",
+        "system.tex, after eq. (system_mat)",
+        "\"The remaining three eigenvalues can be determined by the choice of K_p^a and K_d^a.\"",
+        "dec stability (exact_conditions.closed_form_eigenvalues)",
+        format!(
+            "p(λ) = (λ + c_L)(λ² - a2 λ - (a1 + a3)): the root -c_L = {} does not depend on the gains; \
+             only the quadratic's two roots can be placed (see dec design).",
+            sig(-human_model.params().sensory.leak_rate)
+        ),
+        Verdict::Fails,
+    );
+
+    let e = &counter.eigenvalues[0];
+    push(
+        "Lemma 1: the inequalities give three stable eigenvalues",
+        "system.tex, Lemma 1, eqs. (ineq1)-(ineq3)",
+        "If (ineq1)-(ineq3) hold, A has three eigenvalues with negative real part.",
+        "dec stability --params tests/fixtures/lemma1-counterexample.json",
+        format!(
+            "K_d^a = -39 (other values as the human preset): all three inequalities hold \
+             (margins {}, {}, {}), yet the eigenvalues are {}: the pair {} ± {}i has positive \
+             real part. Positive coefficients (Descartes) are necessary, not sufficient; the \
+             exact conditions are K_d^a < -K_d^p and K_p^a < K_G - m g h - K_p^p.",
+            sig(counter.lemma1.ineq1.margin),
+            sig(counter.lemma1.ineq2.margin),
+            sig(counter.lemma1.ineq3.margin),
+            eig_list(&counter),
+            sig(e.re),
+            sig(e.im.abs())
+        ),
+        if counter.lemma1.all_hold && counter.verdict == Stability::Unstable {
+            Verdict::Fails
+        } else {
+            Verdict::Holds
+        },
+    );
+
+    push(
+        "Theorem: Lyapunov stable, not asymptotically stable",
+        "system.tex, Theorem 1",
+        "With gains chosen as in Lemma 1 the system is Lyapunov stable but not asymptotically stable.",
+        "dec stability; dec stability --params tests/fixtures/lemma1-counterexample.json",
+        format!(
+            "Designed gains, fraction reading: verdict {} (zero eigenvalue simple: algebraic {}, \
+             geometric {}), never asymptotically stable because x4 integrates u. But gains chosen as \
+             in Lemma 1 can be unstable: K_d^a = -39 gives verdict {}. The conclusion holds exactly \
+             under the exact conditions.",
+            human.verdict.as_str(),
+            human.zero_eigenvalue.algebraic_multiplicity,
+            human.zero_eigenvalue.geometric_multiplicity,
+            counter.verdict.as_str()
+        ),
+        if counter.verdict == Stability::Unstable {
+            Verdict::Fails
+        } else {
+            Verdict::Holds
+        },
+    );
+
+    let (printed_a4_error, corrected_a4_error) = a4_errors(&human_model);
+    push(
+        "Erratum: a4 = (K_p^p - c_L K_d^a)/J_B",
+        "system.tex, definition of a4",
+        "The coefficient of x4 in ẋ2 is a4 = (K_p^p - c_L K_d^a)/J_B.",
+        "cargo test -p dec-model --test reduced_vs_components",
+        format!(
+            "At x = [0, 0, 0, 0.1], u = 0 the component equations give ẋ2 differing from the printed \
+             a4·x4 by {} rad/s² and from the corrected a4 = (-K_p^p - c_L K_d^a)/J_B by {}: the \
+             passive torque acts on α_BF = α_BS - α_FS.",
+            sig(printed_a4_error),
+            at_most(corrected_a4_error, 1e-12)
+        ),
+        if printed_a4_error > 1e-6 && corrected_a4_error < 1e-12 {
+            Verdict::Fails
+        } else {
+            Verdict::Holds
+        },
+    );
+
+    let (printed_f_error, corrected_f_error) = f_errors(&human_model);
+    push(
+        "Erratum: f(u) = K_d^a g(u) - K_d^p u",
+        "system.tex, definition of f",
+        "The input term of ẋ2 is f(u) = K_d^a g(u) - K_d^p u.",
+        "cargo test -p dec-model --test reduced_vs_components",
+        format!(
+            "At x = 0, u = 0.1 rad/s the component equations differ from the printed f(u) by {} \
+             rad/s² and from the corrected f(u) = (K_d^a g(u) - K_d^p u)/J_B by {}: every term of \
+             ẋ2 is divided by J_B.",
+            sig(printed_f_error),
+            at_most(corrected_f_error, 1e-12)
+        ),
+        if printed_f_error > 1e-6 && corrected_f_error < 1e-12 {
+            Verdict::Fails
+        } else {
+            Verdict::Holds
+        },
+    );
+
+    let rest_error = other_rows_error(&human_model);
+    push(
+        "The rest of the reduced system",
+        "system.tex, eq. (system) and a1, a2, a3, b, g",
+        "ẋ1 = x2, ẋ3 = b x1 + x2 - b x3 - b x4 + g(u), ẋ4 = u, with a1, a2, a3, b = c_L and g(u) = ρ(u) - u as printed.",
+        "cargo test -p dec-model --test reduced_vs_components",
+        format!(
+            "With the two errata corrected, A x + B(u) equals the component equations at 1000 \
+             states and inputs: largest difference {}.",
+            at_most(rest_error, 1e-12)
+        ),
+        if rest_error < 1e-12 { Verdict::Holds } else { Verdict::Fails },
+    );
+
+    Ok(out)
+}
+
+/// max distance between eig(A) and {0} ∪ eig(Ã), both from faer.
+fn spectrum_split_error(params: &Params) -> Result<f64, CliError> {
+    let model = Model::new(params.clone()).map_err(|e| CliError::Failure(e.to_string()))?;
+    let a = model.a_matrix();
+    let full = eigenvalues(&a).map_err(|e| CliError::Failure(e.to_string()))?;
+    let reduced = Mat::<f64>::from_fn(3, 3, |i, j| a[(i, j)]);
+    let mut split: Vec<Complex64> = reduced
+        .eigenvalues()
+        .map_err(|_| CliError::Failure("eigenvalues of the reduced matrix".to_string()))?;
+    split.push(Complex64::new(0.0, 0.0));
+    let mut worst: f64 = 0.0;
+    for z in &full {
+        let best = split
+            .iter()
+            .map(|w| (z - w).norm())
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(best);
+    }
+    Ok(worst)
+}
+
+fn a4_errors(model: &Model) -> (f64, f64) {
+    let p = model.params();
+    let x = Vector4::new(0.0, 0.0, 0.0, 0.1);
+    let truth = reduced_state_derivative(p, model.gravity_compensation_gain(), &x, 0.0)[1];
+    let printed = (p.passive.stiffness - p.sensory.leak_rate * p.controller.kd) / p.body.inertia;
+    (
+        (truth - printed * 0.1).abs(),
+        (truth - model.coefficients().a4 * 0.1).abs(),
+    )
+}
+
+fn f_errors(model: &Model) -> (f64, f64) {
+    let p = model.params();
+    let u = 0.1;
+    let truth =
+        reduced_state_derivative(p, model.gravity_compensation_gain(), &Vector4::zeros(), u)[1];
+    let printed = p.controller.kd * model.g(u) - p.passive.damping * u;
+    ((truth - printed).abs(), (truth - model.f(u)).abs())
+}
+
+/// Largest |A x + B(u) - components| over a deterministic grid of states and inputs.
+fn other_rows_error(model: &Model) -> f64 {
+    let p = model.params();
+    let mut worst: f64 = 0.0;
+    // A fixed low-discrepancy sequence keeps the report deterministic.
+    for k in 0..1000u32 {
+        let h = |base: f64| ((f64::from(k) + 1.0) * base).fract() * 2.0 - 1.0;
+        let x = Vector4::new(h(0.618_034), h(0.414_214), h(0.732_051), h(0.236_068));
+        let u = 0.05 * h(0.324_718);
+        let truth = reduced_state_derivative(p, model.gravity_compensation_gain(), &x, u);
+        worst = worst.max((model.derivative(&x, u) - truth).amax());
+    }
+    worst
+}
