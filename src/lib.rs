@@ -4,7 +4,8 @@
 //! dependency. Each crate has one job:
 //!
 //! - [`model`] (`dec-model`): parameters, the matrix A and the input B(u);
-//! - [`stability`] (`dec-stability`): eigenvalues, Lemma 1, exact conditions.
+//! - [`stability`] (`dec-stability`): eigenvalues, Lemma 1, exact conditions;
+//! - [`sim`] (`dec-sim`): the Lemma 2 propagator, inputs, scenarios, runs.
 //!
 //! ```
 //! let report = dec::stability::analyse(&dec::model::Model::human())?;
@@ -14,3 +15,4 @@
 
 pub use dec_model as model;
 pub use dec_stability as stability;
+pub use dec_sim as sim;

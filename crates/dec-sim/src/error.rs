@@ -1,0 +1,123 @@
+//! Typed errors of the simulation library. Each names the field at fault.
+
+use thiserror::Error;
+
+/// Everything that can make a simulation request invalid.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// A number that must be finite is NaN or infinite.
+    #[error("{field} must be a finite number, got {value}")]
+    NotFinite {
+        /// The field, e.g. `input.amplitude` or `x0[2]`.
+        field: String,
+        /// The value found.
+        value: f64,
+    },
+    /// The step size is not a positive finite number.
+    #[error("dt must be a positive finite number of seconds, got {0}")]
+    StepSize(f64),
+    /// The step size is too large for the model's time scales.
+    #[error(
+        "dt = {dt} s is too large for this model: ||A||_1 * dt = {scaled} exceeds {limit}; \
+         the output grid would not resolve the dynamics"
+    )]
+    StepTooLarge {
+        /// The step size asked for, s.
+        dt: f64,
+        /// ||A||_1 · dt.
+        scaled: f64,
+        /// The largest ||A||_1 · dt accepted.
+        limit: f64,
+    },
+    /// The end time is negative or not finite.
+    #[error("t_end must be a finite number of seconds >= 0, got {0}")]
+    EndTime(f64),
+    /// The start time of a run is not finite.
+    #[error("t_start must be a finite number of seconds, got {0}")]
+    StartTime(f64),
+    /// The run has more steps than can be represented or than the caller allows.
+    #[error("the run needs {steps} steps (t_end / dt), more than the limit of {limit}")]
+    TooManySteps {
+        /// round(t_end / dt), as a float because it may not fit an integer.
+        steps: f64,
+        /// The limit.
+        limit: u64,
+    },
+    /// A sinusoid too fast for the output grid: frequency · dt above π.
+    #[error(
+        "input.frequency = {frequency} rad/s is too fast for dt = {dt} s: frequency * dt must be \
+         at most pi (two grid points per period)"
+    )]
+    FrequencyTooHigh {
+        /// ω in rad/s.
+        frequency: f64,
+        /// The step size, s.
+        dt: f64,
+    },
+    /// Sampled input with fewer than two points.
+    #[error("input.t and input.u need at least 2 samples, got {0}")]
+    TooFewSamples(usize),
+    /// Sampled input whose time and value arrays differ in length.
+    #[error("input.t has {t} entries but input.u has {u}")]
+    SampleLengths {
+        /// Length of `t`.
+        t: usize,
+        /// Length of `u`.
+        u: usize,
+    },
+    /// Sample times that do not strictly increase.
+    #[error("input.t must be strictly increasing, but t[{index}] = {value} follows {previous}")]
+    SamplesNotIncreasing {
+        /// Index of the offending entry.
+        index: usize,
+        /// Its value, s.
+        value: f64,
+        /// The entry before it, s.
+        previous: f64,
+    },
+    /// Sample times that do not cover the whole run.
+    #[error(
+        "input.t must cover the run [{start}, {end}] s, but the samples span [{first}, {last}] s"
+    )]
+    SamplesDoNotCover {
+        /// Start of the run, s.
+        start: f64,
+        /// End of the run, s.
+        end: f64,
+        /// First sample time, s.
+        first: f64,
+        /// Last sample time, s.
+        last: f64,
+    },
+    /// Times asked of [`crate::Simulation::sample_at`] out of order or outside the run.
+    #[error("sample time {time} s is {problem}")]
+    SampleTime {
+        /// The offending time, s.
+        time: f64,
+        /// What is wrong with it.
+        problem: &'static str,
+    },
+    /// A scenario document that does not parse; `path` is the JSON path of the field.
+    #[error("scenario field {path}: {message}")]
+    Parse {
+        /// JSON path, e.g. `input.kind`.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A paper condition number other than 1, 2 or 3.
+    #[error("the paper has conditions 1, 2 and 3, not {0}")]
+    UnknownCondition(u32),
+}
+
+/// Checks that `value` is finite, naming `field` otherwise.
+pub(crate) fn finite(field: &str, value: f64) -> Result<f64, SimError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(SimError::NotFinite {
+            field: field.to_string(),
+            value,
+        })
+    }
+}

@@ -1,0 +1,246 @@
+//! The platform tilt speed u(t) = dα_FS/dt (rad/s) that drives the model.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{finite, SimError};
+
+/// The input u(t), the support-surface tilt speed in rad/s.
+///
+/// Deserialises from the scenario JSON's `"input"` object, tagged by `"kind"`:
+///
+/// ```json
+/// { "kind": "cosine", "amplitude": 0.1, "frequency": 10.0 }
+/// ```
+///
+/// A `samples` input in a scenario file may instead name a CSV file
+/// (`{"kind": "samples", "file": "u.csv"}`); reading files is the caller's job
+/// (the `dec` CLI does it), this type only holds the vectors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Input {
+    /// u = 0: the free response.
+    Zero,
+    /// u = `value` for all t.
+    Constant {
+        /// The tilt speed, rad/s.
+        value: f64,
+    },
+    /// u = offset + amplitude · cos(frequency · t + phase).
+    Cosine {
+        /// Amplitude, rad/s.
+        amplitude: f64,
+        /// Angular frequency ω, rad/s.
+        frequency: f64,
+        /// Phase, rad (default 0).
+        #[serde(default)]
+        phase: f64,
+        /// Offset, rad/s (default 0).
+        #[serde(default)]
+        offset: f64,
+    },
+    /// u = offset + amplitude · sin(frequency · t + phase).
+    Sine {
+        /// Amplitude, rad/s.
+        amplitude: f64,
+        /// Angular frequency ω, rad/s.
+        frequency: f64,
+        /// Phase, rad (default 0).
+        #[serde(default)]
+        phase: f64,
+        /// Offset, rad/s (default 0).
+        #[serde(default)]
+        offset: f64,
+    },
+    /// u = 0 for t < `time`, `value` from `time` on.
+    Step {
+        /// The tilt speed after the step, rad/s.
+        value: f64,
+        /// The instant of the step, s.
+        time: f64,
+    },
+    /// Samples (t_i, u_i) joined by straight lines; before the first and after
+    /// the last sample u holds the end value. `t` strictly increases.
+    Samples {
+        /// Sample times, s, strictly increasing, at least two.
+        t: Vec<f64>,
+        /// Tilt speeds at those times, rad/s.
+        u: Vec<f64>,
+    },
+}
+
+impl Input {
+    /// A sampled input, validated (see [`Input::validate`]).
+    pub fn samples(t: Vec<f64>, u: Vec<f64>) -> Result<Self, SimError> {
+        let input = Input::Samples { t, u };
+        input.validate()?;
+        Ok(input)
+    }
+
+    /// u(t) in rad/s.
+    pub fn value(&self, t: f64) -> f64 {
+        match self {
+            Input::Zero => 0.0,
+            Input::Constant { value } => *value,
+            Input::Cosine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => offset + amplitude * (frequency * t + phase).cos(),
+            Input::Sine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => offset + amplitude * (frequency * t + phase).sin(),
+            Input::Step { value, time } => {
+                if t < *time {
+                    0.0
+                } else {
+                    *value
+                }
+            }
+            Input::Samples { t: ts, u } => interpolate(ts, u, t),
+        }
+    }
+
+    /// Checks every number is finite and samples are well formed, naming the field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        match self {
+            Input::Zero => {}
+            Input::Constant { value } => {
+                finite("input.value", *value)?;
+            }
+            Input::Cosine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            }
+            | Input::Sine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => {
+                finite("input.amplitude", *amplitude)?;
+                finite("input.frequency", *frequency)?;
+                finite("input.phase", *phase)?;
+                finite("input.offset", *offset)?;
+            }
+            Input::Step { value, time } => {
+                finite("input.value", *value)?;
+                finite("input.time", *time)?;
+            }
+            Input::Samples { t, u } => {
+                if t.len() != u.len() {
+                    return Err(SimError::SampleLengths {
+                        t: t.len(),
+                        u: u.len(),
+                    });
+                }
+                if t.len() < 2 {
+                    return Err(SimError::TooFewSamples(t.len()));
+                }
+                for (i, (&ti, &ui)) in t.iter().zip(u).enumerate() {
+                    finite(&format!("input.t[{i}]"), ti)?;
+                    finite(&format!("input.u[{i}]"), ui)?;
+                    if i > 0 && ti <= t[i - 1] {
+                        return Err(SimError::SamplesNotIncreasing {
+                            index: i,
+                            value: ti,
+                            previous: t[i - 1],
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The sinusoid in normal form (ω >= 0), for `cosine` and `sine` inputs.
+    pub(crate) fn harmonic(&self) -> Option<Harmonic> {
+        match *self {
+            Input::Cosine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => Some(Harmonic::new(amplitude, frequency, phase, offset, false)),
+            Input::Sine {
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => Some(Harmonic::new(amplitude, frequency, phase, offset, true)),
+            _ => None,
+        }
+    }
+}
+
+/// Linear interpolation in strictly increasing `ts`, holding the end values outside.
+///
+/// Never panics, even on samples that fail [`Input::validate`] (the fields are
+/// public): unequal lengths use the common prefix, an empty table gives NaN.
+pub(crate) fn interpolate(ts: &[f64], us: &[f64], t: f64) -> f64 {
+    let n = ts.len().min(us.len());
+    let (ts, us) = (&ts[..n], &us[..n]);
+    let (Some(&first), Some(&last)) = (ts.first(), ts.last()) else {
+        return f64::NAN;
+    };
+    if n == 1 || t <= first {
+        return us[0];
+    }
+    if t >= last {
+        return us[n - 1];
+    }
+    // ts[i] <= t < ts[i + 1] for valid samples; clamped so that invalid ones cannot index out.
+    let i = ts.partition_point(|&s| s <= t).saturating_sub(1).min(n - 2);
+    let (t0, t1, u0, u1) = (ts[i], ts[i + 1], us[i], us[i + 1]);
+    u0 + (u1 - u0) * ((t - t0) / (t1 - t0))
+}
+
+/// A sinusoid normalised to ω >= 0 and written as
+/// u = offset + amplitude · trig(ω t + phase) with trig = cos or sin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Harmonic {
+    pub offset: f64,
+    pub amplitude: f64,
+    pub omega: f64,
+    pub phase: f64,
+    pub sine: bool,
+}
+
+impl Harmonic {
+    fn new(amplitude: f64, frequency: f64, phase: f64, offset: f64, sine: bool) -> Self {
+        if frequency >= 0.0 {
+            Self {
+                offset,
+                amplitude,
+                omega: frequency,
+                phase,
+                sine,
+            }
+        } else {
+            // cos(-ωt + φ) = cos(ωt - φ); sin(-ωt + φ) = -sin(ωt - φ).
+            Self {
+                offset,
+                amplitude: if sine { -amplitude } else { amplitude },
+                omega: -frequency,
+                phase: -phase,
+                sine,
+            }
+        }
+    }
+
+    /// True when u does not vary in time.
+    pub fn is_constant(&self) -> bool {
+        self.omega == 0.0 || self.amplitude == 0.0
+    }
+
+    /// u(t).
+    pub fn value(&self, t: f64) -> f64 {
+        let psi = self.omega * t + self.phase;
+        self.offset + self.amplitude * if self.sine { psi.sin() } else { psi.cos() }
+    }
+}

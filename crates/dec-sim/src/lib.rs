@@ -1,0 +1,44 @@
+//! # dec-sim
+//!
+//! Simulation of the reduced DEC model ẋ = A x + B(u) (paper eq. (system_mat))
+//! by the variation-of-constants formula of the paper's Lemma 2, eq. (sol):
+//!
+//! x(t+h) = e^{Ah} x(t) + ∫_0^h e^{A(h-s)} B(u(t+s)) ds.
+//!
+//! - [`Propagator`]: e^{Ah} once per step size h, and the integral by 4-point
+//!   Gauss–Legendre quadrature with precomputed weight matrices, each step split
+//!   where |u| crosses the dead band θ or the input has a corner or jump, so the
+//!   quadrature only sees smooth pieces (order 8; errors near rounding at h = 1 ms).
+//! - [`Input`]: zero, constant, cosine, sine, step and sampled tilt speeds u(t).
+//! - [`Simulation`]: a run over a grid, as an iterator of [`Row`]s (flat memory),
+//!   sampled at chosen times, or straight to the end.
+//! - [`Scenario`]: the JSON scenario and the paper's Conditions 1–3.
+//!
+//! ```
+//! use dec_model::Model;
+//! use dec_sim::{Scenario, Simulation};
+//!
+//! let model = Model::human();
+//! let scenario = Scenario::condition3();
+//! let propagator = scenario.propagator(&model)?;
+//! let mut run = scenario.simulation(&propagator, 1_000_000)?;
+//! let end = run.run_to_end();
+//! assert_eq!(run.steps_done(), 20_000);
+//! assert!(end.state.iter().all(|v| v.is_finite()));
+//! # Ok::<(), dec_sim::SimError>(())
+//! ```
+
+mod error;
+mod exp_table;
+mod input;
+mod kinks;
+mod propagator;
+mod quadrature;
+mod scenario;
+mod simulation;
+
+pub use error::SimError;
+pub use input::Input;
+pub use propagator::{Propagator, MAX_SCALED_STEP};
+pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
+pub use simulation::{Row, Simulation};
