@@ -14,5 +14,5 @@
 //! ```
 
 pub use dec_model as model;
-pub use dec_stability as stability;
 pub use dec_sim as sim;
+pub use dec_stability as stability;

@@ -107,7 +107,11 @@ impl<'a> Kinks<'a> {
                 }
                 None
             }
-            Kinks::Samples { t: ts, u, dead_band } => next_sample_kink(ts, u, *dead_band, t),
+            Kinks::Samples {
+                t: ts,
+                u,
+                dead_band,
+            } => next_sample_kink(ts, u, *dead_band, t),
         }
     }
 }

@@ -19,12 +19,7 @@ pub(crate) fn gauss_legendre() -> ([f64; NODES], [f64; NODES]) {
         0.5 + 0.5 * inner,
         0.5 + 0.5 * outer,
     ];
-    let weights = [
-        0.5 * w_outer,
-        0.5 * w_inner,
-        0.5 * w_inner,
-        0.5 * w_outer,
-    ];
+    let weights = [0.5 * w_outer, 0.5 * w_inner, 0.5 * w_inner, 0.5 * w_outer];
     (nodes, weights)
 }
 
