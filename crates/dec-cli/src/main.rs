@@ -7,6 +7,7 @@
 
 mod error;
 mod input;
+mod simulate;
 mod stability;
 
 use std::process::ExitCode;
@@ -25,6 +26,8 @@ struct Cli {
 enum Command {
     /// Eigenvalues, Lemma 1 and the exact stability conditions, as one JSON report.
     Stability(stability::Args),
+    /// Simulate a scenario or one of the paper's Conditions 1-3, as CSV or JSON.
+    Simulate(simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +41,7 @@ fn main() -> ExitCode {
     };
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
     };
     match outcome {
         Ok(code) => code,

@@ -41,6 +41,15 @@ pub struct Scenario {
     pub dt: f64,
 }
 
+/// The parser's message, saying so when the text is not JSON at all.
+fn describe(e: &serde_json::Error) -> String {
+    use serde_json::error::Category;
+    match e.classify() {
+        Category::Syntax | Category::Eof => format!("not valid JSON: {e}"),
+        Category::Data | Category::Io => e.to_string(),
+    }
+}
+
 fn default_t_end() -> f64 {
     DEFAULT_T_END
 }
@@ -102,12 +111,12 @@ impl Scenario {
             let path = e.path().to_string();
             SimError::Parse {
                 path,
-                message: e.into_inner().to_string(),
+                message: describe(&e.into_inner()),
             }
         })?;
         de.end().map_err(|e| SimError::Parse {
             path: ".".to_string(),
-            message: e.to_string(),
+            message: describe(&e),
         })?;
         Ok(scenario)
     }

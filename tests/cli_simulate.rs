@@ -1,0 +1,464 @@
+//! `dec simulate` end to end: the real binary, its output formats, atomic
+//! `--out`, and exit 2 with a message naming the field for every bad input.
+//!
+//! Locating the binary: `env!("CARGO_BIN_EXE_dec")` exists only in tests of
+//! the package that owns the binary (`dec-cli`), and `cargo test` builds a
+//! package's binaries only for that package's own integration tests. So these
+//! root tests run `cargo build -p dec-cli --bin dec` once (same cargo, same
+//! target directory and profile as this test executable, so it is a no-op when
+//! up to date and never tests a stale binary), then run
+//! `<target>/<profile>/dec`. Cargo releases its build lock before running test
+//! binaries, so the nested build does not deadlock.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use dec::model::Model;
+use dec::sim::{Propagator, Scenario, Simulation};
+
+fn dec_binary() -> &'static Path {
+    static BINARY: OnceLock<PathBuf> = OnceLock::new();
+    BINARY.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable path");
+        // <target>/<profile>/deps/cli_simulate-<hash>
+        let profile_dir = exe
+            .parent()
+            .and_then(Path::parent)
+            .expect("test executable lives in <target>/<profile>/deps")
+            .to_path_buf();
+        let target_dir = profile_dir.parent().expect("<target>/<profile>");
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let mut build = Command::new(cargo);
+        build
+            .args([
+                "build",
+                "--quiet",
+                "-p",
+                "dec-cli",
+                "--bin",
+                "dec",
+                "--target-dir",
+            ])
+            .arg(target_dir)
+            .current_dir(env!("CARGO_MANIFEST_DIR"));
+        if profile_dir.file_name().is_some_and(|n| n == "release") {
+            build.arg("--release");
+        }
+        let status = build.status().expect("run cargo build");
+        assert!(status.success(), "cargo build -p dec-cli failed");
+        profile_dir.join(format!("dec{}", std::env::consts::EXE_SUFFIX))
+    })
+}
+
+fn dec(args: &[&str]) -> Output {
+    Command::new(dec_binary())
+        .args(args)
+        .output()
+        .expect("run dec")
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8(output.stdout.clone()).expect("utf-8 stdout")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8(output.stderr.clone()).expect("utf-8 stderr")
+}
+
+/// Asserts exit 2, empty stdout and a one-line message containing `needle`.
+fn assert_input_error(args: &[&str], needle: &str) {
+    let output = dec(args);
+    let message = stderr(&output);
+    assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+    assert!(output.stdout.is_empty(), "{args:?} wrote to stdout");
+    assert!(
+        message.contains(needle),
+        "{args:?}: {message:?} lacks {needle:?}"
+    );
+}
+
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().expect("number"))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+const HEADER: &str =
+    "t,u,alpha_bs,alpha_bs_dot,alpha_bs_hat,alpha_fs,alpha_bf,alpha_fs_hat,ankle_torque";
+
+/// Rounds every number of a CSV to 12 significant digits, and to 0 below
+/// 1e-13: the last bits of e^{Ah} may differ between platforms' float
+/// libraries, and quantities that are zero in exact arithmetic (α̂_FS in
+/// Condition 1, a difference of two states) show rounding residue of ~1e-16.
+fn rounded_csv(text: &str) -> String {
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap_or_default());
+    for line in lines {
+        let row: Vec<String> = line
+            .split(',')
+            .map(|v| {
+                let v = v.parse::<f64>().expect("number");
+                format!("{:.11e}", if v.abs() < 1e-13 { 0.0 } else { v })
+            })
+            .collect();
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn condition1_csv_snapshot() {
+    let output = dec(&["simulate", "--condition", "1", "--t-end", "0.01"]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(text.starts_with(&format!("{HEADER}\n")));
+    assert_eq!(text.lines().count(), 1 + 11);
+    insta::assert_snapshot!("condition1_csv", rounded_csv(&text));
+}
+
+/// The printed numbers read back to exactly the library's values.
+#[test]
+fn csv_reads_back_to_the_library_values_exactly() {
+    let output = dec(&["simulate", "--condition", "3", "--t-end", "0.5"]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let (header, rows) = parse_csv(&stdout(&output));
+    assert_eq!(header.join(","), HEADER);
+    let model = Model::human();
+    let scenario = Scenario::condition3();
+    let propagator = Propagator::new(&model, scenario.dt).unwrap();
+    let run = Simulation::new(
+        &propagator,
+        &scenario.input,
+        scenario.initial_state(),
+        0.0,
+        500,
+    )
+    .unwrap();
+    let mut count = 0;
+    for (row, printed) in run.zip(&rows) {
+        assert_eq!(printed[0].to_bits(), row.t.to_bits());
+        assert_eq!(printed[1].to_bits(), row.u.to_bits());
+        for i in 0..4 {
+            assert_eq!(
+                printed[2 + i].to_bits(),
+                row.state[i].to_bits(),
+                "t={}",
+                row.t
+            );
+        }
+        // Derived columns: α_BF = α_BS - α_FS and α̂_FS = α̂_BS - α_BF.
+        assert_eq!(printed[6], row.state[0] - row.state[3]);
+        assert_eq!(printed[7], row.state[2] - (row.state[0] - row.state[3]));
+        count += 1;
+    }
+    assert_eq!(count, 501);
+    assert_eq!(rows.len(), 501);
+}
+
+#[test]
+fn json_holds_one_array_per_column_equal_to_the_csv() {
+    let csv = dec(&[
+        "simulate",
+        "--condition",
+        "2",
+        "--t-end",
+        "0.2",
+        "--dt",
+        "0.01",
+    ]);
+    let json = dec(&[
+        "simulate",
+        "--condition",
+        "2",
+        "--t-end",
+        "0.2",
+        "--dt",
+        "0.01",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(json.status.code(), Some(0), "{}", stderr(&json));
+    let (header, rows) = parse_csv(&stdout(&csv));
+    let value: serde_json::Value = serde_json::from_str(&stdout(&json)).expect("valid JSON");
+    let object = value.as_object().expect("one object");
+    assert_eq!(object.len(), header.len());
+    for (c, name) in header.iter().enumerate() {
+        let column = object[name].as_array().expect("array per column");
+        assert_eq!(column.len(), 21);
+        for (k, v) in column.iter().enumerate() {
+            assert_eq!(
+                v.as_f64().unwrap().to_bits(),
+                rows[k][c].to_bits(),
+                "{name}[{k}]"
+            );
+        }
+    }
+}
+
+#[test]
+fn scenario_file_flags_override_and_samples_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let inline = dir.path().join("inline.json");
+    std::fs::write(
+        &inline,
+        r#"{"x0":[0.01,0,0,0],"input":{"kind":"samples","t":[0,0.05,0.2],"u":[0,0.01,-0.004]},"t_end":1,"dt":0.1}"#,
+    )
+    .unwrap();
+    let from_file = dir.path().join("from_file.json");
+    std::fs::write(
+        &from_file,
+        r#"{"x0":[0.01,0,0,0],"input":{"kind":"samples","file":"u.csv"},"t_end":1,"dt":0.1}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("u.csv"),
+        "t,u\n0,0\n0.05,0.01\n\n0.2,-0.004\n",
+    )
+    .unwrap();
+    let path = |p: &Path| p.to_str().unwrap().to_string();
+    let args = |p: &Path| {
+        vec![
+            "simulate".to_string(),
+            "--scenario".into(),
+            path(p),
+            "--t-end".into(),
+            "0.2".into(),
+            "--dt".into(),
+            "0.005".into(),
+        ]
+    };
+    let run = |p: &Path| {
+        let a = args(p);
+        dec(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let a = run(&inline);
+    let b = run(&from_file);
+    assert_eq!(a.status.code(), Some(0), "{}", stderr(&a));
+    assert_eq!(b.status.code(), Some(0), "{}", stderr(&b));
+    assert_eq!(a.stdout, b.stdout);
+    let (_, rows) = parse_csv(&stdout(&a));
+    // The flags win over the file's t_end = 1 and dt = 0.1.
+    assert_eq!(rows.len(), 41);
+    assert_eq!(rows[1][0], 0.005);
+    // u interpolates the samples: at t = 0.025, half way to 0.01.
+    assert!((rows[5][1] - 0.005).abs() < 1e-15);
+}
+
+#[test]
+fn out_writes_atomically_and_leaves_nothing_on_failure() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("run.csv");
+    let target_str = target.to_str().unwrap();
+    let ok = dec(&[
+        "simulate",
+        "--condition",
+        "3",
+        "--t-end",
+        "0.1",
+        "--out",
+        target_str,
+    ]);
+    assert_eq!(ok.status.code(), Some(0), "{}", stderr(&ok));
+    assert!(ok.stdout.is_empty());
+    let written = std::fs::read_to_string(&target).unwrap();
+    assert!(written.starts_with(HEADER));
+    assert_eq!(written.lines().count(), 102);
+
+    // The paper's literal K_G = 0.8 N·m/rad is unstable: a long run overflows.
+    let params = dir.path().join("literal.json");
+    std::fs::write(&params, dec::model::PAPER_LITERAL_PRESET_JSON).unwrap();
+    let failed_target = dir.path().join("failed.csv");
+    let failed = dec(&[
+        "simulate",
+        "--params",
+        params.to_str().unwrap(),
+        "--condition",
+        "1",
+        "--t-end",
+        "5000",
+        "--dt",
+        "0.01",
+        "--out",
+        failed_target.to_str().unwrap(),
+    ]);
+    assert_eq!(failed.status.code(), Some(3), "{}", stderr(&failed));
+    assert!(
+        stderr(&failed).contains("no longer finite"),
+        "{}",
+        stderr(&failed)
+    );
+    assert!(!failed_target.exists());
+    let mut left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["literal.json", "run.csv"]);
+    // And the earlier file is untouched by a failed run over it.
+    let over = dec(&[
+        "simulate",
+        "--params",
+        params.to_str().unwrap(),
+        "--condition",
+        "1",
+        "--t-end",
+        "5000",
+        "--dt",
+        "0.01",
+        "--out",
+        target_str,
+    ]);
+    assert_eq!(over.status.code(), Some(3));
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), written);
+}
+
+#[test]
+fn step_limit_is_enforced_and_overridable() {
+    assert_input_error(
+        &["simulate", "--condition", "1", "--t-end", "1e6"],
+        "--max-steps",
+    );
+    assert_input_error(
+        &[
+            "simulate",
+            "--condition",
+            "1",
+            "--t-end",
+            "0.011",
+            "--max-steps",
+            "10",
+        ],
+        "limit of 10",
+    );
+    let ok = dec(&[
+        "simulate",
+        "--condition",
+        "1",
+        "--t-end",
+        "0.01",
+        "--max-steps",
+        "10",
+    ]);
+    assert_eq!(ok.status.code(), Some(0));
+    assert_eq!(stdout(&ok).lines().count(), 12);
+}
+
+fn scenario_file(dir: &Path, name: &str, json: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, json).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_field() {
+    assert_input_error(&["simulate", "--condition", "1", "--dt", "0"], "dt");
+    assert_input_error(&["simulate", "--condition", "1", "--dt", "-0.001"], "dt");
+    assert_input_error(&["simulate", "--condition", "1", "--dt", "nan"], "dt");
+    assert_input_error(&["simulate", "--condition", "1", "--t-end", "-1"], "t_end");
+    assert_input_error(&["simulate", "--condition", "4"], "condition");
+    assert_input_error(&["simulate"], "--scenario");
+    assert_input_error(
+        &["simulate", "--condition", "1", "--scenario", "x.json"],
+        "cannot be used with",
+    );
+    assert_input_error(
+        &["simulate", "--condition", "1", "--format", "xml"],
+        "format",
+    );
+    assert_input_error(
+        &["simulate", "--scenario", "/nonexistent/s.json"],
+        "scenario",
+    );
+    assert_input_error(
+        &[
+            "simulate",
+            "--condition",
+            "1",
+            "--out",
+            "/nonexistent/dir/out.csv",
+        ],
+        "--out",
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases = [
+        (r#"{"x0":[0,0,0],"input":{"kind":"zero"}}"#, "x0"),
+        (r#"{"x0":[0,0,"a",0],"input":{"kind":"zero"}}"#, "x0"),
+        (r#"{"x0":[0,0,0,1e999],"input":{"kind":"zero"}}"#, "x0"),
+        (r#"{"input":{"kind":"zero"}}"#, "x0"),
+        (r#"{"x0":[0,0,0,0],"input":{"kind":"ramp"}}"#, "input.kind"),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"cosine","amplitude":0.1}}"#,
+            "frequency",
+        ),
+        (r#"{"x0":[0,0,0,0],"input":{"kind":"zero"},"dt":0}"#, "dt"),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"zero"},"t_end":-2}"#,
+            "t_end",
+        ),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"zero"},"extra":1}"#,
+            "extra",
+        ),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"samples","t":[0,2,1,30],"u":[0,0,0,0]}}"#,
+            "strictly increasing",
+        ),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"samples","t":[0],"u":[0]}}"#,
+            "at least 2",
+        ),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"samples","t":[0,30],"u":[0]}}"#,
+            "input.t has 2 entries but input.u has 1",
+        ),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"samples","t":[0,10],"u":[0,0]}}"#,
+            "cover",
+        ),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"samples","file":"missing.csv"}}"#,
+            "missing.csv",
+        ),
+        (
+            r#"{"x0":[0,0,0,0],"input":{"kind":"cosine","amplitude":0.1,"frequency":1e5}}"#,
+            "input.frequency",
+        ),
+        (r#"{"x0":[0,0,0,0],"input":{"kind":"zero"},"dt":100}"#, "dt"),
+        ("not json", "JSON"),
+    ];
+    for (i, (json, needle)) in cases.iter().enumerate() {
+        let path = scenario_file(d, &format!("s{i}.json"), json);
+        assert_input_error(&["simulate", "--scenario", &path], needle);
+    }
+
+    std::fs::write(d.join("bad_header.csv"), "time,u\n0,0\n").unwrap();
+    std::fs::write(d.join("bad_number.csv"), "t,u\n0,0\n1,x\n").unwrap();
+    let bad_header = scenario_file(
+        d,
+        "bh.json",
+        r#"{"x0":[0,0,0,0],"input":{"kind":"samples","file":"bad_header.csv"}}"#,
+    );
+    assert_input_error(&["simulate", "--scenario", &bad_header], "header t,u");
+    let bad_number = scenario_file(
+        d,
+        "bn.json",
+        r#"{"x0":[0,0,0,0],"input":{"kind":"samples","file":"bad_number.csv"}}"#,
+    );
+    assert_input_error(&["simulate", "--scenario", &bad_number], "bad_number.csv:3");
+}
