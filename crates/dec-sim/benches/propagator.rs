@@ -3,6 +3,9 @@
 //!
 //! Run: `cargo bench -p dec-sim`. Throughput is reported per element = per step.
 
+// criterion_group! generates an undocumented public function.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};

@@ -71,7 +71,7 @@ impl Propagator {
         let a = model.a_matrix();
         let norm = a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
         let scaled = norm * dt;
-        if !(scaled <= MAX_SCALED_STEP) {
+        if scaled.is_nan() || scaled > MAX_SCALED_STEP {
             return Err(SimError::StepTooLarge {
                 dt,
                 scaled,
@@ -177,9 +177,9 @@ impl Propagator {
     #[inline]
     pub(crate) fn smooth_step(&self, x: &Vector4<f64>, node_inputs: &[f64; NODES]) -> Vector4<f64> {
         let mut next = self.transition * x;
-        for i in 0..NODES {
-            let u = node_inputs[i];
-            next += self.node_speed[i] * u + self.node_clamped[i] * saturate(u, self.dead_band);
+        let weights = self.node_speed.iter().zip(&self.node_clamped);
+        for (&u, (speed, clamped)) in node_inputs.iter().zip(weights) {
+            next += speed * u + clamped * saturate(u, self.dead_band);
         }
         next
     }

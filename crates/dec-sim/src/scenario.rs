@@ -146,7 +146,7 @@ impl Scenario {
         let steps = (self.t_end / self.dt).round();
         // `limit as f64` may round up for limits above 2^53; the extra check on
         // the integer keeps the comparison exact.
-        if !(steps <= limit as f64) || (steps as u64) > limit {
+        if steps.is_nan() || steps > limit as f64 || (steps as u64) > limit {
             return Err(SimError::TooManySteps { steps, limit });
         }
         Ok(steps as u64)

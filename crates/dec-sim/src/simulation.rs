@@ -314,7 +314,7 @@ impl<'a> Simulation<'a> {
             ..
         } = &mut self.drive
         {
-            if self.done % RESYNC_STEPS == 0 {
+            if self.done.checked_rem(RESYNC_STEPS) == Some(0) {
                 let psi = harmonic.omega * t_now + harmonic.phase;
                 (*sin_phase, *cos_phase) = psi.sin_cos();
             } else {
