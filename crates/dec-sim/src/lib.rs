@@ -39,6 +39,6 @@ mod simulation;
 
 pub use error::SimError;
 pub use input::Input;
-pub use propagator::{Propagator, MAX_SCALED_STEP};
+pub use propagator::{Propagator, MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};

@@ -23,26 +23,39 @@ use crate::input::Input;
 use crate::kinks::Kinks;
 use crate::quadrature::{gauss_legendre, NODES};
 
-/// Largest ||A||₁ · dt accepted by [`Propagator::new`]. Beyond it the output grid
-/// is far coarser than the model's fastest time scale (and the e^{Aσ} table grows).
+/// Largest ||A||₁ · dt accepted by [`Propagator::new`]: at most 200 substeps
+/// per output step; beyond it the output grid is absurdly coarse for the model.
 pub const MAX_SCALED_STEP: f64 = 100.0;
+
+/// Largest ||A||₁ · h of one internal substep h = dt / substeps chosen by
+/// [`Propagator::new`]. At ||A h|| <= 1/2 the order-8 quadrature error is far
+/// below rounding for smooth inputs, so coarse output steps stay accurate.
+pub const MAX_SCALED_SUBSTEP: f64 = 0.5;
 
 /// The exact (to quadrature order 8, rounding in practice) one-step map of the
 /// reduced DEC model for one step size dt.
+///
+/// Each output step dt is made of `substeps` equal internal steps h (one for
+/// dt = 1 ms with the human preset), each split at the input's kinks.
 #[derive(Debug, Clone)]
 pub struct Propagator {
     dt: f64,
+    substeps: u32,
+    /// The internal step h = dt / substeps.
+    h: f64,
     dead_band: f64,
     a: Matrix4<f64>,
     /// e^{A dt}.
+    transition_dt: Matrix4<f64>,
+    /// e^{A h}.
     transition: Matrix4<f64>,
     /// [e_u e_c], the input directions.
     directions: Matrix4x2<f64>,
     nodes: [f64; NODES],
     weights: [f64; NODES],
-    /// dt · w_i · e^{A dt (1 - c_i)} e_u.
+    /// h · w_i · e^{A h (1 - c_i)} e_u.
     node_speed: [Vector4<f64>; NODES],
-    /// dt · w_i · e^{A dt (1 - c_i)} e_c.
+    /// h · w_i · e^{A h (1 - c_i)} e_c.
     node_clamped: [Vector4<f64>; NODES],
     table: ExpTable,
 }
@@ -59,25 +72,30 @@ pub(crate) fn saturate(u: f64, dead_band: f64) -> f64 {
     }
 }
 
+fn one_norm(a: &Matrix4<f64>) -> f64 {
+    a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max)
+}
+
 impl Propagator {
-    /// Precomputes e^{A dt}, the quadrature weight matrices and the e^{Aσ} table.
+    /// Precomputes e^{A h}, the quadrature weight matrices and the e^{Aσ} table,
+    /// with the fewest substeps h = dt/m such that ||A||₁·h <= [`MAX_SCALED_SUBSTEP`].
     ///
     /// Errors: dt not positive and finite ([`SimError::StepSize`]), or
     /// ||A||₁·dt > [`MAX_SCALED_STEP`] ([`SimError::StepTooLarge`]).
     pub fn new(model: &Model, dt: f64) -> Result<Self, SimError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(SimError::StepSize(dt));
-        }
+        Self::check_step(model, dt)?;
+        let scaled = one_norm(&model.a_matrix()) * dt;
+        let substeps = ((scaled / MAX_SCALED_SUBSTEP).ceil() as u32).max(1);
+        Self::with_substeps(model, dt, substeps)
+    }
+
+    /// As [`Propagator::new`] with a given number of internal substeps per dt
+    /// (at least 1): for convergence studies of the quadrature itself.
+    pub fn with_substeps(model: &Model, dt: f64, substeps: u32) -> Result<Self, SimError> {
+        Self::check_step(model, dt)?;
+        let substeps = substeps.max(1);
+        let h = dt / f64::from(substeps);
         let a = model.a_matrix();
-        let norm = a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
-        let scaled = norm * dt;
-        if scaled.is_nan() || scaled > MAX_SCALED_STEP {
-            return Err(SimError::StepTooLarge {
-                dt,
-                scaled,
-                limit: MAX_SCALED_STEP,
-            });
-        }
         let p = model.params();
         let inertia = p.body.inertia;
         let speed_direction = Vector4::new(0.0, -p.passive.damping / inertia, 0.0, 1.0);
@@ -87,22 +105,50 @@ impl Propagator {
         let mut node_speed = [Vector4::zeros(); NODES];
         let mut node_clamped = [Vector4::zeros(); NODES];
         for i in 0..NODES {
-            let to_end = (a * (dt * (1.0 - nodes[i]))).exp() * (dt * weights[i]);
+            let to_end = (a * (h * (1.0 - nodes[i]))).exp() * (h * weights[i]);
             node_speed[i] = to_end * speed_direction;
             node_clamped[i] = to_end * clamped_direction;
         }
         Ok(Self {
             dt,
+            substeps,
+            h,
             dead_band: p.sensory.dead_band,
             a,
-            transition: (a * dt).exp(),
+            transition_dt: (a * dt).exp(),
+            transition: (a * h).exp(),
             directions,
             nodes,
             weights,
             node_speed,
             node_clamped,
-            table: ExpTable::new(&a, dt, &directions),
+            table: ExpTable::new(&a, h, &directions),
         })
+    }
+
+    fn check_step(model: &Model, dt: f64) -> Result<(), SimError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SimError::StepSize(dt));
+        }
+        let scaled = one_norm(&model.a_matrix()) * dt;
+        if scaled.is_nan() || scaled > MAX_SCALED_STEP {
+            return Err(SimError::StepTooLarge {
+                dt,
+                scaled,
+                limit: MAX_SCALED_STEP,
+            });
+        }
+        Ok(())
+    }
+
+    /// Internal substeps per output step dt.
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+
+    /// The internal step h = dt / substeps, s.
+    pub(crate) fn substep(&self) -> f64 {
+        self.h
     }
 
     /// The step size dt in s.
@@ -122,7 +168,7 @@ impl Propagator {
 
     /// e^{A dt}, the free-response part of one step.
     pub fn transition_matrix(&self) -> &Matrix4<f64> {
-        &self.transition
+        &self.transition_dt
     }
 
     /// [e_u e_c]: B(u) = e_u·u + e_c·clamp(u, -θ, θ).
@@ -151,7 +197,7 @@ impl Propagator {
             }
             None => Kinks::new(input, self.dead_band),
         };
-        self.advance(x, t, self.dt, input, &kinks)
+        self.partial(x, t, self.dt, input, &kinks)
     }
 
     /// x(t + len) from x(t) for 0 <= len <= dt: a partial step, e.g. to sample
@@ -169,11 +215,36 @@ impl Propagator {
                 problem: "more than one step dt past the state given",
             });
         }
-        Ok(self.advance(x, t, len, input, &Kinks::new(input, self.dead_band)))
+        Ok(self.partial(x, t, len, input, &Kinks::new(input, self.dead_band)))
     }
 
-    /// One full step whose input is smooth on [t, t + dt], from the input at the
-    /// quadrature nodes t + c_i dt.
+    /// x(t + len), 0 <= len <= dt: whole substeps h, then the remainder.
+    pub(crate) fn partial(
+        &self,
+        x: &Vector4<f64>,
+        t: f64,
+        len: f64,
+        input: &Input,
+        kinks: &Kinks<'_>,
+    ) -> Vector4<f64> {
+        let mut state = *x;
+        let mut done = 0.0;
+        for j in 0..self.substeps {
+            let next = f64::from(j + 1) * self.h;
+            if next > len {
+                break;
+            }
+            state = self.advance(&state, t + done, next - done, input, kinks);
+            done = next;
+        }
+        if len > done {
+            state = self.advance(&state, t + done, len - done, input, kinks);
+        }
+        state
+    }
+
+    /// One full substep whose input is smooth on [t, t + h], from the input at
+    /// the quadrature nodes t + c_i h.
     #[inline]
     pub(crate) fn smooth_step(&self, x: &Vector4<f64>, node_inputs: &[f64; NODES]) -> Vector4<f64> {
         let mut next = self.transition * x;
@@ -189,7 +260,8 @@ impl Propagator {
         &self.nodes
     }
 
-    /// x(t + len), 0 <= len <= dt, splitting at the breakpoints of `kinks`.
+    /// x(t + len), 0 <= len <= h (one substep at most), splitting at the
+    /// breakpoints of `kinks`. A `len` within rounding of h counts as a full substep.
     pub(crate) fn advance(
         &self,
         x: &Vector4<f64>,
@@ -201,16 +273,18 @@ impl Propagator {
         if len <= 0.0 {
             return *x;
         }
+        let full = (len - self.h).abs() <= 4.0 * f64::EPSILON * self.h;
+        let len = if full { self.h } else { len };
         let end = t + len;
         let first_kink = kinks.next_after(t).filter(|&k| k < end);
-        if first_kink.is_none() && len == self.dt {
+        if first_kink.is_none() && full {
             let mut node_inputs = [0.0; NODES];
             for (u, c) in node_inputs.iter_mut().zip(&self.nodes) {
-                *u = input.value(t + c * self.dt);
+                *u = input.value(t + c * self.h);
             }
             return self.smooth_step(x, &node_inputs);
         }
-        let mut next = if len == self.dt {
+        let mut next = if full {
             self.transition * x
         } else {
             self.table.exp(len) * x

@@ -39,9 +39,9 @@ enum Drive {
         harmonic: Harmonic,
         cos_phase: f64,
         sin_phase: f64,
-        /// cos, sin of ω·dt.
+        /// cos, sin of ω·h (h the propagator's substep).
         step_rotation: (f64, f64),
-        /// cos, sin of ω·c_i·dt.
+        /// cos, sin of ω·c_i·h.
         node_rotation: [(f64, f64); NODES],
     },
 }
@@ -121,12 +121,13 @@ impl<'a> Simulation<'a> {
                         dt,
                     });
                 }
+                let substep = propagator.substep();
                 let mut node_rotation = [(1.0, 0.0); NODES];
                 for (rot, c) in node_rotation.iter_mut().zip(propagator.nodes()) {
-                    let (s, co) = (h.omega * c * dt).sin_cos();
+                    let (s, co) = (h.omega * c * substep).sin_cos();
                     *rot = (co, s);
                 }
-                let (s, c) = (h.omega * dt).sin_cos();
+                let (s, c) = (h.omega * substep).sin_cos();
                 let (sin_phase, cos_phase) = (h.omega * t_start + h.phase).sin_cos();
                 Drive::Rotating {
                     harmonic: h,
@@ -248,7 +249,7 @@ impl<'a> Simulation<'a> {
             let len = (time - t).clamp(0.0, dt);
             let state = self
                 .propagator
-                .advance(&self.state, t, len, self.input, &self.kinks);
+                .partial(&self.state, t, len, self.input, &self.kinks);
             rows.push(Row {
                 t: time,
                 u: self.input.value(time),
@@ -262,9 +263,38 @@ impl<'a> Simulation<'a> {
     fn advance_one(&mut self) {
         let k = self.done;
         let t = self.time_at(k);
-        let dt = self.propagator.dt();
-        let smooth = self.next_kink >= t + dt;
-        let next_state = match (&mut self.drive, smooth) {
+        let h = self.propagator.substep();
+        let substeps = self.propagator.substeps();
+        for j in 0..substeps {
+            let t_sub = t + f64::from(j) * h;
+            let t_next = if j + 1 == substeps {
+                self.time_at(k + 1)
+            } else {
+                t + f64::from(j + 1) * h
+            };
+            self.substep(t_sub, t_next, h);
+        }
+        self.done = k + 1;
+        if let Drive::Rotating {
+            harmonic,
+            cos_phase,
+            sin_phase,
+            ..
+        } = &mut self.drive
+        {
+            // Resynchronise the recurrence with the exact phase now and then.
+            if self.done.checked_rem(RESYNC_STEPS) == Some(0) {
+                let psi = harmonic.omega * (self.t_start + self.done as f64 * self.propagator.dt())
+                    + harmonic.phase;
+                (*sin_phase, *cos_phase) = psi.sin_cos();
+            }
+        }
+    }
+
+    /// One substep [t, t + h] (t + h ≈ `t_next`).
+    fn substep(&mut self, t: f64, t_next: f64, h: f64) {
+        let smooth = self.next_kink >= t + h;
+        let next_state = match (&self.drive, smooth) {
             (
                 Drive::Rotating {
                     harmonic,
@@ -277,11 +307,11 @@ impl<'a> Simulation<'a> {
             ) => {
                 let mut node_inputs = [0.0; NODES];
                 for (u, &(c, s)) in node_inputs.iter_mut().zip(node_rotation.iter()) {
-                    // trig(ψ + δ) from trig(ψ) and the node's rotation δ = ω c_i dt.
+                    // trig(ψ + δ) from trig(ψ) and the node's rotation δ = ω c_i h.
                     let trig = if harmonic.sine {
-                        *sin_phase * c + *cos_phase * s
+                        sin_phase * c + cos_phase * s
                     } else {
-                        *cos_phase * c - *sin_phase * s
+                        cos_phase * c - sin_phase * s
                     };
                     *u = harmonic.offset + harmonic.amplitude * trig;
                 }
@@ -290,38 +320,29 @@ impl<'a> Simulation<'a> {
             (Drive::Direct, true) => {
                 let mut node_inputs = [0.0; NODES];
                 for (u, c) in node_inputs.iter_mut().zip(self.propagator.nodes()) {
-                    *u = self.input.value(t + c * dt);
+                    *u = self.input.value(t + c * h);
                 }
                 self.propagator.smooth_step(&self.state, &node_inputs)
             }
             (_, false) => {
                 let next = self
                     .propagator
-                    .advance(&self.state, t, dt, self.input, &self.kinks);
-                let t_next = self.time_at(k + 1);
+                    .advance(&self.state, t, h, self.input, &self.kinks);
                 self.next_kink = self.kinks.next_after(t_next).unwrap_or(f64::INFINITY);
                 next
             }
         };
         self.state = next_state;
-        self.done = k + 1;
-        let t_now = self.time_at(self.done);
         if let Drive::Rotating {
-            harmonic,
             cos_phase,
             sin_phase,
             step_rotation: (c, s),
             ..
         } = &mut self.drive
         {
-            if self.done.checked_rem(RESYNC_STEPS) == Some(0) {
-                let psi = harmonic.omega * t_now + harmonic.phase;
-                (*sin_phase, *cos_phase) = psi.sin_cos();
-            } else {
-                let (co, si) = (*cos_phase, *sin_phase);
-                *cos_phase = co * *c - si * *s;
-                *sin_phase = si * *c + co * *s;
-            }
+            let (co, si) = (*cos_phase, *sin_phase);
+            *cos_phase = co * *c - si * *s;
+            *sin_phase = si * *c + co * *s;
         }
     }
 }

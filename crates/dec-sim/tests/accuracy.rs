@@ -13,6 +13,7 @@ use reference::{max_abs_difference, Reference};
 /// The accuracy target of issue 3: max abs state error over the run.
 const TARGET: f64 = 1e-10;
 
+/// A run with the substeps `Propagator::new` chooses.
 fn propagated(
     model: &Model,
     input: &Input,
@@ -186,6 +187,37 @@ fn dead_band_crossings_inside_coarse_steps() {
     }
 }
 
+/// Output steps far coarser than the model's time scales: `Propagator::new`
+/// takes internal substeps (||A||₁·h <= 1/2), so accuracy does not depend on dt.
+#[test]
+fn coarse_output_steps_stay_accurate() {
+    let model = Model::human();
+    for dt in [0.1, 0.25, 0.5] {
+        let propagator = Propagator::new(&model, dt).unwrap();
+        assert!(propagator.substeps() > 1, "dt {dt}");
+        run_kind(
+            &format!("cosine at dt={dt} ({} substeps)", propagator.substeps()),
+            Input::Cosine {
+                amplitude: 0.02,
+                frequency: 2.0,
+                phase: 0.3,
+                offset: 0.001,
+            },
+            dt,
+            5.0,
+        );
+        run_kind(
+            &format!("step off the grid at dt={dt}"),
+            Input::Step {
+                value: 0.01,
+                time: 1.2345,
+            },
+            dt,
+            5.0,
+        );
+    }
+}
+
 /// Error against dt: above the rounding floor the propagator converges at the
 /// quadrature's order 8 even with the dead band crossed inside steps (a method
 /// that ignored the kinks would fall to first order); the reference converges
@@ -207,7 +239,13 @@ fn order_of_convergence() {
     let mut errors = Vec::new();
     for refine in [1u64, 2, 4, 8, 16] {
         let dt = coarse / refine as f64;
-        let states = propagated(&model, &input, x0, dt, (horizon / dt).round() as u64);
+        // One internal step per dt, so that dt is the quadrature's step.
+        let propagator = Propagator::with_substeps(&model, dt, 1).unwrap();
+        let steps = (horizon / dt).round() as u64;
+        let states: Vec<_> = Simulation::new(&propagator, &input, x0, 0.0, steps)
+            .unwrap()
+            .map(|row| row.state)
+            .collect();
         let at_coarse: Vec<_> = states.iter().step_by(refine as usize).copied().collect();
         errors.push((dt, max_abs_difference(&at_coarse, &reference)));
     }

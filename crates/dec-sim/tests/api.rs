@@ -39,6 +39,37 @@ fn the_iterator_agrees_with_stateless_steps() {
 }
 
 #[test]
+fn substeps_agree_between_run_step_and_partial() {
+    let model = Model::human();
+    let propagator = Propagator::new(&model, 0.2).unwrap();
+    assert_eq!(propagator.substeps(), 7);
+    let input = Input::Cosine {
+        amplitude: 0.05,
+        frequency: 3.0,
+        phase: 0.0,
+        offset: 0.0,
+    };
+    let x0 = Vector4::new(0.1, 0.0, 0.1, 0.0);
+    let rows: Vec<_> = Simulation::new(&propagator, &input, x0, 0.0, 50)
+        .unwrap()
+        .collect();
+    let mut x = x0;
+    for (k, row) in rows.iter().enumerate() {
+        assert!((row.state - x).amax() < 1e-14, "k={k}");
+        x = propagator.step(&x, k as f64 * 0.2, &input);
+    }
+    let full = propagator.step_partial(&x0, 0.0, 0.2, &input).unwrap();
+    assert!((full - rows[1].state).amax() < 1e-15);
+    // A partial step to a time between substeps equals a run on a finer grid.
+    let fine = Propagator::new(&model, 0.01).unwrap();
+    let part = propagator.step_partial(&x0, 0.0, 0.13, &input).unwrap();
+    let on_fine = Simulation::new(&fine, &input, x0, 0.0, 13)
+        .unwrap()
+        .run_to_end();
+    assert!((part - on_fine.state).amax() < 1e-14);
+}
+
+#[test]
 fn sample_at_matches_a_finer_grid() {
     let model = Model::human();
     let input = Scenario::condition3().input;
