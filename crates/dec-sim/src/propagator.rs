@@ -11,7 +11,8 @@
 //! ([`crate::kinks`]), so every piece is smooth and the rule keeps order 8.
 //! For steps without such an instant all weight matrices are precomputed:
 //! one step is e^{Ah}x plus four nodes' e^{A h(1-c_i)}[e_u e_c] w_i h times
-//! [u_i, sat(u_i)].
+//! [u_i, sat(u_i)]. Here h is an internal substep: dt is cut into the fewest
+//! equal parts with ||A||₁·h <= 1/2, so that coarse output grids stay exact.
 
 use nalgebra::{Matrix4, Matrix4x2, Vector4};
 
