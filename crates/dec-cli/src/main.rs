@@ -7,6 +7,7 @@
 
 mod error;
 mod input;
+mod simulate;
 mod reproduce;
 mod stability;
 
@@ -26,6 +27,8 @@ struct Cli {
 enum Command {
     /// Eigenvalues, Lemma 1 and the exact stability conditions, as one JSON report.
     Stability(stability::Args),
+    /// Simulate a scenario or one of the paper's Conditions 1-3, as CSV or JSON.
+    Simulate(simulate::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
 }
@@ -41,6 +44,7 @@ fn main() -> ExitCode {
     };
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
     };
     match outcome {
