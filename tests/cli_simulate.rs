@@ -1,58 +1,19 @@
 //! `dec simulate` end to end: the real binary, its output formats, atomic
 //! `--out`, and exit 2 with a message naming the field for every bad input.
 //!
-//! Locating the binary: `env!("CARGO_BIN_EXE_dec")` exists only in tests of
-//! the package that owns the binary (`dec-cli`), and `cargo test` builds a
-//! package's binaries only for that package's own integration tests. So these
-//! root tests run `cargo build -p dec-cli --bin dec` once (same cargo, same
-//! target directory and profile as this test executable, so it is a no-op when
-//! up to date and never tests a stale binary), then run
-//! `<target>/<profile>/dec`. Cargo releases its build lock before running test
-//! binaries, so the nested build does not deadlock.
+//! The binary comes from `support::dec_binary` (these tests are targets of
+//! dec-cli, so cargo builds it first and passes CARGO_BIN_EXE_dec).
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 use std::process::{Command, Output};
-use std::sync::OnceLock;
 
-use dec::model::Model;
-use dec::sim::{Propagator, Scenario, Simulation};
-
-fn dec_binary() -> &'static Path {
-    static BINARY: OnceLock<PathBuf> = OnceLock::new();
-    BINARY.get_or_init(|| {
-        let exe = std::env::current_exe().expect("test executable path");
-        // <target>/<profile>/deps/cli_simulate-<hash>
-        let profile_dir = exe
-            .parent()
-            .and_then(Path::parent)
-            .expect("test executable lives in <target>/<profile>/deps")
-            .to_path_buf();
-        let target_dir = profile_dir.parent().expect("<target>/<profile>");
-        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        let mut build = Command::new(cargo);
-        build
-            .args([
-                "build",
-                "--quiet",
-                "-p",
-                "dec-cli",
-                "--bin",
-                "dec",
-                "--target-dir",
-            ])
-            .arg(target_dir)
-            .current_dir(env!("CARGO_MANIFEST_DIR"));
-        if profile_dir.file_name().is_some_and(|n| n == "release") {
-            build.arg("--release");
-        }
-        let status = build.status().expect("run cargo build");
-        assert!(status.success(), "cargo build -p dec-cli failed");
-        profile_dir.join(format!("dec{}", std::env::consts::EXE_SUFFIX))
-    })
-}
+use dec_model::Model;
+use dec_sim::{Propagator, Scenario, Simulation};
 
 fn dec(args: &[&str]) -> Output {
-    Command::new(dec_binary())
+    Command::new(support::dec_binary())
         .args(args)
         .output()
         .expect("run dec")
@@ -280,7 +241,7 @@ fn out_writes_atomically_and_leaves_nothing_on_failure() {
 
     // The paper's literal K_G = 0.8 N·m/rad is unstable: a long run overflows.
     let params = dir.path().join("literal.json");
-    std::fs::write(&params, dec::model::PAPER_LITERAL_PRESET_JSON).unwrap();
+    std::fs::write(&params, dec_model::PAPER_LITERAL_PRESET_JSON).unwrap();
     let failed_target = dir.path().join("failed.csv");
     let failed = dec(&[
         "simulate",

@@ -7,8 +7,8 @@
 
 mod error;
 mod input;
-mod simulate;
 mod reproduce;
+mod simulate;
 mod stability;
 
 use std::process::ExitCode;
