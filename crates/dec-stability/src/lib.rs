@@ -25,13 +25,29 @@
 //! ```
 
 mod complex_serde;
+mod design;
 mod eigen;
 mod error;
 mod exact;
 mod lemma1;
 mod polynomial;
+mod region;
 mod report;
+mod robust;
 mod spectrum;
+
+pub use design::{
+    gains_for, place_poles, Design, DesignError, DesignOptions, DominantMode, Gains, PoleRequest,
+};
+pub use region::{
+    boundaries, scan_region, Boundaries, CounterexampleBand, GridAxis, RegionError, RegionMap,
+    RegionPoint, RegionSummary, MAX_GRID_POINTS,
+};
+pub use robust::{
+    check_robustness, BodyUncertainty, BoxPoint, GravityCompensationUncertainty, Interval,
+    ParameterRange, PassiveUncertainty, RobustError, RobustExactConditions, RobustLemma1,
+    RobustVerdict, RobustnessReport, SensoryUncertainty, Uncertainty, WorstCase,
+};
 
 pub use eigen::{eigenvalues, sort_eigenvalues};
 pub use error::StabilityError;
