@@ -5,8 +5,12 @@
 //! `unstable`; 2 bad input (arguments, files, parameters), with one message on
 //! stderr and nothing on stdout; 3 an output or numerical failure.
 
+mod design;
 mod error;
 mod input;
+mod plot_region;
+mod region;
+mod robust;
 mod stability;
 
 use std::process::ExitCode;
@@ -25,6 +29,12 @@ struct Cli {
 enum Command {
     /// Eigenvalues, Lemma 1 and the exact stability conditions, as one JSON report.
     Stability(stability::Args),
+    /// Active gains that place the dominant pair of eigenvalues (natural frequency and damping, or two poles).
+    Design(design::Args),
+    /// Stability map over a K_p^a × K_d^a grid: verdicts, spectral abscissa, Lemma 1, boundary lines.
+    Region(region::Args),
+    /// Worst-case stability margins over a box of uncertain parameters.
+    Robust(robust::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +48,9 @@ fn main() -> ExitCode {
     };
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
+        Command::Design(args) => design::run(&args),
+        Command::Region(args) => region::run(&args),
+        Command::Robust(args) => robust::run(&args),
     };
     match outcome {
         Ok(code) => code,

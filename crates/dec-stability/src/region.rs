@@ -507,6 +507,69 @@ impl RegionMap {
     }
 }
 
+impl RegionMap {
+    /// The same bytes as `serde_json::to_string(&map)`, with the per-point rows
+    /// serialised in parallel (a 1000 × 1000 map is about 32 MB of JSON, and
+    /// formatting it on one thread takes longer than the scan).
+    ///
+    /// ```
+    /// use dec_model::Model;
+    /// use dec_stability::{scan_region, GridAxis};
+    ///
+    /// let map = scan_region(&Model::human(), GridAxis::new("kp", -2000.0, 0.0, 5)?,
+    ///     GridAxis::new("kd", -100.0, 0.0, 3)?)?;
+    /// assert_eq!(map.to_json(), serde_json::to_string(&map).unwrap());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn to_json(&self) -> String {
+        #[derive(Serialize)]
+        struct Head<'a> {
+            kp: &'a GridAxis,
+            kd: &'a GridAxis,
+            kp_values: Vec<f64>,
+            kd_values: Vec<f64>,
+            boundaries: &'a Boundaries,
+            counterexample_band: &'a Option<CounterexampleBand>,
+            summary: &'a RegionSummary,
+        }
+        fn rows<T: Serialize + Sync>(out: &mut String, name: &str, data: &[T], width: usize) {
+            let parts: Vec<String> = data
+                .par_chunks(width.max(1))
+                .map(|row| serde_json::to_string(row).unwrap_or_default())
+                .collect();
+            out.push_str(",\"");
+            out.push_str(name);
+            out.push_str("\":[");
+            for (k, part) in parts.iter().enumerate() {
+                if k > 0 {
+                    out.push(',');
+                }
+                out.push_str(part);
+            }
+            out.push(']');
+        }
+        let head = Head {
+            kp: &self.kp,
+            kd: &self.kd,
+            kp_values: self.kp.values(),
+            kd_values: self.kd.values(),
+            boundaries: &self.boundaries,
+            counterexample_band: &self.counterexample_band,
+            summary: &self.summary,
+        };
+        // Serialising plain f64, bool and unit-variant enums cannot fail.
+        let mut out = serde_json::to_string(&head).unwrap_or_default();
+        out.pop(); // the closing brace
+        out.reserve(self.verdicts.len() * 40);
+        let width = self.kp.count;
+        rows(&mut out, "verdict", &self.verdicts, width);
+        rows(&mut out, "spectral_abscissa", &self.spectral_abscissa, width);
+        rows(&mut out, "lemma1_claims_stable", &self.lemma1_claims_stable, width);
+        out.push('}');
+        out
+    }
+}
+
 /// Rows of a row-major slice, serialised as nested arrays.
 struct Rows<'a, T>(&'a [T], usize);
 
@@ -697,6 +760,19 @@ mod tests {
         assert_eq!(map.summary.boundary_points, 1);
         let report = analyse(&with_gains(&model, -1200.0, -39.32)).unwrap();
         assert_eq!(map.point(0, 0).verdict, report.verdict);
+    }
+
+    #[test]
+    fn parallel_json_is_byte_identical_to_serde() {
+        let model = Model::human();
+        let map = scan_region(
+            &model,
+            GridAxis::new("kp", -3000.0, 0.0, 61).unwrap(),
+            GridAxis::new("kd", -40.0, -38.0, 51).unwrap(),
+        )
+        .unwrap();
+        assert!(map.summary.lemma1_counterexample_points > 0);
+        assert_eq!(map.to_json(), serde_json::to_string(&map).unwrap());
     }
 
     #[test]

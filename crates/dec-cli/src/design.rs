@@ -1,0 +1,163 @@
+//! `dec design`: active gains that place the dominant pair of eigenvalues.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use dec_stability::{place_poles, DesignError, DesignOptions, PoleRequest};
+use num_complex::Complex64;
+
+use crate::error::CliError;
+use crate::input::{load_model, print_stdout};
+
+/// Arguments of `dec design`.
+#[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("request").required(true).args(["natural_frequency", "poles"])))]
+pub struct Args {
+    /// Parameter file (JSON, SI units); default: the embedded human preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Natural frequency ω of the dominant pair, rad/s (> 0); needs --damping.
+    #[arg(long, value_name = "W", requires = "damping", allow_negative_numbers = true)]
+    natural_frequency: Option<f64>,
+    /// Damping ratio ζ of the dominant pair (dimensionless).
+    #[arg(long, value_name = "Z", requires = "natural_frequency", allow_negative_numbers = true)]
+    damping: Option<f64>,
+    /// Two poles in 1/s, comma-separated: two real numbers (`-1,-4`) or a
+    /// conjugate pair (`-2+3i,-2-3i`; `j` works for `i`).
+    #[arg(long, value_name = "P1,P2", allow_hyphen_values = true, conflicts_with = "natural_frequency")]
+    poles: Option<String>,
+    /// Accept poles with positive real part.
+    #[arg(long)]
+    allow_unstable: bool,
+    /// Write the parameter file with the designed gains here (JSON).
+    #[arg(long, value_name = "OUT.json")]
+    write_params: Option<PathBuf>,
+}
+
+/// Parses one pole: `a`, `a+bi`, `a-bi`, `bi` (with `i` or `j`; `e` exponents allowed).
+pub fn parse_complex(text: &str) -> Result<Complex64, String> {
+    let t = text.trim();
+    let bad = || format!("`{text}` is not a number like -2, -2+3i or -2-3i");
+    let Some(body) = t.strip_suffix('i').or_else(|| t.strip_suffix('j')) else {
+        return t.parse::<f64>().map(|re| Complex64::new(re, 0.0)).map_err(|_| bad());
+    };
+    // The sign that starts the imaginary part: the last + or - not at the start
+    // and not part of an exponent (1e-3).
+    let bytes = body.as_bytes();
+    let split = (1..bytes.len())
+        .rev()
+        .find(|&k| (bytes[k] == b'+' || bytes[k] == b'-') && !matches!(bytes[k - 1], b'e' | b'E'));
+    let (re_text, im_text) = match split {
+        Some(k) => (&body[..k], &body[k..]),
+        None => ("0", body),
+    };
+    let re = re_text.parse::<f64>().map_err(|_| bad())?;
+    let im = match im_text {
+        "" | "+" => 1.0,
+        "-" => -1.0,
+        s => s.parse::<f64>().map_err(|_| bad())?,
+    };
+    Ok(Complex64::new(re, im))
+}
+
+fn parse_poles(text: &str) -> Result<(Complex64, Complex64), CliError> {
+    let parts: Vec<&str> = text.split(',').collect();
+    let [first, second] = parts[..] else {
+        return Err(CliError::Input(format!(
+            "--poles: give exactly two poles separated by a comma, got `{text}`"
+        )));
+    };
+    let parse = |s: &str| parse_complex(s).map_err(|e| CliError::Input(format!("--poles: {e}")));
+    Ok((parse(first)?, parse(second)?))
+}
+
+fn flag_of(field: &str) -> &'static str {
+    match field {
+        "natural_frequency" => "--natural-frequency",
+        "damping_ratio" => "--damping",
+        "poles" => "--poles",
+        _ => "--params",
+    }
+}
+
+fn design_error(e: &DesignError) -> CliError {
+    let flag = flag_of(e.field());
+    match e {
+        DesignError::UnstablePole { pole, .. } => CliError::Input(format!(
+            "{flag}: pole {pole} has positive real part (the design would be unstable); pass \
+             --allow-unstable to accept it"
+        )),
+        DesignError::Params(_) | DesignError::Stability(_) => {
+            CliError::Input(format!("the requested poles give invalid gains: {e}"))
+        }
+        _ => {
+            let text = e.to_string();
+            let prefix = format!("{}: ", e.field());
+            let rest = text.strip_prefix(&prefix).unwrap_or(&text);
+            CliError::Input(format!("{flag}: {rest}"))
+        }
+    }
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let model = load_model(args.params.as_deref())?;
+    let request = match (&args.poles, args.natural_frequency, args.damping) {
+        (Some(text), _, _) => {
+            let (first, second) = parse_poles(text)?;
+            PoleRequest::Poles { first, second }
+        }
+        (None, Some(natural_frequency), Some(damping_ratio)) => PoleRequest::NaturalFrequency {
+            natural_frequency,
+            damping_ratio,
+        },
+        _ => {
+            return Err(CliError::Input(
+                "give --natural-frequency and --damping, or --poles".to_string(),
+            ))
+        }
+    };
+    let options = DesignOptions {
+        allow_unstable: args.allow_unstable,
+    };
+    let design = place_poles(&model, &request, options).map_err(|e| design_error(&e))?;
+    let mut text = serde_json::to_string_pretty(&design)
+        .map_err(|e| CliError::Failure(format!("cannot serialise the design: {e}")))?;
+    text.push('\n');
+    if let Some(path) = &args.write_params {
+        let mut params = serde_json::to_string_pretty(design.model.params())
+            .map_err(|e| CliError::Failure(format!("cannot serialise the parameters: {e}")))?;
+        params.push('\n');
+        std::fs::write(path, params).map_err(|e| {
+            CliError::Failure(format!("--write-params: cannot write {}: {e}", path.display()))
+        })?;
+    }
+    print_stdout(&text)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_complex;
+    use num_complex::Complex64;
+
+    #[test]
+    fn pole_syntax() {
+        let c = |re, im| Complex64::new(re, im);
+        for (text, z) in [
+            ("-2", c(-2.0, 0.0)),
+            ("-2+3i", c(-2.0, 3.0)),
+            ("-2-3i", c(-2.0, -3.0)),
+            ("-2.5e-1-3e2j", c(-0.25, -300.0)),
+            ("3i", c(0.0, 3.0)),
+            ("-i", c(0.0, -1.0)),
+            (" -1+i ", c(-1.0, 1.0)),
+            ("1e-3", c(0.001, 0.0)),
+        ] {
+            assert_eq!(parse_complex(text), Ok(z), "{text}");
+        }
+        for text in ["", "abc", "-2+3", "-2+3k", "1+2i+3i", "--2"] {
+            assert!(parse_complex(text).is_err(), "{text}");
+        }
+    }
+}

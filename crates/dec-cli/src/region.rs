@@ -1,0 +1,136 @@
+//! `dec region`: the stability map over a K_p^a × K_d^a grid, as JSON or CSV,
+//! optionally drawn as SVG.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use dec_stability::{scan_region, GridAxis, RegionError, RegionMap};
+use rayon::prelude::*;
+
+use crate::error::CliError;
+use crate::input::{load_model, print_stdout};
+
+/// Output formats of `dec region`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// One JSON document: axes, boundary lines, band, summary, then per-point arrays.
+    Json,
+    /// One row per point: kp,kd,verdict,spectral_abscissa,lemma1_claims_stable.
+    Csv,
+}
+
+/// Arguments of `dec region`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Parameter file (JSON, SI units); default: the embedded human preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// K_p^a axis, N·m/rad: MIN:MAX:N (N evenly spaced values, both ends included).
+    #[arg(long, value_name = "MIN:MAX:N", allow_hyphen_values = true)]
+    kp: String,
+    /// K_d^a axis, N·m·s/rad: MIN:MAX:N.
+    #[arg(long, value_name = "MIN:MAX:N", allow_hyphen_values = true)]
+    kd: String,
+    /// Output format on stdout.
+    #[arg(long, value_enum, default_value = "json")]
+    format: Format,
+    /// Also draw the map as SVG into this file.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+}
+
+/// Parses `MIN:MAX:N` for the axis named `axis` (`kp` or `kd`).
+pub fn parse_axis(axis: &'static str, text: &str) -> Result<GridAxis, CliError> {
+    let flag = format!("--{axis}");
+    let parts: Vec<&str> = text.split(':').collect();
+    let [min, max, count] = parts[..] else {
+        return Err(CliError::Input(format!(
+            "{flag}: expected MIN:MAX:N, got `{text}`"
+        )));
+    };
+    let number = |s: &str, what: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| CliError::Input(format!("{flag}: {what} `{s}` is not a number")))
+    };
+    let (min, max) = (number(min, "MIN")?, number(max, "MAX")?);
+    let count: usize = count.trim().parse().map_err(|_| {
+        CliError::Input(format!("{flag}: N `{count}` is not a whole number of points"))
+    })?;
+    GridAxis::new(axis, min, max, count).map_err(|e| region_error(&e))
+}
+
+fn region_error(e: &RegionError) -> CliError {
+    match e {
+        RegionError::NonFinite { axis, .. } | RegionError::BadRange { axis, .. } => {
+            let text = e.to_string();
+            let rest = text
+                .strip_prefix(&format!("{axis}: "))
+                .unwrap_or(&text)
+                .to_string();
+            CliError::Input(format!("--{axis}: {rest}"))
+        }
+        RegionError::TooLarge { .. } => CliError::Input(format!("--kp, --kd: {e}")),
+        RegionError::Boundary { .. } => CliError::Failure(e.to_string()),
+    }
+}
+
+/// The CSV text, rows formatted in parallel (a 10⁶-point grid is ~60 MB).
+fn csv(map: &RegionMap) -> String {
+    let kp = map.kp.values();
+    let width = map.kp.count;
+    let rows: Vec<String> = (0..map.kd.count)
+        .into_par_iter()
+        .map(|r| {
+            let kd = map.kd.value(r);
+            let mut out = String::with_capacity(width * 64);
+            // ryu: shortest round-trip digits, several times faster than `{}` on f64.
+            let mut buffer = ryu::Buffer::new();
+            let kd_text = buffer.format(kd).to_string();
+            for (c, &kp_value) in kp.iter().enumerate() {
+                let i = r * width + c;
+                out.push_str(buffer.format(kp_value));
+                out.push(',');
+                out.push_str(&kd_text);
+                out.push(',');
+                out.push_str(map.verdicts()[i].as_str());
+                out.push(',');
+                out.push_str(buffer.format(map.spectral_abscissa()[i]));
+                out.push(',');
+                out.push_str(if map.lemma1_claims_stable()[i] { "true" } else { "false" });
+                out.push('\n');
+            }
+            out
+        })
+        .collect();
+    let mut text = String::from("kp,kd,verdict,spectral_abscissa,lemma1_claims_stable\n");
+    text.reserve(rows.iter().map(String::len).sum());
+    for row in rows {
+        text.push_str(&row);
+    }
+    text
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let kp = parse_axis("kp", &args.kp)?;
+    let kd = parse_axis("kd", &args.kd)?;
+    let model = load_model(args.params.as_deref())?;
+    let map = scan_region(&model, kp, kd).map_err(|e| region_error(&e))?;
+    let text = match args.format {
+        Format::Json => {
+            let mut text = map.to_json();
+            text.push('\n');
+            text
+        }
+        Format::Csv => csv(&map),
+    };
+    if let Some(path) = &args.plot {
+        let svg = crate::plot_region::render(&map)?;
+        std::fs::write(path, svg).map_err(|e| {
+            CliError::Failure(format!("--plot: cannot write {}: {e}", path.display()))
+        })?;
+    }
+    print_stdout(&text)?;
+    Ok(ExitCode::SUCCESS)
+}
