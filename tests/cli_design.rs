@@ -276,7 +276,7 @@ fn robust_human_preset_snapshot() {
     // 0.75·1412.64 - 90·9.81·1.9 - 175 + 1200.
     let worst = v["exact_conditions"]["stiffness"]["worst_margin"].as_f64().unwrap();
     assert!((worst - (0.75 * 1412.64 - 90.0 * 9.81 * 1.9 - 175.0 + 1200.0)).abs() < 1e-9);
-    assert_eq!(v["verdict"], "not_robust");
+    assert_eq!(v["verdict"], "robustly_stable");
     insta::assert_json_snapshot!("robust_human_box", rounded(&v));
 }
 

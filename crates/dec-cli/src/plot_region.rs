@@ -88,25 +88,33 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
         ("unstable: computed grid points", UNSTABLE),
         ("Lemma 1 claims stable, actually unstable", COUNTEREXAMPLE),
     ];
-    for (class, (label, colour)) in classes.iter().enumerate() {
-        let mut cells = Vec::new();
-        for (r, &row) in rows.iter().enumerate() {
-            for (c, &col) in cols.iter().enumerate() {
-                let p = map.point(col, row);
-                let unstable = p.verdict == Verdict::Unstable;
-                let this = match (unstable, p.lemma1_claims_stable) {
-                    (false, _) => 0,
-                    (true, false) => 1,
-                    (true, true) => 2,
-                };
-                if this == class {
-                    cells.push(Rectangle::new(
-                        [(x_edges[c].0, y_edges[r].0), (x_edges[c].1, y_edges[r].1)],
-                        colour.filled(),
-                    ));
-                }
-            }
+    // Class of each sampled cell, then runs of equal class along a row merged
+    // into one rectangle (a 200 × 200 map is a few hundred rectangles, not 40 000).
+    let class_of = |row: usize, col: usize| {
+        let p = map.point(col, row);
+        match (p.verdict == Verdict::Unstable, p.lemma1_claims_stable) {
+            (false, _) => 0,
+            (true, false) => 1,
+            (true, true) => 2,
         }
+    };
+    let mut runs: [Vec<Rectangle<(f64, f64)>>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for (r, &row) in rows.iter().enumerate() {
+        let mut start = 0;
+        while start < cols.len() {
+            let class = class_of(row, cols[start]);
+            let mut end = start;
+            while end + 1 < cols.len() && class_of(row, cols[end + 1]) == class {
+                end += 1;
+            }
+            runs[class].push(Rectangle::new(
+                [(x_edges[start].0, y_edges[r].0), (x_edges[end].1, y_edges[r].1)],
+                classes[class].1.filled(),
+            ));
+            start = end + 1;
+        }
+    }
+    for ((label, colour), cells) in classes.iter().zip(runs) {
         let colour = *colour;
         chart
             .draw_series(cells)?

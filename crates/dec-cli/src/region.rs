@@ -1,6 +1,7 @@
 //! `dec region`: the stability map over a K_p^a × K_d^a grid, as JSON or CSV,
 //! optionally drawn as SVG.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -8,7 +9,7 @@ use dec_stability::{scan_region, GridAxis, RegionError, RegionMap};
 use rayon::prelude::*;
 
 use crate::error::CliError;
-use crate::input::{load_model, print_stdout};
+use crate::input::load_model;
 
 /// Output formats of `dec region`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -75,40 +76,44 @@ fn region_error(e: &RegionError) -> CliError {
     }
 }
 
-/// The CSV text, rows formatted in parallel (a 10⁶-point grid is ~60 MB).
-fn csv(map: &RegionMap) -> String {
-    let kp = map.kp.values();
-    let width = map.kp.count;
-    let rows: Vec<String> = (0..map.kd.count)
-        .into_par_iter()
-        .map(|r| {
-            let kd = map.kd.value(r);
-            let mut out = String::with_capacity(width * 64);
-            // ryu: shortest round-trip digits, several times faster than `{}` on f64.
-            let mut buffer = ryu::Buffer::new();
-            let kd_text = buffer.format(kd).to_string();
-            for (c, &kp_value) in kp.iter().enumerate() {
-                let i = r * width + c;
-                out.push_str(buffer.format(kp_value));
-                out.push(',');
-                out.push_str(&kd_text);
-                out.push(',');
-                out.push_str(map.verdicts()[i].as_str());
-                out.push(',');
-                out.push_str(buffer.format(map.spectral_abscissa()[i]));
-                out.push(',');
-                out.push_str(if map.lemma1_claims_stable()[i] { "true" } else { "false" });
-                out.push('\n');
-            }
-            out
-        })
+/// Writes the CSV, formatting blocks of rows in parallel (a 10⁶-point grid is ~60 MB).
+fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
+    // ryu: shortest round-trip digits, several times faster than `{}` on f64.
+    let kp_text: Vec<String> = map
+        .kp
+        .values()
+        .into_iter()
+        .map(|v| ryu::Buffer::new().format(v).to_string())
         .collect();
-    let mut text = String::from("kp,kd,verdict,spectral_abscissa,lemma1_claims_stable\n");
-    text.reserve(rows.iter().map(String::len).sum());
-    for row in rows {
-        text.push_str(&row);
+    let width = map.kp.count;
+    out.write_all(b"kp,kd,verdict,spectral_abscissa,lemma1_claims_stable\n")?;
+    let rows: Vec<usize> = (0..map.kd.count).collect();
+    for block in rows.chunks(64) {
+        let text: Vec<String> = block
+            .par_iter()
+            .map(|&r| {
+                let mut buffer = ryu::Buffer::new();
+                let kd_text = buffer.format(map.kd.value(r)).to_string();
+                let mut line = String::with_capacity(width * 64);
+                for (c, kp) in kp_text.iter().enumerate() {
+                    let i = r * width + c;
+                    line.push_str(kp);
+                    line.push(',');
+                    line.push_str(&kd_text);
+                    line.push(',');
+                    line.push_str(map.verdicts()[i].as_str());
+                    line.push(',');
+                    line.push_str(buffer.format(map.spectral_abscissa()[i]));
+                    line.push_str(if map.lemma1_claims_stable()[i] { ",true\n" } else { ",false\n" });
+                }
+                line
+            })
+            .collect();
+        for line in text {
+            out.write_all(line.as_bytes())?;
+        }
     }
-    text
+    Ok(())
 }
 
 /// Runs the command.
@@ -117,20 +122,19 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let kd = parse_axis("kd", &args.kd)?;
     let model = load_model(args.params.as_deref())?;
     let map = scan_region(&model, kp, kd).map_err(|e| region_error(&e))?;
-    let text = match args.format {
-        Format::Json => {
-            let mut text = map.to_json();
-            text.push('\n');
-            text
-        }
-        Format::Csv => csv(&map),
-    };
     if let Some(path) = &args.plot {
         let svg = crate::plot_region::render(&map)?;
         std::fs::write(path, svg).map_err(|e| {
             CliError::Failure(format!("--plot: cannot write {}: {e}", path.display()))
         })?;
     }
-    print_stdout(&text)?;
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
+    match args.format {
+        Format::Json => map.write_json(&mut out).and_then(|()| out.write_all(b"\n")),
+        Format::Csv => write_csv(&map, &mut out),
+    }
+    .and_then(|()| out.flush())
+    .map_err(|e| CliError::Failure(format!("cannot write output: {e}")))?;
     Ok(ExitCode::SUCCESS)
 }

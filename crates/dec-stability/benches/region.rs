@@ -22,6 +22,15 @@ fn region_1000x1000(c: &mut Criterion) {
             serde_json::to_vec(&map).expect("json").len()
         })
     });
+    group.bench_function("scan_and_parallel_json_1000x1000", |b| {
+        b.iter(|| {
+            let mut sink = std::io::sink();
+            scan_region(&model, kp, kd)
+                .expect("scan")
+                .write_json(&mut sink)
+                .expect("write")
+        })
+    });
     group.finish();
 }
 

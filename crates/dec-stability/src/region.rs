@@ -507,10 +507,15 @@ impl RegionMap {
     }
 }
 
+/// Rows formatted per parallel block: enough to keep both cores busy, small
+/// enough that the text in flight stays a few MB.
+const ROWS_PER_BLOCK: usize = 64;
+
 impl RegionMap {
-    /// The same bytes as `serde_json::to_string(&map)`, with the per-point rows
-    /// serialised in parallel (a 1000 × 1000 map is about 32 MB of JSON, and
-    /// formatting it on one thread takes longer than the scan).
+    /// Writes the same bytes as `serde_json::to_writer(out, &map)`, formatting
+    /// the per-point rows in parallel blocks and streaming them out (a
+    /// 1000 × 1000 map is about 32 MB of JSON; formatting it on one thread
+    /// takes several times longer than the scan).
     ///
     /// ```
     /// use dec_model::Model;
@@ -518,10 +523,12 @@ impl RegionMap {
     ///
     /// let map = scan_region(&Model::human(), GridAxis::new("kp", -2000.0, 0.0, 5)?,
     ///     GridAxis::new("kd", -100.0, 0.0, 3)?)?;
-    /// assert_eq!(map.to_json(), serde_json::to_string(&map).unwrap());
+    /// let mut bytes = Vec::new();
+    /// map.write_json(&mut bytes)?;
+    /// assert_eq!(bytes, serde_json::to_vec(&map)?);
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
-    pub fn to_json(&self) -> String {
+    pub fn write_json<W: std::io::Write>(&self, out: &mut W) -> std::io::Result<()> {
         #[derive(Serialize)]
         struct Head<'a> {
             kp: &'a GridAxis,
@@ -532,21 +539,27 @@ impl RegionMap {
             counterexample_band: &'a Option<CounterexampleBand>,
             summary: &'a RegionSummary,
         }
-        fn rows<T: Serialize + Sync>(out: &mut String, name: &str, data: &[T], width: usize) {
-            let parts: Vec<String> = data
-                .par_chunks(width.max(1))
-                .map(|row| serde_json::to_string(row).unwrap_or_default())
-                .collect();
-            out.push_str(",\"");
-            out.push_str(name);
-            out.push_str("\":[");
-            for (k, part) in parts.iter().enumerate() {
-                if k > 0 {
-                    out.push(',');
+        fn rows<T: Serialize + Sync, W: std::io::Write>(
+            out: &mut W,
+            name: &str,
+            data: &[T],
+            width: usize,
+        ) -> std::io::Result<()> {
+            write!(out, ",\"{name}\":[")?;
+            let width = width.max(1);
+            for (b, block) in data.chunks(width * ROWS_PER_BLOCK).enumerate() {
+                let text: Vec<Vec<u8>> = block
+                    .par_chunks(width)
+                    .map(|row| serde_json::to_vec(row).map_err(std::io::Error::other))
+                    .collect::<Result<_, _>>()?;
+                for (k, row) in text.iter().enumerate() {
+                    if b > 0 || k > 0 {
+                        out.write_all(b",")?;
+                    }
+                    out.write_all(row)?;
                 }
-                out.push_str(part);
             }
-            out.push(']');
+            out.write_all(b"]")
         }
         let head = Head {
             kp: &self.kp,
@@ -557,16 +570,14 @@ impl RegionMap {
             counterexample_band: &self.counterexample_band,
             summary: &self.summary,
         };
-        // Serialising plain f64, bool and unit-variant enums cannot fail.
-        let mut out = serde_json::to_string(&head).unwrap_or_default();
-        out.pop(); // the closing brace
-        out.reserve(self.verdicts.len() * 40);
+        let mut head = serde_json::to_vec(&head).map_err(std::io::Error::other)?;
+        head.pop(); // the closing brace: the per-point arrays follow
+        out.write_all(&head)?;
         let width = self.kp.count;
-        rows(&mut out, "verdict", &self.verdicts, width);
-        rows(&mut out, "spectral_abscissa", &self.spectral_abscissa, width);
-        rows(&mut out, "lemma1_claims_stable", &self.lemma1_claims_stable, width);
-        out.push('}');
-        out
+        rows(out, "verdict", &self.verdicts, width)?;
+        rows(out, "spectral_abscissa", &self.spectral_abscissa, width)?;
+        rows(out, "lemma1_claims_stable", &self.lemma1_claims_stable, width)?;
+        out.write_all(b"}")
     }
 }
 
@@ -765,14 +776,17 @@ mod tests {
     #[test]
     fn parallel_json_is_byte_identical_to_serde() {
         let model = Model::human();
+        // 151 rows: several parallel blocks of ROWS_PER_BLOCK, the last one partial.
         let map = scan_region(
             &model,
             GridAxis::new("kp", -3000.0, 0.0, 61).unwrap(),
-            GridAxis::new("kd", -40.0, -38.0, 51).unwrap(),
+            GridAxis::new("kd", -40.0, -38.0, 151).unwrap(),
         )
         .unwrap();
         assert!(map.summary.lemma1_counterexample_points > 0);
-        assert_eq!(map.to_json(), serde_json::to_string(&map).unwrap());
+        let mut bytes = Vec::new();
+        map.write_json(&mut bytes).unwrap();
+        assert_eq!(bytes, serde_json::to_vec(&map).unwrap());
     }
 
     #[test]
