@@ -18,7 +18,10 @@ use dec::stability::{
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plant = Model::human();
-    println!("plant: human preset; the leak pole -c_L = {} 1/s is fixed", -plant.params().sensory.leak_rate);
+    println!(
+        "plant: human preset; the leak pole -c_L = {} 1/s is fixed",
+        -plant.params().sensory.leak_rate
+    );
     println!();
     println!("   ω (rad/s)     ζ   K_p^a (N·m/rad)  K_d^a (N·m·s/rad)  Lemma 1  exact  verdict            placement error");
     let mut chosen = None;
@@ -40,7 +43,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             // Design rule for this walk-through: the fastest candidate with ζ = 0.7
             // whose |K_p^a| stays below 1500 N·m/rad (an actuator limit, say).
-            if damping_ratio == 0.7 && design.gains.kp.abs() < 1500.0 && design.exact_conditions.reduced_matrix_stable {
+            if damping_ratio == 0.7
+                && design.gains.kp.abs() < 1500.0
+                && design.exact_conditions.reduced_matrix_stable
+            {
                 chosen = Some(design);
             }
         }
@@ -66,7 +72,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // ±10 % on mass, centre-of-mass height and inertia; K_G stays the controller's number.
     let p = plant.params();
-    let pm10 = |x: f64| Some(Interval { min: 0.9 * x, max: 1.1 * x });
+    let pm10 = |x: f64| {
+        Some(Interval {
+            min: 0.9 * x,
+            max: 1.1 * x,
+        })
+    };
     let uncertainty = Uncertainty {
         body: BodyUncertainty {
             mass: pm10(p.body.mass),
@@ -78,7 +89,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let robust = check_robustness(&chosen.model, &uncertainty)?;
     println!();
-    println!("robustness over ±10 % body parameters ({} vertices): {:?}", robust.vertex_count, robust.verdict);
+    println!(
+        "robustness over ±10 % body parameters ({} vertices): {:?}",
+        robust.vertex_count, robust.verdict
+    );
     println!("  {}", robust.verdict_reason);
     let worst = robust.exact_conditions.stiffness;
     println!(

@@ -19,7 +19,14 @@ fn dec_binary() -> &'static Path {
     BIN.get_or_init(|| {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
         let out = Command::new(cargo)
-            .args(["build", "-p", "dec-cli", "--bin", "dec", "--message-format=json"])
+            .args([
+                "build",
+                "-p",
+                "dec-cli",
+                "--bin",
+                "dec",
+                "--message-format=json",
+            ])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .expect("cargo can be run");
@@ -62,7 +69,10 @@ fn bad_input(args: &[&str], needle: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "dec {args:?}: {stderr}");
     assert!(out.stdout.is_empty(), "dec {args:?} printed to stdout");
-    assert!(stderr.contains(needle), "dec {args:?}: `{stderr}` lacks `{needle}`");
+    assert!(
+        stderr.contains(needle),
+        "dec {args:?}: `{stderr}` lacks `{needle}`"
+    );
 }
 
 /// Rounds to 12 significant digits, and sets |x| < 1e-12 to 0: faer's
@@ -89,7 +99,11 @@ fn round_text(s: &str) -> String {
         token.clear();
     };
     for ch in s.chars() {
-        if ch.is_ascii_digit() || ch == '.' || (ch == 'e' && !token.is_empty()) || ((ch == '-' || ch == '+') && token.ends_with('e')) {
+        if ch.is_ascii_digit()
+            || ch == '.'
+            || (ch == 'e' && !token.is_empty())
+            || ((ch == '-' || ch == '+') && token.ends_with('e'))
+        {
             token.push(ch);
         } else {
             flush(&mut token, &mut out);
@@ -140,8 +154,8 @@ fn design_human_preset_snapshot() {
 fn design_reproduces_the_kd_minus_39_counterexample() {
     // The dominant pair of K_p^a = -1200, K_d^a = -39: λ² - a2 λ - (a1 + a3) with
     // a2 = 0.32/71.55 and -(a1 + a3) = 760.162/71.55.
-    let a2 = 0.32 / 71.55;
-    let q0 = 760.162 / 71.55;
+    let a2: f64 = 0.32 / 71.55;
+    let q0: f64 = 760.162 / 71.55;
     let re = a2 / 2.0;
     let im = (q0 - re * re).sqrt();
     let poles = format!("{re}+{im}i,{re}-{im}i");
@@ -172,23 +186,56 @@ fn design_writes_a_parameter_file_that_dec_stability_accepts() {
         .map(|e| (e["re"].as_f64().unwrap(), e["im"].as_f64().unwrap()))
         .collect();
     for pole in [-1.0, -4.0] {
-        assert!(eig.iter().any(|&(re, im)| (re - pole).abs() < 1e-10 && im.abs() < 1e-10), "{eig:?}");
+        assert!(
+            eig.iter()
+                .any(|&(re, im)| (re - pole).abs() < 1e-10 && im.abs() < 1e-10),
+            "{eig:?}"
+        );
     }
 }
 
 #[test]
 fn design_rejects_bad_requests() {
-    bad_input(&["design", "--natural-frequency", "0", "--damping", "0.7"], "--natural-frequency");
-    bad_input(&["design", "--natural-frequency", "2", "--damping", "-0.2"], "--damping");
-    bad_input(&["design", "--natural-frequency", "nan", "--damping", "0.2"], "--natural-frequency");
+    bad_input(
+        &["design", "--natural-frequency", "0", "--damping", "0.7"],
+        "--natural-frequency",
+    );
+    bad_input(
+        &["design", "--natural-frequency", "2", "--damping", "-0.2"],
+        "--damping",
+    );
+    bad_input(
+        &["design", "--natural-frequency", "nan", "--damping", "0.2"],
+        "--natural-frequency",
+    );
     bad_input(&["design", "--poles", "-1+2i,-1+2i"], "--poles");
     bad_input(&["design", "--poles", "-1+2i"], "--poles");
     bad_input(&["design", "--poles", "-1,abc"], "--poles");
     bad_input(&["design", "--poles", "2,-1"], "--allow-unstable");
     bad_input(&["design", "--natural-frequency", "2"], "--damping");
     bad_input(&["design"], "--natural-frequency");
-    bad_input(&["design", "--poles", "-1,-2", "--natural-frequency", "2", "--damping", "1"], "--poles");
-    bad_input(&["design", "--params", "/nonexistent/p.json", "--poles", "-1,-2"], "/nonexistent/p.json");
+    bad_input(
+        &[
+            "design",
+            "--poles",
+            "-1,-2",
+            "--natural-frequency",
+            "2",
+            "--damping",
+            "1",
+        ],
+        "--poles",
+    );
+    bad_input(
+        &[
+            "design",
+            "--params",
+            "/nonexistent/p.json",
+            "--poles",
+            "-1,-2",
+        ],
+        "/nonexistent/p.json",
+    );
 }
 
 #[test]
@@ -213,40 +260,76 @@ fn region_json_has_the_band_and_agrees_with_dec_stability() {
         .map(|e| e["re"].as_f64().unwrap())
         .fold(f64::NEG_INFINITY, f64::max);
     let abscissa = v["spectral_abscissa"][10][18].as_f64().unwrap();
-    assert!((abscissa - faer_max).abs() < 1e-12, "{abscissa} vs {faer_max}");
-    assert!(v["summary"]["lemma1_counterexample_points"].as_u64().unwrap() > 0);
+    assert!(
+        (abscissa - faer_max).abs() < 1e-12,
+        "{abscissa} vs {faer_max}"
+    );
+    assert!(
+        v["summary"]["lemma1_counterexample_points"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
 }
 
 #[test]
 fn region_csv_matches_json_and_plot_is_deterministic() {
     let j = json_ok(&["region", "--kp", "-2000:0:5", "--kd", "-100:0:4"]);
-    let out = dec(&["region", "--kp", "-2000:0:5", "--kd", "-100:0:4", "--format", "csv"]);
+    let out = dec(&[
+        "region",
+        "--kp",
+        "-2000:0:5",
+        "--kd",
+        "-100:0:4",
+        "--format",
+        "csv",
+    ]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "kp,kd,verdict,spectral_abscissa,lemma1_claims_stable");
+    assert_eq!(
+        lines[0],
+        "kp,kd,verdict,spectral_abscissa,lemma1_claims_stable"
+    );
     assert_eq!(lines.len(), 1 + 20);
     for (k, line) in lines[1..].iter().enumerate() {
         let f: Vec<&str> = line.split(',').collect();
         let (r, c) = (k / 5, k % 5);
-        assert_eq!(f[0].parse::<f64>().unwrap(), j["kp_values"][c].as_f64().unwrap());
-        assert_eq!(f[1].parse::<f64>().unwrap(), j["kd_values"][r].as_f64().unwrap());
+        assert_eq!(
+            serde_json::from_str::<f64>(f[0]).unwrap(),
+            j["kp_values"][c].as_f64().unwrap()
+        );
+        assert_eq!(
+            serde_json::from_str::<f64>(f[1]).unwrap(),
+            j["kd_values"][r].as_f64().unwrap()
+        );
         assert_eq!(f[2], j["verdict"][r][c].as_str().unwrap());
-        assert_eq!(f[3].parse::<f64>().unwrap(), j["spectral_abscissa"][r][c].as_f64().unwrap());
+        // The same parser on both sides: serde_json's default float parsing is not
+        // correctly rounded, so equal digits must go through it both times.
+        let csv_value: f64 = serde_json::from_str(f[3]).unwrap();
+        assert_eq!(csv_value, j["spectral_abscissa"][r][c].as_f64().unwrap());
         assert_eq!(f[4], j["lemma1_claims_stable"][r][c].to_string());
     }
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("a.svg"), dir.path().join("b.svg"));
     for path in [&a, &b] {
         let out = dec(&[
-            "region", "--kp", "-3000:0:120", "--kd", "-60:-20:90", "--plot", path.to_str().unwrap(),
+            "region",
+            "--kp",
+            "-3000:0:120",
+            "--kd",
+            "-60:-20:90",
+            "--plot",
+            path.to_str().unwrap(),
         ]);
         assert!(out.status.success());
     }
     let svg_a = std::fs::read(&a).unwrap();
     assert_eq!(svg_a, std::fs::read(&b).unwrap());
     let svg = String::from_utf8(svg_a).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("K_p^a") && svg.contains("counterexample band"));
+    assert!(
+        svg.starts_with("<svg") && svg.contains("K_p^a") && svg.contains("counterexample band")
+    );
 }
 
 #[test]
@@ -256,8 +339,16 @@ fn region_rejects_bad_axes() {
     bad_input(&["region", "--kp", "-3000:0:10", "--kd", "0:-1:2"], "--kd");
     bad_input(&["region", "--kp", "-3000:0:10", "--kd", "0:inf:2"], "--kd");
     bad_input(&["region", "--kp", "-3000:0:0", "--kd", "-1:0:2"], "--kp");
-    bad_input(&["region", "--kp", "0:1:100000", "--kd", "0:1:100000"], "limit");
-    bad_input(&["region", "--kp", "0:1:2", "--kd", "0:1:2", "--format", "xml"], "--format");
+    bad_input(
+        &["region", "--kp", "0:1:100000", "--kd", "0:1:100000"],
+        "limit",
+    );
+    bad_input(
+        &[
+            "region", "--kp", "0:1:2", "--kd", "0:1:2", "--format", "xml",
+        ],
+        "--format",
+    );
 }
 
 const HUMAN_BOX: &str = r#"{
@@ -271,10 +362,13 @@ const HUMAN_BOX: &str = r#"{
 fn robust_human_preset_snapshot() {
     let u = write_temp(HUMAN_BOX);
     let v = json_ok(&["robust", "--uncertainty", u.path().to_str().unwrap()]);
-    assert_eq!(v["vertex_count"], 256);
+    // Seven parameters vary (gravity does not): 2^7 vertices.
+    assert_eq!(v["vertex_count"], 128);
     // Hand check of the stiffness worst case: K_G = 0.75·m₀gh₀, m = 90, h = 1.9, K_p^p = 175:
     // 0.75·1412.64 - 90·9.81·1.9 - 175 + 1200.
-    let worst = v["exact_conditions"]["stiffness"]["worst_margin"].as_f64().unwrap();
+    let worst = v["exact_conditions"]["stiffness"]["worst_margin"]
+        .as_f64()
+        .unwrap();
     assert!((worst - (0.75 * 1412.64 - 90.0 * 9.81 * 1.9 - 175.0 + 1200.0)).abs() < 1e-9);
     assert_eq!(v["verdict"], "robustly_stable");
     insta::assert_json_snapshot!("robust_human_box", rounded(&v));
@@ -285,7 +379,11 @@ fn robust_counterexample_snapshot() {
     let params = counterexample_params();
     let u = write_temp(r#"{"body": {"mass": [75, 85]}, "passive": {"damping": [39.1, 39.5]}}"#);
     let v = json_ok(&[
-        "robust", "--params", params.path().to_str().unwrap(), "--uncertainty", u.path().to_str().unwrap(),
+        "robust",
+        "--params",
+        params.path().to_str().unwrap(),
+        "--uncertainty",
+        u.path().to_str().unwrap(),
     ]);
     assert_eq!(v["verdict"], "not_robust");
     assert_eq!(v["lemma1"]["claims_stable_on_box"], true);
@@ -298,13 +396,25 @@ fn robust_rejects_bad_files() {
         (r#"{"body": {"mass": [90, 70]}}"#, "body.mass"),
         (r#"{"body": {"mass": 80}}"#, "body.mass"),
         (r#"{"body": {"height": [1, 2]}}"#, "height"),
-        (r#"{"sensory": {"leak_rate": [-1, 1]}}"#, "sensory.leak_rate"),
-        (r#"{"gravity_compensation": {"gain": [1, 2], "fraction": [0.5, 0.6]}}"#, "gravity_compensation"),
+        (
+            r#"{"sensory": {"leak_rate": [-1, 1]}}"#,
+            "sensory.leak_rate",
+        ),
+        (
+            r#"{"gravity_compensation": {"gain": [1, 2], "fraction": [0.5, 0.6]}}"#,
+            "gravity_compensation",
+        ),
         ("{", "."),
     ] {
         let u = write_temp(text);
-        bad_input(&["robust", "--uncertainty", u.path().to_str().unwrap()], needle);
+        bad_input(
+            &["robust", "--uncertainty", u.path().to_str().unwrap()],
+            needle,
+        );
     }
-    bad_input(&["robust", "--uncertainty", "/nonexistent/u.json"], "/nonexistent/u.json");
+    bad_input(
+        &["robust", "--uncertainty", "/nonexistent/u.json"],
+        "/nonexistent/u.json",
+    );
     bad_input(&["robust"], "--uncertainty");
 }

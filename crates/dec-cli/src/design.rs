@@ -17,14 +17,29 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// Natural frequency ω of the dominant pair, rad/s (> 0); needs --damping.
-    #[arg(long, value_name = "W", requires = "damping", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "W",
+        requires = "damping",
+        allow_negative_numbers = true
+    )]
     natural_frequency: Option<f64>,
     /// Damping ratio ζ of the dominant pair (dimensionless).
-    #[arg(long, value_name = "Z", requires = "natural_frequency", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "Z",
+        requires = "natural_frequency",
+        allow_negative_numbers = true
+    )]
     damping: Option<f64>,
     /// Two poles in 1/s, comma-separated: two real numbers (`-1,-4`) or a
     /// conjugate pair (`-2+3i,-2-3i`; `j` works for `i`).
-    #[arg(long, value_name = "P1,P2", allow_hyphen_values = true, conflicts_with = "natural_frequency")]
+    #[arg(
+        long,
+        value_name = "P1,P2",
+        allow_hyphen_values = true,
+        conflicts_with = "natural_frequency"
+    )]
     poles: Option<String>,
     /// Accept poles with positive real part.
     #[arg(long)]
@@ -39,7 +54,10 @@ pub fn parse_complex(text: &str) -> Result<Complex64, String> {
     let t = text.trim();
     let bad = || format!("`{text}` is not a number like -2, -2+3i or -2-3i");
     let Some(body) = t.strip_suffix('i').or_else(|| t.strip_suffix('j')) else {
-        return t.parse::<f64>().map(|re| Complex64::new(re, 0.0)).map_err(|_| bad());
+        return t
+            .parse::<f64>()
+            .map(|re| Complex64::new(re, 0.0))
+            .map_err(|_| bad());
     };
     // The sign that starts the imaginary part: the last + or - not at the start
     // and not part of an exponent (1e-3).
@@ -129,7 +147,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             .map_err(|e| CliError::Failure(format!("cannot serialise the parameters: {e}")))?;
         params.push('\n');
         std::fs::write(path, params).map_err(|e| {
-            CliError::Failure(format!("--write-params: cannot write {}: {e}", path.display()))
+            CliError::Failure(format!(
+                "--write-params: cannot write {}: {e}",
+                path.display()
+            ))
         })?;
     }
     print_stdout(&text)?;

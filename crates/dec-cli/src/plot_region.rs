@@ -54,7 +54,10 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
     let root = SVGBackend::with_string(svg, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption("DEC stability region over the active gains", ("sans-serif", 22))
+        .caption(
+            "DEC stability region over the active gains",
+            ("sans-serif", 22),
+        )
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(70)
@@ -71,16 +74,25 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
     // Cells: each sampled point covers the rectangle half-way to its sampled neighbours.
     let cols = sample(map.kp.count);
     let rows = sample(map.kd.count);
-    let edges = |idx: &[usize], value: &dyn Fn(usize) -> f64, lo: f64, hi: f64| -> Vec<(f64, f64)> {
-        (0..idx.len())
-            .map(|k| {
-                let v = value(idx[k]);
-                let left = if k == 0 { lo } else { (value(idx[k - 1]) + v) / 2.0 };
-                let right = if k + 1 == idx.len() { hi } else { (v + value(idx[k + 1])) / 2.0 };
-                (left, right)
-            })
-            .collect()
-    };
+    let edges =
+        |idx: &[usize], value: &dyn Fn(usize) -> f64, lo: f64, hi: f64| -> Vec<(f64, f64)> {
+            (0..idx.len())
+                .map(|k| {
+                    let v = value(idx[k]);
+                    let left = if k == 0 {
+                        lo
+                    } else {
+                        (value(idx[k - 1]) + v) / 2.0
+                    };
+                    let right = if k + 1 == idx.len() {
+                        hi
+                    } else {
+                        (v + value(idx[k + 1])) / 2.0
+                    };
+                    (left, right)
+                })
+                .collect()
+        };
     let x_edges = edges(&cols, &|i| map.kp.value(i), x0, x1);
     let y_edges = edges(&rows, &|i| map.kd.value(i), y0, y1);
     let classes: [(&str, RGBColor); 3] = [
@@ -108,7 +120,10 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
                 end += 1;
             }
             runs[class].push(Rectangle::new(
-                [(x_edges[start].0, y_edges[r].0), (x_edges[end].1, y_edges[r].1)],
+                [
+                    (x_edges[start].0, y_edges[r].0),
+                    (x_edges[end].1, y_edges[r].1),
+                ],
                 classes[class].1.filled(),
             ));
             start = end + 1;
@@ -164,7 +179,9 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
         if first {
             series
                 .label("exact boundaries: K_d^a = -K_d^p, K_p^a = K_G - m g h - K_p^p")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2))
+                });
             first = false;
         }
     }
@@ -180,11 +197,14 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
     }
     let mut first = true;
     for segment in lemma {
-        let series = chart.draw_series(DashedLineSeries::new(segment, 8, 5, LEMMA1.stroke_width(2)))?;
+        let series =
+            chart.draw_series(DashedLineSeries::new(segment, 8, 5, LEMMA1.stroke_width(2)))?;
         if first {
             series
                 .label("Lemma 1 lines (ineq1), (ineq2)")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], LEMMA1.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], LEMMA1.stroke_width(2))
+                });
             first = false;
         }
     }

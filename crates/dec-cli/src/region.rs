@@ -56,7 +56,9 @@ pub fn parse_axis(axis: &'static str, text: &str) -> Result<GridAxis, CliError> 
     };
     let (min, max) = (number(min, "MIN")?, number(max, "MAX")?);
     let count: usize = count.trim().parse().map_err(|_| {
-        CliError::Input(format!("{flag}: N `{count}` is not a whole number of points"))
+        CliError::Input(format!(
+            "{flag}: N `{count}` is not a whole number of points"
+        ))
     })?;
     GridAxis::new(axis, min, max, count).map_err(|e| region_error(&e))
 }
@@ -104,7 +106,11 @@ fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
                     line.push_str(map.verdicts()[i].as_str());
                     line.push(',');
                     line.push_str(buffer.format(map.spectral_abscissa()[i]));
-                    line.push_str(if map.lemma1_claims_stable()[i] { ",true\n" } else { ",false\n" });
+                    line.push_str(if map.lemma1_claims_stable()[i] {
+                        ",true\n"
+                    } else {
+                        ",false\n"
+                    });
                 }
                 line
             })

@@ -3,7 +3,7 @@
 //! Target (issue 5): under 0.1 s for the whole process, output included; this
 //! benchmark measures the library part (closed forms, rayon over rows).
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use dec_model::Model;
 use dec_stability::{scan_region, GridAxis};
 
@@ -34,5 +34,10 @@ fn region_1000x1000(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, region_1000x1000);
+// criterion_group! expands to an undocumented public function.
+#[allow(missing_docs)]
+mod group {
+    criterion::criterion_group!(benches, super::region_1000x1000);
+}
+use group::benches;
 criterion_main!(benches);

@@ -289,7 +289,9 @@ impl Plant {
         } else {
             None
         };
-        let lemma1 = kd < self.ineq1_rhs && kp + kd * self.leak_rate < self.ineq2_rhs && kp < self.stiffness_rhs;
+        let lemma1 = kd < self.ineq1_rhs
+            && kp + kd * self.leak_rate < self.ineq2_rhs
+            && kp < self.stiffness_rhs;
         (verdict, abscissa, lemma1)
     }
 }
@@ -316,7 +318,7 @@ pub fn boundaries(model: &Model) -> (Boundaries, Option<CounterexampleBand>) {
         lemma1_kp_intercept: plant.ineq2_rhs,
         lemma1_kp_slope: -c_l,
     };
-    let band = (plant.ineq1_rhs > plant.damping_rhs).then(|| CounterexampleBand {
+    let band = (plant.ineq1_rhs > plant.damping_rhs).then_some(CounterexampleBand {
         kd_min: plant.damping_rhs,
         kd_max: plant.ineq1_rhs,
         kp_max_at_kd_min: plant.ineq2_rhs - c_l * plant.damping_rhs,
@@ -576,7 +578,12 @@ impl RegionMap {
         let width = self.kp.count;
         rows(out, "verdict", &self.verdicts, width)?;
         rows(out, "spectral_abscissa", &self.spectral_abscissa, width)?;
-        rows(out, "lemma1_claims_stable", &self.lemma1_claims_stable, width)?;
+        rows(
+            out,
+            "lemma1_claims_stable",
+            &self.lemma1_claims_stable,
+            width,
+        )?;
         out.write_all(b"}")
     }
 }
@@ -654,7 +661,10 @@ mod tests {
             .map(|(i, _)| i)
             .unwrap();
         values.remove(zero);
-        values.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
+        values
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     fn plant_strategy() -> impl Strategy<Value = Model> {

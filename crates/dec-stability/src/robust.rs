@@ -437,8 +437,9 @@ fn parameter_box(
         (Some(_), Some(_)) => {
             return Err(RobustError::Interval {
                 field: "gravity_compensation",
-                message: "give at most one of `gain` (N·m/rad) or `fraction` (of the nominal m·g·h)"
-                    .to_string(),
+                message:
+                    "give at most one of `gain` (N·m/rad) or `fraction` (of the nominal m·g·h)"
+                        .to_string(),
             })
         }
         (Some(g), None) => Some(check_interval("gravity_compensation.gain", g, None)?),
@@ -453,7 +454,10 @@ fn parameter_box(
         (None, None) => None,
     };
     let intervals: [Option<Interval>; PARAMETER_COUNT] = [
-        u.body.mass.map(|i| check_interval("body.mass", i, positive)).transpose()?,
+        u.body
+            .mass
+            .map(|i| check_interval("body.mass", i, positive))
+            .transpose()?,
         u.body
             .com_height
             .map(|i| check_interval("body.com_height", i, positive))
@@ -686,23 +690,25 @@ mod tests {
             prop::option::of(interval(0.5, 1.0)),
             prop::option::of(interval(0.001, 1.0)),
         )
-            .prop_map(|(mass, com_height, inertia, gravity, kpp, kdp, frac, leak)| Uncertainty {
-                body: BodyUncertainty {
-                    mass,
-                    com_height,
-                    inertia,
-                    gravity,
+            .prop_map(
+                |(mass, com_height, inertia, gravity, kpp, kdp, frac, leak)| Uncertainty {
+                    body: BodyUncertainty {
+                        mass,
+                        com_height,
+                        inertia,
+                        gravity,
+                    },
+                    passive: PassiveUncertainty {
+                        stiffness: kpp,
+                        damping: kdp,
+                    },
+                    gravity_compensation: GravityCompensationUncertainty {
+                        gain: None,
+                        fraction: frac,
+                    },
+                    sensory: SensoryUncertainty { leak_rate: leak },
                 },
-                passive: PassiveUncertainty {
-                    stiffness: kpp,
-                    damping: kdp,
-                },
-                gravity_compensation: GravityCompensationUncertainty {
-                    gain: None,
-                    fraction: frac,
-                },
-                sensory: SensoryUncertainty { leak_rate: leak },
-            })
+            )
     }
 
     proptest! {
@@ -791,7 +797,10 @@ mod tests {
         // The damping margin -K_d^p - K_d^a = 39 - K_d^p is smallest at K_d^p = 39.2.
         assert_eq!(r.exact_conditions.damping.vertex.damping, 39.2);
         assert!((r.exact_conditions.damping.worst_margin - (-0.2)).abs() < 1e-12);
-        assert_eq!(r.exact_conditions.damping.verdict_at_vertex, Verdict::Unstable);
+        assert_eq!(
+            r.exact_conditions.damping.verdict_at_vertex,
+            Verdict::Unstable
+        );
         assert!(r.warnings.iter().any(|w| w.contains("Lemma 1 holds")));
     }
 
@@ -816,7 +825,10 @@ mod tests {
         for (text, field) in [
             (r#"{"body": {"mass": [90, 70]}}"#, "body.mass"),
             (r#"{"body": {"inertia": [0, 70]}}"#, "body.inertia"),
-            (r#"{"sensory": {"leak_rate": [-0.1, 0.2]}}"#, "sensory.leak_rate"),
+            (
+                r#"{"sensory": {"leak_rate": [-0.1, 0.2]}}"#,
+                "sensory.leak_rate",
+            ),
             (
                 r#"{"gravity_compensation": {"gain": [1, 2], "fraction": [0.1, 0.2]}}"#,
                 "gravity_compensation",
