@@ -21,6 +21,7 @@ const STABLE: RGBColor = RGBColor(196, 230, 196);
 const UNSTABLE: RGBColor = RGBColor(244, 204, 204);
 const COUNTEREXAMPLE: RGBColor = RGBColor(255, 160, 40);
 const LEMMA1: RGBColor = RGBColor(30, 80, 200);
+const BAND_EDGE: RGBColor = RGBColor(150, 70, 0);
 
 /// The indices of at most MAX_CELLS evenly spread samples of 0..count.
 fn sample(count: usize) -> Vec<usize> {
@@ -153,6 +154,8 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
                 (x0, b1),
             ];
             let width = band.kd_max - band.kd_min;
+            let mut outline = polygon.clone();
+            outline.push(polygon[0]);
             chart
                 .draw_series(std::iter::once(Polygon::new(polygon, COUNTEREXAMPLE.mix(0.85).filled())))?
                 .label(format!(
@@ -161,6 +164,11 @@ fn draw(map: &RegionMap, svg: &mut String) -> Result<(), Box<dyn std::error::Err
                 .legend(|(x, y)| {
                     Rectangle::new([(x, y - 3), (x + 16, y + 3)], COUNTEREXAMPLE.mix(0.85).filled())
                 });
+            // The closed-form edge, so the computed cells can be compared with it.
+            chart.draw_series(std::iter::once(PathElement::new(
+                outline,
+                BAND_EDGE.stroke_width(1),
+            )))?;
         }
     }
 
