@@ -10,9 +10,9 @@
 //! a1 + a3 = (K_p^p + m g h - K_G + K_p^a)/J_B = -m_s/J_B (see [`crate::design`]).
 //! Every grid point therefore costs one quadratic: its roots and -c_L are the
 //! three non-zero eigenvalues, the spectral abscissa is their largest real part,
-//! and the verdict follows from the signs of c_L, m_d and m_s. Points exactly on
-//! a boundary (a margin exactly 0, or c_L = 0), where the verdict depends on
-//! multiplicities, are handed to the full numerical [`analyse`].
+//! and the verdict follows from the signs of m_d and m_s. Points exactly on a
+//! boundary (a margin exactly 0), where the verdict depends on multiplicities,
+//! are handed to the full numerical [`analyse`].
 
 use dec_model::Model;
 use rayon::prelude::*;
@@ -283,8 +283,12 @@ impl Plant {
         let abscissa = r1.re.max(r2.re).max(-self.leak_rate);
         let verdict = if damping_margin < 0.0 || stiffness_margin < 0.0 {
             Some(Verdict::Unstable)
-        } else if damping_margin > 0.0 && stiffness_margin > 0.0 && self.leak_rate > 0.0 {
-            // Three simple eigenvalues in the open left half-plane and a simple 0.
+        } else if damping_margin > 0.0 && stiffness_margin > 0.0 {
+            // c_L > 0: three eigenvalues in the open left half-plane and a simple 0.
+            // c_L = 0 (validation excludes c_L < 0): 0 is double, and semisimple,
+            // because with b = 0 the rows of A are e2, (a1, a2, a3, a4), e2, 0, and
+            // a1 + a3 = -m_s/J_B ≠ 0 makes the rank 2. Deciding this here keeps a
+            // c_L = 0 scan from sending every point to the full analysis.
             Some(Verdict::LyapunovStable)
         } else {
             None
@@ -797,6 +801,25 @@ mod tests {
         let mut bytes = Vec::new();
         map.write_json(&mut bytes).unwrap();
         assert_eq!(bytes, serde_json::to_vec(&map).unwrap());
+    }
+
+    #[test]
+    fn zero_leak_rate_is_decided_in_closed_form_and_agrees_with_analyse() {
+        let mut params = Params::human();
+        params.sensory.leak_rate = 0.0;
+        let model = Model::new(params).unwrap();
+        let map = scan_region(
+            &model,
+            GridAxis::new("kp", -3000.0, 500.0, 8).unwrap(),
+            GridAxis::new("kd", -1000.0, 50.0, 7).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(map.summary.boundary_points, 0);
+        for p in map.points() {
+            let report = analyse(&with_gains(&model, p.kp, p.kd)).unwrap();
+            assert_eq!(p.verdict, report.verdict, "K_p^a {} K_d^a {}", p.kp, p.kd);
+        }
+        assert!(map.summary.stable_points > 0 && map.summary.unstable_points > 0);
     }
 
     #[test]

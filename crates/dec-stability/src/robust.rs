@@ -601,7 +601,7 @@ pub fn check_robustness(model: &Model, u: &Uncertainty) -> Result<RobustnessRepo
             (
                 RobustVerdict::NotRobust,
                 format!(
-                    "the {name} condition fails at a vertex of the box (margin {})",
+                    "the {name} condition fails at a vertex of the box (margin {:?})",
                     w.worst_margin
                 ),
             )
