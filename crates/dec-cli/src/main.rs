@@ -5,9 +5,13 @@
 //! `unstable`; 2 bad input (arguments, files, parameters), with one message on
 //! stderr and nothing on stdout; 3 an output or numerical failure.
 
+mod design;
 mod error;
 mod input;
+mod plot_region;
+mod region;
 mod reproduce;
+mod robust;
 mod simulate;
 mod stability;
 
@@ -31,6 +35,12 @@ enum Command {
     Simulate(simulate::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
+    /// Active gains that place the dominant pair of eigenvalues (natural frequency and damping, or two poles).
+    Design(design::Args),
+    /// Stability map over a K_p^a × K_d^a grid: verdicts, spectral abscissa, Lemma 1, boundary lines.
+    Region(region::Args),
+    /// Worst-case stability margins over a box of uncertain parameters.
+    Robust(robust::Args),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +56,9 @@ fn main() -> ExitCode {
         Command::Stability(args) => stability::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Design(args) => design::run(&args),
+        Command::Region(args) => region::run(&args),
+        Command::Robust(args) => robust::run(&args),
     };
     match outcome {
         Ok(code) => code,
