@@ -7,6 +7,8 @@
 
 mod error;
 mod input;
+pub mod plot;
+mod plot_nonlinearity;
 mod stability;
 
 use std::process::ExitCode;
@@ -25,6 +27,8 @@ struct Cli {
 enum Command {
     /// Eigenvalues, Lemma 1 and the exact stability conditions, as one JSON report.
     Stability(stability::Args),
+    /// The input nonlinearities f(u) and g(u) with the dead band marked, as an SVG plot.
+    PlotNonlinearity(plot_nonlinearity::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +42,7 @@ fn main() -> ExitCode {
     };
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
+        Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
     };
     match outcome {
         Ok(code) => code,

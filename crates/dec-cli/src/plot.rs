@@ -1,0 +1,549 @@
+//! SVG plots for every command that offers `--plot FILE.svg`.
+//!
+//! One module, three figures: a simulation (α_BS, α̂_BS and α_FS against time, as in the
+//! paper's condition figures), an amplitude sweep (gain against tilt amplitude on log axes,
+//! the paper's last figure) and the nonlinearities f(u) and g(u).
+//!
+//! Rendering uses `plotters` with only its SVG backend and its built-in text layout, so no
+//! system font library is needed. The output is a pure function of the input (no clock, no
+//! randomness, no hash-map order), so the same input gives the same bytes and the plots are
+//! snapshot-tested.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::error::CliError;
+
+/// Canvas size of every plot, in SVG pixels.
+const SIZE: (u32, u32) = (960, 600);
+/// Font family written into the SVG; viewers pick their own sans-serif face.
+const FONT: &str = "sans-serif";
+/// At most this many points per curve are written (see [`envelope`]).
+pub const MAX_POINTS_PER_CURVE: usize = 4000;
+
+const BODY_SWAY: RGBColor = RGBColor(31, 119, 180);
+const ESTIMATE: RGBColor = RGBColor(255, 127, 14);
+const TILT: RGBColor = RGBColor(44, 160, 44);
+const MARKER: RGBColor = RGBColor(110, 110, 110);
+const DESCRIBING: RGBColor = RGBColor(214, 39, 40);
+
+/// The sampled run a simulation plot shows. All slices have the same length.
+#[derive(Debug, Clone, Copy)]
+pub struct SimulationSeries<'a> {
+    /// Title naming the scenario, e.g. `"Condition 3: u = 0.1 cos(10 t)"`.
+    pub title: &'a str,
+    /// Sample times t in s, increasing.
+    pub time: &'a [f64],
+    /// Body sway α_BS (state x1) in rad.
+    pub body_sway: &'a [f64],
+    /// Body-sway estimate α̂_BS (state x3) in rad.
+    pub body_sway_estimate: &'a [f64],
+    /// Support-surface tilt α_FS (state x4) in rad.
+    pub tilt: &'a [f64],
+}
+
+/// One point of an amplitude sweep, as the sweep plot draws it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepPoint {
+    /// Tilt amplitude A in rad (> 0; the x axis is logarithmic).
+    pub tilt_amplitude: f64,
+    /// Exact gain on the periodic orbit (peak-to-peak α_BS / peak-to-peak α_FS).
+    pub gain: f64,
+    /// Gain predicted by the describing function of the dead band.
+    pub gain_describing_function: f64,
+}
+
+/// What a sweep plot shows besides its points.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepAnnotations {
+    /// Tilt frequency ω in rad/s (shown in the title).
+    pub frequency: f64,
+    /// Dead band θ in rad/s; the plot marks the threshold amplitude A = θ/ω.
+    pub dead_band: f64,
+    /// The linear (θ = 0) gain |H(jω)|, drawn as the large-amplitude asymptote, if known.
+    pub linear_gain: Option<f64>,
+}
+
+/// The simulation figure: α_BS, α̂_BS and α_FS against time, axis labels with units, a
+/// legend and `series.title` as the title. Curves longer than [`MAX_POINTS_PER_CURVE`] are
+/// reduced to their min/max envelope per pixel column, which looks the same.
+pub fn simulation_svg(series: &SimulationSeries<'_>) -> Result<String, CliError> {
+    let n = series.time.len();
+    if n < 2
+        || series.body_sway.len() != n
+        || series.body_sway_estimate.len() != n
+        || series.tilt.len() != n
+    {
+        return Err(CliError::Failure(format!(
+            "cannot plot: need at least two samples and equal lengths (t: {n}, alpha_bs: {}, alpha_bs_hat: {}, alpha_fs: {})",
+            series.body_sway.len(),
+            series.body_sway_estimate.len(),
+            series.tilt.len()
+        )));
+    }
+    let curves = [
+        ("α_BS (body sway)", series.body_sway, BODY_SWAY, false),
+        (
+            "α̂_BS (body-sway estimate)",
+            series.body_sway_estimate,
+            ESTIMATE,
+            true,
+        ),
+        ("α_FS (support tilt)", series.tilt, TILT, false),
+    ];
+    let (t0, t1) = (series.time[0], series.time[n - 1]);
+    let (lo, hi) = padded_range(curves.iter().flat_map(|c| c.1.iter().copied()));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(series.title, (FONT, 26))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(t0..t1, lo..hi)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("time t (s)")
+            .y_desc("angle (rad)")
+            .axis_desc_style((FONT, 18))
+            .label_style((FONT, 15))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.12))
+            .draw()
+            .map_err(plot_error)?;
+        for (label, values, color, dashed) in curves {
+            let points = envelope(series.time, values, MAX_POINTS_PER_CURVE);
+            let style = color.stroke_width(2);
+            if dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(points, 9, 6, style))
+                    .map_err(plot_error)?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 10, y)], color.stroke_width(2))
+                    });
+            } else {
+                chart
+                    .draw_series(LineSeries::new(points, style))
+                    .map_err(plot_error)?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            }
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}
+
+/// The sweep figure (the paper's gain figure): gain against tilt amplitude, both axes
+/// logarithmic; the exact gain as a line with markers, the describing-function gain dashed,
+/// the threshold A = θ/ω as a vertical line and the linear gain |H(jω)| as a dotted
+/// horizontal asymptote.
+pub fn sweep_svg(points: &[SweepPoint], notes: &SweepAnnotations) -> Result<String, CliError> {
+    if points.is_empty() {
+        return Err(CliError::Failure("cannot plot an empty sweep".into()));
+    }
+    let amplitudes = points.iter().map(|p| p.tilt_amplitude);
+    let (a_min, a_max) = (
+        amplitudes.clone().fold(f64::INFINITY, f64::min),
+        amplitudes.fold(f64::NEG_INFINITY, f64::max),
+    );
+    let threshold = notes.dead_band / notes.frequency;
+    let gains = points
+        .iter()
+        .flat_map(|p| [p.gain, p.gain_describing_function])
+        .chain(notes.linear_gain)
+        .filter(|g| g.is_finite() && *g > 0.0);
+    let (g_min, g_max) = gains.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), g| {
+        (lo.min(g), hi.max(g))
+    });
+    if !(a_min > 0.0 && a_max.is_finite() && g_min.is_finite()) {
+        return Err(CliError::Failure(
+            "cannot plot: amplitudes and gains must be positive and finite on log axes".into(),
+        ));
+    }
+    // Half a decade of room on each side so the end markers are not clipped.
+    let x_range = (a_min / 1.6)..(a_max * 1.6);
+    let y_range = (g_min / 1.6)..(g_max * 1.6);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let title = format!(
+            "Support-tilt to body-sway gain, ω = {} rad/s",
+            short(notes.frequency)
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FONT, 26))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_range.clone().log_scale(), y_range.clone().log_scale())
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("tilt amplitude A (rad)")
+            .y_desc("gain: peak-to-peak α_BS / peak-to-peak α_FS")
+            .axis_desc_style((FONT, 18))
+            .label_style((FONT, 15))
+            .x_label_formatter(&|v| short(*v))
+            .y_label_formatter(&|v| short(*v))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.12))
+            .draw()
+            .map_err(plot_error)?;
+        if let Some(linear) = notes.linear_gain.filter(|g| *g > 0.0 && g.is_finite()) {
+            chart
+                .draw_series(DottedLineSeries::new(
+                    [(x_range.start, linear), (x_range.end, linear)],
+                    0,
+                    6,
+                    |c| Circle::new(c, 1, MARKER.filled()),
+                ))
+                .map_err(plot_error)?
+                .label(format!("linear gain |H(jω)| (θ = 0): {}", short(linear)))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], MARKER));
+        }
+        if threshold > x_range.start && threshold < x_range.end {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(threshold, y_range.start), (threshold, y_range.end)],
+                    8,
+                    6,
+                    MARKER.stroke_width(2),
+                ))
+                .map_err(plot_error)?
+                .label(format!("threshold A = θ/ω = {} rad", short(threshold)))
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], MARKER.stroke_width(2))
+                });
+        }
+        let describing: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| (p.tilt_amplitude, p.gain_describing_function))
+            .filter(|p| p.1 > 0.0 && p.1.is_finite())
+            .collect();
+        chart
+            .draw_series(DashedLineSeries::new(
+                describing,
+                9,
+                6,
+                DESCRIBING.stroke_width(2),
+            ))
+            .map_err(plot_error)?
+            .label("describing function (first harmonic)")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 10, y)], DESCRIBING.stroke_width(2))
+            });
+        let exact: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| (p.tilt_amplitude, p.gain))
+            .filter(|p| p.1 > 0.0 && p.1.is_finite())
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                exact.iter().copied(),
+                BODY_SWAY.stroke_width(2),
+            ))
+            .map_err(plot_error)?
+            .label("exact (periodic orbit)")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], BODY_SWAY.stroke_width(2))
+            });
+        chart
+            .draw_series(exact.iter().map(|&p| Circle::new(p, 4, BODY_SWAY.filled())))
+            .map_err(plot_error)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}
+
+/// The nonlinearities of the reduced model against the tilt speed u: g(u) = ρ(u) - u in
+/// rad/s (top panel) and f(u) = (K_d^a g(u) - K_d^p u) / J_B in rad/s² (bottom panel),
+/// with the dead band ±θ marked. `samples` holds (u, f(u), g(u)) in increasing u.
+pub fn nonlinearity_svg(samples: &[(f64, f64, f64)], dead_band: f64) -> Result<String, CliError> {
+    if samples.len() < 2 {
+        return Err(CliError::Failure(
+            "cannot plot fewer than two samples".into(),
+        ));
+    }
+    let (u0, u1) = (samples[0].0, samples[samples.len() - 1].0);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let root = root
+            .titled(
+                &format!(
+                    "Input nonlinearities of the DEC model, θ = {} rad/s",
+                    short(dead_band)
+                ),
+                (FONT, 26),
+            )
+            .map_err(plot_error)?;
+        let panels = root.split_evenly((2, 1));
+        let g_values: Vec<(f64, f64)> = samples.iter().map(|s| (s.0, s.2)).collect();
+        let f_values: Vec<(f64, f64)> = samples.iter().map(|s| (s.0, s.1)).collect();
+        function_panel(
+            &panels[0],
+            (u0, u1),
+            &g_values,
+            dead_band,
+            "g(u) = ρ(u) − u",
+            "g (rad/s)",
+            BODY_SWAY,
+            SeriesLabelPosition::LowerLeft,
+        )?;
+        function_panel(
+            &panels[1],
+            (u0, u1),
+            &f_values,
+            dead_band,
+            "f(u) = (K_d^a g(u) − K_d^p u) / J_B",
+            "f (rad/s²)",
+            DESCRIBING,
+            SeriesLabelPosition::LowerRight,
+        )?;
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}
+
+/// One panel of the nonlinearity figure: a function of u with ±θ marked.
+fn function_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    (u0, u1): (f64, f64),
+    values: &[(f64, f64)],
+    dead_band: f64,
+    label: &str,
+    y_desc: &str,
+    color: RGBColor,
+    legend_at: SeriesLabelPosition,
+) -> Result<(), CliError> {
+    let (lo, hi) = padded_range(values.iter().map(|p| p.1));
+    let mut chart = ChartBuilder::on(area)
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(80)
+        .build_cartesian_2d(u0..u1, lo..hi)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("tilt speed u = dα_FS/dt (rad/s)")
+        .y_desc(y_desc)
+        .axis_desc_style((FONT, 17))
+        .label_style((FONT, 14))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.12))
+        .draw()
+        .map_err(plot_error)?;
+    if dead_band > 0.0 {
+        for (i, edge) in [-dead_band, dead_band].into_iter().enumerate() {
+            let series = chart
+                .draw_series(DashedLineSeries::new(
+                    [(edge, lo), (edge, hi)],
+                    8,
+                    6,
+                    MARKER.stroke_width(2),
+                ))
+                .map_err(plot_error)?;
+            if i == 0 {
+                series.label("dead band u = ±θ").legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], MARKER.stroke_width(2))
+                });
+            }
+        }
+    }
+    chart
+        .draw_series(LineSeries::new(
+            values.iter().copied(),
+            color.stroke_width(3),
+        ))
+        .map_err(plot_error)?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+    draw_legend(&mut chart, legend_at)
+}
+
+/// Writes an SVG document to `path`, naming the file on failure. The plot is written to a
+/// temporary file in the same directory and renamed into place, so a failed write never
+/// leaves a half-written plot behind.
+pub fn write_svg(path: &Path, svg: &str) -> Result<(), CliError> {
+    let fail =
+        |e: std::io::Error| CliError::Failure(format!("cannot write plot {}: {e}", path.display()));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| CliError::Input(format!("--plot {}: not a file name", path.display())))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    std::fs::write(&tmp, svg).map_err(fail)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(e)
+    })
+}
+
+/// Reduces a long curve to at most about `max_points` points by keeping, in each of
+/// `max_points / 2` consecutive buckets, its minimum and maximum in time order. At plot
+/// resolution this is indistinguishable from the full curve (every extreme survives), and it
+/// keeps an SVG of a million-step run small.
+pub fn envelope(time: &[f64], values: &[f64], max_points: usize) -> Vec<(f64, f64)> {
+    let n = time.len().min(values.len());
+    let buckets = (max_points / 2).max(1);
+    if n <= max_points {
+        return (0..n).map(|i| (time[i], values[i])).collect();
+    }
+    let mut out = Vec::with_capacity(2 * buckets + 1);
+    for b in 0..buckets {
+        let start = b * n / buckets;
+        let end = ((b + 1) * n / buckets).max(start + 1);
+        let (mut i_min, mut i_max) = (start, start);
+        for i in start..end {
+            if values[i] < values[i_min] {
+                i_min = i;
+            }
+            if values[i] > values[i_max] {
+                i_max = i;
+            }
+        }
+        let (first, second) = if i_min <= i_max {
+            (i_min, i_max)
+        } else {
+            (i_max, i_min)
+        };
+        out.push((time[first], values[first]));
+        if second != first {
+            out.push((time[second], values[second]));
+        }
+    }
+    out
+}
+
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), CliError>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .draw()
+        .map_err(plot_error)
+}
+
+/// The range of finite values with 5 % room on each side (a unit range if they are all equal).
+fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    if span <= f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
+        let pad = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
+        return (lo - pad, hi + pad);
+    }
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// A compact label: at most 4 significant digits, exponent form outside [1e-3, 1e4).
+fn short(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e4).contains(&a) {
+        let s = format!("{v:.3e}");
+        // "1.000e-4" -> "1e-4"
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let m = m.trim_end_matches('0').trim_end_matches('.');
+                format!("{m}e{e}")
+            }
+            None => s,
+        }
+    } else {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    }
+}
+
+fn plot_error<E: std::fmt::Display>(e: E) -> CliError {
+    CliError::Failure(format!("cannot draw plot: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_labels_are_compact() {
+        assert_eq!(short(1e-4), "1e-4");
+        assert_eq!(short(0.00028), "2.8e-4");
+        assert_eq!(short(0.01), "0.01");
+        assert_eq!(short(0.036429), "0.03643");
+        assert_eq!(short(10.0), "10");
+        assert_eq!(short(1.0), "1");
+        assert_eq!(short(-0.5), "-0.5");
+    }
+
+    #[test]
+    fn envelope_keeps_every_extreme() {
+        let time: Vec<f64> = (0..100_000).map(|i| i as f64 * 1e-3).collect();
+        let values: Vec<f64> = time
+            .iter()
+            .map(|t| (7.0 * t).sin() + (t * 0.3).cos())
+            .collect();
+        let reduced = envelope(&time, &values, 1000);
+        assert!(reduced.len() <= 1001, "{}", reduced.len());
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(reduced.iter().any(|p| p.1 == max));
+        assert!(reduced.iter().any(|p| p.1 == min));
+        assert!(
+            reduced.windows(2).all(|w| w[0].0 < w[1].0),
+            "time order kept"
+        );
+        // Short curves pass through untouched.
+        assert_eq!(envelope(&time[..10], &values[..10], 1000).len(), 10);
+    }
+
+    #[test]
+    fn simulation_plot_rejects_mismatched_lengths() {
+        let t = [0.0, 1.0];
+        let series = SimulationSeries {
+            title: "x",
+            time: &t,
+            body_sway: &t,
+            body_sway_estimate: &t[..1],
+            tilt: &t,
+        };
+        assert!(simulation_svg(&series).is_err());
+    }
+}
