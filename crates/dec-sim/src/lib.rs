@@ -30,15 +30,29 @@
 
 mod error;
 mod exp_table;
+mod harmonic;
 mod input;
 mod kinks;
+mod periodic;
 mod propagator;
 mod quadrature;
 mod scenario;
 mod simulation;
+mod sweep;
 
 pub use error::SimError;
+pub use harmonic::{
+    dead_band_describing_function, describing_function_gain, linear_gain, tilt_to_sway_response,
+};
 pub use input::Input;
+pub use periodic::{
+    check_subsystem_stable, slowest_decay_rate, Extremum, PeriodicError, PeriodicOrbit,
+    SinusoidalTilt, MAX_SCALED_PERIOD_STEP, MAX_STEPS_PER_PERIOD, MIN_STEPS_PER_PERIOD,
+};
 pub use propagator::{Propagator, MAX_SCALED_STEP};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};
+pub use sweep::{
+    simulated_sway_peak_to_peak, sweep, sweep_point, sweep_summary, Sweep, SweepMethod, SweepPoint,
+    MAX_SIMULATE_STEPS, SETTLE_TOLERANCE, SIMULATE_STEPS_PER_PERIOD,
+};

@@ -1,0 +1,224 @@
+//! The amplitude sweep of the paper's gain figure: the support-tilt to body-sway gain
+//! against the tilt amplitude A at a fixed frequency ω, exact and by describing function.
+//!
+//! Two methods give the exact gain:
+//! - [`SweepMethod::Periodic`] solves for the periodic orbit directly ([`PeriodicOrbit`]).
+//! - [`SweepMethod::Simulate`] runs a plain simulation from rest and measures the last
+//!   period, so users can check the first method with the ordinary propagator run. Settling
+//!   rule: the transient decays at least like e^{-σ t} with σ = -max Re λ(A₃₃) (the slowest
+//!   mode, about c_L), so the run lasts ⌈ln(1/[`SETTLE_TOLERANCE`]) / (σ T)⌉ periods before
+//!   the measured one, leaving the transient below 1e-9 of its initial size (about 1,660 s
+//!   of model time for the human preset). The extrema are read off the samples of the last
+//!   period by a parabola through each local extreme sample and its two neighbours (error
+//!   O(dt³) in time, far below 1e-6 of the gain at [`SIMULATE_STEPS_PER_PERIOD`]).
+
+use serde::Serialize;
+
+use dec_model::Model;
+
+use crate::harmonic::{dead_band_describing_function, describing_function_gain, linear_gain};
+use crate::periodic::{
+    check_subsystem_stable, slowest_decay_rate, PeriodicError, PeriodicOrbit, SinusoidalTilt,
+};
+use crate::propagator::Propagator;
+use crate::simulation::Simulation;
+
+/// Relative size the transient must fall to before [`SweepMethod::Simulate`] measures.
+pub const SETTLE_TOLERANCE: f64 = 1e-9;
+
+/// Steps per period of the plain run of [`SweepMethod::Simulate`].
+pub const SIMULATE_STEPS_PER_PERIOD: usize = 1000;
+
+/// Most steps one [`SweepMethod::Simulate`] run may take (a slow mode or slow tilt would
+/// otherwise run for hours).
+pub const MAX_SIMULATE_STEPS: u64 = 200_000_000;
+
+/// How the exact gain is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepMethod {
+    /// The fixed point of the period map ([`PeriodicOrbit`]); milliseconds per sweep.
+    Periodic,
+    /// A plain run from rest until the transient has settled (see the module docs).
+    Simulate,
+}
+
+/// One amplitude of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SweepPoint {
+    /// A, the tilt amplitude in rad.
+    pub tilt_amplitude: f64,
+    /// A ω, the amplitude of the tilt speed u in rad/s.
+    pub speed_amplitude: f64,
+    /// Peak-to-peak α_BS / peak-to-peak α_FS on the steady state.
+    pub gain: f64,
+    /// The first-harmonic prediction |H_N(jω)| with N = N(A ω).
+    pub gain_describing_function: f64,
+    /// N(A ω), the dead band's describing function (0 while |u| never leaves the band).
+    pub describing_function: f64,
+    /// max α_BS - min α_BS on the steady state, rad.
+    pub sway_peak_to_peak: f64,
+}
+
+/// A whole sweep at one frequency.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sweep {
+    /// ω in rad/s.
+    pub frequency: f64,
+    /// θ in rad/s.
+    pub dead_band: f64,
+    /// θ/ω in rad: below this tilt amplitude |u| never leaves the dead band.
+    pub threshold_amplitude: f64,
+    /// |H_1(jω)|, the gain without dead band: the large-amplitude asymptote.
+    pub linear_gain: f64,
+    /// The method of the exact gains.
+    pub method: SweepMethod,
+    /// One entry per amplitude, in the order asked.
+    pub points: Vec<SweepPoint>,
+}
+
+/// The sweep point for one tilt amplitude.
+pub fn sweep_point(
+    model: &Model,
+    frequency: f64,
+    tilt_amplitude: f64,
+    method: SweepMethod,
+) -> Result<SweepPoint, PeriodicError> {
+    let tilt = SinusoidalTilt {
+        amplitude: tilt_amplitude,
+        frequency,
+    };
+    let sway_peak_to_peak = match method {
+        SweepMethod::Periodic => PeriodicOrbit::new(model, tilt)?.sway_peak_to_peak(),
+        SweepMethod::Simulate => simulated_sway_peak_to_peak(model, tilt)?,
+    };
+    let dead_band = model.params().sensory.dead_band;
+    Ok(SweepPoint {
+        tilt_amplitude,
+        speed_amplitude: tilt.speed_amplitude(),
+        gain: sway_peak_to_peak / (2.0 * tilt_amplitude),
+        gain_describing_function: describing_function_gain(model, tilt_amplitude, frequency),
+        describing_function: dead_band_describing_function(tilt.speed_amplitude(), dead_band),
+        sway_peak_to_peak,
+    })
+}
+
+/// The sweep over `amplitudes` (rad) at `frequency` (rad/s), one point after the other.
+/// (The `dec` CLI maps [`sweep_point`] over the amplitudes in parallel instead.)
+pub fn sweep(
+    model: &Model,
+    frequency: f64,
+    amplitudes: &[f64],
+    method: SweepMethod,
+) -> Result<Sweep, PeriodicError> {
+    let points = amplitudes
+        .iter()
+        .map(|&a| sweep_point(model, frequency, a, method))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(sweep_summary(model, frequency, method, points))
+}
+
+/// Wraps computed points with the sweep's frequency-level facts (threshold, asymptote).
+pub fn sweep_summary(
+    model: &Model,
+    frequency: f64,
+    method: SweepMethod,
+    points: Vec<SweepPoint>,
+) -> Sweep {
+    let dead_band = model.params().sensory.dead_band;
+    Sweep {
+        frequency,
+        dead_band,
+        threshold_amplitude: dead_band / frequency,
+        linear_gain: linear_gain(model, frequency),
+        method,
+        points,
+    }
+}
+
+/// max α_BS - min α_BS over the last period of a plain run from rest that has settled by
+/// the rule in the module docs.
+pub fn simulated_sway_peak_to_peak(
+    model: &Model,
+    tilt: SinusoidalTilt,
+) -> Result<f64, PeriodicError> {
+    // Validates the tilt and the stability exactly as the periodic method does.
+    if !(tilt.amplitude.is_finite() && tilt.amplitude > 0.0) {
+        return Err(PeriodicError::Amplitude(tilt.amplitude));
+    }
+    if !(tilt.frequency.is_finite() && tilt.frequency > 0.0) {
+        return Err(PeriodicError::Frequency(tilt.frequency));
+    }
+    check_subsystem_stable(model)?;
+    let decay = slowest_decay_rate(model);
+    let period = tilt.period();
+    let settle_periods = ((1.0 / SETTLE_TOLERANCE).ln() / (decay * period)).ceil();
+    let steps_per_period = SIMULATE_STEPS_PER_PERIOD as u64;
+    let total = (settle_periods + 1.0) * steps_per_period as f64;
+    if total.is_nan() || total > MAX_SIMULATE_STEPS as f64 {
+        return Err(PeriodicError::Steps(total));
+    }
+    let total = total as u64;
+    let propagator = Propagator::new(model, period / SIMULATE_STEPS_PER_PERIOD as f64)?;
+    let input = tilt.input();
+    let mut run = Simulation::new(&propagator, &input, nalgebra::Vector4::zeros(), 0.0, total)?;
+    let measure_from = total - steps_per_period;
+    // The last period plus one sample on each side, so every extreme has two neighbours.
+    let mut window = Vec::with_capacity(SIMULATE_STEPS_PER_PERIOD + 3);
+    for (k, row) in run.by_ref().enumerate() {
+        if k as u64 + 1 >= measure_from {
+            window.push(row.state[0]);
+        }
+    }
+    Ok(peak_to_peak_by_parabolas(&window))
+}
+
+/// max - min of a sampled smooth curve, each local extreme sample replaced by the vertex of
+/// the parabola through it and its two neighbours.
+fn peak_to_peak_by_parabolas(samples: &[f64]) -> f64 {
+    let mut max = f64::NEG_INFINITY;
+    let mut min = f64::INFINITY;
+    for w in samples.windows(3) {
+        let (l, c, r) = (w[0], w[1], w[2]);
+        let is_max = c >= l && c >= r;
+        let is_min = c <= l && c <= r;
+        if !(is_max || is_min) {
+            continue;
+        }
+        let curvature = l - 2.0 * c + r;
+        let vertex = if curvature != 0.0 {
+            let offset = 0.5 * (l - r) / curvature;
+            c - 0.25 * (l - r) * offset
+        } else {
+            c
+        };
+        if is_max {
+            max = max.max(vertex);
+        }
+        if is_min {
+            min = min.min(vertex);
+        }
+    }
+    max - min
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parabola_vertex_is_exact_for_a_parabola() {
+        let samples: Vec<f64> = (0..7)
+            .map(|i| {
+                let t = i as f64 * 0.1;
+                -(t - 0.33) * (t - 0.33) + 1.0
+            })
+            .chain((0..7).map(|i| {
+                let t = i as f64 * 0.1;
+                (t - 0.27) * (t - 0.27) - 2.0
+            }))
+            .collect();
+        let p2p = peak_to_peak_by_parabolas(&samples);
+        assert!((p2p - 3.0).abs() < 1e-12, "{p2p}");
+    }
+}
