@@ -10,6 +10,7 @@ mod input;
 pub mod plot;
 mod plot_nonlinearity;
 mod stability;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -29,6 +30,9 @@ enum Command {
     Stability(stability::Args),
     /// The input nonlinearities f(u) and g(u) with the dead band marked, as an SVG plot.
     PlotNonlinearity(plot_nonlinearity::Args),
+    /// Support-tilt to body-sway gain against tilt amplitude (exact periodic orbit and
+    /// describing function), as JSON or CSV, optionally plotted.
+    Sweep(sweep::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +47,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
     };
     match outcome {
         Ok(code) => code,

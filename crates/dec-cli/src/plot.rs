@@ -184,7 +184,13 @@ pub fn sweep_svg(points: &[SweepPoint], notes: &SweepAnnotations) -> Result<Stri
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(80)
-            .build_cartesian_2d(x_range.clone().log_scale(), y_range.clone().log_scale())
+            .build_cartesian_2d(
+                x_range.clone().log_scale(),
+                y_range
+                    .clone()
+                    .log_scale()
+                    .with_key_points(log_ticks(y_range.start, y_range.end)),
+            )
             .map_err(plot_error)?;
         chart
             .configure_mesh()
@@ -449,6 +455,23 @@ where
         .map_err(plot_error)
 }
 
+/// Tick values 1, 2 and 5 times each power of ten inside [lo, hi] (lo > 0): a log axis
+/// spanning two decades or less needs more labels than one per decade to be read.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut ticks = Vec::new();
+    let mut decade = 10f64.powi(lo.log10().floor() as i32);
+    while decade <= hi {
+        for m in [1.0, 2.0, 5.0] {
+            let v = m * decade;
+            if v >= lo && v <= hi {
+                ticks.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    ticks
+}
+
 /// The range of finite values with 5 % room on each side (a unit range if they are all equal).
 fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
@@ -532,6 +555,35 @@ mod tests {
         );
         // Short curves pass through untouched.
         assert_eq!(envelope(&time[..10], &values[..10], 1000).len(), 10);
+    }
+
+    /// The paper's Condition 3 (20 s, dt = 1 ms: 20,001 samples, drawn as an envelope),
+    /// snapshotted byte for byte: the SVG is a pure function of its input.
+    #[test]
+    fn condition3_simulation_plot_snapshot() {
+        let model = dec_model::Model::human();
+        let scenario = dec_sim::Scenario::condition3();
+        let propagator = scenario.propagator(&model).expect("valid scenario");
+        let run = scenario
+            .simulation(&propagator, 1_000_000)
+            .expect("valid scenario");
+        let (mut t, mut sway, mut estimate, mut tilt) = (vec![], vec![], vec![], vec![]);
+        for row in run {
+            t.push(row.t);
+            sway.push(row.state[0]);
+            estimate.push(row.state[2]);
+            tilt.push(row.state[3]);
+        }
+        let series = SimulationSeries {
+            title: "Condition 3: x0 = 0, u = 0.1 cos(10 t)",
+            time: &t,
+            body_sway: &sway,
+            body_sway_estimate: &estimate,
+            tilt: &tilt,
+        };
+        let svg = simulation_svg(&series).expect("drawn");
+        assert_eq!(svg, simulation_svg(&series).expect("drawn"), "deterministic");
+        insta::assert_snapshot!("condition3_simulation", svg);
     }
 
     #[test]

@@ -1,0 +1,292 @@
+//! `dec sweep`: the support-tilt to body-sway gain against tilt amplitude (the paper's gain
+//! figure), exact and by describing function, as JSON or CSV, optionally plotted.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::ValueEnum;
+use dec_model::Model;
+use dec_sim::{sweep_point, sweep_summary, PeriodicError, Sweep, SweepMethod, SweepPoint};
+use rayon::prelude::*;
+
+use crate::error::CliError;
+use crate::input::{load_model, print_stdout};
+use crate::plot::{self, SweepAnnotations};
+
+/// Most amplitudes one sweep accepts.
+const MAX_AMPLITUDES: usize = 100_000;
+
+/// Arguments of `dec sweep`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Parameter file (JSON, SI units); default: the embedded human preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Tilt frequency ω in rad/s: α_FS(t) = A sin(ω t), u = A ω cos(ω t).
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    frequency: f64,
+    /// Tilt amplitudes A in rad: a list `A1,A2,...` or `logspace:LO:HI:N` (N values from LO
+    /// to HI, evenly spaced in log A; the paper's figure is `logspace:1e-4:1:17`).
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    amplitudes: String,
+    /// How the exact gain is found: `periodic` solves for the periodic orbit directly;
+    /// `simulate` runs from rest until the transient has decayed (slow; for checking).
+    #[arg(long, value_enum, default_value_t = Method::Periodic)]
+    method: Method,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    format: Format,
+    /// Also write the gain plot (SVG) to this file.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Method {
+    /// Fixed point of the period map (milliseconds).
+    Periodic,
+    /// Plain simulation from rest with a settling rule (seconds per amplitude).
+    Simulate,
+}
+
+/// `--format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    /// `{"frequency": W, ..., "points": [...]}`.
+    Json,
+    /// One row per amplitude with a header.
+    Csv,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let frequency = args.frequency;
+    if !(frequency.is_finite() && frequency > 0.0) {
+        return Err(CliError::Input(format!(
+            "--frequency {frequency}: must be a positive finite angular frequency in rad/s"
+        )));
+    }
+    let amplitudes = parse_amplitudes(&args.amplitudes)?;
+    let model = load_model(args.params.as_deref())?;
+    let method = match args.method {
+        Method::Periodic => SweepMethod::Periodic,
+        Method::Simulate => SweepMethod::Simulate,
+    };
+    let points = compute(&model, frequency, &amplitudes, method)
+        .map_err(|e| describe_error(e, args, frequency))?;
+    let result = sweep_summary(&model, frequency, method, points);
+    let text = match args.format {
+        Format::Json => {
+            let mut text = serde_json::to_string_pretty(&result)
+                .map_err(|e| CliError::Failure(format!("cannot serialise the sweep: {e}")))?;
+            text.push('\n');
+            text
+        }
+        Format::Csv => csv(&result),
+    };
+    if let Some(path) = &args.plot {
+        plot::write_svg(path, &sweep_plot(&result)?)?;
+    }
+    print_stdout(&text)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The sweep figure of a computed sweep, [`plot::sweep_svg`] with its threshold and
+/// asymptote.
+pub fn sweep_plot(result: &Sweep) -> Result<String, CliError> {
+    let points: Vec<plot::SweepPoint> = result
+        .points
+        .iter()
+        .map(|p| plot::SweepPoint {
+            tilt_amplitude: p.tilt_amplitude,
+            gain: p.gain,
+            gain_describing_function: p.gain_describing_function,
+        })
+        .collect();
+    plot::sweep_svg(
+        &points,
+        &SweepAnnotations {
+            frequency: result.frequency,
+            dead_band: result.dead_band,
+            linear_gain: Some(result.linear_gain),
+        },
+    )
+}
+
+/// The points in the order asked. The periodic method is serial (about 0.3 ms a point, less
+/// than waking a thread pool); the simulate method runs the amplitudes in parallel, with a
+/// progress bar when stderr is a terminal (never in pipes, logs or tests).
+fn compute(
+    model: &Model,
+    frequency: f64,
+    amplitudes: &[f64],
+    method: SweepMethod,
+) -> Result<Vec<SweepPoint>, PeriodicError> {
+    match method {
+        SweepMethod::Periodic => amplitudes
+            .iter()
+            .map(|&a| sweep_point(model, frequency, a, method))
+            .collect(),
+        SweepMethod::Simulate => {
+            let bar = if std::io::stderr().is_terminal() {
+                let bar = indicatif::ProgressBar::new(amplitudes.len() as u64);
+                if let Ok(style) = indicatif::ProgressStyle::with_template(
+                    "simulating {bar:40} {pos}/{len} amplitudes, {elapsed} elapsed, ETA {eta}",
+                ) {
+                    bar.set_style(style);
+                }
+                bar
+            } else {
+                indicatif::ProgressBar::hidden()
+            };
+            let points = amplitudes
+                .par_iter()
+                .map(|&a| {
+                    let point = sweep_point(model, frequency, a, method);
+                    bar.inc(1);
+                    point
+                })
+                .collect();
+            bar.finish_and_clear();
+            points
+        }
+    }
+}
+
+/// A library error as a message naming the flag at fault.
+fn describe_error(e: PeriodicError, args: &Args, frequency: f64) -> CliError {
+    match e {
+        PeriodicError::Amplitude(a) => CliError::Input(format!(
+            "--amplitudes: {a} is not a positive finite tilt amplitude in rad"
+        )),
+        PeriodicError::Frequency(_) | PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
+            CliError::Input(format!("--frequency {frequency}: {e}"))
+        }
+        PeriodicError::NotStable { .. } => {
+            let source = match &args.params {
+                Some(path) => format!("--params {}", path.display()),
+                None => "the human preset".to_string(),
+            };
+            CliError::Input(format!("{source}: {e}"))
+        }
+    }
+}
+
+/// `A1,A2,...` or `logspace:LO:HI:N`, each amplitude a positive finite angle in rad.
+fn parse_amplitudes(text: &str) -> Result<Vec<f64>, CliError> {
+    let bad = |why: String| CliError::Input(format!("--amplitudes {text}: {why}"));
+    let positive = |s: &str, what: &str| -> Result<f64, CliError> {
+        match s.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+            _ => Err(bad(format!(
+                "{what} '{}' is not a positive finite tilt amplitude in rad",
+                s.trim()
+            ))),
+        }
+    };
+    let amplitudes = if let Some(spec) = text.trim().strip_prefix("logspace:") {
+        let parts: Vec<&str> = spec.split(':').collect();
+        let [lo, hi, n] = parts[..] else {
+            return Err(bad("expected logspace:LO:HI:N, e.g. logspace:1e-4:1:17".into()));
+        };
+        let (lo, hi) = (positive(lo, "LO")?, positive(hi, "HI")?);
+        let n: usize = n
+            .trim()
+            .parse()
+            .ok()
+            .filter(|&n| (1..=MAX_AMPLITUDES).contains(&n))
+            .ok_or_else(|| {
+                bad(format!(
+                    "N '{}' must be a whole number from 1 to {MAX_AMPLITUDES}",
+                    n.trim()
+                ))
+            })?;
+        logspace(lo, hi, n)
+    } else {
+        let values = text
+            .split(',')
+            .map(|s| positive(s, "amplitude"))
+            .collect::<Result<Vec<_>, _>>()?;
+        if values.len() > MAX_AMPLITUDES {
+            return Err(bad(format!("more than {MAX_AMPLITUDES} amplitudes")));
+        }
+        values
+    };
+    Ok(amplitudes)
+}
+
+/// n values from lo to hi evenly spaced in log10, the ends exactly lo and hi.
+fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n == 1 {
+        return vec![lo];
+    }
+    let (l0, l1) = (lo.log10(), hi.log10());
+    (0..n)
+        .map(|i| match i {
+            0 => lo,
+            _ if i == n - 1 => hi,
+            _ => 10f64.powf(l0 + (l1 - l0) * i as f64 / (n - 1) as f64),
+        })
+        .collect()
+}
+
+/// CSV with a header; floats in Rust's shortest round-trip form, so they read back exactly.
+fn csv(result: &Sweep) -> String {
+    let mut out = String::from(
+        "tilt_amplitude,speed_amplitude,gain,gain_describing_function,describing_function,sway_peak_to_peak\n",
+    );
+    for p in &result.points {
+        out.push_str(&format!(
+            "{:?},{:?},{:?},{:?},{:?},{:?}\n",
+            p.tilt_amplitude,
+            p.speed_amplitude,
+            p.gain,
+            p.gain_describing_function,
+            p.describing_function,
+            p.sway_peak_to_peak
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn amplitude_lists_parse() {
+        assert_eq!(parse_amplitudes("1e-4, 0.01,1").ok(), Some(vec![1e-4, 0.01, 1.0]));
+        let paper = parse_amplitudes("logspace:1e-4:1:17").expect("valid");
+        assert_eq!(paper.len(), 17);
+        assert_eq!(paper[0], 1e-4);
+        assert_eq!(paper[16], 1.0);
+        assert!((paper[4] - 1e-3).abs() < 1e-18);
+        assert!((paper[1] / paper[0] - 10f64.powf(0.25)).abs() < 1e-12);
+        assert_eq!(parse_amplitudes("logspace:0.5:0.5:1").ok(), Some(vec![0.5]));
+    }
+
+    #[test]
+    fn bad_amplitude_lists_name_the_flag() {
+        for text in [
+            "",
+            "0",
+            "-1e-3",
+            "1e-3,,1",
+            "nan",
+            "inf",
+            "abc",
+            "logspace:1e-4:1",
+            "logspace:0:1:5",
+            "logspace:1e-4:1:0",
+            "logspace:1e-4:1:2.5",
+            "logspace:1e-4:1:1000001",
+        ] {
+            match parse_amplitudes(text) {
+                Err(CliError::Input(msg)) => assert!(msg.starts_with("--amplitudes"), "{msg}"),
+                other => panic!("{text:?} gave {other:?}"),
+            }
+        }
+    }
+}
