@@ -9,6 +9,7 @@ mod error;
 mod input;
 pub mod plot;
 mod plot_nonlinearity;
+mod reproduce;
 mod stability;
 mod sweep;
 
@@ -33,6 +34,8 @@ enum Command {
     /// Support-tilt to body-sway gain against tilt amplitude (exact periodic orbit and
     /// describing function), as JSON or CSV, optionally plotted.
     Sweep(sweep::Args),
+    /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
+    Reproduce(reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
         Command::Stability(args) => stability::run(&args),
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
     };
     match outcome {
         Ok(code) => code,
