@@ -582,7 +582,11 @@ mod tests {
             tilt: &tilt,
         };
         let svg = simulation_svg(&series).expect("drawn");
-        assert_eq!(svg, simulation_svg(&series).expect("drawn"), "deterministic");
+        assert_eq!(
+            svg,
+            simulation_svg(&series).expect("drawn"),
+            "deterministic"
+        );
         insta::assert_snapshot!("condition3_simulation", svg);
     }
 

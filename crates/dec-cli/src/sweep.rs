@@ -189,7 +189,9 @@ fn parse_amplitudes(text: &str) -> Result<Vec<f64>, CliError> {
     let amplitudes = if let Some(spec) = text.trim().strip_prefix("logspace:") {
         let parts: Vec<&str> = spec.split(':').collect();
         let [lo, hi, n] = parts[..] else {
-            return Err(bad("expected logspace:LO:HI:N, e.g. logspace:1e-4:1:17".into()));
+            return Err(bad(
+                "expected logspace:LO:HI:N, e.g. logspace:1e-4:1:17".into()
+            ));
         };
         let (lo, hi) = (positive(lo, "LO")?, positive(hi, "HI")?);
         let n: usize = n
@@ -257,7 +259,10 @@ mod tests {
 
     #[test]
     fn amplitude_lists_parse() {
-        assert_eq!(parse_amplitudes("1e-4, 0.01,1").ok(), Some(vec![1e-4, 0.01, 1.0]));
+        assert_eq!(
+            parse_amplitudes("1e-4, 0.01,1").ok(),
+            Some(vec![1e-4, 0.01, 1.0])
+        );
         let paper = parse_amplitudes("logspace:1e-4:1:17").expect("valid");
         assert_eq!(paper.len(), 17);
         assert_eq!(paper[0], 1e-4);

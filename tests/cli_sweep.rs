@@ -1,0 +1,299 @@
+//! `dec sweep` and `dec plot-nonlinearity` end to end: the paper's sweep against the issue's
+//! reference values, JSON/CSV agreement, the two methods against each other, deterministic
+//! SVG snapshots, and exit 2 with a message naming the flag for every bad input.
+//!
+//! The binary: this file is a `[[test]]` target of `dec-cli` (see its Cargo.toml), so cargo
+//! builds `dec` before running it and passes its path in CARGO_BIN_EXE_dec (tests/support).
+
+mod support;
+
+use std::process::Command;
+
+use support::{dec, dec_binary, root, round_json, stderr, stdout};
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = dec(args);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    assert!(out.stderr.is_empty(), "stderr: {}", stderr(&out));
+    serde_json::from_str(&stdout(&out)).expect("stdout is one JSON object")
+}
+
+const PAPER_SWEEP: [&str; 5] = [
+    "sweep",
+    "--frequency",
+    "10",
+    "--amplitudes",
+    "logspace:1e-4:1:17",
+];
+
+/// The paper's 17 amplitudes at ω = 10 rad/s; the reference gains (printed to six
+/// decimals, so compared at that resolution) at the decades.
+#[test]
+fn paper_sweep_matches_the_reference_values() {
+    let mut value = json(&PAPER_SWEEP);
+    assert_eq!(value["frequency"], 10.0);
+    assert_eq!(value["method"], "periodic");
+    let points = value["points"].as_array().expect("points").clone();
+    assert_eq!(points.len(), 17);
+    let reference = [
+        (0, 0.837327),
+        (4, 0.282792),
+        (8, 0.010532),
+        (12, 0.033461),
+        (16, 0.036130),
+    ];
+    for (index, expected) in reference {
+        let gain = points[index]["gain"].as_f64().expect("gain");
+        let a = points[index]["tilt_amplitude"].as_f64().expect("A");
+        assert!(
+            (gain - expected).abs() <= 0.5e-6,
+            "A = {a}: {gain} vs {expected}"
+        );
+    }
+    for p in &points {
+        let a = p["tilt_amplitude"].as_f64().expect("A");
+        assert_eq!(p["speed_amplitude"].as_f64(), Some(a * 10.0));
+        assert!(p["gain_describing_function"].as_f64().expect("DF gain") > 0.0);
+    }
+    let linear = value["linear_gain"].as_f64().expect("linear gain");
+    assert!((linear - 0.036429).abs() <= 0.5e-6, "{linear}");
+    // 10 significant digits: far above the reference precision, far below platform noise.
+    round_json(&mut value, 10, 1e-300);
+    insta::assert_json_snapshot!("sweep_paper", value);
+}
+
+#[test]
+fn csv_carries_the_same_numbers_as_json() {
+    let value = json(&PAPER_SWEEP);
+    let mut args = PAPER_SWEEP.to_vec();
+    args.extend(["--format", "csv"]);
+    let out = dec(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("tilt_amplitude,speed_amplitude,gain,gain_describing_function,describing_function,sway_peak_to_peak")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().expect("a float")).collect())
+        .collect();
+    assert_eq!(rows.len(), 17);
+    let names = [
+        "tilt_amplitude",
+        "speed_amplitude",
+        "gain",
+        "gain_describing_function",
+        "describing_function",
+        "sway_peak_to_peak",
+    ];
+    for (row, point) in rows.iter().zip(value["points"].as_array().expect("points")) {
+        for (v, name) in row.iter().zip(names) {
+            // Both print shortest round-trip forms: the numbers are identical.
+            assert_eq!(Some(*v), point[name].as_f64(), "{name}");
+        }
+    }
+}
+
+/// The plain-simulation method agrees with the periodic orbit to 1e-6 (its settling rule
+/// leaves 1e-9 of the transient; parabolic peaks are accurate to ~1e-9).
+#[test]
+fn simulate_method_agrees_with_the_periodic_method() {
+    let args = |method| {
+        vec![
+            "sweep",
+            "--frequency",
+            "10",
+            "--amplitudes",
+            "0.003,0.01",
+            "--method",
+            method,
+        ]
+    };
+    let exact = json(&args("periodic"));
+    let simulated = json(&args("simulate"));
+    assert_eq!(simulated["method"], "simulate");
+    for (e, s) in exact["points"]
+        .as_array()
+        .expect("points")
+        .iter()
+        .zip(simulated["points"].as_array().expect("points"))
+    {
+        let (ge, gs) = (e["gain"].as_f64().unwrap(), s["gain"].as_f64().unwrap());
+        assert!((ge - gs).abs() <= 1e-6 * ge, "{ge} vs {gs}");
+    }
+}
+
+#[test]
+fn sweep_plot_is_deterministic_and_snapshotted() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let paths = [dir.path().join("a.svg"), dir.path().join("b.svg")];
+    for path in &paths {
+        let mut args = PAPER_SWEEP.to_vec();
+        let p = path.to_str().expect("UTF-8 path");
+        args.extend(["--plot", p]);
+        let out = dec(&args);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        assert!(!out.stdout.is_empty(), "the sweep is still printed");
+    }
+    let a = std::fs::read_to_string(&paths[0]).expect("plot written");
+    let b = std::fs::read_to_string(&paths[1]).expect("plot written");
+    assert_eq!(a, b, "same input, same bytes");
+    assert!(a.starts_with("<svg") && a.trim_end().ends_with("</svg>"));
+    for text in [
+        "tilt amplitude A (rad)",
+        "threshold A = θ/ω = 2.8e-4 rad",
+        "describing function",
+        "exact (periodic orbit)",
+        "linear gain |H(jω)|",
+    ] {
+        assert!(a.contains(text), "missing {text:?}");
+    }
+    insta::assert_snapshot!("sweep_paper_svg", a);
+}
+
+#[test]
+fn nonlinearity_plot_is_snapshotted() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("nl.svg");
+    let out = dec(&[
+        "plot-nonlinearity",
+        "--params",
+        "params/human.json",
+        "--plot",
+        path.to_str().expect("UTF-8 path"),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stdout.is_empty() && out.stderr.is_empty());
+    let svg = std::fs::read_to_string(&path).expect("plot written");
+    assert!(svg.contains("θ = 0.0028 rad/s"));
+    assert!(svg.contains("dead band u = ±θ"));
+    insta::assert_snapshot!("nonlinearity_human_svg", svg);
+}
+
+/// Bad input: exit 2, one message on stderr naming the flag, nothing on stdout, no plot.
+#[test]
+fn bad_input_names_the_flag() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let unstable = dir.path().join("unstable.json");
+    let mut params: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("params/human.json")).expect("preset"),
+    )
+    .expect("JSON");
+    params["controller"]["kp"] = serde_json::json!(1200.0);
+    std::fs::write(&unstable, params.to_string()).expect("written");
+    let unstable = unstable.to_str().expect("UTF-8 path").to_string();
+    let plot = dir.path().join("never.svg");
+    let plot = plot.to_str().expect("UTF-8 path").to_string();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["sweep", "--amplitudes", "0.1"], "--frequency"),
+        (vec!["sweep", "--frequency", "10"], "--amplitudes"),
+        (
+            vec!["sweep", "--frequency", "0", "--amplitudes", "0.1"],
+            "--frequency 0",
+        ),
+        (
+            vec!["sweep", "--frequency", "-3", "--amplitudes", "0.1"],
+            "--frequency -3",
+        ),
+        (
+            vec!["sweep", "--frequency", "nan", "--amplitudes", "0.1"],
+            "--frequency NaN",
+        ),
+        (
+            vec!["sweep", "--frequency", "1e-12", "--amplitudes", "0.1"],
+            "--frequency",
+        ),
+        (
+            vec!["sweep", "--frequency", "10", "--amplitudes", "0.1,-2"],
+            "--amplitudes",
+        ),
+        (
+            vec!["sweep", "--frequency", "10", "--amplitudes", "0"],
+            "--amplitudes",
+        ),
+        (
+            vec!["sweep", "--frequency", "10", "--amplitudes", "logspace:1:2"],
+            "--amplitudes",
+        ),
+        (
+            vec![
+                "sweep",
+                "--frequency",
+                "10",
+                "--amplitudes",
+                "0.1",
+                "--method",
+                "euler",
+            ],
+            "--method",
+        ),
+        (
+            vec![
+                "sweep",
+                "--frequency",
+                "10",
+                "--amplitudes",
+                "0.1",
+                "--format",
+                "xml",
+            ],
+            "--format",
+        ),
+        (
+            vec![
+                "sweep",
+                "--params",
+                &unstable,
+                "--frequency",
+                "10",
+                "--amplitudes",
+                "0.1",
+                "--plot",
+                &plot,
+            ],
+            "no periodic steady state",
+        ),
+        (
+            vec!["plot-nonlinearity", "--plot", &plot, "--max-speed", "-1"],
+            "--max-speed",
+        ),
+        (vec!["plot-nonlinearity"], "--plot"),
+    ];
+    for (args, needle) in cases {
+        let out = dec(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(out.stdout.is_empty(), "{args:?}: stdout not empty");
+        let err = stderr(&out);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    let out = dec(&[
+        "sweep",
+        "--params",
+        &unstable,
+        "--frequency",
+        "10",
+        "--amplitudes",
+        "0.1",
+    ]);
+    assert!(
+        stderr(&out).contains(&format!("--params {unstable}")),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!std::path::Path::new(&plot).exists(), "no plot on failure");
+}
+
+/// An unwritable plot path is an output failure (exit 3), and nothing is printed.
+#[test]
+fn unwritable_plot_is_a_failure() {
+    let out = Command::new(dec_binary())
+        .args(["sweep", "--frequency", "10", "--amplitudes", "0.1"])
+        .args(["--plot", "/nonexistent-dir/plot.svg"])
+        .current_dir(root())
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    assert!(stderr(&out).contains("/nonexistent-dir/plot.svg"));
+}
