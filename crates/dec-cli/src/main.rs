@@ -10,6 +10,7 @@ mod input;
 pub mod plot;
 mod plot_nonlinearity;
 mod reproduce;
+mod simulate;
 mod stability;
 mod sweep;
 
@@ -36,6 +37,8 @@ enum Command {
     Sweep(sweep::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
+    /// Simulate a scenario or one of the paper's Conditions 1-3, as CSV or JSON.
+    Simulate(simulate::Args),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +55,7 @@ fn main() -> ExitCode {
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
     };
     match outcome {
         Ok(code) => code,
