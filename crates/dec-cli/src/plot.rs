@@ -302,24 +302,38 @@ pub fn nonlinearity_svg(samples: &[(f64, f64, f64)], dead_band: f64) -> Result<S
             (u0, u1),
             &g_values,
             dead_band,
-            "g(u) = ρ(u) − u",
-            "g (rad/s)",
-            BODY_SWAY,
-            SeriesLabelPosition::LowerLeft,
+            Panel {
+                label: "g(u) = ρ(u) − u",
+                y_desc: "g (rad/s)",
+                color: BODY_SWAY,
+                legend_at: SeriesLabelPosition::LowerLeft,
+            },
         )?;
         function_panel(
             &panels[1],
             (u0, u1),
             &f_values,
             dead_band,
-            "f(u) = (K_d^a g(u) − K_d^p u) / J_B",
-            "f (rad/s²)",
-            DESCRIBING,
-            SeriesLabelPosition::LowerRight,
+            Panel {
+                label: "f(u) = (K_d^a g(u) − K_d^p u) / J_B",
+                y_desc: "f (rad/s²)",
+                color: DESCRIBING,
+                legend_at: SeriesLabelPosition::LowerRight,
+            },
         )?;
         root.present().map_err(plot_error)?;
     }
     Ok(svg)
+}
+
+/// What one panel of the nonlinearity figure shows besides its curve.
+struct Panel<'a> {
+    /// Legend entry of the curve.
+    label: &'a str,
+    /// y-axis description with unit.
+    y_desc: &'a str,
+    color: RGBColor,
+    legend_at: SeriesLabelPosition,
 }
 
 /// One panel of the nonlinearity figure: a function of u with ±θ marked.
@@ -328,11 +342,14 @@ fn function_panel(
     (u0, u1): (f64, f64),
     values: &[(f64, f64)],
     dead_band: f64,
-    label: &str,
-    y_desc: &str,
-    color: RGBColor,
-    legend_at: SeriesLabelPosition,
+    panel: Panel<'_>,
 ) -> Result<(), CliError> {
+    let Panel {
+        label,
+        y_desc,
+        color,
+        legend_at,
+    } = panel;
     let (lo, hi) = padded_range(values.iter().map(|p| p.1));
     let mut chart = ChartBuilder::on(area)
         .margin(14)

@@ -97,7 +97,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         &counterexample_params(),
     ]
     .into_iter()
-    .map(|p| spectrum_split_error(p))
+    .map(spectrum_split_error)
     .collect::<Result<Vec<f64>, CliError>>()?
     .into_iter()
     .fold(0.0, f64::max);
