@@ -8,12 +8,15 @@
 mod design;
 mod error;
 mod input;
+pub mod plot;
+mod plot_nonlinearity;
 mod plot_region;
 mod region;
 mod reproduce;
 mod robust;
 mod simulate;
 mod stability;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -33,14 +36,19 @@ enum Command {
     Stability(stability::Args),
     /// Simulate a scenario or one of the paper's Conditions 1-3, as CSV or JSON.
     Simulate(simulate::Args),
-    /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
-    Reproduce(reproduce::Args),
+    /// Support-tilt to body-sway gain against tilt amplitude (exact periodic orbit and
+    /// describing function), as JSON or CSV, optionally plotted.
+    Sweep(sweep::Args),
     /// Active gains that place the dominant pair of eigenvalues (natural frequency and damping, or two poles).
     Design(design::Args),
     /// Stability map over a K_p^a × K_d^a grid: verdicts, spectral abscissa, Lemma 1, boundary lines.
     Region(region::Args),
     /// Worst-case stability margins over a box of uncertain parameters.
     Robust(robust::Args),
+    /// The input nonlinearities f(u) and g(u) with the dead band marked, as an SVG plot.
+    PlotNonlinearity(plot_nonlinearity::Args),
+    /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
+    Reproduce(reproduce::Args),
 }
 
 fn main() -> ExitCode {
@@ -55,10 +63,12 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
         Command::Simulate(args) => simulate::run(&args),
-        Command::Reproduce(args) => reproduce::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Design(args) => design::run(&args),
         Command::Region(args) => region::run(&args),
         Command::Robust(args) => robust::run(&args),
+        Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
     };
     match outcome {
         Ok(code) => code,
