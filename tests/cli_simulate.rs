@@ -423,3 +423,54 @@ fn bad_input_exits_2_naming_the_field() {
     );
     assert_input_error(&["simulate", "--scenario", &bad_number], "bad_number.csv:3");
 }
+
+/// `--plot` writes a deterministic SVG beside the CSV; unplottable requests are
+/// refused before anything is written.
+#[test]
+fn plot_is_written_deterministically_and_bad_targets_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("c1.svg");
+    let second = dir.path().join("c1-again.svg");
+    for path in [&first, &second] {
+        let out = dec(&[
+            "simulate",
+            "--condition",
+            "1",
+            "--t-end",
+            "2",
+            "--plot",
+            path.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        assert!(stdout(&out).starts_with("t,u,alpha_bs"));
+    }
+    let svg = std::fs::read_to_string(&first).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..40.min(svg.len())]);
+    assert!(svg.contains("Condition 1"));
+    assert_eq!(svg, std::fs::read_to_string(&second).unwrap());
+
+    let missing = dir.path().join("no/such/folder/x.svg");
+    assert_input_error(
+        &[
+            "simulate",
+            "--condition",
+            "1",
+            "--plot",
+            missing.to_str().unwrap(),
+        ],
+        "--plot",
+    );
+    let single = dir.path().join("single.svg");
+    assert_input_error(
+        &[
+            "simulate",
+            "--condition",
+            "1",
+            "--t-end",
+            "0",
+            "--plot",
+            single.to_str().unwrap(),
+        ],
+        "at least two rows",
+    );
+}

@@ -72,6 +72,10 @@ pub struct Args {
     /// Write to FILE (atomically: a temporary file renamed into place) instead of stdout.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Also draw α_BS, α̂_BS and α_FS against time into FILE.svg (the series is
+    /// held in memory: four numbers per row).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
     /// Refuse runs of more than N steps (round(t_end / dt)).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
     max_steps: u64,
@@ -97,6 +101,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         )),
         other => input_error(other),
     })?;
+    if let Some(path) = &args.plot {
+        check_plot_target(path, steps)?;
+    }
     let propagator = scenario.propagator(&model).map_err(input_error)?;
     let table = Table {
         model: &model,
@@ -115,11 +122,50 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Some(path) => write_atomically(path, |file| table.write(file, args.format)),
     };
     match written {
-        Ok(()) => Ok(ExitCode::SUCCESS),
+        Ok(()) => {
+            if let Some(path) = &args.plot {
+                let title = match (&args.scenario, args.condition) {
+                    (Some(path), _) => format!("Scenario {}", path.display()),
+                    (None, Some(n)) => condition_title(n),
+                    (None, None) => "Simulation".to_string(),
+                };
+                table.plot(path, &title)?;
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         // A closed pipe (`dec simulate | head`) is the reader's choice, not a failure.
         Err(WriteError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
         Err(WriteError::Io(e)) => Err(CliError::Failure(format!("cannot write output: {e}"))),
         Err(WriteError::Cli(e)) => Err(e),
+    }
+}
+
+/// Refuses a plot that cannot be drawn or written before any output is produced.
+fn check_plot_target(path: &Path, steps: u64) -> Result<(), CliError> {
+    if steps < 1 {
+        return Err(CliError::Input(
+            "--plot: a plot needs at least two rows; t_end must be at least dt".to_string(),
+        ));
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() || path.file_name().is_none() {
+        return Err(CliError::Input(format!(
+            "--plot {}: the folder does not exist or the path is not a file name",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The plot title of one of the paper's conditions.
+fn condition_title(n: u32) -> String {
+    match n {
+        1 => "Condition 1: free response, x(0) = [π/10, 0.1, π/10, 0]".to_string(),
+        2 => "Condition 2: free response, x(0) = [π/10, 0.1, π/10, π/15]".to_string(),
+        _ => "Condition 3: forced response, x(0) = 0, u = 0.1 cos(10 t)".to_string(),
     }
 }
 
@@ -259,6 +305,31 @@ impl Table<'_> {
             physical.tilt_estimate,
             s.ankle_torque,
         ]
+    }
+
+    /// Runs once more, keeping the plotted columns, and writes the SVG atomically.
+    fn plot(&self, path: &Path, title: &str) -> Result<(), CliError> {
+        let capacity = usize::try_from(self.steps.saturating_add(1)).unwrap_or(0);
+        let (mut time, mut sway, mut estimate, mut tilt) = (
+            Vec::with_capacity(capacity),
+            Vec::with_capacity(capacity),
+            Vec::with_capacity(capacity),
+            Vec::with_capacity(capacity),
+        );
+        for row in self.run()? {
+            time.push(row.t);
+            sway.push(row.state[0]);
+            estimate.push(row.state[2]);
+            tilt.push(row.state[3]);
+        }
+        let svg = crate::plot::simulation_svg(&crate::plot::SimulationSeries {
+            title,
+            time: &time,
+            body_sway: &sway,
+            body_sway_estimate: &estimate,
+            tilt: &tilt,
+        })?;
+        crate::plot::write_svg(path, &svg)
     }
 
     /// Fails (exit 3) at the first non-finite value, before anything is written.
