@@ -1,16 +1,13 @@
 //! A design loop for the human preset: choose ω and ζ for the dominant pair,
 //! place it with the active gains, and check each candidate with Lemma 1, the
 //! exact conditions and faer's eigenvalues; then check the chosen gains against
-//! ±10 % uncertainty in the body.
+//! ±10 % uncertainty in the body; finally simulate the paper's Condition 3
+//! (x(0) = 0, u(t) = 0.1 cos(10 t)) with the chosen gains and with the paper's.
 //!
 //! Run with `cargo run --example design_gains`.
-//!
-//! Next step, not yet possible: simulate the paper's Condition 3 (x(0) = 0,
-//! u(t) = 0.1 cos(10 t)) with the chosen gains. That needs the `dec-sim` crate,
-//! which does not exist yet; when it does, this example should run it on
-//! `chosen.model` and print the sway amplitude.
 
 use dec::model::Model;
+use dec::sim::Scenario;
 use dec::stability::{
     check_robustness, place_poles, BodyUncertainty, DesignOptions, Interval, PoleRequest,
     RobustVerdict, Uncertainty,
@@ -102,5 +99,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if robust.verdict != RobustVerdict::RobustlyStable {
         println!("  -> the chosen gains need more stiffness margin for this body uncertainty");
     }
+
+    println!();
+    println!("Condition 3 (u = 0.1 cos(10 t), 20 s at 1 ms), body sway over the last 10 s:");
+    for (name, model) in [("paper gains", &plant), ("chosen gains", &chosen.model)] {
+        let (low, high) = sway_range_after(model, 10.0)?;
+        println!(
+            "  {name:>12}: alpha_BS from {low:+.6} to {high:+.6} rad (peak to peak {:.6})",
+            high - low
+        );
+    }
     Ok(())
+}
+
+/// The smallest and largest body sway of Condition 3 from `settle` seconds on.
+fn sway_range_after(model: &Model, settle: f64) -> Result<(f64, f64), dec::sim::SimError> {
+    let scenario = Scenario::condition3();
+    let propagator = scenario.propagator(model)?;
+    let mut run = scenario.simulation(&propagator, 1_000_000)?;
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for row in run.by_ref().filter(|row| row.t >= settle) {
+        low = low.min(row.state[0]);
+        high = high.max(row.state[0]);
+    }
+    Ok((low, high))
 }
