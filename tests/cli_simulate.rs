@@ -474,3 +474,70 @@ fn plot_is_written_deterministically_and_bad_targets_are_refused() {
         "at least two rows",
     );
 }
+
+/// `--out` writes through a symbolic link, refuses special files and folders up
+/// front (stdout empty), and gives the new file ordinary permissions.
+#[test]
+fn out_targets_links_and_special_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("target.csv");
+    std::fs::write(&target, "old").unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let link = dir.path().join("link.csv");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let out = dec(&[
+            "simulate",
+            "--condition",
+            "1",
+            "--t-end",
+            "0.01",
+            "--out",
+            link.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert!(std::fs::read_to_string(&target)
+            .unwrap()
+            .starts_with("t,u,alpha_bs"));
+        let fresh = dir.path().join("fresh.csv");
+        let out = dec(&[
+            "simulate",
+            "--condition",
+            "1",
+            "--t-end",
+            "0.01",
+            "--out",
+            fresh.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let mode = std::fs::metadata(&fresh).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644);
+    }
+    let folder = dir.path().join("a-folder");
+    std::fs::create_dir(&folder).unwrap();
+    assert_input_error(
+        &[
+            "simulate",
+            "--condition",
+            "1",
+            "--out",
+            folder.to_str().unwrap(),
+        ],
+        "not a regular file",
+    );
+    assert_input_error(
+        &[
+            "simulate",
+            "--condition",
+            "1",
+            "--plot",
+            folder.to_str().unwrap(),
+        ],
+        "not a regular file",
+    );
+}

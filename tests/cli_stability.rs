@@ -212,3 +212,39 @@ fn human_with(from: &str, to: &str) -> String {
     assert!(text.contains(from), "{from}");
     text.replace(from, to)
 }
+
+/// A huge or endless input is refused without reading it all into memory.
+#[test]
+#[cfg(unix)]
+fn endless_input_is_refused() {
+    assert_bad_input(&["stability", "--params", "/dev/zero"], "larger than");
+}
+
+/// A closed pipe ends the command quietly.
+#[test]
+#[cfg(unix)]
+fn closed_pipe_is_not_an_error() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(support::dec_binary())
+        .args(["stability"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).is_empty());
+}
+
+/// A UTF-8 byte-order mark before the JSON is accepted.
+#[test]
+fn byte_order_mark_is_accepted() {
+    let text = format!(
+        "\u{feff}{}",
+        human_with(r#""kp": -1200.0"#, r#""kp": -1200.0"#)
+    );
+    let path = write_temp("bom.json", &text);
+    let out = dec(&["stability", "--params", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}

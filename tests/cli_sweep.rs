@@ -284,7 +284,7 @@ fn bad_input_names_the_flag() {
     assert!(!std::path::Path::new(&plot).exists(), "no plot on failure");
 }
 
-/// An unwritable plot path is an output failure (exit 3), and nothing is printed.
+/// A plot into a folder that does not exist is bad input (exit 2), and nothing is printed.
 #[test]
 fn unwritable_plot_is_a_failure() {
     let out = Command::new(dec_binary())
@@ -293,7 +293,7 @@ fn unwritable_plot_is_a_failure() {
         .current_dir(root())
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(out.stdout.is_empty());
     assert!(stderr(&out).contains("/nonexistent-dir/plot.svg"));
 }

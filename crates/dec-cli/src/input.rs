@@ -6,10 +6,39 @@ use dec_model::{Model, Params};
 
 use crate::error::CliError;
 
-/// Reads a whole text file, naming it in the error.
+/// The largest input file read, in bytes (a samples CSV of a few million rows
+/// fits; `/dev/zero` or a wrong file does not exhaust memory).
+pub const MAX_INPUT_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Reads a whole text file of at most [`MAX_INPUT_BYTES`], naming it in the error.
 pub fn read_text(path: &Path, what: &str) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| CliError::Input(format!("cannot read {what} file {}: {e}", path.display())))
+    use std::io::Read;
+    let cannot = |e: std::io::Error| {
+        CliError::Input(format!("cannot read {what} file {}: {e}", path.display()))
+    };
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(CliError::Input(format!(
+            "{what} file {} is larger than {} MiB",
+            path.display(),
+            MAX_INPUT_BYTES / (1024 * 1024)
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        CliError::Input(format!(
+            "{what} file {} is not UTF-8 text: {e}",
+            path.display()
+        ))
+    })?;
+    // A UTF-8 byte-order mark is not JSON; editors on some systems add one.
+    Ok(text
+        .strip_prefix('\u{feff}')
+        .map(str::to_string)
+        .unwrap_or(text))
 }
 
 /// The model from `--params FILE`, or the embedded human preset without it.
@@ -29,7 +58,10 @@ pub fn load_model(params: Option<&Path>) -> Result<Model, CliError> {
 pub fn print_stdout(text: &str) -> Result<(), CliError> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    out.write_all(text.as_bytes())
-        .and_then(|()| out.flush())
-        .map_err(|e| CliError::Failure(format!("cannot write output: {e}")))
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        // A closed pipe (`dec ... | head`) is the reader's choice, not a failure.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
+    }
 }

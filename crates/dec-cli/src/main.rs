@@ -8,6 +8,7 @@
 mod design;
 mod error;
 mod input;
+mod output;
 pub mod plot;
 mod plot_nonlinearity;
 mod plot_region;

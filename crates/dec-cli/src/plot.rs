@@ -9,6 +9,7 @@
 //! randomness, no hash-map order), so the same input gives the same bytes and the plots are
 //! snapshot-tested.
 
+use std::io::Write;
 use std::path::Path;
 
 use plotters::coord::Shift;
@@ -399,24 +400,14 @@ fn function_panel(
 /// temporary file in the same directory and renamed into place, so a failed write never
 /// leaves a half-written plot behind.
 pub fn write_svg(path: &Path, svg: &str) -> Result<(), CliError> {
+    let target = crate::output::resolve_target(path, "--plot")?;
     let fail =
         |e: std::io::Error| CliError::Failure(format!("cannot write plot {}: {e}", path.display()));
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| CliError::Input(format!("--plot {}: not a file name", path.display())))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".{}.tmp", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    std::fs::write(&tmp, svg).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
-    })
+    crate::output::write_atomically(
+        &target,
+        |file| file.write_all(svg.as_bytes()).map_err(fail),
+        fail,
+    )
 }
 
 /// Reduces a long curve to at most about `max_points` points by keeping, in each of

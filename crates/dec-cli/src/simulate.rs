@@ -101,9 +101,15 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         )),
         other => input_error(other),
     })?;
-    if let Some(path) = &args.plot {
-        check_plot_target(path, steps)?;
-    }
+    // Output targets are checked before any work, so that bad ones leave stdout empty.
+    let plot_target = match &args.plot {
+        Some(path) => Some(check_plot_target(path, steps)?),
+        None => None,
+    };
+    let out_target = match &args.out {
+        Some(path) => Some(crate::output::resolve_target(path, "--out")?),
+        None => None,
+    };
     let propagator = scenario.propagator(&model).map_err(input_error)?;
     let table = Table {
         model: &model,
@@ -114,50 +120,50 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     // Building a run validates what is left (sample coverage, frequency vs dt).
     table.run()?;
     table.check_finite()?;
-    let written = match &args.out {
+    let written = match &out_target {
         None => {
             let stdout = io::stdout().lock();
             table.write(BufWriter::with_capacity(1 << 16, stdout), args.format)
         }
-        Some(path) => write_atomically(path, |file| table.write(file, args.format)),
+        Some(target) => crate::output::write_atomically(
+            target,
+            |file| table.write(BufWriter::with_capacity(1 << 16, file), args.format),
+            WriteError::Io,
+        ),
     };
     match written {
-        Ok(()) => {
-            if let Some(path) = &args.plot {
-                let title = match (&args.scenario, args.condition) {
-                    (Some(path), _) => format!("Scenario {}", path.display()),
-                    (None, Some(n)) => condition_title(n),
-                    (None, None) => "Simulation".to_string(),
-                };
-                table.plot(path, &title)?;
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        Ok(()) => {}
         // A closed pipe (`dec simulate | head`) is the reader's choice, not a failure.
-        Err(WriteError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
-        Err(WriteError::Io(e)) => Err(CliError::Failure(format!("cannot write output: {e}"))),
-        Err(WriteError::Cli(e)) => Err(e),
+        Err(WriteError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => {}
+        Err(WriteError::Io(e)) => {
+            let place = args
+                .out
+                .as_ref()
+                .map_or("stdout".to_string(), |p| p.display().to_string());
+            return Err(CliError::Failure(format!("cannot write {place}: {e}")));
+        }
+        Err(WriteError::Cli(e)) => return Err(e),
     }
+    if let Some(target) = &plot_target {
+        let title = match (&args.scenario, args.condition) {
+            (Some(path), _) => format!("Scenario {}", path.display()),
+            (None, Some(n)) => condition_title(n),
+            (None, None) => "Simulation".to_string(),
+        };
+        table.plot(target, &title)?;
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
-/// Refuses a plot that cannot be drawn or written before any output is produced.
-fn check_plot_target(path: &Path, steps: u64) -> Result<(), CliError> {
+/// Refuses a plot that cannot be drawn or written before any output is produced;
+/// returns where it will be written.
+fn check_plot_target(path: &Path, steps: u64) -> Result<PathBuf, CliError> {
     if steps < 1 {
         return Err(CliError::Input(
             "--plot: a plot needs at least two rows; t_end must be at least dt".to_string(),
         ));
     }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() || path.file_name().is_none() {
-        return Err(CliError::Input(format!(
-            "--plot {}: the folder does not exist or the path is not a file name",
-            path.display()
-        )));
-    }
-    Ok(())
+    crate::output::resolve_target(path, "--plot")
 }
 
 /// The plot title of one of the paper's conditions.
@@ -386,34 +392,4 @@ impl Table<'_> {
         out.flush()?;
         Ok(())
     }
-}
-
-/// Writes through `fill` into a temporary file beside `path`, then renames it
-/// over `path`. On any error the temporary file is removed.
-fn write_atomically(
-    path: &Path,
-    fill: impl FnOnce(&mut BufWriter<&mut std::fs::File>) -> Result<(), WriteError>,
-) -> Result<(), WriteError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let cannot = |e: io::Error| {
-        WriteError::Cli(CliError::Input(format!(
-            "cannot write --out {}: {e}",
-            path.display()
-        )))
-    };
-    let mut temp = tempfile::Builder::new()
-        .prefix(".dec-simulate-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(cannot)?;
-    {
-        let mut writer = BufWriter::with_capacity(1 << 16, temp.as_file_mut());
-        fill(&mut writer)?;
-    }
-    temp.as_file().sync_all()?;
-    temp.persist(path).map_err(|e| cannot(e.error))?;
-    Ok(())
 }
