@@ -247,10 +247,13 @@ fn read_samples_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), CliError> {
                 format!("expected two fields t,u, got {}", fields.len()),
             ));
         };
-        let parse = |name: &str, field: &str| {
-            field
-                .parse::<f64>()
-                .map_err(|_| at(number, format!("{name} is not a number: {field:?}")))
+        let parse = |name: &str, field: &str| match field.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(_) => Err(at(
+                number,
+                format!("{name} is not a finite number: {field:?}"),
+            )),
+            Err(_) => Err(at(number, format!("{name} is not a number: {field:?}"))),
         };
         t.push(parse("t", time)?);
         u.push(parse("u", speed)?);

@@ -22,8 +22,17 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let model = load_model(args.params.as_deref())?;
-    let report =
-        analyse(&model).map_err(|e| CliError::Input(format!("stability analysis: {e}")))?;
+    let report = analyse(&model).map_err(|e| {
+        let source = args
+            .params
+            .as_ref()
+            .map_or("the human preset".to_string(), |p| p.display().to_string());
+        if e.is_input_error() {
+            CliError::Input(format!("{source}: {e}"))
+        } else {
+            CliError::Failure(format!("stability analysis of {source}: {e}"))
+        }
+    })?;
     let mut text = serde_json::to_string_pretty(&report)
         .map_err(|e| CliError::Failure(format!("cannot serialise the report: {e}")))?;
     text.push('\n');

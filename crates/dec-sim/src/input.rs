@@ -18,8 +18,9 @@ use crate::error::{finite, SimError};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Input {
-    /// u = 0: the free response.
-    Zero,
+    /// u = 0: the free response. (A struct variant with no fields, so that
+    /// `deny_unknown_fields` rejects stray fields; serde ignores them on unit variants.)
+    Zero {},
     /// u = `value` for all t.
     Constant {
         /// The tilt speed, rad/s.
@@ -79,7 +80,7 @@ impl Input {
     /// u(t) in rad/s.
     pub fn value(&self, t: f64) -> f64 {
         match self {
-            Input::Zero => 0.0,
+            Input::Zero {} => 0.0,
             Input::Constant { value } => *value,
             Input::Cosine {
                 amplitude,
@@ -107,7 +108,7 @@ impl Input {
     /// Checks every number is finite and samples are well formed, naming the field.
     pub fn validate(&self) -> Result<(), SimError> {
         match self {
-            Input::Zero => {}
+            Input::Zero {} => {}
             Input::Constant { value } => {
                 finite("input.value", *value)?;
             }

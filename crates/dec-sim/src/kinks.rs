@@ -37,7 +37,7 @@ impl<'a> Kinks<'a> {
     /// The breakpoint structure of `input` under dead band `dead_band` (θ >= 0).
     pub fn new(input: &'a Input, dead_band: f64) -> Self {
         match input {
-            Input::Zero | Input::Constant { .. } => Kinks::Smooth,
+            Input::Zero {} | Input::Constant { .. } => Kinks::Smooth,
             Input::Step { time, .. } => Kinks::Jump { time: *time },
             Input::Samples { t, u } => Kinks::Samples { t, u, dead_band },
             Input::Cosine { .. } | Input::Sine { .. } => {

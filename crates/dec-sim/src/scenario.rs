@@ -97,7 +97,7 @@ impl Scenario {
     fn free(x0: [f64; 4]) -> Self {
         Self {
             x0,
-            input: Input::Zero,
+            input: Input::Zero {},
             t_end: DEFAULT_T_END,
             dt: DEFAULT_DT,
         }

@@ -95,7 +95,7 @@ fn run_kind(name: &str, input: Input, dt: f64, t_end: f64) {
 
 #[test]
 fn every_input_kind_against_the_reference() {
-    run_kind("zero", Input::Zero, 0.001, 5.0);
+    run_kind("zero", Input::Zero {}, 0.001, 5.0);
     run_kind(
         "constant above the dead band",
         Input::Constant { value: 0.01 },

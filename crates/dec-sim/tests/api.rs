@@ -103,7 +103,7 @@ fn sample_at_matches_a_finer_grid() {
 fn run_to_end_and_step() {
     let model = Model::human();
     let p = Propagator::new(&model, 0.01).unwrap();
-    let input = Input::Zero;
+    let input = Input::Zero {};
     let mut a = Simulation::new(&p, &input, Vector4::new(0.1, 0.0, 0.0, 0.0), 0.0, 100).unwrap();
     let end = a.run_to_end();
     assert_eq!(a.steps_done(), 100);
@@ -279,8 +279,21 @@ fn step_partial_bounds() {
     let model = Model::human();
     let p = Propagator::new(&model, 0.01).unwrap();
     let x = Vector4::new(0.1, 0.0, 0.0, 0.0);
-    assert_eq!(p.step_partial(&x, 0.0, 0.0, &Input::Zero).unwrap(), x);
-    assert!(p.step_partial(&x, 0.0, 0.02, &Input::Zero).is_err());
-    let full = p.step_partial(&x, 0.0, 0.01, &Input::Zero).unwrap();
-    assert!((full - p.step(&x, 0.0, &Input::Zero)).amax() < 1e-16);
+    assert_eq!(p.step_partial(&x, 0.0, 0.0, &Input::Zero {}).unwrap(), x);
+    assert!(p.step_partial(&x, 0.0, 0.02, &Input::Zero {}).is_err());
+    let full = p.step_partial(&x, 0.0, 0.01, &Input::Zero {}).unwrap();
+    assert!((full - p.step(&x, 0.0, &Input::Zero {})).amax() < 1e-16);
+}
+
+/// `zero` takes no fields: a stray one is an error, not silently ignored.
+#[test]
+fn zero_input_rejects_stray_fields() {
+    let ok = Scenario::from_json_str(r#"{"x0": [0, 0, 0, 0], "input": {"kind": "zero"}}"#);
+    assert!(ok.is_ok(), "{ok:?}");
+    let err = Scenario::from_json_str(
+        r#"{"x0": [0, 0, 0, 0], "input": {"kind": "zero", "amplitude": 0.1}}"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("amplitude"), "{err}");
 }

@@ -74,7 +74,7 @@ fn reference_orbit(model: &Model, tilt: SinusoidalTilt) -> (Vector3<f64>, f64) {
     let period = tilt.period();
     let input = tilt.input();
     let forced = Reference::new(model, &input).advance(0.0, &Vector4::zeros(), period, 4000);
-    let zero = Input::Zero;
+    let zero = Input::Zero {};
     let free = Reference::new(model, &zero);
     let mut phi = Matrix3::zeros();
     for j in 0..3 {

@@ -84,7 +84,7 @@ proptest! {
     ) {
         let model = Model::human();
         let steps = (3.0 / dt).round() as u64;
-        let run = states(&model, &Input::Zero, x0, dt, steps);
+        let run = states(&model, &Input::Zero {}, x0, dt, steps);
         let a = model.a_matrix();
         for k in [0, 1, steps / 3, steps] {
             let exact = (a * (k as f64 * dt)).exp() * x0;

@@ -5,14 +5,18 @@ use faer::{Mat, MatRef};
 use nalgebra::Matrix4;
 use num_complex::Complex64;
 
-use crate::error::StabilityError;
+use crate::error::{StabilityError, MAX_COEFFICIENT};
 
-/// Checks that every entry of `a` is finite.
+/// Checks that every entry of `a` is finite and at most [`MAX_COEFFICIENT`] in magnitude.
 pub(crate) fn check_finite(a: &Matrix4<f64>) -> Result<(), StabilityError> {
     for col in 0..4 {
         for row in 0..4 {
-            if !a[(row, col)].is_finite() {
+            let value = a[(row, col)];
+            if !value.is_finite() {
                 return Err(StabilityError::NonFiniteMatrix { row, col });
+            }
+            if value.abs() > MAX_COEFFICIENT {
+                return Err(StabilityError::CoefficientOutOfRange { row, col, value });
             }
         }
     }

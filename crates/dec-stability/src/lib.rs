@@ -50,7 +50,7 @@ pub use robust::{
 };
 
 pub use eigen::{eigenvalues, sort_eigenvalues};
-pub use error::StabilityError;
+pub use error::{StabilityError, MAX_COEFFICIENT};
 pub use exact::ExactConditions;
 pub use lemma1::{Inequality, Lemma1};
 pub use polynomial::{
