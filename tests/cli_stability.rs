@@ -203,8 +203,12 @@ fn overflowing_parameters_are_refused() {
     let path = write_temp("overflow.json", &text);
     assert_bad_input(
         &["stability", "--params", path.to_str().unwrap()],
-        "non-finite",
+        "coefficient a1",
     );
+    // Finite but absurd: refused before the factorisations lose all accuracy.
+    let text = human_with(r#""kp": -1200.0"#, r#""kp": 1e160"#);
+    let path = write_temp("absurd.json", &text);
+    assert_bad_input(&["stability", "--params", path.to_str().unwrap()], "a3");
 }
 
 fn human_with(from: &str, to: &str) -> String {
