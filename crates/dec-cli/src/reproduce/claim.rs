@@ -30,6 +30,9 @@ impl Verdict {
 pub struct Claim {
     /// 1-based, in the order of the report.
     pub id: usize,
+    /// Stable identifier (snake_case) that tests and readers can rely on when the
+    /// numbering changes, e.g. `lemma1_sufficiency`.
+    pub key: String,
     /// Short name.
     pub title: String,
     /// Where the paper makes it.
@@ -72,4 +75,46 @@ pub fn at_most(v: f64, floor: f64) -> String {
     } else {
         sig(v)
     }
+}
+
+impl Claim {
+    /// A claim not yet numbered (`id` 0); [`number`] sets the ids in report order.
+    pub fn new(
+        key: &str,
+        title: &str,
+        source: &str,
+        statement: &str,
+        command: &str,
+        result: String,
+        verdict: Verdict,
+    ) -> Self {
+        Self {
+            id: 0,
+            key: key.to_string(),
+            title: title.to_string(),
+            source: source.to_string(),
+            statement: statement.to_string(),
+            command: command.to_string(),
+            result,
+            verdict,
+        }
+    }
+}
+
+/// Numbers the claims 1, 2, ... in the order given.
+pub fn number(claims: &mut [Claim]) {
+    for (i, claim) in claims.iter_mut().enumerate() {
+        claim.id = i + 1;
+    }
+}
+
+/// A library error as a computation failure of `dec reproduce` (exit 3): the inputs are
+/// the paper's, so any error here is a defect, not bad user input.
+pub fn failure(e: impl std::fmt::Display) -> crate::error::CliError {
+    crate::error::CliError::Failure(format!("reproduce: {e}"))
+}
+
+/// The largest value of an iterator of non-negative numbers (0 when empty).
+pub fn max_of(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(0.0, f64::max)
 }

@@ -1,12 +1,24 @@
 //! `dec reproduce`: re-derive the paper's numbers and figures into a folder,
 //! with a claim-by-claim report (`report.md`, `report.json`).
+//!
+//! Every verdict is decided by comparing computed numbers; every number in the output is
+//! printed at 6 significant digits (or as "below ε" when it is rounding noise), so the
+//! same build gives the same bytes and the committed copy in `docs/reproduction/` can be
+//! checked byte for byte.
 
 mod claim;
+mod conditions;
+mod counterexample;
+mod figures;
+mod gain;
+mod lemma2;
 mod report;
 mod stability_claims;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use dec_model::Model;
 
 use crate::error::CliError;
 
@@ -22,13 +34,33 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::Input(format!(
-            "cannot create output folder {}: {e}",
+            "--out {}: cannot create the output folder: {e}",
             args.out.display()
         ))
     })?;
-    let mut claims = Vec::new();
-    claims.extend(stability_claims::claims(claims.len() + 1)?);
-    let files = report::write_all(&args.out, &claims)?;
+    let model = Model::human();
+    let runs = conditions::condition_runs(&model)?;
+    let sweep = gain::figure_sweep(&model)?;
+    let (counter_model, counter_run) = counterexample::free_response()?;
+
+    let mut claims = stability_claims::claims(1)?;
+    claims.push(counterexample::claim(&counter_model, &counter_run)?);
+    claims.push(lemma2::claim(&model, &runs));
+    claims.extend(conditions::claims(&model, &runs)?);
+    claims.extend(gain::claims(&model, &sweep)?);
+    claim::number(&mut claims);
+
+    let figures = figures::write_all(
+        &args.out,
+        &figures::FigureData {
+            model: &model,
+            conditions: &runs,
+            sweep: &sweep,
+            counterexample: (&counter_model, &counter_run),
+        },
+    )?;
+    let mut files = report::write_all(&args.out, &claims, &figures)?;
+    files.extend(figures.into_iter().map(|f| f.file));
     for file in files {
         println!("{}", display(&args.out.join(file)));
     }

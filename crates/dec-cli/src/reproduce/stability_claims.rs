@@ -23,7 +23,8 @@ pub fn counterexample_params() -> Params {
     p
 }
 
-fn eig_list(report: &StabilityReport) -> String {
+/// The eigenvalues of a report as `{a, b ± ci, ...}` at 6 significant digits.
+pub fn eig_list(report: &StabilityReport) -> String {
     let parts: Vec<String> = report
         .eigenvalues
         .iter()
@@ -49,7 +50,8 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
     let (_, literal) = analysed(Params::paper_literal())?;
     let (_, counter) = analysed(counterexample_params())?;
     let mut out = Vec::new();
-    let mut push = |title: &str,
+    let mut push = |key: &str,
+                    title: &str,
                     source: &str,
                     statement: &str,
                     command: &str,
@@ -57,6 +59,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
                     verdict: Verdict| {
         out.push(Claim {
             id: first_id + out.len(),
+            key: key.to_string(),
             title: title.to_string(),
             source: source.to_string(),
             statement: statement.to_string(),
@@ -67,6 +70,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
     };
 
     push(
+        "designed_gains_lemma1",
         "The designed gains satisfy Lemma 1",
         "Example.tex, Simulation: \"by (ineq1)-(ineq3), we design K_p^a = -1200, K_d^a = -1000\"",
         "With the table's parameters, K_p^a = -1200 N·m/rad and K_d^a = -1000 N·m·s/rad satisfy (ineq1)-(ineq3).",
@@ -102,6 +106,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
     .into_iter()
     .fold(0.0, f64::max);
     push(
+        "spectrum_split",
         "The spectrum is {0} ∪ eig(Ã)",
         "system.tex, proof of Lemma 1",
         "eig(A) = {0} ∪ eig(Ã) with Ã the upper-left 3×3 block.",
@@ -114,21 +119,39 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         if spectrum_gap < 1e-10 { Verdict::Holds } else { Verdict::Fails },
     );
 
+    let mut other_gains = Params::human();
+    other_gains.controller.kp = -2000.0;
+    other_gains.controller.kd = -300.0;
+    let leak_root_gaps = [Params::human(), other_gains, counterexample_params()]
+        .iter()
+        .map(leak_root_gap)
+        .collect::<Result<Vec<f64>, CliError>>()?;
     push(
+        "gains_place_three_eigenvalues",
         "The gains place the three remaining eigenvalues",
         "system.tex, after eq. (system_mat)",
         "\"The remaining three eigenvalues can be determined by the choice of K_p^a and K_d^a.\"",
         "dec stability (exact_conditions.closed_form_eigenvalues)",
         format!(
-            "p(λ) = (λ + c_L)(λ² - a2 λ - (a1 + a3)): the root -c_L = {} does not depend on the gains; \
-             only the quadratic's two roots can be placed (see dec design).",
-            sig(-human_model.params().sensory.leak_rate)
+            "p(λ) = (λ + c_L)(λ² - a2 λ - (a1 + a3)): the root -c_L = {} does not depend on the gains. \
+             Distance from -c_L to the nearest eigenvalue of A: {} with the designed gains, {} with \
+             K_p^a = -2000, K_d^a = -300, {} with the counterexample gains. Only the quadratic's two \
+             roots can be placed (see dec design).",
+            sig(-human_model.params().sensory.leak_rate),
+            at_most(leak_root_gaps[0], 1e-12),
+            at_most(leak_root_gaps[1], 1e-12),
+            at_most(leak_root_gaps[2], 1e-12)
         ),
-        Verdict::Fails,
+        if leak_root_gaps.iter().all(|gap| *gap < 1e-9) {
+            Verdict::Fails
+        } else {
+            Verdict::Holds
+        },
     );
 
     let e = &counter.eigenvalues[0];
     push(
+        "lemma1_sufficiency",
         "Lemma 1: the inequalities give three stable eigenvalues",
         "system.tex, Lemma 1, eqs. (ineq1)-(ineq3)",
         "If (ineq1)-(ineq3) hold, A has three eigenvalues with negative real part.",
@@ -153,6 +176,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
     );
 
     push(
+        "theorem_lyapunov_stable",
         "Theorem: Lyapunov stable, not asymptotically stable",
         "system.tex, Theorem 1",
         "With gains chosen as in Lemma 1 the system is Lyapunov stable but not asymptotically stable.",
@@ -176,6 +200,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
 
     let (printed_a4_error, corrected_a4_error) = a4_errors(&human_model);
     push(
+        "erratum_a4",
         "Erratum: a4 = (K_p^p - c_L K_d^a)/J_B",
         "system.tex, definition of a4",
         "The coefficient of x4 in ẋ2 is a4 = (K_p^p - c_L K_d^a)/J_B.",
@@ -196,6 +221,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
 
     let (printed_f_error, corrected_f_error) = f_errors(&human_model);
     push(
+        "erratum_f",
         "Erratum: f(u) = K_d^a g(u) - K_d^p u",
         "system.tex, definition of f",
         "The input term of ẋ2 is f(u) = K_d^a g(u) - K_d^p u.",
@@ -216,6 +242,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
 
     let rest_error = other_rows_error(&human_model);
     push(
+        "reduced_system_rest",
         "The rest of the reduced system",
         "system.tex, eq. (system) and a1, a2, a3, b, g",
         "ẋ1 = x2, ẋ3 = b x1 + x2 - b x3 - b x4 + g(u), ẋ4 = u, with a1, a2, a3, b = c_L and g(u) = ρ(u) - u as printed.",
@@ -229,6 +256,18 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
     );
 
     Ok(out)
+}
+
+/// Distance from -c_L to the nearest eigenvalue of A (faer): zero when the leak root
+/// stays in the spectrum whatever the gains.
+fn leak_root_gap(params: &Params) -> Result<f64, CliError> {
+    let model = Model::new(params.clone()).map_err(|e| CliError::Failure(e.to_string()))?;
+    let leak_root = Complex64::new(-params.sensory.leak_rate, 0.0);
+    let spectrum = eigenvalues(&model.a_matrix()).map_err(|e| CliError::Failure(e.to_string()))?;
+    Ok(spectrum
+        .iter()
+        .map(|z| (z - leak_root).norm())
+        .fold(f64::INFINITY, f64::min))
 }
 
 /// max distance between eig(A) and {0} ∪ eig(Ã), both from faer.

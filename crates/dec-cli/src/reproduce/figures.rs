@@ -1,0 +1,263 @@
+//! The paper's figures, redrawn as SVG (with `crate::plot` and `crate::plot_region`), and
+//! the small CSV of the gain figure.
+
+use std::path::Path;
+
+use dec_model::Model;
+use dec_sim::Sweep;
+use dec_stability::{scan_region, GridAxis};
+
+use super::claim::{failure, sig};
+use super::conditions::Run;
+use super::report::write_file;
+use crate::error::CliError;
+use plotters::prelude::*;
+
+use crate::plot::{
+    envelope, nonlinearity_svg, MAX_POINTS_PER_CURVE, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations, SweepPoint,
+};
+
+/// A written figure: file name and what it shows.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// File name inside the output folder.
+    pub file: String,
+    /// One-line caption for report.md.
+    pub caption: String,
+}
+
+/// Everything the figures are drawn from.
+pub struct FigureData<'a> {
+    /// The designed model (human preset).
+    pub model: &'a Model,
+    /// Conditions 1–3, 20 s at 1 ms.
+    pub conditions: &'a [Run; 3],
+    /// The gain figure's sweep.
+    pub sweep: &'a Sweep,
+    /// The counterexample model and its free response.
+    pub counterexample: (&'a Model, &'a Run),
+}
+
+/// Writes every figure into `dir` and returns them in report order.
+pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliError> {
+    let mut figures = Vec::new();
+    let mut add = |file: &str, caption: String, contents: String| -> Result<(), CliError> {
+        write_file(dir, file, &contents)?;
+        figures.push(Figure {
+            file: file.to_string(),
+            caption,
+        });
+        Ok(())
+    };
+
+    let theta = data.model.params().sensory.dead_band;
+    add(
+        "nonlinearities.svg",
+        format!("f(u) and g(u) over |u| ≤ 5θ (θ = {} rad/s) (paper figure \"f(u) and g(u)\").", sig(theta)),
+        nonlinearity_svg(
+            &crate::plot_nonlinearity::samples(data.model, 5.0 * theta),
+            theta,
+        )?,
+    )?;
+
+    let titles = [
+        "Condition 1: free response, x(0) = [π/10, 0.1, π/10, 0], u = 0",
+        "Condition 2: free response, x(0) = [π/10, 0.1, π/10, π/15], u = 0",
+        "Condition 3: forced response, x(0) = 0, u = 0.1 cos(10 t)",
+    ];
+    let files = ["condition1.svg", "condition2.svg", "condition3.svg"];
+    let captions = [
+        "Condition 1 (paper Fig. Exp1): α_BS, α̂_BS, α_FS over 20 s.",
+        "Condition 2 (paper Fig. Exp2): α_BS, α̂_BS, α_FS over 20 s.",
+        "Condition 3 (paper Fig. Exp3): α_BS, α̂_BS, α_FS over 20 s.",
+    ];
+    for (i, run) in data.conditions.iter().enumerate() {
+        add(files[i], captions[i].to_string(), condition_svg(titles[i], run, f64::INFINITY)?)?;
+        if i == 1 {
+            add(
+                "condition2-first-5s.svg",
+                "Condition 2, the first 5 s (the paper's inset).".to_string(),
+                condition_svg(
+                    "Condition 2, first 5 s: x(0) = [π/10, 0.1, π/10, π/15], u = 0",
+                    run,
+                    5.0,
+                )?,
+            )?;
+        }
+    }
+
+    let points: Vec<SweepPoint> = data
+        .sweep
+        .points
+        .iter()
+        .map(|p| SweepPoint {
+            tilt_amplitude: p.tilt_amplitude,
+            gain: p.gain,
+            gain_describing_function: p.gain_describing_function,
+        })
+        .collect();
+    let notes = SweepAnnotations {
+        frequency: data.sweep.frequency,
+        dead_band: data.sweep.dead_band,
+        linear_gain: Some(data.sweep.linear_gain),
+    };
+    add(
+        "gain.svg",
+        "Support-tilt to body-sway gain against tilt amplitude, 17 amplitudes 1e-4..1 rad at ω = 10 rad/s: exact (periodic orbit) and describing function (paper Fig. nonlin).".to_string(),
+        sweep_svg(&points, &notes)?,
+    )?;
+    add(
+        "gain.csv",
+        "The data of gain.svg (6 significant digits).".to_string(),
+        gain_csv(data.sweep),
+    )?;
+
+    let (counter_model, counter_run) = data.counterexample;
+    let report = dec_stability::analyse(counter_model).map_err(failure)?;
+    let pair = report
+        .eigenvalues
+        .iter()
+        .copied()
+        .find(|e| e.im > 0.0)
+        .ok_or_else(|| failure("the counterexample has no complex pair"))?;
+    add(
+        "counterexample.svg",
+        format!(
+            "The Lemma 1 counterexample (K_d^a = -39 N·m·s/rad): simulated free response α_BS from \
+             α_BS = α̂_BS = 0.01 rad over 600 s, and the envelope ±R e^{{Re λ t}} predicted by the \
+             eigenvalues {} ± {}i.",
+            sig(pair.re),
+            sig(pair.im)
+        ),
+        counterexample_svg(counter_run, pair.re, pair.im)?,
+    )?;
+
+    let map = scan_region(
+        data.model,
+        GridAxis::new("kp", -2500.0, 0.0, 101).map_err(failure)?,
+        GridAxis::new("kd", -45.0, -33.0, 97).map_err(failure)?,
+    )
+    .map_err(failure)?;
+    add(
+        "region.svg",
+        format!(
+            "Stability region over (K_p^a, K_d^a) near the damping boundary, with Lemma 1's lines and the counterexample band ({} of the {} grid points are counterexamples).",
+            map.summary.lemma1_counterexample_points,
+            101 * 97
+        ),
+        crate::plot_region::render(&map)?,
+    )?;
+    Ok(figures)
+}
+
+/// A condition figure of the run up to `t_max` seconds.
+fn condition_svg(title: &str, run: &Run, t_max: f64) -> Result<String, CliError> {
+    let n = run.time.iter().take_while(|t| **t <= t_max + 1e-9).count();
+    let (sway, estimate, tilt) = (run.component(0), run.component(2), run.component(3));
+    simulation_svg(&SimulationSeries {
+        title,
+        time: &run.time[..n],
+        body_sway: &sway[..n],
+        body_sway_estimate: &estimate[..n],
+        tilt: &tilt[..n],
+    })
+}
+
+/// The counterexample figure: the simulated α_BS (min/max envelope per pixel column) and
+/// the envelope ±R e^{σ t} of the second-order free response with eigenvalues σ ± iω,
+/// R = √(x1(0)² + ((x2(0) - σ x1(0))/ω)²).
+fn counterexample_svg(run: &Run, sigma: f64, omega: f64) -> Result<String, CliError> {
+    let sway = run.component(0);
+    let (x0, v0) = (run.states[0][0], run.states[0][1]);
+    let radius = (x0 * x0 + ((v0 - sigma * x0) / omega).powi(2)).sqrt();
+    let t_end = run.time.last().copied().unwrap_or(1.0);
+    let predicted: Vec<(f64, f64)> = (0..=600)
+        .map(|k| {
+            let t = t_end * f64::from(k) / 600.0;
+            (t, radius * (sigma * t).exp())
+        })
+        .collect();
+    let top = predicted.last().map_or(1.0, |p| p.1) * 1.1;
+    let title = format!(
+        "Lemma 1 counterexample, K_d^a = -39: λ = {} ± {}i",
+        sig(sigma),
+        sig(omega)
+    );
+    let mut svg = String::new();
+    {
+        let draw_error = |e: &dyn std::fmt::Display| CliError::Failure(format!("cannot draw: {e}"));
+        let root = SVGBackend::with_string(&mut svg, (960, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_error(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 26))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0.0..t_end, -top..top)
+            .map_err(|e| draw_error(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("time t (s)")
+            .y_desc("body sway α_BS (rad)")
+            .axis_desc_style(("sans-serif", 18))
+            .label_style(("sans-serif", 15))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.12))
+            .draw()
+            .map_err(|e| draw_error(&e))?;
+        let blue = RGBColor(31, 119, 180);
+        let red = RGBColor(214, 39, 40);
+        chart
+            .draw_series(LineSeries::new(
+                envelope(&run.time, &sway, MAX_POINTS_PER_CURVE),
+                blue.stroke_width(1),
+            ))
+            .map_err(|e| draw_error(&e))?
+            .label("α_BS, simulated (dec simulate)")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+        for (i, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let series = chart
+                .draw_series(DashedLineSeries::new(
+                    predicted.iter().map(|&(t, r)| (t, sign * r)),
+                    9,
+                    6,
+                    red.stroke_width(2),
+                ))
+                .map_err(|e| draw_error(&e))?;
+            if i == 0 {
+                series
+                    .label(format!("±R e^(Re λ t), Re λ = {} 1/s", sig(sigma)))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
+                    });
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font(("sans-serif", 15))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.4))
+            .draw()
+            .map_err(|e| draw_error(&e))?;
+        root.present().map_err(|e| draw_error(&e))?;
+    }
+    Ok(svg)
+}
+
+fn gain_csv(sweep: &Sweep) -> String {
+    let mut out = String::from(
+        "tilt_amplitude,speed_amplitude,gain,gain_describing_function,describing_function\n",
+    );
+    for p in &sweep.points {
+        out.push_str(&format!(
+            "{},{},{},{},{}\n",
+            sig(p.tilt_amplitude),
+            sig(p.speed_amplitude),
+            sig(p.gain),
+            sig(p.gain_describing_function),
+            sig(p.describing_function)
+        ));
+    }
+    out
+}
