@@ -111,8 +111,8 @@ fn condition1_second_order(model: &Model, run: &Run) -> Claim {
         "dec simulate --condition 1",
         format!(
             "With α̂_BS = α_BS and α_FS = 0, row 2 of A reduces to α̈_BS = a2 α̇_BS + (a1 + a3) α_BS, \
-             characteristic polynomial λ² - a2 λ - (a1 + a3) with {kind}. Its closed-form solution and \
-             the simulated α_BS (20 s at 1 ms) differ by at most {} rad; α_BS(20 s) = {} rad.",
+             characteristic polynomial λ² - a2 λ - (a1 + a3) with {kind}. Largest difference between \
+             its closed-form solution and the simulated α_BS (20 s at 1 ms): {} rad; α_BS(20 s) = {} rad.",
             at_most(error, 1e-12),
             sig(run.last()[0])
         ),
@@ -293,12 +293,11 @@ fn condition3_estimate_difference(model: &Model, run: &Run) -> Result<Claim, Cli
         "dec simulate --condition 3; the same with \"dead_band\": 0 in the parameter file",
         format!(
             "α_BS - α̂_BS = α_FS - α̂_FS, the tilt-estimate error. Over the 20 s run its largest size \
-             is {} rad with θ = {} rad/s, and {} rad with θ = 0 (the leak alone): the dead band \
-             accounts for {} of it.",
+             is {} rad with θ = {} rad/s, and {} rad with θ = 0 (the leak alone), {} times less.",
             sig(with_dead_band),
             sig(model.params().sensory.dead_band),
             sig(without_dead_band),
-            sig(1.0 - without_dead_band / with_dead_band)
+            sig(with_dead_band / without_dead_band)
         ),
         if with_dead_band > 10.0 * without_dead_band {
             Verdict::Holds

@@ -136,13 +136,13 @@ fn fall(figure: &Sweep) -> Claim {
         COMMAND,
         format!(
             "From the plateau {} the gain decreases at every amplitude from A = {} rad to its \
-             minimum {} at A = {} rad ({} of the plateau). The describing function N(Aω) rises from \
+             minimum {} at A = {} rad ({} % of the plateau). The describing function N(Aω) rises from \
              0 to {} over the same range.",
             sig(plateau),
             sig(points[first_above.min(points.len() - 1)].tilt_amplitude),
             sig(points[lowest].gain),
             sig(points[lowest].tilt_amplitude),
-            sig(points[lowest].gain / plateau),
+            sig(100.0 * points[lowest].gain / plateau),
             sig(points[lowest].describing_function)
         ),
         if falls && points[lowest].gain < 0.1 * plateau {
