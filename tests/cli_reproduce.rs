@@ -74,10 +74,7 @@ fn verdict_name(verdict: &serde_json::Value) -> String {
         serde_json::Value::String(s) => s.clone(),
         serde_json::Value::Object(map) if map.len() == 1 => {
             let (name, reading) = map.iter().next().expect("one entry");
-            assert!(
-                reading.as_str().is_some_and(|r| !r.is_empty()),
-                "{verdict}"
-            );
+            assert!(reading.as_str().is_some_and(|r| !r.is_empty()), "{verdict}");
             name.clone()
         }
         other => panic!("unexpected verdict {other}"),
@@ -157,7 +154,13 @@ fn reproduce_writes_the_report_with_the_expected_verdicts_and_matches_the_commit
         .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
         .collect();
     assert_eq!(rows.len(), 17);
-    for (index, reference) in [(0, 0.837327), (4, 0.282792), (8, 0.010532), (12, 0.033461), (16, 0.036130)] {
+    for (index, reference) in [
+        (0, 0.837327),
+        (4, 0.282792),
+        (8, 0.010532),
+        (12, 0.033461),
+        (16, 0.036130),
+    ] {
         assert!(
             (rows[index][2] - reference).abs() <= 0.5e-6 + 1e-12,
             "A = {}: gain {} vs {reference}",
@@ -186,7 +189,11 @@ fn reproduce_writes_the_report_with_the_expected_verdicts_and_matches_the_commit
                 .collect()
         })
         .unwrap_or_default();
-    stale.extend(extra.into_iter().map(|f| format!("{f} is not written by dec reproduce")));
+    stale.extend(
+        extra
+            .into_iter()
+            .map(|f| format!("{f} is not written by dec reproduce")),
+    );
     assert!(
         stale.is_empty(),
         "docs/reproduction/ is out of date ({}); {REGENERATE}",

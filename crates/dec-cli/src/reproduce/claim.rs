@@ -118,3 +118,35 @@ pub fn failure(e: impl std::fmt::Display) -> crate::error::CliError {
 pub fn max_of(values: impl IntoIterator<Item = f64>) -> f64 {
     values.into_iter().fold(0.0, f64::max)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sig_prints_six_significant_digits() {
+        assert_eq!(sig(0.0105321028), "0.0105321");
+        assert_eq!(sig(0.837326623), "0.837327");
+        assert_eq!(sig(-1200.0), "-1200");
+        assert_eq!(sig(1130.112), "1130.11");
+        assert_eq!(sig(1.5996e-8), "1.59960e-8");
+        assert_eq!(sig(0.0), "0");
+        assert_eq!(sig(2.5e7), "2.50000e7");
+    }
+
+    #[test]
+    fn at_most_hides_rounding_noise_only() {
+        assert_eq!(at_most(3e-14, 1e-12), "below 1e-12");
+        assert_eq!(at_most(4.29845e-12, 1e-12), "4.29845e-12");
+    }
+
+    #[test]
+    fn number_sets_ids_in_order() {
+        let mut claims = vec![
+            Claim::new("a", "", "", "", "", String::new(), Verdict::Holds),
+            Claim::new("b", "", "", "", "", String::new(), Verdict::Fails),
+        ];
+        number(&mut claims);
+        assert_eq!((claims[0].id, claims[1].id), (1, 2));
+    }
+}

@@ -254,7 +254,8 @@ fn condition3_partial_rejection(model: &Model, run: &Run) -> Result<Claim, CliEr
     let run_gain = last_period_peak_to_peak(run, CONDITION3_TILT.period()) / tilt_p2p;
     let orbit = PeriodicOrbit::new(model, CONDITION3_TILT).map_err(failure)?;
     let steady_gain = orbit.gain();
-    let uncompensated = dec_sim::tilt_to_sway_response(model, CONDITION3_TILT.frequency, 0.0).norm();
+    let uncompensated =
+        dec_sim::tilt_to_sway_response(model, CONDITION3_TILT.frequency, 0.0).norm();
     let partial = |g: f64| g > 0.0 && g < 1.0;
     Ok(Claim::new(
         "condition3_partial_rejection",
@@ -305,4 +306,42 @@ fn condition3_estimate_difference(model: &Model, run: &Run) -> Result<Claim, Cli
             Verdict::Fails
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The equilibrium makes rows 2 and 3 of A x vanish (x2 = 0); row 1 is x2 itself.
+    #[test]
+    fn steady_lean_is_an_equilibrium() {
+        let model = Model::human();
+        let tilt = PI_15;
+        let (lean, estimate) = steady_lean(&model, tilt);
+        let x = Vector4::new(lean, 0.0, estimate, tilt);
+        let dx = model.a_matrix() * x;
+        assert!(dx.amax() < 1e-14, "{dx}");
+    }
+
+    const PI_15: f64 = std::f64::consts::PI / 15.0;
+
+    /// The closed form satisfies its initial conditions and, by central differences, the ODE.
+    #[test]
+    fn second_order_response_solves_the_ode() {
+        for (a2, a13) in [(-13.4, -10.6), (0.0045, -10.6), (-1.0, -25.0)] {
+            let x = |t: f64| second_order_response(a2, a13, 0.3, 0.1, t);
+            assert!((x(0.0) - 0.3).abs() < 1e-15);
+            let h = 1e-4;
+            assert!(((x(h) - x(-h)) / (2.0 * h) - 0.1).abs() < 1e-6);
+            for t in [0.5, 1.7, 4.0] {
+                let (xm, x0, xp) = (x(t - h), x(t), x(t + h));
+                let acc = (xp - 2.0 * x0 + xm) / (h * h);
+                let vel = (xp - xm) / (2.0 * h);
+                assert!(
+                    (acc - a2 * vel - a13 * x0).abs() < 1e-5,
+                    "a2 = {a2}, t = {t}"
+                );
+            }
+        }
+    }
 }

@@ -14,7 +14,8 @@ use crate::error::CliError;
 use plotters::prelude::*;
 
 use crate::plot::{
-    envelope, nonlinearity_svg, MAX_POINTS_PER_CURVE, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations, SweepPoint,
+    envelope, nonlinearity_svg, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations,
+    SweepPoint, MAX_POINTS_PER_CURVE,
 };
 
 /// A written figure: file name and what it shows.
@@ -53,7 +54,10 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
     let theta = data.model.params().sensory.dead_band;
     add(
         "nonlinearities.svg",
-        format!("f(u) and g(u) over |u| ≤ 5θ (θ = {} rad/s) (paper figure \"f(u) and g(u)\").", sig(theta)),
+        format!(
+            "f(u) and g(u) over |u| ≤ 5θ (θ = {} rad/s) (paper figure \"f(u) and g(u)\").",
+            sig(theta)
+        ),
         nonlinearity_svg(
             &crate::plot_nonlinearity::samples(data.model, 5.0 * theta),
             theta,
@@ -72,7 +76,11 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
         "Condition 3 (paper Fig. Exp3): α_BS, α̂_BS, α_FS over 20 s.",
     ];
     for (i, run) in data.conditions.iter().enumerate() {
-        add(files[i], captions[i].to_string(), condition_svg(titles[i], run, f64::INFINITY)?)?;
+        add(
+            files[i],
+            captions[i].to_string(),
+            condition_svg(titles[i], run, f64::INFINITY)?,
+        )?;
         if i == 1 {
             add(
                 "condition2-first-5s.svg",
@@ -214,7 +222,9 @@ fn counterexample_svg(run: &Run, sigma: f64, omega: f64) -> Result<String, CliEr
             ))
             .map_err(|e| draw_error(&e))?
             .label("α_BS, simulated (dec simulate)")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
+            });
         for (i, sign) in [1.0, -1.0].into_iter().enumerate() {
             let series = chart
                 .draw_series(DashedLineSeries::new(

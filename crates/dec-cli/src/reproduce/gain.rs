@@ -101,17 +101,13 @@ fn plateau(model: &Model, figure: &Sweep) -> Result<Claim, CliError> {
 
 /// Index of the smallest gain of the figure.
 fn minimum(figure: &Sweep) -> usize {
-    figure
-        .points
-        .iter()
-        .enumerate()
-        .fold(0, |best, (i, p)| {
-            if p.gain < figure.points[best].gain {
-                i
-            } else {
-                best
-            }
-        })
+    figure.points.iter().enumerate().fold(0, |best, (i, p)| {
+        if p.gain < figure.points[best].gain {
+            i
+        } else {
+            best
+        }
+    })
 }
 
 fn fall(figure: &Sweep) -> Claim {

@@ -35,7 +35,11 @@ pub fn write_file(dir: &Path, name: &str, contents: &str) -> Result<(), CliError
 }
 
 /// Writes the parameter table, report.md and report.json; returns the file names.
-pub fn write_all(dir: &Path, claims: &[Claim], figures: &[Figure]) -> Result<Vec<String>, CliError> {
+pub fn write_all(
+    dir: &Path,
+    claims: &[Claim],
+    figures: &[Figure],
+) -> Result<Vec<String>, CliError> {
     let table = parameter_table()?;
     write_file(dir, "parameters.md", &table)?;
     let mut json = serde_json::to_string_pretty(&ReportJson {
