@@ -34,7 +34,7 @@ const FILES: [&str; 12] = [
 
 /// The verdict each claim must get, keyed by its stable key. "holds_under_reading" stands
 /// for any `holds under reading X`.
-const EXPECTED: [(&str, &str); 20] = [
+const EXPECTED: [(&str, &str); 21] = [
     // The fraction reading of K_G satisfies Lemma 1; the literal 0.8 N·m/rad violates (ineq3).
     ("designed_gains_lemma1", "holds_under_reading"),
     // The last row of A is zero.
@@ -46,6 +46,8 @@ const EXPECTED: [(&str, &str); 20] = [
     ("theorem_lyapunov_stable", "fails"),
     ("erratum_a4", "fails"),
     ("erratum_f", "fails"),
+    // The leak is -c_L x3, and the dead band acts on u, not on u̇.
+    ("erratum_x3_numeric", "fails"),
     ("reduced_system_rest", "holds"),
     ("lemma1_counterexample_simulated", "fails"),
     ("lemma2_variation_of_constants", "holds"),

@@ -1,6 +1,6 @@
 //! The paper's claims about the model and its stability, re-derived.
 
-use dec_model::components::reduced_state_derivative;
+use dec_model::components::{reduced_state_derivative, signals, PhysicalState};
 use dec_model::{Model, Params};
 use dec_stability::{analyse, eigenvalues, StabilityReport, Verdict as Stability};
 use faer::Mat;
@@ -240,6 +240,33 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         },
     );
 
+    let terms = x3_row_terms(&human_model);
+    push(
+        "erratum_x3_numeric",
+        "Erratum: the numeric ẋ3 = ρ(u̇) + 0.0125 x3",
+        "Example.tex, Simulation, commented-out eq. (numbers)",
+        "ẋ3 = ρ(u̇) + 0.0125 x3 (the leaky integrator with the paper's c_L).",
+        "dec stability (matrix_a[2][2] = -c_L); dec_model::components::signals",
+        format!(
+            "Leak term from the component equations: ẋ3 at x3 = α̂_BS = 0.1 rad (all else zero) is {} \
+             rad/s, and d/dt α̂_FS at α̂_FS = 0.1 rad is {} rad/s; the printed form gives {}. The leak \
+             enters as -c_L x3 whichever estimate x3 stands for. Input term: with u the tilt speed \
+             (the paper's final notation) ẋ3 = ρ(u) - u + … ({} rad/s at u = 0.01 rad/s, x = 0); \
+             ρ(u̇) fits only a notation where u is the tilt angle.",
+            sig(terms.sway_estimate_leak),
+            sig(terms.tilt_estimate_leak),
+            sig(terms.printed_leak),
+            sig(terms.input)
+        ),
+        if (terms.sway_estimate_leak - terms.printed_leak).abs() > 1e-6
+            && (terms.tilt_estimate_leak - terms.printed_leak).abs() > 1e-6
+        {
+            Verdict::Fails
+        } else {
+            Verdict::Holds
+        },
+    );
+
     let rest_error = other_rows_error(&human_model);
     push(
         "reduced_system_rest",
@@ -309,6 +336,41 @@ fn f_errors(model: &Model) -> (f64, f64) {
         reduced_state_derivative(p, model.gravity_compensation_gain(), &Vector4::zeros(), u)[1];
     let printed = p.controller.kd * model.g(u) - p.passive.damping * u;
     ((truth - printed).abs(), (truth - model.f(u)).abs())
+}
+
+/// The terms of the x3 row, from the component equations, against the commented-out
+/// numeric ẋ3 = ρ(u̇) + 0.0125 x3.
+struct X3RowTerms {
+    /// ẋ3 at x = [0, 0, 0.1, 0], u = 0 (x3 = α̂_BS), rad/s.
+    sway_estimate_leak: f64,
+    /// d/dt α̂_FS at α̂_FS = 0.1 rad, u = 0, rad/s.
+    tilt_estimate_leak: f64,
+    /// The printed form at x3 = 0.1 with no input, rad/s.
+    printed_leak: f64,
+    /// ẋ3 at x = 0, u = 0.01 rad/s.
+    input: f64,
+}
+
+fn x3_row_terms(model: &Model) -> X3RowTerms {
+    let p = model.params();
+    let k_g = model.gravity_compensation_gain();
+    let tilt_estimate = PhysicalState {
+        body_sway: 0.0,
+        body_sway_rate: 0.0,
+        tilt_estimate: 0.1,
+        platform_tilt: 0.0,
+    };
+    X3RowTerms {
+        sway_estimate_leak: reduced_state_derivative(
+            p,
+            k_g,
+            &Vector4::new(0.0, 0.0, 0.1, 0.0),
+            0.0,
+        )[2],
+        tilt_estimate_leak: signals(p, k_g, &tilt_estimate, 0.0).tilt_estimate_rate,
+        printed_leak: model.dead_band(0.0) + 0.0125 * 0.1,
+        input: reduced_state_derivative(p, k_g, &Vector4::zeros(), 0.01)[2],
+    }
 }
 
 /// Largest |A x + B(u) - components| over a deterministic grid of states and inputs.
