@@ -17,7 +17,7 @@ const REGENERATE: &str =
     "regenerate with `cargo run --release -p dec-cli -- reproduce --out docs/reproduction`";
 
 /// Every file `dec reproduce` writes.
-const FILES: [&str; 12] = [
+const FILES: [&str; 14] = [
     "parameters.md",
     "report.json",
     "report.md",
@@ -29,6 +29,8 @@ const FILES: [&str; 12] = [
     "gain.svg",
     "gain.csv",
     "counterexample.svg",
+    "counterexample-scenario.json",
+    "no-dead-band.json",
     "region.svg",
 ];
 

@@ -279,19 +279,24 @@ fn condition3_partial_rejection(model: &Model, run: &Run) -> Result<Claim, CliEr
     ))
 }
 
+/// The model's parameters with θ = 0 (written out as `no-dead-band.json`).
+pub fn without_dead_band_params(model: &Model) -> Params {
+    let mut params = model.params().clone();
+    params.sensory.dead_band = 0.0;
+    params
+}
+
 fn condition3_estimate_difference(model: &Model, run: &Run) -> Result<Claim, CliError> {
     let gap = |run: &Run| max_of(run.states.iter().map(|x| (x[0] - x[2]).abs()));
     let with_dead_band = gap(run);
-    let mut params: Params = model.params().clone();
-    params.sensory.dead_band = 0.0;
-    let linear = Model::new(params).map_err(failure)?;
+    let linear = Model::new(without_dead_band_params(model)).map_err(failure)?;
     let without_dead_band = gap(&simulate(&linear, &Scenario::condition3())?);
     Ok(Claim::new(
         "condition3_estimate_difference",
         "Condition 3: the nonlinearity shows as α_BS ≠ α̂_BS",
         "Example.tex, Simulation, Condition 3",
         "The effect of the nonlinearity is reflected in the difference between α_BS and its estimate α̂_BS.",
-        "dec simulate --condition 3; the same with \"dead_band\": 0 in the parameter file",
+        "dec simulate --condition 3; dec simulate --condition 3 --params docs/reproduction/no-dead-band.json",
         format!(
             "α_BS - α̂_BS = α_FS - α̂_FS, the tilt-estimate error. Over the 20 s run its largest size \
              is {} rad with θ = {} rad/s, and {} rad with θ = 0 (the leak alone), {} times less.",

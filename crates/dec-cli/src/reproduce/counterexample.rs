@@ -17,16 +17,21 @@ pub const STEP: f64 = 0.01;
 /// Initial lean, rad (with α̂_BS = α_BS, so the tilt estimate starts and stays at zero).
 pub const INITIAL_LEAN: f64 = 0.01;
 
-/// The counterexample model and its free response from a small lean.
-pub fn free_response() -> Result<(Model, Run), CliError> {
-    let model = Model::new(counterexample_params()).map_err(failure)?;
-    let scenario = Scenario {
+/// The free-response scenario of the counterexample figure (written out as
+/// `counterexample-scenario.json` for `dec simulate --scenario`).
+pub fn scenario() -> Scenario {
+    Scenario {
         x0: [INITIAL_LEAN, 0.0, INITIAL_LEAN, 0.0],
         input: Input::Zero,
         t_end: DURATION,
         dt: STEP,
-    };
-    let run = simulate(&model, &scenario)?;
+    }
+}
+
+/// The counterexample model and its free response from a small lean.
+pub fn free_response() -> Result<(Model, Run), CliError> {
+    let model = Model::new(counterexample_params()).map_err(failure)?;
+    let run = simulate(&model, &scenario())?;
     Ok((model, run))
 }
 
@@ -78,7 +83,7 @@ pub fn claim(model: &Model, run: &Run) -> Result<Claim, CliError> {
         "Lemma 1 counterexample: the free response grows",
         "system.tex, Lemma 1 and Theorem 1",
         "Gains satisfying (ineq1)-(ineq3) give a Lyapunov-stable system, so the free response stays bounded.",
-        "dec stability --params tests/fixtures/lemma1-counterexample.json; dec simulate --params tests/fixtures/lemma1-counterexample.json --scenario (x0 = [0.01, 0, 0.01, 0], u = 0, 600 s)",
+        "dec stability --params tests/fixtures/lemma1-counterexample.json; dec simulate --params tests/fixtures/lemma1-counterexample.json --scenario docs/reproduction/counterexample-scenario.json",
         format!(
             "K_d^a = -39: (ineq1)-(ineq3) {}; eigenvalues {}. Simulated from α_BS = α̂_BS = {} rad \
              for {} s: {} maxima of α_BS, {} s apart (2π/Im λ = {} s), growing from {} rad at t = {} s \

@@ -140,6 +140,17 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
         counterexample_svg(counter_run, pair.re, pair.im)?,
     )?;
 
+    add(
+        "counterexample-scenario.json",
+        "The scenario of counterexample.svg, for `dec simulate --params tests/fixtures/lemma1-counterexample.json --scenario`.".to_string(),
+        json(&super::counterexample::scenario())?,
+    )?;
+    add(
+        "no-dead-band.json",
+        "The human preset with θ = 0, for `dec simulate --params` (claim condition3_estimate_difference).".to_string(),
+        json(&super::conditions::without_dead_band_params(data.model))?,
+    )?;
+
     let map = scan_region(
         data.model,
         GridAxis::new("kp", -2500.0, 0.0, 101).map_err(failure)?,
@@ -253,6 +264,13 @@ fn counterexample_svg(run: &Run, sigma: f64, omega: f64) -> Result<String, CliEr
         root.present().map_err(|e| draw_error(&e))?;
     }
     Ok(svg)
+}
+
+/// Pretty JSON with a final newline (serde_json prints floats in shortest round-trip form).
+fn json(value: &impl serde::Serialize) -> Result<String, CliError> {
+    let mut text = serde_json::to_string_pretty(value).map_err(failure)?;
+    text.push('\n');
+    Ok(text)
 }
 
 fn gain_csv(sweep: &Sweep) -> String {

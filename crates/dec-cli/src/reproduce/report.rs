@@ -158,7 +158,7 @@ fn markdown(claims: &[Claim], figures: &[Figure], table: &str) -> String {
             c.verdict.phrase()
         ));
     }
-    out.push_str("## Figures\n\n");
+    out.push_str("## Figures and data\n\n");
     for f in figures {
         out.push_str(&format!("- [{}]({}): {}\n", f.file, f.file, f.caption));
     }
