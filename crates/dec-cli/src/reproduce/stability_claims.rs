@@ -23,6 +23,23 @@ pub fn counterexample_params() -> Params {
     p
 }
 
+/// The names of the Lemma 1 inequalities that hold, e.g. "(ineq1)" or "none".
+fn holding(report: &StabilityReport) -> String {
+    let names: Vec<&str> = [
+        ("(ineq1)", report.lemma1.ineq1.holds),
+        ("(ineq2)", report.lemma1.ineq2.holds),
+        ("(ineq3)", report.lemma1.ineq3.holds),
+    ]
+    .into_iter()
+    .filter_map(|(name, holds)| holds.then_some(name))
+    .collect();
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    }
+}
+
 /// The eigenvalues of a report as `{a, b ± ci, ...}` at 6 significant digits.
 pub fn eig_list(report: &StabilityReport) -> String {
     let parts: Vec<String> = report
@@ -76,13 +93,19 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         "With the table's parameters, K_p^a = -1200 N·m/rad and K_d^a = -1000 N·m·s/rad satisfy (ineq1)-(ineq3).",
         "dec stability --params params/human.json; dec stability --params params/paper-literal.json",
         format!(
-            "K_G read as 0.8·m·g·h = {} N·m/rad: all three hold (margins {}, {}, {}), verdict {}. \
-             K_G read as 0.8 N·m/rad: (ineq3) fails ({} is not below {}), verdict {}, eigenvalues {}.",
+            "K_G read as 0.8·m·g·h = {} N·m/rad: margins {}, {}, {} (holding: {}), verdict {}. \
+             K_G read as 0.8 N·m/rad: margins {}, {}, {} (holding: {}; (ineq3) needs K_p^a = {} below {}), \
+             verdict {}, eigenvalues {}.",
             sig(human.parameters.gravity_compensation_gain),
             sig(human.lemma1.ineq1.margin),
             sig(human.lemma1.ineq2.margin),
             sig(human.lemma1.ineq3.margin),
+            holding(&human),
             human.verdict.as_str(),
+            sig(literal.lemma1.ineq1.margin),
+            sig(literal.lemma1.ineq2.margin),
+            sig(literal.lemma1.ineq3.margin),
+            holding(&literal),
             sig(literal.lemma1.ineq3.lhs),
             sig(literal.lemma1.ineq3.rhs),
             literal.verdict.as_str(),
@@ -157,16 +180,17 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         "If (ineq1)-(ineq3) hold, A has three eigenvalues with negative real part.",
         "dec stability --params tests/fixtures/lemma1-counterexample.json",
         format!(
-            "K_d^a = -39 (other values as the human preset): all three inequalities hold \
-             (margins {}, {}, {}), yet the eigenvalues are {}: the pair {} ± {}i has positive \
-             real part. Positive coefficients (Descartes) are necessary, not sufficient; the \
+            "K_d^a = -39 (other values as the human preset): margins {}, {}, {} (holding: {}), \
+             yet the eigenvalues are {}: the pair {} ± {}i, verdict {}. Positive coefficients (Descartes) are necessary, not sufficient; the \
              exact conditions are K_d^a < -K_d^p and K_p^a < K_G - m g h - K_p^p.",
             sig(counter.lemma1.ineq1.margin),
             sig(counter.lemma1.ineq2.margin),
             sig(counter.lemma1.ineq3.margin),
+            holding(&counter),
             eig_list(&counter),
             sig(e.re),
-            sig(e.im.abs())
+            sig(e.im.abs()),
+            counter.verdict.as_str()
         ),
         if counter.lemma1.all_hold && counter.verdict == Stability::Unstable {
             Verdict::Fails
