@@ -17,7 +17,7 @@ const REGENERATE: &str =
     "regenerate with `cargo run --release -p dec-cli -- reproduce --out docs/reproduction`";
 
 /// Every file `dec reproduce` writes.
-const FILES: [&str; 14] = [
+const FILES: [&str; 15] = [
     "parameters.md",
     "report.json",
     "report.md",
@@ -26,6 +26,7 @@ const FILES: [&str; 14] = [
     "condition2.svg",
     "condition2-first-5s.svg",
     "condition3.svg",
+    "condition3-last-2s.svg",
     "gain.svg",
     "gain.csv",
     "counterexample.svg",

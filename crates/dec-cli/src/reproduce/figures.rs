@@ -81,6 +81,17 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
             captions[i].to_string(),
             condition_svg(titles[i], run, f64::INFINITY)?,
         )?;
+        if i == 2 {
+            let linear = Model::new(super::conditions::without_dead_band_params(data.model))
+                .map_err(failure)?;
+            let linear_run =
+                super::conditions::simulate(&linear, &dec_sim::Scenario::condition3())?;
+            add(
+                "condition3-last-2s.svg",
+                "Condition 3, the last 2 s: α_BS, α̂_BS and α_BS − α̂_BS, against α_BS − α̂_BS with θ = 0.".to_string(),
+                condition3_zoom_svg(run, &linear_run)?,
+            )?;
+        }
         if i == 1 {
             add(
                 "condition2-first-5s.svg",
@@ -182,75 +193,88 @@ fn condition_svg(title: &str, run: &Run, t_max: f64) -> Result<String, CliError>
     })
 }
 
-/// The counterexample figure: the simulated α_BS (min/max envelope per pixel column) and
-/// the envelope ±R e^{σ t} of the second-order free response with eigenvalues σ ± iω,
-/// R = √(x1(0)² + ((x2(0) - σ x1(0))/ω)²).
-fn counterexample_svg(run: &Run, sigma: f64, omega: f64) -> Result<String, CliError> {
-    let sway = run.component(0);
-    let (x0, v0) = (run.states[0][0], run.states[0][1]);
-    let radius = (x0 * x0 + ((v0 - sigma * x0) / omega).powi(2)).sqrt();
-    let t_end = run.time.last().copied().unwrap_or(1.0);
-    let predicted: Vec<(f64, f64)> = (0..=600)
-        .map(|k| {
-            let t = t_end * f64::from(k) / 600.0;
-            (t, radius * (sigma * t).exp())
-        })
-        .collect();
-    let top = predicted.last().map_or(1.0, |p| p.1) * 1.1;
-    let title = format!(
-        "Lemma 1 counterexample, K_d^a = -39: λ = {} ± {}i",
-        sig(sigma),
-        sig(omega)
-    );
+/// One curve of a [`line_figure`].
+struct Curve {
+    /// Legend entry; `None` draws the curve without one.
+    label: Option<String>,
+    points: Vec<(f64, f64)>,
+    color: RGBColor,
+    dashed: bool,
+    /// Stroke width in px (1 for dense oscillations, which would otherwise fill solid).
+    width: u32,
+}
+
+const BLUE: RGBColor = RGBColor(31, 119, 180);
+const ORANGE: RGBColor = RGBColor(255, 127, 14);
+const GREEN: RGBColor = RGBColor(44, 160, 44);
+const RED: RGBColor = RGBColor(214, 39, 40);
+const GREY: RGBColor = RGBColor(110, 110, 110);
+
+/// A plot of curves against time in the style of `crate::plot` (960 × 600, sans-serif),
+/// for the two figures `crate::plot` has no form for.
+fn line_figure(title: &str, y_desc: &str, curves: &[Curve]) -> Result<String, CliError> {
+    let all = || curves.iter().flat_map(|c| c.points.iter());
+    let (t0, t1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        (lo.min(p.0), hi.max(p.0))
+    });
+    let (y0, y1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        (lo.min(p.1), hi.max(p.1))
+    });
+    if !(t0 < t1 && y0.is_finite() && y1.is_finite()) {
+        return Err(failure(format!(
+            "cannot plot {title}: empty or degenerate data"
+        )));
+    }
+    // Room above the curves for the legend in the upper left.
+    let span = (y1 - y0).max(f64::MIN_POSITIVE);
+    let (below, above) = (0.08 * span, 0.4 * span);
+    let draw_error = |e: &dyn std::fmt::Display| failure(format!("cannot draw {title}: {e}"));
     let mut svg = String::new();
     {
-        let draw_error = |e: &dyn std::fmt::Display| CliError::Failure(format!("cannot draw: {e}"));
         let root = SVGBackend::with_string(&mut svg, (960, 600)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| draw_error(&e))?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 26))
             .margin(16)
             .x_label_area_size(48)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0.0..t_end, -top..top)
+            .y_label_area_size(90)
+            .build_cartesian_2d(t0..t1, (y0 - below)..(y1 + above))
             .map_err(|e| draw_error(&e))?;
         chart
             .configure_mesh()
             .x_desc("time t (s)")
-            .y_desc("body sway α_BS (rad)")
+            .y_desc(y_desc)
+            .y_label_formatter(&|v| {
+                // Ticks near zero print as "0", not "-0.0" or 1e-20.
+                if v.abs() < 1e-9 * span {
+                    "0".to_string()
+                } else {
+                    sig(*v)
+                }
+            })
             .axis_desc_style(("sans-serif", 18))
             .label_style(("sans-serif", 15))
             .light_line_style(WHITE.mix(0.0))
             .bold_line_style(BLACK.mix(0.12))
             .draw()
             .map_err(|e| draw_error(&e))?;
-        let blue = RGBColor(31, 119, 180);
-        let red = RGBColor(214, 39, 40);
-        chart
-            .draw_series(LineSeries::new(
-                envelope(&run.time, &sway, MAX_POINTS_PER_CURVE),
-                blue.stroke_width(1),
-            ))
-            .map_err(|e| draw_error(&e))?
-            .label("α_BS, simulated (dec simulate)")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
-            });
-        for (i, sign) in [1.0, -1.0].into_iter().enumerate() {
-            let series = chart
-                .draw_series(DashedLineSeries::new(
-                    predicted.iter().map(|&(t, r)| (t, sign * r)),
+        for curve in curves {
+            let style = curve.color.stroke_width(curve.width);
+            let series = if curve.dashed {
+                chart.draw_series(DashedLineSeries::new(
+                    curve.points.iter().copied(),
                     9,
                     6,
-                    red.stroke_width(2),
+                    style,
                 ))
-                .map_err(|e| draw_error(&e))?;
-            if i == 0 {
+            } else {
+                chart.draw_series(LineSeries::new(curve.points.iter().copied(), style))
+            }
+            .map_err(|e| draw_error(&e))?;
+            if let Some(label) = &curve.label {
                 series
-                    .label(format!("±R e^(Re λ t), Re λ = {} 1/s", sig(sigma)))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
-                    });
+                    .label(label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
             }
         }
         chart
@@ -264,6 +288,104 @@ fn counterexample_svg(run: &Run, sigma: f64, omega: f64) -> Result<String, CliEr
         root.present().map_err(|e| draw_error(&e))?;
     }
     Ok(svg)
+}
+
+/// The counterexample figure: the simulated α_BS (min/max envelope per pixel column) and
+/// the envelope ±R e^{σ t} of the second-order free response with eigenvalues σ ± iω,
+/// R = √(x1(0)² + ((x2(0) - σ x1(0))/ω)²).
+fn counterexample_svg(run: &Run, sigma: f64, omega: f64) -> Result<String, CliError> {
+    let sway = run.component(0);
+    let (x0, v0) = (run.states[0][0], run.states[0][1]);
+    let radius = (x0 * x0 + ((v0 - sigma * x0) / omega).powi(2)).sqrt();
+    let t_end = run.time.last().copied().unwrap_or(1.0);
+    let predicted = |sign: f64| -> Vec<(f64, f64)> {
+        (0..=600)
+            .map(|k| {
+                let t = t_end * f64::from(k) / 600.0;
+                (t, sign * radius * (sigma * t).exp())
+            })
+            .collect()
+    };
+    let title = format!(
+        "Lemma 1 counterexample, K_d^a = -39: λ = {} ± {}i",
+        sig(sigma),
+        sig(omega)
+    );
+    line_figure(
+        &title,
+        "body sway α_BS (rad)",
+        &[
+            Curve {
+                label: Some("α_BS, simulated (dec simulate)".to_string()),
+                points: envelope(&run.time, &sway, MAX_POINTS_PER_CURVE),
+                color: BLUE,
+                dashed: false,
+                width: 1,
+            },
+            Curve {
+                label: Some(format!("±R e^(Re λ t), Re λ = {} 1/s", sig(sigma))),
+                points: predicted(1.0),
+                color: RED,
+                dashed: true,
+                width: 2,
+            },
+            Curve {
+                label: None,
+                points: predicted(-1.0),
+                color: RED,
+                dashed: true,
+                width: 2,
+            },
+        ],
+    )
+}
+
+/// Condition 3 zoomed on its last 2 s: α_BS, α̂_BS and their difference, with the
+/// difference of the same run with θ = 0 for comparison (claim condition3_estimate_difference).
+fn condition3_zoom_svg(run: &Run, linear: &Run) -> Result<String, CliError> {
+    let t_end = run.time.last().copied().unwrap_or(0.0);
+    let window = |run: &Run, f: &dyn Fn(&nalgebra::Vector4<f64>) -> f64| -> Vec<(f64, f64)> {
+        run.time
+            .iter()
+            .zip(&run.states)
+            .filter(|(t, _)| **t >= t_end - 2.0 - 1e-9)
+            .map(|(t, x)| (*t, f(x)))
+            .collect()
+    };
+    line_figure(
+        "Condition 3, last 2 s: body sway and its estimate (α_FS = 0.01 sin 10t not drawn)",
+        "angle (rad)",
+        &[
+            Curve {
+                label: Some("α_BS (body sway)".to_string()),
+                points: window(run, &|x| x[0]),
+                color: BLUE,
+                dashed: false,
+                width: 2,
+            },
+            Curve {
+                label: Some("α̂_BS (body-sway estimate)".to_string()),
+                points: window(run, &|x| x[2]),
+                color: ORANGE,
+                dashed: true,
+                width: 2,
+            },
+            Curve {
+                label: Some("α_BS − α̂_BS".to_string()),
+                points: window(run, &|x| x[0] - x[2]),
+                color: GREEN,
+                dashed: false,
+                width: 2,
+            },
+            Curve {
+                label: Some("α_BS − α̂_BS with θ = 0 (no dead band)".to_string()),
+                points: window(linear, &|x| x[0] - x[2]),
+                color: GREY,
+                dashed: false,
+                width: 2,
+            },
+        ],
+    )
 }
 
 /// Pretty JSON with a final newline (serde_json prints floats in shortest round-trip form).
