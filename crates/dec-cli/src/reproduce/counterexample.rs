@@ -22,7 +22,7 @@ pub const INITIAL_LEAN: f64 = 0.01;
 pub fn scenario() -> Scenario {
     Scenario {
         x0: [INITIAL_LEAN, 0.0, INITIAL_LEAN, 0.0],
-        input: Input::Zero,
+        input: Input::Zero {},
         t_end: DURATION,
         dt: STEP,
     }
