@@ -80,7 +80,7 @@ pub fn claim(model: &Model, run: &Run) -> Result<Claim, CliError> {
     let lemma1 = report.lemma1.all_hold;
     Ok(Claim::new(
         "lemma1_counterexample_simulated",
-        "Lemma 1 counterexample: the free response grows",
+        "Gains satisfying Lemma 1 keep the free response bounded",
         "system.tex, Lemma 1 and Theorem 1",
         "Gains satisfying (ineq1)-(ineq3) give a Lyapunov-stable system, so the free response stays bounded.",
         "dec stability --params tests/fixtures/lemma1-counterexample.json; dec simulate --params tests/fixtures/lemma1-counterexample.json --scenario docs/reproduction/counterexample-scenario.json",
