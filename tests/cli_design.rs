@@ -313,6 +313,103 @@ fn region_rejects_bad_axes() {
     );
 }
 
+/// Axes whose span MAX - MIN overflows used to hang the plot and print `null` abscissas
+/// without it; they are refused (exit 2) with the flag named and the bounds readable.
+#[test]
+fn region_refuses_axes_whose_span_overflows() {
+    let dir = tempfile::tempdir().unwrap();
+    let plot = dir.path().join("r.svg");
+    let plot = plot.to_str().unwrap();
+    for (kp, kd, flag) in [
+        ("-1e308:1e308:3", "0:1:2", "--kp"),
+        ("0:1:2", "-1e308:1e308:3", "--kd"),
+    ] {
+        for with_plot in [false, true] {
+            let mut args = vec!["region", "--kp", kp, "--kd", kd];
+            if with_plot {
+                args.extend(["--plot", plot]);
+            }
+            bad_input(&args, flag);
+            let err = String::from_utf8_lossy(&dec(&args).stderr).to_string();
+            assert!(err.contains("-1e308:1e308:3"), "{err}");
+            assert!(err.len() < 200, "readable message: {err}");
+        }
+    }
+    assert!(!std::path::Path::new(plot).exists());
+    // Extreme but finite spans and single points: finite JSON, and the plot is drawn.
+    for (kp, kd) in [
+        ("0:1e308:3", "-1e308:0:3"),
+        ("1.7e308:1.7e308:1", "-1.7e308:-1.7e308:1"),
+        ("0:1e-300:3", "0:5e-324:2"),
+    ] {
+        let v = json_ok(&["region", "--kp", kp, "--kd", kd, "--plot", plot]);
+        let rows = v["spectral_abscissa"].as_array().expect("rows");
+        let finite = rows
+            .iter()
+            .flat_map(|r| r.as_array().expect("row"))
+            .all(|a| a.as_f64().is_some_and(f64::is_finite));
+        assert!(finite, "{kp} {kd}: {rows:?}");
+        assert!(std::fs::read_to_string(plot).unwrap().starts_with("<svg"));
+        std::fs::remove_file(plot).unwrap();
+    }
+}
+
+/// `dec region | head -1`: the reader closing the pipe is a normal end (exit 0, silent).
+#[test]
+fn region_into_a_closed_pipe_exits_0() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(support::dec_binary())
+        .args([
+            "region",
+            "--kp",
+            "-3000:0:300",
+            "--kd",
+            "-2000:0:300",
+            "--format",
+            "csv",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end at once: the ~5 MB of CSV cannot all fit in the pipe buffer.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A `--plot` whose folder is missing or that is a directory is refused before any work.
+#[test]
+fn region_refuses_bad_plot_targets_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nodir/x.svg");
+    let here = dir.path().to_str().unwrap();
+    for target in [missing.to_str().unwrap(), here] {
+        bad_input(
+            &[
+                "region",
+                "--kp",
+                "-3000:0:10",
+                "--kd",
+                "-100:0:10",
+                "--plot",
+                target,
+            ],
+            "--plot",
+        );
+    }
+}
+
 const HUMAN_BOX: &str = r#"{
   "body": { "mass": [70, 90], "com_height": [1.7, 1.9], "inertia": [60, 80] },
   "passive": { "stiffness": [140, 175], "damping": [30, 50] },

@@ -419,6 +419,28 @@ pub fn write_svg(path: &Path, svg: &str) -> Result<(), CliError> {
     })
 }
 
+/// Refuses a `--plot` target that cannot be written, before any work or output: the folder
+/// must exist, the path must name a file (not `..` or `/`), and must not be an existing
+/// directory. Every command with `--plot` calls this first, so a typo in the path costs
+/// nothing and exits 2 (docs/cli.md), instead of failing with exit 3 after the computation.
+pub fn check_plot_target(path: &Path) -> Result<(), CliError> {
+    let refuse = |why: &str| CliError::Input(format!("--plot {}: {why}", path.display()));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if path.file_name().is_none() {
+        return Err(refuse("not a file name"));
+    }
+    if path.is_dir() {
+        return Err(refuse("is a directory; give a file name such as plot.svg"));
+    }
+    if !dir.is_dir() {
+        return Err(refuse("the folder does not exist"));
+    }
+    Ok(())
+}
+
 /// Reduces a long curve to at most about `max_points` points by keeping, in each of
 /// `max_points / 2` consecutive buckets, its minimum and maximum in time order. At plot
 /// resolution this is indistinguishable from the full curve (every extreme survives), and it

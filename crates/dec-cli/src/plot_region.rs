@@ -33,12 +33,15 @@ fn sample(count: usize) -> Vec<usize> {
         .collect()
 }
 
-/// A plotting range for an axis: its bounds, or ±1 around a single value.
+/// A plotting range for an axis: its bounds, or 1 + 5 % around a single value, kept
+/// inside ±f64::MAX so that the axis span stays finite (GridAxis guarantees it for grids).
 fn range(min: f64, max: f64) -> (f64, f64) {
     if min < max {
         (min, max)
     } else {
-        (min - 1.0 - min.abs() * 0.05, max + 1.0 + max.abs() * 0.05)
+        let lo = (min - 1.0 - min.abs() * 0.05).max(-f64::MAX);
+        let hi = (max + 1.0 + max.abs() * 0.05).min(f64::MAX);
+        (lo, hi)
     }
 }
 

@@ -73,7 +73,9 @@ fn region_error(e: &RegionError) -> CliError {
                 .to_string();
             CliError::Input(format!("--{axis}: {rest}"))
         }
-        RegionError::TooLarge { .. } => CliError::Input(format!("--kp, --kd: {e}")),
+        RegionError::TooLarge { .. } | RegionError::Overflow { .. } => {
+            CliError::Input(format!("--kp, --kd: {e}"))
+        }
         RegionError::Boundary { .. } => CliError::Failure(e.to_string()),
     }
 }
@@ -124,23 +126,27 @@ fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    if let Some(path) = &args.plot {
+        crate::plot::check_plot_target(path)?;
+    }
     let kp = parse_axis("kp", &args.kp)?;
     let kd = parse_axis("kd", &args.kd)?;
     let model = load_model(args.params.as_deref())?;
     let map = scan_region(&model, kp, kd).map_err(|e| region_error(&e))?;
     if let Some(path) = &args.plot {
-        let svg = crate::plot_region::render(&map)?;
-        std::fs::write(path, svg).map_err(|e| {
-            CliError::Failure(format!("--plot: cannot write {}: {e}", path.display()))
-        })?;
+        crate::plot::write_svg(path, &crate::plot_region::render(&map)?)?;
     }
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
-    match args.format {
+    let written = match args.format {
         Format::Json => map.write_json(&mut out).and_then(|()| out.write_all(b"\n")),
         Format::Csv => write_csv(&map, &mut out),
     }
-    .and_then(|()| out.flush())
-    .map_err(|e| CliError::Failure(format!("cannot write output: {e}")))?;
-    Ok(ExitCode::SUCCESS)
+    .and_then(|()| out.flush());
+    match written {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        // A closed pipe (`dec region ... | head`) is the reader's choice, not a failure.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
+        Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
+    }
 }

@@ -77,9 +77,28 @@ impl Factorisation {
 }
 
 /// Roots of λ² + p λ + q, computed without cancellation.
+///
+/// For |p/2| above about 1.3e154, (p/2)² overflows f64; the discriminant is then taken
+/// in the scaled form (p/2)² (1 - q/(p/2)²), so every finite p and q give finite roots.
 pub fn quadratic_roots(p: f64, q: f64) -> (Complex64, Complex64) {
     let half = -p / 2.0;
     let disc = half * half - q;
+    if !disc.is_finite() && half.is_finite() && q.is_finite() {
+        // |half| is huge; 1 - q/half² has the sign of the discriminant.
+        let scaled = 1.0 - (q / half) / half;
+        let s = half.abs() * scaled.abs().sqrt();
+        return if scaled >= 0.0 {
+            let big = if half >= 0.0 { half + s } else { half - s };
+            let small = q / big;
+            if big >= small {
+                (Complex64::new(big, 0.0), Complex64::new(small, 0.0))
+            } else {
+                (Complex64::new(small, 0.0), Complex64::new(big, 0.0))
+            }
+        } else {
+            (Complex64::new(half, s), Complex64::new(half, -s))
+        };
+    }
     if disc >= 0.0 {
         let s = disc.sqrt();
         // The root of larger magnitude first, the other from Vieta (q = r1 r2).

@@ -27,6 +27,16 @@ use crate::StabilityError;
 /// The most grid points one scan accepts (about 0.4 GB of results).
 pub const MAX_GRID_POINTS: usize = 25_000_000;
 
+/// A bound as a message shows it: plain decimals for ordinary magnitudes, exponent form
+/// for extreme ones (1e308, not a 309-digit integer).
+fn readable(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// One axis of the grid: `count` evenly spaced values from `min` to `max`, both included.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GridAxis {
@@ -42,7 +52,7 @@ pub struct GridAxis {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RegionError {
     /// A bound is NaN or infinite.
-    #[error("{axis}: bounds must be finite, got {min}:{max}")]
+    #[error("{axis}: bounds must be finite, got {}:{}", readable(*min), readable(*max))]
     NonFinite {
         /// `kp` or `kd`.
         axis: &'static str,
@@ -52,7 +62,7 @@ pub enum RegionError {
         max: f64,
     },
     /// min > max, or min = max with more than one point, or min < max with one point.
-    #[error("{axis}: {reason}, got {min}:{max}:{count}")]
+    #[error("{axis}: {reason}, got {}:{}:{count}", readable(*min), readable(*max))]
     BadRange {
         /// `kp` or `kd`.
         axis: &'static str,
@@ -70,6 +80,14 @@ pub enum RegionError {
     TooLarge {
         /// kp count × kd count (saturating).
         points: usize,
+    },
+    /// A grid point's gains are so large that its eigenvalues overflow f64.
+    #[error("the gains K_p^a = {kp:e} N·m/rad, K_d^a = {kd:e} N·m·s/rad overflow the eigenvalue computation (its spectral abscissa is not finite); choose smaller bounds")]
+    Overflow {
+        /// K_p^a.
+        kp: f64,
+        /// K_d^a.
+        kd: f64,
     },
     /// The numerical analysis of a boundary point failed.
     #[error("analysing the boundary point K_p^a = {kp}, K_d^a = {kd}: {source}")]
@@ -117,11 +135,15 @@ impl GridAxis {
         if count > 1 && min == max {
             return Err(bad("several points need minimum < maximum"));
         }
+        // Every grid value and the cell widths of a plot are computed from the span;
+        // past f64::MAX they are meaningless, so such an axis is refused here.
+        if !(max - min).is_finite() {
+            return Err(bad("the span maximum - minimum must be finite"));
+        }
         Ok(Self { min, max, count })
     }
 
-    /// The i-th value, min + (max - min)·i/(count - 1): exact at both ends, and
-    /// computed as min·(1 - t) + max·t when max - min overflows.
+    /// The i-th value, min + (max - min)·i/(count - 1), exact at both ends.
     ///
     /// ```
     /// use dec_stability::GridAxis;
@@ -138,15 +160,10 @@ impl GridAxis {
         if i >= last {
             return self.max;
         }
+        // The span is finite ([`GridAxis::new`] refuses others); span·i is exact for
+        // integer-valued decimal grids, so -3000:0:31 gives exactly -1200 at i = 18.
         let span = self.max - self.min;
-        if span.is_finite() {
-            // span·i is exact for integer-valued decimal grids, so -3000:0:31
-            // gives exactly -1200 at i = 18.
-            self.min + span * i as f64 / last as f64
-        } else {
-            let t = i as f64 / last as f64;
-            self.min * (1.0 - t) + self.max * t
-        }
+        self.min + span * i as f64 / last as f64
     }
 
     /// All values, in order.
@@ -371,6 +388,12 @@ pub fn scan_region(model: &Model, kp: GridAxis, kd: GridAxis) -> Result<RegionMa
             let mut on_boundary = 0;
             for (i, &kp_value) in kp_values.iter().enumerate() {
                 let (verdict, abscissa, lemma1) = plant.point(kp_value, kd_value);
+                if !abscissa.is_finite() {
+                    return Err(RegionError::Overflow {
+                        kp: kp_value,
+                        kd: kd_value,
+                    });
+                }
                 verdict_row[i] = match verdict {
                     Some(v) => v,
                     None => {
@@ -839,7 +862,59 @@ mod tests {
             scan_region(&Model::human(), big, big),
             Err(RegionError::TooLarge { .. })
         ));
-        let extreme = GridAxis::new("kp", -f64::MAX, f64::MAX, 3).unwrap();
-        assert_eq!(extreme.values(), vec![-f64::MAX, 0.0, f64::MAX]);
+        // The span overflows: refused, not turned into meaningless grid values.
+        assert!(matches!(
+            GridAxis::new("kp", -1e308, 1e308, 3),
+            Err(RegionError::BadRange { axis: "kp", .. })
+        ));
+        let wide = GridAxis::new("kp", -f64::MAX / 2.0, f64::MAX / 2.0, 3).unwrap();
+        assert_eq!(wide.values(), vec![-f64::MAX / 2.0, 0.0, f64::MAX / 2.0]);
+    }
+
+    /// Gains whose coefficients overflow (K_p^a / J_B > f64::MAX) are a typed error, not a
+    /// map of NaN abscissas and verdicts decided on overflowed margins.
+    #[test]
+    fn overflowing_gains_are_a_typed_error() {
+        let model = Model::human();
+        let kp = GridAxis::new("kp", 0.0, 1.0, 2).unwrap();
+        // With an inertia of 1e-10 kg·m², K_p^a = 1e300 gives a1 = 1e310: not finite.
+        let mut params = model.params().clone();
+        params.body.inertia = 1e-10;
+        let tiny = Model::new(params).unwrap();
+        let big = GridAxis::new("kp", 0.0, 1e300, 2).unwrap();
+        match scan_region(&tiny, big, GridAxis::new("kd", 0.0, 1.0, 2).unwrap()) {
+            Err(RegionError::Overflow { kp, .. }) => assert_eq!(kp, 1e300),
+            other => panic!("{other:?}"),
+        }
+        // Large but representable gains still scan, with finite abscissas.
+        let kd = GridAxis::new("kd", -1e100, 0.0, 2).unwrap();
+        let map = scan_region(&model, kp, kd).unwrap();
+        assert!(map.spectral_abscissa().iter().all(|a| a.is_finite()));
+    }
+
+    /// K_d^a = -1e308: (a2/2)² overflows, yet the roots of λ² + a2' λ + q are finite.
+    /// For |p| ≫ |q| they are -p and -q/p to relative 1e-300 (Vieta: the product is q,
+    /// the sum -p), which is the independent reference here.
+    #[test]
+    fn huge_damping_gain_has_the_vieta_abscissa() {
+        let model = Model::human();
+        let j = model.params().body.inertia;
+        let lines = boundaries(&model).0;
+        let (kp, kd) = (0.0, -1e308);
+        let map = scan_region(
+            &model,
+            GridAxis::new("kp", kp, kp, 1).unwrap(),
+            GridAxis::new("kd", kd, kd, 1).unwrap(),
+        )
+        .unwrap();
+        let (p, q) = ((lines.damping_kd - kd) / j, (lines.stiffness_kp - kp) / j);
+        let expected = -q / p;
+        let got = map.point(0, 0).spectral_abscissa;
+        assert!(expected > 0.0);
+        assert!(
+            (got - expected).abs() <= 1e-12 * expected,
+            "{got} vs {expected}"
+        );
+        assert_eq!(map.point(0, 0).verdict, Verdict::Unstable);
     }
 }
