@@ -284,16 +284,155 @@ fn bad_input_names_the_flag() {
     assert!(!std::path::Path::new(&plot).exists(), "no plot on failure");
 }
 
-/// An unwritable plot path is an output failure (exit 3), and nothing is printed.
+/// A `--plot` whose folder is missing, or that is a directory, is refused before any
+/// work (exit 2, docs/cli.md), by sweep and plot-nonlinearity alike; nothing is printed.
 #[test]
-fn unwritable_plot_is_a_failure() {
-    let out = Command::new(dec_binary())
-        .args(["sweep", "--frequency", "10", "--amplitudes", "0.1"])
-        .args(["--plot", "/nonexistent-dir/plot.svg"])
+fn bad_plot_targets_are_refused_first() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let here = dir.path().to_str().expect("UTF-8 path").to_string();
+    for target in ["/nonexistent-dir/plot.svg", here.as_str()] {
+        for args in [
+            vec![
+                "sweep",
+                "--frequency",
+                "10",
+                "--amplitudes",
+                "0.1",
+                "--plot",
+                target,
+            ],
+            vec!["plot-nonlinearity", "--plot", target],
+        ] {
+            let out = dec(&args);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+            assert!(out.stdout.is_empty());
+            assert!(
+                stderr(&out).contains(&format!("--plot {target}")),
+                "{}",
+                stderr(&out)
+            );
+        }
+    }
+}
+
+/// Inputs that used to hang the plot or print non-finite numbers with exit 0 are refused
+/// (exit 2) with the flag named, a readable number, and no plot written; each finishes
+/// at once (a regression to the hang would time the suite out).
+#[test]
+fn extreme_inputs_are_refused_not_hung_or_printed_as_nan() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let plot = dir.path().join("s.svg");
+    let plot = plot.to_str().expect("UTF-8 path").to_string();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "sweep",
+                "--frequency",
+                "10",
+                "--amplitudes",
+                "1e-320,1",
+                "--plot",
+                &plot,
+            ],
+            "--amplitudes",
+        ),
+        (
+            vec!["sweep", "--frequency", "10", "--amplitudes", "1e-320"],
+            "--amplitudes",
+        ),
+        (
+            vec!["sweep", "--frequency", "10", "--amplitudes", "1e308"],
+            "--amplitudes",
+        ),
+        (
+            vec![
+                "sweep",
+                "--frequency",
+                "1e308",
+                "--amplitudes",
+                "1e10",
+                "--format",
+                "csv",
+            ],
+            "--frequency",
+        ),
+        (
+            vec!["sweep", "--frequency", "1e300", "--amplitudes", "1"],
+            "--frequency",
+        ),
+        (
+            vec![
+                "sweep",
+                "--frequency",
+                "10",
+                "--amplitudes",
+                "logspace:1e-4:1:201",
+                "--method",
+                "simulate",
+            ],
+            "limit of 200",
+        ),
+        (
+            vec!["plot-nonlinearity", "--plot", &plot, "--max-speed", "1e308"],
+            "--max-speed",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = dec(&args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(out.stdout.is_empty(), "{args:?}: stdout not empty");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(
+            err.len() < 300 && !err.contains("000000000"),
+            "readable: {err}"
+        );
+    }
+    assert!(!std::path::Path::new(&plot).exists(), "no plot on failure");
+    // The accepted extremes give finite numbers and a plot.
+    let v = json(&[
+        "sweep",
+        "--frequency",
+        "10",
+        "--amplitudes",
+        "1e-150,1e150",
+        "--plot",
+        &plot,
+    ]);
+    for p in v["points"].as_array().expect("points") {
+        for key in ["gain", "gain_describing_function", "sway_peak_to_peak"] {
+            assert!(p[key].as_f64().is_some_and(f64::is_finite), "{key}: {p}");
+        }
+    }
+    assert!(std::fs::read_to_string(&plot)
+        .expect("plot")
+        .starts_with("<svg"));
+    for speed in ["1e150", "1e-150"] {
+        let out = dec(&["plot-nonlinearity", "--plot", &plot, "--max-speed", speed]);
+        assert_eq!(out.status.code(), Some(0), "{speed}: {}", stderr(&out));
+    }
+}
+
+/// `dec sweep | head`: a reader closing the pipe ends the command normally and silently.
+#[test]
+fn sweep_into_a_closed_pipe_exits_0() {
+    use std::process::Stdio;
+    let mut child = Command::new(dec_binary())
+        .args([
+            "sweep",
+            "--frequency",
+            "10",
+            "--amplitudes",
+            "logspace:1e-4:1:2000",
+        ])
         .current_dir(root())
-        .output()
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
-    assert!(out.stdout.is_empty());
-    assert!(stderr(&out).contains("/nonexistent-dir/plot.svg"));
+    // ~500 kB of JSON cannot fit the pipe buffer once the read end is gone.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("waits");
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stderr.is_empty(), "{}", stderr(&out));
 }

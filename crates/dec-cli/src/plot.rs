@@ -163,9 +163,13 @@ pub fn sweep_svg(points: &[SweepPoint], notes: &SweepAnnotations) -> Result<Stri
     let (g_min, g_max) = gains.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), g| {
         (lo.min(g), hi.max(g))
     });
-    if !(a_min > 0.0 && a_max.is_finite() && g_min.is_finite()) {
+    // The log axes are padded by a factor 1.6 on each side; their ends must stay normal,
+    // finite numbers or the axis (and its tick search) is meaningless.
+    let drawable = |lo: f64, hi: f64| (lo / 1.6).is_normal() && (hi * 1.6).is_finite();
+    if !(a_min > 0.0 && g_min.is_finite() && drawable(a_min, a_max) && drawable(g_min, g_max)) {
         return Err(CliError::Failure(
-            "cannot plot: amplitudes and gains must be positive and finite on log axes".into(),
+            "cannot plot: amplitudes and gains must be positive, normal and finite on log axes"
+                .into(),
         ));
     }
     // Half a decade of room on each side so the end markers are not clipped.
@@ -367,7 +371,9 @@ fn function_panel(
         .bold_line_style(BLACK.mix(0.12))
         .draw()
         .map_err(plot_error)?;
-    if dead_band > 0.0 {
+    // The ±θ markers only where they fall on the axis: a point far outside it maps to a
+    // pixel beyond i32 (plotters' coordinate arithmetic overflows on --max-speed ≪ θ).
+    if dead_band > 0.0 && -dead_band >= u0 && dead_band <= u1 {
         for (i, edge) in [-dead_band, dead_band].into_iter().enumerate() {
             let series = chart
                 .draw_series(DashedLineSeries::new(
@@ -496,17 +502,24 @@ where
 
 /// Tick values 1, 2 and 5 times each power of ten inside [lo, hi] (lo > 0): a log axis
 /// spanning two decades or less needs more labels than one per decade to be read.
+///
+/// The decades are counted by integer exponent, not by repeated multiplication, so the loop
+/// is bounded (at most about 650 decades between the smallest subnormal and f64::MAX) even
+/// where 10^k underflows to zero; bounds that are not positive and finite give no ticks.
 fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     let mut ticks = Vec::new();
-    let mut decade = 10f64.powi(lo.log10().floor() as i32);
-    while decade <= hi {
+    if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
+        return ticks;
+    }
+    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    for exponent in first..=last {
+        let decade = 10f64.powi(exponent);
         for m in [1.0, 2.0, 5.0] {
             let v = m * decade;
-            if v >= lo && v <= hi {
+            if v >= lo && v <= hi && v.is_normal() {
                 ticks.push(v);
             }
         }
-        decade *= 10.0;
     }
     ticks
 }
@@ -573,6 +586,45 @@ mod tests {
         assert_eq!(short(10.0), "10");
         assert_eq!(short(1.0), "1");
         assert_eq!(short(-0.5), "-0.5");
+    }
+
+    /// 10^-320 underflows to zero, so the old `decade *= 10` loop never ended; every
+    /// bound now gives a bounded tick list, empty where the bounds are unusable.
+    #[test]
+    fn log_ticks_end_for_every_bound() {
+        assert_eq!(log_ticks(0.15, 6.0), vec![0.2, 0.5, 1.0, 2.0, 5.0]);
+        assert!(log_ticks(1e-320, 1.0).iter().all(|v| v.is_normal()));
+        assert_eq!(log_ticks(1e-320, 1.0).last(), Some(&1.0));
+        assert_eq!(log_ticks(1e-320, 1e-319), Vec::<f64>::new());
+        let wide = log_ticks(f64::MIN_POSITIVE, f64::MAX);
+        assert!(wide.len() > 600 && wide.len() < 2000, "{}", wide.len());
+        for (lo, hi) in [
+            (0.0, 1.0),
+            (-1.0, 1.0),
+            (1.0, f64::INFINITY),
+            (f64::NAN, 1.0),
+            (2.0, 1.0),
+        ] {
+            assert!(log_ticks(lo, hi).is_empty(), "{lo} {hi}");
+        }
+    }
+
+    /// Points whose padded log axes would underflow or overflow are refused, not drawn.
+    #[test]
+    fn sweep_plot_refuses_unusable_axes() {
+        let notes = SweepAnnotations {
+            frequency: 10.0,
+            dead_band: 0.0028,
+            linear_gain: Some(0.0364),
+        };
+        for (a, g) in [(1e-320, 0.8), (1.5e308, 0.03), (0.1, 1e-310)] {
+            let points = [SweepPoint {
+                tilt_amplitude: a,
+                gain: g,
+                gain_describing_function: g,
+            }];
+            assert!(sweep_svg(&points, &notes).is_err(), "{a:e} {g:e}");
+        }
     }
 
     #[test]

@@ -7,7 +7,14 @@ use dec_model::Model;
 
 use crate::error::CliError;
 use crate::input::load_model;
-use crate::plot::{nonlinearity_svg, write_svg};
+use crate::plot::{check_plot_target, nonlinearity_svg, write_svg};
+
+/// Smallest `--max-speed`, rad/s: below it the axis span 2U is subnormal.
+const MIN_SPEED: f64 = 1e-150;
+/// Largest `--max-speed`, rad/s: the plot's axis arithmetic (spans, 5 % padding, f(u)
+/// with gains of order 1e3) stays far from f64::MAX, where it overflowed before and the
+/// axis tick search never ended.
+const MAX_SPEED: f64 = 1e150;
 
 /// Arguments of `dec plot-nonlinearity`.
 #[derive(Debug, clap::Args)]
@@ -25,19 +32,28 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    check_plot_target(&args.plot)?;
     let model = load_model(args.params.as_deref())?;
     let theta = model.params().sensory.dead_band;
     let max_speed = match args.max_speed {
-        Some(u) if u.is_finite() && u > 0.0 => u,
+        Some(u) if (MIN_SPEED..=MAX_SPEED).contains(&u) => u,
         Some(u) => {
             return Err(CliError::Input(format!(
-                "--max-speed {u}: must be a positive finite speed in rad/s"
+                "--max-speed {u:e}: must be a speed from {MIN_SPEED:e} to {MAX_SPEED:e} rad/s"
             )))
         }
         None if theta > 0.0 => 5.0 * theta,
         None => 0.01,
     };
-    let svg = nonlinearity_svg(&samples(&model, max_speed), theta)?;
+    let points = samples(&model, max_speed);
+    // f(u) = (K_d^a g(u) - K_d^p u)/J_B may still overflow for a parameter file with huge
+    // gains; a plot of infinities is refused rather than drawn on a meaningless axis.
+    if points.iter().any(|p| !(p.1.is_finite() && p.2.is_finite())) {
+        return Err(CliError::Input(format!(
+            "--max-speed {max_speed:e}: f(u) or g(u) is not finite at this speed for these parameters"
+        )));
+    }
+    let svg = nonlinearity_svg(&points, theta)?;
     write_svg(&args.plot, &svg)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -7,15 +7,21 @@ use std::process::ExitCode;
 
 use clap::ValueEnum;
 use dec_model::Model;
-use dec_sim::{sweep_point, sweep_summary, PeriodicError, Sweep, SweepMethod, SweepPoint};
+use dec_sim::{
+    sweep_point, sweep_summary, PeriodicError, SinusoidalTilt, Sweep, SweepMethod, SweepPoint,
+};
 use rayon::prelude::*;
 
 use crate::error::CliError;
-use crate::input::{load_model, print_stdout};
+use crate::input::load_model;
 use crate::plot::{self, SweepAnnotations};
 
-/// Most amplitudes one sweep accepts.
+/// Most amplitudes one sweep accepts with `--method periodic` (about 0.3 ms each).
 const MAX_AMPLITUDES: usize = 100_000;
+/// Most amplitudes `--method simulate` accepts: each is a run of ~0.1 s or more (slow
+/// tilts far longer), so 200 is already minutes on two cores; use the periodic method,
+/// which it only checks, for dense sweeps.
+const MAX_SIMULATE_AMPLITUDES: usize = 200;
 
 /// Arguments of `dec sweep`.
 #[derive(Debug, clap::Args)]
@@ -62,6 +68,9 @@ enum Format {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    if let Some(path) = &args.plot {
+        plot::check_plot_target(path)?;
+    }
     let frequency = args.frequency;
     if !(frequency.is_finite() && frequency > 0.0) {
         return Err(CliError::Input(format!(
@@ -69,6 +78,24 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         )));
     }
     let amplitudes = parse_amplitudes(&args.amplitudes)?;
+    if args.method == Method::Simulate && amplitudes.len() > MAX_SIMULATE_AMPLITUDES {
+        return Err(CliError::Input(format!(
+            "--amplitudes: {} amplitudes with --method simulate, more than its limit of \
+             {MAX_SIMULATE_AMPLITUDES} (each is a full run from rest); use --method periodic \
+             (up to {MAX_AMPLITUDES}) for dense sweeps",
+            amplitudes.len()
+        )));
+    }
+    // Every amplitude and the frequency are checked before any is computed, so a bad
+    // value late in a long list costs nothing.
+    for &amplitude in &amplitudes {
+        SinusoidalTilt {
+            amplitude,
+            frequency,
+        }
+        .validate()
+        .map_err(|e| describe_error(e, args, frequency))?;
+    }
     let model = load_model(args.params.as_deref())?;
     let method = match args.method {
         Method::Periodic => SweepMethod::Periodic,
@@ -77,6 +104,12 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let points = compute(&model, frequency, &amplitudes, method)
         .map_err(|e| describe_error(e, args, frequency))?;
     let result = sweep_summary(&model, frequency, method, points);
+    if !(result.linear_gain.is_finite() && result.threshold_amplitude.is_finite()) {
+        return Err(CliError::Input(format!(
+            "--frequency {}: the linear gain or the threshold θ/ω is not finite",
+            readable(frequency)
+        )));
+    }
     let text = match args.format {
         Format::Json => {
             let mut text = serde_json::to_string_pretty(&result)
@@ -89,8 +122,28 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(path) = &args.plot {
         plot::write_svg(path, &sweep_plot(&result)?)?;
     }
-    print_stdout(&text)?;
-    Ok(ExitCode::SUCCESS)
+    print_text(&text)
+}
+
+/// Prints the result; a reader that closed the pipe (`dec sweep ... | head`) ends the
+/// command normally, as in `dec simulate`.
+fn print_text(text: &str) -> Result<ExitCode, CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
+        Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
+    }
+}
+
+/// A value as a message shows it: plain for ordinary magnitudes, exponent form otherwise.
+fn readable(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// The sweep figure of a computed sweep, [`plot::sweep_svg`] with its threshold and
@@ -158,11 +211,15 @@ fn compute(
 /// A library error as a message naming the flag at fault.
 fn describe_error(e: PeriodicError, args: &Args, frequency: f64) -> CliError {
     match e {
-        PeriodicError::Amplitude(a) => CliError::Input(format!(
-            "--amplitudes: {a} is not a positive finite tilt amplitude in rad"
+        PeriodicError::Amplitude(_) => CliError::Input(format!("--amplitudes: {e}")),
+        PeriodicError::NotFinite { tilt_amplitude, .. } => CliError::Input(format!(
+            "--amplitudes: {} at --frequency {}: {e}",
+            readable(tilt_amplitude),
+            readable(frequency)
         )),
-        PeriodicError::Frequency(_) | PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
-            CliError::Input(format!("--frequency {frequency}: {e}"))
+        PeriodicError::Frequency(_) => CliError::Input(format!("--frequency: {e}")),
+        PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
+            CliError::Input(format!("--frequency {}: {e}", readable(frequency)))
         }
         PeriodicError::NotStable { .. } => {
             let source = match &args.params {

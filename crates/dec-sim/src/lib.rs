@@ -47,7 +47,8 @@ pub use harmonic::{
 pub use input::Input;
 pub use periodic::{
     check_subsystem_stable, slowest_decay_rate, Extremum, PeriodicError, PeriodicOrbit,
-    SinusoidalTilt, MAX_SCALED_PERIOD_STEP, MAX_STEPS_PER_PERIOD, MIN_STEPS_PER_PERIOD,
+    SinusoidalTilt, MAX_SCALED_PERIOD_STEP, MAX_STEPS_PER_PERIOD, MAX_TILT_AMPLITUDE,
+    MAX_TILT_FREQUENCY, MIN_STEPS_PER_PERIOD, MIN_TILT_AMPLITUDE,
 };
 pub use propagator::{Propagator, MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};

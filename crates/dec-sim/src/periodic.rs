@@ -47,15 +47,52 @@ pub const MAX_SCALED_PERIOD_STEP: f64 = 0.05;
 /// Most steps per period accepted (a period of days at the model's time scales).
 pub const MAX_STEPS_PER_PERIOD: usize = 20_000_000;
 
+/// Smallest tilt amplitude A accepted, rad. Below it the states (≈ A times the model's
+/// coefficients and sub-step weights) drift towards subnormal numbers, whose lost bits
+/// show up in the gain (A = 1e-320 gave 0.833745 instead of the plateau 0.837327).
+pub const MIN_TILT_AMPLITUDE: f64 = 1e-150;
+
+/// Largest tilt amplitude A accepted, rad. Above it A·ω, 2A and the states overflow f64
+/// (A = 1e308 at ω = 10 rad/s gave `null` gains); the response is linear in A there, so
+/// nothing is lost by the bound.
+pub const MAX_TILT_AMPLITUDE: f64 = 1e150;
+
+/// Highest tilt frequency ω accepted, rad/s. Past it a period is so short against the
+/// model's time scales that the period grid loses the response to rounding: at ω = 1e12
+/// the exact and the describing-function gains at A = 1 rad disagree by 5e-9 relative
+/// although the dead band changes N by only 4e-15, while up to 1e6 they agree to
+/// 0.78 (1 - N), as at the paper's ω = 10. The gain there is already below 1e-6.
+pub const MAX_TILT_FREQUENCY: f64 = 1e6;
+
 /// Why a periodic steady state cannot be computed.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PeriodicError {
-    /// The tilt amplitude is not a positive finite angle.
-    #[error("tilt amplitude must be a positive finite angle in rad, got {0}")]
+    /// The tilt amplitude is not an angle from [`MIN_TILT_AMPLITUDE`] to
+    /// [`MAX_TILT_AMPLITUDE`].
+    #[error(
+        "tilt amplitude must be an angle from {MIN_TILT_AMPLITUDE:e} to {MAX_TILT_AMPLITUDE:e} \
+         rad, got {0:e}"
+    )]
     Amplitude(f64),
-    /// The tilt frequency is not a positive finite angular frequency.
-    #[error("tilt frequency must be a positive finite angular frequency in rad/s, got {0}")]
+    /// The tilt frequency is not a positive angular frequency of at most
+    /// [`MAX_TILT_FREQUENCY`].
+    #[error(
+        "tilt frequency must be a positive angular frequency of at most \
+         {MAX_TILT_FREQUENCY:e} rad/s, got {0:e}"
+    )]
     Frequency(f64),
+    /// A computed gain or peak-to-peak is not finite: the model's own numbers overflow
+    /// at this amplitude and frequency.
+    #[error(
+        "the sweep point at A = {tilt_amplitude:e} rad, ω = {frequency:e} rad/s is not finite \
+         (the model's numbers overflow f64 there)"
+    )]
+    NotFinite {
+        /// A, rad.
+        tilt_amplitude: f64,
+        /// ω, rad/s.
+        frequency: f64,
+    },
     /// Too few or too many steps per period.
     #[error(
         "steps per period must be between 2 and {MAX_STEPS_PER_PERIOD}, got {0} \
@@ -117,11 +154,13 @@ impl SinusoidalTilt {
         }
     }
 
-    fn validate(&self) -> Result<(), PeriodicError> {
-        if !(self.amplitude.is_finite() && self.amplitude > 0.0) {
+    /// Checks [`MIN_TILT_AMPLITUDE`] ≤ A ≤ [`MAX_TILT_AMPLITUDE`] and
+    /// 0 < ω ≤ [`MAX_TILT_FREQUENCY`] (so A·ω is a normal, finite number too).
+    pub fn validate(&self) -> Result<(), PeriodicError> {
+        if !(MIN_TILT_AMPLITUDE..=MAX_TILT_AMPLITUDE).contains(&self.amplitude) {
             return Err(PeriodicError::Amplitude(self.amplitude));
         }
-        if !(self.frequency.is_finite() && self.frequency > 0.0) {
+        if !(self.frequency > 0.0 && self.frequency <= MAX_TILT_FREQUENCY) {
             return Err(PeriodicError::Frequency(self.frequency));
         }
         Ok(())

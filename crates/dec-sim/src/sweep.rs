@@ -93,14 +93,31 @@ pub fn sweep_point(
         SweepMethod::Simulate => simulated_sway_peak_to_peak(model, tilt)?,
     };
     let dead_band = model.params().sensory.dead_band;
-    Ok(SweepPoint {
+    let point = SweepPoint {
         tilt_amplitude,
         speed_amplitude: tilt.speed_amplitude(),
         gain: sway_peak_to_peak / (2.0 * tilt_amplitude),
         gain_describing_function: describing_function_gain(model, tilt_amplitude, frequency),
         describing_function: dead_band_describing_function(tilt.speed_amplitude(), dead_band),
         sway_peak_to_peak,
-    })
+    };
+    // A point is only returned if every number in it means something.
+    let values = [
+        point.speed_amplitude,
+        point.gain,
+        point.gain_describing_function,
+        point.describing_function,
+        point.sway_peak_to_peak,
+        linear_gain(model, frequency),
+    ];
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(point)
+    } else {
+        Err(PeriodicError::NotFinite {
+            tilt_amplitude,
+            frequency,
+        })
+    }
 }
 
 /// The sweep over `amplitudes` (rad) at `frequency` (rad/s), one point after the other.
@@ -143,12 +160,7 @@ pub fn simulated_sway_peak_to_peak(
     tilt: SinusoidalTilt,
 ) -> Result<f64, PeriodicError> {
     // Validates the tilt and the stability exactly as the periodic method does.
-    if !(tilt.amplitude.is_finite() && tilt.amplitude > 0.0) {
-        return Err(PeriodicError::Amplitude(tilt.amplitude));
-    }
-    if !(tilt.frequency.is_finite() && tilt.frequency > 0.0) {
-        return Err(PeriodicError::Frequency(tilt.frequency));
-    }
+    tilt.validate()?;
     check_subsystem_stable(model)?;
     let decay = slowest_decay_rate(model);
     let period = tilt.period();
@@ -220,5 +232,69 @@ mod tests {
             .collect();
         let p2p = peak_to_peak_by_parabolas(&samples);
         assert!((p2p - 3.0).abs() < 1e-12, "{p2p}");
+    }
+
+    /// Below the threshold A = θ/ω the dead band never opens, so the model is exactly the
+    /// linear system with N = 0 and the describing-function gain |H_0(jω)| is the exact
+    /// gain (a closed-form 3×3 solve, independent of the period map). It holds down to
+    /// the smallest accepted amplitude; below it (1e-320 gave 0.833745 against 0.837327)
+    /// the amplitude is a typed error.
+    #[test]
+    fn smallest_amplitudes_keep_the_plateau_or_are_refused() {
+        let model = Model::human();
+        for a in [1e-4, 1e-100, crate::periodic::MIN_TILT_AMPLITUDE] {
+            let p = sweep_point(&model, 10.0, a, SweepMethod::Periodic).unwrap();
+            assert!(
+                (p.gain - p.gain_describing_function).abs() < 1e-12,
+                "A = {a:e}: {} vs {}",
+                p.gain,
+                p.gain_describing_function
+            );
+        }
+        for a in [
+            1e-320,
+            f64::MIN_POSITIVE,
+            1e-151,
+            1e151,
+            1e308,
+            f64::NAN,
+            0.0,
+            -1.0,
+        ] {
+            for method in [SweepMethod::Periodic, SweepMethod::Simulate] {
+                match sweep_point(&model, 10.0, a, method) {
+                    Err(PeriodicError::Amplitude(got)) => {
+                        assert!(got.to_bits() == a.to_bits(), "A = {a:e}")
+                    }
+                    other => panic!("A = {a:e}: {other:?}"),
+                }
+            }
+        }
+    }
+
+    /// Frequencies above MAX_TILT_FREQUENCY (1e300 gave a NaN describing function, 1e308
+    /// with A = 1e10 an infinite gain) are typed errors; at the bound the exact and the
+    /// describing-function gains still agree as the dead-band theory says (their gap is
+    /// a fraction of 1 - N, the describing function's own first-harmonic error).
+    #[test]
+    fn frequencies_are_bounded_where_the_period_grid_means_something() {
+        let model = Model::human();
+        for w in [
+            1e6 * (1.0 + f64::EPSILON),
+            1e12,
+            1e300,
+            1e308,
+            f64::INFINITY,
+        ] {
+            assert_eq!(
+                sweep_point(&model, w, 1.0, SweepMethod::Periodic).unwrap_err(),
+                PeriodicError::Frequency(w)
+            );
+        }
+        let w = crate::periodic::MAX_TILT_FREQUENCY;
+        let p = sweep_point(&model, w, 1.0, SweepMethod::Periodic).unwrap();
+        let gap = (p.gain / p.gain_describing_function - 1.0).abs();
+        assert!(p.gain.is_finite() && p.gain > 0.0);
+        assert!(gap < 1.0 - p.describing_function, "{gap:e}");
     }
 }
