@@ -449,6 +449,17 @@ fn robust_counterexample_snapshot() {
     insta::assert_json_snapshot!("robust_counterexample_kd_minus_39", rounded(&v));
 }
 
+/// `{}` is a valid box of one point, the nominal parameters: one vertex, nothing varies,
+/// and every worst margin is the nominal one.
+#[test]
+fn robust_empty_object_is_the_nominal_point() {
+    let u = write_temp("{}");
+    let v = json_ok(&["robust", "--uncertainty", u.path().to_str().unwrap()]);
+    assert_eq!(v["vertex_count"], 1);
+    let stiffness = &v["exact_conditions"]["stiffness"];
+    assert_eq!(stiffness["worst_margin"], stiffness["nominal_margin"]);
+}
+
 #[test]
 fn robust_rejects_bad_files() {
     for (text, needle) in [
@@ -464,6 +475,15 @@ fn robust_rejects_bad_files() {
             "gravity_compensation",
         ),
         ("{", "."),
+        // Intervals that make A overflow name the field (were exit 3 from the analysis).
+        (r#"{"body": {"mass": [1, 1e308]}}"#, "body.mass"),
+        (
+            r#"{"body": {"mass": [70, 90]}, "passive": {"damping": [1, 1e308]}}"#,
+            "passive.damping",
+        ),
+        // serde reads structs from arrays too; the file and its sections must be objects.
+        ("[]", "expected an object"),
+        (r#"{"body": []}"#, "body: expected an object"),
     ] {
         let u = write_temp(text);
         bad_input(

@@ -31,6 +31,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let report = check_robustness(&model, &uncertainty).map_err(|e| match e {
         RobustError::Parse { .. }
         | RobustError::Interval { .. }
+        | RobustError::Overflow { .. }
         | RobustError::InvalidVertex(_) => CliError::Input(format!("{}: {e}", path.display())),
         RobustError::Vertex { .. } => CliError::Failure(e.to_string()),
     })?;

@@ -149,6 +149,16 @@ pub enum RobustError {
         /// What is wrong.
         message: String,
     },
+    /// The box reaches parameters where the model's numbers overflow f64 (a vertex's
+    /// state matrix A or a stability margin is not finite).
+    #[error(
+        "{fields}: the interval makes the model overflow (at a vertex of the box the state \
+         matrix A or a stability margin is not finite); narrow it"
+    )]
+    Overflow {
+        /// The JSON paths of the intervals to blame, comma-separated.
+        fields: String,
+    },
     /// A vertex is not a valid parameter set.
     #[error("a vertex of the box is not a valid parameter set: {0}")]
     InvalidVertex(dec_model::ParamsError),
@@ -188,6 +198,23 @@ impl Uncertainty {
             path: ".".to_string(),
             message: e.to_string(),
         })?;
+        // serde also reads a struct from a JSON array (`[]` was an empty box); the file
+        // and each section must be objects, as in the parameter file.
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| RobustError::Parse {
+                path: ".".to_string(),
+                message: e.to_string(),
+            })?;
+        let not_object = |path: &str| RobustError::Parse {
+            path: path.to_string(),
+            message: "expected an object".to_string(),
+        };
+        let sections = value.as_object().ok_or_else(|| not_object("."))?;
+        for (key, section) in sections {
+            if !section.is_object() {
+                return Err(not_object(key));
+            }
+        }
         Ok(u)
     }
 }
@@ -499,6 +526,51 @@ fn parameter_box(
     }))
 }
 
+/// A box point's margins are finite and its A has a finite squared Frobenius norm, which
+/// the eigenvalue and SVD routines of [`analyse`] need (with |a_ij| ~ 1e306 they return
+/// non-finite entries or fail to converge).
+fn finite_at(point: &BoxPoint, base: &Params, gains: Gains) -> bool {
+    point.margins(gains).iter().all(|m| m.is_finite())
+        && Model::new(point.params(base, gains))
+            .map(|m| m.a_matrix().iter().map(|a| a * a).sum::<f64>().is_finite())
+            .unwrap_or(true)
+}
+
+/// Refuses a box with a vertex where the model overflows, naming the intervals that do it
+/// alone (each varied to its ends with the others nominal), or all varying ones if none
+/// does it alone.
+fn check_finite(
+    ranges: &[ParameterRange; PARAMETER_COUNT],
+    all: &[BoxPoint],
+    base: &Params,
+    gains: Gains,
+) -> Result<(), RobustError> {
+    if all.iter().all(|v| finite_at(v, base, gains)) {
+        return Ok(());
+    }
+    let nominal: [f64; PARAMETER_COUNT] = std::array::from_fn(|k| ranges[k].nominal);
+    let varying: Vec<usize> = (0..PARAMETER_COUNT).filter(|&k| ranges[k].varies).collect();
+    let alone: Vec<&str> = varying
+        .iter()
+        .filter(|&&k| {
+            [ranges[k].min, ranges[k].max].iter().any(|&end| {
+                let mut v = nominal;
+                v[k] = end;
+                !finite_at(&BoxPoint::from_array(v), base, gains)
+            })
+        })
+        .map(|&k| NAMES[k])
+        .collect();
+    let blamed = if alone.is_empty() {
+        varying.iter().map(|&k| NAMES[k]).collect()
+    } else {
+        alone
+    };
+    Err(RobustError::Overflow {
+        fields: blamed.join(", "),
+    })
+}
+
 /// The vertices of the box, the varying parameters' bits counting up from all-min.
 fn vertices(ranges: &[ParameterRange; PARAMETER_COUNT]) -> Vec<BoxPoint> {
     let varying: Vec<usize> = (0..PARAMETER_COUNT).filter(|&k| ranges[k].varies).collect();
@@ -551,6 +623,7 @@ pub fn check_robustness(model: &Model, u: &Uncertainty) -> Result<RobustnessRepo
     let nominal = BoxPoint::from_array(std::array::from_fn(|k| ranges[k].nominal));
     let nominal_margins = nominal.margins(gains);
     let all = vertices(&ranges);
+    check_finite(&ranges, &all, p, gains)?;
     // The first vertex attaining each condition's minimum.
     let mut worst: [(f64, usize); 6] = [(f64::INFINITY, 0); 6];
     for (index, vertex) in all.iter().enumerate() {
