@@ -6,7 +6,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
     /// A number that must be finite is NaN or infinite.
-    #[error("{field} must be a finite number, got {value}")]
+    #[error("{field} must be a finite number, got {}", readable(*.value))]
     NotFinite {
         /// The field, e.g. `input.amplitude` or `x0[2]`.
         field: String,
@@ -14,12 +14,14 @@ pub enum SimError {
         value: f64,
     },
     /// The step size is not a positive finite number.
-    #[error("dt must be a positive finite number of seconds, got {0}")]
+    #[error("dt must be a positive finite number of seconds, got {}", readable(*.0))]
     StepSize(f64),
     /// The step size is too large for the model's time scales.
     #[error(
-        "dt = {dt} s is too large for this model: ||A||_1 * dt = {scaled} exceeds {limit}; \
-         the output grid would not resolve the dynamics"
+        "dt = {} s is too large for this model: ||A||_1 * dt = {} exceeds {limit}; \
+         the output grid would not resolve the dynamics",
+        readable(*.dt),
+        readable(*.scaled)
     )]
     StepTooLarge {
         /// The step size asked for, s.
@@ -30,13 +32,13 @@ pub enum SimError {
         limit: f64,
     },
     /// The end time is negative or not finite.
-    #[error("t_end must be a finite number of seconds >= 0, got {0}")]
+    #[error("t_end must be a finite number of seconds >= 0, got {}", readable(*.0))]
     EndTime(f64),
     /// The start time of a run is not finite.
-    #[error("t_start must be a finite number of seconds, got {0}")]
+    #[error("t_start must be a finite number of seconds, got {}", readable(*.0))]
     StartTime(f64),
     /// The run has more steps than can be represented or than the caller allows.
-    #[error("the run needs {steps} steps (t_end / dt), more than the limit of {limit}")]
+    #[error("the run needs {} steps (t_end / dt), more than the limit of {limit}", readable(*.steps))]
     TooManySteps {
         /// round(t_end / dt), as a float because it may not fit an integer.
         steps: f64,
@@ -45,8 +47,10 @@ pub enum SimError {
     },
     /// A sinusoid too fast for the output grid: frequency · dt above π.
     #[error(
-        "input.frequency = {frequency} rad/s is too fast for dt = {dt} s: frequency * dt must be \
-         at most pi (two grid points per period)"
+        "input.frequency = {} rad/s is too fast for dt = {} s: frequency * dt must be \
+         at most pi (two grid points per period)",
+        readable(*.frequency),
+        readable(*.dt)
     )]
     FrequencyTooHigh {
         /// ω in rad/s.
@@ -66,7 +70,7 @@ pub enum SimError {
         u: usize,
     },
     /// Sample times that do not strictly increase.
-    #[error("input.t must be strictly increasing, but t[{index}] = {value} follows {previous}")]
+    #[error("input.t must be strictly increasing, but t[{index}] = {} follows {}", readable(*.value), readable(*.previous))]
     SamplesNotIncreasing {
         /// Index of the offending entry.
         index: usize,
@@ -77,7 +81,11 @@ pub enum SimError {
     },
     /// Sample times that do not cover the whole run.
     #[error(
-        "input.t must cover the run [{start}, {end}] s, but the samples span [{first}, {last}] s"
+        "input.t must cover the run [{}, {}] s, but the samples span [{}, {}] s",
+        readable(*.start),
+        readable(*.end),
+        readable(*.first),
+        readable(*.last)
     )]
     SamplesDoNotCover {
         /// Start of the run, s.
@@ -90,7 +98,7 @@ pub enum SimError {
         last: f64,
     },
     /// Times asked of [`crate::Simulation::sample_at`] out of order or outside the run.
-    #[error("sample time {time} s is {problem}")]
+    #[error("sample time {} s is {problem}", readable(*.time))]
     SampleTime {
         /// The offending time, s.
         time: f64,
@@ -119,5 +127,15 @@ pub(crate) fn finite(field: &str, value: f64) -> Result<f64, SimError> {
             field: field.to_string(),
             value,
         })
+    }
+}
+
+/// A number for a message: as Rust prints it when that is short, in scientific
+/// notation when it is huge or tiny (no 300-digit decimals).
+pub(crate) fn readable(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-6..1e15).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
