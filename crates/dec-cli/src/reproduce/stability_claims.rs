@@ -74,16 +74,9 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
                     command: &str,
                     result: String,
                     verdict: Verdict| {
-        out.push(Claim {
-            id: first_id + out.len(),
-            key: key.to_string(),
-            title: title.to_string(),
-            source: source.to_string(),
-            statement: statement.to_string(),
-            command: command.to_string(),
-            result,
-            verdict,
-        });
+        let mut claim = Claim::new(key, title, source, statement, command, result, verdict);
+        claim.id = first_id + out.len();
+        out.push(claim);
     };
 
     push(
