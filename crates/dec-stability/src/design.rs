@@ -385,10 +385,6 @@ mod tests {
     use crate::eigen::eigenvalues;
     use proptest::prelude::*;
 
-    fn frobenius(model: &Model) -> f64 {
-        model.a_matrix().iter().map(|v| v * v).sum::<f64>().sqrt()
-    }
-
     /// Distance from each requested pole to the nearest faer eigenvalue, largest.
     fn faer_distance(model: &Model, poles: &[Complex64; 2]) -> f64 {
         let values = eigenvalues(&model.a_matrix()).unwrap();
@@ -549,7 +545,7 @@ mod tests {
             let separation = (p1 - p2).norm().min((p1 + leak).norm()).min((p2 + leak).norm())
                 .min(p1.norm()).min(p2.norm());
             prop_assume!(separation > 0.05 * w);
-            let scale = frobenius(&d.model).max(1.0);
+            let scale = d.model.a_matrix().norm().max(1.0);
             let dist = faer_distance(&d.model, &d.requested_poles);
             prop_assert!(dist <= 1e-11 * scale / (separation / w), "dist {dist} scale {scale}");
             // The sum and product of the poles are what the gains encode.
@@ -564,7 +560,7 @@ mod tests {
             let model = Model::human();
             let request = PoleRequest::NaturalFrequency { natural_frequency: w, damping_ratio: 1.0 };
             let d = place_poles(&model, &request, DesignOptions::default()).unwrap();
-            let scale = frobenius(&d.model).max(1.0);
+            let scale = d.model.a_matrix().norm().max(1.0);
             let bound = 10.0 * (f64::EPSILON * scale * w).sqrt();
             prop_assert!(d.placement_error <= bound, "{} > {bound}", d.placement_error);
         }

@@ -731,7 +731,7 @@ mod tests {
             let at = with_gains(&model, kp, kd);
             let report = analyse(&at).unwrap();
             let faer = faer_abscissa(&at);
-            let scale = at.a_matrix().iter().map(|v| v * v).sum::<f64>().sqrt().max(1.0);
+            let scale = at.a_matrix().norm().max(1.0);
             // Away from the defective double root (where faer's error is √ε·‖A‖),
             // faer and the closed form agree to rounding.
             let disc = {

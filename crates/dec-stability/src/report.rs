@@ -9,7 +9,7 @@ use crate::error::StabilityError;
 use crate::exact::ExactConditions;
 use crate::lemma1::Lemma1;
 use crate::polynomial::{routh_hurwitz, CharacteristicPolynomial, Factorisation, RouthHurwitz};
-use crate::spectrum::{analyse_axis, AxisEigenvalue, Tolerances, ZeroEigenvalue};
+use crate::spectrum::{analyse_axis, tolerance_scale, AxisEigenvalue, Tolerances, ZeroEigenvalue};
 
 /// The stability class of ẋ = A x (paper Definitions 1 and 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -186,7 +186,7 @@ pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, 
                 .to_string()
         });
     }
-    let scale = a.iter().map(|v| v * v).sum::<f64>().sqrt().max(1.0);
+    let scale = tolerance_scale(&a);
     let numerically_stable = values.iter().filter(|z| z.re < -tol.axis * scale).count() == 3;
     if numerically_stable != exact.reduced_matrix_stable {
         warnings.push(format!(

@@ -83,8 +83,9 @@ pub(crate) struct AxisAnalysis {
     pub right_half_plane: Vec<Complex64>,
 }
 
-fn frobenius(a: &Matrix4<f64>) -> f64 {
-    a.iter().map(|v| v * v).sum::<f64>().sqrt()
+/// max(1, ‖A‖_F): the scale every relative tolerance of [`Tolerances`] multiplies.
+pub(crate) fn tolerance_scale(a: &Matrix4<f64>) -> f64 {
+    a.norm().max(1.0)
 }
 
 fn rank(singular_values: &[f64], tolerance: f64) -> usize {
@@ -101,7 +102,7 @@ pub(crate) fn analyse_axis(
     eigenvalues: &[Complex64],
     tol: &Tolerances,
 ) -> Result<AxisAnalysis, StabilityError> {
-    let scale = frobenius(a).max(1.0);
+    let scale = tolerance_scale(a);
     // Zero first: it is an eigenvalue by structure, so its cluster is every
     // eigenvalue within the clustering distance of 0 and lies on the axis whatever
     // the members' mean.
