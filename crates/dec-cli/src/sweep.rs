@@ -13,7 +13,7 @@ use dec_sim::{
 use rayon::prelude::*;
 
 use crate::error::CliError;
-use crate::input::load_model;
+use crate::input::{load_model, print_stdout};
 use crate::plot::{self, SweepAnnotations};
 
 /// Most amplitudes one sweep accepts with `--method periodic` (about 0.3 ms each).
@@ -122,19 +122,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(path) = &args.plot {
         plot::write_svg(path, &sweep_plot(&result)?)?;
     }
-    print_text(&text)
-}
-
-/// Prints the result; a reader that closed the pipe (`dec sweep ... | head`) ends the
-/// command normally, as in `dec simulate`.
-fn print_text(text: &str) -> Result<ExitCode, CliError> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
-        Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
-    }
+    print_stdout(&text)?;
+    Ok(ExitCode::SUCCESS)
 }
 
 /// A value as a message shows it: plain for ordinary magnitudes, exponent form otherwise.

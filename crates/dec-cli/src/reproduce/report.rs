@@ -27,11 +27,15 @@ const PAPER: &str = "V. Lippi, F. Molinari, \"Lyapunov Stability of a Nonlinear 
 
 /// Writes a file atomically (temporary file, then rename), naming it in errors.
 pub fn write_file(dir: &Path, name: &str, contents: &str) -> Result<(), CliError> {
+    use std::io::Write;
     let path = dir.join(name);
-    let tmp = dir.join(format!(".{name}.tmp"));
-    std::fs::write(&tmp, contents)
-        .and_then(|()| std::fs::rename(&tmp, &path))
-        .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", path.display())))
+    let fail =
+        |e: std::io::Error| CliError::Failure(format!("cannot write {}: {e}", path.display()));
+    crate::output::write_atomically(
+        &path,
+        |file| file.write_all(contents.as_bytes()).map_err(fail),
+        fail,
+    )
 }
 
 /// Writes the parameter table, report.md and report.json; returns the file names.
