@@ -10,7 +10,7 @@
 //! snapshot-tested.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -416,18 +416,13 @@ pub fn write_svg(path: &Path, svg: &str) -> Result<(), CliError> {
     )
 }
 
-/// Refuses a `--plot` target that cannot be written, before any work or output: the folder
-/// must exist, the path must name a file (not `..` or `/`), and must not be an existing
-/// directory. Every command with `--plot` calls this first, so a typo in the path costs
+/// Refuses a `--plot` target that cannot be written, before any work or output, and
+/// returns where the plot will land ([`crate::output::resolve_target`]: the folder must
+/// exist, the path must name a file, an existing target must be a regular file or a link
+/// to one). Every command with `--plot` calls this first, so a typo in the path costs
 /// nothing and exits 2 (docs/cli.md), instead of failing with exit 3 after the computation.
-pub fn check_plot_target(path: &Path) -> Result<(), CliError> {
-    if path.is_dir() {
-        return Err(CliError::Input(format!(
-            "--plot {}: is a directory; give a file name such as plot.svg",
-            path.display()
-        )));
-    }
-    crate::output::resolve_target(path, "--plot").map(|_| ())
+pub fn check_plot_target(path: &Path) -> Result<PathBuf, CliError> {
+    crate::output::resolve_target(path, "--plot")
 }
 
 /// Reduces a long curve to at most about `max_points` points by keeping, in each of

@@ -163,7 +163,7 @@ fn check_plot_target(path: &Path, steps: u64) -> Result<PathBuf, CliError> {
             "--plot: a plot needs at least two rows; t_end must be at least dt".to_string(),
         ));
     }
-    crate::output::resolve_target(path, "--plot")
+    crate::plot::check_plot_target(path)
 }
 
 /// The plot title of one of the paper's conditions.
