@@ -141,3 +141,36 @@ pub fn reduced_state_derivative(
         tilt_speed,
     )
 }
+
+/// The time derivative of the reduced state with the feedback delay, from the component
+/// equations alone: the active torque T_a = −T_a^G + T_a^a is the one the controller
+/// computed τ ago (from the state `delayed_x` and tilt speed `delayed_tilt_speed` at t − τ),
+/// while passive torque, gravity and the estimator act on the current state `x` and tilt
+/// speed `tilt_speed`:
+///
+/// J_B α̈_BS(t) = T_a(t − τ) + T_p(t) + T_G(t).
+pub fn reduced_state_derivative_delayed(
+    params: &Params,
+    gravity_compensation_gain: f64,
+    x: &Vector4<f64>,
+    tilt_speed: f64,
+    delayed_x: &Vector4<f64>,
+    delayed_tilt_speed: f64,
+) -> Vector4<f64> {
+    let state = PhysicalState::from_reduced(x);
+    let now = signals(params, gravity_compensation_gain, &state, tilt_speed);
+    let then = signals(
+        params,
+        gravity_compensation_gain,
+        &PhysicalState::from_reduced(delayed_x),
+        delayed_tilt_speed,
+    );
+    let body_sway_acceleration =
+        (then.ankle_torque + now.passive_torque + now.gravity_torque) / params.body.inertia;
+    Vector4::new(
+        state.body_sway_rate,
+        body_sway_acceleration,
+        now.body_sway_estimate_rate,
+        tilt_speed,
+    )
+}

@@ -40,6 +40,16 @@ pub enum ParamsError {
         /// The value given.
         value: f64,
     },
+    /// A quantity exceeds the largest value the model accepts.
+    #[error("{field}: must be at most {limit}, got {value}")]
+    TooLarge {
+        /// JSON path of the field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The largest accepted value.
+        limit: f64,
+    },
     /// `gravity_compensation` gave both `gain` and `fraction`, or neither.
     #[error("gravity_compensation: give exactly one of `gain` (N·m/rad) or `fraction` (of m·g·h), {found}")]
     GravityCompensation {

@@ -30,9 +30,9 @@ mod nonlinearity;
 mod params;
 
 pub use error::ParamsError;
-pub use model::{Coefficients, Model};
+pub use model::{Coefficients, DelayedForm, Model, StateResponse};
 pub use nonlinearity::{dead_band, g_of_u};
 pub use params::{
-    Body, Controller, GravityCompensation, Params, Passive, Sensory, HUMAN_PRESET_JSON,
+    Body, Controller, GravityCompensation, Params, Passive, Sensory, HUMAN_PRESET_JSON, MAX_DELAY,
     PAPER_LITERAL_PRESET_JSON, STANDARD_GRAVITY,
 };

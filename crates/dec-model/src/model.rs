@@ -4,7 +4,7 @@
 //! State x = [x1, x2, x3, x4] = [α_BS, α̇_BS, α̂_BS, α_FS] (rad, rad/s, rad, rad);
 //! input u = α̇_FS, the platform tilt speed in rad/s.
 
-use nalgebra::{Matrix4, Vector4};
+use nalgebra::{Complex, Matrix4, Vector4};
 use serde::Serialize;
 
 use crate::error::ParamsError;
@@ -128,5 +128,182 @@ impl Model {
     /// ẋ = A x + B(u), the reduced model's right-hand side.
     pub fn derivative(&self, state: &Vector4<f64>, tilt_speed: f64) -> Vector4<f64> {
         self.a_matrix() * state + self.input(tilt_speed)
+    }
+}
+
+/// The reduced model with the feedback delay τ, split by which terms the delay acts on:
+///
+/// ẋ(t) = A0 x(t) + A1 x(t − τ) + B0(u(t)) + B1(u(t − τ)),  A0 + A1 = A,  B0 + B1 = B.
+///
+/// Only the active torque T_a = −K_G α_BS + K_p^a α̂_BS + K_d^a d/dt α̂_BS is delayed, so A1
+/// and B1 have a single non-zero row (the sway acceleration, row 2):
+///
+/// ```text
+/// A0 row 2 = [(K_p^p + m g h)/J_B,  K_d^p/J_B,  0,  −K_p^p/J_B]
+/// A1 row 2 = [(K_d^a c_L − K_G)/J_B,  K_d^a/J_B,  (K_p^a − c_L K_d^a)/J_B,  −c_L K_d^a/J_B]
+/// B0(u) = [0, −K_d^p u / J_B, g(u), u],   B1(u) = [0, K_d^a g(u) / J_B, 0, 0]
+/// ```
+///
+/// Rows 1, 3 and 4 of A0 are those of A. Both input terms are linear in the two signals u and
+/// ρ(u) (with g(u) = ρ(u) − u): B0(u) = b0_tilt_speed u + b0_dead_band ρ(u), and likewise B1.
+/// Derived in `docs/derivation.md` §9 and tested against the component equations evaluated
+/// with delayed arguments.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DelayedForm {
+    /// τ in s.
+    pub delay: f64,
+    /// A0, the undelayed part of A (passive torque, gravity, estimator, platform).
+    pub a0: Matrix4<f64>,
+    /// A1, the delayed part of A (the active torque's state terms).
+    pub a1: Matrix4<f64>,
+    /// Coefficient of u(t) in B0, [0, −K_d^p/J_B, −1, 1].
+    pub b0_tilt_speed: Vector4<f64>,
+    /// Coefficient of ρ(u(t)) in B0, [0, 0, 1, 0].
+    pub b0_dead_band: Vector4<f64>,
+    /// Coefficient of u(t − τ) in B1, [0, −K_d^a/J_B, 0, 0].
+    pub b1_tilt_speed: Vector4<f64>,
+    /// Coefficient of ρ(u(t − τ)) in B1, [0, K_d^a/J_B, 0, 0].
+    pub b1_dead_band: Vector4<f64>,
+}
+
+/// The complex response of the reduced state of the linear delayed system to e^{s t} in
+/// each of its two input signals (see [`Model::state_response`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateResponse {
+    /// x̂ per unit of tilt speed u (the exogenous part, with ρ(u) held at 0).
+    pub tilt_speed: Vector4<Complex<f64>>,
+    /// x̂ per unit of the dead band's output ρ(u) (the estimator's part).
+    pub dead_band: Vector4<Complex<f64>>,
+}
+
+impl Model {
+    /// τ, the feedback delay in s (`controller.delay`).
+    pub fn delay(&self) -> f64 {
+        self.params.controller.delay
+    }
+
+    /// The delayed split A0, A1, B0, B1 of this model (see [`DelayedForm`]).
+    ///
+    /// With τ = 0 the split still exists; A0 + A1 = A exactly up to the rounding of the
+    /// coefficient sums.
+    pub fn delayed_form(&self) -> DelayedForm {
+        let p = &self.params;
+        let j = p.body.inertia;
+        let kpp = p.passive.stiffness;
+        let kdp = p.passive.damping;
+        let kpa = p.controller.kp;
+        let kda = p.controller.kd;
+        let c_l = p.sensory.leak_rate;
+        let mgh = p.gravity_torque_gain();
+        let k_g = self.gravity_compensation_gain;
+        let mut a0 = self.a_matrix();
+        a0.set_row(
+            1,
+            &nalgebra::RowVector4::new((kpp + mgh) / j, kdp / j, 0.0, -kpp / j),
+        );
+        let mut a1 = Matrix4::zeros();
+        a1.set_row(
+            1,
+            &nalgebra::RowVector4::new(
+                (kda * c_l - k_g) / j,
+                kda / j,
+                (kpa - c_l * kda) / j,
+                -c_l * kda / j,
+            ),
+        );
+        DelayedForm {
+            delay: p.controller.delay,
+            a0,
+            a1,
+            b0_tilt_speed: Vector4::new(0.0, -kdp / j, -1.0, 1.0),
+            b0_dead_band: Vector4::new(0.0, 0.0, 1.0, 0.0),
+            b1_tilt_speed: Vector4::new(0.0, -kda / j, 0.0, 0.0),
+            b1_dead_band: Vector4::new(0.0, kda / j, 0.0, 0.0),
+        }
+    }
+
+    /// B0(u) = [0, −K_d^p u / J_B, g(u), u], the undelayed input term.
+    pub fn input_undelayed(&self, tilt_speed: f64) -> Vector4<f64> {
+        let p = &self.params;
+        Vector4::new(
+            0.0,
+            -p.passive.damping * tilt_speed / p.body.inertia,
+            self.g(tilt_speed),
+            tilt_speed,
+        )
+    }
+
+    /// B1(u) = [0, K_d^a g(u) / J_B, 0, 0], the input term carried by the delayed active torque.
+    pub fn input_delayed(&self, tilt_speed: f64) -> Vector4<f64> {
+        let p = &self.params;
+        Vector4::new(
+            0.0,
+            p.controller.kd * self.g(tilt_speed) / p.body.inertia,
+            0.0,
+            0.0,
+        )
+    }
+
+    /// ẋ(t) = A0 x(t) + A1 x(t − τ) + B0(u(t)) + B1(u(t − τ)), the delayed right-hand side,
+    /// given the state and tilt speed now and τ ago.
+    pub fn delayed_derivative(
+        &self,
+        state: &Vector4<f64>,
+        tilt_speed: f64,
+        delayed_state: &Vector4<f64>,
+        delayed_tilt_speed: f64,
+    ) -> Vector4<f64> {
+        let form = self.delayed_form();
+        form.a0 * state
+            + form.a1 * delayed_state
+            + self.input_undelayed(tilt_speed)
+            + self.input_delayed(delayed_tilt_speed)
+    }
+
+    /// The characteristic matrix Δ(λ) = λ I − A0 − A1 e^{−λτ} of the delayed system at a
+    /// complex λ. Its determinant is λ (λ + c_L) q(λ) / J_B with
+    /// q(λ) = J_B λ² − K_d^p λ − (m g h + K_p^p) − e^{−λτ} (K_p^a − K_G + K_d^a λ)
+    /// (`docs/derivation.md` §9).
+    pub fn characteristic_matrix(&self, lambda: Complex<f64>) -> Matrix4<Complex<f64>> {
+        let form = self.delayed_form();
+        let decay = (-lambda * form.delay).exp();
+        Matrix4::from_fn(|r, c| {
+            let identity = if r == c { lambda } else { Complex::from(0.0) };
+            identity - Complex::from(form.a0[(r, c)]) - decay * form.a1[(r, c)]
+        })
+    }
+
+    /// The state's complex amplitude x̂ under the input e^{s t} in u and, separately, in ρ(u):
+    ///
+    /// x̂ = Δ(s)⁻¹ (b0 + b1 e^{−sτ}) for each channel, Δ(s) = s I − A0 − A1 e^{−sτ}.
+    ///
+    /// The linear frequency response from platform tilt α_FS to body sway α_BS at angular
+    /// frequency ω, with the dead band replaced by the gain c (ρ(u) = c u), is
+    /// H(iω) = iω (x̂_u[0] + c x̂_ρ[0]), since u = iω α_FS. Returns `None` where Δ(s) is
+    /// singular (s a characteristic root, e.g. s = 0, or −c_L) or the entries are not finite.
+    pub fn state_response(&self, s: Complex<f64>) -> Option<StateResponse> {
+        let form = self.delayed_form();
+        let decay = (-s * form.delay).exp();
+        let lu = self.characteristic_matrix(s).lu();
+        let channel = |b0: &Vector4<f64>, b1: &Vector4<f64>| {
+            let rhs: Vector4<Complex<f64>> =
+                Vector4::from_fn(|r, _| Complex::from(b0[r]) + decay * b1[r]);
+            lu.solve(&rhs)
+                .filter(|x| x.iter().all(|v| v.re.is_finite() && v.im.is_finite()))
+        };
+        Some(StateResponse {
+            tilt_speed: channel(&form.b0_tilt_speed, &form.b1_tilt_speed)?,
+            dead_band: channel(&form.b0_dead_band, &form.b1_dead_band)?,
+        })
+    }
+
+    /// H(iω), the complex frequency response from platform tilt α_FS to body sway α_BS at
+    /// angular frequency `frequency` (rad/s, ≠ 0) with the dead band replaced by the constant
+    /// gain `dead_band_gain` (ρ(u) = c u; c = 1 is the model with θ = 0, c = 0 a dead band
+    /// that never opens), including the feedback delay τ. `None` at a characteristic root.
+    pub fn tilt_to_sway(&self, frequency: f64, dead_band_gain: f64) -> Option<Complex<f64>> {
+        let s = Complex::new(0.0, frequency);
+        let r = self.state_response(s)?;
+        Some(s * (r.tilt_speed[0] + r.dead_band[0] * dead_band_gain))
     }
 }

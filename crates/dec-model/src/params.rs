@@ -94,6 +94,22 @@ pub struct Controller {
     pub kp: f64,
     /// K_d^a, active derivative gain in N·m·s/rad.
     pub kd: f64,
+    /// τ, the lumped sensorimotor feedback delay in s (>= 0, at most [`MAX_DELAY`]; default 0).
+    ///
+    /// It delays the whole active torque T_a = -T_a^G + T_a^a (sensing, neural and motor
+    /// delay lumped); passive torque and gravity act at once, and the estimator runs on the
+    /// current sensor signals. Omitted from serialised files when 0, so that delay-free
+    /// files and reports are unchanged.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub delay: f64,
+}
+
+/// The largest accepted feedback delay τ, in s. Human and robot delays are 0.05-0.3 s;
+/// anything beyond 1000 s is a unit mistake, not a balance model.
+pub const MAX_DELAY: f64 = 1000.0;
+
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
 }
 
 impl Params {
@@ -145,13 +161,24 @@ impl Params {
         }
     }
 
+    /// This parameter set with the feedback delay τ replaced by `delay` (s), validated.
+    ///
+    /// Used by the `--delay` flags that override the file's `controller.delay`.
+    pub fn with_delay(&self, delay: f64) -> Result<Self, ParamsError> {
+        let mut params = self.clone();
+        params.controller.delay = delay;
+        params.validate()?;
+        Ok(params)
+    }
+
     /// m_B g h_B in N·m/rad: the linearised gravity torque per radian of sway, paper eq. (gravity).
     pub fn gravity_torque_gain(&self) -> f64 {
         self.body.mass * self.body.gravity * self.body.com_height
     }
 
     /// Checks every field: finite numbers, positive body quantities, non-negative
-    /// leak rate and dead band, exactly one form of gravity compensation.
+    /// leak rate, dead band and delay (the delay at most [`MAX_DELAY`]), exactly one form
+    /// of gravity compensation.
     pub fn validate(&self) -> Result<(), ParamsError> {
         let finite: [(&'static str, Option<f64>); 11] = [
             ("body.mass", Some(self.body.mass)),
@@ -169,10 +196,10 @@ impl Params {
             ("sensory.dead_band", Some(self.sensory.dead_band)),
             ("controller.kp", Some(self.controller.kp)),
         ];
-        for (field, value) in finite
-            .into_iter()
-            .chain([("controller.kd", Some(self.controller.kd))])
-        {
+        for (field, value) in finite.into_iter().chain([
+            ("controller.kd", Some(self.controller.kd)),
+            ("controller.delay", Some(self.controller.delay)),
+        ]) {
             if let Some(value) = value {
                 if !value.is_finite() {
                     return Err(ParamsError::NonFinite { field, value });
@@ -192,10 +219,18 @@ impl Params {
         for (field, value) in [
             ("sensory.leak_rate", self.sensory.leak_rate),
             ("sensory.dead_band", self.sensory.dead_band),
+            ("controller.delay", self.controller.delay),
         ] {
             if value < 0.0 {
                 return Err(ParamsError::Negative { field, value });
             }
+        }
+        if self.controller.delay > MAX_DELAY {
+            return Err(ParamsError::TooLarge {
+                field: "controller.delay",
+                value: self.controller.delay,
+                limit: MAX_DELAY,
+            });
         }
         match (
             self.gravity_compensation.gain,
