@@ -40,6 +40,18 @@ pub enum ParamsError {
         /// The value given.
         value: f64,
     },
+    /// Every field is finite, but a quantity derived from them (m g h, K_G or a
+    /// reduced coefficient) overflows f64. `field` is the contributing field of
+    /// the most extreme magnitude (farthest from 1 in orders of magnitude).
+    #[error("{field} = {value:e} makes {quantity} overflow (not a finite number): the model cannot be evaluated; check the magnitude of {field}")]
+    Overflow {
+        /// JSON path of the contributing field of the most extreme magnitude.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The derived quantity, e.g. `a1 = (K_p^p + K_d^a c_L + m g h - K_G) / J_B`.
+        quantity: &'static str,
+    },
     /// `gravity_compensation` gave both `gain` and `fraction`, or neither.
     #[error("gravity_compensation: give exactly one of `gain` (N·m/rad) or `fraction` (of m·g·h), {found}")]
     GravityCompensation {

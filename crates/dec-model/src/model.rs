@@ -36,8 +36,35 @@ pub struct Model {
     coefficients: Coefficients,
 }
 
+/// `Ok` for a finite `value`; otherwise the overflow error naming the input of
+/// the most extreme magnitude, |log₂|v||, among `inputs` (zeros never overflow anything).
+fn finite_or_culprit(
+    value: f64,
+    quantity: &'static str,
+    inputs: &[(&'static str, f64)],
+) -> Result<(), ParamsError> {
+    if value.is_finite() {
+        return Ok(());
+    }
+    let extremeness = |v: f64| if v == 0.0 { 0.0 } else { v.abs().log2().abs() };
+    let (field, value) = inputs
+        .iter()
+        .copied()
+        .max_by(|a, b| extremeness(a.1).total_cmp(&extremeness(b.1)))
+        .unwrap_or(("body", value));
+    Err(ParamsError::Overflow {
+        field,
+        value,
+        quantity,
+    })
+}
+
 impl Model {
     /// Validates `params` and derives the reduced coefficients.
+    ///
+    /// Refuses ([`ParamsError::Overflow`]) parameters whose m g h, K_G or any
+    /// coefficient a1..a4 is not finite, naming the field of the most extreme
+    /// magnitude among those it is made of: every model is finite.
     pub fn new(params: Params) -> Result<Self, ParamsError> {
         params.validate()?;
         let k_g = params
@@ -45,6 +72,24 @@ impl Model {
             .ok_or(ParamsError::GravityCompensation {
                 found: "got neither",
             })?;
+        let body = [
+            ("body.mass", params.body.mass),
+            ("body.gravity", params.body.gravity),
+            ("body.com_height", params.body.com_height),
+        ];
+        let gravity_compensation = [
+            (
+                "gravity_compensation.gain",
+                params.gravity_compensation.gain.unwrap_or(1.0),
+            ),
+            (
+                "gravity_compensation.fraction",
+                params.gravity_compensation.fraction.unwrap_or(1.0),
+            ),
+        ];
+        finite_or_culprit(params.gravity_torque_gain(), "m g h", &body)?;
+        let k_g_inputs: Vec<_> = body.iter().chain(&gravity_compensation).copied().collect();
+        finite_or_culprit(k_g, "K_G", &k_g_inputs)?;
         let j = params.body.inertia;
         let kpp = params.passive.stiffness;
         let kdp = params.passive.damping;
@@ -59,6 +104,38 @@ impl Model {
             a4: (-kpp - c_l * kda) / j,
             b: c_l,
         };
+        let inertia = ("body.inertia", j);
+        let stiffness = ("passive.stiffness", kpp);
+        let damping = ("passive.damping", params.passive.damping);
+        let kp = ("controller.kp", kpa);
+        let kd = ("controller.kd", kda);
+        let leak = ("sensory.leak_rate", c_l);
+        let mut a1_inputs = k_g_inputs.clone();
+        a1_inputs.extend([inertia, stiffness, kd, leak]);
+        for (value, quantity, inputs) in [
+            (
+                coefficients.a1,
+                "a1 = (K_p^p + K_d^a c_L + m g h - K_G) / J_B",
+                a1_inputs,
+            ),
+            (
+                coefficients.a2,
+                "a2 = (K_d^a + K_d^p) / J_B",
+                vec![inertia, kd, damping],
+            ),
+            (
+                coefficients.a3,
+                "a3 = (K_p^a - c_L K_d^a) / J_B",
+                vec![inertia, kp, kd, leak],
+            ),
+            (
+                coefficients.a4,
+                "a4 = (-K_p^p - c_L K_d^a) / J_B",
+                vec![inertia, stiffness, kd, leak],
+            ),
+        ] {
+            finite_or_culprit(value, quantity, &inputs)?;
+        }
         Ok(Self {
             params,
             gravity_compensation_gain: k_g,

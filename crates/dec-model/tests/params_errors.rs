@@ -84,3 +84,41 @@ fn huge_numbers_do_not_panic() {
     let message = err(&text);
     assert!(message.starts_with("controller.kp"), "{message}");
 }
+
+fn model_error(path: &[&str], value: f64) -> String {
+    let params = Params::from_json_str(&human_with(path, value.into())).unwrap();
+    dec_model::Model::new(params).unwrap_err().to_string()
+}
+
+#[test]
+fn overflowing_models_name_the_field() {
+    // m g h = 1e308 * 9.81 * 1.8 is infinite: the huge field is named, not a coefficient.
+    for field in ["mass", "com_height", "gravity"] {
+        let message = model_error(&["body", field], 1e308);
+        assert!(
+            message.starts_with(&format!("body.{field} = 1e308 makes m g h overflow")),
+            "{message}"
+        );
+    }
+    // m g h is finite but fraction * m g h is not.
+    let message = model_error(&["gravity_compensation", "fraction"], 1e307);
+    assert!(
+        message.starts_with("gravity_compensation.fraction = 1e307 makes K_G overflow"),
+        "{message}"
+    );
+    // A tiny inertia makes every coefficient overflow; a1 is checked first.
+    let message = model_error(&["body", "inertia"], 1e-310);
+    assert!(
+        message.starts_with("body.inertia = 1e-310 makes a1"),
+        "{message}"
+    );
+    // K_d^a c_L overflows in a1; c_L is the extreme factor.
+    let message = model_error(&["sensory", "leak_rate"], 1e307);
+    assert!(
+        message.starts_with("sensory.leak_rate = 1e307 makes a1"),
+        "{message}"
+    );
+    // Large but representable models are still models.
+    let params = Params::from_json_str(&human_with(&["body", "mass"], 1e200.into())).unwrap();
+    assert!(dec_model::Model::new(params).is_ok());
+}
