@@ -198,7 +198,29 @@ pub(crate) fn interpolate(ts: &[f64], us: &[f64], t: f64) -> f64 {
     // ts[i] <= t < ts[i + 1] for valid samples; clamped so that invalid ones cannot index out.
     let i = ts.partition_point(|&s| s <= t).saturating_sub(1).min(n - 2);
     let (t0, t1, u0, u1) = (ts[i], ts[i + 1], us[i], us[i + 1]);
-    u0 + (u1 - u0) * ((t - t0) / (t1 - t0))
+    between(u0, u1, fraction(t0, t1, t))
+}
+
+/// (x - a) / (b - a) for a != b, without overflow: when b - a is not finite (samples at
+/// -1e308 and 1e308) the halves of the numbers, exact in binary, are used instead.
+pub(crate) fn fraction(a: f64, b: f64, x: f64) -> f64 {
+    let span = b - a;
+    if span.is_finite() {
+        (x - a) / span
+    } else {
+        (x * 0.5 - a * 0.5) / (b * 0.5 - a * 0.5)
+    }
+}
+
+/// a + s (b - a), the point a fraction s of the way from a to b, without overflow:
+/// a (1 - s) + b s when b - a is not finite.
+pub(crate) fn between(a: f64, b: f64, s: f64) -> f64 {
+    let difference = b - a;
+    if difference.is_finite() {
+        a + difference * s
+    } else {
+        a * (1.0 - s) + b * s
+    }
 }
 
 /// A sinusoid normalised to ω >= 0 and written as

@@ -9,7 +9,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use crate::input::{Harmonic, Input};
+use crate::input::{between, fraction, Harmonic, Input};
 
 /// The breakpoints of one input for one dead band θ.
 #[derive(Debug, Clone)]
@@ -138,7 +138,7 @@ fn next_sample_kink(ts: &[f64], us: &[f64], dead_band: f64, t: f64) -> Option<f6
         for level in [dead_band, -dead_band] {
             let strictly_between = (u0 < level && level < u1) || (u1 < level && level < u0);
             if strictly_between {
-                let crossing = t0 + (level - u0) / (u1 - u0) * (t1 - t0);
+                let crossing = between(t0, t1, fraction(u0, u1, level));
                 if crossing > t && crossing < best {
                     // (a crossing before `t` lies in the part of the segment already passed)
                     best = crossing;

@@ -297,3 +297,28 @@ fn zero_input_rejects_stray_fields() {
     .to_string();
     assert!(err.contains("amplitude"), "{err}");
 }
+
+#[test]
+fn samples_spanning_all_of_f64_interpolate_without_overflow() {
+    // t1 - t0 = 2e308 overflows; u(t) = 0.5 + t / 2e308 is 0.5 to within an ulp for |t| < 1e292.
+    let wide = Input::samples(vec![-1e308, 1e308], vec![0.0, 1.0]).unwrap();
+    assert_eq!(wide.value(0.0), 0.5);
+    assert_eq!(wide.value(1e308), 1.0);
+    assert_eq!(wide.value(-1e308), 0.0);
+    assert_eq!(wide.value(5e307), 0.75);
+    // Tilt speeds whose difference overflows.
+    let tall = Input::samples(vec![0.0, 1.0], vec![-1e308, 1e308]).unwrap();
+    assert_eq!(tall.value(0.5), 0.0);
+    assert_eq!(tall.value(0.75), 5e307);
+    // A run driven by the wide samples is the run at constant u = 0.5.
+    let model = Model::human();
+    let propagator = Propagator::new(&model, 0.001).unwrap();
+    let constant = Input::Constant { value: 0.5 };
+    let x0 = Vector4::zeros();
+    let wide_run = Simulation::new(&propagator, &wide, x0, 0.0, 500).unwrap();
+    let constant_run = Simulation::new(&propagator, &constant, x0, 0.0, 500).unwrap();
+    for (a, b) in wide_run.zip(constant_run) {
+        assert_eq!(a.u, 0.5);
+        assert!((a.state - b.state).abs().max() <= 1e-15 * (1.0 + b.state.abs().max()));
+    }
+}
