@@ -59,7 +59,8 @@ pub struct Signals {
     pub ankle_angle: f64,
     /// α̇_BF = α̇_BS - u, rad/s.
     pub ankle_angle_rate: f64,
-    /// The sensor-fused tilt speed α̇̂_FS = α̇̌_BS - α̇̌_BF (equals u under Assumption 1), rad/s.
+    /// The sensor-fused tilt speed α̇̂_FS = α̇̌_BS - α̇̌_BF (equals u under Assumption 1,
+    /// u + n with vestibular noise n), rad/s.
     pub fused_tilt_speed: f64,
     /// d/dt α̂_FS = ρ(α̇̂_FS) - c_L α̂_FS, rad/s.
     pub tilt_estimate_rate: f64,
@@ -75,7 +76,7 @@ pub struct Signals {
     pub gravity_compensation_torque: f64,
     /// T_a^a = K_p^a ε + K_d^a ε̇ with ε = α̂_BS, N·m.
     pub servo_torque: f64,
-    /// T_a = -T_a^G + T_a^a, the active ankle torque, N·m.
+    /// T_a = -T_a^G + T_a^a (+ the motor noise m, if any), the active ankle torque, N·m.
     pub ankle_torque: f64,
     /// α̈_BS = (T_a + T_p + T_G) / J_B, rad/s², paper eq. (eqd1).
     pub body_sway_acceleration: f64,
@@ -90,11 +91,41 @@ pub fn signals(
     state: &PhysicalState,
     tilt_speed: f64,
 ) -> Signals {
+    signals_with_noise(
+        params,
+        gravity_compensation_gain,
+        state,
+        tilt_speed,
+        SensorimotorNoise::default(),
+    )
+}
+
+/// Noise added to the component model's signals at one instant (see [`signals_with_noise`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct SensorimotorNoise {
+    /// n, added to the vestibular sway-rate signal α̇̌_BS = α̇_BS + n, rad/s.
+    pub vestibular_rate: f64,
+    /// m, added to the active ankle torque T_a, N·m.
+    pub motor_torque: f64,
+}
+
+/// [`signals`] with sensor and motor noise: the vestibular organ reports the sway rate
+/// α̇̌_BS = α̇_BS + n, so the fused tilt speed α̇̌_BS − α̇̌_BF becomes u + n; the active
+/// torque is T_a = −T_a^G + T_a^a + m. Gravity compensation uses the sway angle α̌_BS,
+/// which stays exact (Assumption 1).
+pub fn signals_with_noise(
+    params: &Params,
+    gravity_compensation_gain: f64,
+    state: &PhysicalState,
+    tilt_speed: f64,
+    noise: SensorimotorNoise,
+) -> Signals {
     let body = &params.body;
     let ankle_angle = state.ankle_angle();
     let ankle_angle_rate = state.body_sway_rate - tilt_speed;
-    // Vestibular sway rate minus proprioceptive ankle rate.
-    let fused_tilt_speed = state.body_sway_rate - ankle_angle_rate;
+    // Vestibular sway rate (with its noise) minus proprioceptive ankle rate.
+    let vestibular_sway_rate = state.body_sway_rate + noise.vestibular_rate;
+    let fused_tilt_speed = vestibular_sway_rate - ankle_angle_rate;
     let tilt_estimate_rate = dead_band(fused_tilt_speed, params.sensory.dead_band)
         - params.sensory.leak_rate * state.tilt_estimate;
     let body_sway_estimate = state.tilt_estimate + ankle_angle;
@@ -106,7 +137,7 @@ pub fn signals(
     // ε = α̂_BS - α_ref with α_ref = 0.
     let servo_torque =
         params.controller.kp * body_sway_estimate + params.controller.kd * body_sway_estimate_rate;
-    let ankle_torque = -gravity_compensation_torque + servo_torque;
+    let ankle_torque = -gravity_compensation_torque + servo_torque + noise.motor_torque;
     let body_sway_acceleration = (ankle_torque + passive_torque + gravity_torque) / body.inertia;
     Signals {
         ankle_angle,
@@ -134,6 +165,25 @@ pub fn reduced_state_derivative(
 ) -> Vector4<f64> {
     let state = PhysicalState::from_reduced(x);
     let s = signals(params, gravity_compensation_gain, &state, tilt_speed);
+    Vector4::new(
+        state.body_sway_rate,
+        s.body_sway_acceleration,
+        s.body_sway_estimate_rate,
+        tilt_speed,
+    )
+}
+
+/// [`reduced_state_derivative`] with vestibular-rate noise n and motor torque noise m
+/// added to the component signals ([`signals_with_noise`]).
+pub fn reduced_state_derivative_with_noise(
+    params: &Params,
+    gravity_compensation_gain: f64,
+    x: &Vector4<f64>,
+    tilt_speed: f64,
+    noise: SensorimotorNoise,
+) -> Vector4<f64> {
+    let state = PhysicalState::from_reduced(x);
+    let s = signals_with_noise(params, gravity_compensation_gain, &state, tilt_speed, noise);
     Vector4::new(
         state.body_sway_rate,
         s.body_sway_acceleration,

@@ -26,11 +26,13 @@
 pub mod components;
 mod error;
 mod model;
+mod noise;
 mod nonlinearity;
 mod params;
 
 pub use error::ParamsError;
 pub use model::{Coefficients, DelayedForm, Model, StateResponse};
+pub use noise::NoiseDirections;
 pub use nonlinearity::{dead_band, g_of_u};
 pub use params::{
     Body, Controller, GravityCompensation, Params, Passive, Sensory, HUMAN_PRESET_JSON, MAX_DELAY,
