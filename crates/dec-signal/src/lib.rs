@@ -1,0 +1,40 @@
+//! # dec-signal
+//!
+//! The signal processing of posturography, knowing nothing of any balance model:
+//!
+//! - [`prts`]: pseudorandom ternary sequences and the PRTS tilt stimulus, with its exact
+//!   continuous-time Fourier coefficients (energy only at odd harmonics);
+//! - [`sines`]: sine and sum-of-sines stimuli (given or seeded random phases);
+//! - [`spectrum`]: DFTs of whole cycles at the stimulus harmonics (rustfft) and
+//!   cycle-averaged auto- and cross-spectra;
+//! - [`binning`]: the frequency bins of Peterka 2002 (J Neurophysiol 88:1097);
+//! - [`frf`]: FRF points (gain, unwrapped phase), the F-distribution confidence bounds;
+//! - [`recording`]: CSV recordings, gaps, jitter checks and resampling;
+//! - [`measured`]: the FRF, coherence and 95% bounds from a recording.
+//!
+//! ```
+//! use dec_signal::prts::{PrtsSequence, PrtsStimulus};
+//!
+//! let stimulus = PrtsStimulus {
+//!     sequence: PrtsSequence::Prts80,
+//!     state_duration: 0.25,
+//!     peak_to_peak: 2f64.to_radians(),
+//! };
+//! assert_eq!(stimulus.cycle(), 20.0);
+//! // Only odd harmonics carry energy.
+//! assert!(stimulus.tilt_coefficient(2).norm() < 1e-15);
+//! assert!(stimulus.tilt_coefficient(3).norm() > 1e-4);
+//! ```
+
+pub mod binning;
+mod error;
+pub mod frf;
+pub mod measured;
+pub mod prts;
+pub mod recording;
+pub mod sines;
+pub mod spectrum;
+pub mod stimulus;
+
+pub use error::SignalError;
+pub use num_complex::Complex64;

@@ -1,0 +1,402 @@
+//! A lab's recording: time, support tilt and body sway, read from CSV text, its gaps
+//! refused or interpolated, its sampling checked for uniformity or resampled.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{positive, SignalError};
+
+/// Default tolerance on the sampling interval: 0.1% of the mean interval.
+pub const DEFAULT_JITTER_TOLERANCE: f64 = 1e-3;
+
+/// The most samples a resampled recording may have (10⁸: 28 h at 1 kHz).
+pub const MAX_RESAMPLED: usize = 100_000_000;
+
+/// The three columns of a recording, by header name.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ColumnNames {
+    /// The time column, s.
+    pub time: String,
+    /// The support-tilt column.
+    pub tilt: String,
+    /// The body-sway column.
+    pub sway: String,
+}
+
+impl Default for ColumnNames {
+    fn default() -> Self {
+        Self {
+            time: "t".to_string(),
+            tilt: "tilt".to_string(),
+            sway: "sway".to_string(),
+        }
+    }
+}
+
+/// What to do with missing values (empty fields or NaN) in the tilt and sway columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GapPolicy {
+    /// Refuse the recording, naming the first missing value.
+    Refuse,
+    /// Fill each gap by linear interpolation in time between its neighbours (a gap at either
+    /// end is refused).
+    Interpolate,
+}
+
+/// Time, tilt and sway samples (units as recorded; the caller converts).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Recording {
+    /// t_i, s, strictly increasing.
+    pub time: Vec<f64>,
+    /// Support tilt α_FS(t_i).
+    pub tilt: Vec<f64>,
+    /// Body sway α_BS(t_i).
+    pub sway: Vec<f64>,
+    /// The 1-based file line of each row (for messages), if read from a file.
+    #[serde(skip)]
+    pub lines: Vec<u64>,
+    /// How many missing values were filled by interpolation.
+    pub gaps_filled: usize,
+}
+
+/// Uniform sampling found or made.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sampling {
+    /// The rate, Hz.
+    pub rate: f64,
+    /// The largest deviation of an interval from the mean interval, relative to the mean.
+    pub max_jitter: f64,
+    /// Whether the samples were interpolated onto a uniform grid.
+    pub resampled: bool,
+}
+
+fn parse_field(text: &str, line: u64, column: &str) -> Result<f64, SignalError> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Ok(f64::NAN);
+    }
+    t.parse::<f64>().map_err(|_| SignalError::BadNumber {
+        line,
+        column: column.to_string(),
+        text: t.to_string(),
+    })
+}
+
+impl Recording {
+    /// Parses CSV text with a header row naming the columns; other columns are ignored.
+    /// Time must be finite and strictly increasing; missing tilt or sway values (empty or
+    /// NaN) are refused or interpolated according to `gaps`.
+    pub fn from_csv_str(
+        text: &str,
+        columns: &ColumnNames,
+        gaps: GapPolicy,
+    ) -> Result<Self, SignalError> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .from_reader(text.as_bytes());
+        let csv_error = |e: csv::Error| SignalError::Csv {
+            line: e.position().map_or(1, |p| p.line()),
+            message: e.to_string(),
+        };
+        let header = reader.headers().map_err(csv_error)?.clone();
+        let find = |name: &str| {
+            header
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| SignalError::MissingColumn {
+                    name: name.to_string(),
+                    available: header.iter().collect::<Vec<_>>().join(","),
+                })
+        };
+        let (ti, ai, si) = (find(&columns.time)?, find(&columns.tilt)?, find(&columns.sway)?);
+        let mut rec = Recording {
+            time: Vec::new(),
+            tilt: Vec::new(),
+            sway: Vec::new(),
+            lines: Vec::new(),
+            gaps_filled: 0,
+        };
+        for result in reader.records() {
+            let record = result.map_err(csv_error)?;
+            let line = record.position().map_or(0, |p| p.line());
+            let get = |i: usize, name: &str| parse_field(record.get(i).unwrap_or(""), line, name);
+            let t = get(ti, &columns.time)?;
+            if !t.is_finite() {
+                return Err(SignalError::BadTime { line });
+            }
+            if let Some(&previous) = rec.time.last() {
+                if t <= previous {
+                    return Err(SignalError::TimeNotIncreasing {
+                        line,
+                        time: t,
+                        previous,
+                    });
+                }
+            }
+            let tilt = get(ai, &columns.tilt)?;
+            let sway = get(si, &columns.sway)?;
+            for (v, name) in [(tilt, &columns.tilt), (sway, &columns.sway)] {
+                if v.is_infinite() {
+                    return Err(SignalError::BadNumber {
+                        line,
+                        column: name.clone(),
+                        text: v.to_string(),
+                    });
+                }
+                if v.is_nan() && gaps == GapPolicy::Refuse {
+                    return Err(SignalError::Gap {
+                        line,
+                        column: name.clone(),
+                    });
+                }
+            }
+            rec.time.push(t);
+            rec.tilt.push(tilt);
+            rec.sway.push(sway);
+            rec.lines.push(line);
+        }
+        if rec.time.len() < 2 {
+            return Err(SignalError::TooFewRows(rec.time.len()));
+        }
+        let filled_tilt = fill_gaps(&rec.time, &mut rec.tilt, &rec.lines, &columns.tilt)?;
+        let filled_sway = fill_gaps(&rec.time, &mut rec.sway, &rec.lines, &columns.sway)?;
+        rec.gaps_filled = filled_tilt + filled_sway;
+        Ok(rec)
+    }
+
+    /// A recording from vectors (validated: equal lengths >= 2, finite values, increasing time).
+    pub fn new(time: Vec<f64>, tilt: Vec<f64>, sway: Vec<f64>) -> Result<Self, SignalError> {
+        for (name, len) in [("tilt", tilt.len()), ("sway", sway.len())] {
+            if len != time.len() {
+                return Err(SignalError::LengthMismatch {
+                    first: "time",
+                    first_len: time.len(),
+                    second: name,
+                    second_len: len,
+                });
+            }
+        }
+        if time.len() < 2 {
+            return Err(SignalError::TooFewRows(time.len()));
+        }
+        let lines: Vec<u64> = (2..2 + time.len() as u64).collect();
+        for i in 0..time.len() {
+            if !time[i].is_finite() {
+                return Err(SignalError::BadTime { line: lines[i] });
+            }
+            if i > 0 && time[i] <= time[i - 1] {
+                return Err(SignalError::TimeNotIncreasing {
+                    line: lines[i],
+                    time: time[i],
+                    previous: time[i - 1],
+                });
+            }
+            for (v, column) in [(tilt[i], "tilt"), (sway[i], "sway")] {
+                if !v.is_finite() {
+                    return Err(SignalError::Gap {
+                        line: lines[i],
+                        column: column.to_string(),
+                    });
+                }
+            }
+        }
+        Ok(Self {
+            time,
+            tilt,
+            sway,
+            lines,
+            gaps_filled: 0,
+        })
+    }
+
+    /// The duration t_last − t_first, s.
+    pub fn duration(&self) -> f64 {
+        match (self.time.first(), self.time.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// Checks the sampling is uniform: every interval within `tolerance` (relative) of the
+    /// mean interval. Returns the rate 1/mean interval.
+    pub fn check_uniform(&self, tolerance: f64) -> Result<Sampling, SignalError> {
+        let n = self.time.len();
+        if n < 2 {
+            return Err(SignalError::TooFewRows(n));
+        }
+        let mean = self.duration() / (n - 1) as f64;
+        let mut max_jitter: f64 = 0.0;
+        for i in 1..n {
+            let step = self.time[i] - self.time[i - 1];
+            let jitter = (step - mean).abs() / mean;
+            if jitter > tolerance {
+                return Err(SignalError::Jitter {
+                    line: self.lines.get(i).copied().unwrap_or(i as u64 + 2),
+                    step,
+                    mean_step: mean,
+                    tolerance_percent: tolerance * 100.0,
+                });
+            }
+            max_jitter = max_jitter.max(jitter);
+        }
+        Ok(Sampling {
+            rate: 1.0 / mean,
+            max_jitter,
+            resampled: false,
+        })
+    }
+
+    /// Linear interpolation onto t_first + i/rate, i = 0.. while within the recording.
+    pub fn resample(&self, rate: f64) -> Result<(Recording, Sampling), SignalError> {
+        positive("resample rate", rate)?;
+        let n = self.time.len();
+        if n < 2 {
+            return Err(SignalError::TooFewRows(n));
+        }
+        let mean = self.duration() / (n - 1) as f64;
+        let max_jitter = (1..n)
+            .map(|i| ((self.time[i] - self.time[i - 1]) - mean).abs() / mean)
+            .fold(0.0, f64::max);
+        let count = (self.duration() * rate * (1.0 + 1e-12)).floor() + 1.0;
+        if !(count <= MAX_RESAMPLED as f64) {
+            return Err(SignalError::InvalidValue {
+                field: "resample rate".to_string(),
+                expected: "a rate giving at most 10^8 samples",
+                value: rate,
+            });
+        }
+        let count = count as usize;
+        let start = self.time[0];
+        let mut time = Vec::with_capacity(count);
+        let mut tilt = Vec::with_capacity(count);
+        let mut sway = Vec::with_capacity(count);
+        let mut j = 0;
+        for i in 0..count {
+            let t = (start + i as f64 / rate).min(self.time[n - 1]);
+            while j + 2 < n && self.time[j + 1] <= t {
+                j += 1;
+            }
+            let (t0, t1) = (self.time[j], self.time[j + 1]);
+            let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+            time.push(start + i as f64 / rate);
+            tilt.push(self.tilt[j] + w * (self.tilt[j + 1] - self.tilt[j]));
+            sway.push(self.sway[j] + w * (self.sway[j + 1] - self.sway[j]));
+        }
+        let lines = (2..2 + count as u64).collect();
+        Ok((
+            Recording {
+                time,
+                tilt,
+                sway,
+                lines,
+                gaps_filled: self.gaps_filled,
+            },
+            Sampling {
+                rate,
+                max_jitter,
+                resampled: true,
+            },
+        ))
+    }
+}
+
+/// Fills NaN runs by linear interpolation in time; returns how many were filled.
+fn fill_gaps(
+    time: &[f64],
+    values: &mut [f64],
+    lines: &[u64],
+    column: &str,
+) -> Result<usize, SignalError> {
+    let n = values.len();
+    let mut filled = 0;
+    let mut i = 0;
+    while i < n {
+        if !values[i].is_nan() {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && values[i].is_nan() {
+            i += 1;
+        }
+        if start == 0 || i == n {
+            let at = if start == 0 { 0 } else { start };
+            return Err(SignalError::GapAtEdge {
+                line: lines[at],
+                column: column.to_string(),
+            });
+        }
+        let (t0, v0, t1, v1) = (time[start - 1], values[start - 1], time[i], values[i]);
+        for k in start..i {
+            values[k] = v0 + (v1 - v0) * (time[k] - t0) / (t1 - t0);
+            filled += 1;
+        }
+    }
+    Ok(filled)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_columns_by_name_and_fills_gaps_on_request() {
+        let text = "x,t,sway,tilt\n9,0,0.0,1\n9,1,NaN,2\n9,2,,3\n9,3,3.0,4\n";
+        let cols = ColumnNames::default();
+        let err = Recording::from_csv_str(text, &cols, GapPolicy::Refuse).unwrap_err();
+        assert_eq!(
+            err,
+            SignalError::Gap {
+                line: 3,
+                column: "sway".to_string()
+            }
+        );
+        let rec = Recording::from_csv_str(text, &cols, GapPolicy::Interpolate).expect("fills");
+        assert_eq!(rec.sway, vec![0.0, 1.0, 2.0, 3.0]);
+        assert_eq!(rec.tilt, vec![1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(rec.gaps_filled, 2);
+        let edge = "t,tilt,sway\n0,1,NaN\n1,2,3\n";
+        assert!(matches!(
+            Recording::from_csv_str(edge, &cols, GapPolicy::Interpolate),
+            Err(SignalError::GapAtEdge { line: 2, .. })
+        ));
+    }
+
+    #[test]
+    fn refuses_bad_files() {
+        let cols = ColumnNames::default();
+        let cases = [
+            ("", "no column"),
+            ("t,tilt,sway\n", "2"),
+            ("t,tilt,sway\n0,1,2\n", "2"),
+            ("time,tilt,sway\n0,1,2\n1,1,2\n", "no column 't'"),
+            ("t,tilt,sway\n0,1,2\n0,1,2\n", "does not increase"),
+            ("t,tilt,sway\n0,1,2\n1,x,2\n", "'x' is not a number"),
+            ("t,tilt,sway\n0,1,2\n1,1\n", "line 3"),
+        ];
+        for (text, needle) in cases {
+            let err = Recording::from_csv_str(text, &cols, GapPolicy::Refuse)
+                .expect_err(text)
+                .to_string();
+            assert!(err.contains(needle), "{text:?}: {err}");
+        }
+    }
+
+    #[test]
+    fn jitter_is_refused_and_resampling_interpolates() {
+        let time = vec![0.0, 0.01, 0.02, 0.0315, 0.04];
+        let tilt: Vec<f64> = time.iter().map(|t| 2.0 * t).collect();
+        let rec = Recording::new(time, tilt.clone(), tilt).expect("valid");
+        let err = rec.check_uniform(DEFAULT_JITTER_TOLERANCE).unwrap_err();
+        assert!(matches!(err, SignalError::Jitter { line: 5, .. }), "{err}");
+        let (uniform, sampling) = rec.resample(100.0).expect("resamples");
+        assert_eq!(uniform.time.len(), 5);
+        assert!(sampling.resampled && sampling.max_jitter > 0.1);
+        for (t, v) in uniform.time.iter().zip(&uniform.tilt) {
+            assert!((v - 2.0 * t).abs() < 1e-15);
+        }
+        assert!(uniform.check_uniform(1e-9).is_ok());
+    }
+}
