@@ -31,6 +31,40 @@ pub enum SimError {
         /// The largest ||A||_1 · dt accepted.
         limit: f64,
     },
+    /// A feedback delay too short for the output step: the delayed propagator's substeps
+    /// must not be longer than τ.
+    #[error(
+        "controller.delay = {} s is too short for dt = {} s: the delayed propagator takes \
+         substeps no longer than the delay, at most {limit} per step; use a smaller dt",
+        readable(*.delay),
+        readable(*.dt)
+    )]
+    DelayTooShort {
+        /// τ, s.
+        delay: f64,
+        /// The output step, s.
+        dt: f64,
+        /// The most substeps per output step.
+        limit: u32,
+    },
+    /// The history of the last τ would hold more steps than allowed.
+    #[error(
+        "controller.delay = {} s needs a history of {} steps of {} s, more than the limit of \
+         {limit}; use a larger dt or a shorter delay",
+        readable(*.delay),
+        readable(*.steps),
+        readable(*.substep)
+    )]
+    HistoryTooLong {
+        /// τ, s.
+        delay: f64,
+        /// The internal step h, s.
+        substep: f64,
+        /// Steps the history would hold.
+        steps: f64,
+        /// The limit.
+        limit: u64,
+    },
     /// The end time is negative or not finite.
     #[error("t_end must be a finite number of seconds >= 0, got {}", readable(*.0))]
     EndTime(f64),

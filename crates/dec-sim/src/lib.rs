@@ -28,6 +28,7 @@
 //! # Ok::<(), dec_sim::SimError>(())
 //! ```
 
+mod delayed;
 mod error;
 mod exp_table;
 mod harmonic;
@@ -40,6 +41,10 @@ mod scenario;
 mod simulation;
 mod sweep;
 
+pub use delayed::{
+    DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
+    MAX_DELAY_SUBSTEPS, MAX_HISTORY_STEPS,
+};
 pub use error::SimError;
 pub use harmonic::{
     dead_band_describing_function, describing_function_gain, linear_gain, tilt_to_sway_response,

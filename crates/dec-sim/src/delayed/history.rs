@@ -1,0 +1,210 @@
+//! The stored past of the delayed run: the scalar y(t) = a₁·x(t) (a₁ the second row of A1,
+//! so that A1 x(t − τ) = e₂ y(t − τ)) over the last τ, as a chain of smooth pieces.
+//!
+//! Each piece [t₀, t₁] holds the degree-7 two-point Hermite interpolant of y through
+//! y, ẏ, ÿ, y⃛ at both ends (the derivatives come exactly from the differential equation,
+//! one-sided at the kinks where the pieces meet). Its interpolation error is
+//! |y⁽⁸⁾| (t₁ − t₀)⁸ / (8! · 4⁴) at most, so the dense output keeps the order 8 of the
+//! propagator's quadrature. Memory is a ring buffer ([`VecDeque`]) of the pieces that end
+//! within the last τ; older ones are dropped as the run advances.
+
+use std::collections::VecDeque;
+
+/// [y, ẏ, ÿ, y⃛] at one end of a piece.
+pub(crate) type Jet4 = [f64; 4];
+
+/// One smooth piece: y(t₀ + σ (t₁ − t₀)) = Σ_j c_j σ^j, σ ∈ [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Piece {
+    pub start: f64,
+    pub end: f64,
+    coefficients: [f64; 8],
+}
+
+impl Piece {
+    /// The Hermite interpolant with the jets `at_start` (right limits at `start`) and
+    /// `at_end` (left limits at `end`).
+    ///
+    /// With L = t₁ − t₀ and the scaled data a_j = y⁽ʲ⁾(t₀) L^j / j!, b_j = y⁽ʲ⁾(t₁) L^j / j!,
+    /// the coefficients are c_j = a_j (j ≤ 3) and c₄..c₇ = M⁻¹ r with
+    /// r_j = b_j − Σ_{i=j}^{3} C(i, j) a_i and M_{j,i} = C(i, j), i = 4..7, j = 0..3.
+    pub fn new(start: f64, end: f64, at_start: Jet4, at_end: Jet4) -> Self {
+        let len = end - start;
+        let scale = [1.0, len, len * len / 2.0, len * len * len / 6.0];
+        let a: [f64; 4] = std::array::from_fn(|j| at_start[j] * scale[j]);
+        let b: [f64; 4] = std::array::from_fn(|j| at_end[j] * scale[j]);
+        let r = [
+            b[0] - (a[0] + a[1] + a[2] + a[3]),
+            b[1] - (a[1] + 2.0 * a[2] + 3.0 * a[3]),
+            b[2] - (a[2] + 3.0 * a[3]),
+            b[3] - a[3],
+        ];
+        // M⁻¹ for M = [[1,1,1,1],[4,5,6,7],[6,10,15,21],[4,10,20,35]] (integer).
+        const INVERSE: [[f64; 4]; 4] = [
+            [35.0, -15.0, 5.0, -1.0],
+            [-84.0, 39.0, -14.0, 3.0],
+            [70.0, -34.0, 13.0, -3.0],
+            [-20.0, 10.0, -4.0, 1.0],
+        ];
+        let high: [f64; 4] = std::array::from_fn(|i| {
+            INVERSE[i][0] * r[0]
+                + INVERSE[i][1] * r[1]
+                + INVERSE[i][2] * r[2]
+                + INVERSE[i][3] * r[3]
+        });
+        Self {
+            start,
+            end,
+            coefficients: [a[0], a[1], a[2], a[3], high[0], high[1], high[2], high[3]],
+        }
+    }
+
+    /// y(t).
+    #[inline]
+    pub fn value(&self, t: f64) -> f64 {
+        let len = self.end - self.start;
+        let sigma = if len > 0.0 {
+            (t - self.start) / len
+        } else {
+            0.0
+        };
+        let c = &self.coefficients;
+        let mut sum = c[7];
+        for &coefficient in c[..7].iter().rev() {
+            sum = sum * sigma + coefficient;
+        }
+        sum
+    }
+
+    /// [y, ẏ, ÿ] at t.
+    pub fn jet(&self, t: f64) -> [f64; 3] {
+        let len = self.end - self.start;
+        if len <= 0.0 {
+            return [self.coefficients[0], 0.0, 0.0];
+        }
+        let sigma = (t - self.start) / len;
+        let c = &self.coefficients;
+        let (mut p, mut d1, mut d2) = (c[7], 0.0, 0.0);
+        for &coefficient in c[..7].iter().rev() {
+            d2 = d2 * sigma + 2.0 * d1;
+            d1 = d1 * sigma + p;
+            p = p * sigma + coefficient;
+        }
+        [p, d1 / len, d2 / (len * len)]
+    }
+}
+
+/// y over the last τ: constant y₀ = a₁·x₀ before the run (the history x = x₀), then pieces.
+#[derive(Debug, Clone)]
+pub(crate) struct History {
+    run_start: f64,
+    before: f64,
+    pieces: VecDeque<Piece>,
+    /// Index of the piece the last lookup found (lookups mostly move forward).
+    cursor: usize,
+}
+
+impl History {
+    pub fn new(run_start: f64, before: f64, capacity: usize) -> Self {
+        Self {
+            run_start,
+            before,
+            pieces: VecDeque::with_capacity(capacity),
+            cursor: 0,
+        }
+    }
+
+    /// The piece holding `reference` (the last one whose start is at most it), or `None`
+    /// before the run. `reference` must lie inside the piece wanted, away from its ends,
+    /// so that a query at a kink sees the side of the reference.
+    #[inline]
+    fn locate(&mut self, reference: f64) -> Option<&Piece> {
+        if reference < self.run_start || self.pieces.is_empty() {
+            return None;
+        }
+        let last = self.pieces.len() - 1;
+        let mut i = self.cursor.min(last);
+        while i < last && self.pieces[i].end <= reference {
+            i += 1;
+        }
+        while i > 0 && self.pieces[i].start > reference {
+            i -= 1;
+        }
+        self.cursor = i;
+        Some(&self.pieces[i])
+    }
+
+    /// y(t), from the piece holding t.
+    #[inline]
+    pub fn value(&mut self, t: f64) -> f64 {
+        let before = self.before;
+        self.locate(t).map_or(before, |p| p.value(t))
+    }
+
+    /// [y, ẏ, ÿ] at t on the piece holding `reference` (zero derivatives before the run).
+    pub fn jet(&mut self, t: f64, reference: f64) -> [f64; 3] {
+        let before = self.before;
+        self.locate(reference)
+            .map_or([before, 0.0, 0.0], |p| p.jet(t))
+    }
+
+    pub fn push(&mut self, piece: Piece) {
+        self.pieces.push_back(piece);
+    }
+
+    /// Drops the pieces that end before `t` (no lookup will reach them again), keeping one.
+    pub fn forget_before(&mut self, t: f64) {
+        while self.pieces.len() > 1 && self.pieces[0].end < t {
+            self.pieces.pop_front();
+            self.cursor = self.cursor.saturating_sub(1);
+        }
+    }
+
+    /// Pieces held.
+    pub fn len(&self) -> usize {
+        self.pieces.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The interpolant reproduces a degree-7 polynomial exactly and has error O(L⁸) on a
+    /// smooth function.
+    #[test]
+    fn hermite_piece_is_exact_to_degree_seven_and_of_order_eight() {
+        let p = |t: f64| 1.0 - 2.0 * t + 0.5 * t.powi(3) + 3.0 * t.powi(5) - t.powi(7);
+        let dp = |t: f64| -2.0 + 1.5 * t * t + 15.0 * t.powi(4) - 7.0 * t.powi(6);
+        let ddp = |t: f64| 3.0 * t + 60.0 * t.powi(3) - 42.0 * t.powi(5);
+        let dddp = |t: f64| 3.0 + 180.0 * t * t - 210.0 * t.powi(4);
+        let jet = |t: f64| [p(t), dp(t), ddp(t), dddp(t)];
+        let piece = Piece::new(0.3, 1.1, jet(0.3), jet(1.1));
+        for t in [0.3, 0.5, 0.77, 1.1] {
+            assert!((piece.value(t) - p(t)).abs() < 1e-13, "{t}");
+            let j = piece.jet(t);
+            assert!((j[1] - dp(t)).abs() < 1e-11 && (j[2] - ddp(t)).abs() < 1e-9);
+        }
+        let errors: Vec<f64> = [0.4, 0.2, 0.1]
+            .iter()
+            .map(|&len: &f64| {
+                let f = |t: f64| (3.0 * t).sin();
+                let d = |t: f64, k: i32| {
+                    3f64.powi(k) * (3.0 * t + f64::from(k) * std::f64::consts::FRAC_PI_2).sin()
+                };
+                let j = |t: f64| [f(t), d(t, 1), d(t, 2), d(t, 3)];
+                let piece = Piece::new(1.0, 1.0 + len, j(1.0), j(1.0 + len));
+                (0..=20)
+                    .map(|i| {
+                        let t = 1.0 + len * f64::from(i) / 20.0;
+                        (piece.value(t) - f(t)).abs()
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        for w in errors.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(order > 7.8, "order {order} ({errors:?})");
+        }
+    }
+}

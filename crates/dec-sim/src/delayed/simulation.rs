@@ -1,0 +1,439 @@
+//! A delayed run over the grid t_k = t_start + k·dt: the method of steps with the
+//! variation-of-constants step of [`DelayedPropagator`], the history of
+//! [`crate::delayed::history`] and the breakpoints where the forcing loses smoothness.
+//!
+//! **History.** Before the run the subject stood still: x(t) = x₀ and u(t) = 0 for
+//! t < t_start. So at t_start the state's derivative jumps (from 0), and at t_start + τ the
+//! delayed input u(t − τ) jumps from 0 to u(t_start).
+//!
+//! **Breakpoints.** Every step is split where the forcing B0(u(t)) + e₂ w(t) has a kink:
+//! where u(t) has one (dead-band crossings, corners, jumps: [`crate::kinks`]), and at the
+//! breakpoints carried forward by the delay: a kink of the forcing at p of level ℓ (its
+//! ℓ-th derivative jumps) makes the (ℓ+1)-th derivative of x jump, so the delayed term has a
+//! kink of level ℓ+1 at p + τ; a kink of u at p also appears in u(t − τ) at p + τ. Input
+//! kinks and t_start count as level −1 (so that p + τ has level 0), and a breakpoint is
+//! carried while its level is at most [`MAX_BREAKPOINT_LEVEL`]: the 4-point Gauss–Legendre
+//! rule has local error O(h⁹), and a jump in the m-th derivative inside a piece costs
+//! O(h^{m+1}), so levels ≥ 8 no longer lower the order. That splits at t_start + kτ for
+//! k = 1..=8 and at p + kτ for every input kink p.
+
+use std::collections::VecDeque;
+
+use nalgebra::Vector4;
+
+use crate::delayed::history::{History, Jet4, Piece};
+use crate::delayed::jet::{dead_band_jet, input_jet};
+use crate::delayed::propagator::{DelayedPropagator, MAX_HISTORY_STEPS};
+use crate::error::{finite, SimError};
+use crate::input::Input;
+use crate::kinks::Kinks;
+use crate::propagator::saturate;
+use crate::quadrature::NODES;
+use crate::simulation::Row;
+
+/// Highest level of a breakpoint that still splits steps (see the module docs).
+pub const MAX_BREAKPOINT_LEVEL: i8 = 7;
+
+/// Relative slack, in units of dt, by which samples may fall short of the run's ends.
+const COVER_SLACK: f64 = 1e-9;
+
+/// A run of the delayed model over t_k = t_start + k·dt, k = 0..=steps; as an
+/// [`Iterator`] it yields the `steps + 1` rows, the initial one first.
+#[derive(Debug, Clone)]
+pub struct DelayedSimulation<'a> {
+    propagator: &'a DelayedPropagator,
+    input: &'a Input,
+    kinks: Kinks<'a>,
+    t_start: f64,
+    steps: u64,
+    done: u64,
+    state: Vector4<f64>,
+    started: bool,
+    history: History,
+    /// Breakpoints still to come: (time, level), increasing in time.
+    breakpoints: VecDeque<(f64, i8)>,
+    /// The first input kink after the current time (∞ if none).
+    next_kink: f64,
+    /// [y, ẏ, ÿ, y⃛] at the current time (left limits), y = a₁·x.
+    jet_now: Jet4,
+    /// The level of a kink at the current time, if there is one.
+    kink_now: Option<i8>,
+    /// The end of the run, t_start + steps·dt: nothing later needs storing.
+    t_end: f64,
+    /// Scratch for one step's split points.
+    splits: Vec<(f64, i8)>,
+}
+
+impl<'a> DelayedSimulation<'a> {
+    /// A run from `x0` at `t_start` for `steps` steps of the propagator's dt, with the
+    /// history x = x0, u = 0 before `t_start`.
+    ///
+    /// Validates like [`crate::Simulation::new`] (input, x0, t_start, sample coverage,
+    /// frequency·dt ≤ π) and refuses a history of more than [`MAX_HISTORY_STEPS`] internal
+    /// steps (min(τ, run length − τ) / h).
+    pub fn new(
+        propagator: &'a DelayedPropagator,
+        input: &'a Input,
+        x0: Vector4<f64>,
+        t_start: f64,
+        steps: u64,
+    ) -> Result<Self, SimError> {
+        input.validate()?;
+        for (i, v) in x0.iter().enumerate() {
+            finite(&format!("x0[{i}]"), *v)?;
+        }
+        if !t_start.is_finite() {
+            return Err(SimError::StartTime(t_start));
+        }
+        let dt = propagator.dt;
+        let t_end = t_start + steps as f64 * dt;
+        if let Input::Samples { t, .. } = input {
+            let (first, last) = (t[0], t[t.len() - 1]);
+            let slack = COVER_SLACK * dt;
+            if first > t_start + slack || last < t_end - slack {
+                return Err(SimError::SamplesDoNotCover {
+                    start: t_start,
+                    end: t_end,
+                    first,
+                    last,
+                });
+            }
+        }
+        if let Some(h) = input.harmonic() {
+            if h.omega * dt > std::f64::consts::PI {
+                return Err(SimError::FrequencyTooHigh {
+                    frequency: h.omega,
+                    dt,
+                });
+            }
+        }
+        let tau = propagator.delay;
+        let run = t_end - t_start;
+        // Only pieces a delayed term can still reach are stored.
+        let reach = tau.min((run - tau).max(0.0));
+        let history_steps = (reach / propagator.h).ceil() + 2.0;
+        if history_steps.is_nan() || history_steps > MAX_HISTORY_STEPS as f64 {
+            return Err(SimError::HistoryTooLong {
+                delay: tau,
+                substep: propagator.h,
+                steps: history_steps,
+                limit: MAX_HISTORY_STEPS,
+            });
+        }
+        let before = (propagator.delayed_row * x0)[0];
+        let kinks = Kinks::new(input, propagator.dead_band);
+        let next_kink = kinks.next_after(t_start).unwrap_or(f64::INFINITY);
+        let mut run = Self {
+            propagator,
+            input,
+            kinks,
+            t_start,
+            steps,
+            done: 0,
+            state: x0,
+            started: false,
+            history: History::new(t_start, before, history_steps as usize),
+            breakpoints: VecDeque::new(),
+            next_kink,
+            jet_now: [before, 0.0, 0.0, 0.0],
+            // The run's start is a kink: the history stood still.
+            kink_now: Some(-1),
+            t_end,
+            splits: Vec::with_capacity(16),
+        };
+        run.jet_now = run.jet_at(&x0, t_start, t_start + 0.5 * propagator.h, 1.0);
+        Ok(run)
+    }
+
+    /// The current time t_k, s.
+    pub fn time(&self) -> f64 {
+        self.time_at(self.done)
+    }
+
+    fn time_at(&self, k: u64) -> f64 {
+        self.t_start + k as f64 * self.propagator.dt
+    }
+
+    /// The time of the last grid point, s.
+    pub fn end_time(&self) -> f64 {
+        self.t_end
+    }
+
+    /// The current state x(t_k).
+    pub fn state(&self) -> Vector4<f64> {
+        self.state
+    }
+
+    /// Steps taken so far.
+    pub fn steps_done(&self) -> u64 {
+        self.done
+    }
+
+    /// Steps in the whole run.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// History pieces held now (at most about τ/h plus the kinks in the last τ).
+    pub fn history_len(&self) -> usize {
+        self.history.len()
+    }
+
+    /// The current row (t_k, u(t_k), x(t_k)).
+    pub fn row(&self) -> Row {
+        let t = self.time();
+        Row {
+            t,
+            u: self.input.value(t),
+            state: self.state,
+        }
+    }
+
+    /// Takes one step and returns the new row, or `None` at the end of the run.
+    pub fn step(&mut self) -> Option<Row> {
+        if self.done >= self.steps {
+            return None;
+        }
+        self.started = true;
+        self.advance_one();
+        Some(self.row())
+    }
+
+    /// Runs to the end and returns the final row.
+    pub fn run_to_end(&mut self) -> Row {
+        self.started = true;
+        while self.done < self.steps {
+            self.advance_one();
+        }
+        self.row()
+    }
+
+    fn advance_one(&mut self) {
+        let k = self.done;
+        let t = self.time_at(k);
+        let h = self.propagator.h;
+        let substeps = self.propagator.substeps;
+        for j in 0..substeps {
+            let t_sub = t + f64::from(j) * h;
+            let t_next = if j + 1 == substeps {
+                self.time_at(k + 1)
+            } else {
+                t + f64::from(j + 1) * h
+            };
+            self.substep(t_sub, t_next);
+        }
+        self.done = k + 1;
+    }
+
+    /// u(s) for the delayed term: 0 before the run.
+    #[inline]
+    fn delayed_input(&self, s: f64) -> f64 {
+        if s < self.t_start {
+            0.0
+        } else {
+            self.input.value(s)
+        }
+    }
+
+    /// The forcing B0(u(s)) + e₂ w(s) at an instant inside a smooth piece.
+    #[inline]
+    fn forcing(&mut self, s: f64) -> Vector4<f64> {
+        let p = self.propagator;
+        let u = self.input.value(s);
+        let band = u - saturate(u, p.dead_band);
+        let d = s - p.delay;
+        let delayed_u = self.delayed_input(d);
+        let w = self.history.value(d) - p.delayed_gain * saturate(delayed_u, p.dead_band);
+        let mut f = p.speed_direction * u + p.band_direction * band;
+        f[1] += w;
+        f
+    }
+
+    /// [y, ẏ, ÿ, y⃛] at `at` from the state there, on the smooth branch at `reference`:
+    /// ẋ = A0 x + F, ẍ = A0 ẋ + Ḟ, x⃛ = A0 ẍ + F̈, with F = B0(u) + e₂ w and the derivatives
+    /// of w from the history's piece and the input's jet at `at − τ`.
+    ///
+    /// `side` is +1 for the right limit at a piece's start and −1 for the left limit at its
+    /// end: the history piece is the one holding `at − τ` nudged by a rounding tolerance to
+    /// that side, so that a breakpoint carried from p to p + τ finds the side of p it needs.
+    fn jet_at(&mut self, x: &Vector4<f64>, at: f64, reference: f64, side: f64) -> Jet4 {
+        let p = self.propagator;
+        let theta = p.dead_band;
+        let u = input_jet(self.input, at, reference);
+        let band = dead_band_jet(u, theta, self.input.value(reference));
+        let d = at - p.delay;
+        let dr = reference - p.delay;
+        let nudged = d + side * self.tolerance(at);
+        let (du, dband) = if dr < self.t_start {
+            ([0.0; 3], [0.0; 3])
+        } else {
+            let du = input_jet(self.input, d, dr);
+            (du, dead_band_jet(du, theta, self.input.value(dr)))
+        };
+        let y = self.history.jet(d, nudged);
+        let forcing = |j: usize| {
+            let mut f = p.speed_direction * u[j] + p.band_direction * band[j];
+            f[1] += y[j] + p.delayed_gain * (dband[j] - du[j]);
+            f
+        };
+        let x1 = p.a0 * x + forcing(0);
+        let x2 = p.a0 * x1 + forcing(1);
+        let row = &p.delayed_row;
+        [
+            (row * x)[0],
+            (row * x1)[0],
+            (row * x2)[0],
+            (p.delayed_row_a0 * x2)[0] + (row * forcing(2))[0],
+        ]
+    }
+
+    /// Queues p + τ as a breakpoint of level `level` + 1, if it still matters.
+    fn carry(&mut self, p: f64, level: i8) {
+        let next = level + 1;
+        let at = p + self.propagator.delay;
+        if next > MAX_BREAKPOINT_LEVEL || at >= self.t_end {
+            return;
+        }
+        let tol = self.tolerance(at);
+        match self.breakpoints.back_mut() {
+            Some(last) if (at - last.0).abs() <= tol => last.1 = last.1.min(next),
+            _ => self.breakpoints.push_back((at, next)),
+        }
+    }
+
+    /// Two instants closer than this are one breakpoint.
+    #[inline]
+    fn tolerance(&self, t: f64) -> f64 {
+        16.0 * f64::EPSILON * (t.abs() + self.propagator.h)
+    }
+
+    /// One substep [t, t_next].
+    fn substep(&mut self, t: f64, t_next: f64) {
+        let tol = self.tolerance(t_next);
+        // Split points inside (t, t_next), with their levels.
+        self.splits.clear();
+        while self.next_kink < t_next + tol {
+            let kink = self.next_kink;
+            self.splits.push((kink, -1));
+            self.next_kink = self
+                .kinks
+                .next_after(kink)
+                .filter(|&k| k > kink)
+                .unwrap_or(f64::INFINITY);
+        }
+        while let Some(&(at, level)) = self.breakpoints.front() {
+            if at >= t_next + tol {
+                break;
+            }
+            self.breakpoints.pop_front();
+            self.splits.push((at, level));
+        }
+        let mut kink_next = None;
+        if !self.splits.is_empty() {
+            self.splits.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut merged: Vec<(f64, i8)> = Vec::with_capacity(self.splits.len());
+            for &(at, level) in &self.splits {
+                if at <= t + tol {
+                    self.kink_now = Some(self.kink_now.map_or(level, |l| l.min(level)));
+                } else if at >= t_next - tol {
+                    kink_next = Some(kink_next.map_or(level, |l: i8| l.min(level)));
+                } else {
+                    match merged.last_mut() {
+                        Some(last) if at - last.0 <= tol => last.1 = last.1.min(level),
+                        _ => merged.push((at, level)),
+                    }
+                }
+            }
+            self.splits = merged;
+        }
+        if self.splits.is_empty() && self.kink_now.is_none() {
+            self.smooth_full_step(t, t_next);
+        } else {
+            self.split_step(t, t_next);
+        }
+        self.kink_now = kink_next;
+        self.history.forget_before(t_next - self.propagator.delay);
+    }
+
+    /// A substep without kinks, from the precomputed node weights.
+    fn smooth_full_step(&mut self, t: f64, t_next: f64) {
+        let p = self.propagator;
+        let h = t_next - t;
+        let mut next = p.transition * self.state;
+        for i in 0..NODES {
+            let s = t + p.nodes[i] * h;
+            let u = self.input.value(s);
+            let band = u - saturate(u, p.dead_band);
+            let d = s - p.delay;
+            let delayed_u = self.delayed_input(d);
+            let w = self.history.value(d) - p.delayed_gain * saturate(delayed_u, p.dead_band);
+            next += p.node_speed[i] * u + p.node_band[i] * band + p.node_delayed[i] * w;
+        }
+        let jet_end = self.jet_at(&next, t_next, 0.5 * (t + t_next), -1.0);
+        self.store(Piece::new(t, t_next, self.jet_now, jet_end));
+        self.jet_now = jet_end;
+        self.state = next;
+    }
+
+    /// A substep cut at its split points into smooth pieces, each integrated by Gauss–Legendre
+    /// with e^{A0 σ} from the Taylor table and stored as its own history piece.
+    fn split_step(&mut self, t: f64, t_next: f64) {
+        let p = self.propagator;
+        let splits = std::mem::take(&mut self.splits);
+        let mut start = t;
+        let mut start_level = self.kink_now;
+        for i in 0..=splits.len() {
+            let (end, end_level) = match splits.get(i) {
+                Some(&(at, level)) => (at, Some(level)),
+                None => (t_next, None),
+            };
+            let mid = 0.5 * (start + end);
+            let jet_start = match start_level {
+                Some(level) => {
+                    self.carry(start, level);
+                    let x = self.state;
+                    self.jet_at(&x, start, mid, 1.0)
+                }
+                None => self.jet_now,
+            };
+            let width = end - start;
+            let mut next = p.table.exp(width) * self.state;
+            for j in 0..NODES {
+                let s = start + p.nodes[j] * width;
+                let f = self.forcing(s);
+                next += p.table.exp(width * (1.0 - p.nodes[j])) * f * (p.weights[j] * width);
+            }
+            let jet_end = self.jet_at(&next, end, mid, -1.0);
+            self.store(Piece::new(start, end, jet_start, jet_end));
+            self.jet_now = jet_end;
+            self.state = next;
+            start = end;
+            start_level = end_level;
+        }
+        self.splits = splits;
+    }
+
+    /// Keeps a piece if a delayed term can still reach it.
+    fn store(&mut self, piece: Piece) {
+        if piece.start + self.propagator.delay < self.t_end {
+            self.history.push(piece);
+        }
+    }
+}
+
+impl Iterator for DelayedSimulation<'_> {
+    type Item = Row;
+
+    fn next(&mut self) -> Option<Row> {
+        if !self.started {
+            self.started = true;
+            return Some(self.row());
+        }
+        self.step()
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = (self.steps - self.done + u64::from(!self.started)) as usize;
+        (left, Some(left))
+    }
+}
