@@ -13,6 +13,8 @@
 //! - [`Simulation`]: a run over a grid, as an iterator of [`Row`]s (flat memory),
 //!   sampled at chosen times, or straight to the end.
 //! - [`Scenario`]: the JSON scenario and the paper's Conditions 1–3.
+//! - [`noise`]: vestibular and motor noise, Monte Carlo sway statistics and their
+//!   Lyapunov / statistical-linearisation predictions.
 //!
 //! ```
 //! use dec_model::Model;
@@ -33,6 +35,7 @@ mod exp_table;
 mod harmonic;
 mod input;
 mod kinks;
+pub mod noise;
 mod periodic;
 mod propagator;
 mod quadrature;

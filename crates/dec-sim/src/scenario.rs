@@ -10,6 +10,7 @@ use dec_model::Model;
 
 use crate::error::{finite, SimError};
 use crate::input::Input;
+use crate::noise::NoiseSpec;
 use crate::propagator::Propagator;
 use crate::simulation::Simulation;
 
@@ -39,6 +40,9 @@ pub struct Scenario {
     /// Step and output interval, s (> 0).
     #[serde(default = "default_dt")]
     pub dt: f64,
+    /// Optional sensor and motor noise (used by noise studies, `crate::noise`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseSpec>,
 }
 
 /// The parser's message, saying so when the text is not JSON at all.
@@ -81,6 +85,7 @@ impl Scenario {
             },
             t_end: DEFAULT_T_END,
             dt: DEFAULT_DT,
+            noise: None,
         }
     }
 
@@ -100,6 +105,7 @@ impl Scenario {
             input: Input::Zero {},
             t_end: DEFAULT_T_END,
             dt: DEFAULT_DT,
+            noise: None,
         }
     }
 

@@ -87,6 +87,7 @@ fn run_kind(name: &str, input: Input, dt: f64, t_end: f64) {
         input,
         t_end,
         dt,
+        noise: None,
     };
     // At the coarser dt the reference takes more substeps to stay far below the target.
     let substeps = ((dt / 2.5e-4).ceil() as usize).max(4);

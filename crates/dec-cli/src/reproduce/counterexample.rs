@@ -25,6 +25,7 @@ pub fn scenario() -> Scenario {
         input: Input::Zero {},
         t_end: DURATION,
         dt: STEP,
+        noise: None,
     }
 }
 
