@@ -541,3 +541,83 @@ fn out_targets_links_and_special_files() {
         "not a regular file",
     );
 }
+
+#[test]
+fn an_unstable_model_warns_once_and_fail_unstable_exits_1_after_the_output() {
+    let literal = support::root().join("params/paper-literal.json");
+    let literal = literal.to_str().unwrap();
+    let args = [
+        "simulate",
+        "--condition",
+        "1",
+        "--t-end",
+        "0.1",
+        "--params",
+        literal,
+    ];
+    let output = dec(&args);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let warning = stderr(&output);
+    assert_eq!(warning.lines().count(), 1, "{warning}");
+    assert!(
+        warning.starts_with("warning: ") && warning.contains("unstable"),
+        "{warning}"
+    );
+    let mut failing = args.to_vec();
+    failing.push("--fail-unstable");
+    let failed = dec(&failing);
+    assert_eq!(failed.status.code(), Some(1));
+    assert_eq!(
+        failed.stdout, output.stdout,
+        "the output is written in full first"
+    );
+    // A stable model: no warning, and --fail-unstable passes.
+    let stable = dec(&[
+        "simulate",
+        "--condition",
+        "1",
+        "--t-end",
+        "0.1",
+        "--fail-unstable",
+    ]);
+    assert_eq!(stable.status.code(), Some(0));
+    assert!(stable.stderr.is_empty(), "{}", stderr(&stable));
+}
+
+#[test]
+fn negative_counts_get_the_range_message() {
+    assert_input_error(
+        &["simulate", "--condition", "1", "--max-steps", "-1"],
+        "must be a whole number of steps",
+    );
+    assert_input_error(&["simulate", "--condition", "-1"], "-1 is not in 1..=3");
+}
+
+#[test]
+fn x0_of_the_wrong_length_is_named_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.json");
+    std::fs::write(&path, r#"{"x0":[0,0,0,0,0],"input":{"kind":"zero"}}"#).unwrap();
+    let path = path.to_str().unwrap();
+    assert_input_error(&["simulate", "--scenario", path], "x0 needs 4 numbers");
+    let output = dec(&["simulate", "--scenario", path]);
+    assert!(!stderr(&output).contains("trailing"));
+}
+
+#[test]
+fn samples_spanning_all_of_f64_are_interpolated() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.json");
+    std::fs::write(
+        &path,
+        r#"{"x0":[0,0,0,0],"input":{"kind":"samples","t":[-1e308,1e308],"u":[0,0.01]},
+            "t_end":0.01,"dt":0.005}"#,
+    )
+    .unwrap();
+    let output = dec(&["simulate", "--scenario", path.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    // u(t) = 0.005 + t / 2e310 is 0.005 in f64 for every t of the run.
+    for line in stdout(&output).lines().skip(1) {
+        assert_eq!(line.split(',').nth(1), Some("0.005"), "{line}");
+    }
+}

@@ -203,7 +203,7 @@ fn overflowing_parameters_are_refused() {
     let path = write_temp("overflow.json", &text);
     assert_bad_input(
         &["stability", "--params", path.to_str().unwrap()],
-        "coefficient a1",
+        "makes a3 = (K_p^a - c_L K_d^a) / J_B overflow",
     );
     // Finite but absurd: refused before the factorisations lose all accuracy.
     let text = human_with(r#""kp": -1200.0"#, r#""kp": 1e160"#);

@@ -119,6 +119,22 @@ fn design_error(e: &DesignError) -> CliError {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    crate::output::refuse_overwriting_inputs(
+        &args
+            .params
+            .iter()
+            .map(|p| ("--params", p.as_path()))
+            .collect::<Vec<_>>(),
+        &args
+            .write_params
+            .iter()
+            .map(|p| ("--write-params", p.as_path()))
+            .collect::<Vec<_>>(),
+    )?;
+    let params_target = match &args.write_params {
+        Some(path) => Some(crate::output::resolve_target(path, "--write-params")?),
+        None => None,
+    };
     let model = load_model(args.params.as_deref())?;
     let request = match (&args.poles, args.natural_frequency, args.damping) {
         (Some(text), _, _) => {
@@ -142,16 +158,21 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let mut text = serde_json::to_string_pretty(&design)
         .map_err(|e| CliError::Failure(format!("cannot serialise the design: {e}")))?;
     text.push('\n');
-    if let Some(path) = &args.write_params {
+    if let (Some(path), Some(target)) = (&args.write_params, &params_target) {
         let mut params = serde_json::to_string_pretty(design.model.params())
             .map_err(|e| CliError::Failure(format!("cannot serialise the parameters: {e}")))?;
         params.push('\n');
-        std::fs::write(path, params).map_err(|e| {
+        let fail = |e: std::io::Error| {
             CliError::Failure(format!(
                 "--write-params: cannot write {}: {e}",
                 path.display()
             ))
-        })?;
+        };
+        crate::output::write_atomically(
+            target,
+            |file| std::io::Write::write_all(file, params.as_bytes()).map_err(fail),
+            fail,
+        )?;
     }
     print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)

@@ -41,6 +41,30 @@ pub fn read_text(path: &Path, what: &str) -> Result<String, CliError> {
         .unwrap_or(text))
 }
 
+/// Largest ||A||₁ (1/s) taken as a body's dynamics: a time scale of a microsecond, far
+/// beyond any human or humanoid (the human preset has ||A||₁ ≈ 40 1/s). A faster model
+/// comes from mis-scaled parameters, and errors about the step size or the tilt frequency
+/// then name the parameters instead ([`implausibly_fast`]).
+pub const FASTEST_PLAUSIBLE_RATE: f64 = 1e6;
+
+/// The input error naming the parameters when `model`'s ||A||₁ exceeds
+/// [`FASTEST_PLAUSIBLE_RATE`], for an error that would otherwise blame `flag`.
+pub fn implausibly_fast(model: &Model, params: Option<&Path>, flag: &str) -> Option<CliError> {
+    let a = model.a_matrix();
+    let rate = a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
+    if rate <= FASTEST_PLAUSIBLE_RATE {
+        return None;
+    }
+    let source = params.map_or("the human preset".to_string(), |p| p.display().to_string());
+    let (field, value) = model.most_extreme_parameter();
+    Some(CliError::Input(format!(
+        "{source}: the parameters make ||A||_1 = {rate:.3e} 1/s (time scale {:.3e} s), far faster \
+         than any body (at most {FASTEST_PLAUSIBLE_RATE:e} 1/s), so no {flag} suits them; the most \
+         extreme parameter is {field} = {value:e}: check its magnitude and units",
+        1.0 / rate
+    )))
+}
+
 /// The model from `--params FILE`, or the embedded human preset without it.
 pub fn load_model(params: Option<&Path>) -> Result<Model, CliError> {
     let params = match params {
@@ -54,14 +78,4 @@ pub fn load_model(params: Option<&Path>) -> Result<Model, CliError> {
     Model::new(params).map_err(|e| CliError::Input(e.to_string()))
 }
 
-/// Writes `text` to stdout, mapping a closed pipe or full disk to a failure.
-pub fn print_stdout(text: &str) -> Result<(), CliError> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Ok(()) => Ok(()),
-        // A closed pipe (`dec ... | head`) is the reader's choice, not a failure.
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
-    }
-}
+pub use crate::output::print_stdout;

@@ -53,6 +53,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    output::note_closed_stdout();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -61,6 +62,10 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }
     };
+    if let Err(e) = output::install_signal_cleanup() {
+        eprintln!("error: {e}");
+        return ExitCode::from(e.exit_code());
+    }
     let outcome = match cli.command {
         Command::Stability(args) => stability::run(&args),
         Command::Simulate(args) => simulate::run(&args),

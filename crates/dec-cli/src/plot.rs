@@ -406,14 +406,24 @@ fn function_panel(
 /// temporary file in the same directory and renamed into place, so a failed write never
 /// leaves a half-written plot behind.
 pub fn write_svg(path: &Path, svg: &str) -> Result<(), CliError> {
+    stage_svg(path, svg)?.commit(|e| plot_write_error(path, e))
+}
+
+/// Writes an SVG document to a temporary file beside `path`, to be renamed into place with
+/// [`crate::output::Staged::commit`] once the command's other output has succeeded.
+pub fn stage_svg(path: &Path, svg: &str) -> Result<crate::output::Staged, CliError> {
     let target = crate::output::resolve_target(path, "--plot")?;
-    let fail =
-        |e: std::io::Error| CliError::Failure(format!("cannot write plot {}: {e}", path.display()));
-    crate::output::write_atomically(
+    let fail = |e: std::io::Error| plot_write_error(path, e);
+    crate::output::stage(
         &target,
         |file| file.write_all(svg.as_bytes()).map_err(fail),
         fail,
     )
+}
+
+/// The failure (exit 3) of writing the plot `path`.
+pub fn plot_write_error(path: &Path, e: std::io::Error) -> CliError {
+    CliError::Failure(format!("cannot write plot {}: {e}", path.display()))
 }
 
 /// Refuses a `--plot` target that cannot be written, before any work or output, and

@@ -32,6 +32,12 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let inputs: Vec<(&str, &std::path::Path)> = args
+        .params
+        .iter()
+        .map(|p| ("--params", p.as_path()))
+        .collect();
+    crate::output::refuse_overwriting_inputs(&inputs, &[("--plot", &args.plot)])?;
     check_plot_target(&args.plot)?;
     let model = load_model(args.params.as_deref())?;
     let theta = model.params().sensory.dead_band;
@@ -49,9 +55,21 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     // f(u) = (K_d^a g(u) - K_d^p u)/J_B may still overflow for a parameter file with huge
     // gains; a plot of infinities is refused rather than drawn on a meaningless axis.
     if points.iter().any(|p| !(p.1.is_finite() && p.2.is_finite())) {
-        return Err(CliError::Input(format!(
-            "--max-speed {max_speed:e}: f(u) or g(u) is not finite at this speed for these parameters"
-        )));
+        let source = args
+            .params
+            .as_ref()
+            .map_or("the human preset".to_string(), |p| p.display().to_string());
+        let (field, value) = model.most_extreme_parameter();
+        return Err(CliError::Input(match args.max_speed {
+            Some(_) => format!(
+                "--max-speed {max_speed:e}: f(u) = (K_d^a g(u) - K_d^p u) / J_B is not finite at \
+                 this speed for {source} (its most extreme parameter: {field} = {value:e})"
+            ),
+            None => format!(
+                "{source}: f(u) = (K_d^a g(u) - K_d^p u) / J_B is not finite at the default \
+                 |u| = {max_speed:e} rad/s; check the magnitude of {field} = {value:e}"
+            ),
+        }));
     }
     let svg = nonlinearity_svg(&points, theta)?;
     write_svg(&args.plot, &svg)?;

@@ -126,6 +126,18 @@ fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    crate::output::refuse_overwriting_inputs(
+        &args
+            .params
+            .iter()
+            .map(|p| ("--params", p.as_path()))
+            .collect::<Vec<_>>(),
+        &args
+            .plot
+            .iter()
+            .map(|p| ("--plot", p.as_path()))
+            .collect::<Vec<_>>(),
+    )?;
     if let Some(path) = &args.plot {
         crate::plot::check_plot_target(path)?;
     }
@@ -136,8 +148,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(path) = &args.plot {
         crate::plot::write_svg(path, &crate::plot_region::render(&map)?)?;
     }
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
+    let mut out = std::io::BufWriter::with_capacity(1 << 20, crate::output::stdout()?);
     let written = match args.format {
         Format::Json => map.write_json(&mut out).and_then(|()| out.write_all(b"\n")),
         Format::Csv => write_csv(&map, &mut out),

@@ -58,7 +58,8 @@ pub struct Args {
     scenario: Option<PathBuf>,
     /// One of the paper's conditions: 1 and 2 free responses, 3 the forced response
     /// to u = 0.1 cos(10 t). Default t_end 20 s, dt 1 ms.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3),
+          allow_negative_numbers = true)]
     condition: Option<u32>,
     /// End time in s (overrides the scenario's).
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
@@ -77,15 +78,42 @@ pub struct Args {
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     /// Refuse runs of more than N steps (round(t_end / dt)).
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS,
+          allow_negative_numbers = true, value_parser = parse_max_steps)]
     max_steps: u64,
+    /// Exit with status 1 (after writing the output) when the model is unstable,
+    /// the verdict of `dec stability`.
+    #[arg(long)]
+    fail_unstable: bool,
+}
+
+/// `--max-steps`: a whole number from 0 to 2^64 - 1.
+fn parse_max_steps(text: &str) -> Result<u64, String> {
+    text.trim()
+        .parse::<u64>()
+        .map_err(|_| format!("must be a whole number of steps from 0 to {}", u64::MAX))
 }
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(path) = &args.out {
+        outputs.push(("--out", path));
+    }
+    if let Some(path) = &args.plot {
+        outputs.push(("--plot", path));
+    }
+    let mut inputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(path) = &args.params {
+        inputs.push(("--params", path));
+    }
+    if let Some(path) = &args.scenario {
+        inputs.push(("--scenario", path));
+    }
+    crate::output::refuse_overwriting_inputs(&inputs, &outputs)?;
     let model = load_model(args.params.as_deref())?;
     let mut scenario = match (&args.scenario, args.condition) {
-        (Some(path), _) => load_scenario(path)?,
+        (Some(path), _) => load_scenario(path, &outputs)?,
         (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
         (None, None) => unreachable!("clap requires --scenario or --condition"),
     };
@@ -110,7 +138,18 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Some(path) => Some(crate::output::resolve_target(path, "--out")?),
         None => None,
     };
-    let propagator = scenario.propagator(&model).map_err(input_error)?;
+    // Stdout is touched only when it is the output, and a closed one is refused up front.
+    let mut stdout = match out_target {
+        None => Some(crate::output::stdout()?),
+        Some(_) => None,
+    };
+    let propagator = scenario.propagator(&model).map_err(|e| match e {
+        SimError::StepTooLarge { .. } => {
+            crate::input::implausibly_fast(&model, args.params.as_deref(), "step size dt")
+                .unwrap_or_else(|| input_error(e))
+        }
+        other => input_error(other),
+    })?;
     let table = Table {
         model: &model,
         scenario: &scenario,
@@ -120,39 +159,84 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     // Building a run validates what is left (sample coverage, frequency vs dt).
     table.run()?;
     table.check_finite()?;
-    let written = match &out_target {
-        None => {
-            let stdout = io::stdout().lock();
-            table.write(BufWriter::with_capacity(1 << 16, stdout), args.format)
+    // After every check, so that a refused run prints its one error line only.
+    let unstable = stability_warning(&model, args.params.as_deref())?;
+    // Every file is written to its temporary file first (a full disk fails here, before
+    // any output), then stdout is streamed, then the files are renamed into place.
+    let plot_failure = |e: io::Error| {
+        let place = args.plot.as_deref().unwrap_or(Path::new("")).display();
+        CliError::Failure(format!("cannot write plot {place}: {e}"))
+    };
+    let staged_plot = match &plot_target {
+        Some(target) => {
+            let title = match (&args.scenario, args.condition) {
+                (Some(path), _) => format!("Scenario {}", path.display()),
+                (None, Some(n)) => condition_title(n),
+                (None, None) => "Simulation".to_string(),
+            };
+            let svg = table.plot_svg(&title)?;
+            Some(crate::output::stage(
+                target,
+                |file| file.write_all(svg.as_bytes()).map_err(plot_failure),
+                plot_failure,
+            )?)
         }
-        Some(target) => crate::output::write_atomically(
+        None => None,
+    };
+    let out_failure = |e: WriteError| match e {
+        WriteError::Io(e) => {
+            let place = args.out.as_deref().unwrap_or(Path::new("")).display();
+            CliError::Failure(format!("cannot write {place}: {e}"))
+        }
+        WriteError::Cli(e) => e,
+    };
+    match (&out_target, stdout.as_mut()) {
+        (Some(target), _) => crate::output::stage(
             target,
             |file| table.write(BufWriter::with_capacity(1 << 16, file), args.format),
             WriteError::Io,
-        ),
-    };
-    match written {
-        Ok(()) => {}
-        // A closed pipe (`dec simulate | head`) is the reader's choice, not a failure.
-        Err(WriteError::Io(e)) if e.kind() == io::ErrorKind::BrokenPipe => {}
-        Err(WriteError::Io(e)) => {
-            let place = args
-                .out
-                .as_ref()
-                .map_or("stdout".to_string(), |p| p.display().to_string());
-            return Err(CliError::Failure(format!("cannot write {place}: {e}")));
+        )
+        .map_err(out_failure)?
+        .commit(|e| out_failure(WriteError::Io(e)))?,
+        (None, Some(stdout)) => {
+            match table.write(BufWriter::with_capacity(1 << 16, stdout), args.format) {
+                Ok(()) => {}
+                Err(WriteError::Io(e)) => crate::output::stdout_result(Err(e))?,
+                Err(WriteError::Cli(e)) => return Err(e),
+            }
         }
-        Err(WriteError::Cli(e)) => return Err(e),
+        (None, None) => unreachable!("stdout is locked when there is no --out"),
     }
-    if let Some(target) = &plot_target {
-        let title = match (&args.scenario, args.condition) {
-            (Some(path), _) => format!("Scenario {}", path.display()),
-            (None, Some(n)) => condition_title(n),
-            (None, None) => "Simulation".to_string(),
-        };
-        table.plot(target, &title)?;
+    if let Some(staged) = staged_plot {
+        staged.commit(plot_failure)?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(if unstable && args.fail_unstable {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Decides stability with `dec_stability::analyse` (the verdict of `dec stability`) and,
+/// for an unstable model, prints one warning line on stderr. Returns whether it is
+/// unstable. Parameters the analysis refuses are refused here too (exit 2).
+fn stability_warning(model: &Model, params: Option<&Path>) -> Result<bool, CliError> {
+    let source = params.map_or("the human preset".to_string(), |p| p.display().to_string());
+    match dec_stability::analyse(model) {
+        Ok(report) if report.verdict == dec_stability::Verdict::Unstable => {
+            eprintln!(
+                "warning: {source} is unstable ({}); the simulated response grows without bound",
+                report.verdict_reason
+            );
+            Ok(true)
+        }
+        Ok(_) => Ok(false),
+        Err(e) if e.is_input_error() => Err(CliError::Input(format!("{source}: {e}"))),
+        Err(e) => {
+            eprintln!("warning: the stability of {source} could not be decided: {e}");
+            Ok(false)
+        }
+    }
 }
 
 /// Refuses a plot that cannot be drawn or written before any output is produced;
@@ -180,8 +264,9 @@ fn input_error(e: SimError) -> CliError {
 }
 
 /// Reads a scenario file; a `samples` input given as {"file": "u.csv"} is read
-/// here (path relative to the scenario file's directory) and inlined.
-fn load_scenario(path: &Path) -> Result<Scenario, CliError> {
+/// here (path relative to the scenario file's directory), after checking that no
+/// output is that file.
+fn load_scenario(path: &Path, outputs: &[(&str, &Path)]) -> Result<Scenario, CliError> {
     let text = read_text(path, "scenario")?;
     let named = |e: SimError| CliError::Input(format!("{}: {e}", path.display()));
     // Parsed directly first, so that errors carry the JSON path of the field.
@@ -211,41 +296,85 @@ fn load_scenario(path: &Path) -> Result<Scenario, CliError> {
             path.display()
         )));
     }
+    // The rest of the scenario is checked (with empty samples) before the CSV is read.
+    input.insert("t".into(), serde_json::Value::Array(Vec::new()));
+    input.insert("u".into(), serde_json::Value::Array(Vec::new()));
+    let mut scenario = Scenario::from_json_str(&value.to_string()).map_err(named)?;
     let csv_path = path.parent().unwrap_or(Path::new(".")).join(file);
+    crate::output::refuse_overwriting_inputs(&[("input.file", &csv_path)], outputs)?;
     let (t, u) = read_samples_csv(&csv_path)?;
-    input.insert("t".into(), t.into());
-    input.insert("u".into(), u.into());
-    Scenario::from_json_str(&value.to_string()).map_err(named)
+    scenario.input = dec_sim::Input::Samples { t, u };
+    Ok(scenario)
 }
 
 /// A CSV of samples: header `t,u`, then one `t,u` pair per line (blank lines ignored).
+///
+/// Read line by line into the two vectors (16 bytes a row), never holding the whole
+/// text, so memory stays below the file's size for rows of 16 characters or more.
 fn read_samples_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), CliError> {
-    let text = read_text(path, "samples")?;
+    use std::io::{BufRead, Read};
+    let cannot =
+        |e: io::Error| CliError::Input(format!("cannot read samples file {}: {e}", path.display()));
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let mut reader =
+        io::BufReader::with_capacity(1 << 16, file.take(crate::input::MAX_INPUT_BYTES + 1));
     let at =
         |line: usize, msg: String| CliError::Input(format!("{}:{line}: {msg}", path.display()));
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty());
-    let header: Vec<String> = match lines.next() {
-        Some((_, h)) => h.split(',').map(|c| c.trim().to_string()).collect(),
-        None => return Err(at(1, "empty file; expected a header t,u".into())),
-    };
-    if header != ["t", "u"] {
-        return Err(at(
-            1,
-            format!("expected the header t,u, got {}", header.join(",")),
-        ));
-    }
-    let (mut t, mut u) = (Vec::new(), Vec::new());
-    for (number, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let [time, speed] = fields[..] else {
-            return Err(at(
-                number,
-                format!("expected two fields t,u, got {}", fields.len()),
-            ));
+    // About 20 bytes a row in a typical file; reserve for that, grow if needed.
+    let rows_guess = usize::try_from(size.min(crate::input::MAX_INPUT_BYTES) / 20).unwrap_or(0);
+    let (mut t, mut u) = (
+        Vec::with_capacity(rows_guess),
+        Vec::with_capacity(rows_guess),
+    );
+    let mut line = String::new();
+    let mut number = 0;
+    let mut header_seen = false;
+    let mut bytes_read: u64 = 0;
+    loop {
+        line.clear();
+        let read = reader.read_line(&mut line).map_err(|e| {
+            if e.kind() == io::ErrorKind::InvalidData {
+                at(number + 1, "is not UTF-8 text".to_string())
+            } else {
+                cannot(e)
+            }
+        })?;
+        if read == 0 {
+            break;
+        }
+        bytes_read += read as u64;
+        if bytes_read > crate::input::MAX_INPUT_BYTES {
+            return Err(CliError::Input(format!(
+                "samples file {} is larger than {} MiB",
+                path.display(),
+                crate::input::MAX_INPUT_BYTES / (1024 * 1024)
+            )));
+        }
+        number += 1;
+        let mut content = line.trim();
+        if number == 1 {
+            // A UTF-8 byte-order mark is not data; editors on some systems add one.
+            content = content.strip_prefix('\u{feff}').unwrap_or(content).trim();
+        }
+        if content.is_empty() {
+            continue;
+        }
+        if !header_seen {
+            let header: Vec<&str> = content.split(',').map(str::trim).collect();
+            if header != ["t", "u"] {
+                return Err(at(
+                    number,
+                    format!("expected the header t,u, got {}", header.join(",")),
+                ));
+            }
+            header_seen = true;
+            continue;
+        }
+        let mut fields = content.split(',').map(str::trim);
+        let (Some(time), Some(speed), None) = (fields.next(), fields.next(), fields.next()) else {
+            let count = content.split(',').count();
+            return Err(at(number, format!("expected two fields t,u, got {count}")));
         };
         let parse = |name: &str, field: &str| match field.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
@@ -258,6 +387,11 @@ fn read_samples_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), CliError> {
         t.push(parse("t", time)?);
         u.push(parse("u", speed)?);
     }
+    if !header_seen {
+        return Err(at(1, "empty file; expected a header t,u".into()));
+    }
+    t.shrink_to_fit();
+    u.shrink_to_fit();
     Ok((t, u))
 }
 
@@ -316,8 +450,8 @@ impl Table<'_> {
         ]
     }
 
-    /// Runs once more, keeping the plotted columns, and writes the SVG atomically.
-    fn plot(&self, path: &Path, title: &str) -> Result<(), CliError> {
+    /// Runs once more, keeping the plotted columns, and draws the SVG.
+    fn plot_svg(&self, title: &str) -> Result<String, CliError> {
         let capacity = usize::try_from(self.steps.saturating_add(1)).unwrap_or(0);
         let (mut time, mut sway, mut estimate, mut tilt) = (
             Vec::with_capacity(capacity),
@@ -331,14 +465,13 @@ impl Table<'_> {
             estimate.push(row.state[2]);
             tilt.push(row.state[3]);
         }
-        let svg = crate::plot::simulation_svg(&crate::plot::SimulationSeries {
+        crate::plot::simulation_svg(&crate::plot::SimulationSeries {
             title,
             time: &time,
             body_sway: &sway,
             body_sway_estimate: &estimate,
             tilt: &tilt,
-        })?;
-        crate::plot::write_svg(path, &svg)
+        })
     }
 
     /// Fails (exit 3) at the first non-finite value, before anything is written.

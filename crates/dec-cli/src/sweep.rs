@@ -68,9 +68,19 @@ enum Format {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let inputs: Vec<(&str, &std::path::Path)> = args
+        .params
+        .iter()
+        .map(|p| ("--params", p.as_path()))
+        .collect();
+    let outputs: Vec<(&str, &std::path::Path)> =
+        args.plot.iter().map(|p| ("--plot", p.as_path())).collect();
+    crate::output::refuse_overwriting_inputs(&inputs, &outputs)?;
     if let Some(path) = &args.plot {
         plot::check_plot_target(path)?;
     }
+    // A closed stdout is refused before the work.
+    drop(crate::output::stdout()?);
     let frequency = args.frequency;
     if !(frequency.is_finite() && frequency > 0.0) {
         return Err(CliError::Input(format!(
@@ -101,8 +111,13 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Method::Periodic => SweepMethod::Periodic,
         Method::Simulate => SweepMethod::Simulate,
     };
-    let points = compute(&model, frequency, &amplitudes, method)
-        .map_err(|e| describe_error(e, args, frequency))?;
+    let points = compute(&model, frequency, &amplitudes, method).map_err(|e| match e {
+        PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
+            crate::input::implausibly_fast(&model, args.params.as_deref(), "--frequency")
+                .unwrap_or_else(|| describe_error(e, args, frequency))
+        }
+        other => describe_error(other, args, frequency),
+    })?;
     let result = sweep_summary(&model, frequency, method, points);
     if !(result.linear_gain.is_finite() && result.threshold_amplitude.is_finite()) {
         return Err(CliError::Input(format!(
@@ -119,10 +134,15 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         }
         Format::Csv => csv(&result),
     };
-    if let Some(path) = &args.plot {
-        plot::write_svg(path, &sweep_plot(&result)?)?;
-    }
+    // The plot is written (to its temporary file) before stdout and renamed after it.
+    let staged = match &args.plot {
+        Some(path) => Some((path, plot::stage_svg(path, &sweep_plot(&result)?)?)),
+        None => None,
+    };
     print_stdout(&text)?;
+    if let Some((path, staged)) = staged {
+        staged.commit(|e| plot::plot_write_error(path, e))?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 

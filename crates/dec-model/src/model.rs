@@ -36,6 +36,15 @@ pub struct Model {
     coefficients: Coefficients,
 }
 
+/// |log₂|v||: how many binary orders of magnitude v is from 1 (0 for v = 0).
+fn extremeness(v: f64) -> f64 {
+    if v == 0.0 {
+        0.0
+    } else {
+        v.abs().log2().abs()
+    }
+}
+
 /// `Ok` for a finite `value`; otherwise the overflow error naming the input of
 /// the most extreme magnitude, |log₂|v||, among `inputs` (zeros never overflow anything).
 fn finite_or_culprit(
@@ -46,7 +55,6 @@ fn finite_or_culprit(
     if value.is_finite() {
         return Ok(());
     }
-    let extremeness = |v: f64| if v == 0.0 { 0.0 } else { v.abs().log2().abs() };
     let (field, value) = inputs
         .iter()
         .copied()
@@ -141,6 +149,35 @@ impl Model {
             gravity_compensation_gain: k_g,
             coefficients,
         })
+    }
+
+    /// The parameter entering A of the most extreme magnitude (farthest from 1 in orders
+    /// of magnitude, |log₂|v||), with its JSON path: the likely culprit when the model's
+    /// time scales are absurd.
+    pub fn most_extreme_parameter(&self) -> (&'static str, f64) {
+        let p = &self.params;
+        [
+            ("body.mass", p.body.mass),
+            ("body.com_height", p.body.com_height),
+            ("body.inertia", p.body.inertia),
+            ("body.gravity", p.body.gravity),
+            ("passive.stiffness", p.passive.stiffness),
+            ("passive.damping", p.passive.damping),
+            (
+                "gravity_compensation.gain",
+                p.gravity_compensation.gain.unwrap_or(1.0),
+            ),
+            (
+                "gravity_compensation.fraction",
+                p.gravity_compensation.fraction.unwrap_or(1.0),
+            ),
+            ("sensory.leak_rate", p.sensory.leak_rate),
+            ("controller.kp", p.controller.kp),
+            ("controller.kd", p.controller.kd),
+        ]
+        .into_iter()
+        .max_by(|a, b| extremeness(a.1).total_cmp(&extremeness(b.1)))
+        .unwrap_or(("body.mass", p.body.mass))
     }
 
     /// The human preset, [`Params::human`].

@@ -30,6 +30,7 @@ pub const DEFAULT_DT: f64 = 0.001;
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// x(0) = [α_BS, α̇_BS, α̂_BS, α_FS] (rad, rad/s, rad, rad).
+    #[serde(deserialize_with = "four_numbers")]
     pub x0: [f64; 4],
     /// The platform tilt speed u(t).
     pub input: Input,
@@ -48,6 +49,18 @@ fn describe(e: &serde_json::Error) -> String {
         Category::Syntax | Category::Eof => format!("not valid JSON: {e}"),
         Category::Data | Category::Io => e.to_string(),
     }
+}
+
+/// x0 as exactly four numbers; any other length is named as such (serde's fixed-size
+/// arrays report a fifth entry as "trailing characters").
+fn four_numbers<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<[f64; 4], D::Error> {
+    let values = Vec::<f64>::deserialize(deserializer)?;
+    <[f64; 4]>::try_from(values.as_slice()).map_err(|_| {
+        serde::de::Error::custom(format_args!(
+            "x0 needs 4 numbers [alpha_bs, alpha_bs_dot, alpha_bs_hat, alpha_fs], got {}",
+            values.len()
+        ))
+    })
 }
 
 fn default_t_end() -> f64 {

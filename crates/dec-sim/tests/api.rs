@@ -146,8 +146,19 @@ fn scenario_json_with_defaults_and_field_errors() {
     let (path, message) = parse_path(r#"{"x0":[0,0,0,0],"input":{"kind":"ramp"}}"#);
     assert_eq!(path, "input.kind");
     assert!(message.contains("ramp"), "{message}");
-    let (path, _) = parse_path(r#"{"x0":[0,0,0],"input":{"kind":"zero"}}"#);
-    assert_eq!(path, "x0");
+    for (x0, count) in [
+        ("[0,0,0]", "got 3"),
+        ("[0,0,0,0,0]", "got 5"),
+        ("[]", "got 0"),
+    ] {
+        let (path, message) = parse_path(&format!(r#"{{"x0":{x0},"input":{{"kind":"zero"}}}}"#));
+        assert_eq!(path, "x0");
+        assert!(
+            message.contains("x0 needs 4 numbers") && message.contains(count),
+            "{message}"
+        );
+        assert!(!message.contains("trailing"), "{message}");
+    }
     let (path, message) = parse_path(r#"{"x0":[0,0,0,0],"input":{"kind":"cosine","amplitude":1}}"#);
     assert_eq!(path, "input");
     assert!(message.contains("frequency"), "{message}");

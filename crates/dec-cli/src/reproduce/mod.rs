@@ -32,6 +32,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    // A closed stdout is refused before the work; the file list is printed at the end.
+    drop(crate::output::stdout()?);
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::Input(format!(
             "--out {}: cannot create the output folder: {e}",
@@ -61,9 +63,11 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     )?;
     let mut files = report::write_all(&args.out, &claims, &figures)?;
     files.extend(figures.into_iter().map(|f| f.file));
-    for file in files {
-        println!("{}", display(&args.out.join(file)));
-    }
+    let listing: String = files
+        .into_iter()
+        .map(|file| display(&args.out.join(file)) + "\n")
+        .collect();
+    crate::output::print_stdout(&listing)?;
     Ok(ExitCode::SUCCESS)
 }
 
