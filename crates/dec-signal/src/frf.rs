@@ -62,7 +62,7 @@ pub fn f_quantile_2(nu: f64, p: f64) -> f64 {
 ///
 /// Infinite when ν <= 2 (no residual degrees of freedom) or γ² = 0.
 pub fn confidence_radius_95(coherence: f64, dof: f64) -> f64 {
-    if !(dof > 2.0) || !(coherence > 0.0) {
+    if dof.is_nan() || dof <= 2.0 || coherence.is_nan() || coherence <= 0.0 {
         return f64::INFINITY;
     }
     let gamma2 = coherence.min(1.0);

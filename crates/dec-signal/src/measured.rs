@@ -144,7 +144,11 @@ pub fn measured_frf(
 }
 
 /// H, γ² and the bounds for each bin of the averaged spectra.
-pub fn estimate(spectra: &AveragedSpectra, frequencies_hz: &[f64], bins: &[Bin]) -> Vec<MeasuredPoint> {
+pub fn estimate(
+    spectra: &AveragedSpectra,
+    frequencies_hz: &[f64],
+    bins: &[Bin],
+) -> Vec<MeasuredPoint> {
     let mut values = Vec::with_capacity(bins.len());
     let mut stats = Vec::with_capacity(bins.len());
     for bin in bins {
@@ -157,7 +161,10 @@ pub fn estimate(spectra: &AveragedSpectra, frequencies_hz: &[f64], bins: &[Bin])
         let dof = 2 * spectra.cycles * bin.len();
         stats.push((coherence, dof));
     }
-    let freqs: Vec<f64> = bins.iter().map(|b| bin_frequency(b, frequencies_hz)).collect();
+    let freqs: Vec<f64> = bins
+        .iter()
+        .map(|b| bin_frequency(b, frequencies_hz))
+        .collect();
     frf_points(&freqs, &values)
         .into_iter()
         .zip(stats)

@@ -264,7 +264,7 @@ impl PrtsStimulus {
     pub fn energy_harmonics(&self, max_frequency_hz: f64) -> Vec<usize> {
         let n = self.sequence.len();
         let top = (max_frequency_hz * self.cycle() + 1e-9).floor();
-        if !(top >= 1.0) {
+        if top.is_nan() || top < 1.0 {
             return Vec::new();
         }
         (1..=top.min(1e7) as usize)
@@ -298,7 +298,10 @@ mod tests {
         }
         assert_eq!(PrtsSequence::Peterka242.tilt_range(), 17);
         assert_eq!(PrtsSequence::Prts80.tilt_range(), 9);
-        assert_eq!(&PrtsSequence::Peterka242.values()[..6], &[1, 0, 1, -1, -1, 0]);
+        assert_eq!(
+            &PrtsSequence::Peterka242.values()[..6],
+            &[1, 0, 1, -1, -1, 0]
+        );
     }
 
     #[test]
@@ -347,10 +350,17 @@ mod tests {
                 let (a, b) = (m as f64 * 0.25, (m + 1) as f64 * 0.25);
                 // 8 sub-pieces per state keep e^{−iωt} well resolved up to k = 161.
                 for p in 0..8 {
-                    let (c, d) = (a + (b - a) * p as f64 / 8.0, a + (b - a) * (p + 1) as f64 / 8.0);
+                    let (c, d) = (
+                        a + (b - a) * p as f64 / 8.0,
+                        a + (b - a) * (p + 1) as f64 / 8.0,
+                    );
                     for &(x, w) in &nodes {
                         let t = 0.5 * (c + d) + 0.5 * (d - c) * x;
-                        sum += w * 0.5 * (d - c) * stim.tilt(t) * Complex64::from_polar(1.0, -omega * t);
+                        sum += w
+                            * 0.5
+                            * (d - c)
+                            * stim.tilt(t)
+                            * Complex64::from_polar(1.0, -omega * t);
                     }
                 }
             }

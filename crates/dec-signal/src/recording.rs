@@ -110,7 +110,11 @@ impl Recording {
                     available: header.iter().collect::<Vec<_>>().join(","),
                 })
         };
-        let (ti, ai, si) = (find(&columns.time)?, find(&columns.tilt)?, find(&columns.sway)?);
+        let (ti, ai, si) = (
+            find(&columns.time)?,
+            find(&columns.tilt)?,
+            find(&columns.sway)?,
+        );
         let mut rec = Recording {
             time: Vec::new(),
             tilt: Vec::new(),
@@ -260,7 +264,7 @@ impl Recording {
             .map(|i| ((self.time[i] - self.time[i - 1]) - mean).abs() / mean)
             .fold(0.0, f64::max);
         let count = (self.duration() * rate * (1.0 + 1e-12)).floor() + 1.0;
-        if !(count <= MAX_RESAMPLED as f64) {
+        if count.is_nan() || count > MAX_RESAMPLED as f64 {
             return Err(SignalError::InvalidValue {
                 field: "resample rate".to_string(),
                 expected: "a rate giving at most 10^8 samples",

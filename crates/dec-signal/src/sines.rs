@@ -87,9 +87,12 @@ impl SumOfSines {
             .enumerate()
         {
             positive(&format!("frequencies_hz[{j}]"), f)?;
-            check(&format!("amplitudes[{j}]"), a, "a finite number >= 0", |v| {
-                v >= 0.0
-            })?;
+            check(
+                &format!("amplitudes[{j}]"),
+                a,
+                "a finite number >= 0",
+                |v| v >= 0.0,
+            )?;
             check(&format!("phases[{j}]"), p, "a finite number", |_| true)?;
         }
         Ok(())
@@ -105,7 +108,9 @@ impl SumOfSines {
 
     /// α_FS(t), rad.
     pub fn tilt(&self, t: f64) -> f64 {
-        self.components().map(|(w, a, p)| a * (w * t + p).sin()).sum()
+        self.components()
+            .map(|(w, a, p)| a * (w * t + p).sin())
+            .sum()
     }
 
     /// u(t) = dα_FS/dt, rad/s.
@@ -175,8 +180,9 @@ mod tests {
             let numeric = (s.tilt(t + h) - s.tilt(t - h)) / (2.0 * h);
             assert!((numeric - s.tilt_speed(t)).abs() < 1e-9);
         }
-        let again = SumOfSines::with_random_phases(vec![0.1, 0.35, 1.2], vec![0.01, 0.004, 0.001], 7)
-            .expect("valid");
+        let again =
+            SumOfSines::with_random_phases(vec![0.1, 0.35, 1.2], vec![0.01, 0.004, 0.001], 7)
+                .expect("valid");
         assert_eq!(s, again);
         assert!(s.phases.iter().all(|p| (0.0..TAU).contains(p)));
     }
@@ -213,7 +219,10 @@ mod tests {
             amplitudes: vec![0.1, 0.2],
             phases: vec![0.0],
         };
-        assert!(matches!(bad.validate(), Err(SignalError::LengthMismatch { .. })));
+        assert!(matches!(
+            bad.validate(),
+            Err(SignalError::LengthMismatch { .. })
+        ));
         assert!(SumOfSines::sine(-1.0, 0.1).is_err());
         assert!(SumOfSines::sine(1.0, f64::NAN).is_err());
     }

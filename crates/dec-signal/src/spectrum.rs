@@ -91,7 +91,11 @@ pub fn average_spectra(input: &CycleCoefficients, output: &CycleCoefficients) ->
             gxy[i] += x[i].conj() * y[i];
         }
     }
-    let scale = if cycles > 0 { 1.0 / cycles as f64 } else { f64::NAN };
+    let scale = if cycles > 0 {
+        1.0 / cycles as f64
+    } else {
+        f64::NAN
+    };
     AveragedSpectra {
         harmonics: input.harmonics[..h].to_vec(),
         input_power: gxx.into_iter().map(|v| v * scale).collect(),

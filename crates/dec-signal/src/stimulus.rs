@@ -61,7 +61,7 @@ impl Stimulus {
         positive("rate", rate)?;
         positive("duration", duration)?;
         let count = (duration * rate).round() + 1.0;
-        if !(count <= MAX_SAMPLES as f64) {
+        if count.is_nan() || count > MAX_SAMPLES as f64 {
             return Err(SignalError::InvalidValue {
                 field: "duration × rate".to_string(),
                 expected: "at most 10^8 samples",

@@ -116,6 +116,9 @@ pub enum SimError {
     /// A paper condition number other than 1, 2 or 3.
     #[error("the paper has conditions 1, 2 and 3, not {0}")]
     UnknownCondition(u32),
+    /// A `prts` or `sum_of_sines` input whose stimulus fields are invalid.
+    #[error("input.{0}")]
+    Stimulus(dec_signal::SignalError),
 }
 
 /// Checks that `value` is finite, naming `field` otherwise.

@@ -1,5 +1,7 @@
 //! The platform tilt speed u(t) = dα_FS/dt (rad/s) that drives the model.
 
+use dec_signal::prts::{PrtsSequence, PrtsStimulus};
+use dec_signal::sines::SumOfSines;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{finite, SimError};
@@ -67,6 +69,29 @@ pub enum Input {
         /// Tilt speeds at those times, rad/s.
         u: Vec<f64>,
     },
+    /// A pseudorandom ternary sequence (PRTS) in the tilt speed: u = v s_m on the m-th
+    /// state of duration `state_duration`, v chosen so that the tilt (its integral from
+    /// α_FS(0)) has the given peak-to-peak (see [`dec_signal::prts`]). u is piecewise
+    /// constant, so the propagator splits steps exactly at the state boundaries.
+    Prts {
+        /// `peterka242` (242 states) or `prts80` (80 states).
+        sequence: PrtsSequence,
+        /// Δ, s.
+        state_duration: f64,
+        /// The tilt's peak-to-peak amplitude, rad.
+        peak_to_peak: f64,
+    },
+    /// A sum of sines in the tilt, α_FS = Σ a_j sin(2π f_j t + φ_j) (from α_FS(0) as set
+    /// by x0), so u = Σ 2π f_j a_j cos(2π f_j t + φ_j) (see [`dec_signal::sines`]).
+    SumOfSines {
+        /// f_j, Hz.
+        frequencies_hz: Vec<f64>,
+        /// a_j, tilt amplitudes, rad.
+        amplitudes: Vec<f64>,
+        /// φ_j, rad (default all 0).
+        #[serde(default)]
+        phases: Vec<f64>,
+    },
 }
 
 impl Input {
@@ -102,6 +127,48 @@ impl Input {
                 }
             }
             Input::Samples { t: ts, u } => interpolate(ts, u, t),
+            Input::Prts { .. } => self.prts().map_or(f64::NAN, |p| p.tilt_speed(t)),
+            Input::SumOfSines {
+                frequencies_hz,
+                amplitudes,
+                phases,
+            } => sum_of_sines_speed(frequencies_hz, amplitudes, phases, t),
+        }
+    }
+
+    /// The PRTS stimulus of a `prts` input.
+    pub fn prts(&self) -> Option<PrtsStimulus> {
+        match *self {
+            Input::Prts {
+                sequence,
+                state_duration,
+                peak_to_peak,
+            } => Some(PrtsStimulus {
+                sequence,
+                state_duration,
+                peak_to_peak,
+            }),
+            _ => None,
+        }
+    }
+
+    /// The stimulus of a `sum_of_sines` input (phases defaulted to 0).
+    pub fn sum_of_sines(&self) -> Option<SumOfSines> {
+        match self {
+            Input::SumOfSines {
+                frequencies_hz,
+                amplitudes,
+                phases,
+            } => Some(SumOfSines {
+                frequencies_hz: frequencies_hz.clone(),
+                amplitudes: amplitudes.clone(),
+                phases: if phases.is_empty() {
+                    vec![0.0; frequencies_hz.len()]
+                } else {
+                    phases.clone()
+                },
+            }),
+            _ => None,
         }
     }
 
@@ -155,6 +222,16 @@ impl Input {
                     }
                 }
             }
+            Input::Prts { .. } => {
+                if let Some(p) = self.prts() {
+                    p.validate().map_err(SimError::Stimulus)?;
+                }
+            }
+            Input::SumOfSines { .. } => {
+                if let Some(s) = self.sum_of_sines() {
+                    s.validate().map_err(SimError::Stimulus)?;
+                }
+            }
         }
         Ok(())
     }
@@ -177,6 +254,19 @@ impl Input {
             _ => None,
         }
     }
+}
+
+/// Σ 2π f_j a_j cos(2π f_j t + φ_j) over the common length (missing phases are 0).
+fn sum_of_sines_speed(frequencies_hz: &[f64], amplitudes: &[f64], phases: &[f64], t: f64) -> f64 {
+    frequencies_hz
+        .iter()
+        .zip(amplitudes)
+        .enumerate()
+        .map(|(j, (&f, &a))| {
+            let w = std::f64::consts::TAU * f;
+            a * w * (w * t + phases.get(j).copied().unwrap_or(0.0)).cos()
+        })
+        .sum()
 }
 
 /// Linear interpolation in strictly increasing `ts`, holding the end values outside.

@@ -9,6 +9,8 @@
 
 use std::f64::consts::{PI, TAU};
 
+use dec_signal::prts::PrtsStimulus;
+
 use crate::input::{Harmonic, Input};
 
 /// The breakpoints of one input for one dead band θ.
@@ -31,7 +33,20 @@ pub(crate) enum Kinks<'a> {
         u: &'a [f64],
         dead_band: f64,
     },
+    /// A PRTS: u jumps at every state boundary and is constant in between.
+    Boundaries { stimulus: PrtsStimulus },
+    /// A sum of sines: crossings of ±θ found by scanning and bisection (no closed form).
+    Scan {
+        input: &'a Input,
+        dead_band: f64,
+        /// The scan's spacing, s: 1/64 of the shortest period.
+        spacing: f64,
+    },
 }
+
+/// Intervals of [`Kinks::Scan`] looked at per call; past them a harmless breakpoint is
+/// returned (splitting a smooth step is exact, only slightly slower).
+const SCAN_INTERVALS: u32 = 16;
 
 impl<'a> Kinks<'a> {
     /// The breakpoint structure of `input` under dead band `dead_band` (θ >= 0).
@@ -40,6 +55,24 @@ impl<'a> Kinks<'a> {
             Input::Zero {} | Input::Constant { .. } => Kinks::Smooth,
             Input::Step { time, .. } => Kinks::Jump { time: *time },
             Input::Samples { t, u } => Kinks::Samples { t, u, dead_band },
+            Input::Prts { .. } => match input.prts() {
+                Some(stimulus) if stimulus.validate().is_ok() => Kinks::Boundaries { stimulus },
+                _ => Kinks::Smooth,
+            },
+            Input::SumOfSines { .. } => {
+                let w = input
+                    .sum_of_sines()
+                    .map_or(0.0, |s| s.max_angular_frequency());
+                if dead_band == 0.0 || !(w > 0.0 && w.is_finite()) {
+                    Kinks::Smooth
+                } else {
+                    Kinks::Scan {
+                        input,
+                        dead_band,
+                        spacing: TAU / w / 64.0,
+                    }
+                }
+            }
             Input::Cosine { .. } | Input::Sine { .. } => {
                 let Some(harmonic) = input.harmonic() else {
                     return Kinks::Smooth;
@@ -112,8 +145,59 @@ impl<'a> Kinks<'a> {
                 u,
                 dead_band,
             } => next_sample_kink(ts, u, *dead_band, t),
+            Kinks::Boundaries { stimulus } => Some(stimulus.next_boundary(t)),
+            Kinks::Scan {
+                input,
+                dead_band,
+                spacing,
+            } => Some(next_scanned_crossing(input, *dead_band, *spacing, t)),
         }
     }
+}
+
+/// The first crossing of u = ±θ after `t` within [`SCAN_INTERVALS`] intervals of `spacing`
+/// (a sign change of u ∓ θ, located by bisection to rounding), else the end of the scan.
+/// A double crossing inside one interval (u grazing ±θ for less than 1/64 of the shortest
+/// period) is not seen; its effect on the quadrature is of the order of the graze.
+fn next_scanned_crossing(input: &Input, dead_band: f64, spacing: f64, t: f64) -> f64 {
+    let offset = |v: f64, level: f64| v - level;
+    let mut a = t;
+    let mut ua = input.value(a);
+    for i in 1..=SCAN_INTERVALS {
+        let b = t + f64::from(i) * spacing;
+        let ub = input.value(b);
+        let mut first: Option<f64> = None;
+        for level in [dead_band, -dead_band] {
+            let (fa, fb) = (offset(ua, level), offset(ub, level));
+            if fa * fb < 0.0 {
+                let (mut lo, mut hi, mut flo) = (a, b, fa);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    let fm = offset(input.value(mid), level);
+                    if (fm < 0.0) == (flo < 0.0) {
+                        lo = mid;
+                        flo = fm;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                if hi > t {
+                    first = Some(first.map_or(hi, |f: f64| f.min(hi)));
+                }
+            } else if fb == 0.0 && b > t {
+                first = Some(first.map_or(b, |f: f64| f.min(b)));
+            }
+        }
+        if let Some(crossing) = first {
+            return crossing;
+        }
+        a = b;
+        ua = ub;
+    }
+    a
 }
 
 /// The first corner of a sampled input after `t`: a sample time or a crossing

@@ -30,6 +30,7 @@
 
 mod error;
 mod exp_table;
+pub mod frf;
 mod harmonic;
 mod input;
 mod kinks;
