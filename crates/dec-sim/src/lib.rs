@@ -33,6 +33,7 @@
 mod delayed;
 mod error;
 mod exp_table;
+pub mod frf;
 mod harmonic;
 mod input;
 mod kinks;
