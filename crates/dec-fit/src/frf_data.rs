@@ -1,0 +1,391 @@
+//! The FRF files a fit reads (the JSON of `dec frf` and `dec frf --measured`) and the
+//! dataset assembled from them: for every bin its measured value, coherence and the
+//! stimulus harmonics it averages with their weights.
+
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+use crate::error::FitError;
+use crate::stimulus::{PrtsSequence, PrtsShape};
+
+/// An FRF file: the stimulus and one FRF per tilt amplitude.
+///
+/// Fields a fit does not use (`harmonics`, `gain`, `phase_deg`, …) may be present and are
+/// ignored; the fields below must be.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrfFile {
+    /// The stimulus (without its amplitude).
+    pub stimulus: StimulusDescription,
+    /// One FRF per amplitude.
+    pub amplitudes: Vec<AmplitudeFrf>,
+    /// Cycles averaged (measured FRFs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cycles_used: Option<usize>,
+}
+
+/// The stimulus of an FRF file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StimulusDescription {
+    /// `"prts"` (the only kind a fit accepts).
+    #[serde(default = "prts_kind")]
+    pub kind: String,
+    /// The sequence.
+    pub sequence: PrtsSequence,
+    /// Δ, s.
+    pub state_duration: f64,
+}
+
+fn prts_kind() -> String {
+    "prts".to_string()
+}
+
+/// The FRF at one tilt amplitude.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AmplitudeFrf {
+    /// The tilt's peak-to-peak amplitude, rad.
+    pub peak_to_peak: f64,
+    /// The PRTS state speed v, rad/s.
+    pub speed: f64,
+    /// c(v) of the model that produced the file (model FRFs only; not used by a fit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compensation: Option<f64>,
+    /// Cycles averaged (measured FRFs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cycles_used: Option<usize>,
+    /// The binned FRF.
+    pub bins: Vec<BinFrf>,
+}
+
+/// One bin of an FRF.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BinFrf {
+    /// The bin frequency (mean of its harmonics' frequencies), Hz.
+    pub frequency_hz: f64,
+    /// Re H.
+    pub re: f64,
+    /// Im H.
+    pub im: f64,
+    /// |H| (informative).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain: Option<f64>,
+    /// arg H, degrees (informative).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_deg: Option<f64>,
+    /// γ², measured FRFs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coherence: Option<f64>,
+    /// 95% bounds on the gain, measured FRFs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain_ci95: Option<[Option<f64>; 2]>,
+    /// 95% bounds on the phase in degrees, measured FRFs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_ci95_deg: Option<[Option<f64>; 2]>,
+    /// The first energy-harmonic index j of the bin (from 1); with `last`, optional for the
+    /// standard bins, which are recognised by their frequency.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first: Option<usize>,
+    /// The last energy-harmonic index j of the bin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last: Option<usize>,
+}
+
+impl FrfFile {
+    /// Parses an FRF document, naming the JSON path of a missing or mistyped field.
+    pub fn from_json_str(text: &str) -> Result<Self, FitError> {
+        let mut de = serde_json::Deserializer::from_str(text);
+        let file: FrfFile = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            FitError::NotFrf {
+                path,
+                message: e.into_inner().to_string(),
+            }
+        })?;
+        de.end().map_err(|e| FitError::NotFrf {
+            path: ".".to_string(),
+            message: e.to_string(),
+        })?;
+        Ok(file)
+    }
+}
+
+/// The most harmonics a bin may average (a guard against absurd index ranges).
+pub const MAX_BIN_HARMONIC: usize = 100_000;
+
+/// One bin ready for the cost: the measured value, its coherence and the harmonics
+/// (s_k = iω_k, normalised weights |A_k|²/Σ|A_k|²) the model averages.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataBin {
+    /// Hz.
+    pub frequency_hz: f64,
+    /// H_meas.
+    pub measured: Complex64,
+    /// γ² if the file gave it.
+    pub coherence: Option<f64>,
+    /// The bin's 95% gain bounds, if given (for plots).
+    pub gain_ci95: Option<[Option<f64>; 2]>,
+    /// The bin's 95% phase bounds in degrees, if given (for plots).
+    pub phase_ci95_deg: Option<[Option<f64>; 2]>,
+    /// (position in [`DataAmplitude::harmonics`], normalised weight).
+    pub weights: Vec<(usize, f64)>,
+}
+
+/// One amplitude of the dataset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataAmplitude {
+    /// rad.
+    pub peak_to_peak: f64,
+    /// v, rad/s.
+    pub speed: f64,
+    /// The angular frequencies ω_k (rad/s) of the harmonics its bins use.
+    pub harmonics: Vec<f64>,
+    /// The bins.
+    pub bins: Vec<DataBin>,
+}
+
+/// Everything a fit compares the model with: one stimulus, several amplitudes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    /// The stimulus shape shared by all files.
+    pub stimulus: PrtsShape,
+    /// The amplitudes, in file order.
+    pub amplitudes: Vec<DataAmplitude>,
+}
+
+impl Dataset {
+    /// The number of bins over all amplitudes.
+    pub fn bin_count(&self) -> usize {
+        self.amplitudes.iter().map(|a| a.bins.len()).sum()
+    }
+
+    /// Whether every bin has a coherence.
+    pub fn has_coherence(&self) -> bool {
+        self.amplitudes
+            .iter()
+            .all(|a| a.bins.iter().all(|b| b.coherence.is_some()))
+    }
+
+    /// Builds the dataset from FRF files (given with their names for errors). All files
+    /// must share one PRTS (sequence and Δ); each amplitude's speed must be the one its
+    /// peak-to-peak gives (v = peak_to_peak / (Δ · range of the running sums)).
+    pub fn from_files(files: &[(String, FrfFile)]) -> Result<Self, FitError> {
+        let Some((first_name, first)) = files.first() else {
+            return Err(FitError::Options("no FRF file".to_string()));
+        };
+        let stimulus = check_stimulus(first_name, &first.stimulus)?;
+        let values = stimulus.sequence.values();
+        let range = tilt_range(&values);
+        let mut amplitudes = Vec::new();
+        for (name, file) in files {
+            let shape = check_stimulus(name, &file.stimulus)?;
+            if shape != stimulus {
+                return Err(FitError::StimulusMismatch(format!(
+                    "{name} has {} with {} s states, {first_name} has {} with {} s states",
+                    sequence_name(shape.sequence),
+                    shape.state_duration,
+                    sequence_name(stimulus.sequence),
+                    stimulus.state_duration
+                )));
+            }
+            if file.amplitudes.is_empty() {
+                return Err(invalid(name, "amplitudes", "is empty"));
+            }
+            for (i, amp) in file.amplitudes.iter().enumerate() {
+                let at = format!("amplitudes[{i}]");
+                amplitudes.push(build_amplitude(name, &at, amp, &stimulus, &values, range)?);
+            }
+        }
+        Ok(Self {
+            stimulus,
+            amplitudes,
+        })
+    }
+}
+
+fn sequence_name(s: PrtsSequence) -> &'static str {
+    match s {
+        PrtsSequence::Peterka242 => "peterka242",
+        PrtsSequence::Prts80 => "prts80",
+    }
+}
+
+fn invalid(file: &str, field: &str, message: &str) -> FitError {
+    FitError::InvalidData {
+        field: format!("{file}: {field}"),
+        message: message.to_string(),
+    }
+}
+
+fn check_stimulus(name: &str, s: &StimulusDescription) -> Result<PrtsShape, FitError> {
+    if s.kind != "prts" {
+        return Err(invalid(
+            name,
+            "stimulus.kind",
+            &format!("a fit needs a PRTS stimulus, got '{}'", s.kind),
+        ));
+    }
+    if !(s.state_duration.is_finite() && s.state_duration > 0.0) {
+        return Err(invalid(
+            name,
+            "stimulus.state_duration",
+            &format!("must be positive and finite, got {}", s.state_duration),
+        ));
+    }
+    Ok(PrtsShape {
+        sequence: s.sequence,
+        state_duration: s.state_duration,
+    })
+}
+
+/// max − min of the running sums s_0 + … + s_{m−1}: the tilt's peak-to-peak in units of vΔ.
+pub fn tilt_range(values: &[i8]) -> f64 {
+    let (mut sum, mut lo, mut hi) = (0i32, 0i32, 0i32);
+    for &v in values {
+        sum += i32::from(v);
+        lo = lo.min(sum);
+        hi = hi.max(sum);
+    }
+    f64::from(hi - lo)
+}
+
+fn build_amplitude(
+    name: &str,
+    at: &str,
+    amp: &AmplitudeFrf,
+    stimulus: &PrtsShape,
+    values: &[i8],
+    range: f64,
+) -> Result<DataAmplitude, FitError> {
+    if !(amp.peak_to_peak.is_finite() && amp.peak_to_peak > 0.0) {
+        return Err(invalid(
+            name,
+            &format!("{at}.peak_to_peak"),
+            &format!("must be positive and finite, got {}", amp.peak_to_peak),
+        ));
+    }
+    let expected = amp.peak_to_peak / (stimulus.state_duration * range);
+    if !(amp.speed.is_finite() && (amp.speed - expected).abs() <= 1e-9 * expected) {
+        return Err(FitError::StimulusMismatch(format!(
+            "{name}: {at}.speed = {} rad/s, but peak_to_peak {} rad of this PRTS gives {expected} rad/s",
+            amp.speed, amp.peak_to_peak
+        )));
+    }
+    if amp.bins.is_empty() {
+        return Err(invalid(name, &format!("{at}.bins"), "is empty"));
+    }
+    let mut harmonic_index: Vec<usize> = Vec::new(); // j of each entry of `harmonics`
+    let mut bins = Vec::with_capacity(amp.bins.len());
+    for (b, bin) in amp.bins.iter().enumerate() {
+        let field = |f: &str| format!("{at}.bins[{b}].{f}");
+        let measured = Complex64::new(bin.re, bin.im);
+        if !(bin.re.is_finite() && bin.im.is_finite()) || measured.norm() == 0.0 {
+            return Err(invalid(name, &field("re"), "H must be finite and non-zero"));
+        }
+        if !measured.norm_sqr().is_normal() {
+            return Err(invalid(name, &field("re"), "|H|² is not a normal f64"));
+        }
+        if let Some(c) = bin.coherence {
+            if !(0.0..=1.0).contains(&c) {
+                return Err(invalid(
+                    name,
+                    &field("coherence"),
+                    &format!("must lie in [0, 1], got {c}"),
+                ));
+            }
+        }
+        let (first, last) = bin_range(name, &field, bin, stimulus)?;
+        let mut weights = Vec::with_capacity(last + 1 - first);
+        let mut total = 0.0;
+        for j in first..=last {
+            let pos = match harmonic_index.iter().position(|&x| x == j) {
+                Some(p) => p,
+                None => {
+                    harmonic_index.push(j);
+                    harmonic_index.len() - 1
+                }
+            };
+            let w = stimulus.tilt_power(stimulus.harmonic(j), values);
+            total += w;
+            weights.push((pos, w));
+        }
+        for w in &mut weights {
+            w.1 /= total;
+        }
+        bins.push(DataBin {
+            frequency_hz: bin.frequency_hz,
+            measured,
+            coherence: bin.coherence,
+            gain_ci95: bin.gain_ci95,
+            phase_ci95_deg: bin.phase_ci95_deg,
+            weights,
+        });
+    }
+    let harmonics = harmonic_index
+        .iter()
+        .map(|&j| std::f64::consts::TAU * stimulus.frequency_hz(stimulus.harmonic(j)))
+        .collect();
+    Ok(DataAmplitude {
+        peak_to_peak: amp.peak_to_peak,
+        speed: amp.speed,
+        harmonics,
+        bins,
+    })
+}
+
+/// The bin's harmonic range: `first`/`last` if given (checked against `frequency_hz`),
+/// else the standard bin with that frequency.
+fn bin_range(
+    name: &str,
+    field: &dyn Fn(&str) -> String,
+    bin: &BinFrf,
+    stimulus: &PrtsShape,
+) -> Result<(usize, usize), FitError> {
+    let mean = |a: usize, b: usize| {
+        (a..=b)
+            .map(|j| stimulus.frequency_hz(stimulus.harmonic(j)))
+            .sum::<f64>()
+            / (b + 1 - a) as f64
+    };
+    let matches = |a: usize, b: usize| {
+        (mean(a, b) - bin.frequency_hz).abs() <= 1e-6 * bin.frequency_hz.abs().max(1e-3)
+    };
+    match (bin.first, bin.last) {
+        (Some(a), Some(b)) => {
+            if a == 0 || b < a || b > MAX_BIN_HARMONIC {
+                return Err(invalid(
+                    name,
+                    &field("first"),
+                    &format!("[{a}, {b}] is not a range of harmonic indices from 1"),
+                ));
+            }
+            if !matches(a, b) {
+                return Err(invalid(
+                    name,
+                    &field("frequency_hz"),
+                    &format!(
+                        "{} Hz is not the mean frequency {} Hz of harmonics [{a}, {b}]",
+                        bin.frequency_hz,
+                        mean(a, b)
+                    ),
+                ));
+            }
+            Ok((a, b))
+        }
+        (None, None) => stimulus
+            .sequence
+            .standard_bins()
+            .iter()
+            .copied()
+            .find(|&(a, b)| matches(a, b))
+            .ok_or_else(|| {
+                invalid(
+                    name,
+                    &field("frequency_hz"),
+                    &format!(
+                        "{} Hz is not a standard bin of this stimulus; give the bin's harmonic range as first and last",
+                        bin.frequency_hz
+                    ),
+                )
+            }),
+        _ => Err(invalid(name, &field("first"), "give both first and last, or neither")),
+    }
+}

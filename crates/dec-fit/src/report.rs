@@ -1,0 +1,138 @@
+//! The fit report (serde): fitted values with standard errors and 95% intervals, the
+//! correlation matrix, the cost and its residuals per bin, the starts, warnings.
+
+use dec_model::Params;
+use num_complex::Complex64;
+use serde::Serialize;
+
+use crate::cost::Weighting;
+use crate::parameter::Parameter;
+use crate::uncertainty::Direction;
+
+/// The result of [`crate::fit`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitReport {
+    /// The bin weighting used.
+    pub weighting: Weighting,
+    /// The free parameters, in `--free` order.
+    pub parameters: Vec<FittedParameter>,
+    /// Correlations of the free parameters (rows and columns in `parameters` order; null
+    /// where undefined, e.g. along a flat direction).
+    pub correlation: Vec<Vec<Option<f64>>>,
+    /// F = Σ W_b |H_meas − H_model|²/|H_meas|² at the optimum.
+    pub cost: f64,
+    /// n = 2 × bins (real and imaginary parts).
+    pub residual_count: usize,
+    /// n − p.
+    pub degrees_of_freedom: usize,
+    /// s² = F/(n − p) (null when n <= p).
+    pub residual_variance: Option<f64>,
+    /// t_{0.975, n−p} of the intervals.
+    pub t_quantile: Option<f64>,
+    /// The parameter combination the data determine least (smallest singular value of the
+    /// column-scaled Jacobian).
+    pub weakest_direction: Direction,
+    /// Whether that combination is not determined at all (no intervals then).
+    pub flat_direction: bool,
+    /// The multi-start.
+    pub starts: StartSummary,
+    /// The model against the data, per amplitude and bin.
+    pub amplitudes: Vec<AmplitudeResidual>,
+    /// Parameters at a bound, correlations above 0.95, flat directions, a lone best start.
+    pub warnings: Vec<String>,
+    /// The start file with the fitted values (what `--write-params` writes).
+    #[serde(skip)]
+    pub fitted_params: Params,
+}
+
+/// One fitted parameter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FittedParameter {
+    /// The `--free` name.
+    pub name: Parameter,
+    /// The parameter-file field.
+    pub field: String,
+    /// The estimate, SI units.
+    pub value: f64,
+    /// The start file's value.
+    pub start: f64,
+    /// [lower, upper].
+    pub bounds: [f64; 2],
+    /// √C_ii (null along a flat direction).
+    pub standard_error: Option<f64>,
+    /// value ∓ t_{0.975, n−p} × standard error.
+    pub ci95: Option<[f64; 2]>,
+    /// "lower" or "upper" when the estimate lies within 10⁻⁶ of the range from a bound.
+    pub at_bound: Option<String>,
+}
+
+/// The starts of the multi-start.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StartSummary {
+    /// How many starts.
+    pub count: usize,
+    /// The Latin hypercube's seed.
+    pub seed: u64,
+    /// Starts where the model FRF was finite.
+    pub finite: usize,
+    /// Starts that reached the best cost (within 10⁻⁶ relative): an identifiability hint.
+    pub at_best_cost: usize,
+    /// Index of the best start (0 = the start file's values).
+    pub best_start: usize,
+    /// Iterations of the best start.
+    pub best_iterations: usize,
+}
+
+/// A complex FRF value as reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ComplexValue {
+    /// Re H.
+    pub re: f64,
+    /// Im H.
+    pub im: f64,
+    /// |H|.
+    pub gain: f64,
+    /// arg H, degrees in (−180, 180].
+    pub phase_deg: f64,
+}
+
+impl From<Complex64> for ComplexValue {
+    fn from(h: Complex64) -> Self {
+        Self {
+            re: h.re,
+            im: h.im,
+            gain: h.norm(),
+            phase_deg: h.arg().to_degrees(),
+        }
+    }
+}
+
+/// The model against the data at one amplitude.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AmplitudeResidual {
+    /// rad.
+    pub peak_to_peak: f64,
+    /// v, rad/s.
+    pub speed: f64,
+    /// c(v) = max(0, 1 − θ/v) at the fitted θ.
+    pub compensation: f64,
+    /// Per bin.
+    pub bins: Vec<BinResidual>,
+}
+
+/// The model against the data in one bin.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BinResidual {
+    /// Hz.
+    pub frequency_hz: f64,
+    /// H_meas.
+    pub measured: ComplexValue,
+    /// H_model at the fitted parameters.
+    pub model: ComplexValue,
+    /// W_b.
+    pub weight: f64,
+    /// |H_meas − H_model|/|H_meas|.
+    pub relative_error: f64,
+    /// W_b × relative_error², this bin's share of the cost.
+    pub cost: f64,
+}
