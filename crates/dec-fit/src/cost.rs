@@ -211,3 +211,63 @@ impl LeastSquares for Problem<'_> {
         true
     }
 }
+
+impl Problem<'_> {
+    /// The structural covariance Σ₀ of the residual vector (up to the common factor s²),
+    /// from the composition of the bins: the standard bins overlap (harmonic 4 lies in
+    /// [3, 4] and [4, 5]), so their errors are correlated.
+    ///
+    /// Model: a bin's value is Σ_k a_bk Ĥ_k (a_bk the normalised stimulus weights), the
+    /// harmonic estimates Ĥ_k have independent circular errors of variance v_k, so
+    /// E[e_b ē_b'] = σ_b σ_b' Σ_k a_bk a_b'k v_k with σ_b = √W_b/|H_meas,b|, shared
+    /// equally by the real and imaginary parts (no cross term: a and σ are real). The v_k
+    /// are set so that a bin alone has unit variance, v_k = mean over the bins b ∋ k of
+    /// |H_meas,b|²/(W_b Σ_k' a_bk'²): the weighting's own statement of each bin's variance.
+    /// Amplitudes are independent (block-diagonal Σ₀). With bins that share no harmonic
+    /// Σ₀ = I and the intervals are the textbook s²(JᵀJ)⁻¹.
+    pub fn residual_structure(&self) -> DMatrix<f64> {
+        let n = self.residual_count();
+        let mut sigma0 = DMatrix::zeros(n, n);
+        let mut offset = 0;
+        let mut scale_index = 0;
+        for amp in &self.data.amplitudes {
+            let harmonics = amp.harmonics.len();
+            let mut sum = vec![0.0; harmonics];
+            let mut count = vec![0usize; harmonics];
+            for (b, bin) in amp.bins.iter().enumerate() {
+                let scale = self.scales[scale_index + b];
+                let concentration: f64 = bin.weights.iter().map(|w| w.1 * w.1).sum();
+                // |H_meas|²/W_b = 1/scale².
+                let v = 1.0 / (scale * scale * concentration);
+                for &(k, _) in &bin.weights {
+                    sum[k] += v;
+                    count[k] += 1;
+                }
+            }
+            let v: Vec<f64> = sum
+                .iter()
+                .zip(&count)
+                .map(|(s, &c)| s / c.max(1) as f64)
+                .collect();
+            for (b, bin) in amp.bins.iter().enumerate() {
+                for (b2, bin2) in amp.bins.iter().enumerate() {
+                    let mut acc = 0.0;
+                    for &(k, w) in &bin.weights {
+                        if let Some(&(_, w2)) = bin2.weights.iter().find(|x| x.0 == k) {
+                            acc += w * w2 * v[k];
+                        }
+                    }
+                    if acc != 0.0 {
+                        let c = acc * self.scales[scale_index + b] * self.scales[scale_index + b2];
+                        let (i, j) = (offset + 2 * b, offset + 2 * b2);
+                        sigma0[(i, j)] = c;
+                        sigma0[(i + 1, j + 1)] = c;
+                    }
+                }
+            }
+            offset += 2 * amp.bins.len();
+            scale_index += amp.bins.len();
+        }
+        sigma0
+    }
+}

@@ -114,7 +114,8 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
         ));
     }
     let cost = r.norm_squared();
-    let unc = uncertainty(&jac, cost, &options.free);
+    let structure = problem.residual_structure();
+    let unc = uncertainty(&jac, &r, Some(&structure), &options.free);
     let mut fitted = start.clone();
     for (&p, &v) in options.free.iter().zip(&x) {
         p.set(&mut fitted, v);

@@ -1,11 +1,15 @@
 //! Standard errors, 95% intervals and correlations at the optimum, and the weakest
 //! direction of the data.
 //!
-//! With J = ∂r/∂x (n residuals × p free parameters, physical units) at the optimum and the
-//! residual variance s² = F/(n − p), the covariance is C = s² (JᵀJ)⁻¹ (the Gauss-Newton
-//! approximation; Bates & Watts, *Nonlinear Regression Analysis*, 1988, §2.3), the
-//! standard errors √C_ii, the intervals x_i ± t_{0.975, n−p} √C_ii and the correlations
-//! C_ij/√(C_ii C_jj). JᵀJ is inverted through the SVD of J with columns scaled to unit
+//! With J = ∂r/∂x (n residuals × p free parameters, physical units) at the optimum, the
+//! residual vector e and the structural covariance Σ₀ of the residuals (identity for
+//! independent bins; see `Problem::residual_structure` for overlapping ones), the residual
+//! variance is s² = eᵀΣ₀⁻¹e/(n − p) and the covariance of the least-squares estimate
+//! C = s² (JᵀJ)⁻¹ JᵀΣ₀J (JᵀJ)⁻¹, which is s²(JᵀJ)⁻¹ for Σ₀ = I (the Gauss-Newton
+//! approximation; Bates & Watts, *Nonlinear Regression Analysis*, 1988, §2.3; the sandwich
+//! form for correlated errors, Seber & Wild, *Nonlinear Regression*, 1989, §2.1.4). The
+//! standard errors are √C_ii, the intervals x_i ± t_{0.975, n−p} √C_ii and the
+//! correlations C_ij/√(C_ii C_jj). JᵀJ is inverted through the SVD of J with columns scaled to unit
 //! norm; a singular value below [`FLAT_RATIO`] of the largest is a flat direction: the
 //! data do not determine that combination of parameters, and no interval is reported.
 
@@ -45,11 +49,23 @@ pub struct Uncertainty {
     pub flat: bool,
 }
 
-/// The uncertainty from the Jacobian `jacobian` = ∂r/∂x at the optimum with cost `cost`.
-pub fn uncertainty(jacobian: &DMatrix<f64>, cost: f64, free: &[Parameter]) -> Uncertainty {
+/// The uncertainty from the Jacobian `jacobian` = ∂r/∂x at the optimum, the residuals
+/// `residuals` there and the residuals' structural covariance `structure` (`None`: Σ₀ = I).
+/// A Σ₀ that is not positive definite is treated as I.
+pub fn uncertainty(
+    jacobian: &DMatrix<f64>,
+    residuals: &DVector<f64>,
+    structure: Option<&DMatrix<f64>>,
+    free: &[Parameter],
+) -> Uncertainty {
     let (n, p) = jacobian.shape();
     let dof = n.saturating_sub(p);
-    let variance = (dof > 0).then(|| cost / dof as f64);
+    let structure = structure.and_then(|s| s.clone().cholesky().map(|ch| (s, ch)));
+    let weighted_cost = match &structure {
+        Some((_, ch)) => residuals.dot(&ch.solve(residuals)),
+        None => residuals.norm_squared(),
+    };
+    let variance = (dof > 0).then(|| weighted_cost / dof as f64);
     let norms: Vec<f64> = (0..p).map(|i| jacobian.column(i).norm()).collect();
     let mut scaled = jacobian.clone();
     for (i, &d) in norms.iter().enumerate() {
@@ -57,7 +73,7 @@ pub fn uncertainty(jacobian: &DMatrix<f64>, cost: f64, free: &[Parameter]) -> Un
             scaled.column_mut(i).scale_mut(1.0 / d);
         }
     }
-    let svd = scaled.svd(false, true);
+    let svd = scaled.clone().svd(false, true);
     let sigma = &svd.singular_values;
     let v_t = svd.v_t.as_ref();
     let max = sigma.iter().copied().fold(0.0, f64::max);
@@ -98,6 +114,11 @@ pub fn uncertainty(jacobian: &DMatrix<f64>, cost: f64, free: &[Parameter]) -> Un
             let row = v_t.row(k).transpose();
             let w = 1.0 / (sigma[k] * sigma[k]);
             inv += &row * row.transpose() * w;
+        }
+        if let Some((sigma0, _)) = &structure {
+            // (JsᵀJs)⁻¹ Jsᵀ Σ₀ Js (JsᵀJs)⁻¹.
+            let middle = scaled.tr_mul(&(*sigma0 * &scaled));
+            inv = &inv * middle * &inv;
         }
         let mut cov = inv * s2;
         for i in 0..p {
@@ -188,7 +209,9 @@ mod tests {
         let xs = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
         let j = DMatrix::from_fn(6, 2, |r, c| if c == 0 { 1.0 } else { xs[r] });
         let cost = 0.8;
-        let u = uncertainty(&j, cost, &[Parameter::Kp, Parameter::Kd]);
+        let mut e = DVector::zeros(6);
+        e[0] = cost.sqrt();
+        let u = uncertainty(&j, &e, None, &[Parameter::Kp, Parameter::Kd]);
         let s2 = cost / 4.0;
         let n = 6.0;
         let sx: f64 = xs.iter().sum();
@@ -207,7 +230,12 @@ mod tests {
         let j = DMatrix::from_fn(5, 2, |r, c| {
             (r as f64 + 1.0) * if c == 0 { 1.0 } else { -2.0 }
         });
-        let u = uncertainty(&j, 1.0, &[Parameter::Kp, Parameter::DeadBand]);
+        let u = uncertainty(
+            &j,
+            &DVector::zeros(5),
+            None,
+            &[Parameter::Kp, Parameter::DeadBand],
+        );
         assert!(u.flat);
         assert!(u.standard_errors.iter().all(Option::is_none));
         // The flat direction in scaled coordinates is (1, 1)/√2.
