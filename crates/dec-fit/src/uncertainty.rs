@@ -208,7 +208,7 @@ mod tests {
     fn linear_regression_standard_errors() {
         let xs = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
         let j = DMatrix::from_fn(6, 2, |r, c| if c == 0 { 1.0 } else { xs[r] });
-        let cost = 0.8;
+        let cost: f64 = 0.8;
         let mut e = DVector::zeros(6);
         e[0] = cost.sqrt();
         let u = uncertainty(&j, &e, None, &[Parameter::Kp, Parameter::Kd]);
