@@ -130,6 +130,38 @@ fn design_reproduces_the_kd_minus_39_counterexample() {
     insta::assert_json_snapshot!("design_counterexample_kd_minus_39", rounded(&v));
 }
 
+/// ζ = 0: K_d^a = -K_d^p exactly, the pair ±3i on the imaginary axis. Lyapunov stable,
+/// and no warning may call the designed matrix unstable: the Lemma 1 warning says the
+/// reduced matrix is on the stability boundary.
+#[test]
+fn design_with_zero_damping_is_on_the_boundary() {
+    let v = json_ok(&["design", "--natural-frequency", "3", "--damping", "0"]);
+    assert_eq!(v["verdict"], "lyapunov_stable");
+    assert_eq!(v["gains"]["kd"], -39.32);
+    let warnings: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings.iter().all(|w| !w.contains("not stable")),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings.iter().any(|w| w.contains("stability boundary")),
+        "{warnings:?}"
+    );
+    // Sorted like the eigenvalues, by real part first: the pair (re 0) precedes -c_L.
+    let roots = v["exact_conditions"]["closed_form_eigenvalues"]
+        .as_array()
+        .unwrap();
+    assert_eq!(roots[0]["re"], 0.0);
+    assert!(roots[0]["im"].as_f64().unwrap() > 0.0);
+    assert_eq!(roots[2]["re"], -0.0125);
+    insta::assert_json_snapshot!("design_human_w3_z0", rounded(&v));
+}
+
 #[test]
 fn design_writes_a_parameter_file_that_dec_stability_accepts() {
     let dir = tempfile::tempdir().unwrap();

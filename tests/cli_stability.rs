@@ -65,6 +65,9 @@ fn leak_rate_zero_gives_semisimple_double_zero() {
     insta::assert_json_snapshot!("stability_leak_rate_zero", r);
 }
 
+/// m g h = 80·9.8125·1.75 = 1373.75, K_G = 1099, K_p^p = 157.25 and K_p^a = -432 are
+/// exact binary fractions, so K_p^a + K_p^p + m g h - K_G = 0 exactly while
+/// m g h - K_G = 274.75 ≠ 0: rank A = 3, a defective double zero.
 #[test]
 fn defective_double_zero() {
     let r = report(&[
@@ -77,6 +80,26 @@ fn defective_double_zero() {
     assert_eq!(r["zero_eigenvalue"]["semisimple"], false);
     assert_eq!(r["verdict"], "unstable");
     insta::assert_json_snapshot!("stability_defective_double_zero", r);
+}
+
+/// The human plant with K_p^a = -439.838, the decimal K_G - m g h - K_p^p: in f64 the
+/// products 0.8·m·g·h leave S = K_p^a + K_p^p + m g h - K_G = -6.1e-14, not 0, so 0 is
+/// simple and a real eigenvalue sits at about S/(J_B a2) ≈ -6e-17, far below what faer
+/// resolves. The exact verdict is Lyapunov stable, with a cross-check warning.
+#[test]
+fn nearly_defective_double_zero_is_decided_exactly() {
+    let r = report(&[
+        "stability",
+        "--params",
+        "tests/fixtures/nearly-defective-double-zero.json",
+    ]);
+    assert_eq!(r["zero_eigenvalue"]["algebraic_multiplicity"], 1);
+    assert_eq!(r["verdict"], "lyapunov_stable");
+    assert_eq!(r["decided_by"][2]["sign"], "negative");
+    let warnings = r["warnings"].as_array().unwrap();
+    assert!(warnings
+        .iter()
+        .any(|w| w.as_str().unwrap().contains("floating-point cross-check")));
 }
 
 #[test]
@@ -251,4 +274,243 @@ fn byte_order_mark_is_accepted() {
     let path = write_temp("bom.json", &text);
     let out = dec(&["stability", "--params", path.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
+
+/// The adversarial cases: parameters where floating-point clustering and rank
+/// thresholds decided wrongly. Each is a fixture with its expected exact verdict
+/// (worked out by hand from the signs of c_L, D = K_d^a + K_d^p and
+/// S = K_p^a + K_p^p + m g h - K_G, see docs/derivation.md) and a snapshot report.
+const ADVERSARIAL: &[(&str, &str)] = &[
+    // c_L = 1e-8 > 0: -c_L is a separate simple eigenvalue, not a second zero.
+    ("leak-rate-1e-8", "lyapunov_stable"),
+    // S = K_p^a + 282.528 + 157.31 < 0 and D < 0 whatever the size of K_p^a.
+    ("kp-minus-1e9", "lyapunov_stable"),
+    ("kp-minus-3e9", "lyapunov_stable"),
+    ("kp-minus-1e13", "lyapunov_stable"),
+    // D = 0 exactly and S < 0: the simple pair ±i√(-S/J_B) on the axis.
+    ("kd-minus-39.32-kp-minus-1e20", "lyapunov_stable"),
+    // D = 39.32 - 39.319999999 > 0 exactly: a2 > 0.
+    ("kd-minus-39.319999999", "unstable"),
+    // S > 0: m g h (1 - 0.8), K_p^p or K_p^a of 2^64 outweighs the rest.
+    ("mass-2pow64", "unstable"),
+    ("com-height-2pow64", "unstable"),
+    ("stiffness-2pow64", "unstable"),
+    ("kp-2pow64", "unstable"),
+    // K_G = 2^64 m g h: S < 0 by far, D < 0.
+    ("fraction-2pow64", "lyapunov_stable"),
+];
+
+fn fixture(name: &str) -> String {
+    format!("tests/fixtures/{name}.json")
+}
+
+#[test]
+fn adversarial_fixtures_get_the_exact_verdict() {
+    for (name, verdict) in ADVERSARIAL {
+        let path = fixture(name);
+        let r = report(&["stability", "--params", &path]);
+        assert_eq!(r["verdict"], *verdict, "{name}");
+        let zero = &r["zero_eigenvalue"];
+        assert!(
+            zero["geometric_multiplicity"].as_u64() <= zero["algebraic_multiplicity"].as_u64(),
+            "{name}"
+        );
+        // c_L > 0 and S != 0 in every case: 0 is simple.
+        assert_eq!(zero["algebraic_multiplicity"], 1, "{name}");
+        assert_eq!(zero["geometric_multiplicity"], 1, "{name}");
+        insta::assert_json_snapshot!(format!("stability_{name}"), r);
+    }
+}
+
+#[test]
+fn imaginary_pair_survives_a_huge_stiffness_gain() {
+    let r = report(&[
+        "stability",
+        "--params",
+        &fixture("kd-minus-39.32-kp-minus-1e20"),
+    ]);
+    let axis = r["imaginary_axis"].as_array().unwrap();
+    assert_eq!(axis.len(), 3, "zero and the pair ±iω");
+    // ω² = -S/J_B = (1e20 - 439.838)/71.55 (the 439.838 is below the rounding of 1e20).
+    let w = axis[1]["value"]["im"].as_f64().unwrap();
+    assert!((w - (1e20f64 / 71.55).sqrt()).abs() <= 1e-9 * w, "{w}");
+    assert_eq!(r["decided_by"][1]["sign"], "zero");
+}
+
+/// The 2^64 cases: faer's eigenvalues are far from the closed forms, and the report says so.
+#[test]
+fn inaccurate_float_eigenvalues_are_a_warning() {
+    for name in ["mass-2pow64", "kp-2pow64"] {
+        let r = report(&["stability", "--params", &fixture(name)]);
+        let warnings = r["warnings"].as_array().unwrap();
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.as_str().unwrap().contains("floating-point cross-check")),
+            "{name}: {warnings:?}"
+        );
+    }
+}
+
+#[test]
+fn lemma1_sufficiency_is_not_vacuous() {
+    // The literal preset violates (ineq3): Lemma 1 claims nothing, so neither "sufficient"
+    // nor "necessary" applies... necessary does not apply because Ã is not stable.
+    let r = report(&["stability", "--params", "params/paper-literal.json"]);
+    assert_eq!(r["lemma1"]["all_hold"], false);
+    assert_eq!(
+        r["exact_conditions"]["lemma1_sufficient_here"],
+        serde_json::Value::Null
+    );
+    assert_eq!(
+        r["exact_conditions"]["lemma1_necessary_here"],
+        serde_json::Value::Null
+    );
+    // The human preset: Lemma 1 holds and Ã is stable.
+    let r = report(&["stability"]);
+    assert_eq!(r["exact_conditions"]["lemma1_sufficient_here"], true);
+    assert_eq!(r["exact_conditions"]["lemma1_necessary_here"], true);
+}
+
+#[test]
+fn closed_form_eigenvalues_are_sorted_like_the_eigenvalues() {
+    for path in ["params/human.json", "params/paper-literal.json"] {
+        let r = report(&["stability", "--params", path]);
+        let roots = r["exact_conditions"]["closed_form_eigenvalues"]
+            .as_array()
+            .unwrap();
+        let key = |z: &serde_json::Value| (z["re"].as_f64().unwrap(), z["im"].as_f64().unwrap());
+        for w in roots.windows(2) {
+            let (a, b) = (key(&w[0]), key(&w[1]));
+            assert!(a.0 > b.0 || (a.0 == b.0 && a.1 >= b.1), "{path}: {roots:?}");
+        }
+    }
+}
+
+/// `region` at one grid point and `robust` with an empty box give the stability verdict
+/// at the same parameters, for every fixture.
+#[test]
+fn region_and_robust_agree_with_stability() {
+    let empty = write_temp("empty-box.json", "{}");
+    let mut names: Vec<&str> = ADVERSARIAL.iter().map(|(n, _)| *n).collect();
+    names.extend([
+        "defective-double-zero",
+        "imaginary-pair",
+        "leak-rate-zero",
+        "lemma1-counterexample",
+        "semisimple-double-zero",
+    ]);
+    for name in names {
+        let path = fixture(name);
+        let r = report(&["stability", "--params", &path]);
+        let verdict = r["verdict"].as_str().unwrap().to_string();
+        let params: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(support::root().join(&path)).unwrap())
+                .unwrap();
+        // Grid values print through ryu; the axis takes the same f64 back.
+        let (kp, kd) = (
+            params["controller"]["kp"].as_f64().unwrap(),
+            params["controller"]["kd"].as_f64().unwrap(),
+        );
+        let axis = |v: f64| format!("{v:e}:{v:e}:1");
+        let out = dec(&[
+            "region",
+            "--params",
+            &path,
+            "--kp",
+            &axis(kp),
+            "--kd",
+            &axis(kd),
+            "--format",
+            "csv",
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+        let text = stdout(&out);
+        let row = text.lines().nth(1).unwrap();
+        assert_eq!(
+            row.split(',').nth(2),
+            Some(verdict.as_str()),
+            "{name}: {row}"
+        );
+        let out = dec(&[
+            "robust",
+            "--params",
+            &path,
+            "--uncertainty",
+            empty.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+        let robust: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+        for c in ["leak_rate_positive", "damping", "stiffness"] {
+            assert_eq!(
+                robust["exact_conditions"][c]["verdict_at_vertex"], verdict,
+                "{name} {c}"
+            );
+        }
+        let reduced_stable = r["exact_conditions"]["reduced_matrix_stable"] == true;
+        match robust["verdict"].as_str().unwrap() {
+            "robustly_stable" => assert!(reduced_stable, "{name}"),
+            "not_robust" => assert_eq!(verdict, "unstable", "{name}"),
+            _ => assert!(!reduced_stable, "{name}"),
+        }
+    }
+}
+
+/// No warning contradicts the verdict or its reason: scanned over every fixture and
+/// preset. A stable verdict never meets a warning claiming an eigenvalue with positive
+/// real part, a defective eigenvalue or instability; an unstable one never meets a
+/// claim of stability.
+#[test]
+fn warnings_never_contradict_the_verdict() {
+    let mut paths: Vec<String> = std::fs::read_dir(support::root().join("tests/fixtures"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .map(|p| p.to_str().unwrap().to_string())
+        .collect();
+    paths.extend([
+        "params/human.json".into(),
+        "params/paper-literal.json".into(),
+    ]);
+    for path in &paths {
+        let r = report(&["stability", "--params", path]);
+        assert_consistent(&r, path);
+    }
+    let out = dec(&["design", "--natural-frequency", "3", "--damping", "0"]);
+    let d: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_consistent(&d, "design w=3 z=0");
+}
+
+/// The contradiction rules of [`warnings_never_contradict_the_verdict`].
+pub fn assert_consistent(r: &serde_json::Value, what: &str) {
+    let verdict = r["verdict"].as_str().unwrap();
+    let reason = r["verdict_reason"].as_str().unwrap();
+    let warnings: Vec<&str> = r["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    let claims_unstable = |t: &str| {
+        t.contains("positive real part") && !t.contains("no eigenvalue has positive real part")
+            || t.contains("defective")
+            || t.contains("not stable")
+            || t.contains(" unstable")
+    };
+    let claims_stable = |t: &str| {
+        t.contains("no eigenvalue has positive real part")
+            || t.contains("Lyapunov stable")
+            || t.contains("is stable")
+    };
+    if verdict == "unstable" {
+        assert!(claims_unstable(reason), "{what}: reason {reason}");
+        for w in &warnings {
+            assert!(!claims_stable(w), "{what}: {w} beside {verdict}");
+        }
+    } else {
+        assert!(!claims_unstable(reason), "{what}: reason {reason}");
+        for w in &warnings {
+            assert!(!claims_unstable(w), "{what}: {w} beside {verdict}");
+        }
+    }
 }

@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use dec_stability::{scan_region, GridAxis, RegionError, RegionMap};
+use dec_stability::{scan_region, GridAxis, RegionError, RegionScan};
 use rayon::prelude::*;
 
 use crate::error::CliError;
@@ -76,39 +76,40 @@ fn region_error(e: &RegionError) -> CliError {
         RegionError::TooLarge { .. } | RegionError::Overflow { .. } => {
             CliError::Input(format!("--kp, --kd: {e}"))
         }
-        RegionError::Boundary { .. } => CliError::Failure(e.to_string()),
     }
 }
 
-/// Writes the CSV, formatting blocks of rows in parallel (a 10⁶-point grid is ~60 MB).
-fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
-    // ryu: shortest round-trip digits, several times faster than `{}` on f64.
-    let kp_text: Vec<String> = map
-        .kp
-        .values()
-        .into_iter()
-        .map(|v| ryu::Buffer::new().format(v).to_string())
-        .collect();
-    let width = map.kp.count;
+/// Points per streamed CSV block: about 2 MB of points and 4 MB of text in flight,
+/// whatever the grid's shape.
+const CSV_BLOCK_POINTS: usize = 1 << 16;
+
+/// Streams the CSV from a [`RegionScan`] in blocks of [`CSV_BLOCK_POINTS`] points, each
+/// evaluated and formatted in parallel: memory does not grow with the grid or depend on
+/// which axis is long.
+fn write_csv<W: Write>(scan: &RegionScan, out: &mut W) -> std::io::Result<()> {
     out.write_all(b"kp,kd,verdict,spectral_abscissa,lemma1_claims_stable\n")?;
-    let rows: Vec<usize> = (0..map.kd.count).collect();
-    for block in rows.chunks(64) {
-        let text: Vec<String> = block
-            .par_iter()
-            .map(|&r| {
+    let total = scan.len();
+    let mut points = Vec::with_capacity(CSV_BLOCK_POINTS.min(total));
+    let mut start = 0;
+    while start < total {
+        let len = CSV_BLOCK_POINTS.min(total - start);
+        points.resize(len, scan.point(start));
+        scan.fill(start, &mut points);
+        let text: Vec<String> = points
+            .par_chunks(4096)
+            .map(|chunk| {
+                // ryu: shortest round-trip digits, several times faster than `{}` on f64.
                 let mut buffer = ryu::Buffer::new();
-                let kd_text = buffer.format(map.kd.value(r)).to_string();
-                let mut line = String::with_capacity(width * 64);
-                for (c, kp) in kp_text.iter().enumerate() {
-                    let i = r * width + c;
-                    line.push_str(kp);
+                let mut line = String::with_capacity(chunk.len() * 64);
+                for p in chunk {
+                    line.push_str(buffer.format(p.kp));
                     line.push(',');
-                    line.push_str(&kd_text);
+                    line.push_str(buffer.format(p.kd));
                     line.push(',');
-                    line.push_str(map.verdicts()[i].as_str());
+                    line.push_str(p.verdict.as_str());
                     line.push(',');
-                    line.push_str(buffer.format(map.spectral_abscissa()[i]));
-                    line.push_str(if map.lemma1_claims_stable()[i] {
+                    line.push_str(buffer.format(p.spectral_abscissa));
+                    line.push_str(if p.lemma1_claims_stable {
                         ",true\n"
                     } else {
                         ",false\n"
@@ -117,9 +118,10 @@ fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
                 line
             })
             .collect();
-        for line in text {
-            out.write_all(line.as_bytes())?;
+        for chunk in text {
+            out.write_all(chunk.as_bytes())?;
         }
+        start += len;
     }
     Ok(())
 }
@@ -132,15 +134,22 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let kp = parse_axis("kp", &args.kp)?;
     let kd = parse_axis("kd", &args.kd)?;
     let model = load_model(args.params.as_deref())?;
-    let map = scan_region(&model, kp, kd).map_err(|e| region_error(&e))?;
-    if let Some(path) = &args.plot {
-        crate::plot::write_svg(path, &crate::plot_region::render(&map)?)?;
+    // Every check (grid size, overflow at the corners) happens before any output.
+    let scan = RegionScan::new(&model, kp, kd).map_err(|e| region_error(&e))?;
+    // The JSON document and the plot need the whole map; the CSV streams from the scan.
+    let map = if args.format == Format::Json || args.plot.is_some() {
+        Some(scan_region(&model, kp, kd).map_err(|e| region_error(&e))?)
+    } else {
+        None
+    };
+    if let (Some(path), Some(map)) = (&args.plot, &map) {
+        crate::plot::write_svg(path, &crate::plot_region::render(map)?)?;
     }
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
-    let written = match args.format {
-        Format::Json => map.write_json(&mut out).and_then(|()| out.write_all(b"\n")),
-        Format::Csv => write_csv(&map, &mut out),
+    let written = match (args.format, &map) {
+        (Format::Json, Some(map)) => map.write_json(&mut out).and_then(|()| out.write_all(b"\n")),
+        _ => write_csv(&scan, &mut out),
     }
     .and_then(|()| out.flush());
     match written {

@@ -29,11 +29,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let uncertainty = Uncertainty::from_json_str(&text)
         .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
     let report = check_robustness(&model, &uncertainty).map_err(|e| match e {
-        RobustError::Parse { .. }
-        | RobustError::Interval { .. }
-        | RobustError::Overflow { .. }
-        | RobustError::InvalidVertex(_) => CliError::Input(format!("{}: {e}", path.display())),
-        RobustError::Vertex { .. } => CliError::Failure(e.to_string()),
+        RobustError::Parse { .. } | RobustError::Interval { .. } | RobustError::Overflow { .. } => {
+            CliError::Input(format!("{}: {e}", path.display()))
+        }
     })?;
     let mut out = serde_json::to_string_pretty(&report)
         .map_err(|e| CliError::Failure(format!("cannot serialise the report: {e}")))?;

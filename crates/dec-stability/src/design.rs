@@ -30,6 +30,7 @@ use crate::error::StabilityError;
 use crate::exact::ExactConditions;
 use crate::lemma1::Lemma1;
 use crate::polynomial::quadratic_roots;
+use crate::predicates::ExactSign;
 use crate::report::{analyse, Eigenvalue, Verdict};
 
 /// Where the designer wants the dominant pair of eigenvalues.
@@ -315,6 +316,8 @@ pub struct Design {
     pub verdict: Verdict,
     /// Why.
     pub verdict_reason: String,
+    /// The exact quantities the verdict was decided by (as in the stability report).
+    pub decided_by: Vec<ExactSign>,
     /// The stability analysis's warnings for the designed model.
     pub warnings: Vec<String>,
     /// The designed model (the input parameters with the new gains).
@@ -322,7 +325,8 @@ pub struct Design {
     pub model: Model,
 }
 
-/// Places the dominant pair and checks the result with [`analyse`] (faer eigenvalues).
+/// Places the dominant pair and analyses the result with [`analyse`]: the verdict from
+/// the exact predicates, the placement checked against faer's eigenvalues.
 ///
 /// ```
 /// use dec_model::Model;
@@ -374,6 +378,7 @@ pub fn place_poles(
         exact_conditions: report.exact_conditions,
         verdict: report.verdict,
         verdict_reason: report.verdict_reason,
+        decided_by: report.decided_by,
         warnings: report.warnings,
         model: designed,
     })

@@ -1,5 +1,5 @@
-//! Eigenvalues and singular values with `faer`, and the clustering of
-//! eigenvalues into groups of (numerically) equal values.
+//! Eigenvalues and singular values with `faer` (they report and cross-check; the
+//! verdicts are decided by [`crate::ExactPlant`]).
 
 use faer::{Mat, MatRef};
 use nalgebra::Matrix4;
@@ -67,51 +67,4 @@ pub(crate) fn shifted_singular_values(
     });
     m.singular_values()
         .map_err(|_| StabilityError::SingularValuesFailed)
-}
-
-/// A group of eigenvalues that agree to within the clustering tolerance.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Cluster {
-    /// Mean of the members (a defective eigenvalue splits symmetrically under
-    /// rounding, so the mean is far more accurate than any member).
-    pub center: Complex64,
-    /// Indices into the sorted eigenvalue list.
-    pub members: Vec<usize>,
-}
-
-/// Single-linkage clustering: two eigenvalues closer than `tolerance` share a cluster.
-pub(crate) fn clusters(values: &[Complex64], tolerance: f64) -> Vec<Cluster> {
-    let n = values.len();
-    let mut label: Vec<usize> = (0..n).collect();
-    // n = 4: repeated relaxation is simplest and exact.
-    loop {
-        let mut changed = false;
-        for i in 0..n {
-            for j in 0..n {
-                if (values[i] - values[j]).norm() <= tolerance && label[j] > label[i] {
-                    label[j] = label[i];
-                    changed = true;
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    let mut out: Vec<Cluster> = Vec::new();
-    for i in 0..n {
-        if let Some(c) = out.iter_mut().find(|c| label[c.members[0]] == label[i]) {
-            c.members.push(i);
-        } else {
-            out.push(Cluster {
-                center: Complex64::new(0.0, 0.0),
-                members: vec![i],
-            });
-        }
-    }
-    for c in &mut out {
-        let sum: Complex64 = c.members.iter().map(|&i| values[i]).sum();
-        c.center = sum / c.members.len() as f64;
-    }
-    out
 }

@@ -1,7 +1,10 @@
 //! The paper's Lemma 1: three inequalities on K_p^a and K_d^a, paper eqs. (ineq1)–(ineq3).
 
 use dec_model::Model;
+use num_rational::BigRational;
 use serde::Serialize;
+
+use crate::predicates::{holds, margin_value, ExactPlant};
 
 /// One strict inequality `lhs < rhs`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -10,9 +13,10 @@ pub struct Inequality {
     pub lhs: f64,
     /// Right side (the plant).
     pub rhs: f64,
-    /// rhs - lhs: how far the gains are inside (positive) or outside (negative), in the units of the gains.
+    /// rhs - lhs: how far the gains are inside (positive) or outside (negative), in the
+    /// units of the gains; the exact margin rounded to the nearest f64.
     pub margin: f64,
-    /// Whether lhs < rhs.
+    /// Whether lhs < rhs, decided exactly (the sign of the exact margin).
     pub holds: bool,
 }
 
@@ -24,6 +28,17 @@ impl Inequality {
             rhs,
             margin: rhs - lhs,
             holds: lhs < rhs,
+        }
+    }
+
+    /// An inequality whose sides are reported as computed in f64 and whose margin and
+    /// truth come from the exact margin (see [`crate::ExactPlant`]).
+    pub(crate) fn exact(lhs: f64, rhs: f64, margin: &BigRational) -> Self {
+        Self {
+            lhs,
+            rhs,
+            margin: margin_value(margin),
+            holds: holds(margin),
         }
     }
 }
@@ -43,8 +58,13 @@ pub struct Lemma1 {
 }
 
 impl Lemma1 {
-    /// Evaluates the three inequalities for a model.
+    /// Evaluates the three inequalities for a model, each decided exactly.
     pub fn of(model: &Model) -> Self {
+        Self::with_plant(model, &ExactPlant::of(model))
+    }
+
+    /// The inequalities for a model whose exact plant is already prepared.
+    pub(crate) fn with_plant(model: &Model, plant: &ExactPlant) -> Self {
         let p = model.params();
         let k_g = model.gravity_compensation_gain();
         let mgh = p.gravity_torque_gain();
@@ -52,9 +72,12 @@ impl Lemma1 {
         let (kpp, kdp) = (p.passive.stiffness, p.passive.damping);
         let c_l = p.sensory.leak_rate;
         let j = p.body.inertia;
-        let ineq1 = Inequality::less_than(kda, c_l * j - kdp);
-        let ineq2 = Inequality::less_than(kpa + kda * c_l, k_g - mgh - kpp - c_l * kdp);
-        let ineq3 = Inequality::less_than(kpa, k_g - mgh - kpp);
+        let margins = plant
+            .margins(kpa, kda)
+            .expect("a validated Model has finite gains");
+        let ineq1 = Inequality::exact(kda, c_l * j - kdp, &margins[3]);
+        let ineq2 = Inequality::exact(kpa + kda * c_l, k_g - mgh - kpp - c_l * kdp, &margins[4]);
+        let ineq3 = Inequality::exact(kpa, k_g - mgh - kpp, &margins[5]);
         Self {
             ineq1,
             ineq2,

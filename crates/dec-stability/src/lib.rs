@@ -10,6 +10,9 @@
 //! eigenvalues are stable exactly when a2 < 0 and a1 + a3 < 0. Lemma 1 asks for
 //! less (a2 < c_L) and is therefore not sufficient.
 //!
+//! Every verdict is a sign test decided in exact rational arithmetic on the f64
+//! parameters ([`ExactPlant`]); faer's eigenvalues only report and cross-check.
+//!
 //! ```
 //! use dec_model::{Model, Params};
 //! use dec_stability::{analyse, Verdict};
@@ -20,7 +23,7 @@
 //! let report = analyse(&Model::new(params)?)?;
 //! assert!(report.lemma1.all_hold);
 //! assert_eq!(report.verdict, Verdict::Unstable);
-//! assert!(!report.exact_conditions.lemma1_sufficient_here);
+//! assert_eq!(report.exact_conditions.lemma1_sufficient_here, Some(false));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -31,6 +34,7 @@ mod error;
 mod exact;
 mod lemma1;
 mod polynomial;
+mod predicates;
 mod region;
 mod report;
 mod robust;
@@ -41,7 +45,7 @@ pub use design::{
 };
 pub use region::{
     boundaries, scan_region, Boundaries, CounterexampleBand, GridAxis, RegionError, RegionMap,
-    RegionPoint, RegionSummary, MAX_GRID_POINTS,
+    RegionPoint, RegionScan, RegionSummary, MAX_GRID_POINTS,
 };
 pub use robust::{
     check_robustness, BodyUncertainty, BoxPoint, GravityCompensationUncertainty, Interval,
@@ -56,6 +60,7 @@ pub use lemma1::{Inequality, Lemma1};
 pub use polynomial::{
     quadratic_roots, routh_hurwitz, CharacteristicPolynomial, Factorisation, RouthHurwitz,
 };
+pub use predicates::{ExactDecision, ExactPlant, ExactSign, PlantValues, Sign};
 pub use report::{
     analyse, analyse_with, Eigenvalue, Polynomials, ResolvedParameters, StabilityReport, Verdict,
 };

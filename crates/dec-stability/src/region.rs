@@ -10,9 +10,15 @@
 //! a1 + a3 = (K_p^p + m g h - K_G + K_p^a)/J_B = -m_s/J_B (see [`crate::design`]).
 //! Every grid point therefore costs one quadratic: its roots and -c_L are the
 //! three non-zero eigenvalues, the spectral abscissa is their largest real part,
-//! and the verdict follows from the signs of m_d and m_s. Points exactly on a
-//! boundary (a margin exactly 0), where the verdict depends on multiplicities,
-//! are handed to the full numerical [`analyse`].
+//! and the verdict follows from the exact signs of m_d and m_s, decided by
+//! [`crate::ExactPlant::decide`] (a few float comparisons against exactly rounded
+//! thresholds per point, exact arithmetic only where (ineq2)'s float sign is
+//! uncertain). Points exactly on a boundary (a margin exactly 0), where the verdict
+//! depends on multiplicities, are decided by the same predicates' exact rank
+//! conditions, so every point's verdict is the stability report's.
+//!
+//! [`RegionScan`] evaluates any run of points in row-major order without storing the
+//! grid, for output that streams (a CSV of 25 000 000 points in constant memory).
 
 use dec_model::Model;
 use rayon::prelude::*;
@@ -21,8 +27,8 @@ use serde::{Serialize, Serializer};
 use thiserror::Error;
 
 use crate::polynomial::quadratic_roots;
-use crate::report::{analyse, Verdict};
-use crate::StabilityError;
+use crate::predicates::{ExactPlant, Sign};
+use crate::report::Verdict;
 
 /// The most grid points one scan accepts (about 0.4 GB of results).
 pub const MAX_GRID_POINTS: usize = 25_000_000;
@@ -48,7 +54,7 @@ pub struct GridAxis {
     pub count: usize,
 }
 
-/// Why a grid was rejected, or a boundary point could not be analysed.
+/// Why a grid was rejected.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RegionError {
     /// A bound is NaN or infinite.
@@ -88,16 +94,6 @@ pub enum RegionError {
         kp: f64,
         /// K_d^a.
         kd: f64,
-    },
-    /// The numerical analysis of a boundary point failed.
-    #[error("analysing the boundary point K_p^a = {kp}, K_d^a = {kd}: {source}")]
-    Boundary {
-        /// K_p^a.
-        kp: f64,
-        /// K_d^a.
-        kd: f64,
-        /// The analysis error.
-        source: StabilityError,
     },
 }
 
@@ -221,7 +217,8 @@ pub struct RegionSummary {
     pub lemma1_claims_stable_points: usize,
     /// Points where Lemma 1 claims stability and the verdict is `unstable`.
     pub lemma1_counterexample_points: usize,
-    /// Points decided by the full numerical analysis (exactly on a boundary).
+    /// Points exactly on a boundary (K_d^a + K_d^p = 0 or K_p^a + K_p^p + m g h - K_G = 0),
+    /// where the exact rank conditions decided the multiplicities.
     pub boundary_points: usize,
 }
 
@@ -258,11 +255,12 @@ pub struct RegionMap {
     lemma1_claims_stable: Vec<bool>,
 }
 
-/// The constants one point needs, in the same floating-point expressions as
-/// [`crate::Lemma1::of`] and [`crate::ExactConditions::of`], so that a grid point's
-/// inequalities agree bit for bit with the stability report's.
-#[derive(Debug, Clone, Copy)]
+/// The constants one point needs: the exact plant, which decides, and the f64
+/// expressions of [`crate::Lemma1::of`] and [`crate::ExactConditions::of`] for the
+/// reported boundary lines and the spectral abscissa.
+#[derive(Debug, Clone)]
 struct Plant {
+    exact: ExactPlant,
     inertia: f64,
     leak_rate: f64,
     damping_rhs: f64,
@@ -280,6 +278,7 @@ impl Plant {
         let c_l = p.sensory.leak_rate;
         let j = p.body.inertia;
         Self {
+            exact: ExactPlant::of(model),
             inertia: j,
             leak_rate: c_l,
             damping_rhs: -kdp,
@@ -289,31 +288,28 @@ impl Plant {
         }
     }
 
-    /// The closed-form verdict (None on a boundary), spectral abscissa and Lemma 1 claim.
-    fn point(&self, kp: f64, kd: f64) -> (Option<Verdict>, f64, bool) {
+    /// The spectral abscissa of the three non-zero eigenvalues (f64 closed form).
+    fn abscissa(&self, kp: f64, kd: f64) -> f64 {
         let damping_margin = self.damping_rhs - kd;
         let stiffness_margin = self.stiffness_rhs - kp;
         let (r1, r2) = quadratic_roots(
             damping_margin / self.inertia,
             stiffness_margin / self.inertia,
         );
-        let abscissa = r1.re.max(r2.re).max(-self.leak_rate);
-        let verdict = if damping_margin < 0.0 || stiffness_margin < 0.0 {
-            Some(Verdict::Unstable)
-        } else if damping_margin > 0.0 && stiffness_margin > 0.0 {
-            // c_L > 0: three eigenvalues in the open left half-plane and a simple 0.
-            // c_L = 0 (validation excludes c_L < 0): 0 is double, and semisimple,
-            // because with b = 0 the rows of A are e2, (a1, a2, a3, a4), e2, 0, and
-            // a1 + a3 = -m_s/J_B ≠ 0 makes the rank 2. Deciding this here keeps a
-            // c_L = 0 scan from sending every point to the full analysis.
-            Some(Verdict::LyapunovStable)
-        } else {
-            None
-        };
-        let lemma1 = kd < self.ineq1_rhs
-            && kp + kd * self.leak_rate < self.ineq2_rhs
-            && kp < self.stiffness_rhs;
-        (verdict, abscissa, lemma1)
+        r1.re.max(r2.re).max(-self.leak_rate)
+    }
+
+    /// The exact verdict, the spectral abscissa, the exact Lemma 1 claim and whether the
+    /// point lies exactly on a boundary.
+    fn point(&self, kp: f64, kd: f64) -> (Verdict, f64, bool, bool) {
+        let d = self.exact.decide(kp, kd);
+        let on_boundary = d.damping_sum == Sign::Zero || d.stiffness_sum == Sign::Zero;
+        (
+            d.verdict,
+            self.abscissa(kp, kd),
+            d.lemma1_holds(),
+            on_boundary,
+        )
     }
 }
 
@@ -339,7 +335,9 @@ pub fn boundaries(model: &Model) -> (Boundaries, Option<CounterexampleBand>) {
         lemma1_kp_intercept: plant.ineq2_rhs,
         lemma1_kp_slope: -c_l,
     };
-    let band = (plant.ineq1_rhs > plant.damping_rhs).then_some(CounterexampleBand {
+    // The band -K_d^p < K_d^a < c_L J_B - K_d^p is non-empty exactly when c_L > 0.
+    let c_l_positive = plant.exact.decide(0.0, 0.0).leak_rate == Sign::Positive;
+    let band = c_l_positive.then_some(CounterexampleBand {
         kd_min: plant.damping_rhs,
         kd_max: plant.ineq1_rhs,
         kp_max_at_kd_min: plant.ineq2_rhs - c_l * plant.damping_rhs,
@@ -351,7 +349,8 @@ pub fn boundaries(model: &Model) -> (Boundaries, Option<CounterexampleBand>) {
 /// Scans the grid kp × kd for `model` (its own gains are ignored).
 ///
 /// Rows are parallel over K_d^a with rayon; each point is one closed-form
-/// quadratic, except points exactly on a boundary, which go to [`analyse`].
+/// set of exact sign tests (see [`crate::ExactPlant::decide`]) and one closed-form
+/// quadratic for the abscissa.
 ///
 /// ```
 /// use dec_model::Model;
@@ -368,11 +367,9 @@ pub fn boundaries(model: &Model) -> (Boundaries, Option<CounterexampleBand>) {
 /// # Ok::<(), dec_stability::RegionError>(())
 /// ```
 pub fn scan_region(model: &Model, kp: GridAxis, kd: GridAxis) -> Result<RegionMap, RegionError> {
-    let total = kp.count.saturating_mul(kd.count);
-    if total > MAX_GRID_POINTS {
-        return Err(RegionError::TooLarge { points: total });
-    }
-    let plant = Plant::of(model);
+    let scan = RegionScan::new(model, kp, kd)?;
+    let plant = &scan.plant;
+    let total = scan.len();
     let kp_values = kp.values();
     let mut verdicts = vec![Verdict::Unstable; total];
     let mut spectral_abscissa = vec![0.0; total];
@@ -387,20 +384,15 @@ pub fn scan_region(model: &Model, kp: GridAxis, kd: GridAxis) -> Result<RegionMa
             let kd_value = kd.value(row);
             let mut on_boundary = 0;
             for (i, &kp_value) in kp_values.iter().enumerate() {
-                let (verdict, abscissa, lemma1) = plant.point(kp_value, kd_value);
+                let (verdict, abscissa, lemma1, boundary) = plant.point(kp_value, kd_value);
                 if !abscissa.is_finite() {
                     return Err(RegionError::Overflow {
                         kp: kp_value,
                         kd: kd_value,
                     });
                 }
-                verdict_row[i] = match verdict {
-                    Some(v) => v,
-                    None => {
-                        on_boundary += 1;
-                        boundary_verdict(model, kp_value, kd_value)?
-                    }
-                };
+                on_boundary += usize::from(boundary);
+                verdict_row[i] = verdict;
                 abscissa_row[i] = abscissa;
                 lemma_row[i] = lemma1;
             }
@@ -434,20 +426,100 @@ pub fn scan_region(model: &Model, kp: GridAxis, kd: GridAxis) -> Result<RegionMa
     })
 }
 
-fn boundary_verdict(model: &Model, kp: f64, kd: f64) -> Result<Verdict, RegionError> {
-    let mut params = model.params().clone();
-    params.controller.kp = kp;
-    params.controller.kd = kd;
-    // The gains are finite grid values and the rest was valid: Model::new cannot fail
-    // on validation, but map it rather than unwrap.
-    let at_point = Model::new(params).map_err(|_| RegionError::Boundary {
-        kp,
-        kd,
-        source: StabilityError::NonFiniteMatrix { row: 1, col: 0 },
-    })?;
-    analyse(&at_point)
-        .map(|r| r.verdict)
-        .map_err(|source| RegionError::Boundary { kp, kd, source })
+/// A prepared region scan that evaluates points on demand, in row-major order (K_d^a
+/// rows, K_p^a inner), without storing the grid: the streaming form of [`scan_region`]
+/// (same verdicts, abscissas and Lemma 1 claims, point for point).
+///
+/// ```
+/// use dec_model::Model;
+/// use dec_stability::{scan_region, GridAxis, RegionScan};
+///
+/// let (kp, kd) = (GridAxis::new("kp", -3000.0, 0.0, 7)?, GridAxis::new("kd", -100.0, 0.0, 5)?);
+/// let scan = RegionScan::new(&Model::human(), kp, kd)?;
+/// let map = scan_region(&Model::human(), kp, kd)?;
+/// let mut block = vec![scan.point(0); 10];
+/// scan.fill(20, &mut block); // points 20..30
+/// assert!(block.iter().zip(map.points().skip(20)).all(|(a, b)| *a == b));
+/// # Ok::<(), dec_stability::RegionError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct RegionScan {
+    plant: Plant,
+    kp: GridAxis,
+    kd: GridAxis,
+}
+
+impl RegionScan {
+    /// Checks the grid size and that no point overflows: the margins are monotone in
+    /// each gain, so their largest magnitudes (and the only possible overflow of the
+    /// closed-form abscissa) are at the four corners, which are checked here, before
+    /// any output.
+    pub fn new(model: &Model, kp: GridAxis, kd: GridAxis) -> Result<Self, RegionError> {
+        let total = kp.count.saturating_mul(kd.count);
+        if total > MAX_GRID_POINTS {
+            return Err(RegionError::TooLarge { points: total });
+        }
+        let plant = Plant::of(model);
+        for kd_value in [kd.min, kd.max] {
+            for kp_value in [kp.min, kp.max] {
+                if !plant.abscissa(kp_value, kd_value).is_finite() {
+                    return Err(RegionError::Overflow {
+                        kp: kp_value,
+                        kd: kd_value,
+                    });
+                }
+            }
+        }
+        Ok(Self { plant, kp, kd })
+    }
+
+    /// The number of points, kp.count × kd.count.
+    pub fn len(&self) -> usize {
+        self.kp.count * self.kd.count
+    }
+
+    /// Whether the grid is empty (never: an axis has at least one point).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The K_p^a axis.
+    pub fn kp(&self) -> GridAxis {
+        self.kp
+    }
+
+    /// The K_d^a axis.
+    pub fn kd(&self) -> GridAxis {
+        self.kd
+    }
+
+    /// The point with row-major index `index` (K_d^a row index·kp.count + K_p^a index).
+    ///
+    /// Panics if `index >= len()`.
+    pub fn point(&self, index: usize) -> RegionPoint {
+        assert!(index < self.len(), "point index out of range");
+        let (row, col) = (index / self.kp.count, index % self.kp.count);
+        let (kp, kd) = (self.kp.value(col), self.kd.value(row));
+        let (verdict, spectral_abscissa, lemma1_claims_stable, _) = self.plant.point(kp, kd);
+        RegionPoint {
+            kp,
+            kd,
+            verdict,
+            spectral_abscissa,
+            lemma1_claims_stable,
+        }
+    }
+
+    /// Fills `out` with the points `start..start + out.len()`, in parallel (rayon).
+    ///
+    /// Panics if the range goes past `len()`.
+    pub fn fill(&self, start: usize, out: &mut [RegionPoint]) {
+        assert!(start + out.len() <= self.len(), "point range out of range");
+        out.par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(k, p)| *p = self.point(start + k));
+    }
 }
 
 impl RegionMap {
@@ -668,6 +740,7 @@ fn lemma1_at(model: &Model, kp: f64, kd: f64) -> crate::Lemma1 {
 mod tests {
     use super::*;
     use crate::eigen::eigenvalues;
+    use crate::report::analyse;
     use dec_model::Params;
     use proptest::prelude::*;
 
@@ -742,15 +815,8 @@ mod tests {
             let tol = if disc > 1e-6 * scale * scale { 1e-9 * scale } else { 1e-6 * scale };
             prop_assert!((point.spectral_abscissa - faer).abs() <= tol,
                 "closed {} faer {faer}", point.spectral_abscissa);
-            // The full analysis decides with tolerances (Tolerances::default():
-            // eigenvalues within 1e-6·‖A‖ of 0 join the zero cluster, real parts
-            // within 1e-10·‖A‖ count as on the axis). Compare verdicts only where
-            // those tolerances cannot decide differently from the exact signs.
-            let clear = report.exact_conditions.closed_form_eigenvalues.iter()
-                .all(|z| z.norm() > 1e-5 * scale && z.re.abs() > 1e-9 * scale);
-            if clear {
-                prop_assert_eq!(point.verdict, report.verdict);
-            }
+            // Both decide through the exact predicates: the verdicts agree everywhere.
+            prop_assert_eq!(point.verdict, report.verdict);
             // Lemma 1 exactly as the full analysis decides it.
             prop_assert_eq!(point.lemma1_claims_stable, report.lemma1.all_hold);
             prop_assert_eq!(point.lemma1_claims_stable, lemma1_at(&model, kp, kd).all_hold);

@@ -9,7 +9,10 @@ use crate::error::StabilityError;
 use crate::exact::ExactConditions;
 use crate::lemma1::Lemma1;
 use crate::polynomial::{routh_hurwitz, CharacteristicPolynomial, Factorisation, RouthHurwitz};
-use crate::spectrum::{analyse_axis, tolerance_scale, AxisEigenvalue, Tolerances, ZeroEigenvalue};
+use crate::predicates::{ExactDecision, ExactPlant, ExactSign, Sign};
+use crate::spectrum::{
+    axis_from_decision, numerical_rank, tolerance_scale, AxisEigenvalue, Tolerances, ZeroEigenvalue,
+};
 
 /// The stability class of ẋ = A x (paper Definitions 1 and 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -100,9 +103,9 @@ pub struct StabilityReport {
     pub characteristic_polynomial: Polynomials,
     /// Routh–Hurwitz on det(λI - Ã).
     pub routh_hurwitz: RouthHurwitz,
-    /// The zero eigenvalue's multiplicities.
+    /// The zero eigenvalue's multiplicities, decided exactly.
     pub zero_eigenvalue: ZeroEigenvalue,
-    /// Every eigenvalue cluster on the imaginary axis (zero first) and its multiplicities.
+    /// Every eigenvalue on the imaginary axis (zero first) and its multiplicities, decided exactly.
     pub imaginary_axis: Vec<AxisEigenvalue>,
     /// The paper's Lemma 1.
     pub lemma1: Lemma1,
@@ -115,7 +118,11 @@ pub struct StabilityReport {
     pub verdict: Verdict,
     /// Why, in one sentence.
     pub verdict_reason: String,
-    /// The tolerances used to decide multiplicities.
+    /// The exact quantities the verdict was decided by, each with its exact sign
+    /// (see [`crate::ExactPlant`]): c_L, K_d^a + K_d^p, K_p^a + K_p^p + m g h - K_G, and
+    /// the rank conditions' quantities when a multiple zero needed them.
+    pub decided_by: Vec<ExactSign>,
+    /// The tolerances of the floating-point cross-check (they decide nothing).
     pub tolerances: Tolerances,
     /// Departures from the paper's assumptions and other things to know.
     pub warnings: Vec<String>,
@@ -136,27 +143,37 @@ pub fn analyse(model: &Model) -> Result<StabilityReport, StabilityError> {
     analyse_with(model, &Tolerances::default())
 }
 
-/// Analyses a model with chosen tolerances.
+/// Analyses a model; `tol` sets how the floating-point cross-check reads faer's output.
+///
+/// The verdict, the multiplicities and every `holds` come from the exact predicates of
+/// [`ExactPlant`]; faer's eigenvalues and singular values are reported and compared with
+/// them, and a disagreement is a warning.
 pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, StabilityError> {
     let a = model.a_matrix();
     let values = eigenvalues(&a)?;
     let coefficients = model.coefficients();
-    let mut spectrum: Vec<Complex64> = Factorisation::of(&coefficients).roots().to_vec();
-    spectrum.push(Complex64::new(0.0, 0.0));
-    let axis = analyse_axis(&a, &spectrum, tol)?;
+    let p = model.params();
+    let (kp, kd) = (p.controller.kp, p.controller.kd);
+    let plant = ExactPlant::of(model);
+    let decision = plant.decide(kp, kd);
+    let lemma1 = Lemma1::with_plant(model, &plant);
+    let exact = ExactConditions::with_plant(model, &plant, &lemma1);
+    let pair_frequency = plant
+        .quadratic_coefficients(kp, kd)
+        .map_or(f64::NAN, |(_, a1_plus_a3)| (-a1_plus_a3).sqrt());
+    let axis = axis_from_decision(&a, &decision, pair_frequency)?;
     let poly = CharacteristicPolynomial::of(&coefficients);
     let factorisation = Factorisation::of(&coefficients);
-    let lemma1 = Lemma1::of(model);
-    let exact = ExactConditions::of(model, &lemma1);
     let routh = routh_hurwitz(&poly.coefficients());
+    let mut spectrum = exact.closed_form_eigenvalues.clone();
+    spectrum.push(Complex64::new(0.0, 0.0));
 
-    let (verdict, verdict_reason) = decide(&axis.right_half_plane, &axis.on_axis);
-
+    let (verdict, verdict_reason) =
+        reason(&decision, &axis.on_axis, &exact.closed_form_eigenvalues);
     let closed_form_discrepancy = matched_distance(&values, &spectrum);
 
-    let p = model.params();
     let mut warnings = Vec::new();
-    if p.sensory.leak_rate == 0.0 {
+    if decision.leak_rate == Sign::Zero {
         warnings.push(
             "sensory.leak_rate is 0: outside the paper's assumption c_L > 0; the tilt estimate \
              is a pure integrator and 0 is a double eigenvalue"
@@ -169,31 +186,17 @@ pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, 
                 .to_string(),
         );
     }
-    if model.gravity_compensation_gain() <= 0.0 {
+    if !crate::predicates::holds(&plant.values().gravity_compensation_gain) {
         warnings.push(
             "gravity compensation gain K_G <= 0: outside the paper's assumption K_G > 0"
                 .to_string(),
         );
     }
     if lemma1.all_hold && !exact.reduced_matrix_stable {
-        warnings.push(if p.sensory.leak_rate > 0.0 {
-            "Lemma 1 counterexample: all three inequalities hold, yet the reduced matrix is not \
-             stable (Lemma 1 is necessary, not sufficient)"
-                .to_string()
-        } else {
-            "Lemma 1's inequalities hold, but its assumption c_L > 0 does not: the leak root \
-             -c_L is 0, so the reduced matrix is not stable"
-                .to_string()
-        });
+        warnings.push(lemma1_warning(&decision));
     }
-    let scale = tolerance_scale(&a);
-    let numerically_stable = values.iter().filter(|z| z.re < -tol.axis * scale).count() == 3;
-    if numerically_stable != exact.reduced_matrix_stable {
-        warnings.push(format!(
-            "the exact conditions and the numerical eigenvalues disagree on whether the three \
-             non-zero eigenvalues are stable (closed-form discrepancy {closed_form_discrepancy:e}): \
-             the parameters sit on a stability boundary, within rounding"
-        ));
+    if let Some(w) = cross_check(&a, &values, &spectrum, &decision, &axis.on_axis, tol) {
+        warnings.push(w);
     }
 
     Ok(StabilityReport {
@@ -222,34 +225,137 @@ pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, 
         closed_form_discrepancy,
         verdict,
         verdict_reason,
+        decided_by: plant.decided_by(kp, kd, &decision),
         tolerances: *tol,
         warnings,
     })
 }
 
-fn decide(right_half_plane: &[Complex64], on_axis: &[AxisEigenvalue]) -> (Verdict, String) {
-    if let Some(z) = right_half_plane.first() {
+/// The warning when Lemma 1's inequalities hold but Ã is not Hurwitz, worded for what
+/// the exact signs found (it never contradicts the verdict).
+fn lemma1_warning(d: &ExactDecision) -> String {
+    if d.leak_rate == Sign::Zero {
+        return "Lemma 1's inequalities hold, but its assumption c_L > 0 does not: the leak root \
+                -c_L is 0, on the imaginary axis, so the reduced matrix is not asymptotically \
+                stable as Lemma 1 claims"
+            .to_string();
+    }
+    if d.right_half_plane {
+        "Lemma 1 counterexample: all three inequalities hold, yet the reduced matrix has an \
+         eigenvalue with positive real part (Lemma 1 is necessary, not sufficient)"
+            .to_string()
+    } else {
+        // c_L > 0 and (ineq3) give S < 0, so the boundary reached is D = 0: the pair ±iω.
+        "Lemma 1's inequalities hold and the reduced matrix is on the stability boundary: \
+         K_d^a + K_d^p = 0 puts a simple pair on the imaginary axis, so it is Lyapunov stable \
+         but not asymptotically stable as Lemma 1 claims (Lemma 1 is necessary, not sufficient)"
+            .to_string()
+    }
+}
+
+/// How many of the four eigenvalues have negative real part, exactly: -c_L when c_L > 0,
+/// and those of the quadratic factor from the signs of D and S.
+fn exact_left_half_plane_count(d: &ExactDecision) -> usize {
+    let quadratic = match (d.stiffness_sum, d.damping_sum) {
+        (Sign::Positive, _) => 1,
+        (Sign::Zero, Sign::Negative) => 1,
+        (Sign::Zero, _) => 0,
+        (Sign::Negative, Sign::Negative) => 2,
+        (Sign::Negative, _) => 0,
+    };
+    usize::from(d.leak_rate == Sign::Positive) + quadratic
+}
+
+/// Compares faer's eigenvalues and singular values with the exact predicates; one warning
+/// listing every disagreement, or none.
+fn cross_check(
+    a: &nalgebra::Matrix4<f64>,
+    values: &[Complex64],
+    closed_form: &[Complex64],
+    d: &ExactDecision,
+    on_axis: &[AxisEigenvalue],
+    tol: &Tolerances,
+) -> Option<String> {
+    let scale = tolerance_scale(a);
+    let mut found = Vec::new();
+    let near_zero = values
+        .iter()
+        .filter(|z| z.norm() <= tol.cluster * scale)
+        .count();
+    if near_zero != d.zero_algebraic_multiplicity {
+        found.push(format!(
+            "{near_zero} of faer's eigenvalues lie within {:.5e} of 0, where the exact \
+             multiplicity of 0 is {}",
+            tol.cluster * scale,
+            d.zero_algebraic_multiplicity
+        ));
+    }
+    let rank = on_axis
+        .first()
+        .map_or(4, |z| numerical_rank(&z.singular_values, tol.rank));
+    if 4 - rank != d.zero_geometric_multiplicity {
+        found.push(format!(
+            "faer's singular values give rank A = {rank}, the exact rank is {}",
+            4 - d.zero_geometric_multiplicity
+        ));
+    }
+    let left = values.iter().filter(|z| z.re < -tol.axis * scale).count();
+    let exact_left = exact_left_half_plane_count(d);
+    if left != exact_left {
+        found.push(format!(
+            "{left} of faer's eigenvalues have real part below {:.5e}, where exactly {exact_left} \
+             have negative real part",
+            -tol.axis * scale
+        ));
+    }
+    let discrepancy = matched_distance(values, closed_form);
+    let magnitude = closed_form.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    if discrepancy > CLOSED_FORM_AGREEMENT * magnitude {
+        found.push(format!(
+            "faer's eigenvalues differ from the closed-form roots by {discrepancy:.5e} \
+             (relative {:.5e}): the floating-point eigenvalues are inaccurate for this matrix",
+            discrepancy / magnitude
+        ));
+    }
+    (!found.is_empty()).then(|| {
+        format!(
+            "floating-point cross-check: {}; the verdict rests on the exact signs, not on faer's \
+             output",
+            found.join("; ")
+        )
+    })
+}
+
+/// faer's eigenvalues and the closed forms are expected to agree to this, relative to
+/// max(1, largest closed-form |λ|): a defective double eigenvalue is split by about
+/// √ε·‖A‖ ≈ 1.5e-8·‖A‖, so a larger gap means the solver lost the eigenvalues.
+const CLOSED_FORM_AGREEMENT: f64 = 1e-6;
+
+/// The verdict and its sentence, from the exact decision; the numbers shown are the
+/// closed-form roots (with exactly rounded coefficients, so their signs are the exact ones).
+fn reason(
+    d: &ExactDecision,
+    on_axis: &[AxisEigenvalue],
+    closed_form: &[Complex64],
+) -> (Verdict, String) {
+    if d.right_half_plane {
+        // Sorted by real part, then imaginary part, largest first.
+        let z = closed_form.first().copied().unwrap_or_default();
         return (
             Verdict::Unstable,
-            format!("eigenvalue {} has positive real part", show(*z)),
+            format!("eigenvalue {} has positive real part", show(z)),
         );
     }
-    if let Some(d) = on_axis.iter().find(|e| !e.semisimple) {
+    if let Some(e) = on_axis.iter().find(|e| !e.semisimple) {
         return (
             Verdict::Unstable,
             format!(
                 "eigenvalue {} on the imaginary axis is defective (algebraic multiplicity {}, \
                  geometric {}): a Jordan block grows polynomially",
-                show(d.value),
-                d.algebraic_multiplicity,
-                d.geometric_multiplicity
+                show(e.value),
+                e.algebraic_multiplicity,
+                e.geometric_multiplicity
             ),
-        );
-    }
-    if on_axis.is_empty() {
-        return (
-            Verdict::AsymptoticallyStable,
-            "every eigenvalue has negative real part".to_string(),
         );
     }
     let list: Vec<String> = on_axis
@@ -272,17 +378,25 @@ fn decide(right_half_plane: &[Complex64], on_axis: &[AxisEigenvalue]) -> (Verdic
     )
 }
 
-/// A complex number for a sentence, to 6 decimals.
+/// A complex number for a sentence: 6 decimals, or 6 significant digits in exponent
+/// form for a non-zero part below 1e-6 (so a tiny positive real part never prints as 0).
 fn show(z: Complex64) -> String {
+    let part = |v: f64| {
+        if v != 0.0 && v.abs() < 1e-6 {
+            format!("{v:.5e}")
+        } else {
+            format!("{v:.6}")
+        }
+    };
     match (z.re == 0.0, z.im == 0.0) {
         (true, true) => "0".to_string(),
-        (false, true) => format!("{:.6}", z.re),
-        (true, false) => format!("{:.6}i", z.im),
+        (false, true) => part(z.re),
+        (true, false) => format!("{}i", part(z.im)),
         (false, false) => format!(
-            "{:.6} {} {:.6}i",
-            z.re,
+            "{} {} {}i",
+            part(z.re),
             if z.im < 0.0 { "-" } else { "+" },
-            z.im.abs()
+            part(z.im.abs())
         ),
     }
 }

@@ -20,14 +20,20 @@
 //! (even when the file gives it as a fraction of m g h); a `gain` interval is in
 //! N·m/rad; a `fraction` interval [f₁, f₂] means K_G ∈ [f₁, f₂]·m g h at the
 //! nominal m, g, h of the parameter file.
+//!
+//! Every margin is evaluated, compared and signed in exact rational arithmetic through
+//! [`crate::ExactPlant`] (K_G = fraction·m g h as an exact product), and the verdict at
+//! each worst vertex is [`crate::ExactPlant::decide`]'s, so a box of zero width gives
+//! the stability report's verdict. The margins are printed as their nearest f64.
 
 use dec_model::{GravityCompensation, Model, Params};
+use num_rational::BigRational;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::design::Gains;
-use crate::report::{analyse, Verdict};
-use crate::StabilityError;
+use crate::predicates::{margin_value, rational, ExactPlant, PlantValues};
+use crate::report::Verdict;
 
 /// A closed interval [min, max], written `[min, max]` in JSON.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -159,17 +165,6 @@ pub enum RobustError {
         /// The JSON paths of the intervals to blame, comma-separated.
         fields: String,
     },
-    /// A vertex is not a valid parameter set.
-    #[error("a vertex of the box is not a valid parameter set: {0}")]
-    InvalidVertex(dec_model::ParamsError),
-    /// The analysis of a vertex failed.
-    #[error("analysing the vertex where {condition} is worst: {source}")]
-    Vertex {
-        /// The condition.
-        condition: &'static str,
-        /// Why.
-        source: StabilityError,
-    },
 }
 
 impl Uncertainty {
@@ -280,28 +275,17 @@ impl BoxPoint {
         }
     }
 
-    /// m g h in N·m/rad, in the same order of operations as
-    /// [`Params::gravity_torque_gain`].
-    fn gravity_torque_gain(&self) -> f64 {
-        self.mass * self.gravity * self.com_height
-    }
-
-    /// The six margins at this point: the three exact conditions, then Lemma 1's
-    /// (ineq1)–(ineq3), each in the floating-point expression of
-    /// [`crate::ExactConditions::of`] / [`crate::Lemma1::of`].
-    fn margins(&self, gains: Gains) -> [f64; 6] {
-        let mgh = self.gravity_torque_gain();
-        let k_g = self.gravity_compensation_gain;
-        let (kpp, kdp, c_l, j) = (self.stiffness, self.damping, self.leak_rate, self.inertia);
-        let stiffness_rhs = k_g - mgh - kpp;
-        [
-            c_l - 0.0,
-            -kdp - gains.kd,
-            stiffness_rhs - gains.kp,
-            (c_l * j - kdp) - gains.kd,
-            (k_g - mgh - kpp - c_l * kdp) - (gains.kp + gains.kd * c_l),
-            stiffness_rhs - gains.kp,
-        ]
+    /// The exact plant at this point, with K_G given exactly (`k_g`).
+    fn plant(&self, k_g: &BigRational) -> Option<ExactPlant> {
+        let mgh = rational(self.mass)? * rational(self.gravity)? * rational(self.com_height)?;
+        Some(ExactPlant::new(PlantValues {
+            inertia: rational(self.inertia)?,
+            leak_rate: rational(self.leak_rate)?,
+            passive_stiffness: rational(self.stiffness)?,
+            passive_damping: rational(self.damping)?,
+            gravity_torque_gain: mgh,
+            gravity_compensation_gain: k_g.clone(),
+        }))
     }
 
     /// The parameter file at this point (K_G as a gain), keeping `base`'s dead band.
@@ -322,6 +306,21 @@ impl BoxPoint {
         p.controller.kd = gains.kd;
         p
     }
+}
+
+/// A vertex of the box: its point, K_G exactly, the exact plant and the six exact margins
+/// (the exact conditions c_L, -D, -S, then Lemma 1's (ineq1)–(ineq3)).
+struct Vertex {
+    point: BoxPoint,
+    plant: ExactPlant,
+    margins: [BigRational; 6],
+}
+
+/// K_G's exact ends: the nominal K_G, a `gain` interval, or a `fraction` interval times
+/// the nominal m g h (exact products).
+struct GravityCompensationExact {
+    min: BigRational,
+    max: BigRational,
 }
 
 /// One parameter's range in the box.
@@ -350,7 +349,7 @@ pub struct WorstCase {
     pub holds_on_box: bool,
     /// The first vertex (in enumeration order) attaining the worst margin.
     pub vertex: BoxPoint,
-    /// The verdict of [`analyse`] (faer eigenvalues) at that vertex.
+    /// The exact verdict at that vertex ([`crate::ExactPlant::decide`], as in the stability report).
     pub verdict_at_vertex: Verdict,
 }
 
@@ -447,8 +446,9 @@ fn check_interval(
 fn parameter_box(
     model: &Model,
     u: &Uncertainty,
-) -> Result<[ParameterRange; PARAMETER_COUNT], RobustError> {
+) -> Result<([ParameterRange; PARAMETER_COUNT], GravityCompensationExact), RobustError> {
     let p = model.params();
+    let nominal_exact = ExactPlant::of(model).values().clone();
     let nominal = [
         p.body.mass,
         p.body.com_height,
@@ -469,17 +469,39 @@ fn parameter_box(
                         .to_string(),
             })
         }
-        (Some(g), None) => Some(check_interval("gravity_compensation.gain", g, None)?),
+        (Some(g), None) => {
+            let g = check_interval("gravity_compensation.gain", g, None)?;
+            Some((g, [rational(g.min), rational(g.max)]))
+        }
         (None, Some(f)) => {
             let f = check_interval("gravity_compensation.fraction", f, None)?;
             let mgh = p.gravity_torque_gain();
-            Some(Interval {
-                min: f.min * mgh,
-                max: f.max * mgh,
-            })
+            let mgh_exact = &nominal_exact.gravity_torque_gain;
+            Some((
+                Interval {
+                    min: f.min * mgh,
+                    max: f.max * mgh,
+                },
+                [
+                    rational(f.min).map(|f| f * mgh_exact),
+                    rational(f.max).map(|f| f * mgh_exact),
+                ],
+            ))
         }
         (None, None) => None,
     };
+    let k_g_exact = match &k_g {
+        // check_interval refused non-finite ends, so both rationals exist.
+        Some((_, [Some(min), Some(max)])) => GravityCompensationExact {
+            min: min.clone(),
+            max: max.clone(),
+        },
+        _ => GravityCompensationExact {
+            min: nominal_exact.gravity_compensation_gain.clone(),
+            max: nominal_exact.gravity_compensation_gain.clone(),
+        },
+    };
+    let k_g = k_g.map(|(interval, _)| interval);
     let intervals: [Option<Interval>; PARAMETER_COUNT] = [
         u.body
             .mass
@@ -511,7 +533,7 @@ fn parameter_box(
             .map(|i| check_interval("sensory.leak_rate", i, Some((0.0, false))))
             .transpose()?,
     ];
-    Ok(std::array::from_fn(|k| {
+    let ranges = std::array::from_fn(|k| {
         let range = intervals[k].unwrap_or(Interval {
             min: nominal[k],
             max: nominal[k],
@@ -521,19 +543,38 @@ fn parameter_box(
             nominal: nominal[k],
             min: range.min,
             max: range.max,
-            varies: range.min < range.max,
+            // K_G varies when its exact ends differ (a fraction interval's f64 products
+            // could coincide).
+            varies: if k == K_G_INDEX {
+                k_g_exact.min < k_g_exact.max
+            } else {
+                range.min < range.max
+            },
         }
-    }))
+    });
+    Ok((ranges, k_g_exact))
 }
+
+/// The index of K_G in [`NAMES`].
+const K_G_INDEX: usize = 6;
 
 /// A box point's margins are finite and its A has a finite squared Frobenius norm, which
 /// the eigenvalue and SVD routines of [`analyse`] need (with |a_ij| ~ 1e306 they return
 /// non-finite entries or fail to converge).
 fn finite_at(point: &BoxPoint, base: &Params, gains: Gains) -> bool {
-    point.margins(gains).iter().all(|m| m.is_finite())
-        && Model::new(point.params(base, gains))
-            .map(|m| m.a_matrix().iter().map(|a| a * a).sum::<f64>().is_finite())
-            .unwrap_or(true)
+    Model::new(point.params(base, gains))
+        .map(|m| m.a_matrix().iter().map(|a| a * a).sum::<f64>().is_finite())
+        .unwrap_or(true)
+}
+
+/// The JSON paths of the varying parameters, comma-separated (all of them if none varies).
+fn varying_names(ranges: &[ParameterRange; PARAMETER_COUNT]) -> String {
+    let varying: Vec<&str> = ranges.iter().filter(|r| r.varies).map(|r| r.name).collect();
+    if varying.is_empty() {
+        NAMES.join(", ")
+    } else {
+        varying.join(", ")
+    }
 }
 
 /// Refuses a box with a vertex where the model overflows, naming the intervals that do it
@@ -571,8 +612,8 @@ fn check_finite(
     })
 }
 
-/// The vertices of the box, the varying parameters' bits counting up from all-min.
-fn vertices(ranges: &[ParameterRange; PARAMETER_COUNT]) -> Vec<BoxPoint> {
+/// The vertices of the box as points, the varying parameters' bits counting up from all-min.
+fn plain_vertices(ranges: &[ParameterRange; PARAMETER_COUNT]) -> Vec<BoxPoint> {
     let varying: Vec<usize> = (0..PARAMETER_COUNT).filter(|&k| ranges[k].varies).collect();
     (0..1usize << varying.len())
         .map(|bits| {
@@ -587,18 +628,41 @@ fn vertices(ranges: &[ParameterRange; PARAMETER_COUNT]) -> Vec<BoxPoint> {
         .collect()
 }
 
-const CONDITIONS: [&str; 6] = [
-    "leak_rate_positive",
-    "damping",
-    "stiffness",
-    "ineq1",
-    "ineq2",
-    "ineq3",
-];
+/// The vertices of the box, in the order of [`plain_vertices`], each
+/// with its exact plant and margins; `None` if a vertex is not finite.
+fn vertices(
+    ranges: &[ParameterRange; PARAMETER_COUNT],
+    k_g: &GravityCompensationExact,
+    gains: Gains,
+) -> Option<Vec<Vertex>> {
+    let varying: Vec<usize> = (0..PARAMETER_COUNT).filter(|&k| ranges[k].varies).collect();
+    (0..1usize << varying.len())
+        .map(|bits| {
+            let mut v: [f64; PARAMETER_COUNT] = std::array::from_fn(|k| ranges[k].min);
+            let mut k_g_exact = &k_g.min;
+            for (bit, &k) in varying.iter().enumerate() {
+                if bits & (1 << bit) != 0 {
+                    v[k] = ranges[k].max;
+                    if k == K_G_INDEX {
+                        k_g_exact = &k_g.max;
+                    }
+                }
+            }
+            let point = BoxPoint::from_array(v);
+            let plant = point.plant(k_g_exact)?;
+            let margins = plant.margins(gains.kp, gains.kd)?;
+            Some(Vertex {
+                point,
+                plant,
+                margins,
+            })
+        })
+        .collect()
+}
 
 /// Checks the model's gains over the uncertainty box: the worst margin of each
 /// exact condition and of Lemma 1's inequalities, the vertex attaining it (with
-/// faer's verdict there), and the verdict for the whole box.
+/// the exact verdict there), and the verdict for the whole box.
 ///
 /// ```
 /// use dec_model::Model;
@@ -619,38 +683,39 @@ pub fn check_robustness(model: &Model, u: &Uncertainty) -> Result<RobustnessRepo
         kp: p.controller.kp,
         kd: p.controller.kd,
     };
-    let ranges = parameter_box(model, u)?;
-    let nominal = BoxPoint::from_array(std::array::from_fn(|k| ranges[k].nominal));
-    let nominal_margins = nominal.margins(gains);
-    let all = vertices(&ranges);
-    check_finite(&ranges, &all, p, gains)?;
-    // The first vertex attaining each condition's minimum.
-    let mut worst: [(f64, usize); 6] = [(f64::INFINITY, 0); 6];
+    let (ranges, k_g_exact) = parameter_box(model, u)?;
+    let nominal_margins = ExactPlant::of(model)
+        .margins(gains.kp, gains.kd)
+        .expect("a validated Model has finite gains");
+    let corners: Vec<BoxPoint> = plain_vertices(&ranges);
+    check_finite(&ranges, &corners, p, gains)?;
+    let all = vertices(&ranges, &k_g_exact, gains).ok_or_else(|| RobustError::Overflow {
+        fields: varying_names(&ranges),
+    })?;
+    // The first vertex attaining each condition's exact minimum.
+    let mut worst: [usize; 6] = [0; 6];
     for (index, vertex) in all.iter().enumerate() {
-        for (c, margin) in vertex.margins(gains).into_iter().enumerate() {
-            if margin < worst[c].0 {
-                worst[c] = (margin, index);
+        for c in 0..6 {
+            if vertex.margins[c] < all[worst[c]].margins[c] {
+                worst[c] = index;
             }
         }
     }
+    let worst_signs: Vec<crate::predicates::Sign> = worst
+        .iter()
+        .enumerate()
+        .map(|(c, &index)| crate::predicates::sign(&all[index].margins[c]))
+        .collect();
     let mut cases = Vec::with_capacity(6);
-    for (c, &(margin, index)) in worst.iter().enumerate() {
-        let vertex = all[index];
-        let verdict_at_vertex = Model::new(vertex.params(p, gains))
-            .map_err(RobustError::InvalidVertex)
-            .and_then(|m| {
-                analyse(&m).map_err(|source| RobustError::Vertex {
-                    condition: CONDITIONS[c],
-                    source,
-                })
-            })?
-            .verdict;
+    for (c, &index) in worst.iter().enumerate() {
+        let vertex = &all[index];
+        let margin = &vertex.margins[c];
         cases.push(WorstCase {
-            worst_margin: margin,
-            nominal_margin: nominal_margins[c],
-            holds_on_box: margin > 0.0,
-            vertex,
-            verdict_at_vertex,
+            worst_margin: margin_value(margin),
+            nominal_margin: margin_value(&nominal_margins[c]),
+            holds_on_box: crate::predicates::holds(margin),
+            vertex: vertex.point,
+            verdict_at_vertex: vertex.plant.decide(gains.kp, gains.kd).verdict,
         });
     }
     let exact = RobustExactConditions {
@@ -664,13 +729,28 @@ pub fn check_robustness(model: &Model, u: &Uncertainty) -> Result<RobustnessRepo
         ineq3: cases[5],
         claims_stable_on_box: cases[3..].iter().all(|w| w.holds_on_box),
     };
+    if cases
+        .iter()
+        .any(|w| !w.worst_margin.is_finite() || !w.nominal_margin.is_finite())
+    {
+        return Err(RobustError::Overflow {
+            fields: varying_names(&ranges),
+        });
+    }
+    use crate::predicates::Sign;
     let exact_cases = [
-        ("leak_rate_positive", exact.leak_rate_positive),
-        ("damping", exact.damping),
-        ("stiffness", exact.stiffness),
+        (
+            "leak_rate_positive",
+            exact.leak_rate_positive,
+            worst_signs[0],
+        ),
+        ("damping", exact.damping, worst_signs[1]),
+        ("stiffness", exact.stiffness, worst_signs[2]),
     ];
+    // The verdict follows the exact signs of the worst margins (worst_margin is their
+    // nearest f64, printed for reading).
     let (verdict, verdict_reason) =
-        if let Some((name, w)) = exact_cases.iter().find(|(_, w)| w.worst_margin < 0.0) {
+        if let Some((name, w, _)) = exact_cases.iter().find(|(_, _, s)| *s == Sign::Negative) {
             (
                 RobustVerdict::NotRobust,
                 format!(
@@ -678,7 +758,7 @@ pub fn check_robustness(model: &Model, u: &Uncertainty) -> Result<RobustnessRepo
                     w.worst_margin
                 ),
             )
-        } else if let Some((name, _)) = exact_cases.iter().find(|(_, w)| w.worst_margin == 0.0) {
+        } else if let Some((name, _, _)) = exact_cases.iter().find(|(_, _, s)| *s == Sign::Zero) {
             (
                 RobustVerdict::Marginal,
                 format!("the {name} condition reaches its boundary at a vertex of the box"),
@@ -834,8 +914,9 @@ mod tests {
             }
         }
 
-        /// Where the box is robustly stable, faer finds no eigenvalue with
-        /// positive real part at any sampled point.
+        /// Where the box is robustly stable, faer's eigenvalues at every sampled point
+        /// (an independent route: a QR eigenvalue solver on A, no margin formula) are
+        /// one at 0 (within rounding) and three with negative real part.
         #[test]
         fn robust_boxes_are_stable_at_samples(
             u in uncertainty_strategy(),
@@ -850,7 +931,14 @@ mod tests {
                     (r.min + t[k] * (r.max - r.min)).clamp(r.min, r.max)
                 }));
                 let m = Model::new(point.params(model.params(), report.gains)).unwrap();
-                prop_assert_ne!(analyse(&m).unwrap().verdict, Verdict::Unstable);
+                let a = m.a_matrix();
+                let mut values = crate::eigen::eigenvalues(&a).unwrap();
+                values.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
+                let scale = a.norm().max(1.0);
+                prop_assert!(values[0].norm() <= 1e-12 * scale, "{values:?}");
+                for z in &values[1..] {
+                    prop_assert!(z.re < -1e-12 * scale, "{z} at {point:?}");
+                }
             }
         }
     }

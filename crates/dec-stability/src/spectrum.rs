@@ -1,37 +1,35 @@
 //! Multiplicities of the eigenvalues on the imaginary axis, zero among them.
 //!
-//! Floating-point eigenvalues cannot decide multiplicity exactly, so the
-//! decisions use the tolerances of [`Tolerances`], which the report states. They
-//! are made on the closed-form spectrum {0, -c_L, (a2 ± √(a2² + 4(a1 + a3)))/2}
-//! rather than on an eigenvalue solver's output: a solver splits a defective
-//! eigenvalue of multiplicity k by about ε^(1/k)·‖A‖ (1e-7 here for k = 2),
-//! which cannot be told apart from two distinct eigenvalues 1e-7 apart, while
-//! the closed forms carry only the rounding of the coefficients. faer's
-//! eigenvalues are checked against them (`closed_form_discrepancy`).
+//! They are decided by the exact predicates of [`crate::ExactPlant`]: which
+//! eigenvalues lie on the axis (0 always; ±i√(-S/J_B) when D = 0 and S < 0), the
+//! algebraic multiplicity of 0 from the factorisation λ(λ + c_L)(λ² - (D/J_B)λ - S/J_B)
+//! and its geometric multiplicity 4 - rank A from the exact rank conditions. Nothing is
+//! decided by clustering floating-point eigenvalues: a solver splits a defective
+//! eigenvalue of multiplicity k by about ε^(1/k)·‖A‖, and distinct eigenvalues closer
+//! than that (c_L = 1e-8 beside 0) cannot be told from a double one.
 //!
-//! 1. eigenvalues closer than `cluster · max(1, ‖A‖_F)` form one cluster;
-//! 2. a cluster lies on the imaginary axis when the real part of its mean is at
-//!    most `axis · max(1, ‖A‖_F)` in magnitude;
-//! 3. its geometric multiplicity is 4 - rank(A - μI) for the cluster's point μ
-//!    on the axis, the rank counting faer's singular values above
-//!    `rank · max(1, σ_max)`.
-//!
-//! The cluster at zero is taken at μ = 0 exactly and always counts as on the
-//! axis: x4 integrates u, so 0 is an eigenvalue of A by structure.
+//! Floating point reports and cross-checks: faer's singular values of A - μI are
+//! printed beside each axis eigenvalue μ, and [`Tolerances`] set how the report's
+//! cross-check reads faer's output (the eigenvalues within `cluster · max(1, ‖A‖_F)`
+//! of 0, those with real part below `-axis · max(1, ‖A‖_F)`, the singular values above
+//! `rank · max(1, σ_max)`); a disagreement with the exact predicates is a warning, never
+//! a different verdict.
 
 use nalgebra::Matrix4;
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::eigen::{clusters, shifted_singular_values};
+use crate::eigen::shifted_singular_values;
 use crate::error::StabilityError;
+use crate::predicates::ExactDecision;
 
-/// The relative tolerances used to decide multiplicities.
+/// The relative tolerances with which the report's cross-check reads faer's eigenvalues
+/// and singular values (they decide nothing).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Tolerances {
-    /// Eigenvalues within this distance (times max(1, ‖A‖_F)) are one cluster.
+    /// faer eigenvalues within this distance of 0 (times max(1, ‖A‖_F)) count as 0.
     pub cluster: f64,
-    /// A cluster whose mean has |Re| at most this (times max(1, ‖A‖_F)) lies on the imaginary axis.
+    /// faer eigenvalues with real part below -axis·max(1, ‖A‖_F) count as in the open left half-plane.
     pub axis: f64,
     /// Singular values at most this (times max(1, σ_max)) count as zero in a rank.
     pub rank: f64,
@@ -50,7 +48,7 @@ impl Default for Tolerances {
 /// An eigenvalue on the imaginary axis and its multiplicities.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AxisEigenvalue {
-    /// The point on the axis (real part set to 0; exactly 0 for the zero cluster).
+    /// The point on the axis: 0, or ±iω with ω = √(-S/J_B) from the exact S rounded once.
     #[serde(serialize_with = "crate::complex_serde::one")]
     pub value: Complex64,
     /// How many of A's four eigenvalues sit here.
@@ -59,28 +57,26 @@ pub struct AxisEigenvalue {
     pub geometric_multiplicity: usize,
     /// algebraic = geometric: no Jordan block, no secular growth.
     pub semisimple: bool,
-    /// Singular values of A - λI, largest first, from which the rank was read.
+    /// faer's singular values of A - λI, largest first (reported, not used to decide).
     pub singular_values: Vec<f64>,
 }
 
 /// The zero eigenvalue's multiplicities, the paper's Definition 2 applied to λ = 0.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ZeroEigenvalue {
-    /// Eigenvalues of A in the cluster at zero.
+    /// How many of A's four eigenvalues are 0, decided exactly.
     pub algebraic_multiplicity: usize,
-    /// 4 - rank(A), the rank from the singular values.
+    /// 4 - rank(A), the rank decided exactly; never above the algebraic multiplicity.
     pub geometric_multiplicity: usize,
     /// algebraic = geometric.
     pub semisimple: bool,
 }
 
-/// The spectrum of A as far as stability is concerned.
+/// The spectrum of A on the imaginary axis, from the exact decision.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct AxisAnalysis {
     pub zero: ZeroEigenvalue,
     pub on_axis: Vec<AxisEigenvalue>,
-    /// Cluster means with real part above the axis tolerance.
-    pub right_half_plane: Vec<Complex64>,
 }
 
 /// max(1, ‖A‖_F): the scale every relative tolerance of [`Tolerances`] multiplies.
@@ -88,7 +84,8 @@ pub(crate) fn tolerance_scale(a: &Matrix4<f64>) -> f64 {
     a.norm().max(1.0)
 }
 
-fn rank(singular_values: &[f64], tolerance: f64) -> usize {
+/// The rank faer's singular values give with the relative tolerance `tolerance`.
+pub(crate) fn numerical_rank(singular_values: &[f64], tolerance: f64) -> usize {
     let largest = singular_values.first().copied().unwrap_or(0.0).max(1.0);
     singular_values
         .iter()
@@ -96,22 +93,15 @@ fn rank(singular_values: &[f64], tolerance: f64) -> usize {
         .count()
 }
 
-/// Groups the eigenvalues, finds those on the imaginary axis and their multiplicities.
-pub(crate) fn analyse_axis(
+/// The axis eigenvalues and multiplicities the exact decision found, each with faer's
+/// singular values of A - μI; `pair_frequency` is ω of the pair ±iω when there is one.
+pub(crate) fn axis_from_decision(
     a: &Matrix4<f64>,
-    eigenvalues: &[Complex64],
-    tol: &Tolerances,
+    decision: &ExactDecision,
+    pair_frequency: f64,
 ) -> Result<AxisAnalysis, StabilityError> {
-    let scale = tolerance_scale(a);
-    // Zero first: it is an eigenvalue by structure, so its cluster is every
-    // eigenvalue within the clustering distance of 0 and lies on the axis whatever
-    // the members' mean.
-    let (near_zero, rest): (Vec<Complex64>, Vec<Complex64>) = eigenvalues
-        .iter()
-        .partition(|z| z.norm() <= tol.cluster * scale);
-    let singular_values = shifted_singular_values(a, Complex64::new(0.0, 0.0))?;
-    let geometric = 4 - rank(&singular_values, tol.rank);
-    let algebraic = near_zero.len().max(1);
+    let algebraic = decision.zero_algebraic_multiplicity;
+    let geometric = decision.zero_geometric_multiplicity;
     let zero = ZeroEigenvalue {
         algebraic_multiplicity: algebraic,
         geometric_multiplicity: geometric,
@@ -122,29 +112,20 @@ pub(crate) fn analyse_axis(
         algebraic_multiplicity: algebraic,
         geometric_multiplicity: geometric,
         semisimple: algebraic == geometric,
-        singular_values,
+        singular_values: shifted_singular_values(a, Complex64::new(0.0, 0.0))?,
     }];
-    let mut right_half_plane = Vec::new();
-    for group in clusters(&rest, tol.cluster * scale) {
-        if group.center.re > tol.axis * scale {
-            right_half_plane.push(group.center);
-        } else if group.center.re >= -tol.axis * scale {
-            let point = Complex64::new(0.0, group.center.im);
-            let singular_values = shifted_singular_values(a, point)?;
-            let geometric = 4 - rank(&singular_values, tol.rank);
-            let algebraic = group.members.len();
+    if decision.imaginary_pair {
+        for im in [pair_frequency, -pair_frequency] {
+            let point = Complex64::new(0.0, im);
+            // A simple eigenvalue: both multiplicities are 1.
             on_axis.push(AxisEigenvalue {
                 value: point,
-                algebraic_multiplicity: algebraic,
-                geometric_multiplicity: geometric,
-                semisimple: algebraic == geometric,
-                singular_values,
+                algebraic_multiplicity: 1,
+                geometric_multiplicity: 1,
+                semisimple: true,
+                singular_values: shifted_singular_values(a, point)?,
             });
         }
     }
-    Ok(AxisAnalysis {
-        zero,
-        on_axis,
-        right_half_plane,
-    })
+    Ok(AxisAnalysis { zero, on_axis })
 }

@@ -1,37 +1,27 @@
 //! The characteristic polynomial, its factorisation and Lemma 1's equivalence
 //! with the Descartes sign conditions, checked in exact rational arithmetic.
 //!
-//! Every f64 parameter is an exact dyadic rational, so the exact values of the
-//! reduced coefficients are computable; the float code must agree to rounding.
+//! Every f64 parameter is an exact dyadic rational, so the exact matrix A of the
+//! component relations is computable (`support`), and with it a1..a3 and b; the float
+//! code must agree to rounding.
 
 use dec_model::{GravityCompensation, Model, Params};
 use dec_stability::{CharacteristicPolynomial, Lemma1};
-use num_bigint::BigInt;
-use num_rational::BigRational;
 use num_traits::{Signed, Zero};
 use proptest::prelude::*;
 
-type Q = BigRational;
+mod support;
 
-fn q(v: f64) -> Q {
-    Q::from_float(v).expect("finite")
-}
+use support::{exact_a, Q};
 
 fn to_f64(v: &Q) -> f64 {
-    // Exact enough for comparing against rounded float results.
-    let n: f64 = v.numer().to_string().parse().unwrap();
-    let d: f64 = v.denom().to_string().parse().unwrap();
-    if n.is_finite() && d.is_finite() {
-        n / d
-    } else {
-        let scale = BigInt::from(10u8).pow(300);
-        let scaled = v * Q::from_integer(scale.clone());
-        scaled.to_integer().to_string().parse::<f64>().unwrap() / 1e300
-    }
+    // Correctly rounded (num-rational).
+    num_traits::ToPrimitive::to_f64(v).expect("a rational is never NaN")
 }
 
-/// The exact reduced coefficients (a1, a2, a3, b) straight from the component
-/// relations (see docs/derivation.md), with K_G given as a gain.
+/// The exact reduced coefficients (a1, a2, a3, b), read off the matrix A that the
+/// component relations define (`support::exact_a`: A e_j in rationals, exact because the
+/// relations are linear), not re-typed from the reduced formulas.
 struct Exact {
     a1: Q,
     a2: Q,
@@ -40,17 +30,23 @@ struct Exact {
 }
 
 fn exact(p: &Params) -> Exact {
-    let j = q(p.body.inertia);
-    let mgh = q(p.body.mass) * q(p.body.gravity) * q(p.body.com_height);
-    let k_g = q(p.gravity_compensation.gain.expect("tests use gains"));
-    let (kpp, kdp) = (q(p.passive.stiffness), q(p.passive.damping));
-    let (kpa, kda) = (q(p.controller.kp), q(p.controller.kd));
-    let c_l = q(p.sensory.leak_rate);
+    let a = exact_a(p);
+    // The structure of A the reduction claims: row 1 is e2, row 3 is (b, 1, -b, -b),
+    // row 4 is 0 (x4 integrates u).
+    let zero = Q::zero();
+    let one = Q::from_integer(1.into());
+    assert_eq!(
+        a[0],
+        [zero.clone(), one.clone(), zero.clone(), zero.clone()]
+    );
+    let b = a[2][0].clone();
+    assert_eq!(a[2], [b.clone(), one, -&b, -&b]);
+    assert!(a[3].iter().all(|v| v.is_zero()));
     Exact {
-        a1: (kpp + &kda * &c_l + mgh - k_g) / &j,
-        a2: (&kda + kdp) / &j,
-        a3: (kpa - &c_l * &kda) / &j,
-        b: c_l,
+        a1: a[1][0].clone(),
+        a2: a[1][1].clone(),
+        a3: a[1][2].clone(),
+        b,
     }
 }
 
@@ -139,8 +135,8 @@ proptest! {
     }
 
     /// With c_L > 0, Lemma 1's inequalities are exactly the Descartes sign
-    /// conditions c2 > 0, c1 > 0, c0 > 0 (decided exactly, compared with the
-    /// float evaluation away from the boundary).
+    /// conditions c2 > 0, c1 > 0, c0 > 0: the library decides them exactly, so they
+    /// agree everywhere, boundaries included.
     #[test]
     fn lemma1_is_descartes(p in params_strategy()) {
         prop_assume!(p.sensory.leak_rate > 1e-6);
@@ -148,9 +144,7 @@ proptest! {
         let (c2, c1, c0) = interpolated(&e);
         let lemma = Lemma1::of(&Model::new(p).unwrap());
         for (ineq, exact_coefficient) in [(lemma.ineq1, &c2), (lemma.ineq2, &c1), (lemma.ineq3, &c0)] {
-            if ineq.margin.abs() > 1e-9 * (ineq.lhs.abs() + ineq.rhs.abs() + 1.0) {
-                prop_assert_eq!(ineq.holds, exact_coefficient.is_positive());
-            }
+            prop_assert_eq!(ineq.holds, exact_coefficient.is_positive());
         }
     }
 }
