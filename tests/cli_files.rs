@@ -466,3 +466,49 @@ fn huge_parameters_are_blamed_not_the_step_or_the_frequency() {
     assert_eq!(output.status.code(), Some(2), "{message}");
     assert!(!message.contains("--max-speed"), "{message}");
 }
+
+/// True when a CSV field or JSON number token of `text` is a negative zero.
+fn has_negative_zero(text: &str) -> bool {
+    text.split(|c: char| !(c.is_ascii_digit() || matches!(c, '-' | '.' | 'e' | 'E' | '+')))
+        .any(|token| token.starts_with('-') && token.parse::<f64>().is_ok_and(|v| v == 0.0))
+}
+
+#[test]
+fn negative_zero_never_appears_in_csv_or_json() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(
+        dir.path().join("s.json"),
+        r#"{"x0":[-0.0,-0.0,-0.0,-0.0],"input":{"kind":"constant","value":-0.0},"t_end":0.01,"dt":0.005}"#,
+    )
+    .unwrap();
+    let text = fs::read_to_string(root().join("params/human.json"))
+        .unwrap()
+        .replace(r#""leak_rate": 0.0125"#, r#""leak_rate": -0.0"#);
+    assert!(text.contains("-0.0"));
+    fs::write(dir.path().join("p.json"), text).unwrap();
+    for args in [
+        vec!["simulate", "--scenario", "s.json"],
+        vec!["simulate", "--scenario", "s.json", "--format", "json"],
+        vec!["stability", "--params", "p.json"],
+        vec![
+            "design",
+            "--natural-frequency",
+            "3",
+            "--damping",
+            "0.7",
+            "--params",
+            "p.json",
+        ],
+    ] {
+        let output = dec_in(dir.path(), &args);
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            stderr(&output)
+        );
+        let text = String::from_utf8(output.stdout).unwrap();
+        assert!(!has_negative_zero(&text), "{args:?} printed -0: {text}");
+    }
+    assert!(has_negative_zero("1,-0.0,2") && !has_negative_zero("1,-0.5,0.0"));
+}

@@ -621,3 +621,47 @@ fn samples_spanning_all_of_f64_are_interpolated() {
         assert_eq!(line.split(',').nth(1), Some("0.005"), "{line}");
     }
 }
+
+#[test]
+fn every_example_scenario_parses_and_runs() {
+    let dir = support::root().join("examples/scenarios");
+    let mut ran = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let scenario: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let rows = (scenario["t_end"].as_f64().unwrap() / scenario["dt"].as_f64().unwrap()).round()
+            as usize
+            + 1;
+        let output = dec(&[
+            "simulate",
+            "--scenario",
+            path.to_str().unwrap(),
+            "--fail-unstable",
+        ]);
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{}: {}",
+            path.display(),
+            stderr(&output)
+        );
+        assert!(
+            output.stderr.is_empty(),
+            "{}: {}",
+            path.display(),
+            stderr(&output)
+        );
+        assert_eq!(
+            stdout(&output).lines().count(),
+            rows + 1,
+            "{}",
+            path.display()
+        );
+        ran += 1;
+    }
+    assert!(ran >= 4, "only {ran} example scenarios");
+}

@@ -155,13 +155,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         allow_unstable: args.allow_unstable,
     };
     let design = place_poles(&model, &request, options).map_err(|e| design_error(&e))?;
-    let mut text = serde_json::to_string_pretty(&design)
-        .map_err(|e| CliError::Failure(format!("cannot serialise the design: {e}")))?;
-    text.push('\n');
+    let text = crate::output::json_text(&design, "the design")?;
     if let (Some(path), Some(target)) = (&args.write_params, &params_target) {
-        let mut params = serde_json::to_string_pretty(design.model.params())
-            .map_err(|e| CliError::Failure(format!("cannot serialise the parameters: {e}")))?;
-        params.push('\n');
+        let params = crate::output::json_text(design.model.params(), "the parameters")?;
         let fail = |e: std::io::Error| {
             CliError::Failure(format!(
                 "--write-params: cannot write {}: {e}",

@@ -87,7 +87,7 @@ fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
         .kp
         .values()
         .into_iter()
-        .map(|v| ryu::Buffer::new().format(v).to_string())
+        .map(|v| ryu::Buffer::new().format(v + 0.0).to_string())
         .collect();
     let width = map.kp.count;
     out.write_all(b"kp,kd,verdict,spectral_abscissa,lemma1_claims_stable\n")?;
@@ -97,7 +97,7 @@ fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
             .par_iter()
             .map(|&r| {
                 let mut buffer = ryu::Buffer::new();
-                let kd_text = buffer.format(map.kd.value(r)).to_string();
+                let kd_text = buffer.format(map.kd.value(r) + 0.0).to_string();
                 let mut line = String::with_capacity(width * 64);
                 for (c, kp) in kp_text.iter().enumerate() {
                     let i = r * width + c;
@@ -107,7 +107,7 @@ fn write_csv<W: Write>(map: &RegionMap, out: &mut W) -> std::io::Result<()> {
                     line.push(',');
                     line.push_str(map.verdicts()[i].as_str());
                     line.push(',');
-                    line.push_str(buffer.format(map.spectral_abscissa()[i]));
+                    line.push_str(buffer.format(map.spectral_abscissa()[i] + 0.0));
                     line.push_str(if map.lemma1_claims_stable()[i] {
                         ",true\n"
                     } else {

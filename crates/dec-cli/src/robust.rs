@@ -35,9 +35,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         | RobustError::InvalidVertex(_) => CliError::Input(format!("{}: {e}", path.display())),
         RobustError::Vertex { .. } => CliError::Failure(e.to_string()),
     })?;
-    let mut out = serde_json::to_string_pretty(&report)
-        .map_err(|e| CliError::Failure(format!("cannot serialise the report: {e}")))?;
-    out.push('\n');
+    let out = crate::output::json_text(&report, "the report")?;
     print_stdout(&out)?;
     Ok(ExitCode::SUCCESS)
 }

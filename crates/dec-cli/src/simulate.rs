@@ -500,7 +500,7 @@ impl Table<'_> {
                         if i > 0 {
                             out.write_all(b",")?;
                         }
-                        out.write_all(number.format_finite(*v).as_bytes())?;
+                        out.write_all(number.format_finite(*v + 0.0).as_bytes())?;
                     }
                     out.write_all(b"\n")?;
                 }
@@ -517,7 +517,8 @@ impl Table<'_> {
                         if k > 0 {
                             out.write_all(b",")?;
                         }
-                        let v = self.values(&row)[c];
+                        // + 0.0 turns a negative zero positive (IEEE 754).
+                        let v = self.values(&row)[c] + 0.0;
                         out.write_all(number.format_finite(v).as_bytes())?;
                     }
                     out.write_all(b"]")?;

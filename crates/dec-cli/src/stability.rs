@@ -33,9 +33,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             CliError::Failure(format!("stability analysis of {source}: {e}"))
         }
     })?;
-    let mut text = serde_json::to_string_pretty(&report)
-        .map_err(|e| CliError::Failure(format!("cannot serialise the report: {e}")))?;
-    text.push('\n');
+    let text = crate::output::json_text(&report, "the report")?;
     print_stdout(&text)?;
     Ok(
         if args.fail_unstable && report.verdict == Verdict::Unstable {

@@ -126,12 +126,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         )));
     }
     let text = match args.format {
-        Format::Json => {
-            let mut text = serde_json::to_string_pretty(&result)
-                .map_err(|e| CliError::Failure(format!("cannot serialise the sweep: {e}")))?;
-            text.push('\n');
-            text
-        }
+        Format::Json => crate::output::json_text(&result, "the sweep")?,
         Format::Csv => csv(&result),
     };
     // The plot is written (to its temporary file) before stdout and renamed after it.
@@ -302,18 +297,19 @@ fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 
 /// CSV with a header; floats in Rust's shortest round-trip form, so they read back exactly.
 fn csv(result: &Sweep) -> String {
+    use crate::output::unsigned_zero;
     let mut out = String::from(
         "tilt_amplitude,speed_amplitude,gain,gain_describing_function,describing_function,sway_peak_to_peak\n",
     );
     for p in &result.points {
         out.push_str(&format!(
             "{:?},{:?},{:?},{:?},{:?},{:?}\n",
-            p.tilt_amplitude,
-            p.speed_amplitude,
-            p.gain,
-            p.gain_describing_function,
-            p.describing_function,
-            p.sway_peak_to_peak
+            unsigned_zero(p.tilt_amplitude),
+            unsigned_zero(p.speed_amplitude),
+            unsigned_zero(p.gain),
+            unsigned_zero(p.gain_describing_function),
+            unsigned_zero(p.describing_function),
+            unsigned_zero(p.sway_peak_to_peak)
         ));
     }
     out

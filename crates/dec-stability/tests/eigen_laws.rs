@@ -214,12 +214,16 @@ fn the_two_readings_of_k_g() {
     assert!((root - 0.373_85).abs() < 1e-5);
 }
 
-/// Non-finite coefficients are an error, not a panic.
+/// Non-finite coefficients are refused when the model is built (dec-model), finite but
+/// absurd ones by the analysis: errors, not panics.
 #[test]
 fn overflow_is_an_error() {
     let mut p = Params::human();
     p.body.inertia = 1e-300;
     p.controller.kp = -1e300;
+    assert!(Model::new(p.clone()).is_err());
+    p.body.inertia = 71.55;
+    p.controller.kp = 1e160;
     let model = Model::new(p).unwrap();
     assert!(analyse(&model).is_err());
 }

@@ -390,9 +390,7 @@ fn condition3_zoom_svg(run: &Run, linear: &Run) -> Result<String, CliError> {
 
 /// Pretty JSON with a final newline (serde_json prints floats in shortest round-trip form).
 fn json(value: &impl serde::Serialize) -> Result<String, CliError> {
-    let mut text = serde_json::to_string_pretty(value).map_err(failure)?;
-    text.push('\n');
-    Ok(text)
+    crate::output::json_text(value, "a figure's data")
 }
 
 fn gain_csv(sweep: &Sweep) -> String {
