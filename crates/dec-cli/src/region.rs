@@ -102,13 +102,13 @@ fn write_csv<W: Write>(scan: &RegionScan, out: &mut W) -> std::io::Result<()> {
                 let mut buffer = ryu::Buffer::new();
                 let mut line = String::with_capacity(chunk.len() * 64);
                 for p in chunk {
-                    line.push_str(buffer.format(p.kp));
+                    line.push_str(buffer.format(p.kp + 0.0));
                     line.push(',');
-                    line.push_str(buffer.format(p.kd));
+                    line.push_str(buffer.format(p.kd + 0.0));
                     line.push(',');
                     line.push_str(p.verdict.as_str());
                     line.push(',');
-                    line.push_str(buffer.format(p.spectral_abscissa));
+                    line.push_str(buffer.format(p.spectral_abscissa + 0.0));
                     line.push_str(if p.lemma1_claims_stable {
                         ",true\n"
                     } else {
