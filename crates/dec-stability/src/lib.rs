@@ -25,6 +25,7 @@
 //! ```
 
 mod complex_serde;
+pub mod delay;
 mod design;
 mod eigen;
 mod error;

@@ -119,6 +119,10 @@ pub struct StabilityReport {
     pub tolerances: Tolerances,
     /// Departures from the paper's assumptions and other things to know.
     pub warnings: Vec<String>,
+    /// The delayed system's analysis (`controller.delay`), filled by
+    /// [`crate::delay::analyse_delayed`]; omitted when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delay_analysis: Option<crate::delay::DelayAnalysis>,
 }
 
 /// Analyses a model with the default [`Tolerances`].
@@ -224,6 +228,7 @@ pub fn analyse_with(model: &Model, tol: &Tolerances) -> Result<StabilityReport, 
         verdict_reason,
         tolerances: *tol,
         warnings,
+        delay_analysis: None,
     })
 }
 

@@ -1,0 +1,399 @@
+//! `delay_analysis`: the report on q at the model's delay and over τ ∈ [0, 10] s.
+
+use dec_model::Model;
+use num_complex::Complex64;
+use serde::Serialize;
+use thiserror::Error;
+
+use super::collocation::{default_nodes, rightmost_roots};
+use super::count::certified_unstable_count;
+use super::crossing::{CrossingStructure, Direction};
+use super::quasi::QuasiPolynomial;
+use crate::error::StabilityError;
+use crate::report::{analyse, StabilityReport, Verdict};
+
+/// The crossings and stability intervals are listed for τ up to this delay, s.
+pub const CROSSING_HORIZON: f64 = 10.0;
+/// At most this many crossings are listed.
+pub const MAX_CROSSINGS: usize = 50;
+/// The number of rightmost roots reported.
+pub const RIGHTMOST_ROOTS: usize = 6;
+/// At most this many crossings are walked to find the stability intervals.
+const MAX_WALK: usize = 1_000_000;
+
+/// Why the delay analysis could not be completed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DelayError {
+    /// The delay-free analysis failed.
+    #[error(transparent)]
+    Stability(#[from] StabilityError),
+    /// q's coefficients are not finite.
+    #[error("the coefficients of q are not finite: the parameters overflow f64")]
+    NonFinite,
+    /// faer's eigenvalue solver failed on the collocated generator.
+    #[error("the eigenvalue solver failed on the collocation matrix")]
+    CollocationFailed,
+    /// A design request cannot be met.
+    #[error("{0}")]
+    Design(String),
+}
+
+impl DelayError {
+    /// Whether the error comes from the parameters or the request (bad input).
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            DelayError::Stability(e) => e.is_input_error(),
+            DelayError::NonFinite | DelayError::Design(_) => true,
+            DelayError::CollocationFailed => false,
+        }
+    }
+}
+
+/// The delay margin: the smallest τ ≥ 0 at which a root of q reaches the imaginary axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Margin {
+    /// τ*, s.
+    pub delay: f64,
+    /// ω* of the root i ω* on the axis, rad/s.
+    pub frequency: f64,
+}
+
+/// One crossing of a root pair ±iω through the imaginary axis at delay τ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Crossing {
+    /// τ, s.
+    pub delay: f64,
+    /// ω, rad/s.
+    pub frequency: f64,
+    /// Which way the pair moves as τ grows.
+    pub direction: Direction,
+}
+
+/// A root of q.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Root {
+    /// Real part, 1/s.
+    pub re: f64,
+    /// Imaginary part, rad/s.
+    pub im: f64,
+}
+
+impl From<Complex64> for Root {
+    fn from(z: Complex64) -> Self {
+        Self { re: z.re, im: z.im }
+    }
+}
+
+/// The delayed system's analysis (the `delay_analysis` key of `dec stability`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelayAnalysis {
+    /// τ, the feedback delay analysed, s.
+    pub delay: f64,
+    /// The delay margin, `null` when q is unstable at τ = 0 or no root ever crosses.
+    pub margin: Option<Margin>,
+    /// What the margin means here, in one sentence.
+    pub margin_note: String,
+    /// The imaginary-axis crossings with τ ≤ 10 s (the first 50), in increasing τ.
+    pub crossings: Vec<Crossing>,
+    /// The τ intervals in [0, 10] s on which every root of q has negative real part.
+    pub stability_intervals: Vec<[f64; 2]>,
+    /// The 6 rightmost roots of q at τ (conjugates listed separately), largest real part first.
+    pub rightmost_roots: Vec<Root>,
+    /// The largest relative residual |q(λ)| / (Σ |terms|) of the reported roots.
+    pub root_residual: f64,
+    /// Collocation intervals N used (0 at τ = 0, where q is a quadratic).
+    pub collocation_nodes: usize,
+    /// Roots of q in the open right half-plane at τ, certified by Stépán's formula;
+    /// `null` when a root lies on the imaginary axis within rounding.
+    pub unstable_root_count: Option<u32>,
+    /// The same number by the crossing count N(0) + 2(#destabilising − #stabilising crossings
+    /// below τ); `null` on the boundary.
+    pub crossing_count: Option<u32>,
+    /// The methods, in one paragraph.
+    pub method: String,
+    /// Disagreements between the three routes, or other things to know.
+    pub warnings: Vec<String>,
+}
+
+const METHOD: &str =
+    "det(lambda I - A0 - A1 exp(-lambda tau)) = lambda (lambda + c_L) q(lambda) / J_B; \
+the modes 0 and -c_L do not depend on tau. Crossings: |P(i w)| = |G(i w)| is a quadratic in w^2 \
+(Cooke and van den Driessche 1986), directions from the sign of its derivative. Rightmost roots: \
+spectral collocation of the solution operator's infinitesimal generator at Chebyshev points \
+(Breda, Maset and Vermiglio 2005), eigenvalues by faer, each refined by Newton's method on q. \
+Unstable root count: Stepan's formula (argument principle on the imaginary axis) with certified \
+isolation of the zeros of Re q(i w).";
+
+/// The delay analysis of q at the model's delay.
+///
+/// ```
+/// use dec_model::Model;
+/// use dec_stability::delay::analyse_delay;
+///
+/// let analysis = analyse_delay(&Model::human())?;
+/// let margin = analysis.margin.expect("the human preset is stable at tau = 0");
+/// assert!((margin.delay - 0.108237).abs() < 1e-6);
+/// assert!((margin.frequency - 12.4454).abs() < 1e-4);
+/// # Ok::<(), dec_stability::delay::DelayError>(())
+/// ```
+pub fn analyse_delay(model: &Model) -> Result<DelayAnalysis, DelayError> {
+    let q = QuasiPolynomial::of(model);
+    if !q.is_finite() {
+        return Err(DelayError::NonFinite);
+    }
+    let tau = q.delay;
+    let structure = CrossingStructure::of(&q);
+    let mut warnings = Vec::new();
+
+    let crossings: Vec<Crossing> = structure
+        .crossings(CROSSING_HORIZON, MAX_CROSSINGS)
+        .into_iter()
+        .map(|(delay, b)| Crossing {
+            delay,
+            frequency: b.frequency,
+            direction: b.direction,
+        })
+        .collect();
+
+    let (margin, margin_note) = margin_of(&structure);
+    let (stability_intervals, walked_to) = intervals(&structure);
+    if walked_to < CROSSING_HORIZON {
+        warnings.push(format!(
+            "the stability intervals are complete up to tau = {walked_to:e} s only (more than \
+             {MAX_WALK} crossings)"
+        ));
+    }
+
+    let (roots, nodes) = if tau == 0.0 {
+        (delay_free_roots(&q), 0)
+    } else {
+        let n = default_nodes(&q);
+        let found = rightmost_roots(&q, n, RIGHTMOST_ROOTS).ok_or(DelayError::CollocationFailed)?;
+        (
+            found
+                .iter()
+                .map(|r| (r.value, r.residual))
+                .collect::<Vec<_>>(),
+            n,
+        )
+    };
+    let root_residual = roots.iter().map(|r| r.1).fold(0.0, f64::max);
+
+    let certified = certified_unstable_count(&q);
+    let unstable_root_count = certified.ok();
+    let crossing_count = structure.classify(tau).unstable_count();
+    if let Err(why) = certified {
+        warnings.push(format!("the unstable root count is not certified: {why}"));
+    }
+    if let (Some(a), Some(b)) = (unstable_root_count, crossing_count) {
+        if a != b {
+            warnings.push(format!(
+                "Stepan's count ({a}) and the crossing count ({b}) disagree"
+            ));
+        }
+    }
+    if let Some(n) = unstable_root_count {
+        let from_roots = roots.iter().filter(|r| r.0.re > 0.0).count();
+        let expected = (n as usize).min(roots.len());
+        if from_roots != expected {
+            warnings.push(format!(
+                "the rightmost roots show {from_roots} in the right half-plane, the certified \
+                 count {n}"
+            ));
+        }
+    }
+
+    Ok(DelayAnalysis {
+        delay: tau,
+        margin,
+        margin_note,
+        crossings,
+        stability_intervals,
+        rightmost_roots: roots.iter().map(|r| Root::from(r.0)).collect(),
+        root_residual,
+        collocation_nodes: nodes,
+        unstable_root_count,
+        crossing_count,
+        method: METHOD.to_string(),
+        warnings,
+    })
+}
+
+/// The two roots of the delay-free quadratic, largest real part first, residual 0 (closed form).
+fn delay_free_roots(q: &QuasiPolynomial) -> Vec<(Complex64, f64)> {
+    let [a, b, c] = q.delay_free_coefficients();
+    let (p, r) = (b / a, c / a);
+    let disc = p * p / 4.0 - r;
+    let mut out = if disc >= 0.0 {
+        let big = -p / 2.0 - (p / 2.0).signum() * disc.sqrt();
+        let small = if big == 0.0 { 0.0 } else { r / big };
+        vec![Complex64::new(big, 0.0), Complex64::new(small, 0.0)]
+    } else {
+        let im = (-disc).sqrt();
+        vec![Complex64::new(-p / 2.0, im), Complex64::new(-p / 2.0, -im)]
+    };
+    out.sort_by(|x, y| y.re.total_cmp(&x.re).then(y.im.total_cmp(&x.im)));
+    out.into_iter()
+        .map(|z| (z, q.value(z).norm() / q.scale(z)))
+        .collect()
+}
+
+fn margin_of(s: &CrossingStructure) -> (Option<Margin>, String) {
+    if s.zero_root {
+        return (
+            None,
+            "q(0) = 0: lambda = 0 is a root of q at every delay (K_p^a = K_G - m g h - K_p^p), \
+             so there is no margin"
+                .to_string(),
+        );
+    }
+    match s.delay_free_unstable {
+        Some(0) => {}
+        Some(n) => {
+            return (
+                None,
+                format!(
+                    "q is unstable at tau = 0 ({n} root(s) in the right half-plane): there is \
+                     no delay margin"
+                ),
+            )
+        }
+        None => {
+            return (
+                None,
+                "q has a root on the imaginary axis at tau = 0: the margin is 0".to_string(),
+            )
+        }
+    }
+    let first = s
+        .branches
+        .iter()
+        .flatten()
+        .map(|b| (b.delay(0), b))
+        .min_by(|x, y| x.0.total_cmp(&y.0));
+    match first {
+        Some((delay, b)) => (
+            Some(Margin {
+                delay,
+                frequency: b.frequency,
+            }),
+            format!(
+                "the smallest delay at which a root of q reaches the imaginary axis (at \
+                 +-{:.6}i rad/s)",
+                b.frequency
+            ),
+        ),
+        None => (
+            None,
+            "no root of q reaches the imaginary axis at any delay: stable for every delay"
+                .to_string(),
+        ),
+    }
+}
+
+/// The stability intervals in [0, 10] s, and how far the walk got.
+fn intervals(s: &CrossingStructure) -> (Vec<[f64; 2]>, f64) {
+    let mut out = Vec::new();
+    if s.zero_root {
+        return (out, CROSSING_HORIZON);
+    }
+    let Some(n0) = s.delay_free_unstable else {
+        return (out, CROSSING_HORIZON);
+    };
+    let mut n = i64::from(n0);
+    let mut start = (n == 0 && !s.delay_free_imaginary_pair).then_some(0.0);
+    let can_restabilise = s
+        .branches
+        .iter()
+        .flatten()
+        .any(|b| b.direction == Direction::Stabilizing);
+    let walk = s.crossings(CROSSING_HORIZON, MAX_WALK);
+    let complete = walk.len() < MAX_WALK;
+    for (delay, b) in &walk {
+        match b.direction {
+            Direction::Destabilizing => {
+                if n == 0 {
+                    if let Some(a) = start.take() {
+                        if *delay > a {
+                            out.push([a, *delay]);
+                        }
+                    }
+                }
+                n += 2;
+            }
+            Direction::Stabilizing => {
+                n -= 2;
+                if n == 0 {
+                    start = Some(*delay);
+                }
+            }
+            Direction::Touching => {}
+        }
+        if n > 0 && !can_restabilise {
+            return (out, CROSSING_HORIZON);
+        }
+    }
+    let reached = if complete {
+        CROSSING_HORIZON
+    } else {
+        walk.last().map_or(CROSSING_HORIZON, |w| w.0)
+    };
+    if n == 0 {
+        if let Some(a) = start {
+            out.push([a, reached]);
+        }
+    }
+    (out, reached)
+}
+
+/// [`analyse`] with the `delay_analysis` added; when τ > 0 the verdict is the delayed
+/// system's: unstable when q has a root in the right half-plane, otherwise the delay-free
+/// verdict on the modes 0 and −c_L (which τ does not move; Δ(0) = −A, so the zero
+/// eigenvalue's multiplicities are the delay-free ones).
+pub fn analyse_delayed(model: &Model) -> Result<StabilityReport, DelayError> {
+    let mut report = analyse(model)?;
+    let delay = analyse_delay(model)?;
+    if delay.delay > 0.0 {
+        let tau = delay.delay;
+        match delay.unstable_root_count {
+            Some(0) => {
+                if report.zero_eigenvalue.semisimple {
+                    report.verdict = Verdict::LyapunovStable;
+                    report.verdict_reason = format!(
+                        "at tau = {tau} s every root of q has negative real part; 0 is a \
+                         semisimple eigenvalue (multiplicity {}) and -c_L does not depend on tau",
+                        report.zero_eigenvalue.algebraic_multiplicity
+                    );
+                } else {
+                    report.verdict = Verdict::Unstable;
+                    report.verdict_reason = format!(
+                        "at tau = {tau} s every root of q has negative real part, but the zero \
+                         eigenvalue is defective"
+                    );
+                }
+            }
+            Some(n) => {
+                report.verdict = Verdict::Unstable;
+                let top = delay.rightmost_roots.first().map_or(String::new(), |r| {
+                    format!(
+                        ", the rightmost at {:.6} {} {:.6}i",
+                        r.re,
+                        if r.im < 0.0 { "-" } else { "+" },
+                        r.im.abs()
+                    )
+                });
+                report.verdict_reason =
+                    format!("at tau = {tau} s, {n} root(s) of q lie in the right half-plane{top}");
+            }
+            None => {
+                report.verdict = Verdict::Unstable;
+                report.verdict_reason = format!(
+                    "at tau = {tau} s a root of q lies on the imaginary axis within rounding: \
+                     not asymptotically stable, and the boundary is not decided in floating point"
+                );
+            }
+        }
+    }
+    report.delay_analysis = Some(delay);
+    Ok(report)
+}

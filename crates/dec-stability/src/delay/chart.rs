@@ -1,0 +1,332 @@
+//! Stability charts of the delayed model: a K_p^a × K_d^a grid at one delay, and a
+//! τ × K_d^a grid at fixed K_p^a.
+//!
+//! Every point is classified on its own by the crossing count of [`super::crossing`]
+//! (N(0) plus twice the signed number of crossings below τ: comparisons of closed forms,
+//! never an interpolation from the boundary curves). Its spectral abscissa — the largest
+//! real part among q's roots and −c_L, the structural 0 excluded — comes from the same
+//! count applied to the shifted q(μ − s) (stable exactly when every root of q has real part
+//! below s), bisected in s to a relative width of [`ABSCISSA_RELATIVE`].
+//!
+//! The D-subdivision boundaries are reported beside the points: the zero-root line
+//! K_p^a = K_G − m g h − K_p^p (q(0) = 0 at every delay) and the imaginary-root curve
+//! K_p^a(ω) = K_G + Re C(ω), K_d^a(ω) = Im C(ω)/ω with C(ω) = e^{iωτ} P(iω), sampled in ω.
+
+use dec_model::{Model, MAX_DELAY};
+use num_complex::Complex64;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::analysis::DelayError;
+use super::crossing::{Classification, CrossingStructure};
+use super::quasi::QuasiPolynomial;
+use crate::region::GridAxis;
+
+/// The bisection of the spectral abscissa stops at this relative width (of 1 + |s|).
+pub const ABSCISSA_RELATIVE: f64 = 1e-4;
+/// The largest chart: 4,000,000 points (about 130 MB of per-point results before output).
+pub const MAX_CHART_POINTS: usize = 4_000_000;
+/// The imaginary-root curve is sampled at this many frequencies.
+pub const MAX_BOUNDARY_SAMPLES: usize = 1000;
+
+/// The zero-root boundary: K_p^a = K_G − m g h − K_p^p, at every K_d^a and every delay.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ZeroRootLine {
+    /// K_p^a on the line, N·m/rad.
+    pub kp: f64,
+}
+
+/// One sample of the imaginary-root curve: the gains at which ±iω is a root of q.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ImaginaryRootPoint {
+    /// ω, rad/s.
+    pub frequency: f64,
+    /// K_p^a, N·m/rad.
+    pub kp: f64,
+    /// K_d^a, N·m·s/rad.
+    pub kd: f64,
+}
+
+/// The D-subdivision boundaries of a K_p^a × K_d^a chart.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelayBoundaries {
+    /// q(0) = 0.
+    pub zero_root: ZeroRootLine,
+    /// q(±iω) = 0, sampled in ω.
+    pub imaginary_root: Vec<ImaginaryRootPoint>,
+}
+
+/// Counts of the classes over a chart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ChartSummary {
+    /// Points where q is stable.
+    pub stable_points: usize,
+    /// Points with a root in the right half-plane.
+    pub unstable_points: usize,
+    /// Points within rounding of a boundary.
+    pub boundary_points: usize,
+}
+
+/// The per-point results of a chart, row-major (the second axis is the row).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChartPoints {
+    /// `stable`, `unstable` or `boundary` per point.
+    pub classes: Vec<&'static str>,
+    /// Roots of q in the open right half-plane per point (`null` on a boundary).
+    pub unstable_root_count: Vec<Option<u32>>,
+    /// max(spectral abscissa of q, −c_L) per point, 1/s.
+    pub spectral_abscissa: Vec<f64>,
+}
+
+/// A K_p^a × K_d^a stability chart at delay τ.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelayChart {
+    /// τ, s.
+    pub delay: f64,
+    /// The K_p^a axis (columns).
+    pub kp: GridAxis,
+    /// The K_d^a axis (rows).
+    pub kd: GridAxis,
+    /// The boundaries.
+    pub boundaries: DelayBoundaries,
+    /// Counts.
+    pub summary: ChartSummary,
+    /// The points, row-major: index = kd_index · kp.count + kp_index.
+    pub points: ChartPoints,
+}
+
+/// A τ × K_d^a stability chart at the model's K_p^a.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DelayRangeChart {
+    /// K_p^a, N·m/rad.
+    pub kp: f64,
+    /// The τ axis (columns), s.
+    pub delay: GridAxis,
+    /// The K_d^a axis (rows).
+    pub kd: GridAxis,
+    /// Counts.
+    pub summary: ChartSummary,
+    /// The points, row-major: index = kd_index · delay.count + delay_index.
+    pub points: ChartPoints,
+}
+
+fn class_name(c: Classification) -> &'static str {
+    match c {
+        Classification::Stable => "stable",
+        Classification::Unstable(_) => "unstable",
+        Classification::Boundary => "boundary",
+    }
+}
+
+/// Whether every root of q has real part below s.
+fn below(q: &QuasiPolynomial, s: f64) -> bool {
+    CrossingStructure::of(&q.shifted(-s)).classify(q.delay) == Classification::Stable
+}
+
+/// The spectral abscissa of q by bisection on the shifted crossing count, starting from a
+/// guess (a neighbour's value); `None` if no bracket is found in range.
+pub fn abscissa_by_count(q: &QuasiPolynomial, guess: f64) -> Option<f64> {
+    let mut step = 0.05 * (1.0 + guess.abs());
+    let (mut lo, mut hi);
+    if below(q, guess) {
+        hi = guess;
+        lo = guess - step;
+        let mut tries = 0;
+        while below(q, lo) {
+            hi = lo;
+            step *= 2.0;
+            lo -= step;
+            tries += 1;
+            // e^{sτ} in the shifted q overflows beyond |s| τ ≈ 700.
+            if tries > 60 || (lo * q.delay).abs() > 600.0 {
+                return None;
+            }
+        }
+    } else {
+        lo = guess;
+        hi = guess + step;
+        let mut tries = 0;
+        while !below(q, hi) {
+            lo = hi;
+            step *= 2.0;
+            hi += step;
+            tries += 1;
+            if tries > 60 || (hi * q.delay).abs() > 600.0 {
+                return None;
+            }
+        }
+    }
+    while hi - lo > ABSCISSA_RELATIVE * (1.0 + hi.abs()) {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if below(q, mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+fn check_grid(a: &GridAxis, b: &GridAxis) -> Result<(), DelayError> {
+    let points = a.count.saturating_mul(b.count);
+    if points > MAX_CHART_POINTS {
+        return Err(DelayError::Design(format!(
+            "the grid has {points} points, more than the limit of {MAX_CHART_POINTS} for a \
+             delayed chart"
+        )));
+    }
+    Ok(())
+}
+
+/// Classifies one row of points, each q from `at(i)`, continuing the abscissa guess.
+fn row(
+    count: usize,
+    leak: f64,
+    at: impl Fn(usize) -> QuasiPolynomial,
+) -> Vec<(Classification, f64)> {
+    let mut guess = 0.0;
+    (0..count)
+        .map(|i| {
+            let q = at(i);
+            let class = CrossingStructure::of(&q).classify(q.delay);
+            let abscissa = abscissa_by_count(&q, guess).unwrap_or(f64::NAN);
+            if abscissa.is_finite() {
+                guess = abscissa;
+            }
+            (class, abscissa.max(-leak))
+        })
+        .collect()
+}
+
+fn assemble(rows: Vec<Vec<(Classification, f64)>>) -> (ChartSummary, ChartPoints) {
+    let flat: Vec<(Classification, f64)> = rows.into_iter().flatten().collect();
+    let mut summary = ChartSummary {
+        stable_points: 0,
+        unstable_points: 0,
+        boundary_points: 0,
+    };
+    for (c, _) in &flat {
+        match c {
+            Classification::Stable => summary.stable_points += 1,
+            Classification::Unstable(_) => summary.unstable_points += 1,
+            Classification::Boundary => summary.boundary_points += 1,
+        }
+    }
+    let points = ChartPoints {
+        classes: flat.iter().map(|p| class_name(p.0)).collect(),
+        unstable_root_count: flat.iter().map(|p| p.0.unstable_count()).collect(),
+        spectral_abscissa: flat.iter().map(|p| p.1).collect(),
+    };
+    (summary, points)
+}
+
+/// The D-subdivision boundaries of the K_p^a × K_d^a plane at the model's delay, the
+/// imaginary-root curve sampled at `samples` frequencies up to where it leaves a box of
+/// the given gain magnitudes.
+pub fn delay_boundaries(
+    model: &Model,
+    kp_extent: f64,
+    kd_extent: f64,
+    samples: usize,
+) -> DelayBoundaries {
+    let q = QuasiPolynomial::of(model);
+    let kg = model.gravity_compensation_gain();
+    let j = q.inertia;
+    let top = 2.0
+        * ((kp_extent.abs() + q.undelayed_stiffness.abs()) / j)
+            .sqrt()
+            .max(kd_extent.abs() / j)
+        + 1.0;
+    let imaginary_root = (1..=samples)
+        .filter_map(|i| {
+            let w = top * i as f64 / samples as f64;
+            let s = Complex64::new(0.0, w);
+            let c = (s * q.delay).exp() * q.undelayed(s);
+            let point = ImaginaryRootPoint {
+                frequency: w,
+                kp: kg + c.re,
+                kd: c.im / w,
+            };
+            (point.kp.is_finite() && point.kd.is_finite()).then_some(point)
+        })
+        .collect();
+    DelayBoundaries {
+        zero_root: ZeroRootLine {
+            kp: kg - q.undelayed_stiffness,
+        },
+        imaginary_root,
+    }
+}
+
+/// The K_p^a × K_d^a chart at the model's delay (module docs). Rayon over rows.
+pub fn scan_delay_region(
+    model: &Model,
+    kp: GridAxis,
+    kd: GridAxis,
+) -> Result<DelayChart, DelayError> {
+    check_grid(&kp, &kd)?;
+    let base = QuasiPolynomial::of(model);
+    if !base.is_finite() {
+        return Err(DelayError::NonFinite);
+    }
+    let kg = model.gravity_compensation_gain();
+    let leak = model.params().sensory.leak_rate;
+    let rows: Vec<Vec<(Classification, f64)>> = (0..kd.count)
+        .into_par_iter()
+        .map(|r| {
+            let d = kd.value(r);
+            row(kp.count, leak, |c| base.with_gains(kp.value(c), d, kg))
+        })
+        .collect();
+    let (summary, points) = assemble(rows);
+    let extent_p = kp.min.abs().max(kp.max.abs());
+    let extent_d = kd.min.abs().max(kd.max.abs());
+    Ok(DelayChart {
+        delay: base.delay,
+        kp,
+        kd,
+        boundaries: delay_boundaries(model, extent_p, extent_d, MAX_BOUNDARY_SAMPLES),
+        summary,
+        points,
+    })
+}
+
+/// The τ × K_d^a chart at the model's K_p^a. The delay axis must lie in [0, MAX_DELAY].
+pub fn delay_range_chart(
+    model: &Model,
+    delay: GridAxis,
+    kd: GridAxis,
+) -> Result<DelayRangeChart, DelayError> {
+    check_grid(&delay, &kd)?;
+    if delay.min < 0.0 || delay.max > MAX_DELAY {
+        return Err(DelayError::Design(format!(
+            "--delay-range: delays must lie in [0, {MAX_DELAY}] s, got {}:{}",
+            delay.min, delay.max
+        )));
+    }
+    let base = QuasiPolynomial::of(model);
+    if !base.is_finite() {
+        return Err(DelayError::NonFinite);
+    }
+    let leak = model.params().sensory.leak_rate;
+    let kg = model.gravity_compensation_gain();
+    let kp = model.params().controller.kp;
+    let rows: Vec<Vec<(Classification, f64)>> = (0..kd.count)
+        .into_par_iter()
+        .map(|r| {
+            let q = base.with_gains(kp, kd.value(r), kg);
+            row(delay.count, leak, |c| q.with_delay(delay.value(c)))
+        })
+        .collect();
+    let (summary, points) = assemble(rows);
+    Ok(DelayRangeChart {
+        kp,
+        delay,
+        kd,
+        summary,
+        points,
+    })
+}
