@@ -9,12 +9,11 @@
 //! the stored history (method of steps), so the integral is the delay-free propagator's
 //! 4-point Gauss–Legendre quadrature with one more input direction, e₂.
 
-use nalgebra::{Matrix4, Matrix4x2, RowVector4, Vector4};
+use nalgebra::{Matrix4, RowVector4, Vector4};
 
 use dec_model::Model;
 
 use crate::error::SimError;
-use crate::exp_table::ExpTable;
 use crate::propagator::{MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
 use crate::quadrature::{gauss_legendre, NODES};
 
@@ -56,8 +55,15 @@ pub struct DelayedPropagator {
     pub(crate) node_band: [Vector4<f64>; NODES],
     /// h w_i e^{A0 h (1 − c_i)} e₂.
     pub(crate) node_delayed: [Vector4<f64>; NODES],
-    pub(crate) table: ExpTable,
+    /// e^{A0 σ_j} at the centres σ_j = j δ, δ ≤ 1/(2‖A0‖₁), covering [0, h].
+    centres: Vec<Matrix4<f64>>,
+    centre_spacing: f64,
+    /// ‖A0‖₁.
+    a0_norm: f64,
 }
+
+/// Taylor terms of e^{A0 r} v, |r| ≤ δ/2: ‖A0 r‖₁ ≤ 1/4, truncation below (1/4)¹⁷/17! ≈ 2e-25.
+const TAYLOR_DEGREE: usize = 16;
 
 fn one_norm(a: &Matrix4<f64>) -> f64 {
     a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max)
@@ -122,6 +128,11 @@ impl DelayedPropagator {
             node_band[i] = to_end * form.b0_dead_band;
             node_delayed[i] = to_end * delayed_direction;
         }
+        let intervals = ((one_norm(&a0) * h / MAX_SCALED_SUBSTEP).ceil() as usize).max(1);
+        let centre_spacing = h / intervals as f64;
+        let centres = (0..=intervals)
+            .map(|j| (a0 * (j as f64 * centre_spacing)).exp())
+            .collect();
         Ok(Self {
             dt,
             substeps,
@@ -140,8 +151,32 @@ impl DelayedPropagator {
             node_speed,
             node_band,
             node_delayed,
-            table: ExpTable::new(&a0, h, &Matrix4x2::zeros()),
+            centres,
+            centre_spacing,
+            a0_norm: one_norm(&a0),
         })
+    }
+
+    /// e^{A0 σ} v for 0 ≤ σ ≤ h: e^{A0 σ_j} times the Taylor series of e^{A0 (σ − σ_j)} v
+    /// about the nearest centre, by Horner's rule on the vector (17 matrix-vector products,
+    /// not a matrix exponential per quadrature node).
+    pub(crate) fn exp_times(&self, sigma: f64, v: &Vector4<f64>) -> Vector4<f64> {
+        let last = self.centres.len() - 1;
+        let j = ((sigma / self.centre_spacing).round().max(0.0) as usize).min(last);
+        let r = sigma - j as f64 * self.centre_spacing;
+        // The fewest terms whose remainder (‖A0‖₁|r|)^{K+1}/(K+1)! is below 2⁻⁵⁶.
+        let scaled = self.a0_norm * r.abs();
+        let mut degree = 1;
+        let mut remainder = scaled * scaled / 2.0;
+        while remainder > f64::EPSILON / 4.0 && degree < TAYLOR_DEGREE {
+            degree += 1;
+            remainder *= scaled / (degree + 1) as f64;
+        }
+        let mut sum = *v;
+        for k in (1..=degree).rev() {
+            sum = v + self.a0 * sum * (r / k as f64);
+        }
+        self.centres[j] * sum
     }
 
     /// The output step dt, s.

@@ -22,10 +22,10 @@ use std::collections::VecDeque;
 use nalgebra::Vector4;
 
 use crate::delayed::history::{History, Jet4, Piece};
-use crate::delayed::jet::{dead_band_jet, input_jet};
+use crate::delayed::jet::{dead_band_jet, input_jet, Jet3};
 use crate::delayed::propagator::{DelayedPropagator, MAX_HISTORY_STEPS};
 use crate::error::{finite, SimError};
-use crate::input::Input;
+use crate::input::{Harmonic, Input};
 use crate::kinks::Kinks;
 use crate::propagator::saturate;
 use crate::quadrature::NODES;
@@ -62,6 +62,85 @@ pub struct DelayedSimulation<'a> {
     t_end: f64,
     /// Scratch for one step's split points.
     splits: Vec<(f64, i8)>,
+    /// For a sinusoid: its phase at the current substep, advanced by rotation.
+    rotation: Option<Rotation>,
+}
+
+/// How often (in output steps) the rotating phase is reset from the exact value.
+const RESYNC_STEPS: u64 = 256;
+
+/// cos and sin of a sinusoid's phase ψ = ω t + φ at the current substep start, and the
+/// rotations (cos δ, sin δ) to the instants a smooth substep needs.
+#[derive(Debug, Clone)]
+struct Rotation {
+    harmonic: Harmonic,
+    cos_phase: f64,
+    sin_phase: f64,
+    /// δ = ω h: the substep's end.
+    step: (f64, f64),
+    /// δ = ω c_i h.
+    nodes: [(f64, f64); NODES],
+    /// δ = ω (c_i h − τ).
+    delayed_nodes: [(f64, f64); NODES],
+    /// δ = ω (h − τ).
+    delayed_end: (f64, f64),
+}
+
+fn rotation_by(angle: f64) -> (f64, f64) {
+    let (s, c) = angle.sin_cos();
+    (c, s)
+}
+
+impl Rotation {
+    fn new(harmonic: Harmonic, t: f64, h: f64, nodes: &[f64; NODES], tau: f64) -> Self {
+        let w = harmonic.omega;
+        let (sin_phase, cos_phase) = (w * t + harmonic.phase).sin_cos();
+        Self {
+            harmonic,
+            cos_phase,
+            sin_phase,
+            step: rotation_by(w * h),
+            nodes: std::array::from_fn(|i| rotation_by(w * nodes[i] * h)),
+            delayed_nodes: std::array::from_fn(|i| rotation_by(w * (nodes[i] * h - tau))),
+            delayed_end: rotation_by(w * (h - tau)),
+        }
+    }
+
+    /// (cos, sin) of ψ + δ.
+    #[inline]
+    fn turned(&self, (c, s): (f64, f64)) -> (f64, f64) {
+        (
+            self.cos_phase * c - self.sin_phase * s,
+            self.sin_phase * c + self.cos_phase * s,
+        )
+    }
+
+    /// u at ψ + δ.
+    #[inline]
+    fn value(&self, by: (f64, f64)) -> f64 {
+        let (c, s) = self.turned(by);
+        let h = &self.harmonic;
+        h.offset + h.amplitude * if h.sine { s } else { c }
+    }
+
+    /// [u, u̇, ü] at ψ + δ.
+    #[inline]
+    fn jet(&self, by: (f64, f64)) -> Jet3 {
+        let (c, s) = self.turned(by);
+        let h = &self.harmonic;
+        let (trig, slope) = if h.sine { (s, c) } else { (c, -s) };
+        let (a, w) = (h.amplitude, h.omega);
+        [h.offset + a * trig, a * w * slope, -a * w * w * trig]
+    }
+
+    fn advance(&mut self) {
+        (self.cos_phase, self.sin_phase) = self.turned(self.step);
+    }
+
+    fn resync(&mut self, t: f64) {
+        (self.sin_phase, self.cos_phase) =
+            (self.harmonic.omega * t + self.harmonic.phase).sin_cos();
+    }
 }
 
 impl<'a> DelayedSimulation<'a> {
@@ -140,6 +219,10 @@ impl<'a> DelayedSimulation<'a> {
             kink_now: Some(-1),
             t_end,
             splits: Vec::with_capacity(16),
+            rotation: input
+                .harmonic()
+                .filter(|h| !h.is_constant())
+                .map(|h| Rotation::new(h, t_start, propagator.h, &propagator.nodes, tau)),
         };
         run.jet_now = run.jet_at(&x0, t_start, t_start + 0.5 * propagator.h, 1.0);
         Ok(run)
@@ -221,8 +304,17 @@ impl<'a> DelayedSimulation<'a> {
                 t + f64::from(j + 1) * h
             };
             self.substep(t_sub, t_next);
+            if let Some(r) = &mut self.rotation {
+                r.advance();
+            }
         }
         self.done = k + 1;
+        if self.done % RESYNC_STEPS == 0 {
+            let t = self.time_at(self.done);
+            if let Some(r) = &mut self.rotation {
+                r.resync(t);
+            }
+        }
     }
 
     /// u(s) for the delayed term: 0 before the run.
@@ -258,18 +350,39 @@ impl<'a> DelayedSimulation<'a> {
     /// that side, so that a breakpoint carried from p to p + τ finds the side of p it needs.
     fn jet_at(&mut self, x: &Vector4<f64>, at: f64, reference: f64, side: f64) -> Jet4 {
         let p = self.propagator;
-        let theta = p.dead_band;
         let u = input_jet(self.input, at, reference);
-        let band = dead_band_jet(u, theta, self.input.value(reference));
-        let d = at - p.delay;
+        let u_reference = self.input.value(reference);
         let dr = reference - p.delay;
-        let nudged = d + side * self.tolerance(at);
-        let (du, dband) = if dr < self.t_start {
-            ([0.0; 3], [0.0; 3])
-        } else {
-            let du = input_jet(self.input, d, dr);
-            (du, dead_band_jet(du, theta, self.input.value(dr)))
+        let delayed = (dr >= self.t_start).then(|| {
+            (
+                input_jet(self.input, at - p.delay, dr),
+                self.input.value(dr),
+            )
+        });
+        self.jet_from(x, at, side, u, u_reference, delayed)
+    }
+
+    /// [`Self::jet_at`] from the input jets: u's at `at` with its branch value, and the
+    /// delayed input's at `at − τ` with its branch value (`None` before the run, u = 0).
+    #[inline]
+    fn jet_from(
+        &mut self,
+        x: &Vector4<f64>,
+        at: f64,
+        side: f64,
+        u: Jet3,
+        u_reference: f64,
+        delayed: Option<(Jet3, f64)>,
+    ) -> Jet4 {
+        let p = self.propagator;
+        let theta = p.dead_band;
+        let band = dead_band_jet(u, theta, u_reference);
+        let (du, dband) = match delayed {
+            None => ([0.0; 3], [0.0; 3]),
+            Some((du, reference)) => (du, dead_band_jet(du, theta, reference)),
         };
+        let d = at - p.delay;
+        let nudged = d + side * self.tolerance(at);
         let y = self.history.jet(d, nudged);
         let forcing = |j: usize| {
             let mut f = p.speed_direction * u[j] + p.band_direction * band[j];
@@ -355,21 +468,50 @@ impl<'a> DelayedSimulation<'a> {
         self.history.forget_before(t_next - self.propagator.delay);
     }
 
-    /// A substep without kinks, from the precomputed node weights.
+    /// A substep without kinks, from the precomputed node weights (and, for a sinusoid,
+    /// the input from the rotating phase instead of trigonometric calls).
     fn smooth_full_step(&mut self, t: f64, t_next: f64) {
         let p = self.propagator;
         let h = t_next - t;
+        let mut u = [0.0; NODES];
+        let mut delayed_u = [0.0; NODES];
+        let live: [bool; NODES] =
+            std::array::from_fn(|i| t + p.nodes[i] * h - p.delay >= self.t_start);
+        let (end_jet, delayed_end_jet) = match &self.rotation {
+            Some(r) => {
+                for i in 0..NODES {
+                    u[i] = r.value(r.nodes[i]);
+                    if live[i] {
+                        delayed_u[i] = r.value(r.delayed_nodes[i]);
+                    }
+                }
+                (r.jet(r.step), r.jet(r.delayed_end))
+            }
+            None => {
+                for i in 0..NODES {
+                    let s = t + p.nodes[i] * h;
+                    u[i] = self.input.value(s);
+                    if live[i] {
+                        delayed_u[i] = self.input.value(s - p.delay);
+                    }
+                }
+                let reference = t + p.nodes[1] * h;
+                (
+                    input_jet(self.input, t_next, reference),
+                    input_jet(self.input, t_next - p.delay, reference - p.delay),
+                )
+            }
+        };
         let mut next = p.transition * self.state;
         for i in 0..NODES {
-            let s = t + p.nodes[i] * h;
-            let u = self.input.value(s);
-            let band = u - saturate(u, p.dead_band);
-            let d = s - p.delay;
-            let delayed_u = self.delayed_input(d);
-            let w = self.history.value(d) - p.delayed_gain * saturate(delayed_u, p.dead_band);
-            next += p.node_speed[i] * u + p.node_band[i] * band + p.node_delayed[i] * w;
+            let band = u[i] - saturate(u[i], p.dead_band);
+            let w = self.history.value(t + p.nodes[i] * h - p.delay)
+                - p.delayed_gain * saturate(delayed_u[i], p.dead_band);
+            next += p.node_speed[i] * u[i] + p.node_band[i] * band + p.node_delayed[i] * w;
         }
-        let jet_end = self.jet_at(&next, t_next, 0.5 * (t + t_next), -1.0);
+        // No kink inside: the branch at the second node is the branch at the end.
+        let delayed = live[1].then_some((delayed_end_jet, delayed_u[1]));
+        let jet_end = self.jet_from(&next, t_next, -1.0, end_jet, u[1], delayed);
         self.store(Piece::new(t, t_next, self.jet_now, jet_end));
         self.jet_now = jet_end;
         self.state = next;
@@ -397,11 +539,11 @@ impl<'a> DelayedSimulation<'a> {
                 None => self.jet_now,
             };
             let width = end - start;
-            let mut next = p.table.exp(width) * self.state;
+            let mut next = p.exp_times(width, &self.state);
             for j in 0..NODES {
                 let s = start + p.nodes[j] * width;
-                let f = self.forcing(s);
-                next += p.table.exp(width * (1.0 - p.nodes[j])) * f * (p.weights[j] * width);
+                let f = self.forcing(s) * (p.weights[j] * width);
+                next += p.exp_times(width * (1.0 - p.nodes[j]), &f);
             }
             let jet_end = self.jet_at(&next, end, mid, -1.0);
             self.store(Piece::new(start, end, jet_start, jet_end));
@@ -437,3 +579,4 @@ impl Iterator for DelayedSimulation<'_> {
         (left, Some(left))
     }
 }
+
