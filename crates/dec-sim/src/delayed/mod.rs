@@ -67,9 +67,9 @@ impl ModelPropagator {
             Self::Undelayed(p) => {
                 ModelSimulation::Undelayed(Simulation::new(p, input, x0, t_start, steps)?)
             }
-            Self::Delayed(p) => {
-                ModelSimulation::Delayed(DelayedSimulation::new(p, input, x0, t_start, steps)?)
-            }
+            Self::Delayed(p) => ModelSimulation::Delayed(Box::new(DelayedSimulation::new(
+                p, input, x0, t_start, steps,
+            )?)),
         })
     }
 }
@@ -80,7 +80,7 @@ pub enum ModelSimulation<'a> {
     /// The delay-free run.
     Undelayed(Simulation<'a>),
     /// The delayed run.
-    Delayed(DelayedSimulation<'a>),
+    Delayed(Box<DelayedSimulation<'a>>),
 }
 
 impl ModelSimulation<'_> {

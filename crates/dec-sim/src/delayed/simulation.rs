@@ -309,7 +309,7 @@ impl<'a> DelayedSimulation<'a> {
             }
         }
         self.done = k + 1;
-        if self.done % RESYNC_STEPS == 0 {
+        if self.done.checked_rem(RESYNC_STEPS) == Some(0) {
             let t = self.time_at(self.done);
             if let Some(r) = &mut self.rotation {
                 r.resync(t);
@@ -579,4 +579,3 @@ impl Iterator for DelayedSimulation<'_> {
         (left, Some(left))
     }
 }
-
