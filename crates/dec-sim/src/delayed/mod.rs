@@ -75,12 +75,14 @@ impl ModelPropagator {
 }
 
 /// A run of [`ModelPropagator`]: an iterator of `steps + 1` [`Row`]s, the initial one first.
+// One run lives per simulation; the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum ModelSimulation<'a> {
     /// The delay-free run.
     Undelayed(Simulation<'a>),
     /// The delayed run.
-    Delayed(Box<DelayedSimulation<'a>>),
+    Delayed(DelayedSimulation<'a>),
 }
 
 impl ModelSimulation<'_> {
