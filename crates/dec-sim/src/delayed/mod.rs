@@ -67,9 +67,9 @@ impl ModelPropagator {
             Self::Undelayed(p) => {
                 ModelSimulation::Undelayed(Simulation::new(p, input, x0, t_start, steps)?)
             }
-            Self::Delayed(p) => ModelSimulation::Delayed(Box::new(DelayedSimulation::new(
-                p, input, x0, t_start, steps,
-            )?)),
+            Self::Delayed(p) => {
+                ModelSimulation::Delayed(DelayedSimulation::new(p, input, x0, t_start, steps)?)
+            }
         })
     }
 }
