@@ -13,7 +13,6 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{ArgGroup, ValueEnum};
-use dec_model::components::{signals, PhysicalState};
 use dec_model::Model;
 use dec_sim::{Propagator, Row, Scenario, SimError, Simulation};
 
@@ -25,17 +24,7 @@ use crate::input::{load_model, read_text};
 pub const DEFAULT_MAX_STEPS: u64 = 2_000_000;
 
 /// Output columns, in order: the paper's x1..x4 after t and u, then derived signals.
-const COLUMNS: [&str; 9] = [
-    "t",
-    "u",
-    "alpha_bs",
-    "alpha_bs_dot",
-    "alpha_bs_hat",
-    "alpha_fs",
-    "alpha_bf",
-    "alpha_fs_hat",
-    "ankle_torque",
-];
+const COLUMNS: [&str; 9] = dec_sim::OUTPUT_COLUMNS;
 
 /// Output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -295,25 +284,7 @@ impl Table<'_> {
 
     /// All COLUMNS of one row.
     fn values(&self, row: &Row) -> [f64; 9] {
-        let x = &row.state;
-        let physical = PhysicalState::from_reduced(x);
-        let s = signals(
-            self.model.params(),
-            self.model.gravity_compensation_gain(),
-            &physical,
-            row.u,
-        );
-        [
-            row.t,
-            row.u,
-            x[0],
-            x[1],
-            x[2],
-            x[3],
-            physical.ankle_angle(),
-            physical.tilt_estimate,
-            s.ankle_torque,
-        ]
+        dec_sim::output_columns(self.model, row)
     }
 
     /// Runs once more, keeping the plotted columns, and writes the SVG atomically.

@@ -28,6 +28,7 @@
 //! # Ok::<(), dec_sim::SimError>(())
 //! ```
 
+mod columns;
 mod error;
 mod exp_table;
 mod harmonic;
@@ -40,6 +41,7 @@ mod scenario;
 mod simulation;
 mod sweep;
 
+pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use error::SimError;
 pub use harmonic::{
     dead_band_describing_function, describing_function_gain, linear_gain, tilt_to_sway_response,

@@ -1,0 +1,290 @@
+//! `dec.stability`, `dec.design`, `dec.region`, `dec.robust` and
+//! `dec.frequency_response`: the `dec-stability` / `dec-model` calls of the CLI's
+//! `stability`, `design`, `region` and `robust` commands, with the GIL released while
+//! they run.
+
+use dec_model::Model;
+use dec_stability::{
+    analyse, check_robustness, place_poles, scan_region, DesignError, DesignOptions, GridAxis,
+    PoleRequest, RegionError, RegionMap, RobustError, Uncertainty,
+};
+use num_complex::Complex64;
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyNotImplementedError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::input;
+use crate::output::to_python;
+use crate::params::PyParams;
+
+/// The stability report of the DEC model, as ``dec stability`` prints it.
+///
+/// ``params`` is ``None`` (the human preset), a ``dec.Params``, a dict in the parameter
+/// file's layout or the path of a parameter file (JSON, SI units). ``delay`` (s) sets
+/// the feedback delay τ; ``None`` keeps the parameters' own ``controller.delay``.
+///
+/// Returns a dict with the same keys and numbers as the CLI's JSON: ``eigenvalues``
+/// (``re`` in 1/s, ``im`` in rad/s, largest real part first), ``zero_eigenvalue``,
+/// ``lemma1`` (the paper's three inequalities), ``exact_conditions``, ``verdict``
+/// (``"asymptotically_stable"``, ``"lyapunov_stable"`` or ``"unstable"``),
+/// ``verdict_reason``, ``warnings``, ... The verdict is decided exactly from the
+/// coefficients; the eigenvalues are reported in floating point.
+///
+/// Raises ``ValueError`` for bad parameters (the message names the field, e.g.
+/// ``body.mass: must be greater than 0, got -1``) and ``RuntimeError`` when the
+/// numerical analysis fails.
+#[pyfunction]
+#[pyo3(signature = (params=None, delay=None))]
+pub fn stability<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    delay: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (mut p, source) = input::params(params)?;
+    if let Some(delay) = delay {
+        p = p
+            .with_delay(delay)
+            .map_err(|e| PyValueError::new_err(format!("delay: {e}")))?;
+    }
+    if p.controller.delay != 0.0 {
+        return Err(PyNotImplementedError::new_err(format!(
+            "delay: the stability report with a feedback delay (controller.delay = {} s) is \
+             not part of this build; the delay-free report would not describe the delayed model",
+            p.controller.delay
+        )));
+    }
+    let model = Model::new(p).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let report = py.detach(|| analyse(&model)).map_err(|e| {
+        if e.is_input_error() {
+            PyValueError::new_err(format!("{source}: {e}"))
+        } else {
+            PyRuntimeError::new_err(format!("stability analysis of {source}: {e}"))
+        }
+    })?;
+    to_python(py, &report)
+}
+
+/// The CLI's message for a design error, naming the Python argument at fault.
+fn design_error(e: &DesignError) -> PyErr {
+    match e {
+        DesignError::UnstablePole { pole, .. } => PyValueError::new_err(format!(
+            "{}: pole {pole} has positive real part (the design would be unstable); pass \
+             allow_unstable=True to accept it",
+            e.field()
+        )),
+        DesignError::Params(_) | DesignError::Stability(_) => {
+            PyValueError::new_err(format!("the requested poles give invalid gains: {e}"))
+        }
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// Active gains K_p^a, K_d^a that place the dominant pair of eigenvalues, as
+/// ``dec design`` prints it.
+///
+/// Give ``natural_frequency`` ω (rad/s, > 0) and ``damping_ratio`` ζ (dimensionless) for
+/// λ² + 2ζωλ + ω², or ``poles``: two poles in 1/s, both real or a complex-conjugate pair
+/// (Python numbers, e.g. ``(-2+3j, -2-3j)``). Poles with positive real part are refused
+/// unless ``allow_unstable=True``.
+///
+/// Returns the CLI's JSON as a dict (``request``, ``previous_gains``, ``gains`` in
+/// N·m/rad and N·m·s/rad, ``requested_poles``, ``leak_pole``, ``dominant_mode``,
+/// ``eigenvalues``, ``placement_error``, ``lemma1``, ``exact_conditions``, ``verdict``,
+/// ...), plus ``"params"``: a ``dec.Params`` with the designed gains (what
+/// ``--write-params`` writes).
+#[pyfunction]
+#[pyo3(signature = (params=None, *, natural_frequency=None, damping_ratio=None, poles=None, allow_unstable=false))]
+pub fn design<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    natural_frequency: Option<f64>,
+    damping_ratio: Option<f64>,
+    poles: Option<(Complex64, Complex64)>,
+    allow_unstable: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let request = match (poles, natural_frequency, damping_ratio) {
+        (Some((first, second)), None, None) => PoleRequest::Poles { first, second },
+        (None, Some(natural_frequency), Some(damping_ratio)) => PoleRequest::NaturalFrequency {
+            natural_frequency,
+            damping_ratio,
+        },
+        _ => {
+            return Err(PyValueError::new_err(
+                "give natural_frequency and damping_ratio, or poles",
+            ))
+        }
+    };
+    let (model, _) = input::model(params)?;
+    let options = DesignOptions { allow_unstable };
+    let designed = py
+        .detach(|| place_poles(&model, &request, options))
+        .map_err(|e| design_error(&e))?;
+    let result = to_python(py, &designed)?;
+    let params = Bound::new(
+        py,
+        PyParams {
+            inner: designed.model.params().clone(),
+        },
+    )?;
+    result.cast::<PyDict>()?.set_item("params", params)?;
+    Ok(result)
+}
+
+/// The CLI's message for a region error, naming the Python argument at fault.
+fn region_error(e: &RegionError) -> PyErr {
+    match e {
+        RegionError::NonFinite { .. } | RegionError::BadRange { .. } => {
+            PyValueError::new_err(e.to_string())
+        }
+        RegionError::TooLarge { .. } | RegionError::Overflow { .. } => {
+            PyValueError::new_err(format!("kp, kd: {e}"))
+        }
+        RegionError::Boundary { .. } => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+/// A `(min, max, count)` grid axis.
+fn axis(name: &'static str, spec: (f64, f64, usize)) -> PyResult<GridAxis> {
+    GridAxis::new(name, spec.0, spec.1, spec.2).map_err(|e| region_error(&e))
+}
+
+/// The stability map over a K_p^a × K_d^a grid, as ``dec region`` computes it.
+///
+/// ``kp`` = ``(min, max, n)`` in N·m/rad and ``kd`` = ``(min, max, n)`` in N·m·s/rad:
+/// n evenly spaced values, both ends included (the CLI's ``--kp MIN:MAX:N``).
+///
+/// Returns a dict with the CLI's keys: ``kp``, ``kd`` (the axes), ``kp_values`` and
+/// ``kd_values`` (1-D float arrays), ``boundaries``, ``counterexample_band``,
+/// ``summary``, and the per-point 2-D arrays of shape ``(len(kd_values),
+/// len(kp_values))`` (row = K_d^a, column = K_p^a, as in the CLI's JSON):
+/// ``verdict`` (str), ``spectral_abscissa`` (float, 1/s) and ``lemma1_claims_stable``
+/// (bool).
+#[pyfunction]
+#[pyo3(signature = (params=None, *, kp, kd))]
+pub fn region<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    kp: (f64, f64, usize),
+    kd: (f64, f64, usize),
+) -> PyResult<Bound<'py, PyAny>> {
+    let kp = axis("kp", kp)?;
+    let kd = axis("kd", kd)?;
+    let (model, _) = input::model(params)?;
+    let map = py
+        .detach(|| scan_region(&model, kp, kd))
+        .map_err(|e| region_error(&e))?;
+    region_dict(py, map)
+}
+
+/// The region map as a dict of its head (through serde) and 2-D NumPy arrays.
+fn region_dict(py: Python<'_>, map: RegionMap) -> PyResult<Bound<'_, PyAny>> {
+    let shape = [map.kd.count, map.kp.count];
+    let out = PyDict::new(py);
+    out.set_item("kp", to_python(py, &map.kp)?)?;
+    out.set_item("kd", to_python(py, &map.kd)?)?;
+    out.set_item("kp_values", map.kp.values().into_pyarray(py))?;
+    out.set_item("kd_values", map.kd.values().into_pyarray(py))?;
+    out.set_item("boundaries", to_python(py, &map.boundaries)?)?;
+    out.set_item(
+        "counterexample_band",
+        to_python(py, &map.counterexample_band)?,
+    )?;
+    out.set_item("summary", to_python(py, &map.summary)?)?;
+    // Verdicts as strings: a small array of the three names indexed by a code per point.
+    let names = [
+        dec_stability::Verdict::AsymptoticallyStable,
+        dec_stability::Verdict::LyapunovStable,
+        dec_stability::Verdict::Unstable,
+    ];
+    let codes: Vec<u8> = map
+        .verdicts()
+        .iter()
+        .map(|v| names.iter().position(|n| n == v).unwrap_or(2) as u8)
+        .collect();
+    let numpy = py.import("numpy")?;
+    let name_array = numpy.call_method1("array", (names.map(|n| n.as_str()).to_vec(),))?;
+    let verdict = name_array
+        .call_method1("take", (codes.into_pyarray(py),))?
+        .call_method1("reshape", (shape,))?;
+    out.set_item("verdict", verdict)?;
+    let abscissa = PyArray1::from_slice(py, map.spectral_abscissa()).reshape(shape)?;
+    out.set_item("spectral_abscissa", abscissa)?;
+    let lemma1 = PyArray1::from_slice(py, map.lemma1_claims_stable()).reshape(shape)?;
+    out.set_item("lemma1_claims_stable", lemma1)?;
+    Ok(out.into_any())
+}
+
+/// Worst-case margins of the stability conditions over a box of uncertain parameters,
+/// as ``dec robust`` prints it.
+///
+/// ``uncertainty`` is a dict or the path of a JSON file in the parameter file's layout
+/// with ``[min, max]`` intervals, e.g. ``{"body": {"mass": [70, 90]}}`` (SI units:
+/// kg, m, kg·m², N·m/rad, N·m·s/rad, 1/s); every vertex of the box is analysed exactly.
+///
+/// Returns the CLI's JSON as a dict: the box, the worst and nominal margin of each
+/// exact condition and Lemma 1 inequality in the condition's units (the stiffness
+/// condition in N·m/rad, the damping condition in N·m·s/rad), the vertex attaining it,
+/// and a ``verdict`` (``"robustly_stable"``, ...).
+#[pyfunction]
+#[pyo3(signature = (params=None, *, uncertainty))]
+pub fn robust<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    uncertainty: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (model, _) = input::model(params)?;
+    let (text, source) = input::document(uncertainty, "uncertainty", "uncertainty")?;
+    let name = source.name();
+    let uncertainty = Uncertainty::from_json_str(&text)
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+    let report = py
+        .detach(|| check_robustness(&model, &uncertainty))
+        .map_err(|e| match e {
+            RobustError::Parse { .. }
+            | RobustError::Interval { .. }
+            | RobustError::Overflow { .. }
+            | RobustError::InvalidVertex(_) => PyValueError::new_err(format!("{name}: {e}")),
+            RobustError::Vertex { .. } => PyRuntimeError::new_err(e.to_string()),
+        })?;
+    to_python(py, &report)
+}
+
+/// The linear frequency response H(iω) from platform tilt α_FS to body sway α_BS
+/// (rad/rad), with the dead band replaced by the constant gain ``dead_band_gain``
+/// (ρ(u) = c·u: c = 1 is the model with θ = 0, c = 0 a dead band that never opens),
+/// including the feedback delay τ.
+///
+/// ``omega`` is an array of angular frequencies in rad/s (≠ 0). Returns a complex array
+/// of the same length; NaN where H is undefined (iω a characteristic root).
+#[pyfunction]
+#[pyo3(signature = (params, omega, dead_band_gain=1.0))]
+pub fn frequency_response<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    omega: Vec<f64>,
+    dead_band_gain: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    if let Some(bad) = omega.iter().find(|w| !w.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "omega: must be finite angular frequencies in rad/s, got {bad}"
+        )));
+    }
+    if !dead_band_gain.is_finite() {
+        return Err(PyValueError::new_err(format!(
+            "dead_band_gain: must be a finite number, got {dead_band_gain}"
+        )));
+    }
+    let (model, _) = input::model(params)?;
+    let response: Vec<Complex64> = py.detach(|| {
+        omega
+            .iter()
+            .map(|&w| {
+                model
+                    .tilt_to_sway(w, dead_band_gain)
+                    .unwrap_or(Complex64::new(f64::NAN, f64::NAN))
+            })
+            .collect()
+    });
+    Ok(response.into_pyarray(py).into_any())
+}

@@ -1,0 +1,145 @@
+//! What a Python caller passes in: parameters, scenarios and uncertainty boxes as a
+//! dict, a path to a JSON file, or a [`PyParams`] object; turned into the library's
+//! serde types by the library's own parsers, so that every error names the field
+//! exactly as the CLI does.
+
+use std::path::PathBuf;
+
+use dec_model::{Model, Params};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyCFunction, PyDict, PyString, PyTuple};
+
+use crate::params::PyParams;
+
+/// The largest input file read, in bytes (the CLI's limit).
+const MAX_INPUT_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Where a document came from, as error messages name it.
+pub enum Source {
+    /// A JSON file.
+    File(PathBuf),
+    /// A Python object (dict) passed as the argument `name`.
+    Object(&'static str),
+}
+
+impl Source {
+    /// The prefix of an error message about this document.
+    pub fn name(&self) -> String {
+        match self {
+            Source::File(path) => path.display().to_string(),
+            Source::Object(name) => name.to_string(),
+        }
+    }
+}
+
+/// Reads a whole text file of at most [`MAX_INPUT_BYTES`], naming it in the error
+/// (the CLI's messages: "cannot read parameter file ...").
+fn read_text(path: &std::path::Path, what: &str) -> PyResult<String> {
+    use std::io::Read;
+    let cannot = |e: std::io::Error| {
+        PyValueError::new_err(format!("cannot read {what} file {}: {e}", path.display()))
+    };
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(PyValueError::new_err(format!(
+            "{what} file {} is larger than {} MiB",
+            path.display(),
+            MAX_INPUT_BYTES / (1024 * 1024)
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        PyValueError::new_err(format!(
+            "{what} file {} is not UTF-8 text: {e}",
+            path.display()
+        ))
+    })?;
+    Ok(text
+        .strip_prefix('\u{feff}')
+        .map(str::to_string)
+        .unwrap_or(text))
+}
+
+/// A Python object as JSON text, by the standard library's `json.dumps`; NumPy arrays
+/// and scalars are written through their `tolist()`.
+fn json_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    let py = obj.py();
+    let default = PyCFunction::new_closure(
+        py,
+        None,
+        None,
+        |args: &Bound<'_, PyTuple>, _kwargs: Option<&Bound<'_, PyDict>>| -> PyResult<Py<PyAny>> {
+            let value = args.get_item(0)?;
+            if value.hasattr("tolist")? {
+                Ok(value.call_method0("tolist")?.unbind())
+            } else {
+                Err(PyTypeError::new_err(format!(
+                    "a value of type {} cannot be read as JSON (give numbers, strings, lists \
+                     and dicts)",
+                    value.get_type().name()?
+                )))
+            }
+        },
+    )?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("default", default)?;
+    py.import("json")?
+        .call_method("dumps", (obj,), Some(&kwargs))?
+        .extract()
+}
+
+/// `obj` as a path, if it is a `str` or an `os.PathLike`.
+fn as_path(obj: &Bound<'_, PyAny>) -> PyResult<Option<PathBuf>> {
+    if obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__")? {
+        Ok(Some(obj.extract()?))
+    } else {
+        Ok(None)
+    }
+}
+
+/// The JSON text of a document argument: a path (read, named `what` in errors) or a
+/// dict (serialised); `argument` names the Python argument.
+pub fn document(
+    obj: &Bound<'_, PyAny>,
+    argument: &'static str,
+    what: &str,
+) -> PyResult<(String, Source)> {
+    if let Some(path) = as_path(obj)? {
+        let text = read_text(&path, what)?;
+        return Ok((text, Source::File(path)));
+    }
+    if obj.is_instance_of::<PyDict>() {
+        return Ok((json_text(obj)?, Source::Object(argument)));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{argument}: expected a dict or a path to a JSON file, got {}",
+        obj.get_type().name()?
+    )))
+}
+
+/// The parameters of `params`: `None` (the human preset), a [`PyParams`], a dict or a
+/// path; validated, with the CLI's messages (`body.mass: must be greater than 0, ...`).
+pub fn params(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Params, String)> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok((Params::human(), "the human preset".to_string()));
+    };
+    if let Ok(p) = obj.cast::<PyParams>() {
+        return Ok((p.get().inner.clone(), "params".to_string()));
+    }
+    let (text, source) = document(obj, "params", "parameter")?;
+    let name = source.name();
+    let params =
+        Params::from_json_str(&text).map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+    Ok((params, name))
+}
+
+/// The validated model of `params` (see [`params`]) and the name of its source.
+pub fn model(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Model, String)> {
+    let (params, name) = params(obj)?;
+    let model = Model::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok((model, name))
+}

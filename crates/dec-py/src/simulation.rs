@@ -1,0 +1,205 @@
+//! `dec.simulate` and `dec.sweep`: the `dec-sim` calls of the CLI's `simulate` and
+//! `sweep` commands, with the GIL released while they run.
+
+use dec_model::Model;
+use dec_sim::{
+    output_columns, sweep as run_sweep, PeriodicError, Scenario, SimError, Simulation,
+    SinusoidalTilt, SweepMethod, OUTPUT_COLUMNS,
+};
+use numpy::IntoPyArray;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::input;
+use crate::output::to_python;
+
+/// The CLI's default `--max-steps`: 2 million steps.
+const DEFAULT_MAX_STEPS: u64 = 2_000_000;
+
+fn input_error(e: SimError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Why a run could not be returned.
+enum RunError {
+    Input(SimError),
+    NotFinite { column: &'static str, time: f64 },
+}
+
+/// Runs `scenario` for `steps` steps, collecting every output column.
+fn run(model: &Model, scenario: &Scenario, steps: u64) -> Result<Vec<Vec<f64>>, RunError> {
+    let propagator = scenario.propagator(model).map_err(RunError::Input)?;
+    let simulation = Simulation::new(
+        &propagator,
+        &scenario.input,
+        scenario.initial_state(),
+        0.0,
+        steps,
+    )
+    .map_err(RunError::Input)?;
+    let capacity = usize::try_from(steps.saturating_add(1)).unwrap_or(0);
+    let mut columns: Vec<Vec<f64>> = (0..OUTPUT_COLUMNS.len())
+        .map(|_| Vec::with_capacity(capacity))
+        .collect();
+    for row in simulation {
+        let values = output_columns(model, &row);
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(RunError::NotFinite {
+                column: OUTPUT_COLUMNS[i],
+                time: row.t,
+            });
+        }
+        for (column, value) in columns.iter_mut().zip(values) {
+            column.push(value);
+        }
+    }
+    Ok(columns)
+}
+
+/// A simulation of the DEC model by the variation-of-constants propagator (the paper's
+/// Lemma 2), as ``dec simulate --format json`` computes it.
+///
+/// ``scenario`` is a dict or the path of a scenario file: ``{"x0": [α_BS, α̇_BS, α̂_BS,
+/// α_FS] (rad, rad/s, rad, rad), "input": {"kind": "cosine", "amplitude": 0.1,
+/// "frequency": 10.0}, "t_end": 20.0 (s), "dt": 0.001 (s)}``; input kinds are
+/// ``zero``, ``constant``, ``cosine``, ``sine``, ``step`` and ``samples`` (with inline
+/// ``t`` and ``u`` lists or arrays). Or ``condition`` = 1, 2 or 3: the paper's
+/// Conditions 1-3. ``t_end`` and ``dt`` override the scenario's; runs of more than
+/// ``max_steps`` steps (round(t_end / dt)) are refused.
+///
+/// Returns a dict of 1-D float arrays at t = k·dt, k = 0..=round(t_end/dt): ``t`` (s),
+/// ``u`` (tilt speed, rad/s), ``alpha_bs`` (body sway, rad), ``alpha_bs_dot`` (rad/s),
+/// ``alpha_bs_hat`` (sway estimate, rad), ``alpha_fs`` (platform tilt, rad),
+/// ``alpha_bf`` (ankle angle, rad), ``alpha_fs_hat`` (tilt estimate, rad) and
+/// ``ankle_torque`` (N·m): the CLI's columns, number for number.
+///
+/// Raises ``ValueError`` for a bad scenario (naming the field, e.g. ``dt must be a
+/// positive finite number of seconds, got 0``) and ``RuntimeError`` when the run
+/// overflows.
+#[pyfunction]
+#[pyo3(signature = (params=None, scenario=None, *, condition=None, t_end=None, dt=None, max_steps=DEFAULT_MAX_STEPS))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    condition: Option<u32>,
+    t_end: Option<f64>,
+    dt: Option<f64>,
+    max_steps: u64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (model, _) = input::model(params)?;
+    let scenario_object = scenario.filter(|s| !s.is_none());
+    let mut scenario = match (scenario_object, condition) {
+        (Some(obj), None) => {
+            let (text, source) = input::document(obj, "scenario", "scenario")?;
+            let name = source.name();
+            Scenario::from_json_str(&text)
+                .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?
+        }
+        (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
+        _ => {
+            return Err(PyValueError::new_err(
+                "give exactly one of scenario and condition",
+            ))
+        }
+    };
+    if let Some(t_end) = t_end {
+        scenario.t_end = t_end;
+    }
+    if let Some(dt) = dt {
+        scenario.dt = dt;
+    }
+    let steps = scenario.steps(max_steps).map_err(|e| match e {
+        SimError::TooManySteps { .. } => PyValueError::new_err(format!(
+            "{e}; raise the limit with max_steps if this is intended"
+        )),
+        other => input_error(other),
+    })?;
+    let columns = py
+        .detach(|| run(&model, &scenario, steps))
+        .map_err(|e| match e {
+            RunError::Input(e) => input_error(e),
+            RunError::NotFinite { column, time } => PyRuntimeError::new_err(format!(
+                "{column} is no longer finite at t = {time} s: the model is unstable or the \
+                 input too large for this run"
+            )),
+        })?;
+    let out = PyDict::new(py);
+    for (name, column) in OUTPUT_COLUMNS.iter().zip(columns) {
+        out.set_item(name, column.into_pyarray(py))?;
+    }
+    Ok(out.into_any())
+}
+
+/// The support-tilt to body-sway gain against tilt amplitude (the paper's gain figure),
+/// as ``dec sweep --format json`` prints it.
+///
+/// The platform tilts as α_FS(t) = A sin(ωt) (tilt speed u = Aω cos(ωt)) at
+/// ``frequency`` ω (rad/s, > 0) for each amplitude A in ``amplitudes`` (rad, > 0).
+/// ``method="periodic"`` solves for the exact periodic orbit (about 0.3 ms a point);
+/// ``method="simulate"`` runs from rest until the transient has decayed (seconds a
+/// point; for checking).
+///
+/// Returns the CLI's JSON as a dict: ``frequency`` (rad/s), ``dead_band`` θ (rad/s),
+/// ``threshold_amplitude`` θ/ω (rad), ``linear_gain`` (the θ = 0 asymptote), ``method``
+/// and ``points``: per amplitude ``tilt_amplitude``, ``speed_amplitude``, ``gain``
+/// (peak-to-peak sway over peak-to-peak tilt), ``gain_describing_function``,
+/// ``describing_function`` and ``sway_peak_to_peak`` (rad).
+#[pyfunction]
+#[pyo3(signature = (params=None, *, frequency, amplitudes, method="periodic"))]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    frequency: f64,
+    amplitudes: Vec<f64>,
+    method: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    if !(frequency.is_finite() && frequency > 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "frequency {frequency}: must be a positive finite angular frequency in rad/s"
+        )));
+    }
+    let method = match method {
+        "periodic" => SweepMethod::Periodic,
+        "simulate" => SweepMethod::Simulate,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "method: expected \"periodic\" or \"simulate\", got {other:?}"
+            )))
+        }
+    };
+    if amplitudes.is_empty() {
+        return Err(PyValueError::new_err(
+            "amplitudes: give at least one tilt amplitude in rad",
+        ));
+    }
+    let (model, source) = input::model(params)?;
+    let describe = |e: PeriodicError| match e {
+        PeriodicError::Amplitude(_) | PeriodicError::NotFinite { .. } => {
+            PyValueError::new_err(format!("amplitudes: {e}"))
+        }
+        PeriodicError::Frequency(_) | PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
+            PyValueError::new_err(format!("frequency {frequency}: {e}"))
+        }
+        PeriodicError::NotStable { .. } => PyValueError::new_err(format!("{source}: {e}")),
+    };
+    // Every amplitude is checked before any is computed, as in the CLI.
+    for &amplitude in &amplitudes {
+        SinusoidalTilt {
+            amplitude,
+            frequency,
+        }
+        .validate()
+        .map_err(describe)?;
+    }
+    let result = py
+        .detach(|| run_sweep(&model, frequency, &amplitudes, method))
+        .map_err(describe)?;
+    if !(result.linear_gain.is_finite() && result.threshold_amplitude.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "frequency {frequency}: the linear gain or the threshold θ/ω is not finite"
+        )));
+    }
+    to_python(py, &result)
+}

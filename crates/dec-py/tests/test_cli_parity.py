@@ -1,0 +1,176 @@
+"""Every function of `dec` against the `dec` CLI's JSON on the same input: equal keys,
+equal numbers (the CLI prints shortest round-trip floats, which `json` reads back
+exactly, so equality is bit for bit)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import dec
+
+PARAM_FILES = [
+    "params/human.json",
+    "params/paper-literal.json",
+    "tests/fixtures/lemma1-counterexample.json",
+    "tests/fixtures/imaginary-pair.json",
+    "tests/fixtures/defective-double-zero.json",
+    "tests/fixtures/semisimple-double-zero.json",
+    "tests/fixtures/leak-rate-zero.json",
+]
+
+BOX = {
+    "body": {"mass": [70, 90], "com_height": [1.7, 1.9], "inertia": [60, 80]},
+    "passive": {"stiffness": [140, 175], "damping": [30, 50]},
+    "gravity_compensation": {"fraction": [0.75, 0.85]},
+}
+
+
+@pytest.mark.parametrize("path", PARAM_FILES)
+def test_stability_equals_cli(cli, repo, path):
+    expected = cli("stability", "--params", path)
+    assert dec.stability(str(repo / path)) == expected
+    # The same parameters as a dict and as a Params object give the same report.
+    as_dict = json.loads((repo / path).read_text())
+    assert dec.stability(as_dict) == expected
+    assert dec.stability(dec.Params.from_dict(as_dict)) == expected
+
+
+def test_stability_presets(cli, repo):
+    assert dec.stability() == cli("stability")
+    assert dec.stability(dec.Params.human()) == cli("stability")
+    literal = cli("stability", "--params", "params/paper-literal.json")
+    assert dec.stability(dec.Params.paper_literal()) == literal
+    assert literal["verdict"] == "unstable"
+
+
+def _assert_columns_equal(result, expected):
+    assert list(result) == list(expected)
+    for name, values in expected.items():
+        column = result[name]
+        assert isinstance(column, np.ndarray) and column.dtype == np.float64, name
+        assert np.array_equal(column, np.array(values, dtype=np.float64)), name
+
+
+@pytest.mark.parametrize("condition", [1, 2, 3])
+def test_simulate_conditions_equal_cli(cli, condition):
+    expected = cli(
+        "simulate", "--condition", condition, "--t-end", "1.5", "--format", "json"
+    )
+    _assert_columns_equal(dec.simulate(condition=condition, t_end=1.5), expected)
+
+
+def test_simulate_scenario_file_equals_cli(cli, tmp_path):
+    scenario = {
+        "x0": [0.01, 0.0, 0.0, 0.0],
+        "input": {"kind": "sine", "amplitude": 0.05, "frequency": 3.0},
+        "t_end": 2.0,
+        "dt": 0.002,
+    }
+    path = tmp_path / "scenario.json"
+    path.write_text(json.dumps(scenario))
+    params = "params/paper-literal.json"
+    expected = cli(
+        "simulate", "--params", params, "--scenario", path, "--format", "json"
+    )
+    _assert_columns_equal(dec.simulate(params, str(path)), expected)
+    _assert_columns_equal(dec.simulate(params, scenario), expected)
+
+
+def test_simulate_samples_as_arrays_equal_cli(cli, tmp_path):
+    t = np.linspace(0.0, 1.0, 11)
+    u = 0.02 * np.sin(7.0 * t)
+    scenario = {
+        "x0": [0, 0, 0, 0],
+        "input": {"kind": "samples", "t": t, "u": u},
+        "t_end": 1.0,
+        "dt": 0.01,
+    }
+    path = tmp_path / "samples.json"
+    path.write_text(
+        json.dumps({**scenario, "input": {"kind": "samples", "t": t.tolist(), "u": u.tolist()}})
+    )
+    expected = cli("simulate", "--scenario", path, "--format", "json")
+    _assert_columns_equal(dec.simulate(None, scenario), expected)
+
+
+AMPLITUDES = [1e-4, 0.00031622776601683794, 0.001, 0.0031, 0.01, 0.1, 1.0]
+
+
+def test_sweep_periodic_equals_cli(cli):
+    expected = cli(
+        "sweep", "--frequency", "10", "--amplitudes", ",".join(map(repr, AMPLITUDES))
+    )
+    assert dec.sweep(frequency=10.0, amplitudes=AMPLITUDES) == expected
+    assert dec.sweep(frequency=10.0, amplitudes=np.array(AMPLITUDES)) == expected
+
+
+def test_sweep_simulate_equals_cli(cli):
+    expected = cli(
+        "sweep", "--frequency", "10", "--amplitudes", "0.01,0.5", "--method", "simulate"
+    )
+    got = dec.sweep(frequency=10.0, amplitudes=[0.01, 0.5], method="simulate")
+    assert got == expected
+
+
+def _design_without_params(result):
+    assert isinstance(result.pop("params"), dec.Params)
+    return result
+
+
+def test_design_equals_cli(cli, tmp_path):
+    written = tmp_path / "designed.json"
+    expected = cli(
+        "design", "--natural-frequency", "3", "--damping", "0.7",
+        "--write-params", written,
+    )
+    got = dec.design(natural_frequency=3.0, damping_ratio=0.7)
+    designed = got["params"]
+    assert _design_without_params(got) == expected
+    # The designed parameters are what --write-params writes, byte for byte.
+    assert designed.to_json() == written.read_text()
+
+
+def test_design_poles_equals_cli(cli):
+    expected = cli(
+        "design", "--params", "params/paper-literal.json", "--poles", "-2+3i,-2-3i"
+    )
+    got = dec.design("params/paper-literal.json", poles=(-2 + 3j, -2 - 3j))
+    assert _design_without_params(got) == expected
+    expected = cli("design", "--poles", "-1,-4")
+    assert _design_without_params(dec.design(poles=(-1, -4))) == expected
+
+
+def test_region_equals_cli(cli):
+    expected = cli("region", "--kp", "-3000:0:31", "--kd", "-1500:200:18")
+    got = dec.region(kp=(-3000.0, 0.0, 31), kd=(-1500.0, 200.0, 18))
+    assert list(got) == list(expected)
+    for key in ("kp", "kd", "boundaries", "counterexample_band", "summary"):
+        assert got[key] == expected[key], key
+    for key in ("kp_values", "kd_values"):
+        assert np.array_equal(got[key], np.array(expected[key])), key
+    assert got["verdict"].shape == (18, 31)
+    assert got["verdict"].tolist() == expected["verdict"]
+    assert got["spectral_abscissa"].dtype == np.float64
+    assert np.array_equal(got["spectral_abscissa"], np.array(expected["spectral_abscissa"]))
+    assert got["lemma1_claims_stable"].dtype == np.bool_
+    assert got["lemma1_claims_stable"].tolist() == expected["lemma1_claims_stable"]
+    # The map is not trivial: both verdicts occur.
+    assert {"unstable", "asymptotically_stable"} <= set(got["verdict"].ravel())
+
+
+def test_region_counterexample_band_equals_cli(cli):
+    params = "params/paper-literal.json"
+    expected = cli("region", "--params", params, "--kp", "-1500:-500:5", "--kd", "-60:0:7")
+    got = dec.region(params, kp=(-1500, -500, 5), kd=(-60, 0, 7))
+    assert got["counterexample_band"] == expected["counterexample_band"]
+    assert got["verdict"].tolist() == expected["verdict"]
+
+
+def test_robust_equals_cli(cli, tmp_path):
+    path = tmp_path / "box.json"
+    path.write_text(json.dumps(BOX))
+    expected = cli("robust", "--uncertainty", path)
+    assert dec.robust(uncertainty=str(path)) == expected
+    assert dec.robust(uncertainty=BOX) == expected
+    assert dec.robust(dec.Params.human(), uncertainty=path) == expected
