@@ -25,7 +25,8 @@ use pyo3::prelude::*;
 /// Units are SI throughout: kg, m, s, rad, N·m. ``params`` is ``None`` (the human
 /// preset), a ``dec.Params``, a dict in the parameter file's layout or a path.
 #[pymodule]
-fn dec(m: &Bound<'_, PyModule>) -> PyResult<()> {
+#[pyo3(name = "dec")]
+fn dec_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<params::PyParams>()?;
     m.add_function(wrap_pyfunction!(analysis::stability, m)?)?;

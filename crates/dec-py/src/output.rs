@@ -1,10 +1,12 @@
 //! Library results as Python objects: serde types through `pythonize` (the same
 //! `Serialize` impls the CLI prints with `serde_json`, so the same keys in the same
-//! order), with non-finite floats as `None` as `serde_json` writes them (`null`).
+//! order), normalised to what `json.loads` of the CLI's output gives: non-finite floats
+//! as `None` (`serde_json` writes `null`) and fixed-size arrays, which `pythonize`
+//! makes tuples, as lists.
 
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyFloat, PyList};
+use pyo3::types::{PyDict, PyFloat, PyList, PyTuple};
 use serde::Serialize;
 
 /// `value` as Python dicts, lists, floats, ints, strings and `None`, key for key and
@@ -15,11 +17,12 @@ pub fn to_python<'py, T: Serialize + ?Sized>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let object = pythonize::pythonize(py, value)
         .map_err(|e| PyRuntimeError::new_err(format!("cannot convert the result: {e}")))?;
-    null_non_finite(&object)
+    as_json(&object)
 }
 
-/// Replaces non-finite floats by `None` in nested dicts and lists (serde_json's `null`).
-fn null_non_finite<'py>(object: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+/// Replaces non-finite floats by `None` (serde_json's `null`) and tuples by lists in
+/// nested dicts, lists and tuples.
+fn as_json<'py>(object: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
     let py = object.py();
     if let Ok(f) = object.cast::<PyFloat>() {
         if !f.value().is_finite() {
@@ -27,14 +30,20 @@ fn null_non_finite<'py>(object: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny
         }
     } else if let Ok(dict) = object.cast::<PyDict>() {
         for (key, value) in dict.iter() {
-            let replaced = null_non_finite(&value)?;
+            let replaced = as_json(&value)?;
             if !replaced.is(&value) {
                 dict.set_item(key, replaced)?;
             }
         }
+    } else if let Ok(tuple) = object.cast::<PyTuple>() {
+        let items = tuple
+            .iter()
+            .map(|item| as_json(&item))
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(PyList::new(py, items)?.into_any());
     } else if let Ok(list) = object.cast::<PyList>() {
         for (i, value) in list.iter().enumerate() {
-            let replaced = null_non_finite(&value)?;
+            let replaced = as_json(&value)?;
             if !replaced.is(&value) {
                 list.set_item(i, replaced)?;
             }

@@ -156,7 +156,7 @@ def test_region_equals_cli(cli):
     assert got["lemma1_claims_stable"].dtype == np.bool_
     assert got["lemma1_claims_stable"].tolist() == expected["lemma1_claims_stable"]
     # The map is not trivial: both verdicts occur.
-    assert {"unstable", "asymptotically_stable"} <= set(got["verdict"].ravel())
+    assert {"unstable", "lyapunov_stable"} <= set(got["verdict"].ravel())
 
 
 def test_region_counterexample_band_equals_cli(cli):
