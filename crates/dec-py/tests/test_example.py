@@ -32,3 +32,20 @@ def test_package_ships_stubs_and_docstrings():
         doc = getattr(dec, name).__doc__
         assert doc and ("rad" in doc or "1/s" in doc or "N·m" in doc), name
     assert "params" in dec.stability.__text_signature__
+
+
+def test_stub_matches_the_module():
+    """Structural: every function in the stub exists with the same parameter names."""
+    import ast
+    import inspect
+
+    import dec
+
+    stub = ast.parse((pathlib.Path(dec.__file__).parent / "__init__.pyi").read_text())
+    functions = {n.name: n for n in stub.body if isinstance(n, ast.FunctionDef)}
+    public = {n for n in dir(dec) if not n.startswith("_") and callable(getattr(dec, n))}
+    assert set(functions) | {"Params"} == public
+    for name, node in functions.items():
+        stub_args = [a.arg for a in node.args.args + node.args.kwonlyargs]
+        real = list(inspect.signature(getattr(dec, name)).parameters)
+        assert stub_args == real, name
