@@ -31,6 +31,7 @@
 //! ```
 
 mod delayed;
+mod columns;
 mod error;
 mod exp_table;
 pub mod frf;
@@ -49,6 +50,7 @@ pub use delayed::{
     DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
     MAX_DELAY_SUBSTEPS, MAX_HISTORY_STEPS,
 };
+pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use error::SimError;
 pub use harmonic::{
     dead_band_describing_function, describing_function_gain, linear_gain, tilt_to_sway_response,
