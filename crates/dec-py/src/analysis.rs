@@ -140,7 +140,6 @@ fn region_error(e: &RegionError) -> PyErr {
         RegionError::TooLarge { .. } | RegionError::Overflow { .. } => {
             PyValueError::new_err(format!("kp, kd: {e}"))
         }
-        RegionError::Boundary { .. } => PyRuntimeError::new_err(e.to_string()),
     }
 }
 
@@ -243,9 +242,7 @@ pub fn robust<'py>(
         .map_err(|e| match e {
             RobustError::Parse { .. }
             | RobustError::Interval { .. }
-            | RobustError::Overflow { .. }
-            | RobustError::InvalidVertex(_) => PyValueError::new_err(format!("{name}: {e}")),
-            RobustError::Vertex { .. } => PyRuntimeError::new_err(e.to_string()),
+            | RobustError::Overflow { .. } => PyValueError::new_err(format!("{name}: {e}")),
         })?;
     to_python(py, &report)
 }
