@@ -7,9 +7,11 @@
 
 mod design;
 mod error;
+mod fit;
 mod input;
 mod output;
 pub mod plot;
+mod plot_fit;
 mod plot_nonlinearity;
 mod plot_region;
 mod region;
@@ -48,6 +50,9 @@ enum Command {
     Robust(robust::Args),
     /// The input nonlinearities f(u) and g(u) with the dead band marked, as an SVG plot.
     PlotNonlinearity(plot_nonlinearity::Args),
+    /// Fit the model to measured FRFs (`dec frf` JSON): estimates, standard errors,
+    /// 95% intervals and correlations.
+    Fit(fit::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
 }
@@ -69,6 +74,7 @@ fn main() -> ExitCode {
         Command::Region(args) => region::run(&args),
         Command::Robust(args) => robust::run(&args),
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
+        Command::Fit(args) => fit::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
     };
     match outcome {

@@ -18,9 +18,9 @@ use plotters::prelude::*;
 use crate::error::CliError;
 
 /// Canvas size of every plot, in SVG pixels.
-const SIZE: (u32, u32) = (960, 600);
+pub(crate) const SIZE: (u32, u32) = (960, 600);
 /// Font family written into the SVG; viewers pick their own sans-serif face.
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// At most this many points per curve are written (see [`envelope`]).
 pub const MAX_POINTS_PER_CURVE: usize = 4000;
 
@@ -461,7 +461,7 @@ pub fn envelope(time: &[f64], values: &[f64], max_points: usize) -> Vec<(f64, f6
     out
 }
 
-fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
 ) -> Result<(), CliError>
@@ -484,7 +484,7 @@ where
 /// The decades are counted by integer exponent, not by repeated multiplication, so the loop
 /// is bounded (at most about 650 decades between the smallest subnormal and f64::MAX) even
 /// where 10^k underflows to zero; bounds that are not positive and finite give no ticks.
-fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+pub(crate) fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     let mut ticks = Vec::new();
     if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
         return ticks;
@@ -521,7 +521,7 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// A compact label: at most 4 significant digits, exponent form outside [1e-3, 1e4).
-fn short(v: f64) -> String {
+pub(crate) fn short(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }
@@ -547,7 +547,7 @@ fn short(v: f64) -> String {
     }
 }
 
-fn plot_error<E: std::fmt::Display>(e: E) -> CliError {
+pub(crate) fn plot_error<E: std::fmt::Display>(e: E) -> CliError {
     CliError::Failure(format!("cannot draw plot: {e}"))
 }
 

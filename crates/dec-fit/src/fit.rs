@@ -269,7 +269,7 @@ fn check_options(
     }
     if options.weighting == Weighting::Coherence && !data.has_coherence() {
         return Err(FitError::Options(
-            "coherence weighting needs a coherence in every bin (a measured FRF); use the weight none for model FRFs".to_string(),
+            "coherence weighting needs a coherence in every bin (a measured FRF); use --weight none for model FRFs".to_string(),
         ));
     }
     for (i, p) in options.free.iter().enumerate() {
