@@ -3,8 +3,8 @@
 //! parameters over many seeds; for each free parameter the mean relative bias and how
 //! often its 95% interval covers the truth.
 //!
-//! `cargo run --release -p dec-fit --example noise_study -- [SEEDS] [AMPLITUDES_DEG]`
-//! (defaults: 50 seeds; 0.5,1,2,4,8).
+//! `cargo run --release -p dec-fit --example noise_study -- [SEEDS] [AMPLITUDES_DEG]
+//! [coherence|none] [verbose]` (defaults: 50 seeds; 0.5,1,2,4,8; coherence weighting).
 
 use dec_fit::{fit, synthetic, Dataset, FitOptions, Parameter, PrtsSequence, PrtsShape};
 use dec_model::Params;
@@ -19,6 +19,12 @@ fn main() {
         .iter()
         .map(|d: &f64| d.to_radians())
         .collect();
+    // Third argument `none`: unweighted cost; fourth `verbose`: print each fit's warnings.
+    let weighting = match args.next().as_deref() {
+        Some("none") => dec_fit::Weighting::None,
+        _ => dec_fit::Weighting::Coherence,
+    };
+    let verbose = args.next().as_deref() == Some("verbose");
     let mut truth = Params::human();
     truth.controller.delay = 0.15;
     truth.sensory.leak_rate = 0.3;
@@ -44,13 +50,11 @@ fn main() {
             synthetic::noisy_frf(&truth, &shape, &amplitudes, 5, 0.8, seed).expect("synthetic FRF");
         let data = Dataset::from_files(&[("study".to_string(), file)]).expect("valid");
         let mut options = FitOptions::new(free.clone());
-        if std::env::var("NOW").is_ok() {
-            options.weighting = dec_fit::Weighting::None;
-        }
+        options.weighting = weighting;
         let report = fit(&data, &truth, &options).expect("fit");
         if !report.warnings.is_empty() {
             flagged += 1;
-            if std::env::var("VERBOSE").is_ok() {
+            if verbose {
                 eprintln!("seed {seed}: {:?}", report.warnings);
             }
         }
