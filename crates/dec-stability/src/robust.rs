@@ -558,9 +558,10 @@ fn parameter_box(
 /// The index of K_G in [`NAMES`].
 const K_G_INDEX: usize = 6;
 
-/// A box point's margins are finite and its A has a finite squared Frobenius norm, which
-/// the eigenvalue and SVD routines of [`analyse`] need (with |a_ij| ~ 1e306 they return
-/// non-finite entries or fail to converge).
+/// A box point's A has a finite squared Frobenius norm, as [`crate::analyse`] needs of
+/// any model (with |a_ij| ~ 1e306 its eigenvalue and SVD routines return non-finite
+/// entries or fail to converge): a box reaching such a model is refused, as `stability`
+/// refuses the model. (The margins are exact; their printed f64 are checked separately.)
 fn finite_at(point: &BoxPoint, base: &Params, gains: Gains) -> bool {
     Model::new(point.params(base, gains))
         .map(|m| m.a_matrix().iter().map(|a| a * a).sum::<f64>().is_finite())
