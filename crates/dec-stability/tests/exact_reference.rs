@@ -272,6 +272,9 @@ enum Boundary {
     NoLeak,
     /// c_L = 0, K_p^p = 0, K_p^a = 0, K_G = m g h: rank A = 1.
     RankOne,
+    /// S = 0 with m g h ≠ K_G in general: m = g = 1 and integer h, K_p^p, K_p^a, with
+    /// K_G = K_p^a + K_p^p + h as a `gain` (integer sums are exact).
+    StiffnessUnbalanced,
 }
 
 fn boundary_strategy() -> impl Strategy<Value = Boundary> {
@@ -283,6 +286,7 @@ fn boundary_strategy() -> impl Strategy<Value = Boundary> {
         Just(Boundary::StiffnessExactly),
         Just(Boundary::NoLeak),
         Just(Boundary::RankOne),
+        Just(Boundary::StiffnessUnbalanced),
     ]
 }
 
@@ -301,6 +305,18 @@ fn on_boundary(mut p: Params, b: Boundary, also_damping: bool) -> Params {
             p.controller.kp = -p.passive.stiffness;
         }
         Boundary::NoLeak => p.sensory.leak_rate = 0.0,
+        Boundary::StiffnessUnbalanced => {
+            let whole = |v: f64| (v.abs() % 1e6).round();
+            p.body.mass = 1.0;
+            p.body.gravity = 1.0;
+            p.body.com_height = whole(p.body.com_height) + 1.0;
+            p.passive.stiffness = whole(p.passive.stiffness);
+            p.controller.kp = -whole(p.controller.kp);
+            p.gravity_compensation = GravityCompensation {
+                gain: Some(p.controller.kp + p.passive.stiffness + p.body.com_height),
+                fraction: None,
+            };
+        }
         Boundary::RankOne => {
             p.gravity_compensation = balanced;
             p.sensory.leak_rate = 0.0;
