@@ -41,7 +41,7 @@ const EXPECTED: [(&str, &str); 21] = [
     // The fraction reading of K_G satisfies Lemma 1; the literal 0.8 N·m/rad violates (ineq3).
     ("designed_gains_lemma1", "holds_under_reading"),
     // The last row of A is zero.
-    ("spectrum_split", "holds"),
+    ("spectrum_split", "structural"),
     // -c_L is a root for every gain pair.
     ("gains_place_three_eigenvalues", "fails"),
     // K_d^a = -39 satisfies (ineq1)-(ineq3) and has Re λ = +0.00224.
@@ -56,7 +56,7 @@ const EXPECTED: [(&str, &str); 21] = [
     ("lemma2_variation_of_constants", "holds"),
     ("condition1_second_order", "holds"),
     ("condition1_estimate_equals_sway", "holds"),
-    ("condition2_tilt_constant", "holds"),
+    ("condition2_tilt_constant", "structural"),
     ("condition2_residual_lean", "holds"),
     ("condition3_partial_rejection", "holds"),
     ("condition3_estimate_difference", "holds"),

@@ -98,18 +98,42 @@ fn paper_printed_a4_and_f_contradict_the_components() {
     assert!((truth[1] - paper_f).abs() > 1.0, "paper f would agree");
 }
 
-/// Hand-computed values for the human preset.
+/// The human preset's K_G and coefficients, computed outside this code: exact rational
+/// arithmetic (Python's `fractions.Fraction`) on the decimal values of
+/// `params/human.json`, with the paper's eqs. (a_1)-(b) as printed (a4 with the corrected
+/// sign of K_p^p), then printed to 25 significant digits with `decimal`:
+///
+/// ```text
+/// from fractions import Fraction as F
+/// m, g, h, J = F('80'), F('9.81'), F('1.80'), F('71.55')
+/// kpp, kdp, kpa, kda, cl = F('157.31'), F('39.32'), F('-1200'), F('-1000'), F('0.0125')
+/// mgh = m*g*h; kg = F('0.8')*mgh
+/// a1 = (kpp + kda*cl + mgh - kg)/J; a2 = (kda + kdp)/J
+/// a3 = (kpa - cl*kda)/J;            a4 = (-kpp - cl*kda)/J
+/// ```
+///
+/// mgh = 35316/25, K_G = 141264/125, a1 = 23741/3975, a2 = -96068/7155,
+/// a3 = -23750/1431, a4 = -1609/795 (a1 = 5.972578616352201257861635..., a2 =
+/// -13.42669461914744933612858..., a3 = -16.59678546470999301187980..., a4 =
+/// -2.023899371069182389937107...). Numerator and denominator are exact in f64, so their
+/// quotient is the exact value correctly rounded. The f64 inputs differ from the decimals
+/// by half an ulp each, so the comparison is relative, at a few ulps.
 #[test]
 fn human_preset_coefficients_by_hand() {
     let model = Model::human();
-    let k_g = 0.8 * 80.0 * 9.81 * 1.80;
-    assert!((model.gravity_compensation_gain() - k_g).abs() < 1e-12);
+    let close = |got: f64, exact: f64| {
+        assert!(
+            (got - exact).abs() <= 8.0 * f64::EPSILON * exact.abs(),
+            "{got} vs {exact}"
+        );
+    };
+    close(model.params().gravity_torque_gain(), 1412.64);
+    close(model.gravity_compensation_gain(), 1130.112);
     let c = model.coefficients();
-    let mgh = 80.0 * 9.81 * 1.80;
-    assert!((c.a1 - (157.31 + -1000.0 * 0.0125 + mgh - k_g) / 71.55).abs() < 1e-13);
-    assert!((c.a2 - (-1000.0 + 39.32) / 71.55).abs() < 1e-14);
-    assert!((c.a3 - (-1200.0 + 0.0125 * 1000.0) / 71.55).abs() < 1e-13);
-    assert!((c.a4 - (-157.31 + 0.0125 * 1000.0) / 71.55).abs() < 1e-13);
+    close(c.a1, 23741.0 / 3975.0);
+    close(c.a2, -96068.0 / 7155.0);
+    close(c.a3, -23750.0 / 1431.0);
+    close(c.a4, -1609.0 / 795.0);
     assert_eq!(c.b, 0.0125);
 }
 

@@ -10,7 +10,7 @@ use dec_sim::{Input, Propagator, Scenario, Simulation};
 use nalgebra::Vector4;
 use reference::{max_abs_difference, Reference};
 
-/// The accuracy target of issue 3: max abs state error over the run.
+/// The project's accuracy target: max abs state error over the run.
 const TARGET: f64 = 1e-10;
 
 /// A run with the substeps `Propagator::new` chooses.
@@ -62,7 +62,7 @@ fn check_scenario(name: &str, scenario: &Scenario, substeps: usize) -> f64 {
 fn condition3_over_20_s_at_1_ms_meets_the_target() {
     let scenario = Scenario::condition3();
     let e = check_scenario("condition 3", &scenario, 4);
-    // Rounding-level in practice; the bound above is the issue's target.
+    // Rounding-level in practice; the bound above is the project's target.
     assert!(e < 1e-12, "condition 3 error {e:e}");
     // The reference itself has converged: halving its steps changes it by far less.
     let model = Model::human();
@@ -298,7 +298,7 @@ fn order_of_convergence() {
 }
 
 /// Four-point Gauss–Legendre on whole steps, ignoring the kinks of B(u(t)):
-/// the comparison the issue asks the kink splitting to beat.
+/// the comparison the kink splitting has to beat.
 fn unsplit_quadrature(
     model: &Model,
     input: &Input,

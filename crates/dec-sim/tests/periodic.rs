@@ -1,5 +1,5 @@
 //! The periodic steady state and the sweep against independent computations:
-//! - the issue's reference values (from an independent computation, printed to 6 decimals);
+//! - reference values (from an independent computation outside this repository, printed to 6 decimals);
 //! - a fixed point and gain built only from the component-equation GL3 reference
 //!   (tests/reference/mod.rs: no A, no e^{At}, no propagator), with extrema by bisection;
 //! - long plain runs: one starting on the orbit (must stay on it), one from rest (must
@@ -34,13 +34,13 @@ fn model_with_dead_band(dead_band: f64) -> Model {
     Model::new(p).expect("valid parameters")
 }
 
-/// The issue's reference gains (human preset, fraction 0.8, ω = 10 rad/s), printed to six
+/// The reference gains (human preset, fraction 0.8, ω = 10 rad/s), printed to six
 /// decimal places. Six decimals is their resolution, so the check is that our value rounds
 /// to the printed one: |gain - reference| <= 0.5e-6. (For 0.010532 a relative 1e-6 would
 /// be 1e-8, finer than the printed digits; the full-precision check is against the
 /// independent GL3 construction below, to 1e-9 relative.)
 #[test]
-fn reference_values_of_the_issue() {
+fn independent_reference_values() {
     let model = Model::human();
     let cases = [
         (1e-4, 0.837327),

@@ -2,7 +2,7 @@
 
 use dec_model::{Model, Params};
 use dec_sim::{Input, Propagator, Simulation};
-use nalgebra::Vector4;
+use nalgebra::{Complex, Matrix4, Vector4};
 use proptest::prelude::*;
 
 fn states(
@@ -34,6 +34,66 @@ fn max_difference(a: &[Vector4<f64>], b: &[Vector4<f64>]) -> f64 {
         .zip(b)
         .map(|(p, q)| (p - q).amax())
         .fold(0.0, f64::max)
+}
+
+/// The modal form of e^{At} by Sylvester's formula: for A with distinct eigenvalues λ_i,
+/// e^{At} = Σ_i e^{λ_i t} P_i with the spectral projectors P_i = Π_{j≠i} (A - λ_j I)/(λ_i - λ_j)
+/// (P_i = v_i w_iᵀ, eigenvector times left eigenvector). The eigenvalues come from nalgebra's
+/// Schur form (`complex_eigenvalues`), not from any exponential.
+struct Modal {
+    values: Vec<Complex<f64>>,
+    projectors: Vec<Matrix4<Complex<f64>>>,
+    /// Σ_i Π_{j≠i} ‖A - λ_j I‖_∞ / |λ_i - λ_j|: the size of the products forming the
+    /// projectors, so how much the modal sum amplifies rounding (the role of cond(V)).
+    condition: f64,
+}
+
+impl Modal {
+    fn of(model: &Model) -> Self {
+        let a = model.a_matrix();
+        let values: Vec<Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+        let a = a.map(|v| Complex::new(v, 0.0));
+        let identity = Matrix4::<Complex<f64>>::identity();
+        let projectors: Vec<_> = (0..4)
+            .map(|i| {
+                (0..4).filter(|&j| j != i).fold(identity, |p, j| {
+                    p * (a - identity * values[j]) / (values[i] - values[j])
+                })
+            })
+            .collect();
+        let norm = |m: &Matrix4<Complex<f64>>| {
+            m.row_iter()
+                .map(|r| r.iter().map(|z| z.norm()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let condition = (0..4)
+            .map(|i| {
+                (0..4)
+                    .filter(|&j| j != i)
+                    .map(|j| norm(&(a - identity * values[j])) / (values[i] - values[j]).norm())
+                    .product::<f64>()
+            })
+            .sum::<f64>()
+            .max(projectors.iter().map(norm).sum());
+        Self {
+            values,
+            projectors,
+            condition,
+        }
+    }
+
+    /// x(t) = Σ_i e^{λ_i t} P_i x0 (the imaginary parts cancel to rounding).
+    fn at(&self, t: f64, x0: &Vector4<f64>) -> Vector4<f64> {
+        let x0 = x0.map(|v| Complex::new(v, 0.0));
+        let x = self
+            .values
+            .iter()
+            .zip(&self.projectors)
+            .fold(Vector4::<Complex<f64>>::zeros(), |x, (&value, p)| {
+                x + p * x0 * (value * t).exp()
+            });
+        x.map(|z| z.re)
+    }
 }
 
 proptest! {
@@ -74,22 +134,24 @@ proptest! {
         prop_assert!(max_difference(&sum, &parts) < 1e-12);
     }
 
-    /// With u = 0 the solution is e^{At} x0 (the matrix exponential at each t
-    /// taken directly, not as powers of e^{A dt}). The k-th power of the rounded
-    /// e^{A dt} carries k times its rounding, so the bound is a few ε per step.
+    /// The free response (u = 0) is the modal solution x(t) = Σ_i e^{λ_i t} P_i x(0)
+    /// ([`Modal`]): a route independent of the propagator's nalgebra `exp` (scaling and
+    /// squaring). The human preset's eigenvalues (0, -c_L and a complex pair) are distinct,
+    /// so A is diagonalisable. The bound is the modal route's own rounding (its factor is
+    /// large because -c_L is close to 0) per step; a wrong exponential is off by O(|x0|).
     #[test]
-    fn free_response_is_the_matrix_exponential(
+    fn free_response_is_the_modal_solution(
         x0 in small_state(),
         dt in prop::sample::select(vec![0.001f64, 0.0023, 0.02]),
     ) {
         let model = Model::human();
         let steps = (3.0 / dt).round() as u64;
         let run = states(&model, &Input::Zero {}, x0, dt, steps);
-        let a = model.a_matrix();
+        let modal = Modal::of(&model);
         for k in [0, 1, steps / 3, steps] {
-            let exact = (a * (k as f64 * dt)).exp() * x0;
+            let exact = modal.at(k as f64 * dt, &x0);
             let e = (run[k as usize] - exact).amax();
-            let bound = 4.0 * f64::EPSILON * (k as f64 + 1.0) * x0.amax().max(1e-3);
+            let bound = 8.0 * modal.condition * f64::EPSILON * (k as f64 + 1.0) * x0.amax().max(1e-3);
             prop_assert!(e <= bound, "k={k}: {e:e} > {bound:e}");
         }
     }

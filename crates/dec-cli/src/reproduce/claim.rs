@@ -12,6 +12,9 @@ pub enum Verdict {
     Fails,
     /// The claim holds under one reading of the paper and not another.
     HoldsUnderReading(String),
+    /// The check confirms the claim but could not have failed: the claim follows from the
+    /// form of A (a structural check, not evidence from the numbers).
+    Structural,
 }
 
 impl Verdict {
@@ -21,6 +24,9 @@ impl Verdict {
             Verdict::Holds => "holds".to_string(),
             Verdict::Fails => "fails".to_string(),
             Verdict::HoldsUnderReading(reading) => format!("holds under reading {reading}"),
+            Verdict::Structural => {
+                "holds (structural: follows from the form of A, the check cannot fail)".to_string()
+            }
         }
     }
 }

@@ -165,7 +165,7 @@ fn condition2_tilt_constant(run: &Run) -> Claim {
             at_most(drift, 1e-12)
         ),
         if drift < 1e-12 {
-            Verdict::Holds
+            Verdict::Structural
         } else {
             Verdict::Fails
         },
@@ -256,7 +256,13 @@ fn condition3_partial_rejection(model: &Model, run: &Run) -> Result<Claim, CliEr
     let steady_gain = orbit.gain();
     let uncompensated =
         dec_sim::tilt_to_sway_response(model, CONDITION3_TILT.frequency, 0.0).norm();
-    let partial = |g: f64| g > 0.0 && g < 1.0;
+    // Partial rejection: the compensated gain is below the uncompensated |H_0(jω)| but not 0.
+    let partial = |g: f64| g > 0.0 && g < uncompensated;
+    let conclusion = if partial(run_gain) && partial(steady_gain) {
+        "Both gains lie between 0 and the uncompensated gain: the tilt is attenuated but not removed."
+    } else {
+        "The gains are not between 0 and the uncompensated gain: no partial rejection."
+    };
     Ok(Claim::new(
         "condition3_partial_rejection",
         "Condition 3: partial rejection of the sinusoidal tilt",
@@ -266,7 +272,7 @@ fn condition3_partial_rejection(model: &Model, run: &Run) -> Result<Claim, CliEr
         format!(
             "α_FS = 0.01 sin(10 t). Gain (peak-to-peak α_BS / peak-to-peak α_FS) over the last period \
              of the 20 s run: {}; on the periodic steady state: {}. Without compensation (dead band \
-             never open) it would be {}. The tilt is attenuated but not removed.",
+             never open) it would be |H_0(jω)| = {}. {conclusion}",
             sig(run_gain),
             sig(steady_gain),
             sig(uncompensated)

@@ -3,7 +3,7 @@
 //! asymptote.
 
 use dec_model::Model;
-use dec_sim::{sweep, tilt_to_sway_response, Sweep, SweepMethod};
+use dec_sim::{sweep, tilt_to_sway_response, Sweep, SweepMethod, SweepPoint};
 
 use super::claim::{failure, sig, Claim, Verdict};
 use crate::error::CliError;
@@ -159,6 +159,15 @@ fn asymptote(figure: &Sweep) -> Claim {
     let approaches = tail
         .windows(2)
         .all(|w| (w[1].gain - linear).abs() < (w[0].gain - linear).abs());
+    // "Like 1/A": the distance times A stays within a factor 2 over the tail.
+    let scaled = |p: &SweepPoint| (p.gain - linear).abs() * p.tilt_amplitude;
+    let (first_scaled, last_scaled) = (scaled(&tail[0]), scaled(&last));
+    let like_inverse = first_scaled > 0.0 && (0.5..=2.0).contains(&(last_scaled / first_scaled));
+    let rate = if like_inverse {
+        "like 1/A"
+    } else {
+        "not like 1/A"
+    };
     Claim::new(
         "gain_asymptote",
         "Gain figure: for large tilts the gain tends to a constant",
@@ -167,13 +176,16 @@ fn asymptote(figure: &Sweep) -> Claim {
         COMMAND,
         format!(
             "The constant is the gain without dead band, |H_1(jω)| = {} (θ = 0). At A = {} rad the \
-             exact gain is {} (relative distance {}); from A = {} rad on, the distance shrinks at \
-             every step, like 1/A (1 - N(Aω) ≈ 4θ/(πAω)).",
+             exact gain is {} (relative distance {}); from A = {} rad on, the distance {} at every \
+             step, and distance × A goes from {} to {}: {rate} (1 - N(Aω) ≈ 4θ/(πAω)).",
             sig(linear),
             sig(last.tilt_amplitude),
             sig(last.gain),
             sig(relative),
-            sig(tail[0].tilt_amplitude)
+            sig(tail[0].tilt_amplitude),
+            if approaches { "shrinks" } else { "does not shrink" },
+            sig(first_scaled),
+            sig(last_scaled)
         ),
         if relative < 0.01 && approaches {
             Verdict::Holds

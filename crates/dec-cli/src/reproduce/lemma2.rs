@@ -146,7 +146,7 @@ pub fn claim(model: &Model, runs: &[Run; 3]) -> Claim {
         "Lemma 2: the solution is the variation-of-constants formula",
         "system.tex, Lemma 2, eq. (sol)",
         "x(t) = e^{At} x(0) + ∫_0^t e^{A(t-τ)} B(u(τ)) dτ solves the reduced system.",
-        "dec simulate --condition 1|2|3 against RK4 on the component equations (dec reproduce)",
+        "dec reproduce --out reproduction; cargo test -p dec-sim --test accuracy",
         format!(
             "The propagator (eq. (sol) stepped at 1 ms, Gauss–Legendre quadrature split at the \
              kinks) against classical RK4 on the component equations at 0.1 ms, restarted at every \

@@ -126,13 +126,13 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         "The spectrum is {0} ∪ eig(Ã)",
         "system.tex, proof of Lemma 1",
         "eig(A) = {0} ∪ eig(Ã) with Ã the upper-left 3×3 block.",
-        "dec stability (eigenvalues) against faer's eigenvalues of Ã",
+        "dec stability; dec stability --params params/paper-literal.json; dec stability --params tests/fixtures/lemma1-counterexample.json",
         format!(
             "For both presets and the counterexample, faer's eigenvalues of A and {{0}} ∪ eig(Ã) \
              agree: largest distance {}. The last row of A is zero, so the block structure is exact.",
             at_most(spectrum_gap, 1e-12)
         ),
-        if spectrum_gap < 1e-10 { Verdict::Holds } else { Verdict::Fails },
+        if spectrum_gap < 1e-10 { Verdict::Structural } else { Verdict::Fails },
     );
 
     let mut other_gains = Params::human();
@@ -147,7 +147,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         "The gains place the three remaining eigenvalues",
         "system.tex, after eq. (system_mat)",
         "\"The remaining three eigenvalues can be determined by the choice of K_p^a and K_d^a.\"",
-        "dec stability (exact_conditions.closed_form_eigenvalues)",
+        "dec stability; dec stability --params tests/fixtures/lemma1-counterexample.json",
         format!(
             "p(λ) = (λ + c_L)(λ² - a2 λ - (a1 + a3)): the root -c_L = {} does not depend on the gains. \
              Distance from -c_L to the nearest eigenvalue of A: {} with the designed gains, {} with \
@@ -200,13 +200,18 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         "dec stability; dec stability --params tests/fixtures/lemma1-counterexample.json",
         format!(
             "Designed gains, fraction reading: verdict {} (zero eigenvalue simple: algebraic {}, \
-             geometric {}), never asymptotically stable because x4 integrates u. But gains chosen as \
-             in Lemma 1 can be unstable: K_d^a = -39 gives verdict {}. The conclusion holds exactly \
-             under the exact conditions.",
+             geometric {}), never asymptotically stable because x4 integrates u. Gains chosen as \
+             in Lemma 1 with K_d^a = -39 give verdict {}{}",
             human.verdict.as_str(),
             human.zero_eigenvalue.algebraic_multiplicity,
             human.zero_eigenvalue.geometric_multiplicity,
-            counter.verdict.as_str()
+            counter.verdict.as_str(),
+            if counter.verdict == Stability::Unstable {
+                ": Lemma 1's gains can be unstable. The conclusion holds exactly under the exact \
+                 conditions."
+            } else {
+                "."
+            }
         ),
         if counter.verdict == Stability::Unstable {
             Verdict::Fails
@@ -263,7 +268,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
         "Erratum: the numeric ẋ3 = ρ(u̇) + 0.0125 x3",
         "Example.tex, Simulation, commented-out eq. (numbers)",
         "ẋ3 = ρ(u̇) + 0.0125 x3 (the leaky integrator with the paper's c_L).",
-        "dec stability (matrix_a[2][2] = -c_L); dec_model::components::signals",
+        "dec stability; cargo test -p dec-model --test reduced_vs_components",
         format!(
             "Leak term from the component equations: ẋ3 at x3 = α̂_BS = 0.1 rad (all else zero) is {} \
              rad/s, and d/dt α̂_FS at α̂_FS = 0.1 rad is {} rad/s; the printed form gives {}. The leak \
