@@ -40,6 +40,16 @@ pub enum ParamsError {
         /// The value given.
         value: f64,
     },
+    /// A quantity exceeds the largest value the model accepts.
+    #[error("{field}: must be at most {limit}, got {value}")]
+    TooLarge {
+        /// JSON path of the field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The largest accepted value.
+        limit: f64,
+    },
     /// Every field is finite, but a quantity derived from them (m g h, K_G or a
     /// reduced coefficient) overflows f64. `field` is the contributing field of
     /// the most extreme magnitude (farthest from 1 in orders of magnitude).

@@ -13,6 +13,8 @@
 //! - [`Simulation`]: a run over a grid, as an iterator of [`Row`]s (flat memory),
 //!   sampled at chosen times, or straight to the end.
 //! - [`Scenario`]: the JSON scenario and the paper's Conditions 1–3.
+//! - [`noise`]: vestibular and motor noise, Monte Carlo sway statistics and their
+//!   Lyapunov / statistical-linearisation predictions.
 //!
 //! ```
 //! use dec_model::Model;
@@ -28,11 +30,14 @@
 //! # Ok::<(), dec_sim::SimError>(())
 //! ```
 
+mod delayed;
 mod error;
 mod exp_table;
+pub mod frf;
 mod harmonic;
 mod input;
 mod kinks;
+pub mod noise;
 mod periodic;
 mod propagator;
 mod quadrature;
@@ -40,6 +45,10 @@ mod scenario;
 mod simulation;
 mod sweep;
 
+pub use delayed::{
+    DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
+    MAX_DELAY_SUBSTEPS, MAX_HISTORY_STEPS,
+};
 pub use error::SimError;
 pub use harmonic::{
     dead_band_describing_function, describing_function_gain, linear_gain, tilt_to_sway_response,
