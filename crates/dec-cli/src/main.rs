@@ -7,9 +7,11 @@
 
 mod design;
 mod error;
+mod frf;
 mod input;
 mod output;
 pub mod plot;
+mod plot_bode;
 mod plot_nonlinearity;
 mod plot_region;
 mod region;
@@ -17,6 +19,7 @@ mod reproduce;
 mod robust;
 mod simulate;
 mod stability;
+mod stimulus;
 mod sweep;
 
 use std::process::ExitCode;
@@ -50,6 +53,10 @@ enum Command {
     PlotNonlinearity(plot_nonlinearity::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
+    /// Posturography tilt stimuli (PRTS, sine, sum of sines) as CSV `t,tilt,tilt_speed`.
+    Stimulus(stimulus::Args),
+    /// Frequency response functions: the model's under a PRTS, or one estimated from a recording.
+    Frf(frf::Args),
 }
 
 fn main() -> ExitCode {
@@ -70,6 +77,8 @@ fn main() -> ExitCode {
         Command::Robust(args) => robust::run(&args),
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Stimulus(args) => stimulus::run(&args),
+        Command::Frf(args) => frf::run(&args),
     };
     match outcome {
         Ok(code) => code,

@@ -1,0 +1,363 @@
+//! `dec stimulus`: support-tilt stimuli for posturography (PRTS, sine, sum of sines) as CSV
+//! `t,tilt,tilt_speed` (rad, rad/s) or JSON, optionally plotted. The signals come from
+//! `dec-signal`; this module parses arguments and writes files.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Subcommand, ValueEnum};
+use dec_signal::prts::{PrtsSequence, PrtsStimulus};
+use dec_signal::sines::SumOfSines;
+use dec_signal::stimulus::{Stimulus, StimulusSamples};
+use serde::Serialize;
+
+use crate::error::CliError;
+use crate::input::print_stdout;
+use crate::plot;
+
+/// Arguments of `dec stimulus`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    kind: Kind,
+}
+
+/// Options every stimulus kind shares.
+#[derive(Debug, clap::Args)]
+struct Common {
+    /// Sampling rate, Hz.
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 100.0,
+        allow_negative_numbers = true
+    )]
+    rate: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+    /// Write to FILE (atomically) instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Also draw the tilt against time into FILE.svg.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Kind {
+    /// A pseudorandom ternary sequence in the tilt speed (Peterka 2002).
+    Prts {
+        /// The sequence: peterka242 (242 states) or prts80 (80 states).
+        #[arg(long, value_name = "NAME", default_value = "peterka242")]
+        sequence: String,
+        /// Duration of one state Δ, s.
+        #[arg(
+            long,
+            value_name = "S",
+            default_value_t = 0.25,
+            allow_negative_numbers = true
+        )]
+        state_duration: f64,
+        /// Tilt peak-to-peak, with `deg` or `rad` suffix (rad without one).
+        #[arg(long, value_name = "ANGLE", allow_hyphen_values = true)]
+        peak_to_peak: String,
+        /// Number of whole cycles.
+        #[arg(long, value_name = "N", default_value_t = 6)]
+        cycles: u32,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// One sine in the tilt, α = (A/2) sin(2π f t).
+    Sine {
+        /// Frequency f, Hz.
+        #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+        frequency: f64,
+        /// Tilt peak-to-peak A (`deg` or `rad` suffix; rad without one).
+        #[arg(long, value_name = "ANGLE", allow_hyphen_values = true)]
+        peak_to_peak: String,
+        /// Number of whole periods.
+        #[arg(long, value_name = "N", default_value_t = 6)]
+        cycles: u32,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// A sum of sines in the tilt, α = Σ a_j sin(2π f_j t + φ_j).
+    SumOfSines {
+        /// Frequencies f_j, Hz, comma-separated.
+        #[arg(long, value_name = "LIST")]
+        frequencies: String,
+        /// Tilt amplitudes a_j, comma-separated angles (`deg` or `rad` suffix).
+        #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+        amplitudes: String,
+        /// Phases φ_j, rad, comma-separated (default: all 0, or random with --seed).
+        #[arg(
+            long,
+            value_name = "LIST",
+            allow_hyphen_values = true,
+            conflicts_with = "seed"
+        )]
+        phases: Option<String>,
+        /// Draw the phases uniformly from [0, 2π) with this seed (ChaCha8).
+        #[arg(long, value_name = "N")]
+        seed: Option<u64>,
+        /// Duration, s.
+        #[arg(long, value_name = "S", allow_negative_numbers = true)]
+        duration: f64,
+        #[command(flatten)]
+        common: Common,
+    },
+}
+
+/// Output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    /// `t,tilt,tilt_speed` with a header.
+    Csv,
+    /// `{"stimulus": {...}, "t": [...], "tilt": [...], "tilt_speed": [...]}`.
+    Json,
+}
+
+/// The largest number of samples written (10⁷: 28 h at 100 Hz).
+const MAX_SAMPLES: f64 = 1e7;
+
+/// Parses an angle with an optional `deg` or `rad` suffix into radians.
+pub fn parse_angle(text: &str, flag: &str) -> Result<f64, CliError> {
+    let t = text.trim();
+    let (number, scale) = if let Some(n) = t.strip_suffix("deg") {
+        (n, std::f64::consts::PI / 180.0)
+    } else if let Some(n) = t.strip_suffix("rad") {
+        (n, 1.0)
+    } else {
+        (t, 1.0)
+    };
+    let value: f64 = number.trim().parse().map_err(|_| {
+        CliError::Input(format!(
+            "{flag} '{t}': not an angle (a number with optional deg or rad suffix)"
+        ))
+    })?;
+    if !value.is_finite() {
+        return Err(CliError::Input(format!("{flag} '{t}': must be finite")));
+    }
+    Ok(value * scale)
+}
+
+/// A comma-separated list of angles.
+pub fn parse_angles(text: &str, flag: &str) -> Result<Vec<f64>, CliError> {
+    text.split(',')
+        .map(|item| parse_angle(item, flag))
+        .collect()
+}
+
+/// A comma-separated list of numbers.
+fn parse_numbers(text: &str, flag: &str) -> Result<Vec<f64>, CliError> {
+    text.split(',')
+        .map(|item| {
+            item.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    CliError::Input(format!("{flag} '{}': not a finite number", item.trim()))
+                })
+        })
+        .collect()
+}
+
+/// The sequence named on the command line.
+pub fn parse_sequence(name: &str, flag: &str) -> Result<PrtsSequence, CliError> {
+    PrtsSequence::from_name(name).ok_or_else(|| {
+        CliError::Input(format!(
+            "{flag} '{name}': unknown sequence (peterka242 or prts80)"
+        ))
+    })
+}
+
+fn input_error(flag: &str) -> impl Fn(dec_signal::SignalError) -> CliError + '_ {
+    move |e| CliError::Input(format!("{flag}: {e}"))
+}
+
+#[derive(Serialize)]
+struct JsonOut<'a> {
+    stimulus: &'a Stimulus,
+    rate: f64,
+    t: &'a [f64],
+    tilt: &'a [f64],
+    tilt_speed: &'a [f64],
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let (stimulus, duration, common) = match &args.kind {
+        Kind::Prts {
+            sequence,
+            state_duration,
+            peak_to_peak,
+            cycles,
+            common,
+        } => {
+            let prts = PrtsStimulus {
+                sequence: parse_sequence(sequence, "--sequence")?,
+                state_duration: *state_duration,
+                peak_to_peak: parse_angle(peak_to_peak, "--peak-to-peak")?,
+            };
+            prts.validate().map_err(input_error("dec stimulus prts"))?;
+            (
+                Stimulus::Prts(prts),
+                prts.cycle() * f64::from(*cycles),
+                common,
+            )
+        }
+        Kind::Sine {
+            frequency,
+            peak_to_peak,
+            cycles,
+            common,
+        } => {
+            let sine = SumOfSines::sine(*frequency, parse_angle(peak_to_peak, "--peak-to-peak")?)
+                .map_err(input_error("dec stimulus sine"))?;
+            (
+                Stimulus::SumOfSines(sine),
+                f64::from(*cycles) / frequency,
+                common,
+            )
+        }
+        Kind::SumOfSines {
+            frequencies,
+            amplitudes,
+            phases,
+            seed,
+            duration,
+            common,
+        } => {
+            let frequencies = parse_numbers(frequencies, "--frequencies")?;
+            let amplitudes = parse_angles(amplitudes, "--amplitudes")?;
+            let sines = match (phases, seed) {
+                (_, Some(seed)) => SumOfSines::with_random_phases(frequencies, amplitudes, *seed),
+                (Some(p), None) => {
+                    let s = SumOfSines {
+                        frequencies_hz: frequencies,
+                        amplitudes,
+                        phases: parse_numbers(p, "--phases")?,
+                    };
+                    s.validate().map(|()| s)
+                }
+                (None, None) => {
+                    let s = SumOfSines {
+                        phases: vec![0.0; frequencies.len()],
+                        frequencies_hz: frequencies,
+                        amplitudes,
+                    };
+                    s.validate().map(|()| s)
+                }
+            }
+            .map_err(input_error("dec stimulus sum-of-sines"))?;
+            (Stimulus::SumOfSines(sines), *duration, common)
+        }
+    };
+    let rate = common.rate;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(CliError::Input(format!(
+            "--rate {rate}: must be a positive finite number of samples per second"
+        )));
+    }
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(CliError::Input(format!(
+            "the stimulus duration {duration} s must be positive and finite (--cycles or --duration)"
+        )));
+    }
+    if duration * rate + 1.0 > MAX_SAMPLES {
+        return Err(CliError::Input(format!(
+            "--rate {rate} over {duration} s gives more than {MAX_SAMPLES:e} samples"
+        )));
+    }
+    let plot_target = match &common.plot {
+        Some(path) => Some(plot::check_plot_target(path)?),
+        None => None,
+    };
+    let out_target = match &common.out {
+        Some(path) => Some(crate::output::resolve_target(path, "--out")?),
+        None => None,
+    };
+    let samples = stimulus
+        .sample(rate, duration)
+        .map_err(input_error("dec stimulus"))?;
+    let text = match common.format {
+        Format::Csv => csv(&samples),
+        Format::Json => {
+            let mut text = serde_json::to_string(&JsonOut {
+                stimulus: &stimulus,
+                rate,
+                t: &samples.time,
+                tilt: &samples.tilt,
+                tilt_speed: &samples.tilt_speed,
+            })
+            .map_err(|e| CliError::Failure(format!("cannot serialise the stimulus: {e}")))?;
+            text.push('\n');
+            text
+        }
+    };
+    if let (Some(path), Some(_)) = (&common.plot, &plot_target) {
+        let title = match &stimulus {
+            Stimulus::Prts(p) => format!(
+                "PRTS {} tilt, Δ = {} s, {:.3}° peak-to-peak",
+                p.sequence.name(),
+                p.state_duration,
+                p.peak_to_peak.to_degrees()
+            ),
+            Stimulus::SumOfSines(s) => format!("sum of {} sines", s.frequencies_hz.len()),
+        };
+        let svg = crate::plot_bode::stimulus_svg(&title, &samples.time, &samples.tilt)?;
+        plot::write_svg(path, &svg)?;
+    }
+    match (&common.out, out_target) {
+        (Some(path), Some(target)) => {
+            let fail = |e: std::io::Error| {
+                CliError::Failure(format!("cannot write {}: {e}", path.display()))
+            };
+            crate::output::write_atomically(
+                &target,
+                |file| file.write_all(text.as_bytes()).map_err(fail),
+                fail,
+            )?;
+        }
+        _ => print_stdout(&text)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn csv(samples: &StimulusSamples) -> String {
+    let mut out = String::with_capacity(samples.time.len() * 48 + 20);
+    out.push_str("t,tilt,tilt_speed\n");
+    let mut buffer = ryu::Buffer::new();
+    for ((t, a), u) in samples
+        .time
+        .iter()
+        .zip(&samples.tilt)
+        .zip(&samples.tilt_speed)
+    {
+        out.push_str(buffer.format(*t));
+        out.push(',');
+        out.push_str(buffer.format(*a));
+        out.push(',');
+        out.push_str(buffer.format(*u));
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn angles_parse_with_units() {
+        assert_eq!(parse_angle("2rad", "--x").expect("rad"), 2.0);
+        assert_eq!(parse_angle("0.5", "--x").expect("bare"), 0.5);
+        assert!((parse_angle("180deg", "--x").expect("deg") - std::f64::consts::PI).abs() < 1e-15);
+        for bad in ["", "deg", "1 furlong", "NaNdeg", "inf"] {
+            assert!(parse_angle(bad, "--x").is_err(), "{bad}");
+        }
+    }
+}

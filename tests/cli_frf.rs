@@ -1,0 +1,333 @@
+//! `dec frf` end to end: the model route (JSON snapshot for the human preset, CSV/JSON
+//! agreement, the amplitude dependence, the delay), the measured route on a simulated
+//! recording (`dec simulate` of a `prts` scenario, fed back as CSV), and exit 2 naming the
+//! problem for every bad recording.
+
+mod support;
+
+use std::path::Path;
+
+use support::{dec, round_json, stderr, stdout};
+
+fn ok(args: &[&str]) -> String {
+    let out = dec(args);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    assert!(out.stderr.is_empty(), "stderr: {}", stderr(&out));
+    stdout(&out)
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_str(&ok(args)).expect("stdout is one JSON object")
+}
+
+fn bad(args: &[&str], needle: &str) {
+    let out = dec(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+    assert!(out.stdout.is_empty(), "{args:?}");
+    let message = stderr(&out);
+    assert!(message.contains(needle), "{args:?}: {message}");
+    assert_eq!(message.lines().count(), 1, "{message}");
+}
+
+const HUMAN_PRTS80: [&str; 3] = ["frf", "--stimulus", "prts:prts80:0.25"];
+
+#[test]
+fn model_frf_snapshot_for_the_human_preset() {
+    let mut value = json(&HUMAN_PRTS80);
+    let amplitudes = value["amplitudes"].as_array().expect("amplitudes");
+    assert_eq!(amplitudes.len(), 5);
+    for a in amplitudes {
+        assert_eq!(a["harmonics"].as_array().expect("harmonics").len(), 25);
+        assert_eq!(a["bins"].as_array().expect("bins").len(), 11);
+    }
+    assert_eq!(value["stimulus"]["cycle"], 20.0);
+    assert_eq!(value["stimulus"]["delay"], 0.0);
+    round_json(&mut value, 8, 1e-14);
+    insta::assert_json_snapshot!("frf_human_prts80", value);
+}
+
+/// peterka242 by default; gain falls with amplitude from 0.4 Hz up; c(v) = 1 − θ/v.
+#[test]
+fn default_stimulus_and_amplitude_dependence() {
+    let value = json(&["frf"]);
+    assert_eq!(value["stimulus"]["sequence"], "peterka242");
+    let amplitudes = value["amplitudes"].as_array().expect("amplitudes");
+    assert_eq!(amplitudes[0]["harmonics"].as_array().expect("h").len(), 76);
+    assert_eq!(amplitudes[0]["bins"].as_array().expect("b").len(), 13);
+    let theta = 0.0028;
+    for a in amplitudes {
+        let v = a["speed"].as_f64().expect("v");
+        let c = a["compensation"].as_f64().expect("c");
+        assert!((c - (1.0 - theta / v).max(0.0)).abs() < 1e-15);
+    }
+    for pair in amplitudes.windows(2) {
+        let (lo, hi) = (&pair[0]["bins"], &pair[1]["bins"]);
+        for i in 0..13 {
+            if lo[i]["frequency_hz"].as_f64().expect("f") >= 0.4 {
+                assert!(hi[i]["gain"].as_f64() < lo[i]["gain"].as_f64(), "bin {i}");
+            }
+        }
+    }
+}
+
+#[test]
+fn csv_matches_json_and_delay_adds_phase_lag() {
+    let value = json(&HUMAN_PRTS80);
+    let mut args = HUMAN_PRTS80.to_vec();
+    args.extend(["--format", "csv"]);
+    let csv = ok(&args);
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("peak_to_peak,kind,frequency_hz,re,im,gain,phase_deg")
+    );
+    let first_bin = lines.find(|l| l.contains(",bin,")).expect("a bin row");
+    let fields: Vec<&str> = first_bin.split(',').collect();
+    let b = &value["amplitudes"][0]["bins"][0];
+    assert_eq!(fields[5].parse::<f64>().ok(), b["gain"].as_f64());
+    assert_eq!(fields[6].parse::<f64>().ok(), b["phase_deg"].as_f64());
+    let mut delayed = HUMAN_PRTS80.to_vec();
+    delayed.extend(["--delay", "0.1"]);
+    let with_delay = json(&delayed);
+    assert_eq!(with_delay["stimulus"]["delay"], 0.1);
+    let top = |v: &serde_json::Value| {
+        v["amplitudes"][2]["bins"][10]["phase_deg"]
+            .as_f64()
+            .expect("phase")
+    };
+    assert!(
+        top(&with_delay) < top(&value) - 1.0,
+        "{} vs {}",
+        top(&with_delay),
+        top(&value)
+    );
+}
+
+#[test]
+fn bode_plot_is_written() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let svg = dir.path().join("bode.svg");
+    let mut args = HUMAN_PRTS80.to_vec();
+    args.extend(["--plot", svg.to_str().expect("utf-8")]);
+    ok(&args);
+    let text = std::fs::read_to_string(&svg).expect("svg");
+    assert!(text.starts_with("<svg") && text.contains("phase (deg)"));
+}
+
+/// The state at t = 0 of the periodic orbit under the PRTS, by the library's propagator:
+/// one cycle from rest gives z(T) = Φ z(0) + q with Φ = e^{A₃₃T}; z₀ = (I − Φ)⁻¹ q.
+fn periodic_start(peak_to_peak: f64, dt: f64) -> [f64; 4] {
+    use dec_sim::{Input, Scenario};
+    use nalgebra::{Matrix3, Vector3};
+    let model = dec_model::Model::human();
+    let run = Scenario {
+        x0: [0.0; 4],
+        input: Input::Prts {
+            sequence: dec_signal::prts::PrtsSequence::Prts80,
+            state_duration: 0.25,
+            peak_to_peak,
+        },
+        t_end: 20.0,
+        dt,
+    };
+    let propagator = run.propagator(&model).expect("valid");
+    let end = run
+        .simulation(&propagator, 1_000_000)
+        .expect("valid")
+        .run_to_end();
+    let q = Vector3::new(end.state[0], end.state[1], end.state[2]);
+    let a33: Matrix3<f64> = model.a_matrix().fixed_view::<3, 3>(0, 0).into_owned();
+    let z0 = (Matrix3::identity() - (a33 * 20.0).exp())
+        .lu()
+        .solve(&q)
+        .expect("stable");
+    [z0[0], z0[1], z0[2], 0.0]
+}
+
+/// A simulated recording: `dec simulate` of a prts80 scenario at 100 Hz for `cycles`
+/// cycles from `x0`. Columns t,u,alpha_bs,...,alpha_fs,...
+fn simulate_recording(dir: &Path, cycles: u32, degrees: f64, x0: [f64; 4]) -> std::path::PathBuf {
+    let scenario = dir.join("prts.json");
+    std::fs::write(
+        &scenario,
+        format!(
+            r#"{{"x0": {x0:?}, "input": {{"kind": "prts", "sequence": "prts80",
+                "state_duration": 0.25, "peak_to_peak": {}}}, "t_end": {}, "dt": 0.01}}"#,
+            degrees.to_radians(),
+            20 * cycles
+        ),
+    )
+    .expect("write scenario");
+    let csv = dir.join("run.csv");
+    ok(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().expect("utf-8"),
+        "--out",
+        csv.to_str().expect("utf-8"),
+    ]);
+    csv
+}
+
+const COLUMNS: [&str; 2] = ["--columns", "t,alpha_fs,alpha_bs"];
+
+/// The measured route on a simulated run against the model route. Started on the periodic
+/// orbit, the bins agree up to the aliasing of 100 Hz sampling, bounded by
+/// 3.3 (k/(N − k))² = 2.1e-3 (N = 2000, k <= 49). Started from rest, the slow leak mode
+/// (e^{−c_L t}, c_L = 0.0125/s, longer than a cycle) is still decaying after the dropped first
+/// cycle and biases every bin by several percent: the reason to start from a steady state.
+#[test]
+fn measured_route_on_a_simulated_recording() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let x0 = periodic_start(2f64.to_radians(), 0.01);
+    let csv = simulate_recording(dir.path(), 6, 2.0, x0);
+    let file = csv.to_str().expect("utf-8");
+    let mut args = vec!["frf", "--measured", file, "--stimulus", "prts:prts80:0.25"];
+    args.extend(COLUMNS);
+    let measured = json(&args);
+    assert_eq!(measured["cycles_used"], 5);
+    assert_eq!(measured["samples_per_cycle"], 2000);
+    assert_eq!(measured["recording"]["resampled"], false);
+    let model = json(&[
+        "frf",
+        "--stimulus",
+        "prts:prts80:0.25",
+        "--peak-to-peak",
+        "2deg",
+    ]);
+    let expected = model["amplitudes"][0]["bins"].as_array().expect("bins");
+    let got = measured["bins"].as_array().expect("bins");
+    assert_eq!(got.len(), expected.len());
+    for (m, e) in got.iter().zip(expected) {
+        let f = e["frequency_hz"].as_f64().expect("f");
+        let (mr, mi) = (m["re"].as_f64().expect("re"), m["im"].as_f64().expect("im"));
+        let (er, ei) = (e["re"].as_f64().expect("re"), e["im"].as_f64().expect("im"));
+        let rel = ((mr - er).powi(2) + (mi - ei).powi(2)).sqrt() / e["gain"].as_f64().expect("g");
+        assert!(rel < 2.1e-3, "{f} Hz: {rel:e}");
+        assert!(m["coherence"].as_f64().expect("coherence") > 0.9);
+        assert!(m["gain_ci95"][0].as_f64().is_some());
+    }
+    // CSV and plot with the model overlaid.
+    let svg = dir.path().join("bode.svg");
+    let mut args_csv = args.clone();
+    args_csv.extend([
+        "--format",
+        "csv",
+        "--params",
+        "params/human.json",
+        "--plot",
+        svg.to_str().expect("utf-8"),
+    ]);
+    let text = ok(&args_csv);
+    assert!(text.starts_with("kind,frequency_hz,re,im,gain,phase_deg,coherence"));
+    assert!(std::fs::read_to_string(&svg)
+        .expect("svg")
+        .contains("model"));
+}
+
+/// Every bad recording exits 2 with one line naming the problem; flags fix the fixable.
+#[test]
+fn bad_recordings_exit_2_naming_the_problem() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).expect("write");
+        p.to_str().expect("utf-8").to_string()
+    };
+    let run = |file: &str, extra: &[&str]| {
+        let mut args = vec!["frf", "--measured", file, "--cycle", "1"];
+        args.extend(extra);
+        args.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let check = |file: &str, extra: &[&str], needle: &str| {
+        let args = run(file, extra);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        bad(&refs, needle);
+    };
+    // A synthetic recording: 4 cycles of 1 s at 100 Hz, tilt a triangle-ish signal.
+    let good_rows = |n: usize| {
+        let mut s = String::from("t,tilt,sway\n");
+        for i in 0..n {
+            let t = i as f64 / 100.0;
+            let tilt =
+                (std::f64::consts::TAU * t).sin() + 0.3 * (3.0 * std::f64::consts::TAU * t).sin();
+            s.push_str(&format!("{t},{tilt},{}\n", 0.5 * tilt));
+        }
+        s
+    };
+    let good = write("good.csv", &good_rows(400));
+    let value = {
+        let args = run(&good, &[]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        json(&refs)
+    };
+    assert_eq!(value["cycles_used"], 3);
+    assert!((value["bins"][0]["gain"].as_f64().expect("gain") - 0.5).abs() < 1e-12);
+
+    check(&write("empty.csv", ""), &[], "no column 't'");
+    check(&write("header.csv", "t,tilt,sway\n"), &[], "0 data rows");
+    check(
+        &write("one.csv", &good_rows(120)),
+        &[],
+        "holds 1 whole cycle",
+    );
+    bad(
+        &["frf", "--measured", &good, "--cycle", "5"],
+        "longer than the recording",
+    );
+    check(
+        &write("cols.csv", &good_rows(400).replacen("sway", "body", 1)),
+        &[],
+        "no column 'sway'",
+    );
+    check(&good, &["--columns", "t,tilt"], "--columns");
+    let mut rows = good_rows(400);
+    rows = rows.replacen("\n0.05,", "\n0.03,", 1);
+    check(&write("order.csv", &rows), &[], "does not increase");
+    let gap: Vec<String> = good_rows(400)
+        .lines()
+        .enumerate()
+        .map(|(i, line)| {
+            let mut fields: Vec<&str> = line.split(',').collect();
+            if i == 11 {
+                fields[1] = "NaN";
+            }
+            if i == 21 {
+                fields[2] = "";
+            }
+            fields.join(",")
+        })
+        .collect();
+    let gap_file = write("gap.csv", &(gap.join("\n") + "\n"));
+    check(&gap_file, &[], "line 12, column 'tilt': missing value");
+    let filled = {
+        let args = run(&gap_file, &["--fill-gaps"]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        json(&refs)
+    };
+    assert_eq!(filled["recording"]["gaps_filled"], 2);
+    // Jitter: shift one time stamp by 30% of a step.
+    let jitter = write(
+        "jitter.csv",
+        &good_rows(400).replacen("\n0.5,", "\n0.503,", 1),
+    );
+    check(&jitter, &[], "sampling interval");
+    let resampled = {
+        let args = run(&jitter, &["--resample", "100"]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        json(&refs)
+    };
+    assert_eq!(resampled["recording"]["resampled"], true);
+    bad(
+        &["frf", "--measured", &good, "--cycle", "1.005"],
+        "not a whole number",
+    );
+    bad(&["frf", "--measured", &good], "--cycle S or --stimulus");
+    bad(
+        &["frf", "--stimulus", "prts:prts80"],
+        "--stimulus 'prts:prts80'",
+    );
+    bad(&["frf", "--peak-to-peak", "0deg"], "--peak-to-peak");
+    bad(&["frf", "--bins", "1,2-90"], "--bins");
+    bad(&["frf", "--delay", "-1"], "--delay");
+}
