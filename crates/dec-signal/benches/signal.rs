@@ -40,9 +40,10 @@ fn signal(c: &mut Criterion) {
             .expect("valid")
         })
     });
-    c.bench_function("PRTS stimulus samples, peterka242, 6 cycles at 1 kHz", |b| {
-        b.iter(|| black_box(&stimulus).sample(1000.0, 363.0).expect("valid"))
-    });
+    c.bench_function(
+        "PRTS stimulus samples, peterka242, 6 cycles at 1 kHz",
+        |b| b.iter(|| black_box(&stimulus).sample(1000.0, 363.0).expect("valid")),
+    );
 }
 
 criterion_group!(benches, signal);
