@@ -8,9 +8,11 @@
 mod design;
 mod error;
 mod fit;
+mod frf;
 mod input;
 mod output;
 pub mod plot;
+mod plot_bode;
 mod plot_fit;
 mod plot_nonlinearity;
 mod plot_region;
@@ -19,6 +21,7 @@ mod reproduce;
 mod robust;
 mod simulate;
 mod stability;
+mod stimulus;
 mod sweep;
 
 use std::process::ExitCode;
@@ -55,6 +58,10 @@ enum Command {
     Fit(fit::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
+    /// Posturography tilt stimuli (PRTS, sine, sum of sines) as CSV `t,tilt,tilt_speed`.
+    Stimulus(stimulus::Args),
+    /// Frequency response functions: the model's under a PRTS, or one estimated from a recording.
+    Frf(frf::Args),
 }
 
 fn main() -> ExitCode {
@@ -81,6 +88,8 @@ fn main() -> ExitCode {
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
         Command::Fit(args) => fit::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Stimulus(args) => stimulus::run(&args),
+        Command::Frf(args) => frf::run(&args),
     };
     match outcome {
         Ok(code) => code,
