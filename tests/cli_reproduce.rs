@@ -37,7 +37,7 @@ const FILES: [&str; 15] = [
 
 /// The verdict each claim must get, keyed by its stable key. "holds_under_reading" stands
 /// for any `holds under reading X`.
-const EXPECTED: [(&str, &str); 21] = [
+const EXPECTED: [(&str, &str); 23] = [
     // The fraction reading of K_G satisfies Lemma 1; the literal 0.8 N·m/rad violates (ineq3).
     ("designed_gains_lemma1", "holds_under_reading"),
     // The last row of A is zero.
@@ -65,6 +65,10 @@ const EXPECTED: [(&str, &str); 21] = [
     ("gain_asymptote", "holds"),
     // The dip at A ≈ 0.01 rad lies below the asymptote.
     ("gain_smaller_tilts_larger_gains", "fails"),
+    // The delay margin of the paper's gains is 0.108 s: unstable at a human 0.15 s.
+    ("paper_design_human_delay", "fails"),
+    // The stabilising share of a gain grid shrinks with τ and is empty beyond 0.2779 s.
+    ("delay_limits_feedback_gain", "holds"),
 ];
 
 fn reproduce_into(dir: &Path) -> String {

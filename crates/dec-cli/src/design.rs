@@ -11,7 +11,7 @@ use crate::input::{load_model, print_stdout};
 
 /// Arguments of `dec design`.
 #[derive(Debug, clap::Args)]
-#[command(group(clap::ArgGroup::new("request").required(true).args(["natural_frequency", "poles"])))]
+#[command(group(clap::ArgGroup::new("request").required(true).args(["natural_frequency", "poles", "fastest"])))]
 pub struct Args {
     /// Parameter file (JSON, SI units); default: the embedded human preset.
     #[arg(long, value_name = "FILE")]
@@ -44,6 +44,16 @@ pub struct Args {
     /// Accept poles with positive real part.
     #[arg(long)]
     allow_unstable: bool,
+    /// Feedback delay τ in s, overriding the file's `controller.delay`; with τ > 0 the
+    /// roots of the delayed characteristic function are placed (see `docs/delay.md`).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    delay: Option<f64>,
+    /// The gains with the fastest decay at the delay (a dominant triple real root).
+    #[arg(long, conflicts_with_all = ["natural_frequency", "poles"])]
+    fastest: bool,
+    /// With a delay: accept a placed pair that another root dominates.
+    #[arg(long)]
+    allow_not_dominant: bool,
     /// Write the parameter file with the designed gains here (JSON).
     #[arg(long, value_name = "OUT.json")]
     write_params: Option<PathBuf>,
@@ -119,7 +129,16 @@ fn design_error(e: &DesignError) -> CliError {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let model = load_model(args.params.as_deref())?;
+    let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
+    let delayed_options = crate::design_delay::Options {
+        allow_unstable: args.allow_unstable,
+        allow_not_dominant: args.allow_not_dominant,
+        write_params: args.write_params.as_deref(),
+    };
+    if args.fastest {
+        let fastest = crate::design_delay::Request::Fastest;
+        return crate::design_delay::run(&model, fastest, &delayed_options);
+    }
     let request = match (&args.poles, args.natural_frequency, args.damping) {
         (Some(text), _, _) => {
             let (first, second) = parse_poles(text)?;
@@ -135,6 +154,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             ))
         }
     };
+    if model.delay() > 0.0 {
+        let place = crate::design_delay::Request::Place(request);
+        return crate::design_delay::run(&model, place, &delayed_options);
+    }
     let options = DesignOptions {
         allow_unstable: args.allow_unstable,
     };

@@ -5,14 +5,18 @@
 //! `unstable`; 2 bad input (arguments, files, parameters), with one message on
 //! stderr and nothing on stdout; 3 an output or numerical failure.
 
+mod delay_arg;
 mod design;
+mod design_delay;
 mod error;
 mod input;
 mod output;
 pub mod plot;
+mod plot_chart;
 mod plot_nonlinearity;
 mod plot_region;
 mod region;
+mod region_delay;
 mod reproduce;
 mod robust;
 mod simulate;

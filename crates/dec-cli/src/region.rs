@@ -27,14 +27,26 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// K_p^a axis, N·m/rad: MIN:MAX:N (N evenly spaced values, both ends included).
-    #[arg(long, value_name = "MIN:MAX:N", allow_hyphen_values = true)]
-    kp: String,
+    #[arg(
+        long,
+        value_name = "MIN:MAX:N",
+        allow_hyphen_values = true,
+        required_unless_present = "delay_range"
+    )]
+    kp: Option<String>,
     /// K_d^a axis, N·m·s/rad: MIN:MAX:N.
     #[arg(long, value_name = "MIN:MAX:N", allow_hyphen_values = true)]
     kd: String,
     /// Output format on stdout.
     #[arg(long, value_enum, default_value = "json")]
     format: Format,
+    /// Feedback delay τ in s, overriding the file's `controller.delay`; with τ > 0 the chart
+    /// of the delayed model (`docs/delay.md`).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    delay: Option<f64>,
+    /// A τ × K_d^a chart at the file's K_p^a instead: delay axis MIN:MAX:N in s.
+    #[arg(long, value_name = "MIN:MAX:N", conflicts_with_all = ["kp", "delay"])]
+    delay_range: Option<String>,
     /// Also draw the map as SVG into this file.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
@@ -129,9 +141,23 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(path) = &args.plot {
         crate::plot::check_plot_target(path)?;
     }
-    let kp = parse_axis("kp", &args.kp)?;
     let kd = parse_axis("kd", &args.kd)?;
-    let model = load_model(args.params.as_deref())?;
+    if let Some(range) = &args.delay_range {
+        if args.plot.is_some() {
+            return Err(CliError::Input(
+                "--plot: the --delay-range chart is written as JSON or CSV only".to_string(),
+            ));
+        }
+        let delay = parse_axis("delay-range", range)?;
+        let model = load_model(args.params.as_deref())?;
+        return crate::region_delay::run_delay_range(&model, delay, kd, args.format);
+    }
+    let kp = parse_axis("kp", args.kp.as_deref().unwrap_or_default())?;
+    let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
+    if model.delay() > 0.0 {
+        let plot = args.plot.as_deref();
+        return crate::region_delay::run_gains(&model, kp, kd, args.format, plot);
+    }
     let map = scan_region(&model, kp, kd).map_err(|e| region_error(&e))?;
     if let Some(path) = &args.plot {
         crate::plot::write_svg(path, &crate::plot_region::render(&map)?)?;

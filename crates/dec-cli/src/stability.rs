@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use dec_stability::{analyse, Verdict};
+use dec_stability::delay::analyse_delayed;
+use dec_stability::Verdict;
 
 use crate::error::CliError;
 use crate::input::{load_model, print_stdout};
@@ -14,6 +15,9 @@ pub struct Args {
     /// Parameter file (JSON, SI units); default: the embedded human preset.
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
+    /// Feedback delay τ in s, overriding the file's `controller.delay`.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    delay: Option<f64>,
     /// Exit with status 1 when the verdict is `unstable`.
     #[arg(long)]
     fail_unstable: bool,
@@ -21,8 +25,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let model = load_model(args.params.as_deref())?;
-    let report = analyse(&model).map_err(|e| {
+    let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
+    let report = analyse_delayed(&model).map_err(|e| {
         let source = args
             .params
             .as_ref()

@@ -9,6 +9,7 @@
 mod claim;
 mod conditions;
 mod counterexample;
+mod delay;
 mod figures;
 mod gain;
 mod lemma2;
@@ -48,6 +49,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     claims.push(lemma2::claim(&model, &runs));
     claims.extend(conditions::claims(&model, &runs)?);
     claims.extend(gain::claims(&model, &sweep)?);
+    claims.extend(delay::claims()?);
     claim::number(&mut claims);
 
     let figures = figures::write_all(

@@ -27,7 +27,7 @@ fn chebyshev_differentiation(n: usize) -> (Vec<f64>, Vec<f64>) {
         .collect();
     let c = |j: usize| {
         let edge = if j == 0 || j == n { 2.0 } else { 1.0 };
-        if j % 2 == 0 {
+        if j.is_multiple_of(2) {
             edge
         } else {
             -edge
@@ -122,7 +122,7 @@ pub fn rightmost_roots(q: &QuasiPolynomial, n: usize, count: usize) -> Option<Ve
         let Some((value, residual)) = q.newton(*start) else {
             continue;
         };
-        if !(residual < 1e-8) {
+        if residual.is_nan() || residual >= 1e-8 {
             continue;
         }
         let duplicate = roots

@@ -131,7 +131,7 @@ pub fn certified_unstable_count(q: &QuasiPolynomial) -> Result<u32, Uncertified>
         return Err(Uncertified::RootAtZero);
     }
     let (r_top, e_top) = parts.re(top);
-    if !(r_top < -e_top) {
+    if r_top.is_nan() || r_top >= -e_top {
         return Err(Uncertified::OutOfRange);
     }
     let l1 = |b: f64| 2.0 * j * b + ka * tau + da * (1.0 + b * tau);

@@ -117,7 +117,7 @@ impl Classification {
 /// Real roots of a w² + b w + c (a > 0), ascending, without cancellation.
 fn quadratic_real_roots(a: f64, b: f64, c: f64) -> Option<(f64, f64, f64)> {
     let disc = b * b - 4.0 * a * c;
-    if !(disc >= 0.0) {
+    if disc.is_nan() || disc < 0.0 {
         return None;
     }
     let root = disc.sqrt();
@@ -257,7 +257,7 @@ impl CrossingStructure {
             let Some((i, t, b)) = candidate else {
                 break;
             };
-            if !(t <= until) {
+            if t.is_nan() || t > until {
                 break;
             }
             out.push((t, b));

@@ -45,9 +45,10 @@ pub struct FastestDesign {
     pub decay_rate: f64,
     /// λ₀, the triple real root of q, 1/s.
     pub triple_root: f64,
-    /// The rightmost roots of q at the designed gains (collocation + Newton; the triple root
-    /// shows as a cluster, Newton converging only linearly there).
-    pub rightmost_roots: Vec<Root>,
+    /// The rightmost roots of q at the designed gains other than the triple root
+    /// (collocation + Newton; the collocated cluster at λ₀ is left out, since Newton converges
+    /// only linearly to a triple root and f64 gains split it by about ε^{1/3}).
+    pub other_rightmost_roots: Vec<Root>,
     /// The largest real part among q's roots away from the triple root, 1/s.
     pub rightmost_other_real_part: Option<f64>,
     /// Whether the certified count finds no root of q with real part above λ₀ + δ,
@@ -65,7 +66,7 @@ pub struct FastestDesign {
 /// `None` when k0 ≤ 0 (q's undelayed part already stabilises the pendulum at λ = 0).
 pub fn largest_stabilisable_delay(q: &QuasiPolynomial) -> Option<f64> {
     let (j, dp, k0) = (q.inertia, q.passive_damping, q.undelayed_stiffness);
-    if !(k0 > 0.0) {
+    if k0.is_nan() || k0 <= 0.0 {
         return None;
     }
     // Root of k0 τ² + 2 d_p τ − 2J = 0, written without cancellation.
@@ -141,7 +142,7 @@ pub fn fastest_design(model: &Model, delay: f64) -> Result<FastestDesign, DelayE
     let b = 4.0 * j * tau - dp * tau * tau;
     let c = 2.0 * j - 2.0 * tau * dp - tau * tau * k0;
     let disc = b * b - 4.0 * a * c;
-    if !(disc >= 0.0) {
+    if disc.is_nan() || disc < 0.0 {
         return Err(DelayError::Design(format!(
             "--delay {delay}: q = q' = q'' = 0 has no real solution at this delay"
         )));
@@ -153,7 +154,7 @@ pub fn fastest_design(model: &Model, delay: f64) -> Result<FastestDesign, DelayE
     }
     candidates.sort_by(|x, y| y.total_cmp(x));
     let lambda = candidates[0];
-    if !(lambda < 0.0) {
+    if lambda.is_nan() || lambda >= 0.0 {
         return Err(DelayError::Design(format!(
             "--delay {delay}: no gains stabilise the body at this delay (the fastest decay rate \
              is {:.6} 1/s; the largest stabilisable delay is {} s)",
@@ -175,7 +176,7 @@ pub fn fastest_design(model: &Model, delay: f64) -> Result<FastestDesign, DelayE
     if !q.is_finite() {
         return Err(DelayError::NonFinite);
     }
-    let roots = rightmost_roots(&q, default_nodes(&q), RIGHTMOST_ROOTS + 4)
+    let roots = rightmost_roots(&q, default_nodes(&q), RIGHTMOST_ROOTS + 8)
         .ok_or(DelayError::CollocationFailed)?;
     let cluster = 1e-3 * (1.0 + lambda.abs());
     let rightmost_other_real_part = roots
@@ -189,7 +190,11 @@ pub fn fastest_design(model: &Model, delay: f64) -> Result<FastestDesign, DelayE
     let around = certified_unstable_count(&q.shifted(-(lambda - delta)));
     let dominance_certified = above == Ok(0) && around == Ok(3);
     let leak = model.params().sensory.leak_rate;
-    let mut listed: Vec<Root> = roots.iter().map(|r| Root::from(r.value)).collect();
+    let mut listed: Vec<Root> = roots
+        .iter()
+        .filter(|r| (r.value - z).norm() > cluster)
+        .map(|r| Root::from(r.value))
+        .collect();
     listed.truncate(RIGHTMOST_ROOTS);
     Ok(FastestDesign {
         delay,
@@ -197,7 +202,7 @@ pub fn fastest_design(model: &Model, delay: f64) -> Result<FastestDesign, DelayE
         gains: gains_of(&q, model),
         decay_rate: -lambda,
         triple_root: lambda,
-        rightmost_roots: listed,
+        other_rightmost_roots: listed,
         rightmost_other_real_part,
         dominance_certified,
         gain_independent_modes: [0.0, -leak],
@@ -245,7 +250,7 @@ fn validated_poles(
             if !(w.is_finite() && zeta.is_finite()) {
                 return bad("--natural-frequency, --damping: must be finite numbers".into());
             }
-            if !(w > 0.0) {
+            if w.is_nan() || w <= 0.0 {
                 return bad(format!(
                     "--natural-frequency: must be greater than 0 rad/s, got {w}"
                 ));

@@ -1,0 +1,103 @@
+//! `dec region --delay T` and `dec region --delay-range`: stability charts of the delayed
+//! model, as JSON or CSV.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use dec_model::Model;
+use dec_stability::delay::{delay_range_chart, scan_delay_region, ChartPoints, DelayError};
+use dec_stability::GridAxis;
+use serde::Serialize;
+
+use crate::error::CliError;
+use crate::region::Format;
+
+fn error(e: DelayError) -> CliError {
+    if e.is_input_error() {
+        CliError::Input(e.to_string())
+    } else {
+        CliError::Failure(format!("stability chart: {e}"))
+    }
+}
+
+fn write_out(
+    text: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<ExitCode, CliError> {
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
+    match text(&mut out).and_then(|()| out.flush()) {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
+        Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
+    }
+}
+
+fn json<T: Serialize>(value: &T, out: &mut dyn Write) -> std::io::Result<()> {
+    serde_json::to_writer(&mut *out, value).map_err(std::io::Error::other)?;
+    out.write_all(b"\n")
+}
+
+fn csv(
+    header: &str,
+    columns: &GridAxis,
+    rows: &GridAxis,
+    points: &ChartPoints,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    writeln!(out, "{header},class,unstable_root_count,spectral_abscissa")?;
+    let mut buffer = ryu::Buffer::new();
+    let mut line = String::new();
+    for r in 0..rows.count {
+        let row_value = buffer.format(rows.value(r)).to_string();
+        line.clear();
+        for c in 0..columns.count {
+            let i = r * columns.count + c;
+            line.push_str(buffer.format(columns.value(c)));
+            line.push(',');
+            line.push_str(&row_value);
+            line.push(',');
+            line.push_str(points.classes[i]);
+            line.push(',');
+            if let Some(n) = points.unstable_root_count[i] {
+                line.push_str(&n.to_string());
+            }
+            line.push(',');
+            line.push_str(buffer.format(points.spectral_abscissa[i]));
+            line.push('\n');
+        }
+        out.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// The K_p^a × K_d^a chart at the model's delay.
+pub fn run_gains(
+    model: &Model,
+    kp: GridAxis,
+    kd: GridAxis,
+    format: Format,
+    plot: Option<&std::path::Path>,
+) -> Result<ExitCode, CliError> {
+    let chart = scan_delay_region(model, kp, kd).map_err(error)?;
+    if let Some(path) = plot {
+        crate::plot::write_svg(path, &crate::plot_chart::render(model, &chart)?)?;
+    }
+    write_out(|out| match format {
+        Format::Json => json(&chart, out),
+        Format::Csv => csv("kp,kd", &chart.kp, &chart.kd, &chart.points, out),
+    })
+}
+
+/// The τ × K_d^a chart at the model's K_p^a.
+pub fn run_delay_range(
+    model: &Model,
+    delay: GridAxis,
+    kd: GridAxis,
+    format: Format,
+) -> Result<ExitCode, CliError> {
+    let chart = delay_range_chart(model, delay, kd).map_err(error)?;
+    write_out(|out| match format {
+        Format::Json => json(&chart, out),
+        Format::Csv => csv("delay,kd", &chart.delay, &chart.kd, &chart.points, out),
+    })
+}

@@ -1,0 +1,187 @@
+//! The delay flags of `dec stability`, `dec design` and `dec region`: the reference values
+//! of the human preset, a snapshot of the delayed report, and bad delays.
+
+mod support;
+
+use support::{dec, round_json, stderr, stdout};
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = dec(args);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    serde_json::from_str(&stdout(&out)).expect("stdout is one JSON object")
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().expect("a number")
+}
+
+#[test]
+fn stability_at_a_human_delay() {
+    let mut r = json(&["stability", "--delay", "0.15"]);
+    let d = &r["delay_analysis"];
+    assert_eq!(r["verdict"], "unstable");
+    assert!((num(&d["margin"]["delay"]) - 0.108237).abs() < 5e-7);
+    assert!((num(&d["margin"]["frequency"]) - 12.4454).abs() < 5e-5);
+    assert_eq!(d["unstable_root_count"], 2);
+    assert_eq!(d["crossings"][0]["direction"], "destabilizing");
+    assert_eq!(d["rightmost_roots"].as_array().map(Vec::len), Some(6));
+    round_json(&mut r, 10, 1e-10);
+    insta::assert_json_snapshot!("stability_human_delay_0_15", r);
+}
+
+#[test]
+fn delay_below_the_margin_is_stable() {
+    let r = json(&["stability", "--delay", "0.1"]);
+    assert_eq!(r["verdict"], "lyapunov_stable");
+    assert_eq!(r["delay_analysis"]["unstable_root_count"], 0);
+    let zero = json(&["stability"]);
+    assert_eq!(zero["delay_analysis"]["delay"], 0.0);
+    assert_eq!(zero["verdict"], "lyapunov_stable");
+}
+
+/// --delay 0 is the file's τ = 0: every delay-free output stays byte for byte.
+#[test]
+fn zero_delay_changes_nothing() {
+    for args in [
+        vec!["stability"],
+        vec!["design", "--natural-frequency", "2", "--damping", "0.7"],
+    ] {
+        let plain = dec(&args);
+        let mut with = args.clone();
+        with.extend(["--delay", "0"]);
+        let zero = dec(&with);
+        assert_eq!(plain.status.code(), Some(0));
+        assert_eq!(plain.stdout, zero.stdout, "{args:?}");
+    }
+}
+
+#[test]
+fn fastest_design_at_a_human_delay() {
+    let r = json(&["design", "--delay", "0.15", "--fastest"]);
+    assert!((num(&r["decay_rate"]) - 2.52735).abs() < 5e-6);
+    assert!((num(&r["gains"]["kp"]) - -520.305).abs() < 5e-4);
+    assert!((num(&r["gains"]["kd"]) - -378.526).abs() < 5e-4);
+    assert!((num(&r["largest_stabilisable_delay"]) - 0.277901).abs() < 5e-7);
+    assert_eq!(r["dominance_certified"], true);
+    let out = dec(&["design", "--delay", "0.3", "--fastest"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("0.277901"), "{}", stderr(&out));
+}
+
+#[test]
+fn placement_with_delay_checks_dominance() {
+    let r = json(&[
+        "design",
+        "--delay",
+        "0.15",
+        "--natural-frequency",
+        "2",
+        "--damping",
+        "0.7",
+    ]);
+    assert_eq!(r["dominant"], true);
+    let out = dec(&[
+        "design",
+        "--delay",
+        "0.15",
+        "--natural-frequency",
+        "10",
+        "--damping",
+        "0.7",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stdout(&out));
+    assert!(stderr(&out).contains("not dominant"), "{}", stderr(&out));
+    assert!(stdout(&out).is_empty());
+    let forced = json(&[
+        "design",
+        "--delay",
+        "0.15",
+        "--natural-frequency",
+        "10",
+        "--damping",
+        "0.7",
+        "--allow-not-dominant",
+    ]);
+    assert_eq!(forced["dominant"], false);
+}
+
+#[test]
+fn charts_classify_every_point() {
+    let r = json(&[
+        "region",
+        "--kp",
+        "-3000:0:31",
+        "--kd",
+        "-1200:100:27",
+        "--delay",
+        "0.15",
+    ]);
+    let classes = r["points"]["classes"].as_array().expect("classes");
+    assert_eq!(classes.len(), 31 * 27);
+    assert!(r["summary"]["stable_points"].as_u64().expect("count") > 0);
+    let line = num(&r["boundaries"]["zero_root"]["kp"]);
+    assert!((line - (1130.112 - 1412.64 - 157.31)).abs() < 1e-9);
+    let range = json(&["region", "--delay-range", "0:0.3:31", "--kd", "-1200:0:13"]);
+    assert_eq!(
+        range["points"]["classes"].as_array().map(Vec::len),
+        Some(31 * 13)
+    );
+    // τ = 0 is today's map, unchanged.
+    let a = dec(&[
+        "region",
+        "--kp",
+        "-3000:0:5",
+        "--kd",
+        "-1200:100:5",
+        "--delay",
+        "0",
+    ]);
+    let b = dec(&["region", "--kp", "-3000:0:5", "--kd", "-1200:100:5"]);
+    assert_eq!(a.stdout, b.stdout);
+}
+
+#[test]
+fn bad_delays_exit_2_naming_the_flag_or_field() {
+    for bad in ["-1", "NaN", "1e6", "inf"] {
+        for args in [
+            vec!["stability", "--delay", bad],
+            vec!["design", "--delay", bad, "--fastest"],
+            vec![
+                "region",
+                "--kp",
+                "-3000:0:3",
+                "--kd",
+                "-1200:0:3",
+                "--delay",
+                bad,
+            ],
+        ] {
+            let out = dec(&args);
+            assert_eq!(out.status.code(), Some(2), "{args:?}");
+            assert!(
+                stderr(&out).contains("--delay"),
+                "{args:?}: {}",
+                stderr(&out)
+            );
+            assert!(stdout(&out).is_empty());
+        }
+    }
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("p.json");
+    let text = std::fs::read_to_string(support::root().join("params/human.json")).expect("preset");
+    let text = text.replace("\"kd\": -1000.0", "\"kd\": -1000.0, \"delay\": 1e6");
+    std::fs::write(&file, text).expect("write");
+    let out = dec(&["stability", "--params", file.to_str().expect("utf-8")]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("controller.delay"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn the_largest_accepted_delay_answers() {
+    let r = json(&["stability", "--delay", "1000"]);
+    assert_eq!(r["verdict"], "unstable");
+}
