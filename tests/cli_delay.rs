@@ -185,3 +185,30 @@ fn the_largest_accepted_delay_answers() {
     let r = json(&["stability", "--delay", "1000"]);
     assert_eq!(r["verdict"], "unstable");
 }
+
+/// The delayed chart's SVG: deterministic bytes, both boundaries and the fastest gains drawn.
+#[test]
+fn chart_plot_is_deterministic() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let paths = [dir.path().join("a.svg"), dir.path().join("b.svg")];
+    for path in &paths {
+        let target = path.to_str().expect("utf-8");
+        let args = [
+            "region",
+            "--kp",
+            "-3000:0:41",
+            "--kd",
+            "-1200:100:31",
+            "--delay",
+            "0.15",
+        ];
+        let mut with_plot = args.to_vec();
+        with_plot.extend(["--plot", target]);
+        assert_eq!(dec(&with_plot).status.code(), Some(0));
+    }
+    let a = std::fs::read_to_string(&paths[0]).expect("svg");
+    assert_eq!(a, std::fs::read_to_string(&paths[1]).expect("svg"));
+    for label in ["zero-root line", "imaginary-root curve", "fastest gains"] {
+        assert!(a.contains(label), "{label}");
+    }
+}
