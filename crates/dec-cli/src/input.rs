@@ -65,3 +65,16 @@ pub fn print_stdout(text: &str) -> Result<(), CliError> {
         Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
     }
 }
+
+/// The model with its feedback delay replaced by `--delay T` (s), if given; a negative, NaN
+/// or too long delay is bad input naming the flag and the field.
+pub fn with_delay(model: Model, delay: Option<f64>) -> Result<Model, CliError> {
+    let Some(delay) = delay else {
+        return Ok(model);
+    };
+    model
+        .params()
+        .with_delay(delay)
+        .and_then(Model::new)
+        .map_err(|e| CliError::Input(format!("--delay {delay}: {e}")))
+}

@@ -5,6 +5,7 @@
 //! `unstable`; 2 bad input (arguments, files, parameters), with one message on
 //! stderr and nothing on stdout; 3 an output or numerical failure.
 
+mod bode;
 mod design;
 mod error;
 mod input;
@@ -50,6 +51,8 @@ enum Command {
     PlotNonlinearity(plot_nonlinearity::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
+    /// The linear tilt-to-sway frequency response H(iω) with the feedback delay (Bode table).
+    Bode(bode::Args),
 }
 
 fn main() -> ExitCode {
@@ -70,6 +73,7 @@ fn main() -> ExitCode {
         Command::Robust(args) => robust::run(&args),
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Bode(args) => bode::run(&args),
     };
     match outcome {
         Ok(code) => code,

@@ -15,7 +15,7 @@ use std::process::ExitCode;
 use clap::{ArgGroup, ValueEnum};
 use dec_model::components::{signals, PhysicalState};
 use dec_model::Model;
-use dec_sim::{Propagator, Row, Scenario, SimError, Simulation};
+use dec_sim::{ModelPropagator, ModelSimulation, Row, Scenario, SimError};
 
 use crate::error::CliError;
 use crate::input::{load_model, read_text};
@@ -76,6 +76,10 @@ pub struct Args {
     /// held in memory: four numbers per row).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Feedback delay τ in s on the active torque (overrides the parameter file's
+    /// controller.delay; 0 is the delay-free model). History: x = x0, u = 0 before t = 0.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    delay: Option<f64>,
     /// Refuse runs of more than N steps (round(t_end / dt)).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
     max_steps: u64,
@@ -83,7 +87,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let model = load_model(args.params.as_deref())?;
+    let model = crate::input::with_delay(load_model(args.params.as_deref())?, args.delay)?;
     let mut scenario = match (&args.scenario, args.condition) {
         (Some(path), _) => load_scenario(path)?,
         (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
@@ -110,7 +114,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Some(path) => Some(crate::output::resolve_target(path, "--out")?),
         None => None,
     };
-    let propagator = scenario.propagator(&model).map_err(input_error)?;
+    scenario.validate().map_err(input_error)?;
+    let propagator = ModelPropagator::new(&model, scenario.dt).map_err(input_error)?;
     let table = Table {
         model: &model,
         scenario: &scenario,
@@ -265,7 +270,7 @@ fn read_samples_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), CliError> {
 struct Table<'a> {
     model: &'a Model,
     scenario: &'a Scenario,
-    propagator: &'a Propagator,
+    propagator: &'a ModelPropagator,
     steps: u64,
 }
 
@@ -282,15 +287,15 @@ impl From<io::Error> for WriteError {
 }
 
 impl Table<'_> {
-    fn run(&self) -> Result<Simulation<'_>, CliError> {
-        Simulation::new(
-            self.propagator,
-            &self.scenario.input,
-            self.scenario.initial_state(),
-            0.0,
-            self.steps,
-        )
-        .map_err(input_error)
+    fn run(&self) -> Result<ModelSimulation<'_>, CliError> {
+        self.propagator
+            .simulation(
+                &self.scenario.input,
+                self.scenario.initial_state(),
+                0.0,
+                self.steps,
+            )
+            .map_err(input_error)
     }
 
     /// All COLUMNS of one row.

@@ -210,7 +210,7 @@ fn describe_error(e: PeriodicError, args: &Args, frequency: f64) -> CliError {
         PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
             CliError::Input(format!("--frequency {}: {e}", readable(frequency)))
         }
-        PeriodicError::NotStable { .. } => {
+        PeriodicError::NotStable { .. } | PeriodicError::Delayed(_) => {
             let source = match &args.params {
                 Some(path) => format!("--params {}", path.display()),
                 None => "the human preset".to_string(),

@@ -28,6 +28,7 @@
 //! # Ok::<(), dec_sim::SimError>(())
 //! ```
 
+mod bode;
 mod delayed;
 mod error;
 mod exp_table;
@@ -41,6 +42,7 @@ mod scenario;
 mod simulation;
 mod sweep;
 
+pub use bode::{bode, BodeError, BodePoint};
 pub use delayed::{
     DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
     MAX_DELAY_SUBSTEPS, MAX_HISTORY_STEPS,

@@ -111,6 +111,14 @@ pub enum PeriodicError {
         /// The eigenvalues of A₃₃, 1/s.
         eigenvalues: Vec<Complex<f64>>,
     },
+    /// The model has a feedback delay; the periodic steady state and the sweep are computed
+    /// for τ = 0 only so far (the delayed period map is not built).
+    #[error(
+        "controller.delay = {0} s: the periodic steady state and the sweep are computed for \
+         the delay-free model only (controller.delay = 0); simulate the delayed model with \
+         `dec simulate` instead"
+    )]
+    Delayed(f64),
     /// The propagator refused the step size.
     #[error(transparent)]
     Sim(#[from] SimError),
@@ -238,6 +246,9 @@ impl PeriodicOrbit {
         steps: usize,
     ) -> Result<Self, PeriodicError> {
         tilt.validate()?;
+        if model.delay() != 0.0 {
+            return Err(PeriodicError::Delayed(model.delay()));
+        }
         if !(2..=MAX_STEPS_PER_PERIOD).contains(&steps) {
             return Err(PeriodicError::Steps(steps as f64));
         }

@@ -88,6 +88,9 @@ pub fn sweep_point(
         amplitude: tilt_amplitude,
         frequency,
     };
+    if model.delay() != 0.0 {
+        return Err(PeriodicError::Delayed(model.delay()));
+    }
     let sway_peak_to_peak = match method {
         SweepMethod::Periodic => PeriodicOrbit::new(model, tilt)?.sway_peak_to_peak(),
         SweepMethod::Simulate => simulated_sway_peak_to_peak(model, tilt)?,

@@ -1,0 +1,175 @@
+//! `dec bode`: the linear tilt-to-sway frequency response H(iω) with the feedback delay
+//! (`dec_sim::bode`), for the dead band's two linear limits, as JSON or CSV.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{ArgGroup, ValueEnum};
+use serde::Serialize;
+
+use dec_sim::{bode, BodePoint};
+
+use crate::error::CliError;
+use crate::input::{load_model, print_stdout, with_delay};
+
+/// The default frequency list, rad/s.
+const DEFAULT_FREQUENCIES: &str = "logspace:0.01:10:200";
+/// Most frequencies one table accepts.
+const MAX_FREQUENCIES: usize = 1_000_000;
+
+/// Arguments of `dec bode`.
+#[derive(Debug, clap::Args)]
+#[command(group(ArgGroup::new("frequencies").args(["frequencies_rad_s", "frequencies_hz"])))]
+pub struct Args {
+    /// Parameter file (JSON, SI units); default: the embedded human preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Feedback delay τ in s (overrides the file's controller.delay).
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    delay: Option<f64>,
+    /// Angular frequencies in rad/s: `W1,W2,...` or `logspace:LO:HI:N`
+    /// (default logspace:0.01:10:200).
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    frequencies_rad_s: Option<String>,
+    /// Frequencies in Hz (f = ω / 2π), same forms.
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    frequencies_hz: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    format: Format,
+}
+
+/// `--format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    /// One object with both tables.
+    Json,
+    /// One row per frequency, both limits side by side.
+    Csv,
+}
+
+/// The report: the two linear limits of the dead band.
+#[derive(Debug, Serialize)]
+struct Report {
+    /// The unit of `frequency` in the tables' input ("rad/s" or "Hz"); every table's
+    /// `frequency` is in rad/s.
+    frequency_unit: &'static str,
+    /// τ, s.
+    delay: f64,
+    /// ρ(u) = u: the model with θ = 0, the large-amplitude limit (compensation on).
+    compensation_on: Vec<BodePoint>,
+    /// ρ(u) = 0: the small-amplitude limit inside the dead band (compensation off).
+    compensation_off: Vec<BodePoint>,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let (flag, text, hertz) = match (&args.frequencies_rad_s, &args.frequencies_hz) {
+        (_, Some(text)) => ("--frequencies-hz", text.as_str(), true),
+        (Some(text), None) => ("--frequencies-rad-s", text.as_str(), false),
+        (None, None) => ("--frequencies-rad-s", DEFAULT_FREQUENCIES, false),
+    };
+    let listed = parse_list(flag, text)?;
+    let scale = if hertz { std::f64::consts::TAU } else { 1.0 };
+    let frequencies: Vec<f64> = listed.iter().map(|f| f * scale).collect();
+    let model = with_delay(load_model(args.params.as_deref())?, args.delay)?;
+    let table =
+        |c: f64| bode(&model, &frequencies, c).map_err(|e| CliError::Input(format!("{flag}: {e}")));
+    let report = Report {
+        frequency_unit: if hertz { "Hz" } else { "rad/s" },
+        delay: model.delay(),
+        compensation_on: table(1.0)?,
+        compensation_off: table(0.0)?,
+    };
+    let text = match args.format {
+        Format::Json => {
+            let mut text = serde_json::to_string_pretty(&report)
+                .map_err(|e| CliError::Failure(format!("cannot serialise the table: {e}")))?;
+            text.push('\n');
+            text
+        }
+        Format::Csv => csv(&report, &listed, hertz),
+    };
+    print_stdout(&text)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn csv(report: &Report, listed: &[f64], hertz: bool) -> String {
+    let unit = if hertz {
+        "frequency_hz"
+    } else {
+        "frequency_rad_s"
+    };
+    let mut out =
+        format!("{unit},gain_on,phase_on_deg,re_on,im_on,gain_off,phase_off_deg,re_off,im_off\n");
+    for ((f, on), off) in listed
+        .iter()
+        .zip(&report.compensation_on)
+        .zip(&report.compensation_off)
+    {
+        out.push_str(&format!(
+            "{f:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
+            on.gain,
+            on.phase_degrees,
+            on.real,
+            on.imaginary,
+            off.gain,
+            off.phase_degrees,
+            off.real,
+            off.imaginary
+        ));
+    }
+    out
+}
+
+/// `F1,F2,...` or `logspace:LO:HI:N`, each a positive finite frequency, increasing.
+fn parse_list(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
+    let bad = |why: String| CliError::Input(format!("{flag} {text}: {why}"));
+    let positive = |s: &str| -> Result<f64, CliError> {
+        match s.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+            _ => Err(bad(format!(
+                "'{}' is not a positive finite frequency",
+                s.trim()
+            ))),
+        }
+    };
+    let values = if let Some(spec) = text.trim().strip_prefix("logspace:") {
+        let parts: Vec<&str> = spec.split(':').collect();
+        let [lo, hi, n] = parts[..] else {
+            return Err(bad("expected logspace:LO:HI:N".into()));
+        };
+        let (lo, hi) = (positive(lo)?, positive(hi)?);
+        let n: usize = n
+            .trim()
+            .parse()
+            .ok()
+            .filter(|&n| (1..=MAX_FREQUENCIES).contains(&n))
+            .ok_or_else(|| {
+                bad(format!(
+                    "N must be a whole number from 1 to {MAX_FREQUENCIES}"
+                ))
+            })?;
+        let (l0, l1) = (lo.log10(), hi.log10());
+        (0..n)
+            .map(|i| match i {
+                0 => lo,
+                _ if i == n - 1 => hi,
+                _ => 10f64.powf(l0 + (l1 - l0) * i as f64 / (n - 1) as f64),
+            })
+            .collect()
+    } else {
+        text.split(',')
+            .map(positive)
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    if values.len() > MAX_FREQUENCIES {
+        return Err(bad(format!("more than {MAX_FREQUENCIES} frequencies")));
+    }
+    if values.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(bad(
+            "frequencies must increase (the phase is unwrapped along them)".into(),
+        ));
+    }
+    Ok(values)
+}
