@@ -5,6 +5,7 @@
 //! `unstable`; 2 bad input (arguments, files, parameters), with one message on
 //! stderr and nothing on stdout; 3 an output or numerical failure.
 
+mod bode;
 mod delay_arg;
 mod design;
 mod design_delay;
@@ -66,6 +67,8 @@ enum Command {
     Stimulus(stimulus::Args),
     /// Frequency response functions: the model's under a PRTS, or one estimated from a recording.
     Frf(frf::Args),
+    /// The linear tilt-to-sway frequency response H(iω) with the feedback delay (Bode table).
+    Bode(bode::Args),
 }
 
 fn main() -> ExitCode {
@@ -94,6 +97,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Stimulus(args) => stimulus::run(&args),
         Command::Frf(args) => frf::run(&args),
+        Command::Bode(args) => bode::run(&args),
     };
     match outcome {
         Ok(code) => code,
