@@ -8,9 +8,11 @@
 mod design;
 mod error;
 mod input;
+mod noise;
 mod output;
 pub mod plot;
 mod plot_nonlinearity;
+mod plot_psd;
 mod plot_region;
 mod region;
 mod reproduce;
@@ -48,6 +50,9 @@ enum Command {
     Robust(robust::Args),
     /// The input nonlinearities f(u) and g(u) with the dead band marked, as an SVG plot.
     PlotNonlinearity(plot_nonlinearity::Args),
+    /// Sway statistics under vestibular (and motor) noise for a list of dead bands: Monte
+    /// Carlo with 95% intervals beside the Lyapunov / statistical-linearisation prediction.
+    Noise(noise::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
 }
@@ -69,6 +74,7 @@ fn main() -> ExitCode {
         Command::Region(args) => region::run(&args),
         Command::Robust(args) => robust::run(&args),
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
+        Command::Noise(args) => noise::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
     };
     match outcome {

@@ -89,6 +89,11 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
         (None, None) => unreachable!("clap requires --scenario or --condition"),
     };
+    if scenario.noise.is_some() {
+        return Err(CliError::Input(
+            "scenario field noise: dec simulate runs the noise-free model; use dec noise".into(),
+        ));
+    }
     if let Some(t_end) = args.t_end {
         scenario.t_end = t_end;
     }
@@ -181,7 +186,7 @@ fn input_error(e: SimError) -> CliError {
 
 /// Reads a scenario file; a `samples` input given as {"file": "u.csv"} is read
 /// here (path relative to the scenario file's directory) and inlined.
-fn load_scenario(path: &Path) -> Result<Scenario, CliError> {
+pub(crate) fn load_scenario(path: &Path) -> Result<Scenario, CliError> {
     let text = read_text(path, "scenario")?;
     let named = |e: SimError| CliError::Input(format!("{}: {e}", path.display()));
     // Parsed directly first, so that errors carry the JSON path of the field.

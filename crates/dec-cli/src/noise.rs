@@ -1,0 +1,224 @@
+//! `dec noise`: Monte Carlo sway statistics under vestibular (and motor) noise for a list
+//! of dead-band values, with 95% intervals over runs and the Lyapunov /
+//! statistical-linearisation predictions (`dec_sim::noise`), as JSON or CSV.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::ValueEnum;
+use dec_sim::noise::{NoiseReport, NoiseStudy, Spectrum};
+
+use crate::error::CliError;
+use crate::input::{load_model, print_stdout};
+
+/// Default `--max-steps`: 2·10⁹ steps in all (about 3 minutes on two cores).
+pub const DEFAULT_MAX_STEPS: u64 = 2_000_000_000;
+/// Most dead-band values one call accepts.
+const MAX_DEAD_BANDS: usize = 100;
+
+/// `--format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// The whole report, PSDs included.
+    Json,
+    /// One row of scalar statistics per dead-band value (no PSD).
+    Csv,
+}
+
+/// Arguments of `dec noise`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Parameter file (JSON, SI units); default: the embedded human preset.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Scenario file with a "noise" object: {"x0": [...], "input": {...}, "dt": s,
+    /// "noise": {"vestibular": {"sd": rad/s, "correlation_time": s}, "motor": {...}, "seed": N}}.
+    #[arg(long, value_name = "FILE")]
+    scenario: PathBuf,
+    /// Monte Carlo runs.
+    #[arg(long, default_value_t = 200)]
+    runs: u64,
+    /// Recorded seconds per run (default: the scenario's t_end).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// Seconds simulated and discarded before recording (runs start near stationarity).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    burn_in: f64,
+    /// Dead-band values θ in rad/s, comma separated (default: the parameter file's).
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    dead_band: Option<String>,
+    /// Seed (an integer; overrides the scenario's noise.seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Grid step in s (overrides the scenario's dt).
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    dt: Option<f64>,
+    /// Longest Welch segment, s.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 40.0,
+        allow_negative_numbers = true
+    )]
+    psd_segment: f64,
+    /// Highest PSD frequency reported, Hz.
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 5.0,
+        allow_negative_numbers = true
+    )]
+    psd_max_frequency: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    format: Format,
+    /// Write the output to FILE (atomically) instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Also draw the PSDs (SVG) to this file.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    /// Refuse studies of more than N steps in all (runs × values × (burn-in + duration)/dt).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
+    max_steps: u64,
+}
+
+fn parse_dead_bands(text: &str) -> Result<Vec<f64>, CliError> {
+    let values: Vec<f64> = text
+        .split(',')
+        .enumerate()
+        .map(|(i, s)| {
+            s.trim().parse::<f64>().map_err(|_| {
+                CliError::Input(format!(
+                    "--dead-band: entry {i} '{}' is not a number",
+                    s.trim()
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    if values.len() > MAX_DEAD_BANDS {
+        return Err(CliError::Input(format!(
+            "--dead-band: at most {MAX_DEAD_BANDS} values, got {}",
+            values.len()
+        )));
+    }
+    Ok(values)
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let out_target = match &args.out {
+        Some(path) => Some(crate::output::resolve_target(path, "--out")?),
+        None => None,
+    };
+    let plot_target = match &args.plot {
+        Some(path) => Some(crate::plot::check_plot_target(path)?),
+        None => None,
+    };
+    let model = load_model(args.params.as_deref())?;
+    let scenario = crate::simulate::load_scenario(&args.scenario)?;
+    let named =
+        |e: &dyn std::fmt::Display| CliError::Input(format!("{}: {e}", args.scenario.display()));
+    let Some(mut noise) = scenario.noise.clone() else {
+        return Err(CliError::Input(format!(
+            "{}: the scenario has no \"noise\" field (e.g. \"noise\": {{\"vestibular\": {{\"sd\": 0.0035, \"correlation_time\": 0.1}}}})",
+            args.scenario.display()
+        )));
+    };
+    if let Some(seed) = args.seed {
+        noise.seed = seed;
+    }
+    let dead_bands = match &args.dead_band {
+        Some(list) => parse_dead_bands(list)?,
+        None => vec![model.params().sensory.dead_band],
+    };
+    let study = NoiseStudy {
+        x0: scenario.x0,
+        input: scenario.input.clone(),
+        noise,
+        runs: args.runs,
+        duration: args.duration.unwrap_or(scenario.t_end),
+        burn_in: args.burn_in,
+        dt: args.dt.unwrap_or(scenario.dt),
+        dead_bands,
+        spectrum: Spectrum {
+            segment_duration: args.psd_segment,
+            max_frequency: args.psd_max_frequency,
+        },
+    };
+    study.validate(model.params()).map_err(|e| named(&e))?;
+    study.welch_plan().map_err(|e| named(&e))?;
+    let steps = study.total_steps();
+    if steps > args.max_steps as f64 {
+        return Err(CliError::Input(format!(
+            "the study needs {steps:e} steps (runs * dead-band values * (burn_in + duration) / dt), more than --max-steps {}; raise it if this is intended",
+            args.max_steps
+        )));
+    }
+    let report = study
+        .run(model.params())
+        .map_err(|e| CliError::Failure(e.to_string()))?;
+    let text = match args.format {
+        Format::Json => json(&report)?,
+        Format::Csv => csv(&report),
+    };
+    match &out_target {
+        None => print_stdout(&text)?,
+        Some(target) => crate::output::write_atomically(
+            target,
+            |file| std::io::Write::write_all(file, text.as_bytes()),
+            |e| e,
+        )
+        .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", target.display())))?,
+    }
+    if let Some(target) = &plot_target {
+        let svg = crate::plot_psd::psd_svg(&report)?;
+        crate::plot::write_svg(target, &svg)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn json(report: &NoiseReport) -> Result<String, CliError> {
+    let mut text = serde_json::to_string_pretty(report)
+        .map_err(|e| CliError::Failure(format!("cannot format the report: {e}")))?;
+    text.push('\n');
+    Ok(text)
+}
+
+/// The CSV header of `--format csv`.
+pub const CSV_HEADER: &str = "dead_band,rms_sway,rms_sway_low,rms_sway_high,mean_abs_sway_velocity,mean_abs_sway_velocity_low,mean_abs_sway_velocity_high,sway_path_per_second,sway_path_per_second_low,sway_path_per_second_high,mean_square_sway,mean_square_sway_se,predicted_rms_sway,predicted_mean_abs_sway_velocity,describing_gain";
+
+fn csv(report: &NoiseReport) -> String {
+    let num = |v: f64| ryu::Buffer::new().format(v).to_string();
+    let opt = |v: Option<f64>| v.map(num).unwrap_or_default();
+    let mut text = String::from(CSV_HEADER);
+    text.push('\n');
+    for r in &report.results {
+        let p = r.prediction.as_ref();
+        let row = [
+            num(r.dead_band),
+            num(r.rms_sway.mean),
+            opt(r.rms_sway.low),
+            opt(r.rms_sway.high),
+            num(r.mean_abs_sway_velocity.mean),
+            opt(r.mean_abs_sway_velocity.low),
+            opt(r.mean_abs_sway_velocity.high),
+            num(r.sway_path_per_second.mean),
+            opt(r.sway_path_per_second.low),
+            opt(r.sway_path_per_second.high),
+            num(r.mean_square_sway.mean),
+            opt(r.mean_square_sway.standard_error),
+            opt(p.map(|p| p.rms_sway)),
+            opt(p.map(|p| p.mean_abs_sway_velocity)),
+            opt(p.map(|p| p.describing_gain)),
+        ];
+        text.push_str(&row.join(","));
+        text.push('\n');
+    }
+    text
+}
