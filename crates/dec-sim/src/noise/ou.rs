@@ -1,7 +1,7 @@
 //! The Ornstein–Uhlenbeck process and its exact discretisation.
 //!
 //! dn = −n/T_c dt + σ √(2/T_c) dW: stationary N(0, σ²), autocovariance
-//! E[n(t) n(t+τ)] = σ² e^{−|τ|/T_c}. On a grid of step h the transition is Gaussian and
+//! E(n(t) n(t+τ)) = σ² e^{−|τ|/T_c}. On a grid of step h the transition is Gaussian and
 //! closed form (Doob 1942; Gillespie 1996, Phys. Rev. E 54, 2084):
 //!
 //! n_{k+1} = a n_k + σ √(1 − a²) ξ_k,  a = e^{−h/T_c},  ξ_k ~ N(0, 1) independent,
@@ -68,7 +68,7 @@ impl OrnsteinUhlenbeck {
         }
     }
 
-    /// E[n(t) n(t + lag)] = σ² e^{−|lag|/T_c}.
+    /// E(n(t) n(t + lag)) = σ² e^{−|lag|/T_c}.
     pub fn autocovariance(&self, lag: f64) -> f64 {
         self.sd * self.sd * (-lag.abs() / self.correlation_time).exp()
     }

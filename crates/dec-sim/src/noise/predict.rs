@@ -12,7 +12,7 @@
 //! For θ = 0, K = 1 and the prediction is exact. For θ > 0 the gain is the random-input
 //! describing function of the dead zone for a Gaussian input of standard deviation σ
 //! (Gelb & Vander Velde 1968, *Multiple-input describing functions*, ch. 2; Booton 1954):
-//! K = E[ρ′(n)] = P(|n| > θ) = erfc(θ / (σ √2)) (statistical linearisation).
+//! K = E(ρ′(n)) = P(|n| > θ) = erfc(θ / (σ √2)) (statistical linearisation).
 
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
 use serde::Serialize;
@@ -40,13 +40,13 @@ pub struct StationaryPrediction {
     pub method: PredictionMethod,
     /// K, the gain that replaces the dead band: erfc(θ / (σ_v √2)); 1 at θ = 0.
     pub describing_gain: f64,
-    /// E[α_BS²], rad².
+    /// E(α_BS²), rad².
     pub mean_square_sway: f64,
-    /// √E[α_BS²], rad.
+    /// √E(α_BS²), rad.
     pub rms_sway: f64,
-    /// E[α̇_BS²], rad²/s².
+    /// E(α̇_BS²), rad²/s².
     pub mean_square_sway_velocity: f64,
-    /// E|α̇_BS| = √(2/π · E[α̇_BS²]) for the Gaussian α̇_BS of the linear model, rad/s.
+    /// E|α̇_BS| = √(2/π · E(α̇_BS²)) for the Gaussian α̇_BS of the linear model, rad/s.
     pub mean_abs_sway_velocity: f64,
 }
 

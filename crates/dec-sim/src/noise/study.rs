@@ -113,9 +113,9 @@ pub struct DeadBandStatistics {
     pub dead_band: f64,
     /// Mean of α_BS, rad (0 in expectation for quiet stance).
     pub mean_sway: Estimate,
-    /// E[α_BS²], rad².
+    /// E(α_BS²), rad².
     pub mean_square_sway: Estimate,
-    /// √E[α_BS²] (the interval is the square root of the mean square's), rad.
+    /// √E(α_BS²) (the interval is the square root of the mean square's), rad.
     pub rms_sway: Estimate,
     /// E|α̇_BS|, rad/s.
     pub mean_abs_sway_velocity: Estimate,
