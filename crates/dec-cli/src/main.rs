@@ -13,12 +13,14 @@ mod error;
 mod fit;
 mod frf;
 mod input;
+mod noise;
 mod output;
 pub mod plot;
 mod plot_bode;
 mod plot_chart;
 mod plot_fit;
 mod plot_nonlinearity;
+mod plot_psd;
 mod plot_region;
 mod region;
 mod region_delay;
@@ -61,6 +63,9 @@ enum Command {
     /// Fit the model to measured FRFs (`dec frf` JSON): estimates, standard errors,
     /// 95% intervals and correlations.
     Fit(fit::Args),
+    /// Sway statistics under vestibular (and motor) noise for a list of dead bands: Monte
+    /// Carlo with 95% intervals beside the Lyapunov / statistical-linearisation prediction.
+    Noise(noise::Args),
     /// Re-derive the paper's numbers and figures, with a claim-by-claim report.
     Reproduce(reproduce::Args),
     /// Posturography tilt stimuli (PRTS, sine, sum of sines) as CSV `t,tilt,tilt_speed`.
@@ -94,6 +99,7 @@ fn main() -> ExitCode {
         Command::Robust(args) => robust::run(&args),
         Command::PlotNonlinearity(args) => plot_nonlinearity::run(&args),
         Command::Fit(args) => fit::run(&args),
+        Command::Noise(args) => noise::run(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Stimulus(args) => stimulus::run(&args),
         Command::Frf(args) => frf::run(&args),

@@ -110,6 +110,11 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
         (None, None) => unreachable!("clap requires --scenario or --condition"),
     };
+    if scenario.noise.is_some() {
+        return Err(CliError::Input(
+            "scenario field noise: dec simulate runs the noise-free model; use dec noise".into(),
+        ));
+    }
     if let Some(t_end) = args.t_end {
         scenario.t_end = t_end;
     }
@@ -260,7 +265,7 @@ fn input_error(e: SimError) -> CliError {
 /// Reads a scenario file; a `samples` input given as {"file": "u.csv"} is read
 /// here (path relative to the scenario file's directory), after checking that no
 /// output is that file.
-fn load_scenario(path: &Path, outputs: &[(&str, &Path)]) -> Result<Scenario, CliError> {
+pub(crate) fn load_scenario(path: &Path, outputs: &[(&str, &Path)]) -> Result<Scenario, CliError> {
     let text = read_text(path, "scenario")?;
     let named = |e: SimError| CliError::Input(format!("{}: {e}", path.display()));
     // Parsed directly first, so that errors carry the JSON path of the field.

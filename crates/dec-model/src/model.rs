@@ -393,7 +393,7 @@ impl Model {
     ///
     /// The linear frequency response from platform tilt α_FS to body sway α_BS at angular
     /// frequency ω, with the dead band replaced by the gain c (ρ(u) = c u), is
-    /// H(iω) = iω (x̂_u[0] + c x̂_ρ[0]), since u = iω α_FS. Returns `None` where Δ(s) is
+    /// H(iω) = iω (x̂_u,1 + c x̂_ρ,1) (first state entries), since u = iω α_FS. Returns `None` where Δ(s) is
     /// singular (s a characteristic root, e.g. s = 0, or −c_L) or the entries are not finite.
     pub fn state_response(&self, s: Complex<f64>) -> Option<StateResponse> {
         let form = self.delayed_form();

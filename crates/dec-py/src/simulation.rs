@@ -182,7 +182,9 @@ pub fn sweep<'py>(
         PeriodicError::Frequency(_) | PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
             PyValueError::new_err(format!("frequency {frequency}: {e}"))
         }
-        PeriodicError::NotStable { .. } => PyValueError::new_err(format!("{source}: {e}")),
+        PeriodicError::NotStable { .. } | PeriodicError::Delayed(_) => {
+            PyValueError::new_err(format!("{source}: {e}"))
+        }
     };
     // Every amplitude is checked before any is computed, as in the CLI.
     for &amplitude in &amplitudes {

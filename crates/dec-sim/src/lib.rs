@@ -31,8 +31,8 @@
 //! ```
 
 mod bode;
-mod delayed;
 mod columns;
+mod delayed;
 mod error;
 mod exp_table;
 pub mod frf;
@@ -48,11 +48,11 @@ mod simulation;
 mod sweep;
 
 pub use bode::{bode, BodeError, BodePoint};
+pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use delayed::{
     DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
     MAX_DELAY_SUBSTEPS, MAX_HISTORY_STEPS,
 };
-pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use error::SimError;
 pub use harmonic::{
     dead_band_describing_function, describing_function_gain, linear_gain, tilt_to_sway_response,
