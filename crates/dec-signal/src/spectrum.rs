@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 pub struct CycleCoefficients {
     /// The harmonic numbers k.
     pub harmonics: Vec<usize>,
-    /// coefficients[c][i]: cycle c at harmonic `harmonics[i]`.
+    /// `coefficients[c][i]`: cycle c at harmonic `harmonics[i]`.
     pub coefficients: Vec<Vec<Complex64>>,
 }
 
