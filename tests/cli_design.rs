@@ -516,6 +516,9 @@ fn robust_rejects_bad_files() {
         // serde reads structs from arrays too; the file and its sections must be objects.
         ("[]", "expected an object"),
         (r#"{"body": []}"#, "body: expected an object"),
+        // An empty file names the document, not a blank field.
+        ("", "uncertainty: the file is empty"),
+        ("  \n", "uncertainty: the file is empty"),
     ] {
         let u = write_temp(text);
         bad_input(

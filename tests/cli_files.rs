@@ -499,6 +499,10 @@ fn negative_zero_never_appears_in_csv_or_json() {
             "--params",
             "p.json",
         ],
+        vec!["region", "--kp", "-0:0:1", "--kd", "-0:0:1"],
+        vec![
+            "region", "--kp", "-0:0:1", "--kd", "-0:0:1", "--format", "csv",
+        ],
     ] {
         let output = dec_in(dir.path(), &args);
         assert_eq!(

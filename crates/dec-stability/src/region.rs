@@ -136,7 +136,13 @@ impl GridAxis {
         if !(max - min).is_finite() {
             return Err(bad("the span maximum - minimum must be finite"));
         }
-        Ok(Self { min, max, count })
+        // `-0` is 0: adding +0.0 turns -0.0 into +0.0 (and changes no other value), so no
+        // grid value or bound is ever printed as -0.
+        Ok(Self {
+            min: min + 0.0,
+            max: max + 0.0,
+            count,
+        })
     }
 
     /// The i-th value, min + (max - min)·i/(count - 1), exact at both ends.

@@ -181,6 +181,15 @@ impl Uncertainty {
     /// # Ok::<(), dec_stability::RobustError>(())
     /// ```
     pub fn from_json_str(text: &str) -> Result<Self, RobustError> {
+        // An empty file has no field to blame: say what it should hold.
+        if text.trim_start_matches('\u{feff}').trim().is_empty() {
+            return Err(RobustError::Parse {
+                path: "uncertainty".to_string(),
+                message:
+                    "the file is empty; give a JSON object of parameter intervals ({} for none)"
+                        .to_string(),
+            });
+        }
         let mut de = serde_json::Deserializer::from_str(text);
         let u: Uncertainty = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let path = e.path().to_string();
