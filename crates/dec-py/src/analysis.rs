@@ -4,13 +4,14 @@
 //! they run.
 
 use dec_model::Model;
+use dec_stability::delay::analyse_delayed;
 use dec_stability::{
-    analyse, check_robustness, place_poles, scan_region, DesignError, DesignOptions, GridAxis,
-    PoleRequest, RegionError, RegionMap, RobustError, Uncertainty,
+    check_robustness, place_poles, scan_region, DesignError, DesignOptions, GridAxis, PoleRequest,
+    RegionError, RegionMap, RobustError, Uncertainty,
 };
 use num_complex::Complex64;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyNotImplementedError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -28,8 +29,10 @@ use crate::params::PyParams;
 /// (``re`` in 1/s, ``im`` in rad/s, largest real part first), ``zero_eigenvalue``,
 /// ``lemma1`` (the paper's three inequalities), ``exact_conditions``, ``verdict``
 /// (``"asymptotically_stable"``, ``"lyapunov_stable"`` or ``"unstable"``),
-/// ``verdict_reason``, ``warnings``, ... The verdict is decided exactly from the
-/// coefficients; the eigenvalues are reported in floating point.
+/// ``verdict_reason``, ``warnings``, ``delay_analysis`` (delay margin in s, crossings,
+/// stability intervals, rightmost roots of the delayed characteristic function), ...
+/// Without delay the verdict is decided exactly from the coefficients; with τ > 0 it is
+/// the verdict at τ. Eigenvalues and roots are reported in floating point.
 ///
 /// Raises ``ValueError`` for bad parameters (the message names the field, e.g.
 /// ``body.mass: must be greater than 0, got -1``) and ``RuntimeError`` when the
@@ -47,15 +50,10 @@ pub fn stability<'py>(
             .with_delay(delay)
             .map_err(|e| PyValueError::new_err(format!("delay: {e}")))?;
     }
-    if p.controller.delay != 0.0 {
-        return Err(PyNotImplementedError::new_err(format!(
-            "delay: the stability report with a feedback delay (controller.delay = {} s) is \
-             not part of this build; the delay-free report would not describe the delayed model",
-            p.controller.delay
-        )));
-    }
     let model = Model::new(p).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let report = py.detach(|| analyse(&model)).map_err(|e| {
+    // The CLI's computation: the exact delay-free report plus `delay_analysis`, with the
+    // verdict at τ when the delay is positive.
+    let report = py.detach(|| analyse_delayed(&model)).map_err(|e| {
         if e.is_input_error() {
             PyValueError::new_err(format!("{source}: {e}"))
         } else {

@@ -193,9 +193,11 @@ def test_delay():
         dec.stability(delay=float("nan"))
     # delay = 0 is the delay-free report.
     assert dec.stability(delay=0.0) == dec.stability()
-    # A delayed stability report is not in this build: refused, not answered wrongly.
-    with pytest.raises(NotImplementedError, match="delay"):
-        dec.stability(delay=0.1)
+    # With a delay the verdict is the delayed one: the human preset's margin is 0.108237 s.
+    delayed = dec.stability(delay=0.15)
+    assert delayed["verdict"] == "unstable"
+    assert abs(delayed["delay_analysis"]["margin"]["delay"] - 0.108237) < 1e-6
+    assert dec.stability(delay=0.1)["verdict"] != "unstable"
 
 
 def test_gil_is_released_during_a_computation():
