@@ -3,51 +3,12 @@
 //! response against a closed form derived by hand in the Laplace domain.
 
 use dec_model::components::reduced_state_derivative_delayed;
-use dec_model::{GravityCompensation, Model, Params, ParamsError};
-use nalgebra::{Complex, Vector4};
+use dec_model::{Model, Params, ParamsError};
+use nalgebra::Complex;
 use proptest::prelude::*;
 
-fn params_strategy() -> impl Strategy<Value = Params> {
-    (
-        (1.0..200.0f64, 0.3..2.5f64, 1.0..300.0f64, 1.0..25.0f64),
-        (-500.0..500.0f64, -200.0..200.0f64),
-        (prop::bool::ANY, -2.0..2.0f64),
-        (0.0..1.0f64, 0.0..0.1f64),
-        (-5000.0..5000.0f64, -3000.0..3000.0f64, 0.0..0.5f64),
-    )
-        .prop_map(
-            |((m, h, j, g), (kpp, kdp), (as_gain, kg), (cl, th), (kpa, kda, tau))| {
-                let mut p = Params::human();
-                p.body.mass = m;
-                p.body.com_height = h;
-                p.body.inertia = j;
-                p.body.gravity = g;
-                p.passive.stiffness = kpp;
-                p.passive.damping = kdp;
-                p.gravity_compensation = if as_gain {
-                    GravityCompensation {
-                        gain: Some(kg * 1000.0),
-                        fraction: None,
-                    }
-                } else {
-                    GravityCompensation {
-                        gain: None,
-                        fraction: Some(kg),
-                    }
-                };
-                p.sensory.leak_rate = cl;
-                p.sensory.dead_band = th;
-                p.controller.kp = kpa;
-                p.controller.kd = kda;
-                p.controller.delay = tau;
-                p
-            },
-        )
-}
-
-fn state_strategy() -> impl Strategy<Value = Vector4<f64>> {
-    prop::array::uniform4(-1.0..1.0f64).prop_map(Vector4::from)
-}
+mod support;
+use support::{params_strategy, state_strategy};
 
 /// q(λ) = J_B λ² − K_d^p λ − (m g h + K_p^p) − e^{−λτ} (K_p^a − K_G + K_d^a λ), typed from the
 /// pendulum equation J_B λ² X = T_a e^{−λτ} + T_p + T_G, not from the model's matrices.
@@ -65,7 +26,7 @@ proptest! {
 
     #[test]
     fn delayed_form_equals_components(
-        params in params_strategy(),
+        params in params_strategy(0.0..0.5f64),
         x in state_strategy(),
         xd in state_strategy(),
         u in -0.5..0.5f64,
@@ -82,7 +43,7 @@ proptest! {
 
     /// Structural: the split adds up to the delay-free A and B(u).
     #[test]
-    fn split_adds_up_to_a_and_b(params in params_strategy(), u in -0.5..0.5f64) {
+    fn split_adds_up_to_a_and_b(params in params_strategy(0.0..0.5f64), u in -0.5..0.5f64) {
         let model = Model::new(params).unwrap();
         let form = model.delayed_form();
         let a = model.a_matrix();
@@ -100,7 +61,7 @@ proptest! {
     /// det(λI − A0 − A1 e^{−λτ}) = λ (λ + c_L) q(λ) / J_B at random complex λ.
     #[test]
     fn characteristic_function_factors(
-        params in params_strategy(),
+        params in params_strategy(0.0..0.5f64),
         re in -5.0..5.0f64,
         im in -20.0..20.0f64,
     ) {
@@ -120,7 +81,7 @@ proptest! {
     /// so H = (e^{−sτ} (K_p^a + K_d^a s) (c s / (s + c_L) − 1) − (K_p^p + K_d^p s)) / q(s).
     #[test]
     fn tilt_to_sway_matches_laplace_closed_form(
-        params in params_strategy(),
+        params in params_strategy(0.0..0.5f64),
         omega in 0.01..30.0f64,
         c in 0.0..1.0f64,
     ) {

@@ -2,50 +2,12 @@
 //! state and input; the paper's printed a4 and f(u) must not.
 
 use dec_model::components::{reduced_state_derivative, PhysicalState};
-use dec_model::{GravityCompensation, Model, Params};
+use dec_model::Model;
 use nalgebra::Vector4;
 use proptest::prelude::*;
 
-fn params_strategy() -> impl Strategy<Value = Params> {
-    (
-        (1.0..200.0f64, 0.3..2.5f64, 1.0..300.0f64, 1.0..25.0f64),
-        (-500.0..500.0f64, -200.0..200.0f64),
-        (prop::bool::ANY, -2.0..2.0f64),
-        (0.0..1.0f64, 0.0..0.1f64),
-        (-5000.0..5000.0f64, -3000.0..3000.0f64),
-    )
-        .prop_map(
-            |((m, h, j, g), (kpp, kdp), (as_gain, kg), (cl, th), (kpa, kda))| {
-                let mut p = Params::human();
-                p.body.mass = m;
-                p.body.com_height = h;
-                p.body.inertia = j;
-                p.body.gravity = g;
-                p.passive.stiffness = kpp;
-                p.passive.damping = kdp;
-                p.gravity_compensation = if as_gain {
-                    GravityCompensation {
-                        gain: Some(kg * 1000.0),
-                        fraction: None,
-                    }
-                } else {
-                    GravityCompensation {
-                        gain: None,
-                        fraction: Some(kg),
-                    }
-                };
-                p.sensory.leak_rate = cl;
-                p.sensory.dead_band = th;
-                p.controller.kp = kpa;
-                p.controller.kd = kda;
-                p
-            },
-        )
-}
-
-fn state_strategy() -> impl Strategy<Value = Vector4<f64>> {
-    prop::array::uniform4(-1.0..1.0f64).prop_map(Vector4::from)
-}
+mod support;
+use support::{params_strategy, state_strategy};
 
 fn close(a: &Vector4<f64>, b: &Vector4<f64>, scale: f64) -> bool {
     (a - b).amax() <= 1e-12 * scale.max(1.0)
@@ -55,7 +17,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
     #[test]
-    fn reduced_form_equals_components(params in params_strategy(), x in state_strategy(), u in -0.5..0.5f64) {
+    fn reduced_form_equals_components(params in params_strategy(Just(0.0)), x in state_strategy(), u in -0.5..0.5f64) {
         let model = Model::new(params.clone()).unwrap();
         let reduced = model.derivative(&x, u);
         let truth = reduced_state_derivative(&params, model.gravity_compensation_gain(), &x, u);
