@@ -54,6 +54,8 @@ pub struct Problem<'a> {
     transforms: Vec<Transform>,
     /// √W_b / |H_meas,b| per bin, in residual order.
     scales: Vec<f64>,
+    /// L⁻¹ with Σ₀ = LLᵀ for generalised least squares (`None`: the plain cost).
+    whitening: Option<DMatrix<f64>>,
 }
 
 impl<'a> Problem<'a> {
@@ -77,7 +79,28 @@ impl<'a> Problem<'a> {
             free,
             transforms,
             scales,
+            whitening: None,
         }
+    }
+
+    /// The same problem with residuals whitened by Σ₀ (generalised least squares): the
+    /// cost becomes eᵀΣ₀⁻¹e. `None` if Σ₀ is not positive definite.
+    pub fn whitened(&self, sigma0: &DMatrix<f64>) -> Option<Self> {
+        let cholesky = sigma0.clone().cholesky()?;
+        let l = cholesky.l();
+        let inverse = l.solve_lower_triangular(&DMatrix::identity(l.nrows(), l.nrows()))?;
+        let mut problem = self.clone();
+        problem.whitening = Some(inverse);
+        Some(problem)
+    }
+
+    /// The problem with free parameter `i` fixed at `value` (the profile's sub-problem).
+    pub fn fixing(&self, i: usize, value: f64) -> Self {
+        let mut problem = self.clone();
+        problem.base.set(self.free[i], value);
+        problem.free.remove(i);
+        problem.transforms.remove(i);
+        problem
     }
 
     /// The free parameters.
@@ -168,6 +191,12 @@ impl<'a> Problem<'a> {
                 row += 2;
             }
         }
+        if let Some(w) = &self.whitening {
+            *r = w * &*r;
+            if let Some(j) = jacobian.as_deref_mut() {
+                *j = w * &*j;
+            }
+        }
         let finite_j = jacobian.is_none_or(|j| j.iter().all(|v| v.is_finite()));
         r.iter().all(|v| v.is_finite()) && finite_j
     }
@@ -213,38 +242,55 @@ impl LeastSquares for Problem<'_> {
 }
 
 impl Problem<'_> {
-    /// The structural covariance Σ₀ of the residual vector (up to the common factor s²),
-    /// from the composition of the bins: the standard bins overlap (harmonic 4 lies in
-    /// [3, 4] and [4, 5]), so their errors are correlated.
+    /// The covariance Σ₀ of the residual vector at the parameters `x` (physical values),
+    /// up to a common factor that the residual variance s² estimates, from the bins'
+    /// composition and their coherence.
     ///
-    /// Model: a bin's value is Σ_k a_bk Ĥ_k (a_bk the normalised stimulus weights), the
-    /// harmonic estimates Ĥ_k have independent circular errors of variance v_k, so
-    /// E[e_b ē_b'] = σ_b σ_b' Σ_k a_bk a_b'k v_k with σ_b = √W_b/|H_meas,b|, shared
-    /// equally by the real and imaginary parts (no cross term: a and σ are real). The v_k
-    /// are set so that a bin alone has unit variance, v_k = mean over the bins b ∋ k of
-    /// |H_meas,b|²/(W_b Σ_k' a_bk'²): the weighting's own statement of each bin's variance.
-    /// Amplitudes are independent (block-diagonal Σ₀). With bins that share no harmonic
-    /// Σ₀ = I and the intervals are the textbook s²(JᵀJ)⁻¹.
-    pub fn residual_structure(&self) -> DMatrix<f64> {
+    /// Model (the measured route, Peterka 2002; Bendat & Piersol, *Random Data*, §9.2):
+    /// bin b's value is H_b = Σ_k a_bk Ĥ_k with a_bk = |A_k|²/Σ_k' |A_k'|², and the
+    /// harmonic estimates Ĥ_k (cycle-averaged) have independent circular errors of
+    /// variance g_k/N (N cycles). So E[(Ĥ_b − H_b)(Ĥ_b' − H_b')*] = Σ_k a_bk a_b'k g_k/N:
+    /// overlapping bins (harmonic 4 lies in [3, 4] and [4, 5]) are correlated, and a bin
+    /// of m harmonics has about 1/m of a one-harmonic bin's variance. The residual e_b is
+    /// that error times σ_b = √W_b/|H_meas,b|, shared equally by the real and imaginary
+    /// parts (no cross term: a and σ are real); amplitudes are independent
+    /// (block-diagonal Σ₀).
+    ///
+    /// g_k from the data: a bin's coherence γ_b² gives its noise-to-input power ratio
+    /// G_nn/G_xx = |H_meas,b|²(1 − γ_b²)/γ_b². Two parts of that are not noise and are
+    /// removed: the spread of the FRF across the bin, D_b = Σ_k a_bk |H_k|² − |Σ_k a_bk H_k|²
+    /// (from the model at `x`: a bin's coherence is below 1 even without noise when H
+    /// varies over its harmonics), and the bias of the residual power, whose expectation is
+    /// (1 − Σ_k a_bk²/N) times the noise power (one complex degree of freedom is spent on
+    /// H_b). So g_b = (|H_meas,b|²(1 − γ_b²)/γ_b² − D_b)/(1 − Σ_k a_bk²/N) (kept above
+    /// 10⁻³ of its first term), assumed the same for the bin's harmonics (noise
+    /// proportional to the stimulus power across a bin), and g_k is the mean of g_b over
+    /// the bins containing k. Without a coherence g_b = |H_meas,b|² (a constant relative
+    /// error, the cost's own assumption); without `cycles_used` the bias factor is 1.
+    pub fn residual_structure(&self, x: &[f64]) -> DMatrix<f64> {
+        let plant = self.plant(x);
         let n = self.residual_count();
         let mut sigma0 = DMatrix::zeros(n, n);
         let mut offset = 0;
         let mut scale_index = 0;
         for amp in &self.data.amplitudes {
+            let c = plant.compensation(amp.speed);
+            let h: Vec<Complex64> = amp
+                .harmonics
+                .iter()
+                .map(|&w| plant.response(Complex64::new(0.0, w), c))
+                .collect();
             let harmonics = amp.harmonics.len();
             let mut sum = vec![0.0; harmonics];
             let mut count = vec![0usize; harmonics];
-            for (b, bin) in amp.bins.iter().enumerate() {
-                let scale = self.scales[scale_index + b];
-                let concentration: f64 = bin.weights.iter().map(|w| w.1 * w.1).sum();
-                // |H_meas|²/W_b = 1/scale².
-                let v = 1.0 / (scale * scale * concentration);
+            for bin in &amp.bins {
+                let g = bin_noise(bin, &h, amp.cycles);
                 for &(k, _) in &bin.weights {
-                    sum[k] += v;
+                    sum[k] += g;
                     count[k] += 1;
                 }
             }
-            let v: Vec<f64> = sum
+            let g: Vec<f64> = sum
                 .iter()
                 .zip(&count)
                 .map(|(s, &c)| s / c.max(1) as f64)
@@ -254,7 +300,7 @@ impl Problem<'_> {
                     let mut acc = 0.0;
                     for &(k, w) in &bin.weights {
                         if let Some(&(_, w2)) = bin2.weights.iter().find(|x| x.0 == k) {
-                            acc += w * w2 * v[k];
+                            acc += w * w2 * g[k];
                         }
                     }
                     if acc != 0.0 {
@@ -270,4 +316,29 @@ impl Problem<'_> {
         }
         sigma0
     }
+}
+
+/// g_b of [`Problem::residual_structure`]: the bin's per-harmonic noise-to-input ratio.
+fn bin_noise(bin: &crate::frf_data::DataBin, h: &[Complex64], cycles: Option<usize>) -> f64 {
+    let measured = bin.measured.norm_sqr();
+    let Some(coherence) = bin.coherence else {
+        return measured;
+    };
+    let coherence = coherence.clamp(f64::MIN_POSITIVE, MAX_WEIGHT_COHERENCE);
+    let raw = measured * (1.0 - coherence) / coherence;
+    let mean: Complex64 = bin.weights.iter().map(|&(k, w)| h[k] * w).sum();
+    let power: f64 = bin.weights.iter().map(|&(k, w)| h[k].norm_sqr() * w).sum();
+    let spread = (power - mean.norm_sqr()).max(0.0);
+    let concentration: f64 = bin.weights.iter().map(|w| w.1 * w.1).sum();
+    let (bias, inflation) = match cycles {
+        Some(n) if n >= 1 => {
+            let dof = 2.0 * (n as f64 / concentration - 1.0);
+            (
+                (1.0 - concentration / n as f64).max(1e-3),
+                if dof > 4.0 { dof / (dof - 2.0) } else { 2.0 },
+            )
+        }
+        _ => (1.0, 1.0),
+    };
+    inflation * ((raw - spread) / bias).max(1e-3 * raw)
 }

@@ -14,10 +14,11 @@ use crate::frf_data::Dataset;
 use crate::lm::{minimise, LmSettings};
 use crate::model_frf::Plant;
 use crate::parameter::Parameter;
+use crate::profile::ProfileSetup;
 use crate::report::{
     AmplitudeResidual, BinResidual, ComplexValue, FitReport, FittedParameter, StartSummary,
 };
-use crate::uncertainty::uncertainty;
+use crate::uncertainty::{uncertainty, Uncertainty};
 
 /// |correlation| above this is reported as a warning.
 pub const CORRELATION_WARNING: f64 = 0.95;
@@ -105,17 +106,20 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
     let (_, best_z, iterations) = outcomes[best_index]
         .clone()
         .ok_or_else(|| FitError::Numerical("lost the best start".to_string()))?;
-    let x = problem.physical(&best_z);
-    let mut r = DVector::zeros(n);
-    let mut jac = DMatrix::zeros(n, options.free.len());
-    if !problem.evaluate(&x, &mut r, Some(&mut jac)) {
-        return Err(FitError::Numerical(
-            "the model FRF is not finite at the optimum".to_string(),
-        ));
-    }
-    let cost = r.norm_squared();
-    let structure = problem.residual_structure();
-    let unc = uncertainty(&jac, &r, Some(&structure), &options.free);
+    let (problem, x, r, unc) = refine(&problem, &best_z, &options.settings)?;
+    let cost = {
+        // The stated cost F at the reported values (the GLS cost is r's norm).
+        let plain = Problem::new(
+            data,
+            base,
+            options.free.clone(),
+            transforms.clone(),
+            options.weighting,
+        );
+        let mut e = DVector::zeros(n);
+        plain.evaluate(&x, &mut e, None);
+        e.norm_squared()
+    };
     let mut fitted = start.clone();
     for (&p, &v) in options.free.iter().zip(&x) {
         p.set(&mut fitted, v);
@@ -125,6 +129,12 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
         .params()
         .clone();
 
+    let profile = ProfileSetup {
+        problem: &problem,
+        x: &x,
+        cost: r.norm_squared(),
+        settings: options.settings,
+    };
     let mut warnings = Vec::new();
     let parameters: Vec<FittedParameter> = options
         .free
@@ -141,8 +151,10 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
                 ));
             }
             let se = unc.standard_errors[i];
-            let ci = match (se, unc.t_quantile) {
-                (Some(se), Some(tq)) => Some([x[i] - tq * se, x[i] + tq * se]),
+            let ci = match (se, unc.t_quantile, unc.unscaled_variances[i]) {
+                (Some(se), Some(tq), Some(unscaled)) => {
+                    profile.interval(i, tq * tq * se * se / unscaled, tq * se)
+                }
                 _ => None,
             };
             FittedParameter {
@@ -248,6 +260,46 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
         warnings,
         fitted_params: fitted,
     })
+}
+
+/// The estimate and its uncertainty from the best start `best_z` of the stated cost:
+/// feasible generalised least squares. Σ₀ (the residuals' covariance from the bins'
+/// overlap and coherence, [`Problem::residual_structure`]) at the first optimum whitens the
+/// residuals, Levenberg-Marquardt re-minimises eᵀΣ₀⁻¹e from there, and the uncertainty is
+/// that of the whitened problem (s²(JᵀJ)⁻¹, Seber & Wild, *Nonlinear Regression*, 1989,
+/// §2.1.4). If Σ₀ is not positive definite the first optimum stands, with the sandwich
+/// covariance. Returns the problem the intervals profile, x̂, its residuals and the
+/// uncertainty.
+fn refine<'a>(
+    problem: &Problem<'a>,
+    best_z: &DVector<f64>,
+    settings: &LmSettings,
+) -> Result<(Problem<'a>, Vec<f64>, DVector<f64>, Uncertainty), FitError> {
+    let n = problem.residual_count();
+    let p = problem.free().len();
+    let not_finite =
+        || FitError::Numerical("the model FRF is not finite at the optimum".to_string());
+    let x = problem.physical(best_z);
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, p);
+    if !problem.evaluate(&x, &mut r, Some(&mut jac)) {
+        return Err(not_finite());
+    }
+    let structure = problem.residual_structure(&x);
+    if let Some(gls) = problem.whitened(&structure) {
+        if let Some(outcome) = minimise(&gls, best_z.clone(), settings) {
+            let x = gls.physical(&outcome.z);
+            if gls.evaluate(&x, &mut r, Some(&mut jac)) {
+                let unc = uncertainty(&jac, &r, None, problem.free());
+                return Ok((gls, x, r, unc));
+            }
+        }
+    }
+    if !problem.evaluate(&x, &mut r, Some(&mut jac)) {
+        return Err(not_finite());
+    }
+    let unc = uncertainty(&jac, &r, Some(&structure), problem.free());
+    Ok((problem.clone(), x, r, unc))
 }
 
 fn check_options(

@@ -140,6 +140,8 @@ pub struct DataAmplitude {
     pub harmonics: Vec<f64>,
     /// The bins.
     pub bins: Vec<DataBin>,
+    /// The number of stimulus cycles averaged, if the file states it (`cycles_used`).
+    pub cycles: Option<usize>,
 }
 
 /// Everything a fit compares the model with: one stimulus, several amplitudes.
@@ -191,7 +193,9 @@ impl Dataset {
             }
             for (i, amp) in file.amplitudes.iter().enumerate() {
                 let at = format!("amplitudes[{i}]");
-                amplitudes.push(build_amplitude(name, &at, amp, &stimulus, &values, range)?);
+                let mut amplitude = build_amplitude(name, &at, amp, &stimulus, &values, range)?;
+                amplitude.cycles = amp.cycles_used.or(file.cycles_used);
+                amplitudes.push(amplitude);
             }
         }
         Ok(Self {
@@ -328,6 +332,7 @@ fn build_amplitude(
         speed: amp.speed,
         harmonics,
         bins,
+        cycles: amp.cycles_used,
     })
 }
 

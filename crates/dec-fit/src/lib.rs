@@ -41,6 +41,7 @@ mod frf_data;
 pub mod lm;
 mod model_frf;
 mod parameter;
+mod profile;
 mod report;
 mod stimulus;
 pub mod synthetic;

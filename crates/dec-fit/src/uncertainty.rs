@@ -39,6 +39,9 @@ pub struct Uncertainty {
     pub degrees_of_freedom: usize,
     /// √C_ii per free parameter (`None` where undefined).
     pub standard_errors: Vec<Option<f64>>,
+    /// [(JᵀJ)⁻¹]_ii per free parameter: the curvature of the cost, F − F_min ≈
+    /// (x_i − x̂_i)²/[(JᵀJ)⁻¹]_ii along the profile (`None` where undefined).
+    pub unscaled_variances: Vec<Option<f64>>,
     /// t_{0.975, n−p}.
     pub t_quantile: Option<f64>,
     /// Correlation matrix (`None` entries where undefined).
@@ -106,6 +109,7 @@ pub fn uncertainty(
     }
     let flat = ratio < FLAT_RATIO || norms.contains(&0.0) || sigma.len() < p;
     let mut standard_errors = vec![None; p];
+    let mut unscaled_variances = vec![None; p];
     let mut correlation = vec![vec![None; p]; p];
     if let (Some(s2), Some(v_t), false) = (variance, v_t, flat) {
         // C = s² D⁻¹ V Σ⁻² Vᵀ D⁻¹.
@@ -114,6 +118,10 @@ pub fn uncertainty(
             let row = v_t.row(k).transpose();
             let w = 1.0 / (sigma[k] * sigma[k]);
             inv += &row * row.transpose() * w;
+        }
+        for i in 0..p {
+            unscaled_variances[i] =
+                Some(inv[(i, i)] / (norms[i] * norms[i])).filter(|v| v.is_finite() && *v > 0.0);
         }
         if let Some((sigma0, _)) = &structure {
             // (JsᵀJs)⁻¹ Jsᵀ Σ₀ Js (JsᵀJs)⁻¹.
@@ -140,6 +148,7 @@ pub fn uncertainty(
         residual_variance: variance,
         degrees_of_freedom: dof,
         standard_errors,
+        unscaled_variances,
         t_quantile: (dof > 0).then(|| student_t_975(dof as f64)),
         correlation,
         weakest: Direction {
