@@ -22,3 +22,10 @@ impl CliError {
         }
     }
 }
+
+impl From<dec_plot::PlotError> for CliError {
+    /// A figure that cannot be drawn is a failure (exit 3), printed as dec-plot words it.
+    fn from(e: dec_plot::PlotError) -> Self {
+        CliError::Failure(e.0)
+    }
+}

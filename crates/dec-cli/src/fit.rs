@@ -12,7 +12,7 @@ use crate::error::CliError;
 use crate::input::{load_model, print_stdout, read_text};
 use crate::output::{resolve_target, write_atomically};
 use crate::plot::check_plot_target;
-use crate::plot_fit::{fit_svg, FitCurve, FitPoint};
+use dec_plot::fit::{fit_svg, FitCurve, FitPoint};
 
 /// Arguments of `dec fit`.
 #[derive(Debug, clap::Args)]

@@ -24,8 +24,8 @@ use serde::Serialize;
 use crate::error::CliError;
 use crate::input::{print_stdout, read_text};
 use crate::plot;
-use crate::plot_bode::{bode_svg, BodeCurve, BodePoint};
 use crate::stimulus::{parse_angles, parse_sequence};
+use dec_plot::bode::{bode_svg, BodeCurve, BodePoint};
 
 /// The default amplitudes of the model route.
 const DEFAULT_PEAK_TO_PEAK: &str = "0.5deg,1deg,2deg,4deg,8deg";
@@ -334,7 +334,7 @@ fn model_plot(frf: &ModelFrf, measured: Option<BodeCurve>) -> Result<String, Cli
         curves.push(m);
         title = format!("Measured FRF with 95% bounds; {title}");
     }
-    bode_svg(&title, &curves)
+    Ok(bode_svg(&title, &curves)?)
 }
 
 fn model_csv(frf: &ModelFrf) -> String {

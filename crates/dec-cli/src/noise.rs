@@ -189,7 +189,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", target.display())))?,
     }
     if let Some(target) = &plot_target {
-        let svg = crate::plot_psd::psd_svg(&report)?;
+        let svg = dec_plot::psd::psd_svg(&report)?;
         crate::plot::write_svg(target, &svg)?;
     }
     Ok(ExitCode::SUCCESS)

@@ -7,7 +7,8 @@ use dec_model::Model;
 
 use crate::error::CliError;
 use crate::input::load_model;
-use crate::plot::{check_plot_target, nonlinearity_svg, write_svg};
+use crate::plot::{check_plot_target, write_svg};
+use dec_plot::nonlinearity_svg;
 
 /// Smallest `--max-speed`, rad/s: below it the axis span 2U is subnormal.
 const MIN_SPEED: f64 = 1e-150;

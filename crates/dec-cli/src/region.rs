@@ -181,7 +181,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         None
     };
     if let (Some(path), Some(map)) = (&args.plot, &map) {
-        crate::plot::write_svg(path, &crate::plot_region::render(map)?)?;
+        crate::plot::write_svg(path, &dec_plot::region::render(map)?)?;
     }
     let mut out = std::io::BufWriter::with_capacity(1 << 20, crate::output::stdout()?);
     let written = match (args.format, &map) {

@@ -80,7 +80,13 @@ pub fn run_gains(
 ) -> Result<ExitCode, CliError> {
     let chart = scan_delay_region(model, kp, kd).map_err(error)?;
     if let Some(path) = plot {
-        crate::plot::write_svg(path, &crate::plot_chart::render(model, &chart)?)?;
+        let marks = dec_plot::delay_chart::ChartMarks {
+            file_gains: (model.params().controller.kp, model.params().controller.kd),
+            fastest: dec_stability::delay::fastest_design(model, chart.delay)
+                .ok()
+                .map(|fast| ((fast.gains.kp, fast.gains.kd), fast.decay_rate)),
+        };
+        crate::plot::write_svg(path, &dec_plot::delay_chart::render(&chart, &marks)?)?;
     }
     write_out(|out| match format {
         Format::Json => json(&chart, out),

@@ -446,13 +446,14 @@ impl Table<'_> {
             estimate.push(row.state[2]);
             tilt.push(row.state[3]);
         }
-        crate::plot::simulation_svg(&crate::plot::SimulationSeries {
+        dec_plot::simulation_svg(&dec_plot::SimulationSeries {
             title,
             time: &time,
             body_sway: &sway,
             body_sway_estimate: &estimate,
             tilt: &tilt,
         })
+        .map_err(CliError::from)
     }
 
     /// Fails (exit 3) at the first non-finite value, before anything is written.

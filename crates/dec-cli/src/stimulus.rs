@@ -308,7 +308,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             ),
             Stimulus::SumOfSines(s) => format!("sum of {} sines", s.frequencies_hz.len()),
         };
-        let svg = crate::plot_bode::stimulus_svg(&title, &samples.time, &samples.tilt)?;
+        let svg = dec_plot::bode::stimulus_svg(&title, &samples.time, &samples.tilt)?;
         plot::write_svg(path, &svg)?;
     }
     match (&common.out, out_target) {

@@ -14,7 +14,8 @@ use rayon::prelude::*;
 
 use crate::error::CliError;
 use crate::input::{load_model, print_stdout};
-use crate::plot::{self, SweepAnnotations};
+use crate::plot;
+use dec_plot::SweepAnnotations;
 
 /// Most amplitudes one sweep accepts with `--method periodic` (about 0.3 ms each).
 const MAX_AMPLITUDES: usize = 100_000;
@@ -153,16 +154,16 @@ fn readable(v: f64) -> String {
 /// The sweep figure of a computed sweep, [`plot::sweep_svg`] with its threshold and
 /// asymptote.
 pub fn sweep_plot(result: &Sweep) -> Result<String, CliError> {
-    let points: Vec<plot::SweepPoint> = result
+    let points: Vec<dec_plot::SweepPoint> = result
         .points
         .iter()
-        .map(|p| plot::SweepPoint {
+        .map(|p| dec_plot::SweepPoint {
             tilt_amplitude: p.tilt_amplitude,
             gain: p.gain,
             gain_describing_function: p.gain_describing_function,
         })
         .collect();
-    plot::sweep_svg(
+    dec_plot::sweep_svg(
         &points,
         &SweepAnnotations {
             frequency: result.frequency,
@@ -170,6 +171,7 @@ pub fn sweep_plot(result: &Sweep) -> Result<String, CliError> {
             linear_gain: Some(result.linear_gain),
         },
     )
+    .map_err(CliError::from)
 }
 
 /// The points in the order asked. The periodic method is serial (about 0.3 ms a point, less

@@ -1,5 +1,5 @@
-//! The paper's figures, redrawn as SVG (with `crate::plot` and `crate::plot_region`), and
-//! the small CSV of the gain figure.
+//! The paper's figures: the data gathered here, drawn as SVG by `dec_plot`, and the small
+//! CSV of the gain figure.
 
 use std::path::Path;
 
@@ -11,11 +11,10 @@ use super::claim::{failure, sig};
 use super::conditions::Run;
 use super::report::write_file;
 use crate::error::CliError;
-use plotters::prelude::*;
 
-use crate::plot::{
-    envelope, nonlinearity_svg, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations,
-    SweepPoint, MAX_POINTS_PER_CURVE,
+use dec_plot::reproduce::{condition3_zoom_svg, counterexample_svg, SwayRun};
+use dec_plot::{
+    nonlinearity_svg, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations, SweepPoint,
 };
 
 /// A written figure: file name and what it shows.
@@ -89,7 +88,7 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
             add(
                 "condition3-last-2s.svg",
                 "Condition 3, the last 2 s: α_BS, α̂_BS and α_BS − α̂_BS, against α_BS − α̂_BS with θ = 0.".to_string(),
-                condition3_zoom_svg(run, &linear_run)?,
+                zoom_figure(run, &linear_run)?,
             )?;
         }
         if i == 1 {
@@ -148,7 +147,14 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
             sig(pair.re),
             sig(pair.im)
         ),
-        counterexample_svg(counter_run, pair.re, pair.im)?,
+        counterexample_svg(
+            &counter_run.time,
+            &counter_run.component(0),
+            (counter_run.states[0][0], counter_run.states[0][1]),
+            pair.re,
+            pair.im,
+        )
+        .map_err(failure)?,
     )?;
 
     add(
@@ -175,7 +181,7 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
             map.summary.lemma1_counterexample_points,
             101 * 97
         ),
-        crate::plot_region::render(&map)?,
+        dec_plot::region::render(&map)?,
     )?;
     Ok(figures)
 }
@@ -191,201 +197,26 @@ fn condition_svg(title: &str, run: &Run, t_max: f64) -> Result<String, CliError>
         body_sway_estimate: &estimate[..n],
         tilt: &tilt[..n],
     })
+    .map_err(CliError::from)
 }
 
-/// One curve of a [`line_figure`].
-struct Curve {
-    /// Legend entry; `None` draws the curve without one.
-    label: Option<String>,
-    points: Vec<(f64, f64)>,
-    color: RGBColor,
-    dashed: bool,
-    /// Stroke width in px (1 for dense oscillations, which would otherwise fill solid).
-    width: u32,
-}
-
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const ORANGE: RGBColor = RGBColor(255, 127, 14);
-const GREEN: RGBColor = RGBColor(44, 160, 44);
-const RED: RGBColor = RGBColor(214, 39, 40);
-const GREY: RGBColor = RGBColor(110, 110, 110);
-
-/// A plot of curves against time in the style of `crate::plot` (960 × 600, sans-serif),
-/// for the two figures `crate::plot` has no form for.
-fn line_figure(title: &str, y_desc: &str, curves: &[Curve]) -> Result<String, CliError> {
-    let all = || curves.iter().flat_map(|c| c.points.iter());
-    let (t0, t1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p.0), hi.max(p.0))
-    });
-    let (y0, y1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p.1), hi.max(p.1))
-    });
-    if !(t0 < t1 && y0.is_finite() && y1.is_finite()) {
-        return Err(failure(format!(
-            "cannot plot {title}: empty or degenerate data"
-        )));
-    }
-    // Room above the curves for the legend in the upper left.
-    let span = (y1 - y0).max(f64::MIN_POSITIVE);
-    let (below, above) = (0.08 * span, 0.4 * span);
-    let draw_error = |e: &dyn std::fmt::Display| failure(format!("cannot draw {title}: {e}"));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (960, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| draw_error(&e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(90)
-            .build_cartesian_2d(t0..t1, (y0 - below)..(y1 + above))
-            .map_err(|e| draw_error(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("time t (s)")
-            .y_desc(y_desc)
-            .y_label_formatter(&|v| {
-                // Ticks near zero print as "0", not "-0.0" or 1e-20.
-                if v.abs() < 1e-9 * span {
-                    "0".to_string()
-                } else {
-                    sig(*v)
-                }
-            })
-            .axis_desc_style(("sans-serif", 18))
-            .label_style(("sans-serif", 15))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(|e| draw_error(&e))?;
-        for curve in curves {
-            let style = curve.color.stroke_width(curve.width);
-            let series = if curve.dashed {
-                chart.draw_series(DashedLineSeries::new(
-                    curve.points.iter().copied(),
-                    9,
-                    6,
-                    style,
-                ))
-            } else {
-                chart.draw_series(LineSeries::new(curve.points.iter().copied(), style))
-            }
-            .map_err(|e| draw_error(&e))?;
-            if let Some(label) = &curve.label {
-                series
-                    .label(label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-            }
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.4))
-            .draw()
-            .map_err(|e| draw_error(&e))?;
-        root.present().map_err(|e| draw_error(&e))?;
-    }
-    Ok(svg)
-}
-
-/// The counterexample figure: the simulated α_BS (min/max envelope per pixel column) and
-/// the envelope ±R e^{σ t} of the second-order free response with eigenvalues σ ± iω,
-/// R = √(x1(0)² + ((x2(0) - σ x1(0))/ω)²).
-fn counterexample_svg(run: &Run, sigma: f64, omega: f64) -> Result<String, CliError> {
-    let sway = run.component(0);
-    let (x0, v0) = (run.states[0][0], run.states[0][1]);
-    let radius = (x0 * x0 + ((v0 - sigma * x0) / omega).powi(2)).sqrt();
-    let t_end = run.time.last().copied().unwrap_or(1.0);
-    let predicted = |sign: f64| -> Vec<(f64, f64)> {
-        (0..=600)
-            .map(|k| {
-                let t = t_end * f64::from(k) / 600.0;
-                (t, sign * radius * (sigma * t).exp())
-            })
-            .collect()
-    };
-    let title = format!(
-        "Lemma 1 counterexample, K_d^a = -39: λ = {} ± {}i",
-        sig(sigma),
-        sig(omega)
-    );
-    line_figure(
-        &title,
-        "body sway α_BS (rad)",
-        &[
-            Curve {
-                label: Some("α_BS, simulated (dec simulate)".to_string()),
-                points: envelope(&run.time, &sway, MAX_POINTS_PER_CURVE),
-                color: BLUE,
-                dashed: false,
-                width: 1,
-            },
-            Curve {
-                label: Some(format!("±R e^(Re λ t), Re λ = {} 1/s", sig(sigma))),
-                points: predicted(1.0),
-                color: RED,
-                dashed: true,
-                width: 2,
-            },
-            Curve {
-                label: None,
-                points: predicted(-1.0),
-                color: RED,
-                dashed: true,
-                width: 2,
-            },
-        ],
+/// The Condition 3 zoom of `run` against `linear` (the same run with θ = 0).
+fn zoom_figure(run: &Run, linear: &Run) -> Result<String, CliError> {
+    let (sway, estimate) = (run.component(0), run.component(2));
+    let (linear_sway, linear_estimate) = (linear.component(0), linear.component(2));
+    condition3_zoom_svg(
+        &SwayRun {
+            time: &run.time,
+            body_sway: &sway,
+            body_sway_estimate: &estimate,
+        },
+        &SwayRun {
+            time: &linear.time,
+            body_sway: &linear_sway,
+            body_sway_estimate: &linear_estimate,
+        },
     )
-}
-
-/// Condition 3 zoomed on its last 2 s: α_BS, α̂_BS and their difference, with the
-/// difference of the same run with θ = 0 for comparison (claim condition3_estimate_difference).
-fn condition3_zoom_svg(run: &Run, linear: &Run) -> Result<String, CliError> {
-    let t_end = run.time.last().copied().unwrap_or(0.0);
-    let window = |run: &Run, f: &dyn Fn(&nalgebra::Vector4<f64>) -> f64| -> Vec<(f64, f64)> {
-        run.time
-            .iter()
-            .zip(&run.states)
-            .filter(|(t, _)| **t >= t_end - 2.0 - 1e-9)
-            .map(|(t, x)| (*t, f(x)))
-            .collect()
-    };
-    line_figure(
-        "Condition 3, last 2 s: body sway and its estimate (α_FS = 0.01 sin 10t not drawn)",
-        "angle (rad)",
-        &[
-            Curve {
-                label: Some("α_BS (body sway)".to_string()),
-                points: window(run, &|x| x[0]),
-                color: BLUE,
-                dashed: false,
-                width: 2,
-            },
-            Curve {
-                label: Some("α̂_BS (body-sway estimate)".to_string()),
-                points: window(run, &|x| x[2]),
-                color: ORANGE,
-                dashed: true,
-                width: 2,
-            },
-            Curve {
-                label: Some("α_BS − α̂_BS".to_string()),
-                points: window(run, &|x| x[0] - x[2]),
-                color: GREEN,
-                dashed: false,
-                width: 2,
-            },
-            Curve {
-                label: Some("α_BS − α̂_BS with θ = 0 (no dead band)".to_string()),
-                points: window(linear, &|x| x[0] - x[2]),
-                color: GREY,
-                dashed: false,
-                width: 2,
-            },
-        ],
-    )
+    .map_err(failure)
 }
 
 /// Pretty JSON with a final newline (serde_json prints floats in shortest round-trip form).

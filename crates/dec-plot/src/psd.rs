@@ -5,7 +5,7 @@
 use dec_sim::noise::NoiseReport;
 use plotters::prelude::*;
 
-use crate::error::CliError;
+use crate::PlotError;
 
 const WIDTH: u32 = 960;
 const HEIGHT: u32 = 600;
@@ -19,12 +19,12 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
 ];
 
-fn plot_error<E: std::fmt::Display>(e: E) -> CliError {
-    CliError::Failure(format!("cannot draw the plot: {e}"))
+fn plot_error<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError(format!("cannot draw the plot: {e}"))
 }
 
 /// The PSD figure of a noise report.
-pub fn psd_svg(report: &NoiseReport) -> Result<String, CliError> {
+pub fn psd_svg(report: &NoiseReport) -> Result<String, PlotError> {
     let f = &report.frequencies;
     let positive = |v: &f64| v.is_normal() && *v > 0.0;
     let values = report.results.iter().flat_map(|r| {
@@ -45,7 +45,7 @@ pub fn psd_svg(report: &NoiseReport) -> Result<String, CliError> {
     );
     let drawable = |a: f64, b: f64| positive(&a) && (b * 2.0).is_finite() && a < b;
     if !(drawable(lo, hi) && drawable(f_lo, f_hi)) {
-        return Err(CliError::Failure(
+        return Err(PlotError(
             "cannot plot: the PSD needs at least two frequencies and positive finite values".into(),
         ));
     }

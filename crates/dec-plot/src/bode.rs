@@ -5,7 +5,7 @@
 
 use plotters::prelude::*;
 
-use crate::error::CliError;
+use crate::PlotError;
 
 /// Canvas size, SVG pixels.
 const SIZE: (u32, u32) = (960, 760);
@@ -44,8 +44,8 @@ pub struct BodeCurve {
     pub measured: bool,
 }
 
-fn plot_error<E: std::fmt::Display>(e: E) -> CliError {
-    CliError::Failure(format!("cannot draw plot: {e}"))
+fn plot_error<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError(format!("cannot draw plot: {e}"))
 }
 
 /// A compact tick label.
@@ -64,7 +64,7 @@ fn label(v: f64) -> String {
 }
 
 /// The Bode figure of `curves` under `title`.
-pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, CliError> {
+pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, PlotError> {
     let points = || {
         curves.iter().flat_map(|c| c.points.iter()).filter(|p| {
             p.frequency_hz > 0.0 && p.gain > 0.0 && p.gain.is_finite() && p.phase_deg.is_finite()
@@ -92,7 +92,7 @@ pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, CliError> {
         && p_lo.is_finite()
         && p_hi.is_finite())
     {
-        return Err(CliError::Failure(
+        return Err(PlotError(
             "cannot plot: no point with positive finite frequency and gain".into(),
         ));
     }
@@ -229,9 +229,9 @@ pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, CliError> {
 }
 
 /// The tilt α_FS (degrees) against time, reduced to its envelope for long records.
-pub fn stimulus_svg(title: &str, time: &[f64], tilt: &[f64]) -> Result<String, CliError> {
+pub fn stimulus_svg(title: &str, time: &[f64], tilt: &[f64]) -> Result<String, PlotError> {
     let degrees: Vec<f64> = tilt.iter().map(|v| v.to_degrees()).collect();
-    let curve = crate::plot::envelope(time, &degrees, crate::plot::MAX_POINTS_PER_CURVE);
+    let curve = crate::paper::envelope(time, &degrees, crate::paper::MAX_POINTS_PER_CURVE);
     let (t_lo, t_hi) = (
         curve.first().map_or(0.0, |p| p.0),
         curve.last().map_or(1.0, |p| p.0),
@@ -242,7 +242,7 @@ pub fn stimulus_svg(title: &str, time: &[f64], tilt: &[f64]) -> Result<String, C
             (lo.min(p.1), hi.max(p.1))
         });
     if !(lo.is_finite() && hi.is_finite() && t_hi > t_lo) {
-        return Err(CliError::Failure(
+        return Err(PlotError(
             "cannot plot an empty or non-finite stimulus".into(),
         ));
     }

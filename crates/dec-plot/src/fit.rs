@@ -7,8 +7,8 @@
 use num_complex::Complex64;
 use plotters::prelude::*;
 
-use crate::error::CliError;
-use crate::plot::{draw_legend, log_ticks, plot_error, short, FONT, SIZE};
+use crate::paper::{draw_legend, log_ticks, plot_error, short, FONT, SIZE};
+use crate::PlotError;
 
 /// One amplitude of the plot.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,7 +59,7 @@ fn unwrapped(values: impl Iterator<Item = Complex64>) -> Vec<f64> {
 }
 
 /// The fit figure.
-pub fn fit_svg(curves: &[FitCurve]) -> Result<String, CliError> {
+pub fn fit_svg(curves: &[FitCurve]) -> Result<String, PlotError> {
     let points = curves.iter().flat_map(|c| c.points.iter());
     let (mut f_lo, mut f_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut g_lo, mut g_hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -76,7 +76,7 @@ pub fn fit_svg(curves: &[FitCurve]) -> Result<String, CliError> {
     }
     let drawable = |lo: f64, hi: f64| lo > 0.0 && (lo / 1.3).is_normal() && (hi * 1.3).is_finite();
     if !(drawable(f_lo, f_hi) && drawable(g_lo, g_hi)) {
-        return Err(CliError::Failure(
+        return Err(PlotError(
             "cannot plot: frequencies and gains must be positive and finite".into(),
         ));
     }
@@ -103,9 +103,7 @@ pub fn fit_svg(curves: &[FitCurve]) -> Result<String, CliError> {
         }
     }
     if !(p_lo.is_finite() && p_hi.is_finite()) {
-        return Err(CliError::Failure(
-            "cannot plot: phases are not finite".into(),
-        ));
+        return Err(PlotError("cannot plot: phases are not finite".into()));
     }
     let pad = ((p_hi - p_lo) * 0.05).max(5.0);
     let f_range = (f_lo / 1.3)..(f_hi * 1.3);

@@ -2,11 +2,10 @@
 //! the D-subdivision boundaries (zero-root line, imaginary-root curve), the file's gains
 //! and the fastest gains at the delay marked. Deterministic bytes.
 
-use dec_model::Model;
-use dec_stability::delay::{fastest_design, DelayChart};
+use dec_stability::delay::DelayChart;
 use plotters::prelude::*;
 
-use crate::error::CliError;
+use crate::PlotError;
 
 const MAX_CELLS: usize = 200;
 const WIDTH: u32 = 900;
@@ -36,11 +35,20 @@ fn range(min: f64, max: f64) -> (f64, f64) {
     }
 }
 
+/// A point marked on the chart besides the classified grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChartMarks {
+    /// The parameter file's active gains (K_p^a in N·m/rad, K_d^a in N·m·s/rad).
+    pub file_gains: (f64, f64),
+    /// The fastest gains at the chart's delay (K_p^a, K_d^a) and their decay rate in 1/s,
+    /// when a design exists (`dec_stability::delay::fastest_design`).
+    pub fastest: Option<((f64, f64), f64)>,
+}
+
 /// Renders the chart as an SVG document.
-pub fn render(model: &Model, chart: &DelayChart) -> Result<String, CliError> {
+pub fn render(chart: &DelayChart, marks: &ChartMarks) -> Result<String, PlotError> {
     let mut svg = String::new();
-    draw(model, chart, &mut svg)
-        .map_err(|e| CliError::Failure(format!("--plot: cannot draw: {e}")))?;
+    draw(marks, chart, &mut svg).map_err(|e| PlotError(format!("--plot: cannot draw: {e}")))?;
     Ok(svg)
 }
 
@@ -64,7 +72,7 @@ fn edges(idx: &[usize], value: &dyn Fn(usize) -> f64, lo: f64, hi: f64) -> Vec<(
 }
 
 fn draw(
-    model: &Model,
+    marks: &ChartMarks,
     map: &DelayChart,
     svg: &mut String,
 ) -> Result<(), Box<dyn std::error::Error>> {
@@ -167,15 +175,14 @@ fn draw(
             first = false;
         }
     }
-    let gains = (model.params().controller.kp, model.params().controller.kd);
+    let gains = marks.file_gains;
     if inside(&gains) {
         chart
             .draw_series(std::iter::once(Circle::new(gains, 5, BLACK.filled())))?
             .label("the file's gains")
             .legend(|(x, y)| Circle::new((x + 8, y), 5, BLACK.filled()));
     }
-    if let Ok(fast) = fastest_design(model, map.delay) {
-        let point = (fast.gains.kp, fast.gains.kd);
+    if let Some((point, decay_rate)) = marks.fastest {
         if inside(&point) {
             chart
                 .draw_series(std::iter::once(TriangleMarker::new(
@@ -183,7 +190,7 @@ fn draw(
                     7,
                     FASTEST.filled(),
                 )))?
-                .label(format!("fastest gains (decay {:.4} 1/s)", fast.decay_rate))
+                .label(format!("fastest gains (decay {decay_rate:.4} 1/s)"))
                 .legend(|(x, y)| TriangleMarker::new((x + 8, y), 7, FASTEST.filled()));
         }
     }

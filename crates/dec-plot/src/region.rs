@@ -7,7 +7,7 @@
 use dec_stability::{RegionMap, Verdict};
 use plotters::prelude::*;
 
-use crate::error::CliError;
+use crate::PlotError;
 
 /// At most this many cells per axis are drawn (a 1000 × 1000 map is sampled
 /// every 5th point), which keeps the SVG below a few MB.
@@ -46,9 +46,9 @@ fn range(min: f64, max: f64) -> (f64, f64) {
 }
 
 /// Renders the map as an SVG document.
-pub fn render(map: &RegionMap) -> Result<String, CliError> {
+pub fn render(map: &RegionMap) -> Result<String, PlotError> {
     let mut svg = String::new();
-    draw(map, &mut svg).map_err(|e| CliError::Failure(format!("--plot: cannot draw: {e}")))?;
+    draw(map, &mut svg).map_err(|e| PlotError(format!("--plot: cannot draw: {e}")))?;
     Ok(svg)
 }
 

@@ -1,0 +1,32 @@
+//! Figures of the DEC toolkit: every function takes computed data and returns an SVG
+//! document as a `String`; nothing here reads or writes files (the `dec` CLI stages and
+//! writes them atomically).
+//!
+//! The output is a pure function of the input (no clock, no randomness, no hash-map
+//! order), so the same data give the same bytes and the figures are snapshot-tested.
+//!
+//! Modules: [`paper`] (simulation, amplitude sweep and nonlinearity figures of the
+//! paper), [`region`] (the delay-free stability region over the active gains),
+//! [`delay_chart`] (the stability chart at a delay), [`bode`] (frequency responses and
+//! stimulus traces), [`fit`] (measured FRF against a fitted model), [`psd`] (power
+//! spectra of noise runs) and [`reproduce`] (the two figures of `dec reproduce` that have
+//! no general form).
+
+pub mod bode;
+pub mod delay_chart;
+pub mod fit;
+pub mod paper;
+pub mod psd;
+pub mod region;
+pub mod reproduce;
+
+/// A figure that cannot be drawn from its data (empty, non-finite, or axes that
+/// underflow or overflow); the message says which.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct PlotError(pub String);
+
+pub use paper::{
+    envelope, nonlinearity_svg, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations,
+    SweepPoint, MAX_POINTS_PER_CURVE,
+};
