@@ -154,9 +154,22 @@ fn exact_frf_matches_the_time_domain_periodic_orbit() {
 /// The difference is the aliasing exactly: the measured bins equal the bins of the aliased
 /// coefficients Σ_m Y_{k+mN} / Σ_m A_{k+mN} to 1e-10 (the sway's aliases decay as 1/m³ and
 /// are summed over |m| <= 50; the tilt's decay only as 1/m², so their sum is taken as the
-/// sampled DFT of the exact stimulus α_FS(t), which is that sum exactly). Its size is set by the tilt (a
-/// ramp, coefficients ∝ 1/k²): relative Σ_{m≠0} (k/(mN ± k))² <= 3.3 (k/(N−k))², at 1 kHz
-/// (N = 20 000, k <= 49) below 2e-5; measured 1.5e-5 in the top bin.
+/// sampled DFT of the exact stimulus α_FS(t), which is that sum exactly).
+///
+/// Its size is the tilt's, in closed form: the tilt is piecewise linear with its kinks on
+/// the sample grid (250 samples per state), so it is the linear interpolant of its samples
+/// and its coefficients are A_k = sinc²(πk/N) X_k, X_k the sampled DFT (equivalently
+/// Σ_m (k/(k + mN))² = (πk/N)²/sin²(πk/N)). The sway's aliases are smaller by the plant's
+/// 1/ω² roll-off. So a harmonic's measured FRF is H_k sinc²(πk/N), low by
+/// 1 − sinc²(πk/N) ≈ (π²/3)(k/N)², and a bin's is Σ|A_k|² H_k/s_k / Σ|A_k|²/s_k²
+/// (s_k = sinc²(πk/N)). The test asserts both: X_k s_k = A_k to 1e-9 and every bin's
+/// difference from the model route equal to that prediction to 1% of itself (plus 1e-10).
+/// The bound: relative bin difference <= 1 − sinc²(π k_max/N) <= (π²/3)(k_max/N)², at
+/// 1 kHz (N = 20 000, k_max = 49) 1.98e-5; measured 1.50e-5 in the top bin (2.2 Hz). It is
+/// genuine (the recording's own sampling; CSV numbers are written with round-trip digits
+/// and the route uses sample indices, not timestamps): 1e-5 in every bin needs
+/// N >= 28 000 per 20 s cycle, about 1.4 kHz, or the sinc² correction of a stimulus known
+/// to be piecewise linear on the sample grid.
 #[test]
 fn measured_route_equals_model_route_noise_free() {
     let model = Model::human();
@@ -195,6 +208,25 @@ fn measured_route_equals_model_route_noise_free() {
             .iter()
             .map(|&k| aliased(&model, &stimulus, k, n))
             .collect();
+        // The tilt's aliasing in closed form: A_k = sinc²(πk/N) X_k.
+        let sinc2: Vec<f64> = harmonics
+            .iter()
+            .map(|&k| {
+                let a = std::f64::consts::PI * k as f64 / n as f64;
+                (a.sin() / a).powi(2)
+            })
+            .collect();
+        for ((&k, xk), s) in harmonics.iter().zip(&x).zip(&sinc2) {
+            let a = stimulus.tilt_coefficient(k);
+            assert!(
+                (xk * s - a).norm() < 1e-9 * a.norm(),
+                "k = {k}: {xk} vs {a}"
+            );
+        }
+        let exact: Vec<Complex64> = harmonics
+            .iter()
+            .map(|&k| sway_coefficient(&model, &stimulus, k).expect("regular"))
+            .collect();
         let mut worst: f64 = 0.0;
         for ((m, e), bin) in measured
             .bins
@@ -204,7 +236,7 @@ fn measured_route_equals_model_route_noise_free() {
         {
             let range = bin.positions();
             let cross: Complex64 = range.clone().map(|i| x[i].conj() * y[i]).sum();
-            let power: f64 = range.map(|i| x[i].norm_sqr()).sum();
+            let power: f64 = range.clone().map(|i| x[i].norm_sqr()).sum();
             let predicted = cross / power;
             let measured_h = Complex64::new(m.re, m.im);
             assert!(
@@ -212,11 +244,29 @@ fn measured_route_equals_model_route_noise_free() {
                 "{degrees} deg, {} Hz: {measured_h} vs aliased {predicted}",
                 m.frequency_hz
             );
-            worst = worst.max((measured_h - Complex64::new(e.re, e.im)).norm() / e.gain);
+            // Tilt aliasing only: Σ |A|² H / s / Σ |A|² / s².
+            let (mut num, mut den) = (Complex64::new(0.0, 0.0), 0.0);
+            for i in range {
+                let a = stimulus.tilt_coefficient(harmonics[i]);
+                num += exact[i] * a.conj() / sinc2[i];
+                den += a.norm_sqr() / (sinc2[i] * sinc2[i]);
+            }
+            let closed_form = num / den;
+            let model_h = Complex64::new(e.re, e.im);
+            let difference = (measured_h - model_h).norm() / e.gain;
+            let predicted_difference = (closed_form - model_h).norm() / e.gain;
+            assert!(
+                (difference - predicted_difference).abs() < 1e-2 * predicted_difference + 1e-10,
+                "{degrees} deg, {} Hz: difference {difference:e}, closed form {predicted_difference:e}",
+                m.frequency_hz
+            );
+            worst = worst.max(difference);
             assert!((m.frequency_hz - e.frequency_hz).abs() < 1e-12);
         }
         let k_max = *harmonics.last().expect("harmonics") as f64;
-        let bound = 3.3 * (k_max / (n as f64 - k_max)).powi(2);
+        let a = std::f64::consts::PI * k_max / n as f64;
+        let bound = 1.0 - (a.sin() / a).powi(2);
+        assert!(bound < std::f64::consts::PI.powi(2) / 3.0 * (k_max / n as f64).powi(2));
         assert!(worst < bound, "{degrees} deg: {worst:e} >= {bound:e}");
         println!(
             "{degrees} deg at 1 kHz: largest relative bin difference {worst:e} (bound {bound:e})"
