@@ -40,6 +40,11 @@ pub struct Args {
     /// `simulate` runs from rest until the transient has decayed (slow; for checking).
     #[arg(long, value_enum, default_value_t = Method::Periodic)]
     method: Method,
+    /// Feedback delay τ in s on the active torque (overrides the parameter file's
+    /// controller.delay; 0 is the delay-free model). Above the delay margin there is no
+    /// periodic steady state and the sweep is refused.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    delay: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,
@@ -106,7 +111,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         .validate()
         .map_err(|e| describe_error(e, args, frequency))?;
     }
-    let model = load_model(args.params.as_deref())?;
+    let model = crate::input::with_delay(load_model(args.params.as_deref())?, args.delay)?;
+    check_delayed_loop(&model, args)?;
     let method = match args.method {
         Method::Periodic => SweepMethod::Periodic,
         Method::Simulate => SweepMethod::Simulate,
@@ -212,6 +218,49 @@ fn compute(
     }
 }
 
+/// Where the model came from, for messages: `--delay T` when the flag set the delay,
+/// otherwise the parameter file or the preset.
+fn model_source(args: &Args, about_delay: bool) -> String {
+    match (&args.params, args.delay) {
+        (_, Some(delay)) if about_delay => format!("--delay {delay}"),
+        (Some(path), _) => format!("--params {}", path.display()),
+        (None, _) => "the human preset".to_string(),
+    }
+}
+
+/// With τ > 0, the sweep needs the linear delayed loop asymptotically stable: decided by
+/// dec-stability's certified count of the roots of q in the right half-plane (Stépán's
+/// formula, the `unstable_root_count` of `dec stability`). Above the delay margin that is
+/// bad input (exit 2) naming where the delay came from and the margin.
+fn check_delayed_loop(model: &Model, args: &Args) -> Result<(), CliError> {
+    let tau = model.delay();
+    if tau == 0.0 {
+        return Ok(());
+    }
+    let analysis = dec_stability::delay::analyse_delay(model).map_err(|e| {
+        if e.is_input_error() {
+            CliError::Input(format!("{}: {e}", model_source(args, true)))
+        } else {
+            CliError::Failure(format!("the delay analysis failed: {e}"))
+        }
+    })?;
+    let margin = match analysis.margin {
+        Some(m) => format!("the delay margin is {:.6} s", m.delay),
+        None => "the loop has no delay margin".to_string(),
+    };
+    let why = match analysis.unstable_root_count {
+        Some(0) => return Ok(()),
+        Some(n) => format!("{n} root(s) of q lie in the right half-plane"),
+        None => "a root of q lies on the imaginary axis within rounding".to_string(),
+    };
+    Err(CliError::Input(format!(
+        "{}: no periodic steady state at controller.delay = {tau} s: the linear delayed loop \
+         is not asymptotically stable ({why}; {margin}), so the forced response grows instead \
+         of settling; choose a delay below the margin",
+        model_source(args, true)
+    )))
+}
+
 /// A library error as a message naming the flag at fault.
 fn describe_error(e: PeriodicError, args: &Args, frequency: f64) -> CliError {
     match e {
@@ -222,15 +271,14 @@ fn describe_error(e: PeriodicError, args: &Args, frequency: f64) -> CliError {
             readable(frequency)
         )),
         PeriodicError::Frequency(_) => CliError::Input(format!("--frequency: {e}")),
-        PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
+        PeriodicError::Steps(_) | PeriodicError::Harmonics { .. } | PeriodicError::Sim(_) => {
             CliError::Input(format!("--frequency {}: {e}", readable(frequency)))
         }
-        PeriodicError::NotStable { .. } | PeriodicError::Delayed(_) => {
-            let source = match &args.params {
-                Some(path) => format!("--params {}", path.display()),
-                None => "the human preset".to_string(),
-            };
-            CliError::Input(format!("{source}: {e}"))
+        PeriodicError::NotStable { .. } => {
+            CliError::Input(format!("{}: {e}", model_source(args, false)))
+        }
+        PeriodicError::Delayed(_) | PeriodicError::DelayedNotStable { .. } => {
+            CliError::Input(format!("{}: {e}", model_source(args, true)))
         }
     }
 }

@@ -179,12 +179,13 @@ pub fn sweep<'py>(
         PeriodicError::Amplitude(_) | PeriodicError::NotFinite { .. } => {
             PyValueError::new_err(format!("amplitudes: {e}"))
         }
-        PeriodicError::Frequency(_) | PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
-            PyValueError::new_err(format!("frequency {frequency}: {e}"))
-        }
-        PeriodicError::NotStable { .. } | PeriodicError::Delayed(_) => {
-            PyValueError::new_err(format!("{source}: {e}"))
-        }
+        PeriodicError::Frequency(_)
+        | PeriodicError::Steps(_)
+        | PeriodicError::Harmonics { .. }
+        | PeriodicError::Sim(_) => PyValueError::new_err(format!("frequency {frequency}: {e}")),
+        PeriodicError::NotStable { .. }
+        | PeriodicError::Delayed(_)
+        | PeriodicError::DelayedNotStable { .. } => PyValueError::new_err(format!("{source}: {e}")),
     };
     // Every amplitude is checked before any is computed, as in the CLI.
     for &amplitude in &amplitudes {

@@ -9,7 +9,8 @@
 //! H_N(s) = e1ᵀ (s I - A₃₃)⁻¹ (a₄ + s b_N),  a₄ = A[0..3, 3],  b_N = [0, (K_d^a (N-1) - K_d^p)/J_B, N - 1]ᵀ.
 //!
 //! N = 1 is the exact linear system without dead band (θ = 0); N = 0 is the dead band that
-//! never opens (the estimate α̂_FS stays zero).
+//! never opens (the estimate α̂_FS stays zero). With the feedback delay τ the same
+//! response carries e^{−iωτ} on the active-torque terms ([`Model::tilt_to_sway`]).
 
 use nalgebra::{Complex, Matrix3, Vector3};
 
@@ -40,7 +41,16 @@ pub fn dead_band_describing_function(speed_amplitude: f64, dead_band: f64) -> f6
 ///
 /// `dead_band_gain = 1` is the exact response of the model with θ = 0, whatever θ the
 /// model holds.
+///
+/// With a feedback delay τ > 0 it is [`Model::tilt_to_sway`], the same response with
+/// e^{−iωτ} on the active-torque terms (infinite at a characteristic root); at τ = 0 the
+/// 3×3 solve below.
 pub fn tilt_to_sway_response(model: &Model, frequency: f64, dead_band_gain: f64) -> Complex<f64> {
+    if model.delay() != 0.0 {
+        return model
+            .tilt_to_sway(frequency, dead_band_gain)
+            .unwrap_or(Complex::new(f64::INFINITY, f64::INFINITY));
+    }
     let a = model.a_matrix();
     let p = model.params();
     let j_b = p.body.inertia;

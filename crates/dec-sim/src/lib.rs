@@ -12,6 +12,8 @@
 //! - [`Input`]: zero, constant, cosine, sine, step and sampled tilt speeds u(t).
 //! - [`Simulation`]: a run over a grid, as an iterator of [`Row`]s (flat memory),
 //!   sampled at chosen times, or straight to the end.
+//! - [`HarmonicOrbit`]: the periodic steady state with the feedback delay, as a harmonic
+//!   series with a rigorous truncation bound ([`PeriodicOrbit`] is the delay-free period map).
 //! - [`Scenario`]: the JSON scenario and the paper's Conditions 1–3.
 //! - [`noise`]: vestibular and motor noise, Monte Carlo sway statistics and their
 //!   Lyapunov / statistical-linearisation predictions.
@@ -33,6 +35,7 @@
 mod bode;
 mod columns;
 mod delayed;
+mod delayed_orbit;
 mod error;
 mod exp_table;
 pub mod frf;
@@ -52,6 +55,9 @@ pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use delayed::{
     DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
     MAX_DELAY_SUBSTEPS, MAX_HISTORY_STEPS,
+};
+pub use delayed_orbit::{
+    check_delayed_stable, HarmonicOrbit, MAX_HARMONICS, SERIES_GAIN_TOLERANCE,
 };
 pub use error::SimError;
 pub use harmonic::{

@@ -111,14 +111,39 @@ pub enum PeriodicError {
         /// The eigenvalues of A₃₃, 1/s.
         eigenvalues: Vec<Complex<f64>>,
     },
-    /// The model has a feedback delay; the periodic steady state and the sweep are computed
-    /// for τ = 0 only so far (the delayed period map is not built).
+    /// The model has a feedback delay and the method asked for is delay-free: the grid period
+    /// map of [`PeriodicOrbit`] and the settling rule of the simulate sweep method are built
+    /// for τ = 0 only (the delayed orbit is [`crate::HarmonicOrbit`], the sweep's periodic
+    /// method).
     #[error(
-        "controller.delay = {0} s: the periodic steady state and the sweep are computed for \
-         the delay-free model only (controller.delay = 0); simulate the delayed model with \
-         `dec simulate` instead"
+        "controller.delay = {0} s: this method is for the delay-free model only \
+         (controller.delay = 0); the delayed periodic steady state is the harmonic series of \
+         the periodic method"
     )]
     Delayed(f64),
+    /// With the feedback delay the linear system is not asymptotically stable (above the
+    /// delay margin, or unstable gains), so there is no attracting periodic orbit.
+    #[error(
+        "no periodic steady state at controller.delay = {delay} s: {reason}; the forced \
+         response grows or never settles"
+    )]
+    DelayedNotStable {
+        /// τ, s.
+        delay: f64,
+        /// Why, in words.
+        reason: String,
+    },
+    /// The harmonic series would need more than [`crate::MAX_HARMONICS`] harmonics for its
+    /// tolerance (a very slow tilt).
+    #[error(
+        "the periodic steady state would need more than {needed} harmonics (at most {}); \
+         the tilt is too slow for the harmonic series",
+        crate::MAX_HARMONICS
+    )]
+    Harmonics {
+        /// The harmonic reached when the search stopped.
+        needed: usize,
+    },
     /// The propagator refused the step size.
     #[error(transparent)]
     Sim(#[from] SimError),

@@ -2,7 +2,10 @@
 //! against the tilt amplitude A at a fixed frequency ω, exact and by describing function.
 //!
 //! Two methods give the exact gain:
-//! - [`SweepMethod::Periodic`] solves for the periodic orbit directly ([`PeriodicOrbit`]).
+//! - [`SweepMethod::Periodic`] solves for the periodic orbit directly: the period map of
+//!   [`PeriodicOrbit`] at τ = 0, the harmonic series of [`HarmonicOrbit`] with the feedback
+//!   delay τ > 0 (refused with [`PeriodicError::DelayedNotStable`] above the delay margin).
+//!   The describing-function prediction and the linear gain carry e^{−iωτ} likewise.
 //! - [`SweepMethod::Simulate`] runs a plain simulation from rest and measures the last
 //!   period, so users can check the first method with the ordinary propagator run. Settling
 //!   rule: the transient decays at least like e^{-σ t} with σ = -max Re λ(A₃₃) (the slowest
@@ -10,12 +13,14 @@
 //!   the measured one, leaving the transient below 1e-9 of its initial size (about 1,660 s
 //!   of model time for the human preset). The extrema are read off the samples of the last
 //!   period by a parabola through each local extreme sample and its two neighbours (error
-//!   O(dt³) in time, far below 1e-6 of the gain at [`SIMULATE_STEPS_PER_PERIOD`]).
+//!   O(dt³) in time, far below 1e-6 of the gain at [`SIMULATE_STEPS_PER_PERIOD`]). It is
+//!   for τ = 0 only ([`PeriodicError::Delayed`]).
 
 use serde::Serialize;
 
 use dec_model::Model;
 
+use crate::delayed_orbit::HarmonicOrbit;
 use crate::harmonic::{dead_band_describing_function, describing_function_gain, linear_gain};
 use crate::periodic::{
     check_subsystem_stable, slowest_decay_rate, PeriodicError, PeriodicOrbit, SinusoidalTilt,
@@ -67,6 +72,10 @@ pub struct Sweep {
     pub frequency: f64,
     /// θ in rad/s.
     pub dead_band: f64,
+    /// τ, the feedback delay in s; omitted from the JSON when 0 (so delay-free sweeps read as
+    /// before).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub delay: f64,
     /// θ/ω in rad: below this tilt amplitude |u| never leaves the dead band.
     pub threshold_amplitude: f64,
     /// |H_1(jω)|, the gain without dead band: the large-amplitude asymptote.
@@ -88,11 +97,11 @@ pub fn sweep_point(
         amplitude: tilt_amplitude,
         frequency,
     };
-    if model.delay() != 0.0 {
-        return Err(PeriodicError::Delayed(model.delay()));
-    }
+    let delayed = model.delay() != 0.0;
     let sway_peak_to_peak = match method {
+        SweepMethod::Periodic if delayed => HarmonicOrbit::new(model, tilt)?.sway_peak_to_peak(),
         SweepMethod::Periodic => PeriodicOrbit::new(model, tilt)?.sway_peak_to_peak(),
+        SweepMethod::Simulate if delayed => return Err(PeriodicError::Delayed(model.delay())),
         SweepMethod::Simulate => simulated_sway_peak_to_peak(model, tilt)?,
     };
     let dead_band = model.params().sensory.dead_band;
@@ -148,12 +157,17 @@ pub fn sweep_summary(
     let dead_band = model.params().sensory.dead_band;
     Sweep {
         frequency,
+        delay: model.delay(),
         dead_band,
         threshold_amplitude: dead_band / frequency,
         linear_gain: linear_gain(model, frequency),
         method,
         points,
     }
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// max α_BS - min α_BS over the last period of a plain run from rest that has settled by

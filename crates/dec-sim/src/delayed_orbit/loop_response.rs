@@ -1,0 +1,116 @@
+//! The scalar sway response of the delayed loop and the bound that truncates the series.
+//!
+//! Eliminating the estimator and the platform from the component equations (the active
+//! torque T_a = −K_G α_BS + K_p^a α̂_BS + K_d^a d/dt α̂_BS acting τ late, α̂_BS = α̂_FS + α_BF,
+//! d/dt α̂_FS = ρ(u) − c_L α̂_FS) gives, for the input e^{st} in the dead band's output ρ(u)
+//! with u held at 0 (the channel that carries the harmonics k ≥ 3),
+//!
+//! α̂_BS,ρ(s) = e^{−sτ} (K_p^a + K_d^a s) / ((s + c_L) q(s)),
+//! q(s) = J_B s² − K_d^p s − (m g h + K_p^p) − e^{−sτ} (K_p^a − K_G + K_d^a s)
+//!
+//! (`docs/derivation.md` §9; the test below checks it against [`Model::state_response`]).
+//! On the imaginary axis s = iΩ, for Ω ≥ Ω_m > 0: |iΩ + c_L| ≥ Ω (c_L ≥ 0),
+//! |K_p^a + i K_d^a Ω| ≤ Ω (|K_p^a|/Ω_m + |K_d^a|) and
+//! |q(iΩ)| ≥ J_B Ω² − d Ω − c ≥ Ω² (J_B − d/Ω_m − c/Ω_m²) with d = |K_d^p| + |K_d^a|,
+//! c = |m g h + K_p^p| + |K_p^a − K_G|, so
+//!
+//! |α̂_BS,ρ(iΩ)| ≤ C(Ω_m) / Ω²,  C(Ω_m) = (|K_p^a|/Ω_m + |K_d^a|) / (J_B − d/Ω_m − c/Ω_m²),
+//!
+//! whenever the denominator is positive.
+
+use nalgebra::Complex;
+
+use dec_model::Model;
+
+/// The constants of q and of the numerator, from the parameters (not from A).
+#[derive(Debug, Clone, Copy)]
+pub struct LoopConstants {
+    /// J_B, kg m².
+    pub inertia: f64,
+    /// K_d^p, N m s/rad.
+    pub passive_damping: f64,
+    /// m g h + K_p^p, N m/rad.
+    pub undelayed_stiffness: f64,
+    /// K_p^a − K_G, N m/rad.
+    pub delayed_stiffness: f64,
+    /// K_p^a, N m/rad.
+    pub kp: f64,
+    /// K_d^a, N m s/rad.
+    pub kd: f64,
+    /// c_L, 1/s.
+    pub leak_rate: f64,
+    /// τ, s.
+    pub delay: f64,
+}
+
+impl LoopConstants {
+    /// The constants of `model`.
+    pub fn of(model: &Model) -> Self {
+        let p = model.params();
+        Self {
+            inertia: p.body.inertia,
+            passive_damping: p.passive.damping,
+            undelayed_stiffness: p.gravity_torque_gain() + p.passive.stiffness,
+            delayed_stiffness: p.controller.kp - model.gravity_compensation_gain(),
+            kp: p.controller.kp,
+            kd: p.controller.kd,
+            leak_rate: p.sensory.leak_rate,
+            delay: p.controller.delay,
+        }
+    }
+
+    /// q(s) (module docs).
+    pub fn q(&self, s: Complex<f64>) -> Complex<f64> {
+        let decay = (-s * self.delay).exp();
+        s * s * self.inertia
+            - s * self.passive_damping
+            - self.undelayed_stiffness
+            - decay * (s * self.kd + self.delayed_stiffness)
+    }
+
+    /// α̂_BS,ρ(s), the sway per unit of the dead band's output (module docs).
+    #[cfg(test)]
+    pub fn sway_per_dead_band(&self, s: Complex<f64>) -> Complex<f64> {
+        let decay = (-s * self.delay).exp();
+        decay * (s * self.kd + self.kp) / ((s + self.leak_rate) * self.q(s))
+    }
+
+    /// C(Ω_m) of the module docs, or `None` where J_B − d/Ω_m − c/Ω_m² ≤ 0.
+    pub fn tail_constant(&self, lowest_frequency: f64) -> Option<f64> {
+        let w = lowest_frequency;
+        let d = self.passive_damping.abs() + self.kd.abs();
+        let c = self.undelayed_stiffness.abs() + self.delayed_stiffness.abs();
+        let denominator = self.inertia - d / w - c / (w * w);
+        (denominator > 0.0 && denominator.is_finite())
+            .then(|| (self.kp.abs() / w + self.kd.abs()) / denominator)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dec_model::Params;
+
+    /// The scalar response is the first entry of the 4×4 state response built from the
+    /// delayed split A0, A1 (which is tested against the component equations in dec-model),
+    /// and it obeys its bound at large Ω.
+    #[test]
+    fn scalar_response_matches_the_state_response_and_its_bound() {
+        for delay in [0.0, 0.05, 0.1, 0.3] {
+            let model = Model::new(Params::human().with_delay(delay).unwrap()).unwrap();
+            let constants = LoopConstants::of(&model);
+            for w in [0.3, 1.0, 7.0, 12.0, 40.0, 300.0, 5e3] {
+                let s = Complex::new(0.0, w);
+                let full = model.state_response(s).unwrap().dead_band[0];
+                let scalar = constants.sway_per_dead_band(s);
+                assert!(
+                    (full - scalar).norm() <= 1e-12 * full.norm(),
+                    "tau = {delay}, w = {w}: {full} vs {scalar}"
+                );
+                if let Some(c) = constants.tail_constant(w) {
+                    assert!(scalar.norm() <= c / (w * w));
+                }
+            }
+        }
+    }
+}
