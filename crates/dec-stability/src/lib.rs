@@ -61,7 +61,7 @@ pub use lemma1::{Inequality, Lemma1};
 pub use polynomial::{
     quadratic_roots, routh_hurwitz, CharacteristicPolynomial, Factorisation, RouthHurwitz,
 };
-pub use predicates::{ExactDecision, ExactPlant, ExactSign, PlantValues, Sign};
+pub use predicates::{Enclosure, ExactDecision, ExactPlant, ExactSign, PlantValues, Sign};
 pub use report::{
     analyse, analyse_with, Eigenvalue, Polynomials, ResolvedParameters, StabilityReport, Verdict,
 };

@@ -93,8 +93,59 @@ pub struct ExactSign {
     /// Its exact sign.
     pub sign: Sign,
     /// The exact value rounded to the nearest f64 (only a magnitude below 2^-1074
-    /// rounds to 0 with a non-zero sign).
+    /// rounds to 0 with a non-zero sign); for an enclosed quantity, the enclosure's midpoint.
     pub value: f64,
+    /// For a transcendental quantity of the delayed verdict: the certified enclosure its
+    /// sign (and integer part) was read from; omitted for exact rationals.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub enclosure: Option<Enclosure>,
+}
+
+/// A certified enclosure of a quantity computed in ball arithmetic (`delay` module).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Enclosure {
+    /// A lower bound.
+    pub lower: f64,
+    /// An upper bound.
+    pub upper: f64,
+    /// The working precision that decided, bits (53: f64 balls).
+    pub precision_bits: u32,
+    /// For a count of crossings (ωτ − θ)/(2π): the number of crossing delays below τ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crossings_below: Option<u64>,
+}
+
+impl ExactSign {
+    /// An exact quantity with its sign and nearest f64.
+    pub fn new(quantity: &'static str, sign: Sign, value: f64) -> Self {
+        Self {
+            quantity,
+            sign,
+            value,
+            enclosure: None,
+        }
+    }
+
+    /// A quantity known by a certified enclosure.
+    pub fn enclosed(
+        quantity: &'static str,
+        sign: Sign,
+        bounds: [f64; 2],
+        precision_bits: u32,
+        crossings_below: Option<u64>,
+    ) -> Self {
+        Self {
+            quantity,
+            sign,
+            value: 0.5 * bounds[0] + 0.5 * bounds[1],
+            enclosure: Some(Enclosure {
+                lower: bounds[0],
+                upper: bounds[1],
+                precision_bits,
+                crossings_below,
+            }),
+        }
+    }
 }
 
 /// The exact rational value of a finite f64, `None` for NaN and infinities.
@@ -483,39 +534,23 @@ impl ExactPlant {
             _ => (f64::NAN, f64::NAN),
         };
         let mut out = vec![
-            ExactSign {
-                quantity: "c_L",
-                sign: d.leak_rate,
-                value: self.leak_rate_f64,
-            },
-            ExactSign {
-                quantity: "K_d^a + K_d^p",
-                sign: d.damping_sum,
-                value: dv,
-            },
-            ExactSign {
-                quantity: "K_p^a + K_p^p + m g h - K_G",
-                sign: d.stiffness_sum,
-                value: sv,
-            },
+            ExactSign::new("c_L", d.leak_rate, self.leak_rate_f64),
+            ExactSign::new("K_d^a + K_d^p", d.damping_sum, dv),
+            ExactSign::new("K_p^a + K_p^p + m g h - K_G", d.stiffness_sum, sv),
         ];
         if d.rank_consulted() {
-            out.push(ExactSign {
-                quantity: "m g h - K_G",
-                sign: d.gravity_balance,
-                value: self.gravity_balance_value,
-            });
+            out.push(ExactSign::new(
+                "m g h - K_G",
+                d.gravity_balance,
+                self.gravity_balance_value,
+            ));
             if d.leak_rate == Sign::Zero {
-                out.push(ExactSign {
-                    quantity: "K_p^p",
-                    sign: d.passive_stiffness,
-                    value: nearest_f64(&self.values.passive_stiffness),
-                });
-                out.push(ExactSign {
-                    quantity: "K_p^a",
-                    sign: d.active_stiffness,
-                    value: kp,
-                });
+                out.push(ExactSign::new(
+                    "K_p^p",
+                    d.passive_stiffness,
+                    nearest_f64(&self.values.passive_stiffness),
+                ));
+                out.push(ExactSign::new("K_p^a", d.active_stiffness, kp));
             }
         }
         out

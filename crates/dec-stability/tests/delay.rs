@@ -6,7 +6,7 @@
 use dec_model::{Model, Params};
 use dec_stability::delay::{
     analyse_delay, certified_unstable_count, default_nodes, fastest_design,
-    largest_stabilisable_delay, rightmost_roots, spectral_abscissa, CrossingStructure,
+    largest_stabilisable_delay, rightmost_roots, spectral_abscissa, CrossingStructure, DelayPlant,
     QuasiPolynomial,
 };
 use dec_stability::eigenvalues;
@@ -165,16 +165,20 @@ fn largest_stabilisable_delay_is_the_pendulum_limit() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
-    /// The crossing count (chart classification), Stépán's certified count and the collocated
-    /// roots agree on random gains and delays.
+    /// The certified crossing count (the verdict and the chart classification), the f64
+    /// crossing count, Stépán's count and the collocated roots agree on random gains and
+    /// delays.
     #[test]
     fn three_counts_agree(kp in -4000.0f64..500.0, kd in -1500.0f64..200.0, tau in 0.0f64..0.5) {
         let model = human_at(tau);
         let q = QuasiPolynomial::of(&model).with_gains(kp, kd, model.gravity_compensation_gain());
         let crossing = CrossingStructure::of(&q).classify(tau).unstable_count();
         let certified = certified_unstable_count(&q).ok();
+        let exact = DelayPlant::of(&model).decide(kp, kd, tau).classification.unstable_count();
+        prop_assert!(exact.is_some(), "the certified count decides every random point");
         prop_assume!(crossing.is_some() && certified.is_some());
         prop_assert_eq!(crossing, certified);
+        prop_assert_eq!(exact, certified);
         if tau > 0.0 {
             let roots = rightmost_roots(&q, default_nodes(&q), 8).expect("collocation");
             let n = certified.unwrap_or(0) as usize;

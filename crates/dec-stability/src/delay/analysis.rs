@@ -5,11 +5,13 @@ use num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
+use super::certify::{CertifiedDecision, DelayPlant, MAX_PRECISION_BITS};
 use super::collocation::{default_nodes, rightmost_roots};
 use super::count::certified_unstable_count;
-use super::crossing::{CrossingStructure, Direction};
+use super::crossing::{Classification, CrossingStructure, Direction};
 use super::quasi::QuasiPolynomial;
 use crate::error::StabilityError;
+use crate::predicates::Sign;
 use crate::report::{analyse, StabilityReport, Verdict};
 
 /// The crossings and stability intervals are listed for τ up to this delay, s.
@@ -106,8 +108,10 @@ pub struct DelayAnalysis {
     /// Roots of q in the open right half-plane at τ, certified by Stépán's formula;
     /// `null` when a root lies on the imaginary axis within rounding.
     pub unstable_root_count: Option<u32>,
-    /// The same number by the crossing count N(0) + 2(#destabilising − #stabilising crossings
-    /// below τ); `null` on the boundary.
+    /// The same number by the certified crossing count N(0) + 2(#destabilising −
+    /// #stabilising crossings below τ): exact signs and ball arithmetic (`docs/delay.md`);
+    /// the verdict at τ is decided by it. `null` when a root is exactly on the axis
+    /// (q(0) = 0) or the precision cap was reached.
     pub crossing_count: Option<u32>,
     /// The methods, in one paragraph.
     pub method: String,
@@ -122,7 +126,10 @@ the modes 0 and -c_L do not depend on tau. Crossings: |P(i w)| = |G(i w)| is a q
 spectral collocation of the solution operator's infinitesimal generator at Chebyshev points \
 (Breda, Maset and Vermiglio 2005), eigenvalues by faer, each refined by Newton's method on q. \
 Unstable root count: Stepan's formula (argument principle on the imaginary axis) with certified \
-isolation of the zeros of Re q(i w).";
+isolation of the zeros of Re q(i w). Verdict: the crossing count decided exactly (signs of q(0) \
+and of the rational coefficients of the quadratic in w^2) and, for the number of crossings \
+below tau, in ball arithmetic (f64, then 128 to 4096 bits until the enclosure excludes every \
+integer).";
 
 /// The delay analysis of q at the model's delay.
 ///
@@ -137,6 +144,13 @@ isolation of the zeros of Re q(i w).";
 /// # Ok::<(), dec_stability::delay::DelayError>(())
 /// ```
 pub fn analyse_delay(model: &Model) -> Result<DelayAnalysis, DelayError> {
+    analyse_delay_certified(model).map(|(a, _)| a)
+}
+
+/// [`analyse_delay`] and the certified decision its `crossing_count` comes from.
+fn analyse_delay_certified(
+    model: &Model,
+) -> Result<(DelayAnalysis, CertifiedDecision), DelayError> {
     let q = QuasiPolynomial::of(model);
     if !q.is_finite() {
         return Err(DelayError::NonFinite);
@@ -181,7 +195,22 @@ pub fn analyse_delay(model: &Model) -> Result<DelayAnalysis, DelayError> {
 
     let certified = certified_unstable_count(&q);
     let unstable_root_count = certified.ok();
-    let crossing_count = structure.classify(tau).unstable_count();
+    let (kp, kd) = (model.params().controller.kp, model.params().controller.kd);
+    let decision = DelayPlant::of(model).decide(kp, kd, tau);
+    let crossing_count = decision.classification.unstable_count();
+    if decision.classification == Classification::Undecided {
+        warnings.push(format!(
+            "the certified crossing count reached its precision cap of {MAX_PRECISION_BITS} \
+             bits without a decision"
+        ));
+    }
+    let floating = structure.classify(tau).unstable_count();
+    if floating.is_some() && floating != crossing_count {
+        warnings.push(format!(
+            "the floating-point crossing count ({floating:?}) differs from the certified one \
+             ({crossing_count:?}): the delay is within rounding of a crossing"
+        ));
+    }
     if let Err(why) = certified {
         warnings.push(format!("the unstable root count is not certified: {why}"));
     }
@@ -203,7 +232,7 @@ pub fn analyse_delay(model: &Model) -> Result<DelayAnalysis, DelayError> {
         }
     }
 
-    Ok(DelayAnalysis {
+    let analysis = DelayAnalysis {
         delay: tau,
         margin,
         margin_note,
@@ -216,7 +245,8 @@ pub fn analyse_delay(model: &Model) -> Result<DelayAnalysis, DelayError> {
         crossing_count,
         method: METHOD.to_string(),
         warnings,
-    })
+    };
+    Ok((analysis, decision))
 }
 
 /// The two roots of the delay-free quadratic, largest real part first, residual 0 (closed form).
@@ -347,53 +377,139 @@ fn intervals(s: &CrossingStructure) -> (Vec<[f64; 2]>, f64) {
 }
 
 /// [`analyse`] with the `delay_analysis` added; when τ > 0 the verdict is the delayed
-/// system's: unstable when q has a root in the right half-plane, otherwise the delay-free
-/// verdict on the modes 0 and −c_L (which τ does not move; Δ(0) = −A, so the zero
-/// eigenvalue's multiplicities are the delay-free ones).
+/// system's, decided by the certified crossing count: unstable when q has a root in the
+/// right half-plane, otherwise the delay-free verdict on the modes 0 and −c_L (which τ does
+/// not move; Δ(0) = −A, so the zero eigenvalue's geometric multiplicity is the delay-free
+/// one), and `decided_by` lists the exact signs and certified enclosures it rests on.
 pub fn analyse_delayed(model: &Model) -> Result<StabilityReport, DelayError> {
     let mut report = analyse(model)?;
-    let delay = analyse_delay(model)?;
+    let (delay, decision) = analyse_delay_certified(model)?;
     if delay.delay > 0.0 {
         let tau = delay.delay;
-        match delay.unstable_root_count {
-            Some(0) => {
-                if report.zero_eigenvalue.semisimple {
-                    report.verdict = Verdict::LyapunovStable;
-                    report.verdict_reason = format!(
-                        "at tau = {tau} s every root of q has negative real part; 0 is a \
-                         semisimple eigenvalue (multiplicity {}) and -c_L does not depend on tau",
-                        report.zero_eigenvalue.algebraic_multiplicity
-                    );
-                } else {
-                    report.verdict = Verdict::Unstable;
-                    report.verdict_reason = format!(
-                        "at tau = {tau} s every root of q has negative real part, but the zero \
-                         eigenvalue is defective"
-                    );
-                }
-            }
-            Some(n) => {
-                report.verdict = Verdict::Unstable;
-                let top = delay.rightmost_roots.first().map_or(String::new(), |r| {
-                    format!(
-                        ", the rightmost at {:.6} {} {:.6}i",
-                        r.re,
-                        if r.im < 0.0 { "-" } else { "+" },
-                        r.im.abs()
-                    )
-                });
-                report.verdict_reason =
-                    format!("at tau = {tau} s, {n} root(s) of q lie in the right half-plane{top}");
-            }
-            None => {
-                report.verdict = Verdict::Unstable;
-                report.verdict_reason = format!(
-                    "at tau = {tau} s a root of q lies on the imaginary axis within rounding: \
-                     not asymptotically stable, and the boundary is not decided in floating point"
-                );
-            }
-        }
+        let p = model.params();
+        let plant = DelayPlant::of(model);
+        let mut decided_by = report
+            .decided_by
+            .iter()
+            .filter(|s| s.quantity == "c_L")
+            .cloned()
+            .collect::<Vec<_>>();
+        decided_by.extend(plant.decided_by(p.controller.kp, p.controller.kd, &decision));
+        report.decided_by = decided_by;
+        let (verdict, reason) = delayed_verdict(&report, &delay, &decision, tau);
+        report.verdict = verdict;
+        report.verdict_reason = reason;
     }
     report.delay_analysis = Some(delay);
     Ok(report)
+}
+
+fn precision_note(decision: &CertifiedDecision) -> String {
+    let bits = decision
+        .branches
+        .iter()
+        .map(|b| b.precision_bits)
+        .max()
+        .unwrap_or(0);
+    match bits {
+        0 => "no crossing branch".to_string(),
+        53 => "f64 ball arithmetic".to_string(),
+        b => format!("{b}-bit ball arithmetic"),
+    }
+}
+
+fn delayed_verdict(
+    report: &StabilityReport,
+    delay: &DelayAnalysis,
+    decision: &CertifiedDecision,
+    tau: f64,
+) -> (Verdict, String) {
+    let zero = &report.zero_eigenvalue;
+    match decision.classification {
+        Classification::Stable => {
+            if zero.semisimple {
+                (
+                    Verdict::LyapunovStable,
+                    format!(
+                        "at tau = {tau} s every root of q has negative real part (certified \
+                         crossing count, {}); 0 is a semisimple eigenvalue (multiplicity {}) and \
+                         -c_L does not depend on tau",
+                        precision_note(decision),
+                        zero.algebraic_multiplicity
+                    ),
+                )
+            } else {
+                (
+                    Verdict::Unstable,
+                    format!(
+                        "at tau = {tau} s every root of q has negative real part, but the zero \
+                         eigenvalue is defective"
+                    ),
+                )
+            }
+        }
+        Classification::Unstable(n) => {
+            let top = delay.rightmost_roots.first().map_or(String::new(), |r| {
+                format!(
+                    ", the rightmost at {:.6} {} {:.6}i",
+                    r.re,
+                    if r.im < 0.0 { "-" } else { "+" },
+                    r.im.abs()
+                )
+            });
+            (
+                Verdict::Unstable,
+                format!(
+                    "at tau = {tau} s, {n} root(s) of q lie in the right half-plane (certified \
+                     crossing count, {}){top}",
+                    precision_note(decision)
+                ),
+            )
+        }
+        Classification::Boundary if decision.stiffness_sum != Sign::Zero => (
+            // D = 0, S < 0 with K_p^a = K_G and K_d^a = 0: q = P does not depend on tau.
+            report.verdict,
+            format!(
+                "at tau = {tau} s q does not depend on the delay (K_p^a = K_G, K_d^a = 0): {}",
+                report.verdict_reason
+            ),
+        ),
+        // With q(0) = 0 the zero eigenvalue has algebraic multiplicity at least
+        // 2 + [c_L = 0] at every delay (lambda, q's root, and lambda + c_L when c_L = 0).
+        Classification::Boundary
+            if zero.geometric_multiplicity
+                < 2 + usize::from(
+                    report
+                        .decided_by
+                        .iter()
+                        .any(|s| s.quantity == "c_L" && s.sign == Sign::Zero),
+                ) =>
+        {
+            (
+                Verdict::Unstable,
+                format!(
+                "q(0) = 0 exactly (K_p^a = K_G - m g h - K_p^p): at tau = {tau} s, 0 is a root of \
+                 q as well as of lambda (lambda + c_L), and its geometric multiplicity {} (from \
+                 rank A, which tau does not change) is below its algebraic multiplicity: defective",
+                zero.geometric_multiplicity
+            ),
+            )
+        }
+        Classification::Boundary => (
+            Verdict::Unstable,
+            format!(
+                "q(0) = 0 exactly: at tau = {tau} s, 0 is a root of q; the location of q's other \
+                 roots at a zero root is not decided by the crossing count, so asymptotic \
+                 stability is excluded and Lyapunov stability is not established"
+            ),
+        ),
+        Classification::Undecided => (
+            Verdict::Unstable,
+            format!(
+                "at tau = {tau} s a root of q lies within 2^-{MAX_PRECISION_BITS} of the \
+                 imaginary axis: the certified count reached its precision cap undecided, and \
+                 stability is not established"
+            ),
+        ),
+    }
 }

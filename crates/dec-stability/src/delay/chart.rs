@@ -1,9 +1,10 @@
 //! Stability charts of the delayed model: a K_p^a × K_d^a grid at one delay, and a
 //! τ × K_d^a grid at fixed K_p^a.
 //!
-//! Every point is classified on its own by the crossing count of [`super::crossing`]
-//! (N(0) plus twice the signed number of crossings below τ: comparisons of closed forms,
-//! never an interpolation from the boundary curves). Its spectral abscissa — the largest
+//! Every point is classified on its own by the certified crossing count of
+//! [`super::certify`] (N(0) plus twice the signed number of crossings below τ: exact signs
+//! and ball arithmetic with escalating precision, never an interpolation from the boundary
+//! curves). Its spectral abscissa (a reported number, which decides nothing) — the largest
 //! real part among q's roots and −c_L, the structural 0 excluded — comes from the same
 //! count applied to the shifted q(μ − s) (stable exactly when every root of q has real part
 //! below s), bisected in s to a relative width of [`ABSCISSA_RELATIVE`].
@@ -18,6 +19,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::analysis::DelayError;
+use super::certify::DelayPlant;
 use super::crossing::{Classification, CrossingStructure};
 use super::quasi::QuasiPolynomial;
 use crate::region::GridAxis;
@@ -63,14 +65,16 @@ pub struct ChartSummary {
     pub stable_points: usize,
     /// Points with a root in the right half-plane.
     pub unstable_points: usize,
-    /// Points within rounding of a boundary.
+    /// Points with a root exactly on the imaginary axis (q(0) = 0).
     pub boundary_points: usize,
+    /// Points the certified count could not decide within its precision cap.
+    pub undecided_points: usize,
 }
 
 /// The per-point results of a chart, row-major (the second axis is the row).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ChartPoints {
-    /// `stable`, `unstable` or `boundary` per point.
+    /// `stable`, `unstable`, `boundary` or `undecided` per point.
     pub classes: Vec<&'static str>,
     /// Roots of q in the open right half-plane per point (`null` on a boundary).
     pub unstable_root_count: Vec<Option<u32>>,
@@ -115,6 +119,7 @@ fn class_name(c: Classification) -> &'static str {
         Classification::Stable => "stable",
         Classification::Unstable(_) => "unstable",
         Classification::Boundary => "boundary",
+        Classification::Undecided => "undecided",
     }
 }
 
@@ -181,17 +186,19 @@ fn check_grid(a: &GridAxis, b: &GridAxis) -> Result<(), DelayError> {
     Ok(())
 }
 
-/// Classifies one row of points, each q from `at(i)`, continuing the abscissa guess.
+/// Classifies one row of points, each q from `at(i)` with its gains (K_p^a, K_d^a),
+/// continuing the abscissa guess.
 fn row(
     count: usize,
     leak: f64,
-    at: impl Fn(usize) -> QuasiPolynomial,
+    plant: &DelayPlant,
+    at: impl Fn(usize) -> (QuasiPolynomial, f64, f64),
 ) -> Vec<(Classification, f64)> {
     let mut guess = 0.0;
     (0..count)
         .map(|i| {
-            let q = at(i);
-            let class = CrossingStructure::of(&q).classify(q.delay);
+            let (q, kp, kd) = at(i);
+            let class = plant.decide(kp, kd, q.delay).classification;
             let abscissa = abscissa_by_count(&q, guess).unwrap_or(f64::NAN);
             if abscissa.is_finite() {
                 guess = abscissa;
@@ -207,12 +214,14 @@ fn assemble(rows: Vec<Vec<(Classification, f64)>>) -> (ChartSummary, ChartPoints
         stable_points: 0,
         unstable_points: 0,
         boundary_points: 0,
+        undecided_points: 0,
     };
     for (c, _) in &flat {
         match c {
             Classification::Stable => summary.stable_points += 1,
             Classification::Unstable(_) => summary.unstable_points += 1,
             Classification::Boundary => summary.boundary_points += 1,
+            Classification::Undecided => summary.undecided_points += 1,
         }
     }
     let points = ChartPoints {
@@ -274,11 +283,15 @@ pub fn scan_delay_region(
     }
     let kg = model.gravity_compensation_gain();
     let leak = model.params().sensory.leak_rate;
+    let plant = DelayPlant::of(model);
     let rows: Vec<Vec<(Classification, f64)>> = (0..kd.count)
         .into_par_iter()
         .map(|r| {
             let d = kd.value(r);
-            row(kp.count, leak, |c| base.with_gains(kp.value(c), d, kg))
+            row(kp.count, leak, &plant, |c| {
+                let p = kp.value(c);
+                (base.with_gains(p, d, kg), p, d)
+            })
         })
         .collect();
     let (summary, points) = assemble(rows);
@@ -314,11 +327,15 @@ pub fn delay_range_chart(
     let leak = model.params().sensory.leak_rate;
     let kg = model.gravity_compensation_gain();
     let kp = model.params().controller.kp;
+    let plant = DelayPlant::of(model);
     let rows: Vec<Vec<(Classification, f64)>> = (0..kd.count)
         .into_par_iter()
         .map(|r| {
-            let q = base.with_gains(kp, kd.value(r), kg);
-            row(delay.count, leak, |c| q.with_delay(delay.value(c)))
+            let d = kd.value(r);
+            let q = base.with_gains(kp, d, kg);
+            row(delay.count, leak, &plant, |c| {
+                (q.with_delay(delay.value(c)), kp, d)
+            })
         })
         .collect();
     let (summary, points) = assemble(rows);

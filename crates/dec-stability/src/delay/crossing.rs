@@ -99,8 +99,11 @@ pub enum Classification {
     Stable,
     /// This many roots in the open right half-plane, none on the axis.
     Unstable(u32),
-    /// A root on the imaginary axis (to the precision stated in the module docs).
+    /// A root on the imaginary axis (to the precision stated in the module docs; in the
+    /// certified classification of `certify`, exactly).
     Boundary,
+    /// The certified classification reached its precision cap without a decision.
+    Undecided,
 }
 
 impl Classification {
@@ -109,7 +112,7 @@ impl Classification {
         match self {
             Classification::Stable => Some(0),
             Classification::Unstable(n) => Some(n),
-            Classification::Boundary => None,
+            Classification::Boundary | Classification::Undecided => None,
         }
     }
 }

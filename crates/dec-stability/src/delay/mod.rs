@@ -9,6 +9,8 @@
 //! ([`QuasiPolynomial`]). See `docs/delay.md` for the methods and references.
 
 mod analysis;
+mod ball;
+mod certify;
 mod chart;
 mod collocation;
 mod count;
@@ -20,6 +22,7 @@ pub use analysis::{
     analyse_delay, analyse_delayed, Crossing, DelayAnalysis, DelayError, Margin, Root,
     CROSSING_HORIZON, MAX_CROSSINGS, RIGHTMOST_ROOTS,
 };
+pub use certify::{CertifiedBranch, CertifiedDecision, DelayPlant, MAX_PRECISION_BITS};
 pub use chart::{
     abscissa_by_count, delay_boundaries, delay_range_chart, scan_delay_region, ChartPoints,
     ChartSummary, DelayBoundaries, DelayChart, DelayRangeChart, ImaginaryRootPoint, ZeroRootLine,
