@@ -436,3 +436,102 @@ fn sweep_into_a_closed_pipe_exits_0() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(out.stderr.is_empty(), "{}", stderr(&out));
 }
+
+/// `dec sweep --delay 0.1` (below the human preset's delay margin 0.108237 s): the paper's
+/// amplitudes with the delayed harmonic-series orbit and the delayed describing function.
+/// The plateau is the N = 0 linear response with e^{−iωτ}, and the parameter file's
+/// `controller.delay` gives the same numbers as the flag.
+#[test]
+fn delayed_sweep_is_snapshotted_and_the_file_delay_agrees() {
+    let mut args = PAPER_SWEEP.to_vec();
+    args.extend(["--delay", "0.1"]);
+    let mut value = json(&args);
+    assert_eq!(value["delay"], 0.1);
+    let points = value["points"].as_array().expect("points").clone();
+    assert_eq!(points.len(), 17);
+    let first = &points[0];
+    let (gain, df) = (
+        first["gain"].as_f64().expect("gain"),
+        first["gain_describing_function"].as_f64().expect("DF"),
+    );
+    assert!(
+        (gain - df).abs() < 1e-12,
+        "plateau {gain} vs N = 0 response {df}"
+    );
+    // The delay raises the gain everywhere at 10 rad/s (closer to the 12.4 rad/s crossing).
+    let delay_free = json(&PAPER_SWEEP);
+    for (p, q) in points
+        .iter()
+        .zip(delay_free["points"].as_array().expect("points"))
+    {
+        assert!(p["gain"].as_f64() > q["gain"].as_f64(), "{p} vs {q}");
+    }
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("delayed.json");
+    let mut params: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("params/human.json")).expect("preset"),
+    )
+    .expect("JSON");
+    params["controller"]["delay"] = serde_json::json!(0.1);
+    std::fs::write(&file, params.to_string()).expect("written");
+    let mut from_file = PAPER_SWEEP.to_vec();
+    from_file.extend(["--params", file.to_str().expect("UTF-8 path")]);
+    assert_eq!(json(&from_file), value);
+    round_json(&mut value, 10, 1e-300);
+    insta::assert_json_snapshot!("sweep_paper_delay_0_1", value);
+}
+
+/// Above the delay margin the delayed loop is unstable and there is no periodic steady
+/// state: exit 2, nothing on stdout, one line on stderr naming where the delay came from,
+/// the root count and the margin. Bad delays name `--delay`.
+#[test]
+fn sweep_above_the_delay_margin_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("past_margin.json");
+    let mut params: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("params/human.json")).expect("preset"),
+    )
+    .expect("JSON");
+    params["controller"]["delay"] = serde_json::json!(0.15);
+    std::fs::write(&file, params.to_string()).expect("written");
+    let file = file.to_str().expect("UTF-8 path").to_string();
+    let plot = dir.path().join("never.svg");
+    let plot = plot.to_str().expect("UTF-8 path").to_string();
+    let base = ["sweep", "--frequency", "10", "--amplitudes", "0.01,0.1"];
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--delay", "0.15"],
+            "--delay 0.15: no periodic steady state",
+        ),
+        (vec!["--delay", "0.109", "--plot", &plot], "--delay 0.109"),
+        (vec!["--params", &file], "--params"),
+        (vec!["--delay", "-0.1"], "--delay"),
+        (vec!["--delay", "nan"], "--delay"),
+        (
+            vec!["--delay", "0.1", "--method", "simulate"],
+            "delay-free model only",
+        ),
+    ];
+    for (extra, needle) in cases {
+        let mut args = base.to_vec();
+        args.extend(extra);
+        let out = dec(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(out.stdout.is_empty(), "{args:?}: stdout not empty");
+        let err = stderr(&out);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        if needle.contains("no periodic") {
+            assert!(
+                err.contains("2 root(s) of q") && err.contains("0.108237"),
+                "{err}"
+            );
+        }
+    }
+    assert!(!std::path::Path::new(&plot).exists(), "no plot on refusal");
+    // The parameter file's delay, overridden by --delay 0: the delay-free sweep.
+    let mut args = base.to_vec();
+    args.extend(["--params", &file, "--delay", "0"]);
+    let out = dec(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
