@@ -174,17 +174,15 @@ impl Dataset {
             return Err(FitError::Options("no FRF file".to_string()));
         };
         let stimulus = check_stimulus(first_name, &first.stimulus)?;
-        let values = stimulus.sequence.values();
-        let range = tilt_range(&values);
         let mut amplitudes = Vec::new();
         for (name, file) in files {
             let shape = check_stimulus(name, &file.stimulus)?;
             if shape != stimulus {
                 return Err(FitError::StimulusMismatch(format!(
                     "{name} has {} with {} s states, {first_name} has {} with {} s states",
-                    sequence_name(shape.sequence),
+                    shape.sequence.name(),
                     shape.state_duration,
-                    sequence_name(stimulus.sequence),
+                    stimulus.sequence.name(),
                     stimulus.state_duration
                 )));
             }
@@ -193,7 +191,7 @@ impl Dataset {
             }
             for (i, amp) in file.amplitudes.iter().enumerate() {
                 let at = format!("amplitudes[{i}]");
-                let mut amplitude = build_amplitude(name, &at, amp, &stimulus, &values, range)?;
+                let mut amplitude = build_amplitude(name, &at, amp, &stimulus)?;
                 amplitude.cycles = amp.cycles_used.or(file.cycles_used);
                 amplitudes.push(amplitude);
             }
@@ -202,13 +200,6 @@ impl Dataset {
             stimulus,
             amplitudes,
         })
-    }
-}
-
-fn sequence_name(s: PrtsSequence) -> &'static str {
-    match s {
-        PrtsSequence::Peterka242 => "peterka242",
-        PrtsSequence::Prts80 => "prts80",
     }
 }
 
@@ -240,24 +231,11 @@ fn check_stimulus(name: &str, s: &StimulusDescription) -> Result<PrtsShape, FitE
     })
 }
 
-/// max − min of the running sums s_0 + … + s_{m−1}: the tilt's peak-to-peak in units of vΔ.
-pub fn tilt_range(values: &[i8]) -> f64 {
-    let (mut sum, mut lo, mut hi) = (0i32, 0i32, 0i32);
-    for &v in values {
-        sum += i32::from(v);
-        lo = lo.min(sum);
-        hi = hi.max(sum);
-    }
-    f64::from(hi - lo)
-}
-
 fn build_amplitude(
     name: &str,
     at: &str,
     amp: &AmplitudeFrf,
     stimulus: &PrtsShape,
-    values: &[i8],
-    range: f64,
 ) -> Result<DataAmplitude, FitError> {
     if !(amp.peak_to_peak.is_finite() && amp.peak_to_peak > 0.0) {
         return Err(invalid(
@@ -266,7 +244,7 @@ fn build_amplitude(
             &format!("must be positive and finite, got {}", amp.peak_to_peak),
         ));
     }
-    let expected = amp.peak_to_peak / (stimulus.state_duration * range);
+    let expected = stimulus.speed(amp.peak_to_peak);
     if !(amp.speed.is_finite() && (amp.speed - expected).abs() <= 1e-9 * expected) {
         return Err(FitError::StimulusMismatch(format!(
             "{name}: {at}.speed = {} rad/s, but peak_to_peak {} rad of this PRTS gives {expected} rad/s",
@@ -307,7 +285,7 @@ fn build_amplitude(
                     harmonic_index.len() - 1
                 }
             };
-            let w = stimulus.tilt_power(stimulus.harmonic(j), values);
+            let w = stimulus.tilt_power(stimulus.harmonic(j));
             total += w;
             weights.push((pos, w));
         }
@@ -376,10 +354,8 @@ fn bin_range(
             Ok((a, b))
         }
         (None, None) => stimulus
-            .sequence
             .standard_bins()
-            .iter()
-            .copied()
+            .into_iter()
             .find(|&(a, b)| matches(a, b))
             .ok_or_else(|| {
                 invalid(

@@ -53,8 +53,8 @@ pub use fit::{
     fit, latin_hypercube, FitOptions, BEST_COST_RELATIVE, CORRELATION_WARNING, MAX_STARTS,
 };
 pub use frf_data::{
-    tilt_range, AmplitudeFrf, BinFrf, DataAmplitude, DataBin, Dataset, FrfFile,
-    StimulusDescription, MAX_BIN_HARMONIC,
+    AmplitudeFrf, BinFrf, DataAmplitude, DataBin, Dataset, FrfFile, StimulusDescription,
+    MAX_BIN_HARMONIC,
 };
 pub use model_frf::Plant;
 pub use parameter::{parse_bounds, parse_free, Parameter};

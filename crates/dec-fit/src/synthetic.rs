@@ -9,7 +9,7 @@ use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::FitError;
-use crate::frf_data::{tilt_range, AmplitudeFrf, BinFrf, FrfFile, StimulusDescription};
+use crate::frf_data::{AmplitudeFrf, BinFrf, FrfFile, StimulusDescription};
 use crate::stimulus::PrtsShape;
 
 /// The stimulus description of `shape`.
@@ -34,7 +34,6 @@ fn harmonic_response(
     } else {
         0.0
     };
-    let values = shape.sequence.values();
     (1..=last)
         .map(|j| {
             let k = shape.harmonic(j);
@@ -42,14 +41,14 @@ fn harmonic_response(
             let h = model
                 .tilt_to_sway(w, c)
                 .ok_or_else(|| FitError::Numerical(format!("H is singular at {w} rad/s")))?;
-            Ok((h, shape.tilt_power(k, &values)))
+            Ok((h, shape.tilt_power(k)))
         })
         .collect()
 }
 
 /// The speed v of a PRTS with tilt peak-to-peak `peak_to_peak` (rad).
 pub fn speed(shape: &PrtsShape, peak_to_peak: f64) -> f64 {
-    peak_to_peak / (shape.state_duration * tilt_range(&shape.sequence.values()))
+    shape.speed(peak_to_peak)
 }
 
 /// The model's binned FRF (noise-free, no coherence) at each peak-to-peak amplitude (rad),
@@ -60,7 +59,7 @@ pub fn model_frf(
     peak_to_peaks: &[f64],
 ) -> Result<FrfFile, FitError> {
     let model = Model::new(params.clone())?;
-    let bins = shape.sequence.standard_bins();
+    let bins = shape.standard_bins();
     let last = bins.iter().map(|b| b.1).max().unwrap_or(1);
     let theta = params.sensory.dead_band;
     let amplitudes = peak_to_peaks
@@ -150,7 +149,7 @@ pub fn noisy_frf(
     seed: u64,
 ) -> Result<FrfFile, FitError> {
     let model = Model::new(params.clone())?;
-    let bins = shape.sequence.standard_bins();
+    let bins = shape.standard_bins();
     let last = bins.iter().map(|b| b.1).max().unwrap_or(1);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut uniform = move || ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;

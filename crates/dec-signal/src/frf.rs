@@ -17,6 +17,12 @@ pub struct FrfPoint {
     pub gain: f64,
     /// arg H in degrees, unwrapped along the list (see [`frf_points`]).
     pub phase_deg: f64,
+    /// For a bin: its first energy-harmonic index j (from 1; see [`crate::binning::Bin`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first: Option<usize>,
+    /// For a bin: its last energy-harmonic index j.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last: Option<usize>,
 }
 
 /// The points for values H_i at frequencies f_i, the phase unwrapped in order: the first
@@ -40,9 +46,26 @@ pub fn frf_points(frequencies_hz: &[f64], values: &[Complex64]) -> Vec<FrfPoint>
                 im: h.im,
                 gain: h.norm(),
                 phase_deg: phase,
+                first: None,
+                last: None,
             }
         })
         .collect()
+}
+
+/// The points of binned values: [`frf_points`] with each bin's harmonic range
+/// (`first`, `last`) recorded, so that a reader need not recognise the bin by its frequency.
+pub fn bin_points(
+    frequencies_hz: &[f64],
+    values: &[Complex64],
+    bins: &[crate::binning::Bin],
+) -> Vec<FrfPoint> {
+    let mut points = frf_points(frequencies_hz, values);
+    for (p, b) in points.iter_mut().zip(bins) {
+        p.first = Some(b.first);
+        p.last = Some(b.last);
+    }
+    points
 }
 
 /// The upper quantile F_{2,ν;α} of the F distribution with 2 and ν degrees of freedom at

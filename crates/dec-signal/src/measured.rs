@@ -41,6 +41,12 @@ pub struct MeasuredPoint {
     pub dof: usize,
     /// The relative radius r of the 95% confidence circle |H − Ĥ| <= r|Ĥ| (null when ν <= 2).
     pub ci95_radius: Option<f64>,
+    /// For a bin: its first energy-harmonic index j (from 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first: Option<usize>,
+    /// For a bin: its last energy-harmonic index j.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last: Option<usize>,
 }
 
 /// The FRF estimated from a recording.
@@ -139,7 +145,15 @@ pub fn measured_frf(
         cycles_recorded: cycles,
         cycles_used: spectra.cycles,
         harmonics: estimate(&spectra, &frequencies, &harmonic_bins),
-        bins: estimate(&spectra, &frequencies, bins),
+        bins: estimate(&spectra, &frequencies, bins)
+            .into_iter()
+            .zip(bins)
+            .map(|(p, b)| MeasuredPoint {
+                first: Some(b.first),
+                last: Some(b.last),
+                ..p
+            })
+            .collect(),
     })
 }
 
@@ -189,6 +203,8 @@ pub fn estimate(
                 phase_ci95_deg: phase,
                 dof,
                 ci95_radius: finite,
+                first: None,
+                last: None,
             }
         })
         .collect()

@@ -23,7 +23,7 @@ use thiserror::Error;
 
 use dec_model::Model;
 use dec_signal::binning::{bin_frequency, bin_ratio, check_bins, Bin};
-use dec_signal::frf::{frf_points, FrfPoint};
+use dec_signal::frf::{bin_points, frf_points, FrfPoint};
 use dec_signal::prts::{PrtsSequence, PrtsStimulus};
 use dec_signal::SignalError;
 
@@ -185,7 +185,7 @@ pub fn prts_frf(
             speed: stimulus.speed(),
             compensation: c,
             harmonics: frf_points(&frequencies, &response),
-            bins: frf_points(&bin_freqs, &bin_values),
+            bins: bin_points(&bin_freqs, &bin_values, bins),
         });
     }
     Ok(ModelFrf {
