@@ -127,7 +127,8 @@ fn bad_delays_are_refused_naming_the_field() {
         &["simulate", "--condition", "3", "--delay", "1e9"][..],
         &["bode", "--delay", "-1"][..],
     ] {
-        refused(args, "controller.delay");
+        // The value came from the flag: the message names the flag.
+        refused(args, "--delay: must be");
     }
     // τ far below dt / 10 000, and a history of τ / h steps above its limit.
     refused(

@@ -155,6 +155,16 @@ fn bad_delays_exit_2_naming_the_flag_or_field() {
                 "--delay",
                 bad,
             ],
+            vec![
+                "simulate",
+                "--condition",
+                "1",
+                "--t-end",
+                "0.01",
+                "--delay",
+                bad,
+            ],
+            vec!["bode", "--frequencies-hz", "1", "--delay", bad],
         ] {
             let out = dec(&args);
             assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -169,15 +179,34 @@ fn bad_delays_exit_2_naming_the_flag_or_field() {
     let dir = tempfile::tempdir().expect("temp dir");
     let file = dir.path().join("p.json");
     let text = std::fs::read_to_string(support::root().join("params/human.json")).expect("preset");
-    let text = text.replace("\"kd\": -1000.0", "\"kd\": -1000.0, \"delay\": 1e6");
-    std::fs::write(&file, text).expect("write");
-    let out = dec(&["stability", "--params", file.to_str().expect("utf-8")]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("controller.delay"),
-        "{}",
-        stderr(&out)
-    );
+    for bad in ["1e6", "-0.1"] {
+        let bad_text = text.replace(
+            "\"kd\": -1000.0",
+            &format!("\"kd\": -1000.0, \"delay\": {bad}"),
+        );
+        std::fs::write(&file, bad_text).expect("write");
+        let path = file.to_str().expect("utf-8");
+        for command in [
+            vec!["stability", "--params", path],
+            vec![
+                "simulate",
+                "--condition",
+                "1",
+                "--t-end",
+                "0.01",
+                "--params",
+                path,
+            ],
+            vec!["bode", "--frequencies-hz", "1", "--params", path],
+        ] {
+            let out = dec(&command);
+            assert_eq!(out.status.code(), Some(2), "{command:?} {bad}");
+            let message = stderr(&out);
+            assert!(message.contains("controller.delay"), "{message}");
+            assert!(!message.contains("--delay"), "{message}");
+            assert!(stdout(&out).is_empty());
+        }
+    }
 }
 
 #[test]

@@ -10,7 +10,7 @@ use serde::Serialize;
 use dec_sim::{bode, BodePoint};
 
 use crate::error::CliError;
-use crate::input::{load_model, print_stdout, with_delay};
+use crate::input::{load_model, print_stdout};
 
 /// The default frequency list, rad/s.
 const DEFAULT_FREQUENCIES: &str = "logspace:0.01:10:200";
@@ -72,7 +72,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let listed = parse_list(flag, text)?;
     let scale = if hertz { std::f64::consts::TAU } else { 1.0 };
     let frequencies: Vec<f64> = listed.iter().map(|f| f * scale).collect();
-    let model = with_delay(load_model(args.params.as_deref())?, args.delay)?;
+    let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
     let table =
         |c: f64| bode(&model, &frequencies, c).map_err(|e| CliError::Input(format!("{flag}: {e}")));
     let report = Report {

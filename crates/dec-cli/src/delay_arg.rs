@@ -1,34 +1,66 @@
-//! The `--delay T` flag shared by `dec stability`, `dec design` and `dec region`: it
-//! overrides the parameter file's `controller.delay`.
+//! The `--delay T` flag of `dec stability`, `dec design`, `dec region`, `dec simulate` and
+//! `dec bode`: it overrides the parameter file's `controller.delay`.
+//!
+//! One validation for both sources: dec-model's [`dec_model::Params::validate`]. A bad
+//! delay in the file is refused when the file is read, naming `controller.delay` (and the
+//! file); a bad `--delay` is refused here, naming the flag.
 
-use dec_model::{Model, MAX_DELAY};
+use dec_model::{Model, ParamsError};
 
 use crate::error::CliError;
 
-/// The model with τ replaced by `--delay`, when given. NaN, negative and absurd delays
-/// (above [`MAX_DELAY`]) are bad input naming `--delay`.
+/// The model with τ replaced by `--delay`, when given. NaN, infinite, negative and absurd
+/// delays (above [`dec_model::MAX_DELAY`]) are bad input naming `--delay`.
 pub fn apply(model: Model, delay: Option<f64>) -> Result<Model, CliError> {
     let Some(delay) = delay else {
         return Ok(model);
     };
-    if !delay.is_finite() {
-        return Err(CliError::Input(format!(
-            "--delay: must be a finite number of seconds, got {delay}"
-        )));
+    let params = model.params().with_delay(delay).map_err(flag_error)?;
+    Model::new(params).map_err(|e| CliError::Input(format!("--delay {delay}: {e}")))
+}
+
+/// The validation error of `controller.delay`, worded for the flag that set it.
+fn flag_error(e: ParamsError) -> CliError {
+    CliError::Input(match e {
+        ParamsError::NonFinite {
+            field: "controller.delay",
+            value,
+        } => format!("--delay: must be a finite number of seconds, got {value}"),
+        ParamsError::Negative {
+            field: "controller.delay",
+            value,
+        } => format!("--delay: must be at least 0 s, got {value}"),
+        ParamsError::TooLarge {
+            field: "controller.delay",
+            value,
+            limit,
+        } => format!("--delay: must be at most {limit} s, got {value:e}"),
+        // Only the delay changed, so any other error is the delay's too.
+        other => format!("--delay: {other}"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_flags_name_the_flag_and_good_ones_replace_the_delay() {
+        for (bad, says) in [
+            (f64::NAN, "finite"),
+            (f64::INFINITY, "finite"),
+            (-1e-9, "at least 0"),
+            (1e6, "at most"),
+        ] {
+            let Err(CliError::Input(message)) = apply(Model::human(), Some(bad)) else {
+                panic!("{bad} accepted");
+            };
+            assert!(message.starts_with("--delay: "), "{message}");
+            assert!(message.contains(says), "{message}");
+        }
+        let model = apply(Model::human(), Some(0.15)).expect("valid delay");
+        assert_eq!(model.params().controller.delay, 0.15);
+        let same = apply(Model::human(), None).expect("no flag");
+        assert_eq!(same.params(), Model::human().params());
     }
-    if delay < 0.0 {
-        return Err(CliError::Input(format!(
-            "--delay: must be at least 0 s, got {delay}"
-        )));
-    }
-    if delay > MAX_DELAY {
-        return Err(CliError::Input(format!(
-            "--delay: must be at most {MAX_DELAY} s, got {delay:e}"
-        )));
-    }
-    let params = model
-        .params()
-        .with_delay(delay)
-        .map_err(|e| CliError::Input(format!("--delay: {e}")))?;
-    Model::new(params).map_err(|e| CliError::Input(format!("--delay: {e}")))
 }

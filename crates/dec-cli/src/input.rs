@@ -79,16 +79,3 @@ pub fn load_model(params: Option<&Path>) -> Result<Model, CliError> {
 }
 
 pub use crate::output::print_stdout;
-
-/// The model with its feedback delay replaced by `--delay T` (s), if given; a negative, NaN
-/// or too long delay is bad input naming the flag and the field.
-pub fn with_delay(model: Model, delay: Option<f64>) -> Result<Model, CliError> {
-    let Some(delay) = delay else {
-        return Ok(model);
-    };
-    model
-        .params()
-        .with_delay(delay)
-        .and_then(Model::new)
-        .map_err(|e| CliError::Input(format!("--delay {delay}: {e}")))
-}

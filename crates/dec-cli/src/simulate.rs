@@ -104,7 +104,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         inputs.push(("--scenario", path));
     }
     crate::output::refuse_overwriting_inputs(&inputs, &outputs)?;
-    let model = crate::input::with_delay(load_model(args.params.as_deref())?, args.delay)?;
+    let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
     let mut scenario = match (&args.scenario, args.condition) {
         (Some(path), _) => load_scenario(path, &outputs)?,
         (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
