@@ -42,6 +42,7 @@ mod kinks;
 pub mod noise;
 mod periodic;
 mod propagator;
+mod prts_gain;
 mod quadrature;
 mod scenario;
 mod simulation;
@@ -64,6 +65,7 @@ pub use periodic::{
     MAX_TILT_FREQUENCY, MIN_STEPS_PER_PERIOD, MIN_TILT_AMPLITUDE,
 };
 pub use propagator::{Propagator, MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
+pub use prts_gain::{gain_against_amplitude, GainAgainstAmplitude, GainAtAmplitude};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};
 pub use sweep::{

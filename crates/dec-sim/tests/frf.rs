@@ -396,3 +396,92 @@ fn measured_route_matches_a_plain_fft_of_the_whole_record() {
         );
     }
 }
+
+/// The PRTS counterpart of the paper's gain figure (`dec_sim::gain_against_amplitude`)
+/// against the time domain: at each amplitude (0.5-8 deg peak-to-peak, prts80) the
+/// periodic orbit (start from the fixed point, one cycle at 200 Hz), the sampled DFTs of
+/// the tilt and sway of that cycle and their binned ratio. The gains agree to the tilt's
+/// aliasing (the measured FRF of harmonic k is H_k sinc²(πk/N), see
+/// `measured_route_equals_model_route_noise_free`), bounded per bin by
+/// 1 − sinc²(π k_last/N) (5e-4 at the top bin, N = 4000), and both show the gain falling
+/// as the amplitude grows (c(v) = 1 − θ/v rising), except in the lowest three bins from
+/// 4 to 8 deg, where the nearly complete compensation overshoots.
+#[test]
+fn prts_gain_against_amplitude_matches_the_time_domain() {
+    let model = Model::human();
+    let dt = 0.005;
+    let n = 4000;
+    let degrees = [0.5f64, 1.0, 2.0, 4.0, 8.0];
+    let amplitudes: Vec<f64> = degrees.iter().map(|d| d.to_radians()).collect();
+    let curve = dec_sim::gain_against_amplitude(
+        &model,
+        PrtsSequence::Prts80,
+        0.25,
+        &amplitudes,
+        &PRTS80_BINS,
+    )
+    .expect("stable");
+    assert_eq!(curve.amplitudes.len(), 5);
+    let base = prts80(1.0);
+    let harmonics = base.energy_harmonics(2.5);
+    let mut time_domain = Vec::new();
+    for (a, &pp) in curve.amplitudes.iter().zip(&amplitudes) {
+        assert_eq!(a.peak_to_peak, pp);
+        let stimulus = prts80(pp);
+        let x0 = periodic_start(&model, &stimulus, dt);
+        let (tilt, sway) = record(&model, &stimulus, x0, 1, dt);
+        let x: Vec<Complex64> = harmonics.iter().map(|&k| direct_dft(&tilt, k)).collect();
+        let y: Vec<Complex64> = harmonics.iter().map(|&k| direct_dft(&sway, k)).collect();
+        let gains: Vec<f64> = PRTS80_BINS
+            .iter()
+            .map(|bin| {
+                let cross: Complex64 = bin.positions().map(|i| x[i].conj() * y[i]).sum();
+                let power: f64 = bin.positions().map(|i| x[i].norm_sqr()).sum();
+                (cross / power).norm()
+            })
+            .collect();
+        for ((bin, &g), &expected) in PRTS80_BINS.iter().zip(&gains).zip(&a.gains) {
+            let k_last = harmonics[bin.last - 1] as f64;
+            let s = std::f64::consts::PI * k_last / n as f64;
+            let bound = 1.0 - (s.sin() / s).powi(2);
+            assert!(
+                (g - expected).abs() <= 1.01 * bound * expected + 1e-9 * expected,
+                "{} rad, bin {bin:?}: time domain {g}, frequency domain {expected}",
+                pp
+            );
+        }
+        time_domain.push(gains);
+    }
+    // The claim, in both routes: from 0.5 to 4 deg the gain falls in every bin (to less
+    // than a tenth); from 4 to 8 deg it falls further from 0.4 Hz up, but in the three
+    // lowest bins (0.05-0.3 Hz) it rises again: there c(v) -> 1 over-compensates the tilt
+    // and the sway turns to anti-phase (phase beyond -165 deg at 0.05 Hz).
+    for b in 0..PRTS80_BINS.len() {
+        for w in time_domain[..4].windows(2) {
+            assert!(w[1][b] < w[0][b], "bin {b}: time domain rises below 4 deg");
+        }
+        assert!(time_domain[3][b] < 0.1 * time_domain[0][b], "bin {b}");
+        let falls_at_8 = time_domain[4][b] < time_domain[3][b];
+        assert_eq!(falls_at_8, b >= 3, "bin {b}: 4 -> 8 deg");
+        assert_eq!(curve.gain_falls[b], falls_at_8, "bin {b}");
+    }
+    assert!(curve.amplitudes[4].phases_deg[0] < -165.0);
+    // Structural: a shut dead band (v <= θ) leaves c = 0.
+    for a in &curve.amplitudes {
+        assert_eq!(a.compensation == 0.0, a.speed <= curve.dead_band);
+    }
+    println!(
+        "{:?}",
+        curve
+            .amplitudes
+            .iter()
+            .map(|a| (
+                a.peak_to_peak.to_degrees(),
+                a.compensation,
+                a.gains[0],
+                a.gains[5]
+            ))
+            .collect::<Vec<_>>()
+    );
+    println!("falls: {:?}", curve.gain_falls);
+}
