@@ -1,13 +1,11 @@
 //! `dec bode`: the linear tilt-to-sway frequency response H(iω) with the feedback delay
-//! (`dec_sim::bode`), for the dead band's two linear limits, as JSON or CSV.
+//! (`dec_sim::bode_report`), for the dead band's two linear limits, as JSON or CSV.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{ArgGroup, ValueEnum};
-use serde::Serialize;
-
-use dec_sim::{bode, BodePoint};
+use dec_sim::{bode_report, log_spaced, BodeReport, FrequencyUnit};
 
 use crate::error::CliError;
 use crate::input::{load_model, print_stdout, with_delay};
@@ -48,20 +46,6 @@ enum Format {
     Csv,
 }
 
-/// The report: the two linear limits of the dead band.
-#[derive(Debug, Serialize)]
-struct Report {
-    /// The unit of `frequency` in the tables' input ("rad/s" or "Hz"); every table's
-    /// `frequency` is in rad/s.
-    frequency_unit: &'static str,
-    /// τ, s.
-    delay: f64,
-    /// ρ(u) = u: the model with θ = 0, the large-amplitude limit (compensation on).
-    compensation_on: Vec<BodePoint>,
-    /// ρ(u) = 0: the small-amplitude limit inside the dead band (compensation off).
-    compensation_off: Vec<BodePoint>,
-}
-
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let (flag, text, hertz) = match (&args.frequencies_rad_s, &args.frequencies_hz) {
@@ -70,17 +54,14 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         (None, None) => ("--frequencies-rad-s", DEFAULT_FREQUENCIES, false),
     };
     let listed = parse_list(flag, text)?;
-    let scale = if hertz { std::f64::consts::TAU } else { 1.0 };
-    let frequencies: Vec<f64> = listed.iter().map(|f| f * scale).collect();
-    let model = with_delay(load_model(args.params.as_deref())?, args.delay)?;
-    let table =
-        |c: f64| bode(&model, &frequencies, c).map_err(|e| CliError::Input(format!("{flag}: {e}")));
-    let report = Report {
-        frequency_unit: if hertz { "Hz" } else { "rad/s" },
-        delay: model.delay(),
-        compensation_on: table(1.0)?,
-        compensation_off: table(0.0)?,
+    let unit = if hertz {
+        FrequencyUnit::Hertz
+    } else {
+        FrequencyUnit::RadPerSecond
     };
+    let model = with_delay(load_model(args.params.as_deref())?, args.delay)?;
+    let report =
+        bode_report(&model, &listed, unit).map_err(|e| CliError::Input(format!("{flag}: {e}")))?;
     let text = match args.format {
         Format::Json => {
             let mut text = serde_json::to_string_pretty(&report)
@@ -94,7 +75,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn csv(report: &Report, listed: &[f64], hertz: bool) -> String {
+fn csv(report: &BodeReport, listed: &[f64], hertz: bool) -> String {
     let unit = if hertz {
         "frequency_hz"
     } else {
@@ -150,14 +131,7 @@ fn parse_list(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
                     "N must be a whole number from 1 to {MAX_FREQUENCIES}"
                 ))
             })?;
-        let (l0, l1) = (lo.log10(), hi.log10());
-        (0..n)
-            .map(|i| match i {
-                0 => lo,
-                _ if i == n - 1 => hi,
-                _ => 10f64.powf(l0 + (l1 - l0) * i as f64 / (n - 1) as f64),
-            })
-            .collect()
+        log_spaced(lo, hi, n)
     } else {
         text.split(',')
             .map(positive)

@@ -1,9 +1,9 @@
 //! `dec frf`: frequency response functions of posturography.
 //!
 //! Model route (default): the model's FRF from support tilt to body sway under a PRTS, on
-//! the exact periodic steady state, per peak-to-peak amplitude (`dec_sim::frf`).
-//! Measured route (`--measured FILE`): the FRF, coherence and 95% bounds from a recording
-//! (`dec_signal::measured`). This module parses arguments, reads the recording, formats
+//! the exact periodic steady state, per peak-to-peak amplitude
+//! (`dec_sim::frf_request::model_frf`). Measured route (`--measured FILE`): the FRF,
+//! coherence and 95% bounds from a recording (`dec_signal::measured_request::measured_report`). This module parses arguments, reads the recording, formats
 //! JSON or CSV and draws the Bode plot.
 
 use std::io::Write;
@@ -11,14 +11,15 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use dec_model::{Model, Params};
-use dec_signal::binning::{bins_within, check_bins, parse_bins, standard_bins, Bin};
-use dec_signal::measured::{measured_frf, MeasuredFrf, MeasuredPoint};
-use dec_signal::prts::{PrtsSequence, PrtsStimulus};
-use dec_signal::recording::{
-    ColumnNames, GapPolicy, Recording, Sampling, DEFAULT_JITTER_TOLERANCE,
+use dec_model::Model;
+use dec_signal::binning::{parse_bins, Bin};
+use dec_signal::measured_request::{
+    measured_report, CycleSpec, MeasuredReport, MeasuredRequest, MeasuredRequestError,
 };
-use dec_sim::frf::{prts_frf, FrfError, ModelFrf, DEFAULT_MAX_FREQUENCY_HZ};
+use dec_signal::prts::PrtsSequence;
+use dec_signal::recording::{ColumnNames, GapPolicy, Recording, DEFAULT_JITTER_TOLERANCE};
+use dec_sim::frf::{FrfError, ModelFrf, DEFAULT_MAX_FREQUENCY_HZ};
+use dec_sim::frf_request::{model_frf, ModelFrfRequest, ModelFrfRequestError};
 use serde::Serialize;
 
 use crate::error::CliError;
@@ -29,9 +30,6 @@ use crate::stimulus::{parse_angles, parse_sequence};
 
 /// The default amplitudes of the model route.
 const DEFAULT_PEAK_TO_PEAK: &str = "0.5deg,1deg,2deg,4deg,8deg";
-
-/// The most amplitudes one call accepts.
-const MAX_AMPLITUDES: usize = 1000;
 
 /// Arguments of `dec frf`.
 #[derive(Debug, clap::Args)]
@@ -189,41 +187,20 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
 
 /// The model from --params with --delay applied.
 fn model(args: &Args) -> Result<Model, CliError> {
-    let base = crate::input::load_model(args.params.as_deref())?;
-    match args.delay {
-        None => Ok(base),
-        Some(delay) => {
-            let params: Params = base
-                .params()
-                .with_delay(delay)
-                .map_err(|e| CliError::Input(format!("--delay {delay}: {e}")))?;
-            Model::new(params).map_err(|e| CliError::Input(e.to_string()))
-        }
-    }
+    crate::input::with_delay(
+        crate::input::load_model(args.params.as_deref())?,
+        args.delay,
+    )
 }
 
-/// The bins: --bins (checked) or the standard ones within the harmonics available.
-fn choose_bins(
-    args: &Args,
-    standard: Option<&[Bin]>,
-    available: usize,
-) -> Result<Vec<Bin>, CliError> {
-    let bins = match (&args.bins, standard) {
-        (Some(text), _) => {
-            let bins = parse_bins(text).map_err(|e| CliError::Input(format!("--bins: {e}")))?;
-            check_bins(&bins, available).map_err(|e| CliError::Input(format!("--bins: {e}")))?;
-            bins
+/// A request field as the CLI's flag: `max_frequency` -> `--max-frequency`.
+fn flagged(message: String, field: Option<&str>) -> String {
+    match field {
+        Some(field) if message.starts_with(field) => {
+            format!("--{}{}", field.replace('_', "-"), &message[field.len()..])
         }
-        (None, Some(standard)) => bins_within(standard, available),
-        (None, None) => (1..=available).map(|j| Bin::new(j, j)).collect(),
-    };
-    if bins.is_empty() {
-        return Err(CliError::Input(format!(
-            "--max-frequency {}: no standard bin lies within the {available} harmonics below it; give --bins",
-            args.max_frequency
-        )));
+        _ => message,
     }
-    Ok(bins)
 }
 
 fn frf_error(e: FrfError) -> CliError {
@@ -236,6 +213,25 @@ fn frf_error(e: FrfError) -> CliError {
     }
 }
 
+fn request_error(e: ModelFrfRequestError) -> CliError {
+    match e {
+        ModelFrfRequestError::Frf(e) => frf_error(e),
+        // The state duration comes from --stimulus, already checked by parse_stimulus.
+        other => {
+            let field = other.field();
+            CliError::Input(flagged(other.to_string(), field))
+        }
+    }
+}
+
+/// --bins parsed (checked against the harmonics by the library).
+fn requested_bins(args: &Args) -> Result<Option<Vec<Bin>>, CliError> {
+    args.bins
+        .as_deref()
+        .map(|text| parse_bins(text).map_err(|e| CliError::Input(format!("--bins: {e}"))))
+        .transpose()
+}
+
 fn json_text<T: Serialize>(value: &T) -> Result<String, CliError> {
     let mut text = serde_json::to_string_pretty(value)
         .map_err(|e| CliError::Failure(format!("cannot serialise the FRF: {e}")))?;
@@ -246,47 +242,19 @@ fn json_text<T: Serialize>(value: &T) -> Result<String, CliError> {
 fn model_route(args: &Args) -> Result<(String, Option<String>), CliError> {
     let spec = args.stimulus.as_deref().unwrap_or("prts:peterka242:0.25");
     let (sequence, state_duration) = parse_stimulus(spec)?;
-    let amplitudes = parse_angles(
-        args.peak_to_peak.as_deref().unwrap_or(DEFAULT_PEAK_TO_PEAK),
-        "--peak-to-peak",
-    )?;
-    if amplitudes.len() > MAX_AMPLITUDES {
-        return Err(CliError::Input(format!(
-            "--peak-to-peak: {} amplitudes, more than {MAX_AMPLITUDES}",
-            amplitudes.len()
-        )));
-    }
-    for &a in &amplitudes {
-        if a <= 0.0 {
-            return Err(CliError::Input(format!(
-                "--peak-to-peak: {a} rad; amplitudes must be positive"
-            )));
-        }
-    }
-    let probe = PrtsStimulus {
+    let request = ModelFrfRequest {
         sequence,
         state_duration,
-        peak_to_peak: 1.0,
+        peak_to_peak: parse_angles(
+            args.peak_to_peak.as_deref().unwrap_or(DEFAULT_PEAK_TO_PEAK),
+            "--peak-to-peak",
+        )?,
+        max_frequency: args.max_frequency,
+        bins: requested_bins(args)?,
     };
-    let available = probe.energy_harmonics(args.max_frequency).len();
-    if available == 0 {
-        return Err(CliError::Input(format!(
-            "--max-frequency {}: below the first stimulus harmonic ({} Hz)",
-            args.max_frequency,
-            1.0 / probe.cycle()
-        )));
-    }
-    let bins = choose_bins(args, Some(standard_bins(sequence)), available)?;
+    request.check().map_err(request_error)?;
     let model = model(args)?;
-    let frf = prts_frf(
-        &model,
-        sequence,
-        state_duration,
-        &amplitudes,
-        args.max_frequency,
-        &bins,
-    )
-    .map_err(frf_error)?;
+    let frf = model_frf(&model, &request).map_err(request_error)?;
     let text = match args.format {
         Format::Json => json_text(&frf)?,
         Format::Csv => model_csv(&frf),
@@ -352,42 +320,6 @@ fn model_csv(frf: &ModelFrf) -> String {
     out
 }
 
-/// The recording's description in the JSON output.
-#[derive(Debug, Serialize)]
-struct RecordingInfo {
-    file: String,
-    rows: usize,
-    units: Units,
-    rate: f64,
-    resampled: bool,
-    max_jitter: f64,
-    gaps_filled: usize,
-}
-
-/// The stimulus's description in the measured JSON output.
-#[derive(Debug, Serialize)]
-struct MeasuredStimulus {
-    kind: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sequence: Option<PrtsSequence>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    state_duration: Option<f64>,
-    cycle: f64,
-    max_frequency_hz: f64,
-    bins: Vec<Bin>,
-}
-
-#[derive(Debug, Serialize)]
-struct MeasuredOutput {
-    recording: RecordingInfo,
-    stimulus: MeasuredStimulus,
-    cycles_recorded: usize,
-    cycles_used: usize,
-    samples_per_cycle: usize,
-    harmonics: Vec<MeasuredPoint>,
-    bins: Vec<MeasuredPoint>,
-}
-
 fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliError> {
     let names: Vec<&str> = args.columns.split(',').map(str::trim).collect();
     let [time, tilt, sway] = names.as_slice() else {
@@ -402,16 +334,23 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
         sway: sway.to_string(),
     };
     let file = path.display().to_string();
-    let in_file = |e: dec_signal::SignalError| CliError::Input(format!("{file}: {e}"));
     // Cheap argument checks first.
-    let known = match (&args.stimulus, args.cycle) {
-        (Some(spec), _) => Some(parse_stimulus(spec)?),
-        (None, Some(cycle)) => {
-            if !(cycle.is_finite() && cycle > 0.0) {
-                return Err(CliError::Input(format!("--cycle {cycle}: must be a positive number of seconds")));
-            }
-            None
-        }
+    let known = match &args.stimulus {
+        Some(spec) => Some(parse_stimulus(spec)?),
+        None => None,
+    };
+    let stimulus = match (known, args.cycle) {
+        (Some((sequence, state_duration)), _) => CycleSpec::Prts {
+            sequence,
+            state_duration,
+        },
+        (None, Some(cycle)) => CycleSpec::Cycle {
+            cycle,
+            harmonics: match args.harmonics {
+                Harmonics::Odd => dec_signal::measured_request::Harmonics::Odd,
+                Harmonics::All => dec_signal::measured_request::Harmonics::All,
+            },
+        },
         (None, None) => {
             return Err(CliError::Input(
                 "--measured needs the stimulus cycle: --cycle S or --stimulus prts:SEQUENCE:STATE_DURATION"
@@ -419,113 +358,47 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
             ))
         }
     };
-    if !(args.jitter_tolerance.is_finite() && args.jitter_tolerance >= 0.0) {
-        return Err(CliError::Input(format!(
-            "--jitter-tolerance {}: must be a finite fraction >= 0",
-            args.jitter_tolerance
-        )));
-    }
+    let request = MeasuredRequest {
+        stimulus,
+        units: match args.units {
+            Units::Rad => dec_signal::measured_request::Units::Rad,
+            Units::Deg => dec_signal::measured_request::Units::Deg,
+        },
+        resample: args.resample,
+        jitter_tolerance: args.jitter_tolerance,
+        max_frequency: args.max_frequency,
+        bins: requested_bins(args)?,
+    };
+    let refused = |e: MeasuredRequestError| match e {
+        MeasuredRequestError::NotUniform(e) => {
+            CliError::Input(format!("{file}: {e} (--resample RATE)"))
+        }
+        MeasuredRequestError::Recording(e) => CliError::Input(format!("{file}: {e}")),
+        other => {
+            let field = other.field();
+            CliError::Input(flagged(other.to_string(), field))
+        }
+    };
+    request.check().map_err(refused)?;
     let gaps = if args.fill_gaps {
         GapPolicy::Interpolate
     } else {
         GapPolicy::Refuse
     };
     let text = read_text(path, "recording")?;
-    let mut recording = Recording::from_csv_str(&text, &columns, gaps).map_err(in_file)?;
-    if args.units == Units::Deg {
-        for v in recording.tilt.iter_mut().chain(recording.sway.iter_mut()) {
-            *v = v.to_radians();
-        }
-    }
-    let rows = recording.time.len();
-    let (uniform, sampling): (Recording, Sampling) = match args.resample {
-        Some(rate) => {
-            if !(rate.is_finite() && rate > 0.0) {
-                return Err(CliError::Input(format!(
-                    "--resample {rate}: must be a positive rate in Hz"
-                )));
-            }
-            recording.resample(rate).map_err(in_file)?
-        }
-        None => {
-            let sampling = recording
-                .check_uniform(args.jitter_tolerance)
-                .map_err(|e| CliError::Input(format!("{file}: {e} (--resample RATE)")))?;
-            (recording, sampling)
-        }
-    };
-    let (cycle, harmonics, standard) = match known {
-        Some((sequence, state_duration)) => {
-            let p = PrtsStimulus {
-                sequence,
-                state_duration,
-                peak_to_peak: 1.0,
-            };
-            (
-                p.cycle(),
-                p.energy_harmonics(args.max_frequency),
-                Some(standard_bins(sequence)),
-            )
-        }
-        None => {
-            let cycle = args.cycle.unwrap_or(f64::NAN);
-            let top = (args.max_frequency * cycle + 1e-9).floor().min(1e7) as usize;
-            let ks: Vec<usize> = (1..=top)
-                .filter(|k| args.harmonics == Harmonics::All || k % 2 == 1)
-                .collect();
-            (cycle, ks, None)
-        }
-    };
-    if harmonics.is_empty() {
-        return Err(CliError::Input(format!(
-            "--max-frequency {}: below the first harmonic of the {cycle} s cycle",
-            args.max_frequency
-        )));
-    }
-    let bins = choose_bins(args, standard, harmonics.len())?;
-    let frf: MeasuredFrf = measured_frf(
-        &uniform.tilt,
-        &uniform.sway,
-        sampling.rate,
-        cycle,
-        &harmonics,
-        &bins,
-    )
-    .map_err(in_file)?;
-    let output = MeasuredOutput {
-        recording: RecordingInfo {
-            file: file.clone(),
-            rows,
-            units: args.units,
-            rate: sampling.rate,
-            resampled: sampling.resampled,
-            max_jitter: sampling.max_jitter,
-            gaps_filled: uniform.gaps_filled,
-        },
-        stimulus: MeasuredStimulus {
-            kind: if known.is_some() { "prts" } else { "cycle" },
-            sequence: known.map(|k| k.0),
-            state_duration: known.map(|k| k.1),
-            cycle,
-            max_frequency_hz: args.max_frequency,
-            bins: bins.clone(),
-        },
-        cycles_recorded: frf.cycles_recorded,
-        cycles_used: frf.cycles_used,
-        samples_per_cycle: frf.samples_per_cycle,
-        harmonics: frf.harmonics.clone(),
-        bins: frf.bins.clone(),
-    };
+    let recording = Recording::from_csv_str(&text, &columns, gaps)
+        .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    let (report, uniform) = measured_report(recording, &file, &request).map_err(refused)?;
     let text = match args.format {
-        Format::Json => json_text(&output)?,
-        Format::Csv => measured_csv(&frf),
+        Format::Json => json_text(&report)?,
+        Format::Csv => measured_csv(&report),
     };
     let svg = match args.plot {
         None => None,
         Some(_) => {
             let curve = BodeCurve {
-                label: format!("measured ({} cycles)", frf.cycles_used),
-                points: frf
+                label: format!("measured ({} cycles)", report.cycles_used),
+                points: report
                     .bins
                     .iter()
                     .map(|p| BodePoint {
@@ -542,20 +415,21 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
             };
             match (&args.params, known) {
                 (Some(_), Some((sequence, state_duration))) => {
-                    let amplitude = match &args.peak_to_peak {
+                    let peak_to_peak = match &args.peak_to_peak {
                         Some(text) => parse_angles(text, "--peak-to-peak")?,
-                        None => vec![peak_to_peak_of_cycles(&uniform.tilt, frf.samples_per_cycle)],
+                        None => vec![peak_to_peak_of_cycles(
+                            &uniform.tilt,
+                            report.samples_per_cycle,
+                        )],
                     };
-                    let model = model(args)?;
-                    let model_frf = prts_frf(
-                        &model,
+                    let overlay = ModelFrfRequest {
                         sequence,
                         state_duration,
-                        &amplitude,
-                        args.max_frequency,
-                        &bins,
-                    )
-                    .map_err(frf_error)?;
+                        peak_to_peak,
+                        max_frequency: args.max_frequency,
+                        bins: Some(report.stimulus.bins.clone()),
+                    };
+                    let model_frf = model_frf(&model(args)?, &overlay).map_err(request_error)?;
                     Some(model_plot(&model_frf, Some(curve))?)
                 }
                 _ => Some(bode_svg("Measured FRF with 95% bounds", &[curve])?),
@@ -580,7 +454,7 @@ fn option(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| format!("{v:?}"))
 }
 
-fn measured_csv(frf: &MeasuredFrf) -> String {
+fn measured_csv(frf: &MeasuredReport) -> String {
     let mut out = String::from(
         "kind,frequency_hz,re,im,gain,phase_deg,coherence,gain_ci95_lo,gain_ci95_hi,phase_ci95_lo_deg,phase_ci95_hi_deg,dof\n",
     );

@@ -6,39 +6,10 @@ use dec_model::{Model, Params};
 
 use crate::error::CliError;
 
-/// The largest input file read, in bytes (a samples CSV of a few million rows
-/// fits; `/dev/zero` or a wrong file does not exhaust memory).
-pub const MAX_INPUT_BYTES: u64 = 256 * 1024 * 1024;
-
-/// Reads a whole text file of at most [`MAX_INPUT_BYTES`], naming it in the error.
+/// Reads a whole text file of at most `dec_model::text_file::MAX_INPUT_BYTES`, naming it in the error
+/// (`dec_model::text_file::read_text`, shared with the Python module).
 pub fn read_text(path: &Path, what: &str) -> Result<String, CliError> {
-    use std::io::Read;
-    let cannot = |e: std::io::Error| {
-        CliError::Input(format!("cannot read {what} file {}: {e}", path.display()))
-    };
-    let file = std::fs::File::open(path).map_err(cannot)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(cannot)?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(CliError::Input(format!(
-            "{what} file {} is larger than {} MiB",
-            path.display(),
-            MAX_INPUT_BYTES / (1024 * 1024)
-        )));
-    }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        CliError::Input(format!(
-            "{what} file {} is not UTF-8 text: {e}",
-            path.display()
-        ))
-    })?;
-    // A UTF-8 byte-order mark is not JSON; editors on some systems add one.
-    Ok(text
-        .strip_prefix('\u{feff}')
-        .map(str::to_string)
-        .unwrap_or(text))
+    dec_model::text_file::read_text(path, what).map_err(|e| CliError::Input(e.to_string()))
 }
 
 /// Largest ||A||₁ (1/s) taken as a body's dynamics: a time scale of a microsecond, far

@@ -1,18 +1,19 @@
 //! `dec noise`: Monte Carlo sway statistics under vestibular (and motor) noise for a list
 //! of dead-band values, with 95% intervals over runs and the Lyapunov /
-//! statistical-linearisation predictions (`dec_sim::noise`), as JSON or CSV.
+//! statistical-linearisation predictions (`dec_sim::noise::NoiseRequest::study`, then
+//! `NoiseStudy::run`), as JSON or CSV.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use dec_sim::noise::{NoiseReport, NoiseStudy, Spectrum};
+use dec_sim::noise::{NoiseReport, NoiseRequest, NoiseRequestError, Spectrum};
 
 use crate::error::CliError;
 use crate::input::{load_model, print_stdout};
 
 /// Default `--max-steps`: 2·10⁹ steps in all (about 3 minutes on two cores).
-pub const DEFAULT_MAX_STEPS: u64 = 2_000_000_000;
+pub use dec_sim::noise::DEFAULT_MAX_STEPS;
 /// Most dead-band values one call accepts.
 const MAX_DEAD_BANDS: usize = 100;
 
@@ -134,44 +135,31 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     };
     let model = load_model(args.params.as_deref())?;
     let scenario = crate::simulate::load_scenario(&args.scenario, &outputs)?;
-    let named =
-        |e: &dyn std::fmt::Display| CliError::Input(format!("{}: {e}", args.scenario.display()));
-    let Some(mut noise) = scenario.noise.clone() else {
-        return Err(CliError::Input(format!(
-            "{}: the scenario has no \"noise\" field (e.g. \"noise\": {{\"vestibular\": {{\"sd\": 0.0035, \"correlation_time\": 0.1}}}})",
-            args.scenario.display()
-        )));
-    };
-    if let Some(seed) = args.seed {
-        noise.seed = seed;
-    }
-    let dead_bands = match &args.dead_band {
-        Some(list) => parse_dead_bands(list)?,
-        None => vec![model.params().sensory.dead_band],
-    };
-    let study = NoiseStudy {
-        x0: scenario.x0,
-        input: scenario.input.clone(),
-        noise,
+    let request = NoiseRequest {
         runs: args.runs,
-        duration: args.duration.unwrap_or(scenario.t_end),
+        duration: args.duration,
         burn_in: args.burn_in,
-        dt: args.dt.unwrap_or(scenario.dt),
-        dead_bands,
+        dead_bands: args
+            .dead_band
+            .as_deref()
+            .map(parse_dead_bands)
+            .transpose()?,
+        seed: args.seed,
+        dt: args.dt,
         spectrum: Spectrum {
             segment_duration: args.psd_segment,
             max_frequency: args.psd_max_frequency,
         },
+        max_steps: args.max_steps,
     };
-    study.validate(model.params()).map_err(|e| named(&e))?;
-    study.welch_plan().map_err(|e| named(&e))?;
-    let steps = study.total_steps();
-    if steps > args.max_steps as f64 {
-        return Err(CliError::Input(format!(
-            "the study needs {steps:e} steps (runs * dead-band values * (burn_in + duration) / dt), more than --max-steps {}; raise it if this is intended",
-            args.max_steps
-        )));
-    }
+    let study = request
+        .study(&scenario, model.params())
+        .map_err(|e| match e {
+            NoiseRequestError::TooManySteps { steps, limit } => CliError::Input(format!(
+                "the study needs {steps:e} steps (runs * dead-band values * (burn_in + duration) / dt), more than --max-steps {limit}; raise it if this is intended"
+            )),
+            other => CliError::Input(format!("{}: {other}", args.scenario.display())),
+        })?;
     let report = study
         .run(model.params())
         .map_err(|e| CliError::Failure(e.to_string()))?;

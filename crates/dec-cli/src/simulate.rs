@@ -14,6 +14,7 @@ use std::process::ExitCode;
 
 use clap::{ArgGroup, ValueEnum};
 use dec_model::Model;
+use dec_sim::scenario_file::parse_scenario_document;
 use dec_sim::{ModelPropagator, ModelSimulation, Row, Scenario, SimError};
 
 use crate::error::CliError;
@@ -262,136 +263,20 @@ fn input_error(e: SimError) -> CliError {
     CliError::Input(e.to_string())
 }
 
-/// Reads a scenario file; a `samples` input given as {"file": "u.csv"} is read
-/// here (path relative to the scenario file's directory), after checking that no
-/// output is that file.
+/// Reads a scenario file; a `samples` input given as {"file": "u.csv"} is read by
+/// `dec_sim::scenario_file` (path relative to the scenario file's directory), after
+/// checking that no output is that file.
 pub(crate) fn load_scenario(path: &Path, outputs: &[(&str, &Path)]) -> Result<Scenario, CliError> {
     let text = read_text(path, "scenario")?;
-    let named = |e: SimError| CliError::Input(format!("{}: {e}", path.display()));
-    // Parsed directly first, so that errors carry the JSON path of the field.
-    let direct = Scenario::from_json_str(&text);
-    let Err(direct_error) = direct else {
-        return direct.map_err(named);
-    };
-    let Ok(mut value) = serde_json::from_str::<serde_json::Value>(&text) else {
-        return Err(named(direct_error));
-    };
-    let Some(input) = value.get_mut("input").and_then(|v| v.as_object_mut()) else {
-        return Err(named(direct_error));
-    };
-    let is_samples = input.get("kind").and_then(|k| k.as_str()) == Some("samples");
-    let Some(file) = input.remove("file").filter(|_| is_samples) else {
-        return Err(named(direct_error));
-    };
-    let Some(file) = file.as_str() else {
-        return Err(CliError::Input(format!(
-            "{}: input.file must be a string (a CSV file with columns t,u)",
-            path.display()
-        )));
-    };
-    if input.contains_key("t") || input.contains_key("u") {
-        return Err(CliError::Input(format!(
-            "{}: input has both file and t/u; give one of them",
-            path.display()
-        )));
+    let base = path.parent().unwrap_or(Path::new("."));
+    let document = parse_scenario_document(&text, base)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    if let Some(csv_path) = document.samples_file() {
+        crate::output::refuse_overwriting_inputs(&[("input.file", csv_path)], outputs)?;
     }
-    // The rest of the scenario is checked (with empty samples) before the CSV is read.
-    input.insert("t".into(), serde_json::Value::Array(Vec::new()));
-    input.insert("u".into(), serde_json::Value::Array(Vec::new()));
-    let mut scenario = Scenario::from_json_str(&value.to_string()).map_err(named)?;
-    let csv_path = path.parent().unwrap_or(Path::new(".")).join(file);
-    crate::output::refuse_overwriting_inputs(&[("input.file", &csv_path)], outputs)?;
-    let (t, u) = read_samples_csv(&csv_path)?;
-    scenario.input = dec_sim::Input::Samples { t, u };
-    Ok(scenario)
-}
-
-/// A CSV of samples: header `t,u`, then one `t,u` pair per line (blank lines ignored).
-///
-/// Read line by line into the two vectors (16 bytes a row), never holding the whole
-/// text, so memory stays below the file's size for rows of 16 characters or more.
-fn read_samples_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), CliError> {
-    use std::io::{BufRead, Read};
-    let cannot =
-        |e: io::Error| CliError::Input(format!("cannot read samples file {}: {e}", path.display()));
-    let file = std::fs::File::open(path).map_err(cannot)?;
-    let size = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let mut reader =
-        io::BufReader::with_capacity(1 << 16, file.take(crate::input::MAX_INPUT_BYTES + 1));
-    let at =
-        |line: usize, msg: String| CliError::Input(format!("{}:{line}: {msg}", path.display()));
-    // About 20 bytes a row in a typical file; reserve for that, grow if needed.
-    let rows_guess = usize::try_from(size.min(crate::input::MAX_INPUT_BYTES) / 20).unwrap_or(0);
-    let (mut t, mut u) = (
-        Vec::with_capacity(rows_guess),
-        Vec::with_capacity(rows_guess),
-    );
-    let mut line = String::new();
-    let mut number = 0;
-    let mut header_seen = false;
-    let mut bytes_read: u64 = 0;
-    loop {
-        line.clear();
-        let read = reader.read_line(&mut line).map_err(|e| {
-            if e.kind() == io::ErrorKind::InvalidData {
-                at(number + 1, "is not UTF-8 text".to_string())
-            } else {
-                cannot(e)
-            }
-        })?;
-        if read == 0 {
-            break;
-        }
-        bytes_read += read as u64;
-        if bytes_read > crate::input::MAX_INPUT_BYTES {
-            return Err(CliError::Input(format!(
-                "samples file {} is larger than {} MiB",
-                path.display(),
-                crate::input::MAX_INPUT_BYTES / (1024 * 1024)
-            )));
-        }
-        number += 1;
-        let mut content = line.trim();
-        if number == 1 {
-            // A UTF-8 byte-order mark is not data; editors on some systems add one.
-            content = content.strip_prefix('\u{feff}').unwrap_or(content).trim();
-        }
-        if content.is_empty() {
-            continue;
-        }
-        if !header_seen {
-            let header: Vec<&str> = content.split(',').map(str::trim).collect();
-            if header != ["t", "u"] {
-                return Err(at(
-                    number,
-                    format!("expected the header t,u, got {}", header.join(",")),
-                ));
-            }
-            header_seen = true;
-            continue;
-        }
-        let mut fields = content.split(',').map(str::trim);
-        let (Some(time), Some(speed), None) = (fields.next(), fields.next(), fields.next()) else {
-            let count = content.split(',').count();
-            return Err(at(number, format!("expected two fields t,u, got {count}")));
-        };
-        let parse = |name: &str, field: &str| match field.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            Ok(_) => Err(at(
-                number,
-                format!("{name} is not a finite number: {field:?}"),
-            )),
-            Err(_) => Err(at(number, format!("{name} is not a number: {field:?}"))),
-        };
-        t.push(parse("t", time)?);
-        u.push(parse("u", speed)?);
-    }
-    if !header_seen {
-        return Err(at(1, "empty file; expected a header t,u".into()));
-    }
-    t.shrink_to_fit();
-    u.shrink_to_fit();
-    Ok((t, u))
+    document
+        .into_scenario()
+        .map_err(|e| CliError::Input(e.to_string()))
 }
 
 /// The rows of one validated run, to be formatted.

@@ -1,16 +1,16 @@
 //! `dec stimulus`: support-tilt stimuli for posturography (PRTS, sine, sum of sines) as CSV
 //! `t,tilt,tilt_speed` (rad, rad/s) or JSON, optionally plotted. The signals come from
-//! `dec-signal`; this module parses arguments and writes files.
+//! `dec_signal::stimulus::generate`; this module parses arguments and writes files.
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Subcommand, ValueEnum};
-use dec_signal::prts::{PrtsSequence, PrtsStimulus};
-use dec_signal::sines::SumOfSines;
-use dec_signal::stimulus::{Stimulus, StimulusSamples};
-use serde::Serialize;
+use dec_signal::prts::PrtsSequence;
+use dec_signal::stimulus::{
+    generate, Stimulus, StimulusRequest, StimulusRequestError, StimulusSignal,
+};
 
 use crate::error::CliError;
 use crate::input::print_stdout;
@@ -119,9 +119,6 @@ enum Format {
     Json,
 }
 
-/// The largest number of samples written (10⁷: 28 h at 100 Hz).
-const MAX_SAMPLES: f64 = 1e7;
-
 /// Parses an angle with an optional `deg` or `rad` suffix into radians.
 pub fn parse_angle(text: &str, flag: &str) -> Result<f64, CliError> {
     let t = text.trim();
@@ -174,55 +171,50 @@ pub fn parse_sequence(name: &str, flag: &str) -> Result<PrtsSequence, CliError> 
     })
 }
 
-fn input_error(flag: &str) -> impl Fn(dec_signal::SignalError) -> CliError + '_ {
-    move |e| CliError::Input(format!("{flag}: {e}"))
-}
-
-#[derive(Serialize)]
-struct JsonOut<'a> {
-    stimulus: &'a Stimulus,
-    rate: f64,
-    t: &'a [f64],
-    tilt: &'a [f64],
-    tilt_speed: &'a [f64],
+/// The CLI's message for a refused request: the flags keep their `--`.
+fn request_error(e: StimulusRequestError) -> CliError {
+    CliError::Input(match e {
+        StimulusRequestError::Rate(_) | StimulusRequestError::TooManySamples { .. } => {
+            format!("--{e}")
+        }
+        StimulusRequestError::Duration(duration) => format!(
+            "the stimulus duration {duration} s must be positive and finite (--cycles or --duration)"
+        ),
+        _ => format!("dec stimulus {e}"),
+    })
 }
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let (stimulus, duration, common) = match &args.kind {
+    let (request, common) = match &args.kind {
         Kind::Prts {
             sequence,
             state_duration,
             peak_to_peak,
             cycles,
             common,
-        } => {
-            let prts = PrtsStimulus {
+        } => (
+            StimulusRequest::Prts {
                 sequence: parse_sequence(sequence, "--sequence")?,
                 state_duration: *state_duration,
                 peak_to_peak: parse_angle(peak_to_peak, "--peak-to-peak")?,
-            };
-            prts.validate().map_err(input_error("dec stimulus prts"))?;
-            (
-                Stimulus::Prts(prts),
-                prts.cycle() * f64::from(*cycles),
-                common,
-            )
-        }
+                cycles: *cycles,
+            },
+            common,
+        ),
         Kind::Sine {
             frequency,
             peak_to_peak,
             cycles,
             common,
-        } => {
-            let sine = SumOfSines::sine(*frequency, parse_angle(peak_to_peak, "--peak-to-peak")?)
-                .map_err(input_error("dec stimulus sine"))?;
-            (
-                Stimulus::SumOfSines(sine),
-                f64::from(*cycles) / frequency,
-                common,
-            )
-        }
+        } => (
+            StimulusRequest::Sine {
+                frequency_hz: *frequency,
+                peak_to_peak: parse_angle(peak_to_peak, "--peak-to-peak")?,
+                cycles: *cycles,
+            },
+            common,
+        ),
         Kind::SumOfSines {
             frequencies,
             amplitudes,
@@ -230,48 +222,22 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             seed,
             duration,
             common,
-        } => {
-            let frequencies = parse_numbers(frequencies, "--frequencies")?;
-            let amplitudes = parse_angles(amplitudes, "--amplitudes")?;
-            let sines = match (phases, seed) {
-                (_, Some(seed)) => SumOfSines::with_random_phases(frequencies, amplitudes, *seed),
-                (Some(p), None) => {
-                    let s = SumOfSines {
-                        frequencies_hz: frequencies,
-                        amplitudes,
-                        phases: parse_numbers(p, "--phases")?,
-                    };
-                    s.validate().map(|()| s)
-                }
-                (None, None) => {
-                    let s = SumOfSines {
-                        phases: vec![0.0; frequencies.len()],
-                        frequencies_hz: frequencies,
-                        amplitudes,
-                    };
-                    s.validate().map(|()| s)
-                }
-            }
-            .map_err(input_error("dec stimulus sum-of-sines"))?;
-            (Stimulus::SumOfSines(sines), *duration, common)
-        }
+        } => (
+            StimulusRequest::SumOfSines {
+                frequencies_hz: parse_numbers(frequencies, "--frequencies")?,
+                amplitudes: parse_angles(amplitudes, "--amplitudes")?,
+                phases: phases
+                    .as_deref()
+                    .map(|p| parse_numbers(p, "--phases"))
+                    .transpose()?,
+                seed: *seed,
+                duration: *duration,
+            },
+            common,
+        ),
     };
-    let rate = common.rate;
-    if !(rate.is_finite() && rate > 0.0) {
-        return Err(CliError::Input(format!(
-            "--rate {rate}: must be a positive finite number of samples per second"
-        )));
-    }
-    if !(duration.is_finite() && duration > 0.0) {
-        return Err(CliError::Input(format!(
-            "the stimulus duration {duration} s must be positive and finite (--cycles or --duration)"
-        )));
-    }
-    if duration * rate + 1.0 > MAX_SAMPLES {
-        return Err(CliError::Input(format!(
-            "--rate {rate} over {duration} s gives more than {MAX_SAMPLES:e} samples"
-        )));
-    }
+    // The request is checked before any output path is looked at.
+    request.stimulus().map_err(request_error)?;
     let plot_target = match &common.plot {
         Some(path) => Some(plot::check_plot_target(path)?),
         None => None,
@@ -280,26 +246,18 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Some(path) => Some(crate::output::resolve_target(path, "--out")?),
         None => None,
     };
-    let samples = stimulus
-        .sample(rate, duration)
-        .map_err(input_error("dec stimulus"))?;
+    let signal = generate(&request, common.rate).map_err(request_error)?;
     let text = match common.format {
-        Format::Csv => csv(&samples),
+        Format::Csv => csv(&signal),
         Format::Json => {
-            let mut text = serde_json::to_string(&JsonOut {
-                stimulus: &stimulus,
-                rate,
-                t: &samples.time,
-                tilt: &samples.tilt,
-                tilt_speed: &samples.tilt_speed,
-            })
-            .map_err(|e| CliError::Failure(format!("cannot serialise the stimulus: {e}")))?;
+            let mut text = serde_json::to_string(&signal)
+                .map_err(|e| CliError::Failure(format!("cannot serialise the stimulus: {e}")))?;
             text.push('\n');
             text
         }
     };
     if let (Some(path), Some(_)) = (&common.plot, &plot_target) {
-        let title = match &stimulus {
+        let title = match &signal.stimulus {
             Stimulus::Prts(p) => format!(
                 "PRTS {} tilt, Δ = {} s, {:.3}° peak-to-peak",
                 p.sequence.name(),
@@ -308,7 +266,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             ),
             Stimulus::SumOfSines(s) => format!("sum of {} sines", s.frequencies_hz.len()),
         };
-        let svg = crate::plot_bode::stimulus_svg(&title, &samples.time, &samples.tilt)?;
+        let svg = crate::plot_bode::stimulus_svg(&title, &signal.t, &signal.tilt)?;
         plot::write_svg(path, &svg)?;
     }
     match (&common.out, out_target) {
@@ -327,16 +285,11 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn csv(samples: &StimulusSamples) -> String {
-    let mut out = String::with_capacity(samples.time.len() * 48 + 20);
+fn csv(samples: &StimulusSignal) -> String {
+    let mut out = String::with_capacity(samples.t.len() * 48 + 20);
     out.push_str("t,tilt,tilt_speed\n");
     let mut buffer = ryu::Buffer::new();
-    for ((t, a), u) in samples
-        .time
-        .iter()
-        .zip(&samples.tilt)
-        .zip(&samples.tilt_speed)
-    {
+    for ((t, a), u) in samples.t.iter().zip(&samples.tilt).zip(&samples.tilt_speed) {
         out.push_str(buffer.format(*t));
         out.push(',');
         out.push_str(buffer.format(*a));

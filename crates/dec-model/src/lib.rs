@@ -29,6 +29,7 @@ mod model;
 mod noise;
 mod nonlinearity;
 mod params;
+pub mod text_file;
 
 pub use error::ParamsError;
 pub use model::{Coefficients, DelayedForm, Model, StateResponse};

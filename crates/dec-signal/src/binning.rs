@@ -201,3 +201,38 @@ mod tests {
         assert_eq!(bins_within(&PRTS80_BINS, 16).len(), 9);
     }
 }
+
+/// Why [`choose_bins`] finds no bins.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BinChoiceError {
+    /// The bins asked for are malformed or reach past the harmonics available.
+    #[error("{0}")]
+    Bins(SignalError),
+    /// No standard bin lies within the harmonics below the frequency limit.
+    #[error("no standard bin lies within the {available} harmonics below it; give bins")]
+    NoStandardBin {
+        /// Energy harmonics below the limit.
+        available: usize,
+    },
+}
+
+/// The bins of an FRF: `requested` (checked against the `available` energy harmonics),
+/// else the `standard` bins within them, else one bin per harmonic.
+pub fn choose_bins(
+    requested: Option<&[Bin]>,
+    standard: Option<&[Bin]>,
+    available: usize,
+) -> Result<Vec<Bin>, BinChoiceError> {
+    let bins = match (requested, standard) {
+        (Some(bins), _) => {
+            check_bins(bins, available).map_err(BinChoiceError::Bins)?;
+            bins.to_vec()
+        }
+        (None, Some(standard)) => bins_within(standard, available),
+        (None, None) => (1..=available).map(|j| Bin::new(j, j)).collect(),
+    };
+    if bins.is_empty() {
+        return Err(BinChoiceError::NoStandardBin { available });
+    }
+    Ok(bins)
+}

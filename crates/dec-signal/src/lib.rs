@@ -30,6 +30,7 @@ pub mod binning;
 mod error;
 pub mod frf;
 pub mod measured;
+pub mod measured_request;
 pub mod prts;
 pub mod recording;
 pub mod sines;

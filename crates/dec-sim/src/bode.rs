@@ -7,7 +7,7 @@
 //! θ = 0, the large-amplitude limit with the tilt estimate (the compensation) on; c = 0 the
 //! small-amplitude limit inside the dead band, the estimate never opening.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use dec_model::Model;
@@ -38,6 +38,88 @@ pub enum BodeError {
         "the response is not finite at {0} rad/s (a characteristic root on the imaginary axis)"
     )]
     Singular(f64),
+    /// The frequencies do not increase (the phase is unwrapped along them).
+    #[error("frequencies must increase (the phase is unwrapped along them); {previous} is followed by {next}")]
+    NotIncreasing {
+        /// The earlier frequency, in the caller's unit.
+        previous: f64,
+        /// The next one.
+        next: f64,
+    },
+    /// No frequency at all.
+    #[error("give at least one frequency")]
+    Empty,
+}
+
+/// The unit of the frequencies a Bode report is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FrequencyUnit {
+    /// ω in rad/s.
+    #[serde(rename = "rad/s")]
+    RadPerSecond,
+    /// f in Hz (ω = 2π f).
+    #[serde(rename = "Hz")]
+    Hertz,
+}
+
+/// The Bode report of `dec bode`: the linear tilt-to-sway response at the dead band's two
+/// linear limits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BodeReport {
+    /// The unit of the frequencies asked for ("rad/s" or "Hz"); every table's `frequency`
+    /// is in rad/s.
+    pub frequency_unit: FrequencyUnit,
+    /// τ, s.
+    pub delay: f64,
+    /// ρ(u) = u: the model with θ = 0, the large-amplitude limit (compensation on).
+    pub compensation_on: Vec<BodePoint>,
+    /// ρ(u) = 0: the small-amplitude limit inside the dead band (compensation off).
+    pub compensation_off: Vec<BodePoint>,
+}
+
+/// `n` frequencies from `low` to `high` evenly spaced in log₁₀ (both ends exact):
+/// `dec bode`'s `logspace:LO:HI:N` and the Python module's default list.
+pub fn log_spaced(low: f64, high: f64, n: usize) -> Vec<f64> {
+    let (l0, l1) = (low.log10(), high.log10());
+    (0..n)
+        .map(|i| match i {
+            0 => low,
+            _ if i == n - 1 => high,
+            _ => 10f64.powf(l0 + (l1 - l0) * i as f64 / (n - 1) as f64),
+        })
+        .collect()
+}
+
+/// The Bode report at `frequencies` (in `unit`, positive, finite and increasing): the
+/// computation of `dec bode`.
+pub fn bode_report(
+    model: &Model,
+    frequencies: &[f64],
+    unit: FrequencyUnit,
+) -> Result<BodeReport, BodeError> {
+    if frequencies.is_empty() {
+        return Err(BodeError::Empty);
+    }
+    if let Some(w) = frequencies
+        .windows(2)
+        .find(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
+        return Err(BodeError::NotIncreasing {
+            previous: w[0],
+            next: w[1],
+        });
+    }
+    let scale = match unit {
+        FrequencyUnit::RadPerSecond => 1.0,
+        FrequencyUnit::Hertz => std::f64::consts::TAU,
+    };
+    let omega: Vec<f64> = frequencies.iter().map(|f| f * scale).collect();
+    Ok(BodeReport {
+        frequency_unit: unit,
+        delay: model.delay(),
+        compensation_on: bode(model, &omega, 1.0)?,
+        compensation_off: bode(model, &omega, 0.0)?,
+    })
 }
 
 /// H(iω) at each frequency (rad/s) with the dead band replaced by `dead_band_gain`.

@@ -36,6 +36,7 @@ mod delayed;
 mod error;
 mod exp_table;
 pub mod frf;
+pub mod frf_request;
 mod harmonic;
 mod input;
 mod kinks;
@@ -44,10 +45,11 @@ mod periodic;
 mod propagator;
 mod quadrature;
 mod scenario;
+pub mod scenario_file;
 mod simulation;
 mod sweep;
 
-pub use bode::{bode, BodeError, BodePoint};
+pub use bode::{bode, bode_report, log_spaced, BodeError, BodePoint, BodeReport, FrequencyUnit};
 pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use delayed::{
     DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,

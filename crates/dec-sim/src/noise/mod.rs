@@ -14,6 +14,7 @@ pub mod error;
 pub mod ou;
 pub mod predict;
 pub mod psd;
+pub mod request;
 pub mod stats;
 pub mod step;
 pub mod study;
@@ -27,6 +28,7 @@ pub use predict::{
     random_input_gain, stationary_covariance, NoiseSource, PredictionMethod, StationaryPrediction,
 };
 pub use psd::WelchPlan;
+pub use request::{NoiseRequest, NoiseRequestError, DEFAULT_MAX_STEPS};
 pub use stats::{student_t_975, Estimate};
 pub use step::{hold_integrals, NoisyPropagator};
 pub use study::{
