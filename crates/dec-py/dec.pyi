@@ -39,6 +39,7 @@ def simulate(
     condition: Optional[Literal[1, 2, 3]] = None,
     t_end: Optional[float] = None,
     dt: Optional[float] = None,
+    delay: Optional[float] = None,
     max_steps: int = 2_000_000,
 ) -> Dict[str, npt.NDArray[np.float64]]:
     """A simulation: ``t``, ``u``, ``alpha_bs``, ``alpha_bs_dot``, ``alpha_bs_hat``,
@@ -60,6 +61,9 @@ def design(
     damping_ratio: Optional[float] = None,
     poles: Optional[Tuple[complex, complex]] = None,
     allow_unstable: bool = False,
+    delay: Optional[float] = None,
+    fastest: bool = False,
+    allow_not_dominant: bool = False,
 ) -> Dict[str, Any]:
     """Active gains placing the dominant pair, as ``dec design`` prints it, plus
     ``"params"``: the designed ``Params``."""
@@ -69,6 +73,7 @@ def region(
     *,
     kp: Tuple[float, float, int],
     kd: Tuple[float, float, int],
+    delay: Optional[float] = None,
 ) -> Dict[str, Any]:
     """The stability map over a K_p^a × K_d^a grid; per-point data as 2-D arrays of
     shape (n_kd, n_kp): ``verdict`` (str), ``spectral_abscissa`` (float),
@@ -83,3 +88,87 @@ def frequency_response(
     dead_band_gain: float = 1.0,
 ) -> npt.NDArray[np.complex128]:
     """H(iω) from platform tilt to body sway with the dead band as the gain c."""
+
+FloatArray = Union[Sequence[float], npt.NDArray[np.float64]]
+"""A 1-D list or array of floats."""
+
+def stimulus(
+    kind: Literal["prts", "sine", "sum_of_sines"],
+    *,
+    rate: float = 100.0,
+    sequence: Literal["peterka242", "prts80"] = "peterka242",
+    state_duration: float = 0.25,
+    peak_to_peak: Optional[float] = None,
+    cycles: int = 6,
+    frequency: Optional[float] = None,
+    frequencies: Optional[FloatArray] = None,
+    amplitudes: Optional[FloatArray] = None,
+    phases: Optional[FloatArray] = None,
+    seed: Optional[int] = None,
+    duration: Optional[float] = None,
+) -> Dict[str, Any]:
+    """A tilt stimulus (rate in Hz, angles in rad, Δ and duration in s, frequencies in
+    Hz), as ``dec stimulus --format json``: ``stimulus``, ``rate`` and the 1-D arrays
+    ``t`` (s), ``tilt`` (rad), ``tilt_speed`` (rad/s)."""
+
+def frf(
+    params: ParamsLike = None,
+    *,
+    delay: Optional[float] = None,
+    sequence: Optional[Literal["peterka242", "prts80"]] = None,
+    state_duration: float = 0.25,
+    peak_to_peak: Optional[FloatArray] = None,
+    max_frequency: float = 2.5,
+    bins: Union[None, str, Sequence[Tuple[int, int]]] = None,
+    measured: Union[None, str, "os.PathLike[str]", Dict[str, FloatArray]] = None,
+    columns: Tuple[str, str, str] = ("t", "tilt", "sway"),
+    units: Literal["rad", "deg"] = "rad",
+    resample: Optional[float] = None,
+    jitter_tolerance: float = 1e-3,
+    fill_gaps: bool = False,
+    cycle: Optional[float] = None,
+    harmonics: Literal["odd", "all"] = "odd",
+) -> Dict[str, Any]:
+    """Frequency response functions (gain rad/rad, phase deg, frequency Hz), as
+    ``dec frf`` prints them: the model's under a PRTS, or one estimated from a
+    recording (``measured``: a CSV path or a dict of arrays ``t``, ``tilt``, ``sway``)."""
+
+def bode(
+    params: ParamsLike = None,
+    *,
+    delay: Optional[float] = None,
+    frequencies_rad_s: Optional[FloatArray] = None,
+    frequencies_hz: Optional[FloatArray] = None,
+) -> Dict[str, Any]:
+    """The linear tilt-to-sway response at both dead-band limits (frequency rad/s, gain
+    rad/rad, phase deg), as ``dec bode`` prints it."""
+
+def fit(
+    frf: Union[DocumentLike, Sequence[DocumentLike]],
+    params: ParamsLike = None,
+    *,
+    free: Union[str, Sequence[str]],
+    bounds: Union[None, str, Dict[str, Tuple[float, float]]] = None,
+    weight: Literal["coherence", "none"] = "coherence",
+    starts: int = 32,
+    seed: int = 1,
+) -> Dict[str, Any]:
+    """The model fitted to measured FRFs, as ``dec fit`` prints it, plus ``"params"``:
+    the fitted ``Params``."""
+
+def noise(
+    params: ParamsLike = None,
+    scenario: Optional[DocumentLike] = None,
+    *,
+    runs: int = 200,
+    duration: Optional[float] = None,
+    burn_in: float = 0.0,
+    dead_band: Optional[FloatArray] = None,
+    seed: Optional[int] = None,
+    dt: Optional[float] = None,
+    psd_segment: float = 40.0,
+    psd_max_frequency: float = 5.0,
+    max_steps: int = 2_000_000_000,
+) -> Dict[str, Any]:
+    """Sway statistics under noise per dead band θ (rad/s): Monte Carlo with 95%
+    intervals beside the prediction, as ``dec noise`` prints it."""

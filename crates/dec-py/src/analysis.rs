@@ -4,10 +4,12 @@
 //! they run.
 
 use dec_model::Model;
-use dec_stability::delay::analyse_delayed;
+use dec_stability::delay::{
+    analyse_delayed, fastest_design, place_delayed, scan_delay_region, DelayError,
+};
 use dec_stability::{
-    check_robustness, place_poles, scan_region, DesignError, DesignOptions, GridAxis, PoleRequest,
-    RegionError, RegionMap, RobustError, Uncertainty,
+    check_robustness, place_poles, scan_region, DesignError, DesignOptions, Gains, GridAxis,
+    PoleRequest, RegionError, RegionMap, RobustError, Uncertainty,
 };
 use num_complex::Complex64;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
@@ -91,8 +93,14 @@ fn design_error(e: &DesignError) -> PyErr {
 /// ``eigenvalues``, ``placement_error``, ``lemma1``, ``exact_conditions``, ``verdict``,
 /// ...), plus ``"params"``: a ``dec.Params`` with the designed gains (what
 /// ``--write-params`` writes).
+///
+/// ``delay`` (s) overrides ``controller.delay``; with τ > 0 the roots of the delayed
+/// characteristic function are placed (refused when another root dominates unless
+/// ``allow_not_dominant=True``), and ``fastest=True`` gives the gains with the fastest
+/// decay at τ (a dominant triple real root), as ``dec design --delay T [--fastest]``.
 #[pyfunction]
-#[pyo3(signature = (params=None, *, natural_frequency=None, damping_ratio=None, poles=None, allow_unstable=false))]
+#[pyo3(signature = (params=None, *, natural_frequency=None, damping_ratio=None, poles=None, allow_unstable=false, delay=None, fastest=false, allow_not_dominant=false))]
+#[allow(clippy::too_many_arguments)]
 pub fn design<'py>(
     py: Python<'py>,
     params: Option<&Bound<'py, PyAny>>,
@@ -100,7 +108,37 @@ pub fn design<'py>(
     damping_ratio: Option<f64>,
     poles: Option<(Complex64, Complex64)>,
     allow_unstable: bool,
+    delay: Option<f64>,
+    fastest: bool,
+    allow_not_dominant: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let (model, _) = input::model(params)?;
+    let model = crate::signal::with_delay(model, delay)?;
+    let delay_error = |e: DelayError| {
+        if e.is_input_error() {
+            PyValueError::new_err(e.to_string())
+        } else {
+            PyRuntimeError::new_err(format!("delayed design: {e}"))
+        }
+    };
+    // The designed gains in the model's parameters (what --write-params writes).
+    let with_gains = |result: Bound<'py, PyAny>, gains: Gains| -> PyResult<Bound<'py, PyAny>> {
+        let mut designed = model.params().clone();
+        designed.controller.kp = gains.kp;
+        designed.controller.kd = gains.kd;
+        Model::new(designed.clone())
+            .map_err(|e| PyValueError::new_err(format!("the designed gains are invalid: {e}")))?;
+        let params = Bound::new(py, PyParams { inner: designed })?;
+        result.cast::<PyDict>()?.set_item("params", params)?;
+        Ok(result)
+    };
+    if fastest {
+        let tau = model.delay();
+        let designed = py
+            .detach(|| fastest_design(&model, tau))
+            .map_err(delay_error)?;
+        return with_gains(to_python(py, &designed)?, designed.gains);
+    }
     let request = match (poles, natural_frequency, damping_ratio) {
         (Some((first, second)), None, None) => PoleRequest::Poles { first, second },
         (None, Some(natural_frequency), Some(damping_ratio)) => PoleRequest::NaturalFrequency {
@@ -113,7 +151,13 @@ pub fn design<'py>(
             ))
         }
     };
-    let (model, _) = input::model(params)?;
+    if model.delay() > 0.0 {
+        let tau = model.delay();
+        let designed = py
+            .detach(|| place_delayed(&model, tau, &request, allow_unstable, allow_not_dominant))
+            .map_err(delay_error)?;
+        return with_gains(to_python(py, &designed)?, designed.gains);
+    }
     let options = DesignOptions { allow_unstable };
     let designed = py
         .detach(|| place_poles(&model, &request, options))
@@ -156,18 +200,35 @@ fn axis(name: &'static str, spec: (f64, f64, usize)) -> PyResult<GridAxis> {
 /// ``summary``, and the per-point 2-D arrays of shape ``(len(kd_values),
 /// len(kp_values))`` (row = K_d^a, column = K_p^a, as in the CLI's JSON):
 /// ``verdict`` (str), ``spectral_abscissa`` (float, 1/s) and ``lemma1_claims_stable``
-/// (bool).
+/// (bool). With ``delay`` τ > 0 (s) the chart of the delayed model, as ``dec region
+/// --delay T`` prints it (the CLI's JSON as a dict: ``kp``, ``kd``, ``points`` with the
+/// class, unstable-root count and spectral abscissa per point, ``boundaries``, ...).
 #[pyfunction]
-#[pyo3(signature = (params=None, *, kp, kd))]
+#[pyo3(signature = (params=None, *, kp, kd, delay=None))]
 pub fn region<'py>(
     py: Python<'py>,
     params: Option<&Bound<'py, PyAny>>,
     kp: (f64, f64, usize),
     kd: (f64, f64, usize),
+    delay: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let kp = axis("kp", kp)?;
     let kd = axis("kd", kd)?;
     let (model, _) = input::model(params)?;
+    let model = crate::signal::with_delay(model, delay)?;
+    if model.delay() > 0.0 {
+        // The delayed chart (`dec region --delay`), as the CLI's JSON.
+        let chart = py
+            .detach(|| scan_delay_region(&model, kp, kd))
+            .map_err(|e| {
+                if e.is_input_error() {
+                    PyValueError::new_err(e.to_string())
+                } else {
+                    PyRuntimeError::new_err(format!("stability chart: {e}"))
+                }
+            })?;
+        return to_python(py, &chart);
+    }
     let map = py
         .detach(|| scan_region(&model, kp, kd))
         .map_err(|e| region_error(&e))?;

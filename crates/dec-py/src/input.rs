@@ -12,9 +12,6 @@ use pyo3::types::{PyCFunction, PyDict, PyString, PyTuple};
 
 use crate::params::PyParams;
 
-/// The largest input file read, in bytes (the CLI's limit).
-const MAX_INPUT_BYTES: u64 = 256 * 1024 * 1024;
-
 /// Where a document came from, as error messages name it.
 pub enum Source {
     /// A JSON file.
@@ -33,35 +30,10 @@ impl Source {
     }
 }
 
-/// Reads a whole text file of at most [`MAX_INPUT_BYTES`], naming it in the error
-/// (the CLI's messages: "cannot read parameter file ...").
-fn read_text(path: &std::path::Path, what: &str) -> PyResult<String> {
-    use std::io::Read;
-    let cannot = |e: std::io::Error| {
-        PyValueError::new_err(format!("cannot read {what} file {}: {e}", path.display()))
-    };
-    let file = std::fs::File::open(path).map_err(cannot)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(cannot)?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(PyValueError::new_err(format!(
-            "{what} file {} is larger than {} MiB",
-            path.display(),
-            MAX_INPUT_BYTES / (1024 * 1024)
-        )));
-    }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        PyValueError::new_err(format!(
-            "{what} file {} is not UTF-8 text: {e}",
-            path.display()
-        ))
-    })?;
-    Ok(text
-        .strip_prefix('\u{feff}')
-        .map(str::to_string)
-        .unwrap_or(text))
+/// Reads a whole text file (the CLI's reader and messages: "cannot read parameter file
+/// ..."), as a `ValueError`.
+pub fn read_text(path: &std::path::Path, what: &str) -> PyResult<String> {
+    dec_model::text_file::read_text(path, what).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// A Python object as JSON text, by the standard library's `json.dumps`; NumPy arrays
@@ -142,4 +114,26 @@ pub fn model(obj: Option<&Bound<'_, PyAny>>) -> PyResult<(Model, String)> {
     let (params, name) = params(obj)?;
     let model = Model::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok((model, name))
+}
+
+/// The scenario of `obj` (a dict or a path) and the name of its source. A `samples`
+/// input may name a CSV file (`{"kind": "samples", "file": "u.csv"}`), relative to the
+/// scenario file's directory, or to the working directory for a dict; it is read by the
+/// CLI's reader (`dec_sim::scenario_file`).
+pub fn scenario(obj: &Bound<'_, PyAny>) -> PyResult<(dec_sim::Scenario, String)> {
+    let (text, source) = document(obj, "scenario", "scenario")?;
+    let name = source.name();
+    let base = match &source {
+        Source::File(path) => path
+            .parent()
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or_default(),
+        Source::Object(_) => PathBuf::from("."),
+    };
+    let document = dec_sim::scenario_file::parse_scenario_document(&text, &base)
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+    let scenario = document
+        .into_scenario()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok((scenario, name))
 }

@@ -1,8 +1,11 @@
 //! The `dec` Python module: the DEC balance model's computations from Python.
 //!
 //! Every function calls the same library function as the matching `dec` command
-//! (`dec_stability::analyse`, `place_poles`, `scan_region`, `check_robustness`,
-//! `dec_sim::Simulation` with `output_columns`, `dec_sim::sweep`) and returns its serde
+//! (`dec_stability::analyse_delayed`, `place_poles`, `scan_region`, `check_robustness`,
+//! `dec_sim::ModelPropagator` with `output_columns`, `dec_sim::sweep`,
+//! `dec_signal::stimulus::generate`, `dec_sim::frf_request::model_frf`,
+//! `dec_signal::measured_request::measured_report`, `dec_sim::bode_report`, `dec_fit::fit`,
+//! `dec_sim::noise::NoiseRequest::study`) and returns its serde
 //! result converted to Python objects (the CLI's JSON keys and numbers), with NumPy
 //! arrays for per-sample and per-grid-point data. The GIL is released while the
 //! computation runs. Bad input raises `ValueError` with the CLI's message (naming the
@@ -11,15 +14,18 @@
 //! `docs/python.md`.
 
 mod analysis;
+mod fitting;
 mod input;
 mod output;
 mod params;
+mod signal;
 mod simulation;
 
 use pyo3::prelude::*;
 
 /// The DEC (Disturbance Estimate and Compensation) balance model: stability reports,
-/// simulations, gain sweeps, gain design, stability regions and robustness, computed
+/// simulations, gain sweeps, gain design, stability regions, robustness, tilt stimuli,
+/// frequency responses (model and measured), Bode tables, model fits and noise studies, computed
 /// by the Rust library behind the ``dec`` command-line tool (same keys, same numbers).
 ///
 /// Units are SI throughout: kg, m, s, rad, N·m. ``params`` is ``None`` (the human
@@ -36,5 +42,10 @@ fn dec_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::frequency_response, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::stimulus, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::frf, m)?)?;
+    m.add_function(wrap_pyfunction!(signal::bode, m)?)?;
+    m.add_function(wrap_pyfunction!(fitting::fit, m)?)?;
+    m.add_function(wrap_pyfunction!(fitting::noise, m)?)?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 
 use dec_model::Model;
 use dec_sim::{
-    output_columns, sweep as run_sweep, PeriodicError, Scenario, SimError, Simulation,
+    output_columns, sweep as run_sweep, ModelPropagator, PeriodicError, Scenario, SimError,
     SinusoidalTilt, SweepMethod, OUTPUT_COLUMNS,
 };
 use numpy::IntoPyArray;
@@ -27,17 +27,14 @@ enum RunError {
     NotFinite { column: &'static str, time: f64 },
 }
 
-/// Runs `scenario` for `steps` steps, collecting every output column.
+/// Runs `scenario` for `steps` steps on the model's propagator (delay-free or delayed,
+/// `dec_sim::ModelPropagator`, as the CLI), collecting every output column.
 fn run(model: &Model, scenario: &Scenario, steps: u64) -> Result<Vec<Vec<f64>>, RunError> {
-    let propagator = scenario.propagator(model).map_err(RunError::Input)?;
-    let simulation = Simulation::new(
-        &propagator,
-        &scenario.input,
-        scenario.initial_state(),
-        0.0,
-        steps,
-    )
-    .map_err(RunError::Input)?;
+    scenario.validate().map_err(RunError::Input)?;
+    let propagator = ModelPropagator::new(model, scenario.dt).map_err(RunError::Input)?;
+    let simulation = propagator
+        .simulation(&scenario.input, scenario.initial_state(), 0.0, steps)
+        .map_err(RunError::Input)?;
     let capacity = usize::try_from(steps.saturating_add(1)).unwrap_or(0);
     let mut columns: Vec<Vec<f64>> = (0..OUTPUT_COLUMNS.len())
         .map(|_| Vec::with_capacity(capacity))
@@ -65,7 +62,8 @@ fn run(model: &Model, scenario: &Scenario, steps: u64) -> Result<Vec<Vec<f64>>, 
 /// "frequency": 10.0}, "t_end": 20.0 (s), "dt": 0.001 (s)}``; input kinds are
 /// ``zero``, ``constant``, ``cosine``, ``sine``, ``step`` and ``samples`` (with inline
 /// ``t`` and ``u`` lists or arrays). Or ``condition`` = 1, 2 or 3: the paper's
-/// Conditions 1-3. ``t_end`` and ``dt`` override the scenario's; runs of more than
+/// Conditions 1-3. ``delay`` (s) overrides ``controller.delay`` (history x = x0, u = 0
+/// before t = 0). ``t_end`` and ``dt`` override the scenario's; runs of more than
 /// ``max_steps`` steps (round(t_end / dt)) are refused.
 ///
 /// Returns a dict of 1-D float arrays at t = k·dt, k = 0..=round(t_end/dt): ``t`` (s),
@@ -78,7 +76,8 @@ fn run(model: &Model, scenario: &Scenario, steps: u64) -> Result<Vec<Vec<f64>>, 
 /// positive finite number of seconds, got 0``) and ``RuntimeError`` when the run
 /// overflows.
 #[pyfunction]
-#[pyo3(signature = (params=None, scenario=None, *, condition=None, t_end=None, dt=None, max_steps=DEFAULT_MAX_STEPS))]
+#[pyo3(signature = (params=None, scenario=None, *, condition=None, t_end=None, dt=None, delay=None, max_steps=DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     params: Option<&Bound<'py, PyAny>>,
@@ -86,17 +85,14 @@ pub fn simulate<'py>(
     condition: Option<u32>,
     t_end: Option<f64>,
     dt: Option<f64>,
+    delay: Option<f64>,
     max_steps: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (model, _) = input::model(params)?;
+    let model = crate::signal::with_delay(model, delay)?;
     let scenario_object = scenario.filter(|s| !s.is_none());
     let mut scenario = match (scenario_object, condition) {
-        (Some(obj), None) => {
-            let (text, source) = input::document(obj, "scenario", "scenario")?;
-            let name = source.name();
-            Scenario::from_json_str(&text)
-                .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?
-        }
+        (Some(obj), None) => input::scenario(obj)?.0,
         (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
         _ => {
             return Err(PyValueError::new_err(
@@ -104,6 +100,11 @@ pub fn simulate<'py>(
             ))
         }
     };
+    if scenario.noise.is_some() {
+        return Err(PyValueError::new_err(
+            "scenario field noise: dec.simulate runs the noise-free model; use dec.noise",
+        ));
+    }
     if let Some(t_end) = t_end {
         scenario.t_end = t_end;
     }

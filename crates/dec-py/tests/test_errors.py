@@ -222,3 +222,46 @@ def test_gil_is_released_during_a_computation():
     middle = [t for t in ticks if start + quarter < t < end - quarter]
     assert end - start > 0.01
     assert len(middle) > 10
+
+
+@pytest.mark.parametrize(
+    "call,field",
+    [
+        (lambda: dec.stimulus("prts", peak_to_peak=-0.01), "peak_to_peak"),
+        (lambda: dec.stimulus("prts"), "peak_to_peak"),
+        (lambda: dec.stimulus("sine", frequency=1.0, peak_to_peak=0.01, rate=0.0), "rate"),
+        (lambda: dec.stimulus("sine", frequency=-1.0, peak_to_peak=0.01), "frequencies_hz[0]"),
+        (lambda: dec.stimulus("prts", sequence="prts99", peak_to_peak=0.01), "sequence"),
+        (lambda: dec.stimulus("sum_of_sines", frequencies=[1.0], amplitudes=[0.1, 0.2],
+                              duration=1.0), "amplitudes"),
+        (lambda: dec.stimulus("triangle"), "kind"),
+        (lambda: dec.frf(peak_to_peak=[0.0]), "peak_to_peak"),
+        (lambda: dec.frf(bins="1,2-90"), "bins"),
+        (lambda: dec.frf(max_frequency=0.001), "max_frequency"),
+        (lambda: dec.frf(delay=-1.0), "delay"),
+        (lambda: dec.frf(measured={"t": [0.0, 1.0]}, cycle=1.0), "tilt"),
+        (lambda: dec.frf(measured="/nonexistent.csv", cycle=1.0), "/nonexistent.csv"),
+        (lambda: dec.frf(measured={"t": [0, 1], "tilt": [0, 1], "sway": [0, 1]}), "cycle"),
+        (lambda: dec.bode(frequencies_rad_s=[2.0, 1.0]), "frequencies_rad_s"),
+        (lambda: dec.bode(frequencies_hz=[0.0]), "frequencies_hz"),
+        (lambda: dec.bode(delay=float("nan")), "delay"),
+        (lambda: dec.fit({"kind": "nothing"}, free="kp"), "frf[0]"),
+        (lambda: dec.noise(scenario={"x0": [0, 0, 0, 0], "input": {"kind": "zero"}}), "noise"),
+        (lambda: dec.noise(scenario={"x0": [0, 0, 0, 0], "input": {"kind": "zero"},
+                                     "noise": {"vestibular": {"sd": -1, "correlation_time": 0.1}}}),
+         "noise.vestibular.sd"),
+        (lambda: dec.simulate(condition=3, delay=-0.1), "delay"),
+    ],
+)
+def test_new_functions_name_the_field(call, field):
+    with pytest.raises(ValueError) as raised:
+        call()
+    assert field in str(raised.value)
+
+
+def test_bad_fit_names_free_and_bounds(tmp_path):
+    frf = dec.frf(sequence="prts80", peak_to_peak=[0.02])
+    with pytest.raises(ValueError, match="free"):
+        dec.fit(frf, free="nope", weight="none")
+    with pytest.raises(ValueError, match="bounds"):
+        dec.fit(frf, free="kp", bounds={"kp": (1.0, -1.0)}, weight="none")

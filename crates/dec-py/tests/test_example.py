@@ -28,7 +28,7 @@ def test_package_ships_stubs_and_docstrings():
     assert (root / "py.typed").is_file()
     assert (root / "__init__.pyi").is_file() or (root / "dec.pyi").is_file()
     for name in ("stability", "simulate", "sweep", "design", "region", "robust",
-                 "frequency_response"):
+                 "frequency_response", "stimulus", "frf", "bode", "fit", "noise"):
         doc = getattr(dec, name).__doc__
         assert doc and ("rad" in doc or "1/s" in doc or "N·m" in doc), name
     assert "params" in dec.stability.__text_signature__

@@ -1,0 +1,204 @@
+//! `dec.fit` and `dec.noise`: the library calls of the CLI's `fit` and `noise` commands
+//! (`dec_fit::fit` on `Dataset::from_files`, `dec_sim::noise::NoiseRequest::study` then
+//! `NoiseStudy::run`), with the GIL released while they run.
+
+use dec_fit::{
+    fit as run_fit, parse_bounds, parse_free, Dataset, FitError, FitOptions, FrfFile, Weighting,
+};
+use dec_sim::noise::{NoiseRequest, NoiseRequestError, Spectrum, DEFAULT_MAX_STEPS};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString};
+
+use crate::input;
+use crate::output::to_python;
+use crate::params::PyParams;
+
+/// A comma-separated list from a string or a list of strings.
+fn names(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<String> {
+    if obj.is_instance_of::<PyString>() {
+        return obj.extract();
+    }
+    let items: Vec<String> = obj.extract().map_err(|_| {
+        PyValueError::new_err(format!(
+            "{field}: give a string \"kp,kd\" or a list of names"
+        ))
+    })?;
+    Ok(items.join(","))
+}
+
+/// `bounds` as the CLI's text: a string `kp=-3000:0,...` or a dict `{"kp": (lo, hi)}`.
+fn bounds_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    if obj.is_instance_of::<PyString>() {
+        return obj.extract();
+    }
+    let Ok(dict) = obj.cast::<PyDict>() else {
+        return Err(PyValueError::new_err(
+            "bounds: give a string \"kp=-3000:0\" or a dict {\"kp\": (low, high)}",
+        ));
+    };
+    let mut items = Vec::new();
+    for (name, pair) in dict.iter() {
+        let name: String = name.extract()?;
+        let (low, high): (f64, f64) = pair.extract().map_err(|_| {
+            PyValueError::new_err(format!("bounds[{name:?}]: expected (low, high)"))
+        })?;
+        // `{:?}` prints the shortest text that reads back as the same float.
+        items.push(format!("{name}={low:?}:{high:?}"));
+    }
+    Ok(items.join(","))
+}
+
+/// Fits the DEC's free parameters to measured FRFs, jointly over amplitudes, as
+/// ``dec fit`` prints it.
+///
+/// ``frf`` is one FRF document or a list of them: each a path to, or a dict of, the JSON
+/// of ``dec frf`` / ``dec frf --measured`` (what ``dec.frf`` returns). ``params`` gives
+/// the start values (the parameters not free keep them). ``free`` names the fitted
+/// parameters (``"kp,kd,delay"`` or a list: ``kp`` N·m/rad, ``kd`` N·m·s/rad, ``delay``
+/// s, ``dead_band`` rad/s, ``leak_rate`` 1/s, ``fraction``, ``gain``, ``stiffness``,
+/// ``damping``, ``inertia``, ``mass``, ``com_height``). ``bounds`` replaces default
+/// bounds (``"kp=-3000:0"`` or ``{"kp": (-3000, 0)}``). ``weight`` is ``"coherence"``
+/// (γ²/(1 − γ²)) or ``"none"``; ``starts`` multi-start points from a Latin hypercube
+/// seeded by ``seed``.
+///
+/// Returns the CLI's JSON as a dict (estimates, standard errors, 95% intervals,
+/// correlations, per-bin residuals, ``fitted_params``) plus ``"params"``: a
+/// ``dec.Params`` with the fitted values (what ``--write-params`` writes).
+#[pyfunction]
+#[pyo3(signature = (frf, params=None, *, free, bounds=None, weight="coherence", starts=32, seed=1))]
+#[allow(clippy::too_many_arguments)]
+pub fn fit<'py>(
+    py: Python<'py>,
+    frf: &Bound<'py, PyAny>,
+    params: Option<&Bound<'py, PyAny>>,
+    free: &Bound<'py, PyAny>,
+    bounds: Option<&Bound<'py, PyAny>>,
+    weight: &str,
+    starts: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let free = parse_free(&names(free, "free")?)
+        .map_err(|e| PyValueError::new_err(format!("free: {e}")))?;
+    let bounds = match bounds.filter(|b| !b.is_none()) {
+        Some(obj) => parse_bounds(&bounds_text(obj)?)
+            .map_err(|e| PyValueError::new_err(format!("bounds: {e}")))?,
+        None => Vec::new(),
+    };
+    let weighting = match weight {
+        "coherence" => Weighting::Coherence,
+        "none" => Weighting::None,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "weight {other:?}: expected \"coherence\" or \"none\""
+            )))
+        }
+    };
+    let (start, source) = input::params(params)?;
+    let documents: Vec<Bound<'py, PyAny>> = match frf.cast::<PyList>() {
+        Ok(list) => list.iter().collect(),
+        Err(_) => vec![frf.clone()],
+    };
+    let mut files = Vec::with_capacity(documents.len());
+    for (i, document) in documents.iter().enumerate() {
+        let (text, from) = input::document(document, "frf", "FRF")?;
+        let name = match from {
+            input::Source::File(path) => path.display().to_string(),
+            input::Source::Object(_) => format!("frf[{i}]"),
+        };
+        let file = FrfFile::from_json_str(&text)
+            .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+        files.push((name, file));
+    }
+    let data = Dataset::from_files(&files).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut options = FitOptions::new(free);
+    options.bounds = bounds;
+    options.weighting = weighting;
+    options.starts = starts;
+    options.seed = seed;
+    let report = py
+        .detach(|| run_fit(&data, &start, &options))
+        .map_err(|e| match &e {
+            FitError::Params(_) => PyValueError::new_err(format!("{source}: {e}")),
+            FitError::Bounds { .. } => PyValueError::new_err(format!("bounds: {e}")),
+            FitError::UnknownParameter { .. } | FitError::ParameterUnavailable { .. } => {
+                PyValueError::new_err(format!("free: {e}"))
+            }
+            _ if e.is_bad_input() => PyValueError::new_err(e.to_string()),
+            _ => PyRuntimeError::new_err(e.to_string()),
+        })?;
+    let result = to_python(py, &report)?;
+    let fitted = Bound::new(
+        py,
+        PyParams {
+            inner: report.fitted_params.clone(),
+        },
+    )?;
+    result.cast::<PyDict>()?.set_item("params", fitted)?;
+    Ok(result)
+}
+
+/// Sway statistics under vestibular (and motor) noise for a list of dead bands, as
+/// ``dec noise --format json`` prints it: Monte Carlo means with 95% intervals over
+/// ``runs`` runs beside the Lyapunov / statistical-linearisation prediction.
+///
+/// ``scenario`` (a dict or the path of a scenario file) needs a ``noise`` object:
+/// ``{"vestibular": {"sd": rad/s, "correlation_time": s}, "motor": {"sd": N·m,
+/// "correlation_time": s}, "seed": N}``. ``duration`` (s, default the scenario's
+/// ``t_end``) is recorded per run after ``burn_in`` (s); ``dead_band`` is a list of θ
+/// values in rad/s (default the parameters'); ``seed`` and ``dt`` (s) override the
+/// scenario's; PSDs by Welch's method with segments of at most ``psd_segment`` s up to
+/// ``psd_max_frequency`` Hz. Studies of more than ``max_steps`` steps are refused.
+///
+/// Returns the CLI's JSON as a dict: per dead band ``rms_sway`` (rad),
+/// ``mean_abs_sway_velocity`` (rad/s), ``sway_path_per_second`` (rad/s),
+/// ``mean_square_sway`` (rad²), each with ``mean`` and 95% bounds, the PSD (rad²/Hz) and
+/// the ``prediction``. Raises ``ValueError`` naming the field at fault.
+#[pyfunction]
+#[pyo3(signature = (params=None, scenario=None, *, runs=200, duration=None, burn_in=0.0, dead_band=None, seed=None, dt=None, psd_segment=40.0, psd_max_frequency=5.0, max_steps=DEFAULT_MAX_STEPS))]
+#[allow(clippy::too_many_arguments)]
+pub fn noise<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    scenario: Option<&Bound<'py, PyAny>>,
+    runs: u64,
+    duration: Option<f64>,
+    burn_in: f64,
+    dead_band: Option<Vec<f64>>,
+    seed: Option<u64>,
+    dt: Option<f64>,
+    psd_segment: f64,
+    psd_max_frequency: f64,
+    max_steps: u64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (model, _) = input::model(params)?;
+    let Some(scenario) = scenario.filter(|s| !s.is_none()) else {
+        return Err(PyValueError::new_err(
+            "scenario: required (a dict or a path with a \"noise\" object)",
+        ));
+    };
+    let (scenario, name) = input::scenario(scenario)?;
+    let request = NoiseRequest {
+        runs,
+        duration,
+        burn_in,
+        dead_bands: dead_band,
+        seed,
+        dt,
+        spectrum: Spectrum {
+            segment_duration: psd_segment,
+            max_frequency: psd_max_frequency,
+        },
+        max_steps,
+    };
+    let study = request
+        .study(&scenario, model.params())
+        .map_err(|e| match e {
+            NoiseRequestError::TooManySteps { .. } => PyValueError::new_err(e.to_string()),
+            other => PyValueError::new_err(format!("{name}: {other}")),
+        })?;
+    let report = py
+        .detach(|| study.run(model.params()))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    to_python(py, &report)
+}

@@ -1,0 +1,366 @@
+//! `dec.stimulus`, `dec.frf` and `dec.bode`: the library calls of the CLI's `stimulus`,
+//! `frf` and `bode` commands (`dec_signal::stimulus::generate`,
+//! `dec_sim::frf_request::model_frf`, `dec_signal::measured_request::measured_report`,
+//! `dec_sim::bode_report`), with the GIL released while they run.
+
+use std::path::PathBuf;
+
+use dec_model::Model;
+use dec_signal::binning::{parse_bins, Bin};
+use dec_signal::measured_request::{
+    measured_report, CycleSpec, Harmonics, MeasuredRequest, MeasuredRequestError, Units,
+};
+use dec_signal::prts::PrtsSequence;
+use dec_signal::recording::{ColumnNames, GapPolicy, Recording, DEFAULT_JITTER_TOLERANCE};
+use dec_signal::stimulus::{generate, StimulusRequest};
+use dec_sim::frf::{FrfError, DEFAULT_MAX_FREQUENCY_HZ};
+use dec_sim::frf_request::{model_frf, ModelFrfRequest, ModelFrfRequestError};
+use dec_sim::{bode_report, log_spaced, FrequencyUnit};
+use numpy::IntoPyArray;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::input;
+use crate::output::to_python;
+
+/// A PRTS sequence by name (`peterka242` or `prts80`).
+fn sequence(name: &str) -> PyResult<PrtsSequence> {
+    PrtsSequence::from_name(name).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "sequence {name:?}: unknown sequence (peterka242 or prts80)"
+        ))
+    })
+}
+
+/// `required` for a stimulus kind.
+fn required<T>(value: Option<T>, field: &str, kind: &str) -> PyResult<T> {
+    value.ok_or_else(|| PyValueError::new_err(format!("{field}: required for kind={kind:?}")))
+}
+
+/// A posturography tilt stimulus sampled on a uniform grid, as ``dec stimulus ...
+/// --format json`` computes it.
+///
+/// ``kind`` is ``"prts"`` (a pseudorandom ternary sequence in the tilt speed, Peterka
+/// 2002: ``sequence`` ``"peterka242"`` or ``"prts80"``, ``state_duration`` Δ in s,
+/// ``peak_to_peak`` tilt in rad, ``cycles`` whole cycles), ``"sine"`` (α = (A/2)
+/// sin(2π f t): ``frequency`` f in Hz, ``peak_to_peak`` A in rad, ``cycles`` whole
+/// periods) or ``"sum_of_sines"`` (α = Σ a_j sin(2π f_j t + φ_j): ``frequencies`` in
+/// Hz, ``amplitudes`` in rad, ``phases`` in rad (default 0) or ``seed`` for phases drawn
+/// uniformly from [0, 2π), ``duration`` in s). ``rate`` is the sampling rate in Hz.
+///
+/// Returns a dict: ``stimulus`` (its description, as in the CLI's JSON), ``rate`` (Hz)
+/// and the 1-D float arrays ``t`` (s), ``tilt`` (α_FS, rad) and ``tilt_speed`` (u,
+/// rad/s). Raises ``ValueError`` naming the field at fault.
+#[pyfunction]
+#[pyo3(signature = (kind, *, rate=100.0, sequence="peterka242", state_duration=0.25, peak_to_peak=None, cycles=6, frequency=None, frequencies=None, amplitudes=None, phases=None, seed=None, duration=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn stimulus<'py>(
+    py: Python<'py>,
+    kind: &str,
+    rate: f64,
+    sequence: &str,
+    state_duration: f64,
+    peak_to_peak: Option<f64>,
+    cycles: u32,
+    frequency: Option<f64>,
+    frequencies: Option<Vec<f64>>,
+    amplitudes: Option<Vec<f64>>,
+    phases: Option<Vec<f64>>,
+    seed: Option<u64>,
+    duration: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let request = match kind {
+        "prts" => StimulusRequest::Prts {
+            sequence: self::sequence(sequence)?,
+            state_duration,
+            peak_to_peak: required(peak_to_peak, "peak_to_peak", kind)?,
+            cycles,
+        },
+        "sine" => StimulusRequest::Sine {
+            frequency_hz: required(frequency, "frequency", kind)?,
+            peak_to_peak: required(peak_to_peak, "peak_to_peak", kind)?,
+            cycles,
+        },
+        "sum_of_sines" => StimulusRequest::SumOfSines {
+            frequencies_hz: required(frequencies, "frequencies", kind)?,
+            amplitudes: required(amplitudes, "amplitudes", kind)?,
+            phases,
+            seed,
+            duration: required(duration, "duration", kind)?,
+        },
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "kind {other:?}: expected \"prts\", \"sine\" or \"sum_of_sines\""
+            )))
+        }
+    };
+    let signal = py
+        .detach(|| generate(&request, rate))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let out = PyDict::new(py);
+    out.set_item("stimulus", to_python(py, &signal.stimulus)?)?;
+    out.set_item("rate", signal.rate)?;
+    out.set_item("t", signal.t.into_pyarray(py))?;
+    out.set_item("tilt", signal.tilt.into_pyarray(py))?;
+    out.set_item("tilt_speed", signal.tilt_speed.into_pyarray(py))?;
+    Ok(out.into_any())
+}
+
+/// The model with its delay replaced by `delay` (s), if given.
+pub fn with_delay(model: Model, delay: Option<f64>) -> PyResult<Model> {
+    let Some(delay) = delay else {
+        return Ok(model);
+    };
+    model
+        .params()
+        .with_delay(delay)
+        .and_then(Model::new)
+        .map_err(|e| PyValueError::new_err(format!("delay {delay}: {e}")))
+}
+
+/// `bins`: a string such as ``"1,2,3-4"`` or a list of ``(first, last)`` pairs.
+fn bins(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<Bin>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    if obj.is_instance_of::<PyString>() {
+        let text: String = obj.extract()?;
+        return parse_bins(&text)
+            .map(Some)
+            .map_err(|e| PyValueError::new_err(format!("bins: {e}")));
+    }
+    let pairs: Vec<(usize, usize)> = obj.extract().map_err(|_| {
+        PyValueError::new_err(
+            "bins: give a string such as \"1,2,3-4\" or a list of (first, last) pairs",
+        )
+    })?;
+    Ok(Some(
+        pairs.into_iter().map(|(a, b)| Bin::new(a, b)).collect(),
+    ))
+}
+
+fn frf_error(e: FrfError) -> PyErr {
+    match e {
+        FrfError::Signal(s) => PyValueError::new_err(s.to_string()),
+        FrfError::NotStable(p) => {
+            PyValueError::new_err(format!("the model has no periodic steady state: {p}"))
+        }
+        FrfError::Singular { .. } => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
+    match e {
+        ModelFrfRequestError::Frf(e) => frf_error(e),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
+/// Frequency response functions of posturography, as ``dec frf`` computes them.
+///
+/// Model route (``measured=None``): the model's FRF from support tilt α_FS to body sway
+/// α_BS under a PRTS (``sequence`` ``"peterka242"`` or ``"prts80"``, ``state_duration``
+/// Δ in s) on the exact periodic steady state, for each tilt peak-to-peak in
+/// ``peak_to_peak`` (rad; default 0.5°, 1°, 2°, 4°, 8°), at the energy-bearing harmonics
+/// up to ``max_frequency`` (Hz) and binned (Peterka 2002; ``bins`` a string ``"1,2,3-4"``
+/// or a list of ``(first, last)`` harmonic-index pairs; default the standard bins).
+/// ``delay`` (s) overrides ``controller.delay``.
+///
+/// Measured route: ``measured`` is the path of a CSV recording (header; ``columns`` names
+/// the time, tilt and sway columns) or a dict of equal-length arrays ``{"t": ...,
+/// "tilt": ..., "sway": ...}`` (s, and rad or deg per ``units``). The stimulus is a PRTS
+/// (``sequence``, ``state_duration``) or, with ``cycle`` (s), any periodic stimulus whose
+/// ``harmonics`` are ``"odd"`` or ``"all"``. ``resample`` (Hz) interpolates onto a uniform
+/// grid; otherwise sampling intervals may deviate from their mean by
+/// ``jitter_tolerance`` (relative). ``fill_gaps`` interpolates missing CSV values.
+///
+/// Returns the CLI's JSON as a dict: per amplitude (model) or for the recording
+/// (measured) the ``harmonics`` and ``bins`` with ``frequency_hz``, ``re``, ``im``,
+/// ``gain`` (rad/rad) and ``phase_deg``; measured points add ``coherence``, 95% bounds
+/// and ``dof``. Raises ``ValueError`` naming the field at fault.
+#[pyfunction]
+#[pyo3(signature = (params=None, *, delay=None, sequence=None, state_duration=0.25, peak_to_peak=None, max_frequency=DEFAULT_MAX_FREQUENCY_HZ, bins=None, measured=None, columns=("t".to_string(), "tilt".to_string(), "sway".to_string()), units="rad", resample=None, jitter_tolerance=DEFAULT_JITTER_TOLERANCE, fill_gaps=false, cycle=None, harmonics="odd"))]
+#[allow(clippy::too_many_arguments)]
+pub fn frf<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    delay: Option<f64>,
+    sequence: Option<&str>,
+    state_duration: f64,
+    peak_to_peak: Option<Vec<f64>>,
+    max_frequency: f64,
+    bins: Option<&Bound<'py, PyAny>>,
+    measured: Option<&Bound<'py, PyAny>>,
+    columns: (String, String, String),
+    units: &str,
+    resample: Option<f64>,
+    jitter_tolerance: f64,
+    fill_gaps: bool,
+    cycle: Option<f64>,
+    harmonics: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let bins = self::bins(bins)?;
+    let Some(measured) = measured.filter(|m| !m.is_none()) else {
+        let mut request = ModelFrfRequest {
+            sequence: self::sequence(sequence.unwrap_or("peterka242"))?,
+            state_duration,
+            max_frequency,
+            bins,
+            ..ModelFrfRequest::default()
+        };
+        if let Some(peak_to_peak) = peak_to_peak {
+            request.peak_to_peak = peak_to_peak;
+        }
+        request.check().map_err(model_frf_error)?;
+        let (model, _) = input::model(params)?;
+        let model = with_delay(model, delay)?;
+        let frf = py
+            .detach(|| model_frf(&model, &request))
+            .map_err(model_frf_error)?;
+        return to_python(py, &frf);
+    };
+    let stimulus = match (sequence, cycle) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "cycle: give the stimulus as sequence (a PRTS) or as cycle, not both",
+            ))
+        }
+        (Some(name), None) => CycleSpec::Prts {
+            sequence: self::sequence(name)?,
+            state_duration,
+        },
+        (None, Some(cycle)) => CycleSpec::Cycle {
+            cycle,
+            harmonics: match harmonics {
+                "odd" => Harmonics::Odd,
+                "all" => Harmonics::All,
+                other => {
+                    return Err(PyValueError::new_err(format!(
+                        "harmonics {other:?}: expected \"odd\" or \"all\""
+                    )))
+                }
+            },
+        },
+        (None, None) => {
+            return Err(PyValueError::new_err(
+                "measured needs the stimulus cycle: cycle=S or sequence=\"peterka242\"/\"prts80\" with state_duration",
+            ))
+        }
+    };
+    let request = MeasuredRequest {
+        stimulus,
+        units: match units {
+            "rad" => Units::Rad,
+            "deg" => Units::Deg,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "units {other:?}: expected \"rad\" or \"deg\""
+                )))
+            }
+        },
+        resample,
+        jitter_tolerance,
+        max_frequency,
+        bins,
+    };
+    let (recording, file) = recording(measured, columns, fill_gaps)?;
+    let refused = |e: MeasuredRequestError| match e {
+        MeasuredRequestError::NotUniform(e) => {
+            PyValueError::new_err(format!("{file}: {e} (resample=RATE)"))
+        }
+        MeasuredRequestError::Recording(e) => PyValueError::new_err(format!("{file}: {e}")),
+        other => PyValueError::new_err(other.to_string()),
+    };
+    request.check().map_err(refused)?;
+    let (report, _) = py
+        .detach(|| measured_report(recording, &file, &request))
+        .map_err(refused)?;
+    to_python(py, &report)
+}
+
+/// The recording of `measured` (a CSV path or a dict of arrays) and its name.
+fn recording(
+    measured: &Bound<'_, PyAny>,
+    columns: (String, String, String),
+    fill_gaps: bool,
+) -> PyResult<(Recording, String)> {
+    if measured.is_instance_of::<PyString>() || measured.hasattr("__fspath__")? {
+        let path: PathBuf = measured.extract()?;
+        let file = path.display().to_string();
+        let text = input::read_text(&path, "recording")?;
+        let names = ColumnNames {
+            time: columns.0,
+            tilt: columns.1,
+            sway: columns.2,
+        };
+        let gaps = if fill_gaps {
+            GapPolicy::Interpolate
+        } else {
+            GapPolicy::Refuse
+        };
+        let recording = Recording::from_csv_str(&text, &names, gaps)
+            .map_err(|e| PyValueError::new_err(format!("{file}: {e}")))?;
+        return Ok((recording, file));
+    }
+    let Ok(dict) = measured.cast::<PyDict>() else {
+        return Err(PyValueError::new_err(
+            "measured: give the path of a CSV recording or a dict of arrays t, tilt, sway",
+        ));
+    };
+    let column = |name: &str| -> PyResult<Vec<f64>> {
+        dict.get_item(name)?
+            .ok_or_else(|| PyValueError::new_err(format!("measured: no array {name:?}")))?
+            .extract()
+            .map_err(|_| {
+                PyValueError::new_err(format!(
+                    "measured[{name:?}]: expected a 1-D array of floats"
+                ))
+            })
+    };
+    let recording = Recording::new(column("t")?, column("tilt")?, column("sway")?)
+        .map_err(|e| PyValueError::new_err(format!("measured: {e}")))?;
+    Ok((recording, "measured".to_string()))
+}
+
+/// The linear tilt-to-sway frequency response H(iω) = α_BS/α_FS with the feedback delay,
+/// at the dead band's two linear limits, as ``dec bode --format json`` prints it.
+///
+/// Give ``frequencies_rad_s`` (rad/s) or ``frequencies_hz`` (Hz), positive and
+/// increasing (the phase is unwrapped along them); default 200 frequencies from 0.01 to
+/// 10 rad/s, evenly spaced in log. ``delay`` (s) overrides ``controller.delay``.
+///
+/// Returns a dict: ``frequency_unit``, ``delay`` (τ, s), ``compensation_on`` (ρ(u) = u,
+/// θ = 0) and ``compensation_off`` (ρ(u) = 0), each a list of points with
+/// ``frequency`` (rad/s), ``gain`` (rad/rad), ``phase_degrees``, ``real`` and
+/// ``imaginary``.
+#[pyfunction]
+#[pyo3(signature = (params=None, *, delay=None, frequencies_rad_s=None, frequencies_hz=None))]
+pub fn bode<'py>(
+    py: Python<'py>,
+    params: Option<&Bound<'py, PyAny>>,
+    delay: Option<f64>,
+    frequencies_rad_s: Option<Vec<f64>>,
+    frequencies_hz: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (field, frequencies, unit) = match (frequencies_rad_s, frequencies_hz) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "frequencies_hz: give frequencies_rad_s or frequencies_hz, not both",
+            ))
+        }
+        (None, Some(f)) => ("frequencies_hz", f, FrequencyUnit::Hertz),
+        (Some(f), None) => ("frequencies_rad_s", f, FrequencyUnit::RadPerSecond),
+        (None, None) => (
+            "frequencies_rad_s",
+            log_spaced(0.01, 10.0, 200),
+            FrequencyUnit::RadPerSecond,
+        ),
+    };
+    let (model, _) = input::model(params)?;
+    let model = with_delay(model, delay)?;
+    let report = py
+        .detach(|| bode_report(&model, &frequencies, unit))
+        .map_err(|e| PyValueError::new_err(format!("{field}: {e}")))?;
+    to_python(py, &report)
+}

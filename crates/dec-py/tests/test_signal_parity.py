@@ -1,0 +1,204 @@
+"""dec.stimulus, dec.frf, dec.bode, dec.fit, dec.noise and the delay= keyword against
+the `dec` CLI's JSON on the same input: equal keys, equal numbers (bit for bit: the CLI
+prints shortest round-trip floats, which `json` reads back exactly)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import dec
+
+
+def _assert_signal_equal(result, expected, arrays):
+    assert list(result) == list(expected)
+    for name, value in expected.items():
+        if name in arrays:
+            assert isinstance(result[name], np.ndarray), name
+            assert np.array_equal(result[name], np.array(value, dtype=np.float64)), name
+        else:
+            assert result[name] == value, name
+
+
+STIMULI = [
+    (
+        ["prts", "--sequence", "prts80", "--state-duration", "0.2",
+         "--peak-to-peak", "0.03", "--cycles", "2", "--rate", "50"],
+        dict(kind="prts", sequence="prts80", state_duration=0.2, peak_to_peak=0.03,
+             cycles=2, rate=50.0),
+    ),
+    (
+        ["sine", "--frequency", "0.7", "--peak-to-peak", "0.01", "--cycles", "3"],
+        dict(kind="sine", frequency=0.7, peak_to_peak=0.01, cycles=3),
+    ),
+    (
+        ["sum-of-sines", "--frequencies", "0.1,0.3,0.7", "--amplitudes",
+         "0.01,0.005,0.002", "--seed", "7", "--duration", "20"],
+        dict(kind="sum_of_sines", frequencies=[0.1, 0.3, 0.7],
+             amplitudes=[0.01, 0.005, 0.002], seed=7, duration=20.0),
+    ),
+    (
+        ["sum-of-sines", "--frequencies", "0.2,0.4", "--amplitudes", "0.01,0.02",
+         "--phases", "0.5,-1", "--duration", "5"],
+        dict(kind="sum_of_sines", frequencies=[0.2, 0.4], amplitudes=[0.01, 0.02],
+             phases=[0.5, -1.0], duration=5.0),
+    ),
+]
+
+
+@pytest.mark.parametrize("args,kwargs", STIMULI)
+def test_stimulus_equals_cli(cli, args, kwargs):
+    expected = cli("stimulus", *args, "--format", "json")
+    kind = kwargs.pop("kind")
+    _assert_signal_equal(
+        dec.stimulus(kind, **kwargs), expected, {"t", "tilt", "tilt_speed"}
+    )
+
+
+def test_model_frf_equals_cli(cli):
+    expected = cli(
+        "frf", "--stimulus", "prts:prts80:0.25", "--peak-to-peak", "0.01,0.05",
+        "--max-frequency", "2", "--bins", "1,2,3-4",
+    )
+    result = dec.frf(
+        sequence="prts80", peak_to_peak=[0.01, 0.05], max_frequency=2.0,
+        bins="1,2,3-4",
+    )
+    assert result == expected
+    assert dec.frf(
+        sequence="prts80", peak_to_peak=np.array([0.01, 0.05]), max_frequency=2.0,
+        bins=[(1, 1), (2, 2), (3, 4)],
+    ) == expected
+    # The default request (peterka242, 0.5..8 deg, standard bins) and a delay.
+    assert dec.frf() == cli("frf")
+    delayed = cli("frf", "--params", "params/human.json", "--delay", "0.12")
+    assert dec.frf("params/human.json", delay=0.12) == delayed
+    assert delayed["stimulus"]["delay"] == 0.12
+
+
+@pytest.fixture
+def recording(tmp_path):
+    """Four PRTS80 cycles of tilt at 20 Hz and a sway that is a low-passed, scaled copy
+    of it plus seeded noise, written as CSV with round-trip floats."""
+    signal = dec.stimulus("prts", sequence="prts80", peak_to_peak=0.03, cycles=4,
+                          rate=20.0)
+    t, tilt = signal["t"], signal["tilt"]
+    rng = np.random.default_rng(5)
+    sway = np.empty_like(tilt)
+    state = 0.0
+    for i, a in enumerate(tilt):
+        state += 0.3 * (0.8 * a - state)
+        sway[i] = state
+    sway += 1e-4 * rng.standard_normal(len(tilt))
+    path = tmp_path / "recording.csv"
+    lines = ["t,tilt,sway"] + [
+        f"{float(a)!r},{float(b)!r},{float(c)!r}" for a, b, c in zip(t, tilt, sway)
+    ]
+    path.write_text("\n".join(lines) + "\n")
+    return path, {"t": t, "tilt": tilt, "sway": sway}
+
+
+def test_measured_frf_equals_cli(cli, recording):
+    path, arrays = recording
+    expected = cli("frf", "--measured", path, "--stimulus", "prts:prts80:0.25")
+    assert dec.frf(measured=str(path), sequence="prts80") == expected
+    from_arrays = dec.frf(measured=arrays, sequence="prts80")
+    assert from_arrays["recording"]["file"] == "measured"
+    from_arrays["recording"]["file"] = expected["recording"]["file"]
+    assert from_arrays == expected
+    by_cycle = cli("frf", "--measured", path, "--cycle", "20", "--harmonics", "all",
+                   "--max-frequency", "1")
+    assert dec.frf(measured=path, cycle=20.0, harmonics="all",
+                   max_frequency=1.0) == by_cycle
+
+
+def test_fit_equals_cli(cli, tmp_path):
+    truth = dec.Params.human().to_dict()
+    truth["controller"]["kp"] *= 1.1
+    truth["controller"]["kd"] *= 0.9
+    truth_path = tmp_path / "truth.json"
+    truth_path.write_text(json.dumps(truth))
+    model_frf = tmp_path / "frf.json"
+    model_frf.write_text(json.dumps(
+        dec.frf(str(truth_path), sequence="prts80", peak_to_peak=[0.02, 0.05])
+    ))
+    written = tmp_path / "fitted.json"
+    expected = cli("fit", "--frf", model_frf, "--free", "kp,kd", "--weight", "none",
+                   "--starts", "2", "--seed", "3", "--write-params", written)
+    result = dec.fit(str(model_frf), free=["kp", "kd"], weight="none", starts=2, seed=3)
+    fitted = result.pop("params")
+    assert result == expected
+    assert fitted.to_dict() == json.loads(written.read_text())
+    # The FRF as a dict, in a list, gives the same estimates (the file name aside).
+    as_dict = dec.fit([json.loads(model_frf.read_text())], free="kp,kd", weight="none",
+                      starts=2, seed=3)
+    as_dict.pop("params")
+    assert as_dict["parameters"] == expected["parameters"]
+    # Noise-free data from the truth: the fit recovers it.
+    kp = fitted.to_dict()["controller"]["kp"]
+    assert abs(kp / truth["controller"]["kp"] - 1) < 1e-6
+
+
+def test_bode_equals_cli(cli):
+    assert dec.bode() == cli("bode")
+    expected = cli("bode", "--frequencies-hz", "0.05,0.5,2", "--delay", "0.1")
+    assert dec.bode(frequencies_hz=[0.05, 0.5, 2.0], delay=0.1) == expected
+    assert expected["frequency_unit"] == "Hz" and expected["delay"] == 0.1
+
+
+NOISE_SCENARIO = {
+    "x0": [0, 0, 0, 0],
+    "input": {"kind": "zero"},
+    "dt": 0.005,
+    "t_end": 3.0,
+    "noise": {"vestibular": {"sd": 0.0124, "correlation_time": 0.1}, "seed": 3},
+}
+
+
+def test_noise_equals_cli(cli, tmp_path):
+    path = tmp_path / "noise.json"
+    path.write_text(json.dumps(NOISE_SCENARIO))
+    expected = cli("noise", "--scenario", path, "--runs", "3", "--psd-segment", "1",
+                   "--dead-band", "0,0.0028", "--seed", "9")
+    result = dec.noise(scenario=str(path), runs=3, psd_segment=1.0,
+                       dead_band=[0.0, 0.0028], seed=9)
+    assert result == expected
+    assert dec.noise(scenario=NOISE_SCENARIO, runs=3, psd_segment=1.0,
+                     dead_band=[0.0, 0.0028], seed=9) == expected
+
+
+def test_simulate_with_delay_equals_cli(cli):
+    expected = cli("simulate", "--condition", "3", "--t-end", "1", "--delay", "0.1",
+                   "--format", "json")
+    result = dec.simulate(condition=3, t_end=1.0, delay=0.1)
+    for name, values in expected.items():
+        assert np.array_equal(result[name], np.array(values, dtype=np.float64)), name
+
+
+def test_samples_file_in_a_scenario_equals_cli(cli, tmp_path):
+    (tmp_path / "u.csv").write_text("t,u\n0,0\n0.5,0.02\n1,-0.01\n1.5,0\n")
+    scenario = {"x0": [0, 0, 0, 0], "input": {"kind": "samples", "file": "u.csv"},
+                "t_end": 1.5, "dt": 0.01}
+    path = tmp_path / "scenario.json"
+    path.write_text(json.dumps(scenario))
+    expected = cli("simulate", "--scenario", path, "--format", "json")
+    result = dec.simulate(scenario=str(path))
+    for name, values in expected.items():
+        assert np.array_equal(result[name], np.array(values, dtype=np.float64)), name
+    assert result["u"][50] == 0.02
+
+
+def test_delayed_design_and_region_equal_cli(cli):
+    fastest = cli("design", "--delay", "0.15", "--fastest")
+    result = dec.design(delay=0.15, fastest=True)
+    designed = result.pop("params").to_dict()
+    assert result == fastest
+    assert designed["controller"]["kp"] == fastest["gains"]["kp"]
+    placed = cli("design", "--delay", "0.1", "--natural-frequency", "2", "--damping", "0.7",
+                 "--allow-not-dominant")
+    result = dec.design(delay=0.1, natural_frequency=2.0, damping_ratio=0.7,
+                        allow_not_dominant=True)
+    result.pop("params")
+    assert result == placed
+    chart = cli("region", "--delay", "0.1", "--kp", "-2000:-500:4", "--kd", "-600:0:3")
+    assert dec.region(delay=0.1, kp=(-2000, -500, 4), kd=(-600, 0, 3)) == chart
