@@ -51,6 +51,7 @@ def sweep(
     frequency: float,
     amplitudes: Union[Sequence[float], npt.NDArray[np.float64]],
     method: Literal["periodic", "simulate"] = "periodic",
+    delay: Optional[float] = None,
 ) -> Dict[str, Any]:
     """The tilt-to-sway gain against tilt amplitude, as ``dec sweep`` prints it."""
 

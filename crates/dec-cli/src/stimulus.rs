@@ -266,7 +266,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             ),
             Stimulus::SumOfSines(s) => format!("sum of {} sines", s.frequencies_hz.len()),
         };
-        let svg = crate::plot_bode::stimulus_svg(&title, &signal.t, &signal.tilt)?;
+        let svg = dec_plot::bode::stimulus_svg(&title, &signal.t, &signal.tilt)?;
         plot::write_svg(path, &svg)?;
     }
     match (&common.out, out_target) {

@@ -146,15 +146,18 @@ pub fn simulate<'py>(
 /// ``threshold_amplitude`` θ/ω (rad), ``linear_gain`` (the θ = 0 asymptote), ``method``
 /// and ``points``: per amplitude ``tilt_amplitude``, ``speed_amplitude``, ``gain``
 /// (peak-to-peak sway over peak-to-peak tilt), ``gain_describing_function``,
-/// ``describing_function`` and ``sway_peak_to_peak`` (rad).
+/// ``describing_function`` and ``sway_peak_to_peak`` (rad). ``delay`` (s) overrides
+/// ``controller.delay``: the periodic orbit of the delayed model (a harmonic series),
+/// refused (``ValueError``) when the delayed loop is not asymptotically stable.
 #[pyfunction]
-#[pyo3(signature = (params=None, *, frequency, amplitudes, method="periodic"))]
+#[pyo3(signature = (params=None, *, frequency, amplitudes, method="periodic", delay=None))]
 pub fn sweep<'py>(
     py: Python<'py>,
     params: Option<&Bound<'py, PyAny>>,
     frequency: f64,
     amplitudes: Vec<f64>,
     method: &str,
+    delay: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     if !(frequency.is_finite() && frequency > 0.0) {
         return Err(PyValueError::new_err(format!(
@@ -176,16 +179,18 @@ pub fn sweep<'py>(
         ));
     }
     let (model, source) = input::model(params)?;
+    let model = crate::signal::with_delay(model, delay)?;
     let describe = |e: PeriodicError| match e {
         PeriodicError::Amplitude(_) | PeriodicError::NotFinite { .. } => {
             PyValueError::new_err(format!("amplitudes: {e}"))
         }
-        PeriodicError::Frequency(_) | PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
-            PyValueError::new_err(format!("frequency {frequency}: {e}"))
-        }
-        PeriodicError::NotStable { .. } | PeriodicError::Delayed(_) => {
-            PyValueError::new_err(format!("{source}: {e}"))
-        }
+        PeriodicError::Frequency(_)
+        | PeriodicError::Steps(_)
+        | PeriodicError::Harmonics { .. }
+        | PeriodicError::Sim(_) => PyValueError::new_err(format!("frequency {frequency}: {e}")),
+        PeriodicError::NotStable { .. }
+        | PeriodicError::Delayed(_)
+        | PeriodicError::DelayedNotStable { .. } => PyValueError::new_err(format!("{source}: {e}")),
     };
     // Every amplitude is checked before any is computed, as in the CLI.
     for &amplitude in &amplitudes {

@@ -202,3 +202,9 @@ def test_delayed_design_and_region_equal_cli(cli):
     assert result == placed
     chart = cli("region", "--delay", "0.1", "--kp", "-2000:-500:4", "--kd", "-600:0:3")
     assert dec.region(delay=0.1, kp=(-2000, -500, 4), kd=(-600, 0, 3)) == chart
+
+
+def test_sweep_with_delay_equals_cli(cli):
+    expected = cli("sweep", "--frequency", "1.5", "--amplitudes", "0.002,0.02",
+                   "--delay", "0.1", "--format", "json")
+    assert dec.sweep(frequency=1.5, amplitudes=[0.002, 0.02], delay=0.1) == expected
