@@ -112,7 +112,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         .validate()
         .map_err(|e| describe_error(e, args, frequency))?;
     }
-    let model = crate::input::with_delay(load_model(args.params.as_deref())?, args.delay)?;
+    let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
     check_delayed_loop(&model, args)?;
     let method = match args.method {
         Method::Periodic => SweepMethod::Periodic,

@@ -39,6 +39,7 @@ mod delayed_orbit;
 mod error;
 mod exp_table;
 pub mod frf;
+pub mod frf_request;
 mod harmonic;
 mod input;
 mod kinks;
@@ -48,10 +49,11 @@ mod propagator;
 mod prts_gain;
 mod quadrature;
 mod scenario;
+pub mod scenario_file;
 mod simulation;
 mod sweep;
 
-pub use bode::{bode, BodeError, BodePoint};
+pub use bode::{bode, bode_report, log_spaced, BodeError, BodePoint, BodeReport, FrequencyUnit};
 pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use delayed::{
     DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
