@@ -187,3 +187,31 @@ proptest! {
         }
     }
 }
+
+/// The chart's spectral abscissa (Newton continuation along each row, bisection on the
+/// count as fallback) against the collocated rightmost roots at every point of a coarse grid.
+#[test]
+fn chart_abscissa_matches_the_collocated_roots() {
+    use dec_stability::delay::scan_delay_region;
+    use dec_stability::GridAxis;
+    let model = human_at(0.15);
+    let kp = GridAxis::new("kp", -3000.0, 0.0, 9).expect("axis");
+    let kd = GridAxis::new("kd", -1200.0, 100.0, 8).expect("axis");
+    let chart = scan_delay_region(&model, kp, kd).expect("chart");
+    let q = QuasiPolynomial::of(&model);
+    let kg = model.gravity_compensation_gain();
+    let leak = model.params().sensory.leak_rate;
+    for r in 0..kd.count {
+        for c in 0..kp.count {
+            let reported = chart.points.spectral_abscissa[r * kp.count + c];
+            let qq = q.with_gains(kp.value(c), kd.value(r), kg);
+            let collocated = spectral_abscissa(&qq).expect("collocation").max(-leak);
+            assert!(
+                (reported - collocated).abs() <= 1e-3 * (1.0 + collocated.abs()),
+                "kp {} kd {}: chart {reported}, collocation {collocated}",
+                kp.value(c),
+                kd.value(r)
+            );
+        }
+    }
+}

@@ -4,10 +4,12 @@
 //! Every point is classified on its own by the certified crossing count of
 //! [`super::certify`] (N(0) plus twice the signed number of crossings below τ: exact signs
 //! and ball arithmetic with escalating precision, never an interpolation from the boundary
-//! curves). Its spectral abscissa (a reported number, which decides nothing) — the largest
-//! real part among q's roots and −c_L, the structural 0 excluded — comes from the same
-//! count applied to the shifted q(μ − s) (stable exactly when every root of q has real part
-//! below s), bisected in s to a relative width of [`ABSCISSA_RELATIVE`].
+//! curves). Its spectral abscissa — the largest real part among q's roots and −c_L, the
+//! structural 0 excluded; a reported number, which decides nothing — is Newton's method
+//! continued from the neighbouring point's rightmost root, accepted when the f64 crossing
+//! count of the shifted q(μ − s) (stable exactly when every root of q has real part below s)
+//! shows no root further right ([`abscissa_continued`]); otherwise it is bisected in s with
+//! that count to a relative width of [`ABSCISSA_RELATIVE`].
 //!
 //! The D-subdivision boundaries are reported beside the points: the zero-root line
 //! K_p^a = K_G − m g h − K_p^p (q(0) = 0 at every delay) and the imaginary-root curve
@@ -186,8 +188,62 @@ fn check_grid(a: &GridAxis, b: &GridAxis) -> Result<(), DelayError> {
     Ok(())
 }
 
+/// The spectral abscissa of q and its rightmost root, continued from a neighbour's
+/// rightmost root `start`: Newton's method on q from `start`, accepted when the crossing count
+/// of the shifted q shows no root right of Re λ + δ, δ = ½ [`ABSCISSA_RELATIVE`] (1 + |Re λ|)
+/// (λ is a root, so the abscissa lies in [Re λ, Re λ + δ]). Otherwise (no start, no
+/// convergence, or another root is rightmost) [`abscissa_by_count`] from `guess`, and the
+/// rightmost root is then found by Newton from the shifted q's axis crossings (a root on the
+/// line Re λ = α lies at α + iω with ω a crossing frequency of q(μ + α), or ω = 0).
+pub fn abscissa_continued(
+    q: &QuasiPolynomial,
+    start: Option<Complex64>,
+    guess: f64,
+) -> (Option<f64>, Option<Complex64>) {
+    let converged = |z: Complex64| newton_root(q, z);
+    if let Some(root) = start.and_then(converged) {
+        let delta = 0.5 * ABSCISSA_RELATIVE * (1.0 + root.re.abs());
+        if below(q, root.re + delta) {
+            return (Some(root.re), Some(root));
+        }
+    }
+    let Some(abscissa) = abscissa_by_count(q, guess) else {
+        return (None, None);
+    };
+    let width = ABSCISSA_RELATIVE * (1.0 + abscissa.abs());
+    let on_line = CrossingStructure::of(&q.shifted(-abscissa));
+    let root = std::iter::once(0.0)
+        .chain(on_line.branches.iter().flatten().map(|b| b.frequency))
+        .filter_map(|w| converged(Complex64::new(abscissa, w)))
+        .filter(|z| (z.re - abscissa).abs() <= 2.0 * width)
+        .max_by(|a, b| a.re.total_cmp(&b.re));
+    (Some(abscissa), root)
+}
+
+/// Newton's method on q from `start` (at most 30 steps, stopping at a step below 4 ulp of
+/// |λ|; squared norms in the loop, which is the chart's inner loop), the root with Im ≥ 0
+/// when |q(λ)| is below 1e-10 of the sum of its terms' magnitudes.
+fn newton_root(q: &QuasiPolynomial, start: Complex64) -> Option<Complex64> {
+    let mut z = start;
+    let tolerance = 16.0 * f64::EPSILON * f64::EPSILON;
+    for _ in 0..30 {
+        let (value, slope) = q.value_and_derivative(z);
+        let step = value / slope;
+        if !(step.re.is_finite() && step.im.is_finite()) {
+            return None;
+        }
+        z -= step;
+        if step.norm_sqr() <= tolerance * z.norm_sqr() {
+            break;
+        }
+    }
+    let residual = q.value(z).norm() / q.scale(z);
+    (residual < 1e-10 && z.re.is_finite() && z.im.is_finite())
+        .then(|| Complex64::new(z.re, z.im.abs()))
+}
+
 /// Classifies one row of points, each q from `at(i)` with its gains (K_p^a, K_d^a),
-/// continuing the abscissa guess.
+/// continuing the rightmost root along the row ([`abscissa_continued`]).
 fn row(
     count: usize,
     leak: f64,
@@ -195,11 +251,14 @@ fn row(
     at: impl Fn(usize) -> (QuasiPolynomial, f64, f64),
 ) -> Vec<(Classification, f64)> {
     let mut guess = 0.0;
+    let mut root = None;
     (0..count)
         .map(|i| {
             let (q, kp, kd) = at(i);
             let class = plant.decide(kp, kd, q.delay).classification;
-            let abscissa = abscissa_by_count(&q, guess).unwrap_or(f64::NAN);
+            let (abscissa, next) = abscissa_continued(&q, root, guess);
+            root = next;
+            let abscissa = abscissa.unwrap_or(f64::NAN);
             if abscissa.is_finite() {
                 guess = abscissa;
             }
