@@ -14,6 +14,8 @@
 //!   sampled at chosen times, or straight to the end.
 //! - [`HarmonicOrbit`]: the periodic steady state with the feedback delay, as a harmonic
 //!   series with a rigorous truncation bound ([`PeriodicOrbit`] is the delay-free period map).
+//! - [`measure_free_growth`]: the growth rate and frequency of a free response past the
+//!   delay margin ([`paper_free_growth`]: the paper's gains at τ = 0.15 s).
 //! - [`Scenario`]: the JSON scenario and the paper's Conditions 1–3.
 //! - [`noise`]: vestibular and motor noise, Monte Carlo sway statistics and their
 //!   Lyapunov / statistical-linearisation predictions.
@@ -39,6 +41,7 @@ mod delayed_orbit;
 mod error;
 mod exp_table;
 pub mod frf;
+mod growth;
 mod harmonic;
 mod input;
 mod kinks;
@@ -60,6 +63,10 @@ pub use delayed_orbit::{
     check_delayed_stable, HarmonicOrbit, MAX_HARMONICS, SERIES_GAIN_TOLERANCE,
 };
 pub use error::SimError;
+pub use growth::{
+    measure_free_growth, paper_free_growth, FreeGrowth, FreeGrowthOptions, GrowthError,
+    PAPER_GROWTH_DELAY,
+};
 pub use harmonic::{
     dead_band_describing_function, describing_function_gain, linear_gain, tilt_to_sway_response,
 };
