@@ -76,6 +76,30 @@ impl Piece {
         sum
     }
 
+    /// y at the fraction σ of the piece, from [1, σ, …, σ⁷].
+    #[inline]
+    pub fn value_at_powers(&self, powers: &[f64; 8]) -> f64 {
+        let c = &self.coefficients;
+        // Two partial sums, so the products do not wait on each other.
+        let even = c[0] * powers[0] + c[2] * powers[2] + c[4] * powers[4] + c[6] * powers[6];
+        let odd = c[1] * powers[1] + c[3] * powers[3] + c[5] * powers[5] + c[7] * powers[7];
+        even + odd
+    }
+
+    /// [y, ẏ, ÿ] as weights on the coefficients (see `DelayGrid::end_weights`).
+    #[inline]
+    pub fn jet_with(&self, weights: &[[f64; 8]; 3]) -> [f64; 3] {
+        let c = &self.coefficients;
+        std::array::from_fn(|k| {
+            let w = &weights[k];
+            let mut sum = 0.0;
+            for j in 0..8 {
+                sum += c[j] * w[j];
+            }
+            sum
+        })
+    }
+
     /// [y, ẏ, ÿ] at t.
     pub fn jet(&self, t: f64) -> [f64; 3] {
         let len = self.end - self.start;
@@ -94,75 +118,196 @@ impl Piece {
     }
 }
 
+/// A substep's record in the ring: its piece if it made one spanning it (`parts == 1`),
+/// else only its bounds (its pieces are in [`History::split`]).
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    piece: Piece,
+    parts: u32,
+    /// For a split substep: the absolute index of its first piece in [`History::split`].
+    first_split: u64,
+}
+
 /// y over the last τ: constant y₀ = a₁·x₀ before the run (the history x = x₀), then pieces.
+///
+/// The pieces are indexed by the substep that made them (substep n covers
+/// [t_start + n h, t_start + (n + 1) h]): a ring buffer of the last substeps (a power of
+/// two of them, at least τ/h + 3, so every delayed instant of the current substep is in
+/// it) holds the one piece of a substep without a kink inside, found by the substep number
+/// alone ([`History::whole_piece`]); the pieces of split substeps are kept in time order
+/// beside it.
 #[derive(Debug, Clone)]
 pub(crate) struct History {
     run_start: f64,
     before: f64,
-    pieces: VecDeque<Piece>,
-    /// Index of the piece the last lookup found (lookups mostly move forward).
-    cursor: usize,
+    /// The internal step h, s: for the first guess of the substep holding a time.
+    step: f64,
+    ring: Vec<Slot>,
+    mask: u64,
+    /// Substeps stored so far (the number of the one being made, until the run stops
+    /// storing: the substeps no delayed term can reach are not kept).
+    closed: u64,
+    /// The pieces of split substeps still in the ring, with their substep numbers.
+    split: VecDeque<(u64, Piece)>,
+    /// Pieces dropped from the front of `split` so far.
+    split_dropped: u64,
+    /// Pieces of the substep being made.
+    open: Vec<Piece>,
 }
 
 impl History {
-    pub fn new(run_start: f64, before: f64, capacity: usize) -> Self {
+    /// `substeps` bounds the substeps a lookup may reach back (τ/h + 3 or the whole run).
+    pub fn new(run_start: f64, before: f64, step: f64, substeps: usize) -> Self {
+        let size = substeps.max(2).next_power_of_two();
+        let empty = Slot {
+            piece: Piece::new(
+                run_start,
+                run_start,
+                [before, 0.0, 0.0, 0.0],
+                [before, 0.0, 0.0, 0.0],
+            ),
+            parts: 0,
+            first_split: 0,
+        };
         Self {
             run_start,
             before,
-            pieces: VecDeque::with_capacity(capacity),
-            cursor: 0,
+            step,
+            ring: vec![empty; size],
+            mask: size as u64 - 1,
+            closed: 0,
+            split: VecDeque::new(),
+            split_dropped: 0,
+            open: Vec::with_capacity(4),
         }
+    }
+
+    /// The value before the run.
+    #[inline]
+    pub fn before(&self) -> f64 {
+        self.before
+    }
+
+    /// The oldest substep the ring still holds.
+    #[inline]
+    fn oldest(&self) -> u64 {
+        self.closed.saturating_sub(self.mask + 1)
     }
 
     /// The piece holding `reference` (the last one whose start is at most it), or `None`
     /// before the run. `reference` must lie inside the piece wanted, away from its ends,
     /// so that a query at a kink sees the side of the reference.
     #[inline]
-    fn locate(&mut self, reference: f64) -> Option<&Piece> {
-        if reference < self.run_start || self.pieces.is_empty() {
+    fn locate(&self, reference: f64) -> Option<&Piece> {
+        if reference < self.run_start || self.closed == 0 {
             return None;
         }
-        let last = self.pieces.len() - 1;
-        let mut i = self.cursor.min(last);
-        while i < last && self.pieces[i].end <= reference {
-            i += 1;
+        let (oldest, newest) = (self.oldest(), self.closed - 1);
+        let guess = ((reference - self.run_start) / self.step).floor();
+        let mut n = if guess.is_nan() || guess < oldest as f64 {
+            oldest
+        } else {
+            (guess as u64).min(newest)
+        };
+        loop {
+            let slot = &self.ring[(n & self.mask) as usize];
+            if n < newest && slot.piece.end <= reference {
+                n += 1;
+            } else if n > oldest && slot.piece.start > reference {
+                n -= 1;
+            } else {
+                break;
+            }
         }
-        while i > 0 && self.pieces[i].start > reference {
-            i -= 1;
+        let slot = &self.ring[(n & self.mask) as usize];
+        if slot.parts == 1 {
+            return Some(&slot.piece);
         }
-        self.cursor = i;
-        Some(&self.pieces[i])
+        // The last piece of substep n starting at most at the reference (or its first).
+        let first = usize::try_from(slot.first_split.checked_sub(self.split_dropped)?).ok()?;
+        let pieces = self
+            .split
+            .range(first..(first + slot.parts as usize).min(self.split.len()));
+        let mut found = None;
+        for (_, piece) in pieces {
+            if found.is_some() && piece.start > reference {
+                break;
+            }
+            found = Some(piece);
+        }
+        found
     }
 
     /// y(t), from the piece holding t.
     #[inline]
-    pub fn value(&mut self, t: f64) -> f64 {
-        let before = self.before;
-        self.locate(t).map_or(before, |p| p.value(t))
+    pub fn value(&self, t: f64) -> f64 {
+        self.locate(t).map_or(self.before, |p| p.value(t))
     }
 
     /// [y, ẏ, ÿ] at t on the piece holding `reference` (zero derivatives before the run).
-    pub fn jet(&mut self, t: f64, reference: f64) -> [f64; 3] {
-        let before = self.before;
+    pub fn jet(&self, t: f64, reference: f64) -> [f64; 3] {
         self.locate(reference)
-            .map_or([before, 0.0, 0.0], |p| p.jet(t))
+            .map_or([self.before, 0.0, 0.0], |p| p.jet(t))
     }
 
+    /// Adds a piece of the substep being made.
     pub fn push(&mut self, piece: Piece) {
-        self.pieces.push_back(piece);
+        self.open.push(piece);
     }
 
-    /// Drops the pieces that end before `t` (no lookup will reach them again), keeping one.
-    pub fn forget_before(&mut self, t: f64) {
-        while self.pieces.len() > 1 && self.pieces[0].end < t {
-            self.pieces.pop_front();
-            self.cursor = self.cursor.saturating_sub(1);
+    /// Closes the substep being made: its pieces (pushed since the last close, in time
+    /// order) go to the ring, over the oldest substep's.
+    pub fn close_substep(&mut self) {
+        if self.open.is_empty() {
+            return;
+        }
+        let n = self.closed;
+        let index = (n & self.mask) as usize;
+        let parts = self.open.len() as u32;
+        let slot = match self.open.as_slice() {
+            [one] => Slot {
+                piece: *one,
+                parts,
+                first_split: 0,
+            },
+            [first, .., last] => {
+                let mut bounds = *first;
+                bounds.end = last.end;
+                Slot {
+                    piece: bounds,
+                    parts,
+                    first_split: self.split_dropped + self.split.len() as u64,
+                }
+            }
+            [] => return,
+        };
+        if parts > 1 {
+            self.split.extend(self.open.iter().map(|piece| (n, *piece)));
+        }
+        self.open.clear();
+        self.ring[index] = slot;
+        self.closed = n + 1;
+        let oldest = self.oldest();
+        while self.split.front().is_some_and(|(m, _)| *m < oldest) {
+            self.split.pop_front();
+            self.split_dropped += 1;
         }
     }
 
-    /// Pieces held.
+    /// The piece spanning substep `n`, if that substep made exactly one and the ring
+    /// still holds it.
+    #[inline]
+    pub fn whole_piece(&self, n: u64) -> Option<&Piece> {
+        if n >= self.closed || n < self.oldest() {
+            return None;
+        }
+        let slot = &self.ring[(n & self.mask) as usize];
+        (slot.parts == 1).then_some(&slot.piece)
+    }
+
+    /// Substeps in the ring plus the pieces of the split ones among them.
     pub fn len(&self) -> usize {
-        self.pieces.len()
+        (self.closed - self.oldest()) as usize + self.split.len()
     }
 }
 

@@ -28,6 +28,8 @@ pub use propagator::{DelayedPropagator, MAX_DELAY_SUBSTEPS, MAX_HISTORY_STEPS};
 pub use simulation::{DelayedSimulation, MAX_BREAKPOINT_LEVEL};
 
 /// The propagator for a model: delay-free if τ = 0, delayed otherwise.
+// One propagator lives per model and step; the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum ModelPropagator {
     /// τ = 0: Lemma 2's propagator on ẋ = A x + B(u).

@@ -23,7 +23,7 @@ use crate::quadrature::{gauss_legendre, NODES};
 pub const MAX_DELAY_SUBSTEPS: u32 = 10_000;
 
 /// Most history pieces (internal steps) one delayed run may hold: τ / h (or the part of the
-/// run that a delayed term can still reach, if shorter) at most this, about 160 MiB.
+/// run that a delayed term can still reach, if shorter) at most this, a ring of at most 2²¹ pieces of 96 bytes, about 200 MiB.
 pub const MAX_HISTORY_STEPS: u64 = 1 << 21;
 
 /// The delayed propagator's constant matrices for one model and one step size.
@@ -37,8 +37,6 @@ pub struct DelayedPropagator {
     pub(crate) a0: Matrix4<f64>,
     /// a₁, the second row of A1.
     pub(crate) delayed_row: RowVector4<f64>,
-    /// a₁ A0.
-    pub(crate) delayed_row_a0: RowVector4<f64>,
     /// κ = K_d^a / J_B: B1(u) = e₂ κ g(u).
     pub(crate) delayed_gain: f64,
     /// b₀ᵤ, the coefficient of u(t) in B0.
@@ -49,20 +47,109 @@ pub struct DelayedPropagator {
     pub(crate) transition: Matrix4<f64>,
     pub(crate) nodes: [f64; NODES],
     pub(crate) weights: [f64; NODES],
-    /// h w_i e^{A0 h (1 − c_i)} b₀ᵤ.
-    pub(crate) node_speed: [Vector4<f64>; NODES],
-    /// h w_i e^{A0 h (1 − c_i)} b₀ᵨ.
-    pub(crate) node_band: [Vector4<f64>; NODES],
-    /// h w_i e^{A0 h (1 − c_i)} e₂.
-    pub(crate) node_delayed: [Vector4<f64>; NODES],
-    /// e^{A0 σ_j} at the centres σ_j = j δ, δ ≤ 1/(2‖A0‖₁), covering [0, h].
+    /// Columns h w_i e^{A0 h (1 − c_i)} b₀ᵤ: times the node values of u.
+    pub(crate) node_speed: Matrix4<f64>,
+    /// Columns h w_i e^{A0 h (1 − c_i)} b₀ᵨ: times the node values of ρ(u).
+    pub(crate) node_band: Matrix4<f64>,
+    /// Columns h w_i e^{A0 h (1 − c_i)} e₂: times the node values of w.
+    pub(crate) node_delayed: Matrix4<f64>,
+    /// r_k = a₁ A0^k, k = 0..=3, as rows: y⁽ᵏ⁾ = r_k·x + Σ_{j<k} r_{k−1−j}·F⁽ʲ⁾.
+    pub(crate) jet_rows: Matrix4<f64>,
+    /// r_k·b₀ᵤ, r_k·b₀ᵨ and r_k·e₂, k = 0..=3.
+    pub(crate) jet_speed: [f64; 4],
+    pub(crate) jet_band: [f64; 4],
+    pub(crate) jet_delayed: [f64; 4],
+    /// Where the delayed instants of a whole substep fall in the history of whole substeps.
+    pub(crate) delay_grid: Option<DelayGrid>,
+    /// e^{A0 σ_j} at σ_j = j δ, j = 0..intervals, δ = h / intervals ≤ 1/(2‖A0‖₁) (only
+    /// j = 0, the identity, unless a coarse substep was asked for).
     centres: Vec<Matrix4<f64>>,
     centre_spacing: f64,
     /// ‖A0‖₁.
     a0_norm: f64,
 }
 
-/// Taylor terms of e^{A0 r} v, |r| ≤ δ/2: ‖A0 r‖₁ ≤ 1/4, truncation below (1/4)¹⁷/17! ≈ 2e-25.
+/// The delayed instants of a whole substep [t_n, t_n + h] on the substep grid: with
+/// τ/h = m + φ (0 ≤ φ < 1), t_n + c_i h − τ = t_{n−o_i} + σ_i h with o_i ∈ {m, m + 1} and
+/// σ_i ∈ [0, 1), and t_n + h − τ = t_{n−m} + (1 − φ) h. A history piece spanning a whole
+/// substep is then evaluated at these fixed σ by dot products with precomputed powers
+/// (no search, no division, no Horner chain).
+#[derive(Debug, Clone)]
+pub(crate) struct DelayGrid {
+    /// o_i, in substeps.
+    pub node_offsets: [u64; NODES],
+    /// [1, σ_i, …, σ_i⁷].
+    pub node_powers: [[f64; 8]; NODES],
+    /// m: the substep holding t_n + h − τ (as its end if φ = 0).
+    pub end_offset: u64,
+    /// The value, first and second time derivative of Σ_j c_j σ^j at σ = 1 − φ, as weights
+    /// on c_0..c_7 (the derivatives divided by h and h²).
+    pub end_weights: [[f64; 8]; 3],
+}
+
+impl DelayGrid {
+    /// τ/h within this of a whole number counts as one (the breakpoints carried by τ then
+    /// fall on substep ends, to within the simulation's merging tolerance).
+    const WHOLE: f64 = 1e-9;
+
+    fn new(delay: f64, h: f64, nodes: &[f64; NODES]) -> Option<Self> {
+        let ratio = delay / h;
+        if !(ratio.is_finite() && ratio < 1e15) {
+            return None;
+        }
+        let mut whole = ratio.floor();
+        let mut phi = ratio - whole;
+        if phi < Self::WHOLE {
+            phi = 0.0;
+        } else if phi > 1.0 - Self::WHOLE {
+            whole += 1.0;
+            phi = 0.0;
+        }
+        // h ≤ τ, so m ≥ 1: every delayed instant lies in a finished substep.
+        if whole < 1.0 {
+            return None;
+        }
+        let m = whole as u64;
+        let powers = |sigma: f64| -> [f64; 8] {
+            let mut p = [1.0; 8];
+            for j in 1..8 {
+                p[j] = p[j - 1] * sigma;
+            }
+            p
+        };
+        let mut node_offsets = [m; NODES];
+        let mut node_powers = [[0.0; 8]; NODES];
+        for i in 0..NODES {
+            let mut sigma = nodes[i] - phi;
+            if sigma < 0.0 {
+                sigma += 1.0;
+                node_offsets[i] = m + 1;
+            }
+            node_powers[i] = powers(sigma);
+        }
+        let sigma = 1.0 - phi;
+        let p = powers(sigma);
+        let mut end_weights = [[0.0; 8]; 3];
+        for j in 0..8 {
+            let jf = j as f64;
+            end_weights[0][j] = p[j];
+            if j >= 1 {
+                end_weights[1][j] = jf * p[j - 1] / h;
+            }
+            if j >= 2 {
+                end_weights[2][j] = jf * (jf - 1.0) * p[j - 2] / (h * h);
+            }
+        }
+        Some(Self {
+            node_offsets,
+            node_powers,
+            end_offset: m,
+            end_weights,
+        })
+    }
+}
+
+/// Most Taylor terms of e^{A0 σ}, ‖A0 σ‖₁ ≤ 1/2: truncation below (1/2)¹⁷/17! ≈ 2e-20.
 const TAYLOR_DEGREE: usize = 16;
 
 fn one_norm(a: &Matrix4<f64>) -> f64 {
@@ -119,18 +206,28 @@ impl DelayedPropagator {
         let delayed_row: RowVector4<f64> = form.a1.row(1).into_owned();
         let delayed_direction = Vector4::new(0.0, 1.0, 0.0, 0.0);
         let (nodes, weights) = gauss_legendre();
-        let mut node_speed = [Vector4::zeros(); NODES];
-        let mut node_band = [Vector4::zeros(); NODES];
-        let mut node_delayed = [Vector4::zeros(); NODES];
+        let mut node_speed = Matrix4::zeros();
+        let mut node_band = Matrix4::zeros();
+        let mut node_delayed = Matrix4::zeros();
         for i in 0..NODES {
             let to_end = (a0 * (h * (1.0 - nodes[i]))).exp() * (h * weights[i]);
-            node_speed[i] = to_end * form.b0_tilt_speed;
-            node_band[i] = to_end * form.b0_dead_band;
-            node_delayed[i] = to_end * delayed_direction;
+            node_speed.set_column(i, &(to_end * form.b0_tilt_speed));
+            node_band.set_column(i, &(to_end * form.b0_dead_band));
+            node_delayed.set_column(i, &(to_end * delayed_direction));
         }
+        // r_k = a₁ A0^k and its products with the forcing directions.
+        let mut jet_rows = Matrix4::zeros();
+        let mut row = delayed_row;
+        for k in 0..4 {
+            jet_rows.set_row(k, &row);
+            row *= a0;
+        }
+        let jet_speed = std::array::from_fn(|k| (jet_rows.row(k) * form.b0_tilt_speed)[0]);
+        let jet_band = std::array::from_fn(|k| (jet_rows.row(k) * form.b0_dead_band)[0]);
+        let jet_delayed = std::array::from_fn(|k| jet_rows[(k, 1)]);
         let intervals = ((one_norm(&a0) * h / MAX_SCALED_SUBSTEP).ceil() as usize).max(1);
         let centre_spacing = h / intervals as f64;
-        let centres = (0..=intervals)
+        let centres = (0..intervals)
             .map(|j| (a0 * (j as f64 * centre_spacing)).exp())
             .collect();
         Ok(Self {
@@ -141,7 +238,6 @@ impl DelayedPropagator {
             dead_band: model.params().sensory.dead_band,
             a0,
             delayed_row,
-            delayed_row_a0: delayed_row * a0,
             delayed_gain: form.b1_dead_band[1],
             speed_direction: form.b0_tilt_speed,
             band_direction: form.b0_dead_band,
@@ -151,32 +247,119 @@ impl DelayedPropagator {
             node_speed,
             node_band,
             node_delayed,
+            jet_rows,
+            jet_speed,
+            jet_band,
+            jet_delayed,
+            delay_grid: DelayGrid::new(delay, h, &nodes),
             centres,
             centre_spacing,
             a0_norm: one_norm(&a0),
         })
     }
 
-    /// e^{A0 σ} v for 0 ≤ σ ≤ h: e^{A0 σ_j} times the Taylor series of e^{A0 (σ − σ_j)} v
-    /// about the nearest centre, by Horner's rule on the vector (17 matrix-vector products,
-    /// not a matrix exponential per quadrature node).
-    pub(crate) fn exp_times(&self, sigma: f64, v: &Vector4<f64>) -> Vector4<f64> {
+    /// One smooth piece of width `width` ≤ h (Lemma 2, eq. (sol), by 4-point
+    /// Gauss–Legendre): e^{A0 w} x + Σ_i w_i w e^{A0 w (1 − c_i)} F(t + c_i w), with the
+    /// forcing values F at the nodes given.
+    ///
+    /// The five exponentials share Taylor series in A0: each time σ_v (the width for the
+    /// state, w (1 − c_i) for the weighted forcings) is split as σ_j + r_v at the centre
+    /// σ_j below it (0 ≤ r_v ≤ δ, ‖A0‖₁ δ ≤ 1/2), and per centre the series
+    /// Σ_k A0^k z_k, z_k = Σ_v r_v^k / k! v, is summed by Horner's rule on the combined
+    /// vector, then multiplied by e^{A0 σ_j} (the identity for j = 0, the only centre unless
+    /// a coarse substep was asked for). The cost is one matrix-vector product per term for
+    /// all five, with the fewest terms whose remainder (‖A0‖₁ r)^{K+1}/(K+1)! is below 2⁻⁵⁶
+    /// (at most 16).
+    pub(crate) fn piece(
+        &self,
+        width: f64,
+        x: &Vector4<f64>,
+        forcing: &[Vector4<f64>; NODES],
+    ) -> Vector4<f64> {
+        let mut times = [width; NODES + 1];
+        let mut vectors = [*x; NODES + 1];
+        for i in 0..NODES {
+            times[i + 1] = width * (1.0 - self.nodes[i]);
+            vectors[i + 1] = forcing[i] * (self.weights[i] * width);
+        }
         let last = self.centres.len() - 1;
-        let j = ((sigma / self.centre_spacing).round().max(0.0) as usize).min(last);
-        let r = sigma - j as f64 * self.centre_spacing;
-        // The fewest terms whose remainder (‖A0‖₁|r|)^{K+1}/(K+1)! is below 2⁻⁵⁶.
-        let scaled = self.a0_norm * r.abs();
-        let mut degree = 1;
-        let mut remainder = scaled * scaled / 2.0;
-        while remainder > f64::EPSILON / 4.0 && degree < TAYLOR_DEGREE {
-            degree += 1;
-            remainder *= scaled / (degree + 1) as f64;
+        let centre: [usize; NODES + 1] = std::array::from_fn(|v| {
+            ((times[v] / self.centre_spacing).floor().max(0.0) as usize).min(last)
+        });
+        let mut total = Vector4::zeros();
+        let mut done = [false; NODES + 1];
+        for first in 0..=NODES {
+            if done[first] {
+                continue;
+            }
+            let j = centre[first];
+            let offset = j as f64 * self.centre_spacing;
+            // The vectors of this centre, with their remainders r_v (0 for the others').
+            let mut rest = [0.0; NODES + 1];
+            let mut members = [0.0; NODES + 1];
+            let mut largest: f64 = 0.0;
+            for v in first..=NODES {
+                if !done[v] && centre[v] == j {
+                    done[v] = true;
+                    members[v] = 1.0;
+                    rest[v] = times[v] - offset;
+                    largest = largest.max(rest[v].abs());
+                }
+            }
+            let scaled = self.a0_norm * largest;
+            let mut degree = 1;
+            let mut remainder = scaled * scaled / 2.0;
+            while remainder > f64::EPSILON / 4.0 && degree < TAYLOR_DEGREE {
+                degree += 1;
+                remainder *= scaled / (degree + 1) as f64;
+            }
+            // Horner from the top: the coefficient of A0^k is Σ_v r_v^k / k! v.
+            let mut powers = [[0.0; NODES + 1]; TAYLOR_DEGREE + 1];
+            powers[0] = members;
+            for k in 1..=degree {
+                let inverse = 1.0 / k as f64;
+                for v in 0..=NODES {
+                    powers[k][v] = powers[k - 1][v] * rest[v] * inverse;
+                }
+            }
+            let combined = |c: &[f64; NODES + 1]| -> Vector4<f64> {
+                vectors[0] * c[0]
+                    + vectors[1] * c[1]
+                    + vectors[2] * c[2]
+                    + vectors[3] * c[3]
+                    + vectors[4] * c[4]
+            };
+            let mut sum = combined(&powers[degree]);
+            for c in powers[..degree].iter().rev() {
+                sum = self.a0 * sum + combined(c);
+            }
+            total += if j == 0 { sum } else { self.centres[j] * sum };
         }
-        let mut sum = *v;
-        for k in (1..=degree).rev() {
-            sum = v + self.a0 * sum * (r / k as f64);
-        }
-        self.centres[j] * sum
+        total
+    }
+
+    /// [y, ẏ, ÿ, y⃛] of y = a₁·x from the state x and the jets of the forcing's parts:
+    /// u and ρ(u) (the B0 terms) and z = y(t − τ) + κ (ρ(u(t − τ)) − u(t − τ)) (the e₂ term).
+    /// With ẋ = A0 x + F: y⁽ᵏ⁾ = r_k·x + Σ_{j<k} r_{k−1−j}·F⁽ʲ⁾, r_k = a₁ A0^k, and
+    /// r·F = (r·b₀ᵤ) u + (r·b₀ᵨ) ρ + (r·e₂) z.
+    #[inline]
+    pub(crate) fn output_jet(
+        &self,
+        x: &Vector4<f64>,
+        u: &[f64; 3],
+        band: &[f64; 3],
+        z: &[f64; 3],
+    ) -> [f64; 4] {
+        let rx = self.jet_rows * x;
+        let g = |k: usize, j: usize| {
+            self.jet_speed[k] * u[j] + self.jet_band[k] * band[j] + self.jet_delayed[k] * z[j]
+        };
+        [
+            rx[0],
+            rx[1] + g(0, 0),
+            rx[2] + g(1, 0) + g(0, 1),
+            rx[3] + g(2, 0) + g(1, 1) + g(0, 2),
+        ]
     }
 
     /// The output step dt, s.

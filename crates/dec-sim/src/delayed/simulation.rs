@@ -37,6 +37,29 @@ pub const MAX_BREAKPOINT_LEVEL: i8 = 7;
 /// Relative slack, in units of dt, by which samples may fall short of the run's ends.
 const COVER_SLACK: f64 = 1e-9;
 
+/// [y, ẏ, ÿ, y⃛] at a substep's end from the state there, the input jets (u's with its
+/// branch value; the delayed input's with its branch value, `None` before the run) and the
+/// jet `y` of the history at the delayed instant: ẋ = A0 x + F, F = B0(u) + e₂ w,
+/// w = y(t − τ) + κ g(u(t − τ)) ([`DelayedPropagator::output_jet`]).
+#[inline]
+fn jet_of(
+    p: &DelayedPropagator,
+    x: &Vector4<f64>,
+    u: Jet3,
+    u_reference: f64,
+    delayed: Option<(Jet3, f64)>,
+    y: Jet3,
+) -> Jet4 {
+    let theta = p.dead_band;
+    let band = dead_band_jet(u, theta, u_reference);
+    let (du, dband) = match delayed {
+        None => ([0.0; 3], [0.0; 3]),
+        Some((du, reference)) => (du, dead_band_jet(du, theta, reference)),
+    };
+    let z: Jet3 = std::array::from_fn(|j| y[j] + p.delayed_gain * (dband[j] - du[j]));
+    p.output_jet(x, &u, &band, &z)
+}
+
 /// A run of the delayed model over t_k = t_start + k·dt, k = 0..=steps; as an
 /// [`Iterator`] it yields the `steps + 1` rows, the initial one first.
 #[derive(Debug, Clone)]
@@ -64,26 +87,37 @@ pub struct DelayedSimulation<'a> {
     splits: Vec<(f64, i8)>,
     /// For a sinusoid: its phase at the current substep, advanced by rotation.
     rotation: Option<Rotation>,
+    /// Substeps finished so far (the current substep's number).
+    substeps_done: u64,
+    /// The current substep's start, s (where `rotation`'s phase is).
+    substep_start: f64,
 }
 
 /// How often (in output steps) the rotating phase is reset from the exact value.
 const RESYNC_STEPS: u64 = 256;
 
 /// cos and sin of a sinusoid's phase ψ = ω t + φ at the current substep start, and the
-/// rotations (cos δ, sin δ) to the instants a smooth substep needs.
+/// sinusoid at the instants a whole substep needs as linear combinations of them:
+/// u(ψ + δ) = offset + cos ψ · P(δ) + sin ψ · Q(δ), with P = A cos δ, Q = −A sin δ for a
+/// cosine and P = A sin δ, Q = A cos δ for a sine (the angle-sum formulas), so a step
+/// costs no trigonometric call.
 #[derive(Debug, Clone)]
 struct Rotation {
     harmonic: Harmonic,
     cos_phase: f64,
     sin_phase: f64,
-    /// δ = ω h: the substep's end.
+    /// (cos δ, sin δ) for δ = ω h: the substep's end.
     step: (f64, f64),
-    /// δ = ω c_i h.
-    nodes: [(f64, f64); NODES],
-    /// δ = ω (c_i h − τ).
-    delayed_nodes: [(f64, f64); NODES],
-    /// δ = ω (h − τ).
-    delayed_end: (f64, f64),
+    /// P and Q at δ = ω c_i h, per node.
+    nodes: (Vector4<f64>, Vector4<f64>),
+    /// P and Q at δ = ω (c_i h − τ), per node.
+    delayed_nodes: (Vector4<f64>, Vector4<f64>),
+    /// P, Q and their δ-derivatives times ω (for u̇) at δ = ω h.
+    end: [f64; 4],
+    /// The same at δ = ω (h − τ).
+    delayed_end: [f64; 4],
+    /// (cos ω τ, sin ω τ): from a phase to the delayed one.
+    back: (f64, f64),
 }
 
 fn rotation_by(angle: f64) -> (f64, f64) {
@@ -95,46 +129,96 @@ impl Rotation {
     fn new(harmonic: Harmonic, t: f64, h: f64, nodes: &[f64; NODES], tau: f64) -> Self {
         let w = harmonic.omega;
         let (sin_phase, cos_phase) = (w * t + harmonic.phase).sin_cos();
+        let a = harmonic.amplitude;
+        // (P, Q, dP/dδ, dQ/dδ) at δ.
+        let pq = |delta: f64| -> [f64; 4] {
+            let (s, c) = delta.sin_cos();
+            if harmonic.sine {
+                [a * s, a * c, a * c, -a * s]
+            } else {
+                [a * c, -a * s, -a * s, -a * c]
+            }
+        };
+        let pair = |deltas: [f64; NODES]| {
+            let v = deltas.map(pq);
+            (
+                Vector4::from_fn(|i, _| v[i][0]),
+                Vector4::from_fn(|i, _| v[i][1]),
+            )
+        };
+        let with_rate = |delta: f64| {
+            let [p, q, dp, dq] = pq(delta);
+            [p, q, w * dp, w * dq]
+        };
+        let (sin_step, cos_step) = (w * h).sin_cos();
         Self {
             harmonic,
             cos_phase,
             sin_phase,
-            step: rotation_by(w * h),
-            nodes: std::array::from_fn(|i| rotation_by(w * nodes[i] * h)),
-            delayed_nodes: std::array::from_fn(|i| rotation_by(w * (nodes[i] * h - tau))),
-            delayed_end: rotation_by(w * (h - tau)),
+            step: (cos_step, sin_step),
+            nodes: pair(std::array::from_fn(|i| w * nodes[i] * h)),
+            delayed_nodes: pair(std::array::from_fn(|i| w * (nodes[i] * h - tau))),
+            end: with_rate(w * h),
+            delayed_end: with_rate(w * (h - tau)),
+            back: rotation_by(w * tau),
         }
     }
 
-    /// (cos, sin) of ψ + δ.
+    /// (cos, sin) of the phase at δ s after the current substep's start, and τ before that
+    /// (one trigonometric call for both).
     #[inline]
-    fn turned(&self, (c, s): (f64, f64)) -> (f64, f64) {
-        (
+    fn trig_after(&self, delta: f64) -> ((f64, f64), (f64, f64)) {
+        let (c, s) = rotation_by(self.harmonic.omega * delta);
+        let now = (
             self.cos_phase * c - self.sin_phase * s,
             self.sin_phase * c + self.cos_phase * s,
-        )
+        );
+        let (cb, sb) = self.back;
+        let delayed = (now.0 * cb + now.1 * sb, now.1 * cb - now.0 * sb);
+        (now, delayed)
     }
 
-    /// u at ψ + δ.
+    /// u at the phase with (cos, sin).
     #[inline]
-    fn value(&self, by: (f64, f64)) -> f64 {
-        let (c, s) = self.turned(by);
+    fn value_of(&self, (c, s): (f64, f64)) -> f64 {
         let h = &self.harmonic;
         h.offset + h.amplitude * if h.sine { s } else { c }
     }
 
-    /// [u, u̇, ü] at ψ + δ.
+    /// [u, u̇, ü] at the phase with (cos, sin).
     #[inline]
-    fn jet(&self, by: (f64, f64)) -> Jet3 {
-        let (c, s) = self.turned(by);
+    fn jet_of(&self, (c, s): (f64, f64)) -> Jet3 {
         let h = &self.harmonic;
         let (trig, slope) = if h.sine { (s, c) } else { (c, -s) };
         let (a, w) = (h.amplitude, h.omega);
         [h.offset + a * trig, a * w * slope, -a * w * w * trig]
     }
 
+    /// u at the four nodes (or the delayed nodes).
+    #[inline]
+    fn at(&self, (p, q): &(Vector4<f64>, Vector4<f64>)) -> Vector4<f64> {
+        p * self.cos_phase + q * self.sin_phase + Vector4::repeat(self.harmonic.offset)
+    }
+
+    /// [u, u̇, ü] at the end (or the delayed end): ü = −ω² (u − offset).
+    #[inline]
+    fn jet(&self, [p, q, dp, dq]: &[f64; 4]) -> Jet3 {
+        let (c, s) = (self.cos_phase, self.sin_phase);
+        let swing = p * c + q * s;
+        let w = self.harmonic.omega;
+        [
+            self.harmonic.offset + swing,
+            dp * c + dq * s,
+            -w * w * swing,
+        ]
+    }
+
     fn advance(&mut self) {
-        (self.cos_phase, self.sin_phase) = self.turned(self.step);
+        let (c, s) = self.step;
+        (self.cos_phase, self.sin_phase) = (
+            self.cos_phase * c - self.sin_phase * s,
+            self.sin_phase * c + self.cos_phase * s,
+        );
     }
 
     fn resync(&mut self, t: f64) {
@@ -190,7 +274,7 @@ impl<'a> DelayedSimulation<'a> {
         let run = t_end - t_start;
         // Only pieces a delayed term can still reach are stored.
         let reach = tau.min((run - tau).max(0.0));
-        let history_steps = (reach / propagator.h).ceil() + 2.0;
+        let history_steps = (reach / propagator.h).ceil() + 3.0;
         if history_steps.is_nan() || history_steps > MAX_HISTORY_STEPS as f64 {
             return Err(SimError::HistoryTooLong {
                 delay: tau,
@@ -211,7 +295,7 @@ impl<'a> DelayedSimulation<'a> {
             done: 0,
             state: x0,
             started: false,
-            history: History::new(t_start, before, history_steps as usize),
+            history: History::new(t_start, before, propagator.h, history_steps as usize),
             breakpoints: VecDeque::new(),
             next_kink,
             jet_now: [before, 0.0, 0.0, 0.0],
@@ -223,6 +307,8 @@ impl<'a> DelayedSimulation<'a> {
                 .harmonic()
                 .filter(|h| !h.is_constant())
                 .map(|h| Rotation::new(h, t_start, propagator.h, &propagator.nodes, tau)),
+            substeps_done: 0,
+            substep_start: t_start,
         };
         run.jet_now = run.jet_at(&x0, t_start, t_start + 0.5 * propagator.h, 1.0);
         Ok(run)
@@ -257,7 +343,8 @@ impl<'a> DelayedSimulation<'a> {
         self.steps
     }
 
-    /// History pieces held now (at most about τ/h plus the kinks in the last τ).
+    /// History pieces held now: a ring of about τ/h substeps (a power of two), plus the
+    /// pieces of those split at a kink.
     pub fn history_len(&self) -> usize {
         self.history.len()
     }
@@ -331,10 +418,20 @@ impl<'a> DelayedSimulation<'a> {
     #[inline]
     fn forcing(&mut self, s: f64) -> Vector4<f64> {
         let p = self.propagator;
-        let u = self.input.value(s);
-        let band = u - saturate(u, p.dead_band);
         let d = s - p.delay;
-        let delayed_u = self.delayed_input(d);
+        let (u, delayed_u) = match &self.rotation {
+            Some(r) => {
+                let (now, back) = r.trig_after(s - self.substep_start);
+                let delayed = if d < self.t_start {
+                    0.0
+                } else {
+                    r.value_of(back)
+                };
+                (r.value_of(now), delayed)
+            }
+            None => (self.input.value(s), self.delayed_input(d)),
+        };
+        let band = u - saturate(u, p.dead_band);
         let w = self.history.value(d) - p.delayed_gain * saturate(delayed_u, p.dead_band);
         let mut f = p.speed_direction * u + p.band_direction * band;
         f[1] += w;
@@ -350,9 +447,17 @@ impl<'a> DelayedSimulation<'a> {
     /// that side, so that a breakpoint carried from p to p + τ finds the side of p it needs.
     fn jet_at(&mut self, x: &Vector4<f64>, at: f64, reference: f64, side: f64) -> Jet4 {
         let p = self.propagator;
+        let dr = reference - p.delay;
+        if let Some(r) = &self.rotation {
+            let (now, back) = r.trig_after(at - self.substep_start);
+            let (now_reference, back_reference) = r.trig_after(reference - self.substep_start);
+            let delayed =
+                (dr >= self.t_start).then(|| (r.jet_of(back), r.value_of(back_reference)));
+            let (u, u_reference) = (r.jet_of(now), r.value_of(now_reference));
+            return self.jet_from(x, at, side, u, u_reference, delayed);
+        }
         let u = input_jet(self.input, at, reference);
         let u_reference = self.input.value(reference);
-        let dr = reference - p.delay;
         let delayed = (dr >= self.t_start).then(|| {
             (
                 input_jet(self.input, at - p.delay, dr),
@@ -375,29 +480,10 @@ impl<'a> DelayedSimulation<'a> {
         delayed: Option<(Jet3, f64)>,
     ) -> Jet4 {
         let p = self.propagator;
-        let theta = p.dead_band;
-        let band = dead_band_jet(u, theta, u_reference);
-        let (du, dband) = match delayed {
-            None => ([0.0; 3], [0.0; 3]),
-            Some((du, reference)) => (du, dead_band_jet(du, theta, reference)),
-        };
         let d = at - p.delay;
         let nudged = d + side * self.tolerance(at);
         let y = self.history.jet(d, nudged);
-        let forcing = |j: usize| {
-            let mut f = p.speed_direction * u[j] + p.band_direction * band[j];
-            f[1] += y[j] + p.delayed_gain * (dband[j] - du[j]);
-            f
-        };
-        let x1 = p.a0 * x + forcing(0);
-        let x2 = p.a0 * x1 + forcing(1);
-        let row = &p.delayed_row;
-        [
-            (row * x)[0],
-            (row * x1)[0],
-            (row * x2)[0],
-            (p.delayed_row_a0 * x2)[0] + (row * forcing(2))[0],
-        ]
+        jet_of(p, x, u, u_reference, delayed, y)
     }
 
     /// Queues p + τ as a breakpoint of level `level` + 1, if it still matters.
@@ -422,6 +508,7 @@ impl<'a> DelayedSimulation<'a> {
 
     /// One substep [t, t_next].
     fn substep(&mut self, t: f64, t_next: f64) {
+        self.substep_start = t;
         let tol = self.tolerance(t_next);
         // Split points inside (t, t_next), with their levels.
         self.splits.clear();
@@ -465,7 +552,8 @@ impl<'a> DelayedSimulation<'a> {
             self.split_step(t, t_next);
         }
         self.kink_now = kink_next;
-        self.history.forget_before(t_next - self.propagator.delay);
+        self.history.close_substep();
+        self.substeps_done += 1;
     }
 
     /// A substep without kinks, from the precomputed node weights (and, for a sinusoid,
@@ -473,52 +561,92 @@ impl<'a> DelayedSimulation<'a> {
     fn smooth_full_step(&mut self, t: f64, t_next: f64) {
         let p = self.propagator;
         let h = t_next - t;
-        let mut u = [0.0; NODES];
-        let mut delayed_u = [0.0; NODES];
-        let live: [bool; NODES] =
-            std::array::from_fn(|i| t + p.nodes[i] * h - p.delay >= self.t_start);
-        let (end_jet, delayed_end_jet) = match &self.rotation {
-            Some(r) => {
-                for i in 0..NODES {
-                    u[i] = r.value(r.nodes[i]);
-                    if live[i] {
-                        delayed_u[i] = r.value(r.delayed_nodes[i]);
-                    }
-                }
-                (r.jet(r.step), r.jet(r.delayed_end))
-            }
+        // Every node's delayed instant inside the run (always, after the first τ).
+        let all_live = t - p.delay >= self.t_start;
+        let live: [bool; NODES] = if all_live {
+            [true; NODES]
+        } else {
+            std::array::from_fn(|i| t + p.nodes[i] * h - p.delay >= self.t_start)
+        };
+        let (u, mut delayed_u, end_jet, delayed_end_jet) = match &self.rotation {
+            Some(r) => (
+                r.at(&r.nodes),
+                r.at(&r.delayed_nodes),
+                r.jet(&r.end),
+                r.jet(&r.delayed_end),
+            ),
             None => {
-                for i in 0..NODES {
-                    let s = t + p.nodes[i] * h;
-                    u[i] = self.input.value(s);
-                    if live[i] {
-                        delayed_u[i] = self.input.value(s - p.delay);
-                    }
-                }
+                let u = Vector4::from_fn(|i, _| self.input.value(t + p.nodes[i] * h));
+                let delayed_u =
+                    Vector4::from_fn(|i, _| self.input.value(t + p.nodes[i] * h - p.delay));
                 let reference = t + p.nodes[1] * h;
                 (
+                    u,
+                    delayed_u,
                     input_jet(self.input, t_next, reference),
                     input_jet(self.input, t_next - p.delay, reference - p.delay),
                 )
             }
         };
-        let mut next = p.transition * self.state;
-        for i in 0..NODES {
-            let band = u[i] - saturate(u[i], p.dead_band);
-            let w = self.history.value(t + p.nodes[i] * h - p.delay)
-                - p.delayed_gain * saturate(delayed_u[i], p.dead_band);
-            next += p.node_speed[i] * u[i] + p.node_band[i] * band + p.node_delayed[i] * w;
+        if !all_live {
+            for i in 0..NODES {
+                if !live[i] {
+                    delayed_u[i] = 0.0;
+                }
+            }
         }
+        let theta = p.dead_band;
+        let clamp = |v: f64| saturate(v, theta);
+        let band = u - u.map(clamp);
+        let w = Vector4::from(self.history_at_nodes(t, h)) - delayed_u.map(clamp) * p.delayed_gain;
+        let next =
+            p.transition * self.state + p.node_speed * u + p.node_band * band + p.node_delayed * w;
         // No kink inside: the branch at the second node is the branch at the end.
         let delayed = live[1].then_some((delayed_end_jet, delayed_u[1]));
-        let jet_end = self.jet_from(&next, t_next, -1.0, end_jet, u[1], delayed);
+        let end_piece = p.delay_grid.as_ref().and_then(|g| {
+            let n = self.substeps_done.checked_sub(g.end_offset)?;
+            self.history
+                .whole_piece(n)
+                .map(|piece| piece.jet_with(&g.end_weights))
+        });
+        let jet_end = match end_piece {
+            Some(y) => jet_of(p, &next, end_jet, u[1], delayed, y),
+            None => self.jet_from(&next, t_next, -1.0, end_jet, u[1], delayed),
+        };
         self.store(Piece::new(t, t_next, self.jet_now, jet_end));
         self.jet_now = jet_end;
         self.state = next;
     }
 
+    /// y(t + c_i h − τ) at the four nodes of the whole substep [t, t + h]: from the pieces
+    /// of the whole substeps that hold them, at the fixed fractions of
+    /// [`DelayGrid`](crate::delayed::propagator::DelayGrid), or by a search of the history
+    /// where a substep was split.
+    #[inline]
+    fn history_at_nodes(&mut self, t: f64, h: f64) -> [f64; NODES] {
+        let p = self.propagator;
+        let n = self.substeps_done;
+        std::array::from_fn(|i| {
+            let at = t + p.nodes[i] * h - p.delay;
+            if let Some(g) = &p.delay_grid {
+                let Some(m) = n.checked_sub(g.node_offsets[i]) else {
+                    return self.history.before();
+                };
+                if let Some(piece) = self.history.whole_piece(m) {
+                    debug_assert!(
+                        piece.start - 1e-9 * h <= at && at <= piece.end + 1e-9 * h,
+                        "node {i} at {at} outside piece {piece:?}"
+                    );
+                    return piece.value_at_powers(&g.node_powers[i]);
+                }
+            }
+            self.history.value(at)
+        })
+    }
+
     /// A substep cut at its split points into smooth pieces, each integrated by Gauss–Legendre
-    /// with e^{A0 σ} from the Taylor table and stored as its own history piece.
+    /// by [`DelayedPropagator::piece`] (one shared Taylor series for its five exponentials) and
+    /// stored as its own history piece.
     fn split_step(&mut self, t: f64, t_next: f64) {
         let p = self.propagator;
         let splits = std::mem::take(&mut self.splits);
@@ -539,12 +667,9 @@ impl<'a> DelayedSimulation<'a> {
                 None => self.jet_now,
             };
             let width = end - start;
-            let mut next = p.exp_times(width, &self.state);
-            for j in 0..NODES {
-                let s = start + p.nodes[j] * width;
-                let f = self.forcing(s) * (p.weights[j] * width);
-                next += p.exp_times(width * (1.0 - p.nodes[j]), &f);
-            }
+            let forcing: [Vector4<f64>; NODES] =
+                std::array::from_fn(|j| self.forcing(start + p.nodes[j] * width));
+            let next = p.piece(width, &self.state, &forcing);
             let jet_end = self.jet_at(&next, end, mid, -1.0);
             self.store(Piece::new(start, end, jet_start, jet_end));
             self.jet_now = jet_end;
