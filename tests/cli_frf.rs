@@ -148,6 +148,17 @@ fn periodic_start(peak_to_peak: f64, dt: f64) -> [f64; 4] {
 /// A simulated recording: `dec simulate` of a prts80 scenario at 100 Hz for `cycles`
 /// cycles from `x0`. Columns t,u,alpha_bs,...,alpha_fs,...
 fn simulate_recording(dir: &Path, cycles: u32, degrees: f64, x0: [f64; 4]) -> std::path::PathBuf {
+    simulate_recording_with(dir, cycles, degrees, x0, &[])
+}
+
+/// As [`simulate_recording`], with extra `dec simulate` flags.
+fn simulate_recording_with(
+    dir: &Path,
+    cycles: u32,
+    degrees: f64,
+    x0: [f64; 4],
+    flags: &[&str],
+) -> std::path::PathBuf {
     let scenario = dir.join("prts.json");
     std::fs::write(
         &scenario,
@@ -159,15 +170,100 @@ fn simulate_recording(dir: &Path, cycles: u32, degrees: f64, x0: [f64; 4]) -> st
         ),
     )
     .expect("write scenario");
-    let csv = dir.join("run.csv");
-    ok(&[
+    let csv = dir.join(format!("run{}.csv", flags.len()));
+    let mut args = vec![
         "simulate",
         "--scenario",
         scenario.to_str().expect("utf-8"),
         "--out",
         csv.to_str().expect("utf-8"),
-    ]);
+    ];
+    args.extend(flags);
+    ok(&args);
     csv
+}
+
+/// The largest relative difference between the measured bins of `csv` and the model's.
+fn worst_bin_difference(csv: &Path, degrees: f64) -> Vec<f64> {
+    let mut args = vec![
+        "frf",
+        "--measured",
+        csv.to_str().expect("utf-8"),
+        "--stimulus",
+        "prts:prts80:0.25",
+    ];
+    args.extend(COLUMNS);
+    let measured = json(&args);
+    let pp = format!("{degrees}deg");
+    let model = json(&[
+        "frf",
+        "--stimulus",
+        "prts:prts80:0.25",
+        "--peak-to-peak",
+        &pp,
+    ]);
+    let expected = model["amplitudes"][0]["bins"].as_array().expect("bins");
+    let got = measured["bins"].as_array().expect("bins");
+    got.iter()
+        .zip(expected)
+        .map(|(m, e)| {
+            let (mr, mi) = (m["re"].as_f64().expect("re"), m["im"].as_f64().expect("im"));
+            let (er, ei) = (e["re"].as_f64().expect("re"), e["im"].as_f64().expect("im"));
+            ((mr - er).powi(2) + (mi - ei).powi(2)).sqrt() / e["gain"].as_f64().expect("g")
+        })
+        .collect()
+}
+
+/// `dec simulate --periodic-start` replaces x0 by the periodic steady state: its first row
+/// is the fixed point computed here by a different grid (dt = 0.01 s), and its recording
+/// gives the model FRF to the 100 Hz aliasing bound, where the same run from rest is off
+/// by percents (the slow leak mode). A non-PRTS input is refused with exit 2.
+#[test]
+fn periodic_start_flag_removes_the_transient() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let from_rest = simulate_recording(dir.path(), 6, 2.0, [0.0; 4]);
+    let periodic = simulate_recording_with(dir.path(), 6, 2.0, [0.0; 4], &["--periodic-start"]);
+    let text = std::fs::read_to_string(&periodic).expect("csv");
+    let header: Vec<&str> = text.lines().next().expect("header").split(',').collect();
+    let first: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .expect("row")
+        .split(',')
+        .map(|v| v.parse().expect("number"))
+        .collect();
+    let want = periodic_start(2f64.to_radians(), 0.01);
+    for (name, w) in ["alpha_bs", "alpha_bs_dot", "alpha_bs_hat", "alpha_fs"]
+        .iter()
+        .zip(want)
+    {
+        let col = header.iter().position(|h| h == name).expect("column");
+        assert!(
+            (first[col] - w).abs() <= 1e-9 * (1.0 + w.abs()),
+            "{name}: {} vs {w}",
+            first[col]
+        );
+    }
+    let rest = worst_bin_difference(&from_rest, 2.0);
+    let steady = worst_bin_difference(&periodic, 2.0);
+    println!("from rest: {rest:?}\nperiodic start: {steady:?}");
+    assert!(steady.iter().all(|&d| d < 2.1e-3), "{steady:?}");
+    assert!(rest[0] > 0.1, "{rest:?}");
+    let scenario = dir.path().join("cos.json");
+    std::fs::write(
+        &scenario,
+        r#"{"x0": [0,0,0,0], "input": {"kind": "cosine", "amplitude": 0.1, "frequency": 1.0}}"#,
+    )
+    .expect("write");
+    bad(
+        &[
+            "simulate",
+            "--scenario",
+            scenario.to_str().expect("utf-8"),
+            "--periodic-start",
+        ],
+        "--periodic-start",
+    );
 }
 
 const COLUMNS: [&str; 2] = ["--columns", "t,alpha_fs,alpha_bs"];

@@ -78,6 +78,11 @@ pub struct Args {
     /// the verdict of `dec stability`.
     #[arg(long)]
     fail_unstable: bool,
+    /// For a `prts` input: start on the periodic steady state (replaces the scenario's
+    /// x0 by x(0) of the periodic orbit, delay-free model), so that no transient biases a
+    /// recording's FRF.
+    #[arg(long)]
+    periodic_start: bool,
 }
 
 /// `--max-steps`: a whole number from 0 to 2^64 - 1.
@@ -120,6 +125,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     }
     if let Some(dt) = args.dt {
         scenario.dt = dt;
+    }
+    if args.periodic_start {
+        scenario.x0 = dec_sim::prts_periodic_start(&model, &scenario.input)
+            .map_err(|e| CliError::Input(format!("--periodic-start: {e}")))?;
     }
     let steps = scenario.steps(args.max_steps).map_err(|e| match e {
         SimError::TooManySteps { .. } => CliError::Input(format!(

@@ -43,6 +43,7 @@ pub mod noise;
 mod periodic;
 mod propagator;
 mod prts_gain;
+mod prts_start;
 mod quadrature;
 mod scenario;
 mod simulation;
@@ -66,6 +67,7 @@ pub use periodic::{
 };
 pub use propagator::{Propagator, MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
 pub use prts_gain::{gain_against_amplitude, GainAgainstAmplitude, GainAtAmplitude};
+pub use prts_start::{prts_periodic_start, PeriodicStartError};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};
 pub use sweep::{

@@ -485,3 +485,36 @@ fn prts_gain_against_amplitude_matches_the_time_domain() {
     );
     println!("falls: {:?}", curve.gain_falls);
 }
+
+/// `dec_sim::prts_periodic_start` is the limit of a long run from rest (60 cycles, the
+/// slowest mode e^{−c_L t} down to e^{−15}), and a cycle from it closes on itself.
+#[test]
+fn periodic_start_is_the_limit_of_a_long_run_from_rest() {
+    let model = Model::human();
+    let stimulus = prts80(2f64.to_radians());
+    let input = scenario(&stimulus, [0.0; 4], 1, 0.25).input;
+    let start = dec_sim::prts_periodic_start(&model, &input).expect("stable PRTS");
+    let scale = start.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let end_of = |x0: [f64; 4], cycles: usize| {
+        let run = scenario(&stimulus, x0, cycles, 0.25);
+        let propagator = run.propagator(&model).expect("valid");
+        run.simulation(&propagator, 1_000_000)
+            .expect("valid")
+            .run_to_end()
+            .state
+    };
+    let long = end_of([0.0; 4], 60);
+    let closed = end_of(start, 1);
+    for i in 0..4 {
+        assert!(
+            (long[i] - start[i]).abs() < 1e-6 * scale,
+            "{i}: {long:?} vs {start:?}"
+        );
+        assert!(
+            (closed[i] - start[i]).abs() < 1e-12 * scale,
+            "{i}: {closed:?}"
+        );
+    }
+    let constant = dec_sim::Input::Constant { value: 0.1 };
+    assert!(dec_sim::prts_periodic_start(&model, &constant).is_err());
+}
