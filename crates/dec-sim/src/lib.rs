@@ -50,6 +50,7 @@ pub mod noise;
 mod periodic;
 mod propagator;
 mod prts_gain;
+mod prts_start;
 mod quadrature;
 mod scenario;
 pub mod scenario_file;
@@ -81,6 +82,7 @@ pub use periodic::{
 };
 pub use propagator::{Propagator, MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
 pub use prts_gain::{gain_against_amplitude, GainAgainstAmplitude, GainAtAmplitude};
+pub use prts_start::{prts_periodic_start, PeriodicStartError};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};
 pub use sweep::{
