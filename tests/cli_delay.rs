@@ -176,6 +176,17 @@ fn bad_delays_exit_2_naming_the_flag_or_field() {
             assert!(stdout(&out).is_empty());
         }
     }
+    // The delay axis of the τ × K_d^a chart: negative (a hyphen value), absurd, NaN, empty.
+    for bad in ["-1:0.3:5", "0:1e6:5", "nan:0.3:5", "0:0.3:0"] {
+        let out = dec(&["region", "--delay-range", bad, "--kd", "-1200:0:5"]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(
+            stderr(&out).contains("--delay-range"),
+            "{bad}: {}",
+            stderr(&out)
+        );
+        assert!(stdout(&out).is_empty());
+    }
     let dir = tempfile::tempdir().expect("temp dir");
     let file = dir.path().join("p.json");
     let text = std::fs::read_to_string(support::root().join("params/human.json")).expect("preset");

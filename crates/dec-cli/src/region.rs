@@ -45,7 +45,12 @@ pub struct Args {
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     delay: Option<f64>,
     /// A τ × K_d^a chart at the file's K_p^a instead: delay axis MIN:MAX:N in s.
-    #[arg(long, value_name = "MIN:MAX:N", conflicts_with_all = ["kp", "delay"])]
+    #[arg(
+        long,
+        value_name = "MIN:MAX:N",
+        allow_hyphen_values = true,
+        conflicts_with_all = ["kp", "delay"]
+    )]
     delay_range: Option<String>,
     /// Also draw the map as SVG into this file.
     #[arg(long, value_name = "FILE.svg")]

@@ -140,24 +140,25 @@ fn largest_stabilisable_delay_is_the_pendulum_limit() {
     let limit = largest_stabilisable_delay(&q).expect("limit");
     let k0 = params.gravity_torque_gain() + params.passive.stiffness;
     assert!((limit - (2.0 * params.body.inertia / k0).sqrt()).abs() < 1e-12);
-    let stable = |tau: f64, ka: f64, da: f64| {
-        let qq = QuasiPolynomial {
-            delayed_stiffness: ka,
-            delayed_damping: da,
-            ..q.with_delay(tau)
-        };
-        CrossingStructure::of(&qq).classify(tau).unstable_count() == Some(0)
+    // The certified count (the verdict's and the chart's) and the f64 crossing count.
+    let plant = DelayPlant::of(&model);
+    let kg = model.gravity_compensation_gain();
+    let stable = |tau: f64, kp: f64, kd: f64| {
+        let qq = q.with_delay(tau).with_gains(kp, kd, kg);
+        let certified = plant.decide(kp, kd, tau).classification.unstable_count() == Some(0);
+        let floating = CrossingStructure::of(&qq).classify(tau).unstable_count() == Some(0);
+        assert_eq!(certified, floating, "tau {tau} kp {kp} kd {kd}");
+        certified
     };
     // Just below the limit the fastest gains are stable by the crossing count ...
     let below = fastest_design(&model, 0.97 * limit).expect("design");
-    let kg = model.gravity_compensation_gain();
-    assert!(stable(0.97 * limit, below.gains.kp - kg, below.gains.kd));
+    assert!(stable(0.97 * limit, below.gains.kp, below.gains.kd));
     // ... and just above it no gains on a wide grid are.
     let any_stable = (0..200).any(|i| {
         (0..200).any(|k| {
-            let ka = -k0 - 4000.0 * i as f64 / 200.0;
-            let da = -1500.0 * k as f64 / 200.0;
-            stable(1.03 * limit, ka, da)
+            let kp = kg - k0 - 4000.0 * i as f64 / 200.0;
+            let kd = -1500.0 * k as f64 / 200.0;
+            stable(1.03 * limit, kp, kd)
         })
     });
     assert!(!any_stable);
@@ -212,6 +213,48 @@ fn chart_abscissa_matches_the_collocated_roots() {
                 kp.value(c),
                 kd.value(r)
             );
+        }
+    }
+}
+
+/// τ → 0 recovers the delay-free report: at τ = 1e-9 s the delayed verdict, its reason's
+/// class, the certified count and the delay analysis' margin, crossings and intervals are
+/// those at τ = 0, for a stable, a once- and a twice-unstable delay-free design.
+#[test]
+fn tiny_delay_recovers_the_delay_free_report() {
+    use dec_stability::delay::analyse_delayed;
+    for (kp, kd) in [(-1200.0, -1000.0), (0.0, -1000.0), (-1200.0, 100.0)] {
+        let mut params = Params::human();
+        params.controller.kp = kp;
+        params.controller.kd = kd;
+        let at_zero = analyse_delayed(&Model::new(params.clone()).expect("model")).expect("report");
+        let tiny =
+            analyse_delayed(&Model::new(params.with_delay(1e-9).expect("delay")).expect("model"))
+                .expect("report");
+        assert_eq!(tiny.verdict, at_zero.verdict, "kp {kp} kd {kd}");
+        assert_eq!(tiny.zero_eigenvalue, at_zero.zero_eigenvalue);
+        let (a, b) = (
+            tiny.delay_analysis.as_ref().expect("delayed"),
+            at_zero.delay_analysis.as_ref().expect("delay-free"),
+        );
+        assert_eq!(a.crossing_count, b.crossing_count, "kp {kp} kd {kd}");
+        assert_eq!(a.unstable_root_count, b.unstable_root_count);
+        assert_eq!(a.margin, b.margin);
+        assert_eq!(a.crossings, b.crossings);
+        assert_eq!(a.stability_intervals, b.stability_intervals);
+        for (x, y) in a.rightmost_roots.iter().zip(&b.rightmost_roots).take(2) {
+            let gap = Complex64::new(x.re - y.re, x.im - y.im).norm();
+            assert!(gap < 1e-5 * (1.0 + y.re.hypot(y.im)), "{x:?} vs {y:?}");
+        }
+        // The delayed decided_by keeps the delay-free signs of D and S.
+        for quantity in ["K_d^a + K_d^p", "K_p^a + K_p^p + m g h - K_G"] {
+            let sign = |r: &dec_stability::StabilityReport| {
+                r.decided_by
+                    .iter()
+                    .find(|s| s.quantity == quantity)
+                    .map(|s| s.sign)
+            };
+            assert_eq!(sign(&tiny), sign(&at_zero), "{quantity}");
         }
     }
 }
