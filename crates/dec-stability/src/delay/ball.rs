@@ -197,7 +197,9 @@ impl Ball for FloatBall {
     }
 
     fn bounds(&self) -> [f64; 2] {
-        [down(self.mid - self.rad), up(self.mid + self.rad)]
+        // Outward whatever the signs: move each end away by 4ε of its magnitude.
+        let (lo, hi) = (self.mid - self.rad, self.mid + self.rad);
+        [lo - up(lo.abs() * 4.0 * EPS), hi + up(hi.abs() * 4.0 * EPS)]
     }
 
     fn precision_bits(&self) -> u32 {
@@ -499,5 +501,9 @@ mod tests {
         assert_eq!(d.strict_floor(), Some(-1));
         assert_eq!(FloatBall::exact(2.0).strict_floor(), None);
         assert_eq!(FloatBall::exact(-2.5).strict_floor(), Some(-3));
+        // Negative ends move outward too.
+        let [lo, hi] = FloatBall::exact(-2.0).bounds();
+        assert!(lo < -2.0 && hi > -2.0);
+        assert_eq!(FloatBall::exact(-1.0).strict_floor(), None);
     }
 }
