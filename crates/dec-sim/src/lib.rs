@@ -41,6 +41,7 @@ mod delayed_orbit;
 mod error;
 mod exp_table;
 pub mod frf;
+pub mod frf_request;
 mod growth;
 mod harmonic;
 mod input;
@@ -48,12 +49,15 @@ mod kinks;
 pub mod noise;
 mod periodic;
 mod propagator;
+mod prts_gain;
+mod prts_start;
 mod quadrature;
 mod scenario;
+pub mod scenario_file;
 mod simulation;
 mod sweep;
 
-pub use bode::{bode, BodeError, BodePoint};
+pub use bode::{bode, bode_report, log_spaced, BodeError, BodePoint, BodeReport, FrequencyUnit};
 pub use columns::{output_columns, OUTPUT_COLUMNS};
 pub use delayed::{
     DelayedPropagator, DelayedSimulation, ModelPropagator, ModelSimulation, MAX_BREAKPOINT_LEVEL,
@@ -77,6 +81,8 @@ pub use periodic::{
     MAX_TILT_FREQUENCY, MIN_STEPS_PER_PERIOD, MIN_TILT_AMPLITUDE,
 };
 pub use propagator::{Propagator, MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
+pub use prts_gain::{gain_against_amplitude, GainAgainstAmplitude, GainAtAmplitude};
+pub use prts_start::{prts_periodic_start, PeriodicStartError};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};
 pub use sweep::{

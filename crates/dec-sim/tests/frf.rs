@@ -154,9 +154,22 @@ fn exact_frf_matches_the_time_domain_periodic_orbit() {
 /// The difference is the aliasing exactly: the measured bins equal the bins of the aliased
 /// coefficients Σ_m Y_{k+mN} / Σ_m A_{k+mN} to 1e-10 (the sway's aliases decay as 1/m³ and
 /// are summed over |m| <= 50; the tilt's decay only as 1/m², so their sum is taken as the
-/// sampled DFT of the exact stimulus α_FS(t), which is that sum exactly). Its size is set by the tilt (a
-/// ramp, coefficients ∝ 1/k²): relative Σ_{m≠0} (k/(mN ± k))² <= 3.3 (k/(N−k))², at 1 kHz
-/// (N = 20 000, k <= 49) below 2e-5; measured 1.5e-5 in the top bin.
+/// sampled DFT of the exact stimulus α_FS(t), which is that sum exactly).
+///
+/// Its size is the tilt's, in closed form: the tilt is piecewise linear with its kinks on
+/// the sample grid (250 samples per state), so it is the linear interpolant of its samples
+/// and its coefficients are A_k = sinc²(πk/N) X_k, X_k the sampled DFT (equivalently
+/// Σ_m (k/(k + mN))² = (πk/N)²/sin²(πk/N)). The sway's aliases are smaller by the plant's
+/// 1/ω² roll-off. So a harmonic's measured FRF is H_k sinc²(πk/N), low by
+/// 1 − sinc²(πk/N) ≈ (π²/3)(k/N)², and a bin's is Σ|A_k|² H_k/s_k / Σ|A_k|²/s_k²
+/// (s_k = sinc²(πk/N)). The test asserts both: X_k s_k = A_k to 1e-9 and every bin's
+/// difference from the model route equal to that prediction to 1% of itself (plus 1e-10).
+/// The bound: relative bin difference <= 1 − sinc²(π k_max/N) <= (π²/3)(k_max/N)², at
+/// 1 kHz (N = 20 000, k_max = 49) 1.98e-5; measured 1.50e-5 in the top bin (2.2 Hz). It is
+/// genuine (the recording's own sampling; CSV numbers are written with round-trip digits
+/// and the route uses sample indices, not timestamps): 1e-5 in every bin needs
+/// N >= 28 000 per 20 s cycle, about 1.4 kHz, or the sinc² correction of a stimulus known
+/// to be piecewise linear on the sample grid.
 #[test]
 fn measured_route_equals_model_route_noise_free() {
     let model = Model::human();
@@ -195,6 +208,25 @@ fn measured_route_equals_model_route_noise_free() {
             .iter()
             .map(|&k| aliased(&model, &stimulus, k, n))
             .collect();
+        // The tilt's aliasing in closed form: A_k = sinc²(πk/N) X_k.
+        let sinc2: Vec<f64> = harmonics
+            .iter()
+            .map(|&k| {
+                let a = std::f64::consts::PI * k as f64 / n as f64;
+                (a.sin() / a).powi(2)
+            })
+            .collect();
+        for ((&k, xk), s) in harmonics.iter().zip(&x).zip(&sinc2) {
+            let a = stimulus.tilt_coefficient(k);
+            assert!(
+                (xk * s - a).norm() < 1e-9 * a.norm(),
+                "k = {k}: {xk} vs {a}"
+            );
+        }
+        let exact: Vec<Complex64> = harmonics
+            .iter()
+            .map(|&k| sway_coefficient(&model, &stimulus, k).expect("regular"))
+            .collect();
         let mut worst: f64 = 0.0;
         for ((m, e), bin) in measured
             .bins
@@ -204,7 +236,7 @@ fn measured_route_equals_model_route_noise_free() {
         {
             let range = bin.positions();
             let cross: Complex64 = range.clone().map(|i| x[i].conj() * y[i]).sum();
-            let power: f64 = range.map(|i| x[i].norm_sqr()).sum();
+            let power: f64 = range.clone().map(|i| x[i].norm_sqr()).sum();
             let predicted = cross / power;
             let measured_h = Complex64::new(m.re, m.im);
             assert!(
@@ -212,11 +244,29 @@ fn measured_route_equals_model_route_noise_free() {
                 "{degrees} deg, {} Hz: {measured_h} vs aliased {predicted}",
                 m.frequency_hz
             );
-            worst = worst.max((measured_h - Complex64::new(e.re, e.im)).norm() / e.gain);
+            // Tilt aliasing only: Σ |A|² H / s / Σ |A|² / s².
+            let (mut num, mut den) = (Complex64::new(0.0, 0.0), 0.0);
+            for i in range {
+                let a = stimulus.tilt_coefficient(harmonics[i]);
+                num += exact[i] * a.conj() / sinc2[i];
+                den += a.norm_sqr() / (sinc2[i] * sinc2[i]);
+            }
+            let closed_form = num / den;
+            let model_h = Complex64::new(e.re, e.im);
+            let difference = (measured_h - model_h).norm() / e.gain;
+            let predicted_difference = (closed_form - model_h).norm() / e.gain;
+            assert!(
+                (difference - predicted_difference).abs() < 1e-2 * predicted_difference + 1e-10,
+                "{degrees} deg, {} Hz: difference {difference:e}, closed form {predicted_difference:e}",
+                m.frequency_hz
+            );
+            worst = worst.max(difference);
             assert!((m.frequency_hz - e.frequency_hz).abs() < 1e-12);
         }
         let k_max = *harmonics.last().expect("harmonics") as f64;
-        let bound = 3.3 * (k_max / (n as f64 - k_max)).powi(2);
+        let a = std::f64::consts::PI * k_max / n as f64;
+        let bound = 1.0 - (a.sin() / a).powi(2);
+        assert!(bound < std::f64::consts::PI.powi(2) / 3.0 * (k_max / n as f64).powi(2));
         assert!(worst < bound, "{degrees} deg: {worst:e} >= {bound:e}");
         println!(
             "{degrees} deg at 1 kHz: largest relative bin difference {worst:e} (bound {bound:e})"
@@ -345,4 +395,126 @@ fn measured_route_matches_a_plain_fft_of_the_whole_record() {
             point.frequency_hz
         );
     }
+}
+
+/// The PRTS counterpart of the paper's gain figure (`dec_sim::gain_against_amplitude`)
+/// against the time domain: at each amplitude (0.5-8 deg peak-to-peak, prts80) the
+/// periodic orbit (start from the fixed point, one cycle at 200 Hz), the sampled DFTs of
+/// the tilt and sway of that cycle and their binned ratio. The gains agree to the tilt's
+/// aliasing (the measured FRF of harmonic k is H_k sinc²(πk/N), see
+/// `measured_route_equals_model_route_noise_free`), bounded per bin by
+/// 1 − sinc²(π k_last/N) (5e-4 at the top bin, N = 4000), and both show the gain falling
+/// as the amplitude grows (c(v) = 1 − θ/v rising), except in the lowest three bins from
+/// 4 to 8 deg, where the nearly complete compensation overshoots.
+#[test]
+fn prts_gain_against_amplitude_matches_the_time_domain() {
+    let model = Model::human();
+    let dt = 0.005;
+    let n = 4000;
+    let degrees = [0.5f64, 1.0, 2.0, 4.0, 8.0];
+    let amplitudes: Vec<f64> = degrees.iter().map(|d| d.to_radians()).collect();
+    let curve = dec_sim::gain_against_amplitude(
+        &model,
+        PrtsSequence::Prts80,
+        0.25,
+        &amplitudes,
+        &PRTS80_BINS,
+    )
+    .expect("stable");
+    assert_eq!(curve.amplitudes.len(), 5);
+    let base = prts80(1.0);
+    let harmonics = base.energy_harmonics(2.5);
+    let mut time_domain = Vec::new();
+    for (a, &pp) in curve.amplitudes.iter().zip(&amplitudes) {
+        assert_eq!(a.peak_to_peak, pp);
+        let stimulus = prts80(pp);
+        let x0 = periodic_start(&model, &stimulus, dt);
+        let (tilt, sway) = record(&model, &stimulus, x0, 1, dt);
+        let x: Vec<Complex64> = harmonics.iter().map(|&k| direct_dft(&tilt, k)).collect();
+        let y: Vec<Complex64> = harmonics.iter().map(|&k| direct_dft(&sway, k)).collect();
+        let gains: Vec<f64> = PRTS80_BINS
+            .iter()
+            .map(|bin| {
+                let cross: Complex64 = bin.positions().map(|i| x[i].conj() * y[i]).sum();
+                let power: f64 = bin.positions().map(|i| x[i].norm_sqr()).sum();
+                (cross / power).norm()
+            })
+            .collect();
+        for ((bin, &g), &expected) in PRTS80_BINS.iter().zip(&gains).zip(&a.gains) {
+            let k_last = harmonics[bin.last - 1] as f64;
+            let s = std::f64::consts::PI * k_last / n as f64;
+            let bound = 1.0 - (s.sin() / s).powi(2);
+            assert!(
+                (g - expected).abs() <= 1.01 * bound * expected + 1e-9 * expected,
+                "{} rad, bin {bin:?}: time domain {g}, frequency domain {expected}",
+                pp
+            );
+        }
+        time_domain.push(gains);
+    }
+    // The claim, in both routes: from 0.5 to 4 deg the gain falls in every bin (to less
+    // than a tenth); from 4 to 8 deg it falls further from 0.4 Hz up, but in the three
+    // lowest bins (0.05-0.3 Hz) it rises again: there c(v) -> 1 over-compensates the tilt
+    // and the sway turns to anti-phase (phase beyond -165 deg at 0.05 Hz).
+    for b in 0..PRTS80_BINS.len() {
+        for w in time_domain[..4].windows(2) {
+            assert!(w[1][b] < w[0][b], "bin {b}: time domain rises below 4 deg");
+        }
+        assert!(time_domain[3][b] < 0.1 * time_domain[0][b], "bin {b}");
+        let falls_at_8 = time_domain[4][b] < time_domain[3][b];
+        assert_eq!(falls_at_8, b >= 3, "bin {b}: 4 -> 8 deg");
+        assert_eq!(curve.gain_falls[b], falls_at_8, "bin {b}");
+    }
+    assert!(curve.amplitudes[4].phases_deg[0] < -165.0);
+    // Structural: a shut dead band (v <= θ) leaves c = 0.
+    for a in &curve.amplitudes {
+        assert_eq!(a.compensation == 0.0, a.speed <= curve.dead_band);
+    }
+    println!(
+        "{:?}",
+        curve
+            .amplitudes
+            .iter()
+            .map(|a| (
+                a.peak_to_peak.to_degrees(),
+                a.compensation,
+                a.gains[0],
+                a.gains[5]
+            ))
+            .collect::<Vec<_>>()
+    );
+    println!("falls: {:?}", curve.gain_falls);
+}
+
+/// `dec_sim::prts_periodic_start` is the limit of a long run from rest (60 cycles, the
+/// slowest mode e^{−c_L t} down to e^{−15}), and a cycle from it closes on itself.
+#[test]
+fn periodic_start_is_the_limit_of_a_long_run_from_rest() {
+    let model = Model::human();
+    let stimulus = prts80(2f64.to_radians());
+    let input = scenario(&stimulus, [0.0; 4], 1, 0.25).input;
+    let start = dec_sim::prts_periodic_start(&model, &input).expect("stable PRTS");
+    let scale = start.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let end_of = |x0: [f64; 4], cycles: usize| {
+        let run = scenario(&stimulus, x0, cycles, 0.25);
+        let propagator = run.propagator(&model).expect("valid");
+        run.simulation(&propagator, 1_000_000)
+            .expect("valid")
+            .run_to_end()
+            .state
+    };
+    let long = end_of([0.0; 4], 60);
+    let closed = end_of(start, 1);
+    for i in 0..4 {
+        assert!(
+            (long[i] - start[i]).abs() < 1e-6 * scale,
+            "{i}: {long:?} vs {start:?}"
+        );
+        assert!(
+            (closed[i] - start[i]).abs() < 1e-12 * scale,
+            "{i}: {closed:?}"
+        );
+    }
+    let constant = dec_sim::Input::Constant { value: 0.1 };
+    assert!(dec_sim::prts_periodic_start(&model, &constant).is_err());
 }

@@ -6,7 +6,7 @@
 use dec_model::{Model, Params};
 use dec_stability::delay::{
     analyse_delay, certified_unstable_count, default_nodes, fastest_design,
-    largest_stabilisable_delay, rightmost_roots, spectral_abscissa, CrossingStructure,
+    largest_stabilisable_delay, rightmost_roots, spectral_abscissa, CrossingStructure, DelayPlant,
     QuasiPolynomial,
 };
 use dec_stability::eigenvalues;
@@ -165,21 +165,53 @@ fn largest_stabilisable_delay_is_the_pendulum_limit() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
-    /// The crossing count (chart classification), Stépán's certified count and the collocated
-    /// roots agree on random gains and delays.
+    /// The certified crossing count (the verdict and the chart classification), the f64
+    /// crossing count, Stépán's count and the collocated roots agree on random gains and
+    /// delays.
     #[test]
     fn three_counts_agree(kp in -4000.0f64..500.0, kd in -1500.0f64..200.0, tau in 0.0f64..0.5) {
         let model = human_at(tau);
         let q = QuasiPolynomial::of(&model).with_gains(kp, kd, model.gravity_compensation_gain());
         let crossing = CrossingStructure::of(&q).classify(tau).unstable_count();
         let certified = certified_unstable_count(&q).ok();
+        let exact = DelayPlant::of(&model).decide(kp, kd, tau).classification.unstable_count();
+        prop_assert!(exact.is_some(), "the certified count decides every random point");
         prop_assume!(crossing.is_some() && certified.is_some());
         prop_assert_eq!(crossing, certified);
+        prop_assert_eq!(exact, certified);
         if tau > 0.0 {
             let roots = rightmost_roots(&q, default_nodes(&q), 8).expect("collocation");
             let n = certified.unwrap_or(0) as usize;
             let listed = roots.iter().filter(|r| r.value.re > 0.0).count();
             prop_assert_eq!(listed, n.min(roots.len()), "{:?}", roots);
+        }
+    }
+}
+
+/// The chart's spectral abscissa (Newton continuation along each row, bisection on the
+/// count as fallback) against the collocated rightmost roots at every point of a coarse grid.
+#[test]
+fn chart_abscissa_matches_the_collocated_roots() {
+    use dec_stability::delay::scan_delay_region;
+    use dec_stability::GridAxis;
+    let model = human_at(0.15);
+    let kp = GridAxis::new("kp", -3000.0, 0.0, 9).expect("axis");
+    let kd = GridAxis::new("kd", -1200.0, 100.0, 8).expect("axis");
+    let chart = scan_delay_region(&model, kp, kd).expect("chart");
+    let q = QuasiPolynomial::of(&model);
+    let kg = model.gravity_compensation_gain();
+    let leak = model.params().sensory.leak_rate;
+    for r in 0..kd.count {
+        for c in 0..kp.count {
+            let reported = chart.points.spectral_abscissa[r * kp.count + c];
+            let qq = q.with_gains(kp.value(c), kd.value(r), kg);
+            let collocated = spectral_abscissa(&qq).expect("collocation").max(-leak);
+            assert!(
+                (reported - collocated).abs() <= 1e-3 * (1.0 + collocated.abs()),
+                "kp {} kd {}: chart {reported}, collocation {collocated}",
+                kp.value(c),
+                kd.value(r)
+            );
         }
     }
 }
