@@ -1,5 +1,5 @@
 //! `dec noise` end to end: a small quiet-stance study (JSON and CSV agree, the prediction
-//! sits beside the Monte Carlo), a seed that changes the result, the delay refusal, and
+//! sits beside the Monte Carlo), a seed that changes the result, a delayed model (and the refusal of a delay below dt), and
 //! exit 2 naming the field for every bad input.
 
 mod support;
@@ -154,20 +154,29 @@ fn bad_input_exits_2_naming_the_field() {
 }
 
 #[test]
-fn feedback_delay_is_refused() {
+fn feedback_delay_runs_and_one_below_the_step_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let path = scenario(&dir, NOISE);
     let mut params: serde_json::Value = serde_json::from_str(dec_model::HUMAN_PRESET_JSON).unwrap();
-    params["controller"]["delay"] = serde_json::json!(0.1);
+    params["controller"]["delay"] = serde_json::json!(0.05);
     let params_path = dir.path().join("delayed.json");
     std::fs::write(&params_path, params.to_string()).unwrap();
-    let (code, out, err) = run(&[
-        "noise",
-        "--scenario",
-        path.to_str().unwrap(),
-        "--params",
-        params_path.to_str().unwrap(),
-    ]);
+    let scenario_path = path.to_str().unwrap();
+    let (code, out, err) = run(&small(
+        scenario_path,
+        &["--params", params_path.to_str().unwrap()],
+    ));
+    assert_eq!(code, Some(0), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rms = report["results"][0]["rms_sway"]["mean"].as_f64().unwrap();
+    assert!(rms.is_finite() && rms > 0.0, "{rms}");
+    // The scenario's dt is 2 ms: a delay of 1 ms is below it.
+    params["controller"]["delay"] = serde_json::json!(0.001);
+    std::fs::write(&params_path, params.to_string()).unwrap();
+    let (code, out, err) = run(&small(
+        scenario_path,
+        &["--params", params_path.to_str().unwrap()],
+    ));
     assert_eq!(code, Some(2), "{err}");
     assert!(out.is_empty());
     assert!(err.contains("controller.delay"), "{err}");

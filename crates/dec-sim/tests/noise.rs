@@ -448,7 +448,15 @@ fn bad_studies_name_the_field() {
         .to_string()
         .contains("dead_band[1]"));
     let mut delayed = params.clone();
-    delayed.controller.delay = 0.1;
+    delayed.controller.delay = 0.0005;
     let s = quiet_study(1, 1.0, vec![0.0], false);
-    assert_eq!(s.validate(&delayed), Err(NoiseError::Delay(0.1)));
+    assert_eq!(
+        s.validate(&delayed),
+        Err(NoiseError::DelayBelowStep {
+            delay: 0.0005,
+            dt: 0.001
+        })
+    );
+    delayed.controller.delay = 0.1;
+    assert_eq!(s.validate(&delayed), Ok(()));
 }

@@ -59,9 +59,15 @@ pub enum NoiseError {
         /// The limit.
         limit: u64,
     },
-    /// A model with a feedback delay τ > 0: the noisy propagator is delay-free.
-    #[error("controller.delay = {} s: noise studies support the delay-free model only (set controller.delay to 0)", readable(*.0))]
-    Delay(f64),
+    /// A feedback delay shorter than the grid step: the delayed noisy propagator takes the
+    /// delayed term from the stored grid history, which needs τ ≥ dt.
+    #[error("controller.delay = {} s is shorter than dt = {} s: noise studies with a delay need delay >= dt (use a smaller dt)", readable(*.delay), readable(*.dt))]
+    DelayBelowStep {
+        /// τ, s.
+        delay: f64,
+        /// The grid step, s.
+        dt: f64,
+    },
     /// The (α_BS, α̇_BS, α̂_BS) subsystem is not asymptotically stable, so the sway has no
     /// stationary distribution.
     #[error("the model is not asymptotically stable (apart from the platform-tilt state): the sway has no stationary distribution")]

@@ -4,12 +4,15 @@
 //!
 //! - [`NoiseSpec`]: the scenario's `"noise"` object.
 //! - [`OrnsteinUhlenbeck`]: the noise process and its exact grid transition ([`ou`]).
-//! - [`NoisyPropagator`]: e^{Ah} with a first-order hold of the forcing ([`step`]).
+//! - [`NoisyPropagator`]: e^{Ah} with a first-order hold of the forcing ([`step`]);
+//!   [`DelayedNoisyPropagator`] the same for τ > 0 with the delayed active torque
+//!   ([`delayed`]).
 //! - [`NoiseStudy`]: runs × dead-band values, in parallel, with one ChaCha8 stream per run
 //!   index, so results are identical whatever the thread count ([`study`]).
 //! - [`predict_quiet_stance`]: the Lyapunov covariance, exact at θ = 0, statistical
 //!   linearisation for θ > 0 ([`predict`]).
 
+pub mod delayed;
 pub mod error;
 pub mod ou;
 pub mod predict;
@@ -20,6 +23,7 @@ pub mod study;
 
 use serde::{Deserialize, Serialize};
 
+pub use delayed::DelayedNoisyPropagator;
 pub use error::NoiseError;
 pub use ou::{OrnsteinUhlenbeck, OuTransition};
 pub use predict::{

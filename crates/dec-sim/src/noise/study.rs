@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use dec_model::{Model, Params};
 
 use crate::input::Input;
+use crate::noise::delayed::{DelayedNoisyPropagator, SignalRing};
 use crate::noise::error::NoiseError;
 use crate::noise::predict::{
     predict_quiet_stance, predicted_sway_psd, random_input_gain, stationary_covariance,
@@ -157,6 +158,8 @@ pub struct NoiseReport {
 struct RunContext<'a> {
     study: &'a NoiseStudy,
     propagator: NoisyPropagator,
+    /// For τ > 0: the delayed propagator used instead of `propagator`.
+    delayed: Option<DelayedNoisyPropagator>,
     vestibular: Option<OuTransition>,
     motor: Option<OuTransition>,
     /// L with L Lᵀ = P, the stationary covariance of (y, n, m).
@@ -218,11 +221,14 @@ impl NoiseStudy {
         }
         let model = Model::new(params.clone()).map_err(|e| NoiseError::Params(e.to_string()))?;
         if model.delay() > 0.0 {
-            return Err(NoiseError::Delay(model.delay()));
+            DelayedNoisyPropagator::new(&model, self.dt)?;
         }
-        // The deterministic part: step size, input and x0 over the whole run.
+        // The deterministic part (input, x0, dt; the same checks with or without delay): step size, input and x0 over the whole run.
         let total = steps_of(self.burn_in + self.duration, self.dt);
-        let propagator = Propagator::new(&model, self.dt)?;
+        let mut undelayed = model.params().clone();
+        undelayed.controller.delay = 0.0;
+        let undelayed = Model::new(undelayed).map_err(|e| NoiseError::Params(e.to_string()))?;
+        let propagator = Propagator::new(&undelayed, self.dt)?;
         Simulation::new(
             &propagator,
             &self.input,
@@ -304,6 +310,11 @@ impl NoiseStudy {
         Ok(RunContext {
             study: self,
             propagator: NoisyPropagator::new(&model, self.dt)?,
+            delayed: if model.delay() > 0.0 {
+                Some(DelayedNoisyPropagator::new(&model, self.dt)?)
+            } else {
+                None
+            },
             vestibular: self.noise.vestibular.map(|v| v.transition(self.dt)),
             motor: self.noise.motor.map(|m| m.transition(self.dt)),
             factor,
@@ -345,21 +356,22 @@ impl NoiseStudy {
                 |f: fn(&RunStatistics) -> f64| -> Vec<f64> { runs.iter().map(f).collect() };
             let mean_square_sway = Estimate::over_runs(&column(|r| r.mean_square_sway));
             let psd = psd_over_runs(&runs, frequencies.len());
-            let (prediction, predicted_psd) = if self.is_quiet_stance() {
-                let mut p = params.clone();
-                p.sensory.dead_band = dead_band;
-                let model = Model::new(p).map_err(|e| NoiseError::Params(e.to_string()))?;
-                let prediction = predict_quiet_stance(&model, &self.noise)?;
-                let spectrum = predicted_sway_psd(
-                    &model,
-                    &self.noise,
-                    prediction.describing_gain,
-                    &frequencies,
-                );
-                (Some(prediction), Some(spectrum))
-            } else {
-                (None, None)
-            };
+            let (prediction, predicted_psd) =
+                if self.is_quiet_stance() && params.controller.delay == 0.0 {
+                    let mut p = params.clone();
+                    p.sensory.dead_band = dead_band;
+                    let model = Model::new(p).map_err(|e| NoiseError::Params(e.to_string()))?;
+                    let prediction = predict_quiet_stance(&model, &self.noise)?;
+                    let spectrum = predicted_sway_psd(
+                        &model,
+                        &self.noise,
+                        prediction.describing_gain,
+                        &frequencies,
+                    );
+                    (Some(prediction), Some(spectrum))
+                } else {
+                    (None, None)
+                };
             results.push(DeadBandStatistics {
                 dead_band,
                 mean_sway: Estimate::over_runs(&column(|r| r.mean_sway)),
@@ -425,10 +437,46 @@ impl RunContext<'_> {
         let input = &self.study.input;
         let dt = self.study.dt;
         let quiet = matches!(input, Input::Zero {});
-        let mut forcing = self.propagator.forcing(input.value(0.0), vestibular, motor);
         let mut accumulator = SwayAccumulator::default();
         let mut welch = Welch::new(self.welch);
         let total = self.burn_steps + self.record_steps;
+        if let Some(delayed) = &self.delayed {
+            // The delayed model (module `delayed`): same random draws in the same order.
+            let m = delayed.delay_steps() as isize;
+            let mut ring = SignalRing::new(delayed.history_len());
+            let u0 = input.value(0.0);
+            let rho0 = delayed.dead_band_output(u0, vestibular);
+            ring.push(delayed.delayed_signal(&x, u0, rho0));
+            let w0 = delayed.delayed_term(ring.get(-m), ring.get(-m - 1));
+            let mut forcing = Vector4::new(u0, rho0, motor, w0);
+            for k in 0..total {
+                if k >= self.burn_steps {
+                    accumulator.push(x[0], x[1]);
+                    welch.push(x[0]);
+                }
+                if let Some(t) = &self.vestibular {
+                    vestibular = t.next(vestibular, normal());
+                }
+                if let Some(t) = &self.motor {
+                    motor = t.next(motor, normal());
+                }
+                let u = if quiet {
+                    0.0
+                } else {
+                    input.value((k + 1) as f64 * dt)
+                };
+                let next_index = k as isize + 1;
+                let w =
+                    delayed.delayed_term(ring.get(next_index - m), ring.get(next_index - m - 1));
+                let rho = delayed.dead_band_output(u, vestibular);
+                let next = Vector4::new(u, rho, motor, w);
+                x = delayed.step(&x, &forcing, &next);
+                ring.push(delayed.delayed_signal(&x, u, rho));
+                forcing = next;
+            }
+            return self.finish(run, x, accumulator, welch);
+        }
+        let mut forcing = self.propagator.forcing(input.value(0.0), vestibular, motor);
         for k in 0..total {
             if k >= self.burn_steps {
                 accumulator.push(x[0], x[1]);
@@ -449,6 +497,18 @@ impl RunContext<'_> {
             x = self.propagator.step(&x, &forcing, &next);
             forcing = next;
         }
+        self.finish(run, x, accumulator, welch)
+    }
+
+    /// The run's statistics from its accumulators, after the last state `x`.
+    fn finish(
+        &self,
+        run: u64,
+        x: Vector4<f64>,
+        mut accumulator: SwayAccumulator,
+        mut welch: Welch,
+    ) -> Result<RunStatistics, NoiseError> {
+        let dt = self.study.dt;
         accumulator.push(x[0], x[1]);
         welch.push(x[0]);
         let (mean_sway, mean_square_sway, mean_abs_sway_velocity, sway_path_per_second) =
