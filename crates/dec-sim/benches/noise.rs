@@ -1,5 +1,6 @@
 //! Noise study speed: 200 runs × 600 s at dt = 1 ms (120 M steps) of quiet stance with
-//! vestibular noise at the paper's θ, on all available cores (rayon), and a 1/10 study.
+//! vestibular noise at the paper's θ, on all available cores (rayon), and a 1/10 study,
+//! also with the feedback delay.
 //!
 //! `cargo bench -p dec-sim --bench noise`; figures in docs/performance.md.
 
@@ -43,6 +44,11 @@ fn bench(c: &mut Criterion) {
     let full = study(200, 600.0);
     group.bench_function("200 runs x 600 s, dt 1 ms (120 M steps)", |b| {
         b.iter(|| full.run(&params).expect("valid study"))
+    });
+    // The delayed model (τ = 0.08 s, inside the human preset's margin of 0.108 s).
+    let delayed = Params::human().with_delay(0.08).expect("valid delay");
+    group.bench_function("20 runs x 600 s, dt 1 ms, delay 0.08 s (12 M steps)", |b| {
+        b.iter(|| small.run(&delayed).expect("valid study"))
     });
     group.finish();
 }

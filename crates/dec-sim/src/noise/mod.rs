@@ -9,11 +9,14 @@
 //!   ([`delayed`]).
 //! - [`NoiseStudy`]: runs × dead-band values, in parallel, with one ChaCha8 stream per run
 //!   index, so results are identical whatever the thread count ([`study`]).
+//! - [`noise_hypothesis`]: the paper's hypothesis at its parameters, small enough for
+//!   `dec reproduce` ([`hypothesis`]).
 //! - [`predict_quiet_stance`]: the Lyapunov covariance, exact at θ = 0, statistical
 //!   linearisation for θ > 0 ([`predict`]).
 
 pub mod delayed;
 pub mod error;
+pub mod hypothesis;
 pub mod ou;
 pub mod predict;
 pub mod psd;
@@ -25,6 +28,7 @@ use serde::{Deserialize, Serialize};
 
 pub use delayed::DelayedNoisyPropagator;
 pub use error::NoiseError;
+pub use hypothesis::{noise_hypothesis, HypothesisRow, NoiseHypothesis, HUMAN_VESTIBULAR_NOISE};
 pub use ou::{OrnsteinUhlenbeck, OuTransition};
 pub use predict::{
     augmented_system, continuous_lyapunov, predict_quiet_stance, predicted_sway_psd,
