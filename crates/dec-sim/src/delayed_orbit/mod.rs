@@ -75,7 +75,7 @@ pub struct HarmonicOrbit {
 
 /// Checks that the delayed linear system has an attracting periodic orbit: c_L > 0 and every
 /// root of q left of the imaginary axis (at τ = 0 the Routh–Hurwitz test of
-/// [`check_subsystem_stable`]; for τ > 0 the argument principle of [`loop_stability`]).
+/// [`check_subsystem_stable`]; for τ > 0 the argument principle of `loop_stability`).
 pub fn check_delayed_stable(model: &Model) -> Result<(), PeriodicError> {
     let delay = model.delay();
     if delay == 0.0 {
