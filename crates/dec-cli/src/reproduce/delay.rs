@@ -20,9 +20,66 @@ fn at(delay: f64) -> Result<Model, CliError> {
     Model::new(params).map_err(failure)
 }
 
-/// The two delay claims.
+/// The delay claims: the paper's design at a human delay, its free response there, and
+/// the gain limit.
 pub fn claims() -> Result<Vec<Claim>, CliError> {
-    Ok(vec![paper_design()?, gain_limit()?])
+    Ok(vec![paper_design()?, free_growth()?, gain_limit()?])
+}
+
+/// Relative agreement required between the time-domain growth and the rightmost root
+/// (the peak measurement is accurate to about 1e-4 relative, `dec_sim::measure_free_growth`).
+const GROWTH_AGREEMENT: f64 = 1e-3;
+
+/// The paper's gains at τ = 0.15 s in the time domain: the free response from Condition 1
+/// oscillates with growing amplitude, at the growth rate and frequency of the rightmost root
+/// pair of q (two independent routes: the delayed propagator's peaks and the collocation
+/// roots refined by Newton).
+fn free_growth() -> Result<Claim, CliError> {
+    let growth = dec_sim::paper_free_growth().map_err(failure)?;
+    let analysis = analyse_delay(&at(growth.delay)?).map_err(failure)?;
+    let top = analysis
+        .rightmost_roots
+        .first()
+        .ok_or_else(|| failure("no rightmost root"))?;
+    let rate_error = (growth.growth_rate - top.re).abs() / top.re.abs();
+    let frequency_error = (growth.frequency - top.im.abs()).abs() / top.im.abs();
+    if !(rate_error <= GROWTH_AGREEMENT && frequency_error <= GROWTH_AGREEMENT) {
+        return Err(failure(format!(
+            "the free response's growth {} ± {}i disagrees with the rightmost root {} ± {}i",
+            growth.growth_rate, growth.frequency, top.re, top.im
+        )));
+    }
+    Ok(Claim::new(
+        "paper_design_delay_free_response",
+        "With a human delay the paper's gains make the body oscillate with growing amplitude",
+        "humanInspiredSFC.tex, Conclusions and future work",
+        "Delays were not considered; the servo gains K_p^a = -1200, K_d^a = -1000 are presented \
+         as stabilising.",
+        "dec simulate --condition 1 --delay 0.15 --t-end 20",
+        format!(
+            "Free response from Condition 1 with τ = {} s (dt = {} s, peaks after {} s): the \
+             peaks of α_BS grow at {} 1/s and recur at {} rad/s; the rightmost root of q is \
+             {} ± {}i 1/s (relative differences {} and {}, required ≤ {}).",
+            sig(growth.delay),
+            sig(growth.options.dt),
+            sig(growth.options.fit_from),
+            sig(growth.growth_rate),
+            sig(growth.frequency),
+            sig(top.re),
+            sig(top.im.abs()),
+            // Two digits: the differences are near the measurement's accuracy, and more
+            // digits would depend on the platform's last bits.
+            format!("{rate_error:.1e}"),
+            format!("{frequency_error:.1e}"),
+            sig(GROWTH_AGREEMENT),
+        ),
+        // The claim under test is the paper's "stabilising": growing oscillation refutes it.
+        if growth.growth_rate > 0.0 {
+            Verdict::Fails
+        } else {
+            Verdict::Holds
+        },
+    ))
 }
 
 fn paper_design() -> Result<Claim, CliError> {

@@ -13,6 +13,8 @@ mod delay;
 mod figures;
 mod gain;
 mod lemma2;
+mod noise;
+mod posturography;
 mod report;
 mod stability_claims;
 
@@ -52,6 +54,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     claims.extend(conditions::claims(&model, &runs)?);
     claims.extend(gain::claims(&model, &sweep)?);
     claims.extend(delay::claims()?);
+    claims.push(posturography::claim(&model)?);
+    claims.push(noise::claim()?);
     claim::number(&mut claims);
 
     let figures = figures::write_all(

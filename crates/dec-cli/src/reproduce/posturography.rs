@@ -1,0 +1,92 @@
+//! The PRTS counterpart of the paper's gain figure: the DEC's FRF gain against the tilt's
+//! peak-to-peak amplitude under a pseudorandom ternary sequence, as posturography labs
+//! measure it (Peterka 2002, J Neurophysiol 88:1097).
+
+use dec_model::Model;
+use dec_signal::binning::standard_bins;
+use dec_signal::prts::PrtsSequence;
+
+use super::claim::{failure, sig, Claim, Verdict};
+use crate::error::CliError;
+
+/// Peak-to-peak amplitudes of the PRTS, degrees.
+const AMPLITUDES_DEG: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];
+/// The largest amplitude up to which the claim asks a falling gain in every bin, degrees.
+const FALLING_UP_TO_DEG: f64 = 4.0;
+
+/// The claim: under a PRTS the DEC's sway gain falls as the stimulus amplitude grows (the
+/// dead band passes c(v) = max(0, 1 − θ/v) of the tilt speed v to the compensation), the
+/// amplitude dependence the paper's gain figure shows for sinusoids.
+pub fn claim(model: &Model) -> Result<Claim, CliError> {
+    let sequence = PrtsSequence::Prts80;
+    let bins = standard_bins(sequence);
+    let amplitudes: Vec<f64> = AMPLITUDES_DEG.iter().map(|d| d.to_radians()).collect();
+    let curve = dec_sim::gain_against_amplitude(model, sequence, 0.25, &amplitudes, bins)
+        .map_err(failure)?;
+    let up_to = AMPLITUDES_DEG
+        .iter()
+        .take_while(|&&d| d <= FALLING_UP_TO_DEG)
+        .count();
+    let falls_everywhere = (0..bins.len()).all(|b| {
+        curve.amplitudes[..up_to]
+            .windows(2)
+            .all(|w| w[1].gains[b] < w[0].gains[b])
+    });
+    let first = &curve.amplitudes[0];
+    let last_falling = &curve.amplitudes[up_to - 1];
+    let rising_at_top: Vec<String> = curve
+        .gain_falls
+        .iter()
+        .zip(&curve.frequencies_hz)
+        .filter(|(falls, _)| !**falls)
+        .map(|(_, f)| format!("{} Hz", sig(*f)))
+        .collect();
+    let per_bin = |a: &dec_sim::GainAtAmplitude| -> String {
+        a.gains
+            .iter()
+            .map(|g| sig(*g))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    Ok(Claim::new(
+        "prts_gain_falls_with_amplitude",
+        "The DEC's sway gain falls as the tilt amplitude grows (PRTS counterpart of the gain figure)",
+        "humanInspiredSFC.tex, the gain figure (sinusoidal tilt); Peterka 2002 for the PRTS",
+        "The dead band makes the response amplitude-dependent: small tilts are not compensated, \
+         large ones are, so the gain of sway to tilt falls as the tilt grows.",
+        "dec frf --stimulus prts:prts80:0.25 --peak-to-peak 0.5deg,1deg,2deg,4deg,8deg",
+        format!(
+            "prts80, 0.25 s states, {} standard bins ({} to {} Hz). Bin gains at {} deg: {}; at \
+             {} deg: {} (compensation c(v) {} and {}). From {} to {} deg the gain falls in {}. \
+             From {} to {} deg it rises again in the bins at {} (c(v) → 1 over-compensates).",
+            bins.len(),
+            sig(curve.frequencies_hz[0]),
+            sig(curve.frequencies_hz[bins.len() - 1]),
+            AMPLITUDES_DEG[0],
+            per_bin(first),
+            AMPLITUDES_DEG[up_to - 1],
+            per_bin(last_falling),
+            sig(first.compensation),
+            sig(last_falling.compensation),
+            AMPLITUDES_DEG[0],
+            AMPLITUDES_DEG[up_to - 1],
+            if falls_everywhere {
+                "every bin"
+            } else {
+                "not every bin"
+            },
+            AMPLITUDES_DEG[up_to - 1],
+            AMPLITUDES_DEG[AMPLITUDES_DEG.len() - 1],
+            if rising_at_top.is_empty() {
+                "none".to_string()
+            } else {
+                rising_at_top.join(", ")
+            },
+        ),
+        if falls_everywhere {
+            Verdict::Holds
+        } else {
+            Verdict::Fails
+        },
+    ))
+}
