@@ -321,9 +321,11 @@ fn region_csv_matches_json_and_plot_is_deterministic() {
     let svg_a = std::fs::read(&a).unwrap();
     assert_eq!(svg_a, std::fs::read(&b).unwrap());
     let svg = String::from_utf8(svg_a).unwrap();
-    assert!(
-        svg.starts_with("<svg") && svg.contains("K_p^a") && svg.contains("counterexample band")
-    );
+    assert!(svg.starts_with("<svg") && svg.contains("counterexample band"));
+    // K_p^a typeset with its indices, and the figure meets the checked rules of
+    // docs/figures.md.
+    assert!(svg.contains(r#"K<tspan baseline-shift="sub" font-size="70%">p</tspan>"#));
+    assert_eq!(dec_plot::lint::lint(&svg), Vec::<String>::new());
 }
 
 #[test]

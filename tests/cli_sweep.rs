@@ -140,11 +140,12 @@ fn sweep_plot_is_deterministic_and_snapshotted() {
     let b = std::fs::read_to_string(&paths[1]).expect("plot written");
     assert_eq!(a, b, "same input, same bytes");
     assert!(a.starts_with("<svg") && a.trim_end().ends_with("</svg>"));
+    assert_eq!(dec_plot::lint::lint(&a), Vec::<String>::new());
     for text in [
         "tilt amplitude A (rad)",
-        "threshold A = θ/ω = 2.8e-4 rad",
+        "threshold A = θ/ω = 0.00028 rad",
         "describing function",
-        "exact (periodic orbit)",
+        "exact gain (periodic orbit)",
         "linear gain |H(jω)|",
     ] {
         assert!(a.contains(text), "missing {text:?}");

@@ -1,5 +1,7 @@
-//! Writing figures: every command that offers `--plot FILE.svg` draws with `dec_plot`
-//! and writes the document through these functions, atomically (see `crate::output`).
+//! Writing figures: every command that offers `--plot FILE` draws with `dec_plot` and
+//! writes the figure through these functions, atomically (see `crate::output`), in the
+//! format of the file's extension: `.png` (2× raster) and `.pdf` are rendered from the SVG
+//! by `dec_plot::export`; every other name gets the SVG document.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -18,11 +20,13 @@ pub fn write_svg(path: &Path, svg: &str) -> Result<(), CliError> {
 pub fn stage_svg(path: &Path, svg: &str) -> Result<crate::output::Staged, CliError> {
     let target = crate::output::resolve_target(path, "--plot")?;
     let fail = |e: std::io::Error| plot_write_error(path, e);
-    crate::output::stage(
-        &target,
-        |file| file.write_all(svg.as_bytes()).map_err(fail),
-        fail,
-    )
+    let format = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .and_then(dec_plot::export::Format::from_extension)
+        .unwrap_or(dec_plot::export::Format::Svg);
+    let bytes = dec_plot::export::encode(svg, format)?;
+    crate::output::stage(&target, |file| file.write_all(&bytes).map_err(fail), fail)
 }
 
 /// The failure (exit 3) of writing the plot `path`.

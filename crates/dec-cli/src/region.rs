@@ -181,7 +181,13 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         None
     };
     if let (Some(path), Some(map)) = (&args.plot, &map) {
-        crate::plot::write_svg(path, &dec_plot::region::render(map)?)?;
+        let marks = [dec_plot::region::Mark {
+            label: "the file's gains".to_string(),
+            kp: model.params().controller.kp,
+            kd: model.params().controller.kd,
+            kind: dec_plot::region::MarkKind::Design,
+        }];
+        crate::plot::write_svg(path, &dec_plot::region::render(map, &marks)?)?;
     }
     let mut out = std::io::BufWriter::with_capacity(1 << 20, crate::output::stdout()?);
     let written = match (args.format, &map) {

@@ -132,7 +132,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     };
     // The plot is written (to its temporary file) before stdout and renamed after it.
     let staged = match &args.plot {
-        Some(path) => Some((path, plot::stage_svg(path, &sweep_plot(&result)?)?)),
+        Some(path) => Some((path, plot::stage_svg(path, &sweep_plot(&model, &result)?)?)),
         None => None,
     };
     print_stdout(&text)?;
@@ -153,7 +153,7 @@ fn readable(v: f64) -> String {
 
 /// The sweep figure of a computed sweep, [`plot::sweep_svg`] with its threshold and
 /// asymptote.
-pub fn sweep_plot(result: &Sweep) -> Result<String, CliError> {
+pub fn sweep_plot(model: &Model, result: &Sweep) -> Result<String, CliError> {
     let points: Vec<dec_plot::SweepPoint> = result
         .points
         .iter()
@@ -163,8 +163,10 @@ pub fn sweep_plot(result: &Sweep) -> Result<String, CliError> {
             gain_describing_function: p.gain_describing_function,
         })
         .collect();
+    let dense = dense_gain_curve(model, result);
     dec_plot::sweep_svg(
         &points,
+        &dense,
         &SweepAnnotations {
             frequency: result.frequency,
             dead_band: result.dead_band,
@@ -172,6 +174,31 @@ pub fn sweep_plot(result: &Sweep) -> Result<String, CliError> {
         },
     )
     .map_err(CliError::from)
+}
+
+/// The exact gain (periodic orbit) as a dense curve over the sweep's amplitude range, for
+/// the figure: 33 log-spaced amplitudes, refined where the curve bends by more than 0.002
+/// decades from its chords (`dec_plot::common::adaptive_log_samples`, at most 400 points,
+/// about 0.3 ms each), so the dip is drawn at its true minimum. Empty when the range is a
+/// single amplitude or the periodic orbit cannot be computed (a delayed model).
+pub fn dense_gain_curve(model: &Model, result: &Sweep) -> Vec<(f64, f64)> {
+    let (lo, hi) = result
+        .points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.tilt_amplitude), hi.max(p.tilt_amplitude))
+        });
+    if !(lo > 0.0 && lo < hi && hi.is_finite()) {
+        return Vec::new();
+    }
+    dec_plot::common::adaptive_log_samples(
+        |a| dec_sim::sweep_point(model, result.frequency, a, SweepMethod::Periodic).map(|p| p.gain),
+        lo,
+        hi,
+        33,
+        400,
+        0.002,
+    )
 }
 
 /// The points in the order asked. The periodic method is serial (about 0.3 ms a point, less

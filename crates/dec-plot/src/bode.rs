@@ -231,7 +231,7 @@ pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, PlotError> 
 /// The tilt α_FS (degrees) against time, reduced to its envelope for long records.
 pub fn stimulus_svg(title: &str, time: &[f64], tilt: &[f64]) -> Result<String, PlotError> {
     let degrees: Vec<f64> = tilt.iter().map(|v| v.to_degrees()).collect();
-    let curve = crate::paper::envelope(time, &degrees, crate::paper::MAX_POINTS_PER_CURVE);
+    let curve = crate::common::envelope(time, &degrees, crate::common::MAX_POINTS_PER_CURVE);
     let (t_lo, t_hi) = (
         curve.first().map_or(0.0, |p| p.0),
         curve.last().map_or(1.0, |p| p.0),

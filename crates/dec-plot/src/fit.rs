@@ -7,7 +7,7 @@
 use num_complex::Complex64;
 use plotters::prelude::*;
 
-use crate::paper::{draw_legend, log_ticks, plot_error, short, FONT, SIZE};
+use crate::legacy::{draw_legend, log_ticks, plot_error, short, FONT, SIZE};
 use crate::PlotError;
 
 /// One amplitude of the plot.

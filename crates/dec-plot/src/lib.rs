@@ -13,8 +13,12 @@
 //! no general form).
 
 pub mod bode;
+pub mod common;
 pub mod delay_chart;
+pub mod export;
 pub mod fit;
+mod legacy;
+pub mod lint;
 pub mod paper;
 pub mod psd;
 pub mod region;
@@ -30,3 +34,11 @@ pub use paper::{
     envelope, nonlinearity_svg, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations,
     SweepPoint, MAX_POINTS_PER_CURVE,
 };
+
+pub mod figure;
+
+impl From<figure::LayoutError> for PlotError {
+    fn from(e: figure::LayoutError) -> Self {
+        PlotError(format!("cannot draw plot: {}", e.0))
+    }
+}

@@ -1,29 +1,13 @@
-//! The paper's three figure forms: a simulation (α_BS, α̂_BS and α_FS against time, as in the
-//! paper's condition figures), an amplitude sweep (gain against tilt amplitude on log axes,
-//! the paper's last figure) and the nonlinearities f(u) and g(u).
-//!
-//! Rendering uses `plotters` with only its SVG backend and its built-in text layout, so no
-//! system font library is needed. The output is a pure function of the input (no clock, no
-//! randomness, no hash-map order), so the same input gives the same bytes and the plots are
-//! snapshot-tested.
+//! The paper's three figure forms: a simulation (α_BS and α̂_BS in one panel, α_FS in a
+//! second, over a shared time axis, as in the paper's condition figures), an amplitude
+//! sweep (gain against tilt amplitude on log axes, the paper's last figure) and the
+//! nonlinearities f(u) and g(u). Drawn with [`crate::figure`] (docs/figures.md).
 
-use plotters::coord::Shift;
-use plotters::prelude::*;
-
+use crate::common::padded_range;
+pub use crate::common::{envelope, MAX_POINTS_PER_CURVE};
+use crate::figure::style::{Dash, LineStyle, Marker, BLACK, BLUE, GREEN, ORANGE, VERMILLION};
+use crate::figure::{Axis, Figure, Item, LegendPosition, Panel};
 use crate::PlotError;
-
-/// Canvas size of every plot, in SVG pixels.
-pub(crate) const SIZE: (u32, u32) = (960, 600);
-/// Font family written into the SVG; viewers pick their own sans-serif face.
-pub(crate) const FONT: &str = "sans-serif";
-/// At most this many points per curve are written (see [`envelope`]).
-pub const MAX_POINTS_PER_CURVE: usize = 4000;
-
-const BODY_SWAY: RGBColor = RGBColor(31, 119, 180);
-const ESTIMATE: RGBColor = RGBColor(255, 127, 14);
-const TILT: RGBColor = RGBColor(44, 160, 44);
-const MARKER: RGBColor = RGBColor(110, 110, 110);
-const DESCRIBING: RGBColor = RGBColor(214, 39, 40);
 
 /// The sampled run a simulation plot shows. All slices have the same length.
 #[derive(Debug, Clone, Copy)]
@@ -62,9 +46,17 @@ pub struct SweepAnnotations {
     pub linear_gain: Option<f64>,
 }
 
-/// The simulation figure: α_BS, α̂_BS and α_FS against time, axis labels with units, a
-/// legend and `series.title` as the title. Curves longer than [`MAX_POINTS_PER_CURVE`] are
-/// reduced to their min/max envelope per pixel column, which looks the same.
+/// Legend text of body sway, its estimate and the tilt (one wording in every figure).
+pub const BODY_SWAY_LABEL: &str = "body sway α_{BS}";
+/// See [`BODY_SWAY_LABEL`].
+pub const ESTIMATE_LABEL: &str = "body-sway estimate α̂_{BS}";
+/// See [`BODY_SWAY_LABEL`].
+pub const TILT_LABEL: &str = "support tilt α_{FS}";
+
+/// The simulation figure: α_BS (solid) and α̂_BS (dashed) in the upper panel, α_FS in the
+/// lower one (they differ by orders of magnitude in Condition 3), a shared time axis and
+/// `series.title` as the title. Curves longer than [`MAX_POINTS_PER_CURVE`] are reduced
+/// to their min/max envelope per bucket, which looks the same.
 pub fn simulation_svg(series: &SimulationSeries<'_>) -> Result<String, PlotError> {
     let n = series.time.len();
     if n < 2
@@ -79,81 +71,73 @@ pub fn simulation_svg(series: &SimulationSeries<'_>) -> Result<String, PlotError
             series.tilt.len()
         )));
     }
-    let curves = [
-        ("α_BS (body sway)", series.body_sway, BODY_SWAY, false),
-        (
-            "α̂_BS (body-sway estimate)",
-            series.body_sway_estimate,
-            ESTIMATE,
-            true,
-        ),
-        ("α_FS (support tilt)", series.tilt, TILT, false),
-    ];
     let (t0, t1) = (series.time[0], series.time[n - 1]);
-    let (lo, hi) = padded_range(curves.iter().flat_map(|c| c.1.iter().copied()));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(series.title, (FONT, 26))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(80)
-            .build_cartesian_2d(t0..t1, lo..hi)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("time t (s)")
-            .y_desc("angle (rad)")
-            .axis_desc_style((FONT, 18))
-            .label_style((FONT, 15))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(plot_error)?;
-        for (label, values, color, dashed) in curves {
-            let points = envelope(series.time, values, MAX_POINTS_PER_CURVE);
-            let style = color.stroke_width(2);
-            if dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(points, 9, 6, style))
-                    .map_err(plot_error)?
-                    .label(label)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 10, y)], color.stroke_width(2))
-                    });
-            } else {
-                chart
-                    .draw_series(LineSeries::new(points, style))
-                    .map_err(plot_error)?
-                    .label(label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-            }
-        }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(plot_error)?;
-    }
-    Ok(svg)
+    let time = || Axis::linear("time t", "s", t0, t1);
+    let (lo, hi) = padded_range(
+        series
+            .body_sway
+            .iter()
+            .chain(series.body_sway_estimate)
+            .copied(),
+    );
+    let (tilt_lo, tilt_hi) = padded_range(series.tilt.iter().copied());
+    let curve = |values: &[f64]| envelope(series.time, values, MAX_POINTS_PER_CURVE);
+    let sway = Panel::new(
+        time(),
+        Axis::linear("α_{BS}, α̂_{BS}", "rad", lo, hi),
+        vec![
+            Item::Line {
+                label: Some(BODY_SWAY_LABEL.into()),
+                points: curve(series.body_sway),
+                style: LineStyle::solid(BLUE),
+            },
+            Item::Line {
+                label: Some(ESTIMATE_LABEL.into()),
+                points: curve(series.body_sway_estimate),
+                style: LineStyle::dashed(ORANGE, Dash::Dashed),
+            },
+        ],
+    );
+    let tilt = Panel::new(
+        time(),
+        Axis::linear("α_{FS}", "rad", tilt_lo, tilt_hi),
+        vec![Item::Line {
+            label: Some(TILT_LABEL.into()),
+            points: curve(series.tilt),
+            style: LineStyle::solid(GREEN),
+        }],
+    );
+    let mut figure = Figure::new(series.title, vec![sway, tilt]);
+    figure.share_x = true;
+    figure.legend = LegendPosition::Below;
+    Ok(figure.to_svg()?)
 }
 
 /// The sweep figure (the paper's gain figure): gain against tilt amplitude, both axes
-/// logarithmic; the exact gain as a line with markers, the describing-function gain dashed,
-/// the threshold A = θ/ω as a vertical line and the linear gain |H(jω)| as a dotted
-/// horizontal asymptote.
-pub fn sweep_svg(points: &[SweepPoint], notes: &SweepAnnotations) -> Result<String, PlotError> {
+/// logarithmic; the exact gain as a dense curve (`dense`, e.g. from
+/// [`crate::common::adaptive_log_samples`]; empty to join the points) with the computed
+/// `points` as markers, the describing-function gain dashed, the threshold A = θ/ω as a
+/// vertical line and the linear gain |H(jω)| as a dotted horizontal asymptote.
+pub fn sweep_svg(
+    points: &[SweepPoint],
+    dense: &[(f64, f64)],
+    notes: &SweepAnnotations,
+) -> Result<String, PlotError> {
     if points.is_empty() {
         return Err(PlotError("cannot plot an empty sweep".into()));
     }
-    let amplitudes = points.iter().map(|p| p.tilt_amplitude);
-    let (a_min, a_max) = (
-        amplitudes.clone().fold(f64::INFINITY, f64::min),
-        amplitudes.fold(f64::NEG_INFINITY, f64::max),
-    );
+    let amplitudes = points
+        .iter()
+        .map(|p| p.tilt_amplitude)
+        .chain(dense.iter().map(|p| p.0));
+    let (a_min, a_max) = amplitudes.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| {
+        (lo.min(a), hi.max(a))
+    });
     let threshold = notes.dead_band / notes.frequency;
     let gains = points
         .iter()
         .flat_map(|p| [p.gain, p.gain_describing_function])
+        .chain(dense.iter().map(|p| p.1))
         .chain(notes.linear_gain)
         .filter(|g| g.is_finite() && *g > 0.0);
     let (g_min, g_max) = gains.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), g| {
@@ -168,107 +152,82 @@ pub fn sweep_svg(points: &[SweepPoint], notes: &SweepAnnotations) -> Result<Stri
                 .into(),
         ));
     }
-    // Half a decade of room on each side so the end markers are not clipped.
-    let x_range = (a_min / 1.6)..(a_max * 1.6);
-    let y_range = (g_min / 1.6)..(g_max * 1.6);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let title = format!(
-            "Support-tilt to body-sway gain, ω = {} rad/s",
-            short(notes.frequency)
-        );
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FONT, 26))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(80)
-            .build_cartesian_2d(
-                x_range.clone().log_scale(),
-                y_range
-                    .clone()
-                    .log_scale()
-                    .with_key_points(log_ticks(y_range.start, y_range.end)),
-            )
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("tilt amplitude A (rad)")
-            .y_desc("gain: peak-to-peak α_BS / peak-to-peak α_FS")
-            .axis_desc_style((FONT, 18))
-            .label_style((FONT, 15))
-            .x_label_formatter(&|v| short(*v))
-            .y_label_formatter(&|v| short(*v))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(plot_error)?;
-        if let Some(linear) = notes.linear_gain.filter(|g| *g > 0.0 && g.is_finite()) {
-            chart
-                .draw_series(DottedLineSeries::new(
-                    [(x_range.start, linear), (x_range.end, linear)],
-                    0,
-                    6,
-                    |c| Circle::new(c, 1, MARKER.filled()),
-                ))
-                .map_err(plot_error)?
-                .label(format!("linear gain |H(jω)| (θ = 0): {}", short(linear)))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], MARKER));
-        }
-        if threshold > x_range.start && threshold < x_range.end {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(threshold, y_range.start), (threshold, y_range.end)],
-                    8,
-                    6,
-                    MARKER.stroke_width(2),
-                ))
-                .map_err(plot_error)?
-                .label(format!("threshold A = θ/ω = {} rad", short(threshold)))
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], MARKER.stroke_width(2))
-                });
-        }
-        let describing: Vec<(f64, f64)> = points
+    let (x0, x1) = (a_min / 1.6, a_max * 1.6);
+    let (y0, y1) = (g_min / 1.6, g_max * 1.6);
+    let mut items = Vec::new();
+    if let Some(linear) = notes.linear_gain.filter(|g| *g > 0.0 && g.is_finite()) {
+        items.push(Item::Line {
+            label: Some(format!(
+                "linear gain |H(jω)| (θ = 0): {}",
+                crate::reproduce::sig(linear)
+            )),
+            points: vec![(x0, linear), (x1, linear)],
+            style: LineStyle::dashed(BLACK, Dash::Dotted).width(1.5),
+        });
+    }
+    if threshold > x0 && threshold < x1 {
+        items.push(Item::Line {
+            label: Some(format!(
+                "threshold A = θ/ω = {} rad",
+                crate::reproduce::sig(threshold)
+            )),
+            points: vec![(threshold, y0), (threshold, y1)],
+            style: LineStyle::dashed(BLACK, Dash::Dashed).width(1.5),
+        });
+    }
+    let positive = |p: &(f64, f64)| p.1 > 0.0 && p.1.is_finite();
+    items.push(Item::Line {
+        label: Some("describing function (first harmonic)".into()),
+        points: points
             .iter()
             .map(|p| (p.tilt_amplitude, p.gain_describing_function))
-            .filter(|p| p.1 > 0.0 && p.1.is_finite())
-            .collect();
-        chart
-            .draw_series(DashedLineSeries::new(
-                describing,
-                9,
-                6,
-                DESCRIBING.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label("describing function (first harmonic)")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 10, y)], DESCRIBING.stroke_width(2))
-            });
-        let exact: Vec<(f64, f64)> = points
-            .iter()
-            .map(|p| (p.tilt_amplitude, p.gain))
-            .filter(|p| p.1 > 0.0 && p.1.is_finite())
-            .collect();
-        chart
-            .draw_series(LineSeries::new(
-                exact.iter().copied(),
-                BODY_SWAY.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label("exact (periodic orbit)")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], BODY_SWAY.stroke_width(2))
-            });
-        chart
-            .draw_series(exact.iter().map(|&p| Circle::new(p, 4, BODY_SWAY.filled())))
-            .map_err(plot_error)?;
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(plot_error)?;
+            .filter(positive)
+            .collect(),
+        style: LineStyle::dashed(VERMILLION, Dash::DashDot),
+    });
+    let exact: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| (p.tilt_amplitude, p.gain))
+        .filter(positive)
+        .collect();
+    if dense.is_empty() {
+        items.push(Item::Line {
+            label: Some("exact gain (periodic orbit)".into()),
+            points: exact,
+            style: LineStyle::solid(BLUE).marker(Marker::Circle),
+        });
+    } else {
+        items.push(Item::Line {
+            label: Some("exact gain (periodic orbit), adaptive dense curve".into()),
+            points: dense.iter().copied().filter(positive).collect(),
+            style: LineStyle::solid(BLUE),
+        });
+        items.push(Item::Markers {
+            label: Some("the sweep's amplitudes".into()),
+            points: exact,
+            marker: Marker::OpenCircle,
+            colour: BLUE,
+            size: 8.0,
+        });
     }
-    Ok(svg)
+    let panel = Panel::new(
+        Axis::log("tilt amplitude A", "rad", x0, x1),
+        Axis::log("gain p-p α_{BS} / p-p α_{FS}", "", y0, y1),
+        items,
+    );
+    let mut figure = Figure::new(
+        &format!(
+            "Support-tilt to body-sway gain at ω = {} rad/s",
+            crate::reproduce::sig(notes.frequency)
+        ),
+        vec![panel],
+    );
+    figure.caption = Some(format!(
+        "θ = {} rad/s; gain = peak-to-peak α_{{BS}} / peak-to-peak α_{{FS}} on the steady state",
+        crate::reproduce::sig(notes.dead_band)
+    ));
+    figure.legend = LegendPosition::Below;
+    Ok(figure.to_svg()?)
 }
 
 /// The nonlinearities of the reduced model against the tilt speed u: g(u) = ρ(u) - u in
@@ -279,283 +238,58 @@ pub fn nonlinearity_svg(samples: &[(f64, f64, f64)], dead_band: f64) -> Result<S
         return Err(PlotError("cannot plot fewer than two samples".into()));
     }
     let (u0, u1) = (samples[0].0, samples[samples.len() - 1].0);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let root = root
-            .titled(
-                &format!(
-                    "Input nonlinearities of the DEC model, θ = {} rad/s",
-                    short(dead_band)
-                ),
-                (FONT, 26),
-            )
-            .map_err(plot_error)?;
-        let panels = root.split_evenly((2, 1));
-        let g_values: Vec<(f64, f64)> = samples.iter().map(|s| (s.0, s.2)).collect();
-        let f_values: Vec<(f64, f64)> = samples.iter().map(|s| (s.0, s.1)).collect();
-        function_panel(
-            &panels[0],
-            (u0, u1),
-            &g_values,
-            dead_band,
-            Panel {
-                label: "g(u) = ρ(u) − u",
-                y_desc: "g (rad/s)",
-                color: BODY_SWAY,
-                legend_at: SeriesLabelPosition::LowerLeft,
-            },
-        )?;
-        function_panel(
-            &panels[1],
-            (u0, u1),
-            &f_values,
-            dead_band,
-            Panel {
-                label: "f(u) = (K_d^a g(u) − K_d^p u) / J_B",
-                y_desc: "f (rad/s²)",
-                color: DESCRIBING,
-                legend_at: SeriesLabelPosition::LowerRight,
-            },
-        )?;
-        root.present().map_err(plot_error)?;
-    }
-    Ok(svg)
-}
-
-/// What one panel of the nonlinearity figure shows besides its curve.
-struct Panel<'a> {
-    /// Legend entry of the curve.
-    label: &'a str,
-    /// y-axis description with unit.
-    y_desc: &'a str,
-    color: RGBColor,
-    legend_at: SeriesLabelPosition,
-}
-
-/// One panel of the nonlinearity figure: a function of u with ±θ marked.
-fn function_panel(
-    area: &DrawingArea<SVGBackend<'_>, Shift>,
-    (u0, u1): (f64, f64),
-    values: &[(f64, f64)],
-    dead_band: f64,
-    panel: Panel<'_>,
-) -> Result<(), PlotError> {
-    let Panel {
-        label,
-        y_desc,
-        color,
-        legend_at,
-    } = panel;
-    let (lo, hi) = padded_range(values.iter().map(|p| p.1));
-    let mut chart = ChartBuilder::on(area)
-        .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(80)
-        .build_cartesian_2d(u0..u1, lo..hi)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("tilt speed u = dα_FS/dt (rad/s)")
-        .y_desc(y_desc)
-        .axis_desc_style((FONT, 17))
-        .label_style((FONT, 14))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.12))
-        .draw()
-        .map_err(plot_error)?;
-    // The ±θ markers only where they fall on the axis: a point far outside it maps to a
-    // pixel beyond i32 (plotters' coordinate arithmetic overflows on --max-speed ≪ θ).
-    if dead_band > 0.0 && -dead_band >= u0 && dead_band <= u1 {
-        for (i, edge) in [-dead_band, dead_band].into_iter().enumerate() {
-            let series = chart
-                .draw_series(DashedLineSeries::new(
-                    [(edge, lo), (edge, hi)],
-                    8,
-                    6,
-                    MARKER.stroke_width(2),
-                ))
-                .map_err(plot_error)?;
-            if i == 0 {
-                series.label("dead band u = ±θ").legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], MARKER.stroke_width(2))
+    let speed = || Axis::linear("tilt speed u = dα_{FS}/dt", "rad/s", u0, u1);
+    let panel = |heading: &str, y: Axis, values: Vec<(f64, f64)>| {
+        let (lo, hi) = (y.min, y.max);
+        let mut items = Vec::new();
+        if dead_band > 0.0 && -dead_band >= u0 && dead_band <= u1 {
+            for edge in [-dead_band, dead_band] {
+                items.push(Item::Line {
+                    label: Some("dead band u = ±θ".into()),
+                    points: vec![(edge, lo), (edge, hi)],
+                    style: LineStyle::dashed(BLACK, Dash::Dashed).width(1.5),
                 });
             }
         }
-    }
-    chart
-        .draw_series(LineSeries::new(
-            values.iter().copied(),
-            color.stroke_width(3),
-        ))
-        .map_err(plot_error)?
-        .label(label)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
-    draw_legend(&mut chart, legend_at)
-}
-
-/// Reduces a long curve to at most about `max_points` points by keeping, in each of
-/// `max_points / 2` consecutive buckets, its minimum and maximum in time order. At plot
-/// resolution this is indistinguishable from the full curve (every extreme survives), and it
-/// keeps an SVG of a million-step run small.
-pub fn envelope(time: &[f64], values: &[f64], max_points: usize) -> Vec<(f64, f64)> {
-    let n = time.len().min(values.len());
-    let buckets = (max_points / 2).max(1);
-    if n <= max_points {
-        return (0..n).map(|i| (time[i], values[i])).collect();
-    }
-    let mut out = Vec::with_capacity(2 * buckets + 1);
-    for b in 0..buckets {
-        let start = b * n / buckets;
-        let end = ((b + 1) * n / buckets).max(start + 1);
-        let (mut i_min, mut i_max) = (start, start);
-        for i in start..end {
-            if values[i] < values[i_min] {
-                i_min = i;
-            }
-            if values[i] > values[i_max] {
-                i_max = i;
-            }
-        }
-        let (first, second) = if i_min <= i_max {
-            (i_min, i_max)
-        } else {
-            (i_max, i_min)
-        };
-        out.push((time[first], values[first]));
-        if second != first {
-            out.push((time[second], values[second]));
-        }
-    }
-    out
-}
-
-pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-) -> Result<(), PlotError>
-where
-    DB::ErrorType: 'static,
-{
-    chart
-        .configure_series_labels()
-        .position(position)
-        .label_font((FONT, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .draw()
-        .map_err(plot_error)
-}
-
-/// Tick values 1, 2 and 5 times each power of ten inside [lo, hi] (lo > 0): a log axis
-/// spanning two decades or less needs more labels than one per decade to be read.
-///
-/// The decades are counted by integer exponent, not by repeated multiplication, so the loop
-/// is bounded (at most about 650 decades between the smallest subnormal and f64::MAX) even
-/// where 10^k underflows to zero; bounds that are not positive and finite give no ticks.
-pub(crate) fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let mut ticks = Vec::new();
-    if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
-        return ticks;
-    }
-    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
-    for exponent in first..=last {
-        let decade = 10f64.powi(exponent);
-        for m in [1.0, 2.0, 5.0] {
-            let v = m * decade;
-            if v >= lo && v <= hi && v.is_normal() {
-                ticks.push(v);
-            }
-        }
-    }
-    ticks
-}
-
-/// The range of finite values with 5 % room on each side (a unit range if they are all equal).
-fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
+        items.push(Item::Line {
+            label: None,
+            points: values,
+            style: LineStyle::solid(BLUE).width(2.5),
         });
-    if !lo.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let span = hi - lo;
-    if span <= f64::EPSILON * hi.abs().max(lo.abs()).max(1e-300) {
-        let pad = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
-        return (lo - pad, hi + pad);
-    }
-    (lo - 0.05 * span, hi + 0.05 * span)
-}
-
-/// A compact label: at most 4 significant digits, exponent form outside [1e-3, 1e4).
-pub(crate) fn short(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    let a = v.abs();
-    if !(1e-3..1e4).contains(&a) {
-        let s = format!("{v:.3e}");
-        // "1.000e-4" -> "1e-4"
-        match s.split_once('e') {
-            Some((m, e)) => {
-                let m = m.trim_end_matches('0').trim_end_matches('.');
-                format!("{m}e{e}")
-            }
-            None => s,
-        }
-    } else {
-        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
-        let s = format!("{v:.digits$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    }
-}
-
-pub(crate) fn plot_error<E: std::fmt::Display>(e: E) -> PlotError {
-    PlotError(format!("cannot draw plot: {e}"))
+        let mut p = Panel::new(speed(), y, items);
+        p.heading = Some(heading.to_string());
+        p
+    };
+    let (g_lo, g_hi) = padded_range(samples.iter().map(|s| s.2));
+    let (f_lo, f_hi) = padded_range(samples.iter().map(|s| s.1));
+    let figure = Figure {
+        share_x: true,
+        legend: LegendPosition::Right,
+        ..Figure::new(
+            &format!(
+                "Input nonlinearities of the DEC model, θ = {} rad/s",
+                crate::reproduce::sig(dead_band)
+            ),
+            vec![
+                panel(
+                    "g(u) = ρ(u) − u",
+                    Axis::linear("g", "rad/s", g_lo, g_hi),
+                    samples.iter().map(|s| (s.0, s.2)).collect(),
+                ),
+                panel(
+                    "f(u) = (K_d^a g(u) − K_d^p u) / J_B",
+                    Axis::linear("f", "rad/s²", f_lo, f_hi),
+                    samples.iter().map(|s| (s.0, s.1)).collect(),
+                ),
+            ],
+        )
+    };
+    Ok(figure.to_svg()?)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn short_labels_are_compact() {
-        assert_eq!(short(1e-4), "1e-4");
-        assert_eq!(short(0.00028), "2.8e-4");
-        assert_eq!(short(0.01), "0.01");
-        assert_eq!(short(0.036429), "0.03643");
-        assert_eq!(short(10.0), "10");
-        assert_eq!(short(1.0), "1");
-        assert_eq!(short(-0.5), "-0.5");
-    }
-
-    /// 10^-320 underflows to zero, so the old `decade *= 10` loop never ended; every
-    /// bound now gives a bounded tick list, empty where the bounds are unusable.
-    #[test]
-    fn log_ticks_end_for_every_bound() {
-        assert_eq!(log_ticks(0.15, 6.0), vec![0.2, 0.5, 1.0, 2.0, 5.0]);
-        assert!(log_ticks(1e-320, 1.0).iter().all(|v| v.is_normal()));
-        assert_eq!(log_ticks(1e-320, 1.0).last(), Some(&1.0));
-        assert_eq!(log_ticks(1e-320, 1e-319), Vec::<f64>::new());
-        let wide = log_ticks(f64::MIN_POSITIVE, f64::MAX);
-        assert!(wide.len() > 600 && wide.len() < 2000, "{}", wide.len());
-        for (lo, hi) in [
-            (0.0, 1.0),
-            (-1.0, 1.0),
-            (1.0, f64::INFINITY),
-            (f64::NAN, 1.0),
-            (2.0, 1.0),
-        ] {
-            assert!(log_ticks(lo, hi).is_empty(), "{lo} {hi}");
-        }
-    }
 
     /// Points whose padded log axes would underflow or overflow are refused, not drawn.
     #[test]
@@ -571,29 +305,8 @@ mod tests {
                 gain: g,
                 gain_describing_function: g,
             }];
-            assert!(sweep_svg(&points, &notes).is_err(), "{a:e} {g:e}");
+            assert!(sweep_svg(&points, &[], &notes).is_err(), "{a:e} {g:e}");
         }
-    }
-
-    #[test]
-    fn envelope_keeps_every_extreme() {
-        let time: Vec<f64> = (0..100_000).map(|i| i as f64 * 1e-3).collect();
-        let values: Vec<f64> = time
-            .iter()
-            .map(|t| (7.0 * t).sin() + (t * 0.3).cos())
-            .collect();
-        let reduced = envelope(&time, &values, 1000);
-        assert!(reduced.len() <= 1001, "{}", reduced.len());
-        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
-        assert!(reduced.iter().any(|p| p.1 == max));
-        assert!(reduced.iter().any(|p| p.1 == min));
-        assert!(
-            reduced.windows(2).all(|w| w[0].0 < w[1].0),
-            "time order kept"
-        );
-        // Short curves pass through untouched.
-        assert_eq!(envelope(&time[..10], &values[..10], 1000).len(), 10);
     }
 
     /// The paper's Condition 3 (20 s, dt = 1 ms: 20,001 samples, drawn as an envelope),

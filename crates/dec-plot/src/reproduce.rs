@@ -2,9 +2,10 @@
 //! cover: the Lemma 1 counterexample's free response against its predicted envelope, and
 //! the last 2 s of Condition 3 with the body-sway estimate error.
 
-use plotters::prelude::*;
-
-use crate::paper::{envelope, MAX_POINTS_PER_CURVE};
+use crate::common::{min_max_band, symmetric_range};
+use crate::figure::style::{Dash, LineStyle, BLACK, BLUE, ORANGE, VERMILLION};
+use crate::figure::{Axis, Figure, Item, LegendPosition, Panel};
+use crate::paper::{BODY_SWAY_LABEL, ESTIMATE_LABEL};
 use crate::PlotError;
 
 /// A simulated run as the zoom figure reads it; all slices have the same length.
@@ -18,106 +19,14 @@ pub struct SwayRun<'a> {
     pub body_sway_estimate: &'a [f64],
 }
 
-/// One curve of a [`line_figure`].
-struct Curve {
-    /// Legend entry; `None` draws the curve without one.
-    label: Option<String>,
-    points: Vec<(f64, f64)>,
-    color: RGBColor,
-    dashed: bool,
-    /// Stroke width in px (1 for dense oscillations, which would otherwise fill solid).
-    width: u32,
-}
+/// Length of the counterexample's zoomed window at the end of the run, s.
+const ZOOM_SECONDS: f64 = 10.0;
 
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const ORANGE: RGBColor = RGBColor(255, 127, 14);
-const GREEN: RGBColor = RGBColor(44, 160, 44);
-const RED: RGBColor = RGBColor(214, 39, 40);
-const GREY: RGBColor = RGBColor(110, 110, 110);
-
-/// A plot of curves against time in the style of `crate::plot` (960 × 600, sans-serif),
-/// for the two figures `crate::plot` has no form for.
-fn line_figure(title: &str, y_desc: &str, curves: &[Curve]) -> Result<String, PlotError> {
-    let all = || curves.iter().flat_map(|c| c.points.iter());
-    let (t0, t1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p.0), hi.max(p.0))
-    });
-    let (y0, y1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        (lo.min(p.1), hi.max(p.1))
-    });
-    if !(t0 < t1 && y0.is_finite() && y1.is_finite()) {
-        return Err(PlotError(format!(
-            "cannot plot {title}: empty or degenerate data"
-        )));
-    }
-    // Room above the curves for the legend in the upper left.
-    let span = (y1 - y0).max(f64::MIN_POSITIVE);
-    let (below, above) = (0.08 * span, 0.4 * span);
-    let draw_error = |e: &dyn std::fmt::Display| PlotError(format!("cannot draw {title}: {e}"));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (960, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| draw_error(&e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(90)
-            .build_cartesian_2d(t0..t1, (y0 - below)..(y1 + above))
-            .map_err(|e| draw_error(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("time t (s)")
-            .y_desc(y_desc)
-            .y_label_formatter(&|v| {
-                // Ticks near zero print as "0", not "-0.0" or 1e-20.
-                if v.abs() < 1e-9 * span {
-                    "0".to_string()
-                } else {
-                    sig(*v)
-                }
-            })
-            .axis_desc_style(("sans-serif", 18))
-            .label_style(("sans-serif", 15))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(|e| draw_error(&e))?;
-        for curve in curves {
-            let style = curve.color.stroke_width(curve.width);
-            let series = if curve.dashed {
-                chart.draw_series(DashedLineSeries::new(
-                    curve.points.iter().copied(),
-                    9,
-                    6,
-                    style,
-                ))
-            } else {
-                chart.draw_series(LineSeries::new(curve.points.iter().copied(), style))
-            }
-            .map_err(|e| draw_error(&e))?;
-            if let Some(label) = &curve.label {
-                series
-                    .label(label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-            }
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.4))
-            .draw()
-            .map_err(|e| draw_error(&e))?;
-        root.present().map_err(|e| draw_error(&e))?;
-    }
-    Ok(svg)
-}
-
-/// The counterexample figure: the simulated α_BS (min/max envelope per pixel column) and
-/// the envelope ±R e^{σ t} of the second-order free response with eigenvalues σ ± iω,
-/// R = √(x1(0)² + ((x2(0) - σ x1(0))/ω)²).
+/// The counterexample figure. Upper panel: the simulated α_BS over the whole run as its
+/// min/max band per window of five periods (hundreds of cycles drawn as a line would be moire)
+/// and the envelope ±R e^{σ t} of the second-order free response with eigenvalues σ ± iω,
+/// R = √(x1(0)² + ((x2(0) - σ x1(0))/ω)²). Lower panel: the last 10 s as a line, with the
+/// same envelope. Both y ranges are symmetric about zero.
 ///
 /// `time` (s) and `body_sway` (rad) are the simulated run; `initial` is (x1(0), x2(0)) =
 /// (α_BS(0) in rad, dα_BS/dt(0) in rad/s).
@@ -130,51 +39,107 @@ pub fn counterexample_svg(
 ) -> Result<String, PlotError> {
     let (x0, v0) = initial;
     let radius = (x0 * x0 + ((v0 - sigma * x0) / omega).powi(2)).sqrt();
-    let t_end = time.last().copied().unwrap_or(1.0);
-    let predicted = |sign: f64| -> Vec<(f64, f64)> {
+    let n = time.len().min(body_sway.len());
+    if n < 2 || !radius.is_finite() {
+        return Err(PlotError(
+            "cannot plot the counterexample: empty or degenerate data".into(),
+        ));
+    }
+    let (t0, t_end) = (time[0], time[n - 1]);
+    let predicted = |sign: f64, from: f64| -> Vec<(f64, f64)> {
         (0..=600)
             .map(|k| {
-                let t = t_end * f64::from(k) / 600.0;
+                let t = from + (t_end - from) * f64::from(k) / 600.0;
                 (t, sign * radius * (sigma * t).exp())
             })
             .collect()
     };
-    let title = format!(
-        "Lemma 1 counterexample, K_d^a = -39: λ = {} ± {}i",
-        sig(sigma),
-        sig(omega)
+    let envelope_label = format!("±R e^{{σt}}, σ = Re λ = {} 1/s (eigenvalues)", sig(sigma));
+    let envelope_items = |from: f64| {
+        [1.0, -1.0].map(|sign| Item::Line {
+            label: Some(envelope_label.clone()),
+            points: predicted(sign, from),
+            style: LineStyle::dashed(VERMILLION, Dash::Dashed),
+        })
+    };
+    // Windows of five periods 2π/ω: each holds whole cycles, so the band shows the
+    // envelope without beats between window and period.
+    let window = 5.0 * std::f64::consts::TAU / omega.abs();
+    let buckets = ((t_end - t0) / window).round().clamp(1.0, 2000.0) as usize;
+    let band = min_max_band(&time[..n], &body_sway[..n], buckets);
+    // Each window's extremes are held from its start to the next window's (the last to
+    // the end of the run).
+    let mut polygon: Vec<(f64, f64)> = Vec::with_capacity(4 * band.len());
+    for (k, b) in band.iter().enumerate() {
+        let end = band.get(k + 1).map_or(t_end, |next| next.0);
+        polygon.extend([(b.0, b.2), (end, b.2)]);
+    }
+    for (k, b) in band.iter().enumerate().rev() {
+        let end = band.get(k + 1).map_or(t_end, |next| next.0);
+        polygon.extend([(end, b.1), (b.0, b.1)]);
+    }
+    let (lo, hi) = symmetric_range(
+        body_sway[..n]
+            .iter()
+            .copied()
+            .chain([radius * (sigma * t_end).exp(), radius]),
     );
-    line_figure(
-        &title,
-        "body sway α_BS (rad)",
-        &[
-            Curve {
-                label: Some("α_BS, simulated (dec simulate)".to_string()),
-                points: envelope(time, body_sway, MAX_POINTS_PER_CURVE),
-                color: BLUE,
-                dashed: false,
-                width: 1,
-            },
-            Curve {
-                label: Some(format!("±R e^(Re λ t), Re λ = {} 1/s", sig(sigma))),
-                points: predicted(1.0),
-                color: RED,
-                dashed: true,
-                width: 2,
-            },
-            Curve {
-                label: None,
-                points: predicted(-1.0),
-                color: RED,
-                dashed: true,
-                width: 2,
-            },
-        ],
-    )
+    let mut whole = vec![Item::Area {
+        label: Some(format!(
+            "α_{{BS}} simulated: min–max per {} s (5 periods)",
+            sig((t_end - t0) / buckets as f64)
+        )),
+        polygon,
+        colour: BLUE,
+        opacity: 0.45,
+        outline: None,
+    }];
+    whole.extend(envelope_items(t0));
+    let mut upper = Panel::new(
+        Axis::linear("time t", "s", t0, t_end),
+        Axis::linear("body sway α_{BS}", "rad", lo, hi),
+        whole,
+    );
+    upper.heading = Some(format!("the whole run, {} s", sig(t_end - t0)));
+    let from = (t_end - ZOOM_SECONDS).max(t0);
+    let start = time[..n].partition_point(|t| *t < from);
+    let last: Vec<(f64, f64)> = time[start..n]
+        .iter()
+        .copied()
+        .zip(body_sway[start..n].iter().copied())
+        .collect();
+    let (zlo, zhi) = symmetric_range(
+        last.iter()
+            .map(|p| p.1)
+            .chain([radius * (sigma * t_end).exp()]),
+    );
+    let mut zoom_items = vec![Item::Line {
+        label: Some("α_{BS} simulated (dec simulate)".into()),
+        points: last,
+        style: LineStyle::solid(BLUE).width(1.5),
+    }];
+    zoom_items.extend(envelope_items(from));
+    let mut lower = Panel::new(
+        Axis::linear("time t", "s", from, t_end),
+        Axis::linear("body sway α_{BS}", "rad", zlo, zhi),
+        zoom_items,
+    );
+    lower.heading = Some(format!("zoom: the last {} s", sig(t_end - from)));
+    let mut figure = Figure::new(
+        &format!(
+            "Lemma 1 counterexample, K_d^a = −39 N·m·s/rad: λ = {} ± {}i",
+            sig(sigma),
+            sig(omega)
+        ),
+        vec![upper, lower],
+    );
+    figure.legend = LegendPosition::Below;
+    Ok(figure.to_svg()?)
 }
 
-/// Condition 3 zoomed on its last 2 s: α_BS, α̂_BS and their difference, with the
-/// difference of the same run with θ = 0 for comparison (claim condition3_estimate_difference).
+/// Condition 3 zoomed on its last 2 s: α_BS and α̂_BS in the upper panel, their
+/// difference below, with the difference of the same run with θ = 0 for comparison
+/// (claim condition3_estimate_difference).
 pub fn condition3_zoom_svg(run: &SwayRun<'_>, linear: &SwayRun<'_>) -> Result<String, PlotError> {
     let t_end = run.time.last().copied().unwrap_or(0.0);
     let window = |run: &SwayRun<'_>, f: &dyn Fn(f64, f64) -> f64| -> Vec<(f64, f64)> {
@@ -185,40 +150,59 @@ pub fn condition3_zoom_svg(run: &SwayRun<'_>, linear: &SwayRun<'_>) -> Result<St
             .map(|(t, (sway, estimate))| (*t, f(*sway, *estimate)))
             .collect()
     };
-    line_figure(
-        "Condition 3, last 2 s: body sway and its estimate (α_FS = 0.01 sin 10t not drawn)",
-        "angle (rad)",
-        &[
-            Curve {
-                label: Some("α_BS (body sway)".to_string()),
-                points: window(run, &|sway, _| sway),
-                color: BLUE,
-                dashed: false,
-                width: 2,
+    let sway = window(run, &|sway, _| sway);
+    let estimate = window(run, &|_, estimate| estimate);
+    let difference = window(run, &|sway, estimate| sway - estimate);
+    let linear_difference = window(linear, &|sway, estimate| sway - estimate);
+    let t0 = sway.first().map_or(0.0, |p| p.0);
+    if t0.is_nan() || t_end.is_nan() || t0 >= t_end {
+        return Err(PlotError(
+            "cannot plot the Condition 3 zoom: empty or degenerate data".into(),
+        ));
+    }
+    let time = || Axis::linear("time t", "s", t0, t_end);
+    let (lo, hi) = symmetric_range(sway.iter().chain(&estimate).map(|p| p.1));
+    let (dlo, dhi) = symmetric_range(difference.iter().chain(&linear_difference).map(|p| p.1));
+    let upper = Panel::new(
+        time(),
+        Axis::linear("α_{BS}, α̂_{BS}", "rad", lo, hi),
+        vec![
+            Item::Line {
+                label: Some(BODY_SWAY_LABEL.into()),
+                points: sway,
+                style: LineStyle::solid(BLUE),
             },
-            Curve {
-                label: Some("α̂_BS (body-sway estimate)".to_string()),
-                points: window(run, &|_, estimate| estimate),
-                color: ORANGE,
-                dashed: true,
-                width: 2,
-            },
-            Curve {
-                label: Some("α_BS − α̂_BS".to_string()),
-                points: window(run, &|sway, estimate| sway - estimate),
-                color: GREEN,
-                dashed: false,
-                width: 2,
-            },
-            Curve {
-                label: Some("α_BS − α̂_BS with θ = 0 (no dead band)".to_string()),
-                points: window(linear, &|sway, estimate| sway - estimate),
-                color: GREY,
-                dashed: false,
-                width: 2,
+            Item::Line {
+                label: Some(ESTIMATE_LABEL.into()),
+                points: estimate,
+                style: LineStyle::dashed(ORANGE, Dash::Dashed),
             },
         ],
-    )
+    );
+    let lower = Panel::new(
+        time(),
+        Axis::linear("α_{BS} − α̂_{BS}", "rad", dlo, dhi),
+        vec![
+            Item::Line {
+                label: Some("estimate error α_{BS} − α̂_{BS}".into()),
+                points: difference,
+                style: LineStyle::solid(VERMILLION),
+            },
+            Item::Line {
+                label: Some("α_{BS} − α̂_{BS} with θ = 0 (no dead band)".into()),
+                points: linear_difference,
+                style: LineStyle::dashed(BLACK, Dash::Dotted),
+            },
+        ],
+    );
+    let mut figure = Figure::new(
+        "Condition 3, last 2 s: body sway, its estimate and the estimate error",
+        vec![upper, lower],
+    );
+    figure.caption = Some("α_{FS} = 0.01 sin 10t rad (not drawn)".into());
+    figure.share_x = true;
+    figure.legend = LegendPosition::Below;
+    Ok(figure.to_svg()?)
 }
 
 /// Six significant digits, the number format of `dec reproduce`'s report and captions:

@@ -12,6 +12,7 @@ use super::conditions::Run;
 use super::report::write_file;
 use crate::error::CliError;
 
+use dec_plot::region::{Mark, MarkKind};
 use dec_plot::reproduce::{condition3_zoom_svg, counterexample_svg, SwayRun};
 use dec_plot::{
     nonlinearity_svg, simulation_svg, sweep_svg, SimulationSeries, SweepAnnotations, SweepPoint,
@@ -119,10 +120,30 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
         dead_band: data.sweep.dead_band,
         linear_gain: Some(data.sweep.linear_gain),
     };
+    let dense = crate::sweep::dense_gain_curve(data.model, data.sweep);
+    let (dip_amplitude, dip_gain) =
+        dense
+            .iter()
+            .copied()
+            .fold((f64::NAN, f64::INFINITY), |best, p| {
+                if p.1 < best.1 {
+                    p
+                } else {
+                    best
+                }
+            });
     add(
         "gain.svg",
-        "Support-tilt to body-sway gain against tilt amplitude, 17 amplitudes 1e-4..1 rad at ω = 10 rad/s: exact (periodic orbit) and describing function (paper Fig. nonlin).".to_string(),
-        sweep_svg(&points, &notes)?,
+        format!(
+            "Support-tilt to body-sway gain against tilt amplitude at ω = 10 rad/s: the exact gain \
+             (periodic orbit) as a curve of {} adaptively placed amplitudes with the 17 sweep \
+             amplitudes 1e-4..1 rad marked (its minimum {} at A = {} rad), and the describing \
+             function (paper Fig. nonlin).",
+            dense.len(),
+            sig(dip_gain),
+            sig(dip_amplitude)
+        ),
+        sweep_svg(&points, &dense, &notes)?,
     )?;
     add(
         "gain.csv",
@@ -177,11 +198,27 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
     add(
         "region.svg",
         format!(
-            "Stability region over (K_p^a, K_d^a) near the damping boundary, with Lemma 1's lines and the counterexample band ({} of the {} grid points are counterexamples).",
+            "Stability region over (K_p^a, K_d^a) near the damping boundary, with Lemma 1's lines, the counterexample band ({} of the {} grid points are counterexamples) and the counterexample's gains marked (the preset's gains lie outside this window).",
             map.summary.lemma1_counterexample_points,
             101 * 97
         ),
-        dec_plot::region::render(&map)?,
+        dec_plot::region::render(
+            &map,
+            &[
+                Mark {
+                    label: "the paper's design (human preset)".to_string(),
+                    kp: data.model.params().controller.kp,
+                    kd: data.model.params().controller.kd,
+                    kind: MarkKind::Design,
+                },
+                Mark {
+                    label: "the Lemma 1 counterexample".to_string(),
+                    kp: counter_model.params().controller.kp,
+                    kd: counter_model.params().controller.kd,
+                    kind: MarkKind::Counterexample,
+                },
+            ],
+        )?,
     )?;
     Ok(figures)
 }
