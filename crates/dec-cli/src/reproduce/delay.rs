@@ -49,6 +49,8 @@ fn free_growth() -> Result<Claim, CliError> {
             growth.growth_rate, growth.frequency, top.re, top.im
         )));
     }
+    // The differences print at two digits: they are near the measurement's accuracy, and
+    // more digits would depend on the platform's last bits.
     Ok(Claim::new(
         "paper_design_delay_free_response",
         "With a human delay the paper's gains make the body oscillate with growing amplitude",
@@ -59,7 +61,7 @@ fn free_growth() -> Result<Claim, CliError> {
         format!(
             "Free response from Condition 1 with τ = {} s (dt = {} s, peaks after {} s): the \
              peaks of α_BS grow at {} 1/s and recur at {} rad/s; the rightmost root of q is \
-             {} ± {}i 1/s (relative differences {} and {}, required ≤ {}).",
+             {} ± {}i 1/s (relative differences {:.1e} and {:.1e}, required ≤ {}).",
             sig(growth.delay),
             sig(growth.options.dt),
             sig(growth.options.fit_from),
@@ -67,10 +69,8 @@ fn free_growth() -> Result<Claim, CliError> {
             sig(growth.frequency),
             sig(top.re),
             sig(top.im.abs()),
-            // Two digits: the differences are near the measurement's accuracy, and more
-            // digits would depend on the platform's last bits.
-            format!("{rate_error:.1e}"),
-            format!("{frequency_error:.1e}"),
+            rate_error,
+            frequency_error,
             sig(GROWTH_AGREEMENT),
         ),
         // The claim under test is the paper's "stabilising": growing oscillation refutes it.
