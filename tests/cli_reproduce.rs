@@ -37,7 +37,7 @@ const FILES: [&str; 15] = [
 
 /// The verdict each claim must get, keyed by its stable key. "holds_under_reading" stands
 /// for any `holds under reading X`.
-const EXPECTED: [(&str, &str); 23] = [
+const EXPECTED: [(&str, &str); 26] = [
     // The fraction reading of K_G satisfies Lemma 1; the literal 0.8 N·m/rad violates (ineq3).
     ("designed_gains_lemma1", "holds_under_reading"),
     // The last row of A is zero.
@@ -67,8 +67,14 @@ const EXPECTED: [(&str, &str); 23] = [
     ("gain_smaller_tilts_larger_gains", "fails"),
     // The delay margin of the paper's gains is 0.108 s: unstable at a human 0.15 s.
     ("paper_design_human_delay", "fails"),
+    // Its free response at 0.15 s grows at the rightmost root's rate (1.66 1/s).
+    ("paper_design_delay_free_response", "fails"),
     // The stabilising share of a gain grid shrinks with τ and is empty beyond 0.2779 s.
     ("delay_limits_feedback_gain", "holds"),
+    // Under a PRTS the gain falls in every bin from 0.5 to 4 deg peak-to-peak.
+    ("prts_gain_falls_with_amplitude", "holds"),
+    // At the paper's dead band the quiet-stance sway is 18 % lower (prediction and Monte Carlo).
+    ("dead_band_cuts_vestibular_noise", "holds"),
 ];
 
 fn reproduce_into(dir: &Path) -> String {
