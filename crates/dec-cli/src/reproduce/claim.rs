@@ -53,25 +53,9 @@ pub struct Claim {
     pub verdict: Verdict,
 }
 
-/// Formats a float with 6 significant digits, the precision of the report
-/// (stable across platforms, unlike the last bits of an eigenvalue solver).
-pub fn sig(v: f64) -> String {
-    if v == 0.0 {
-        return "0".to_string();
-    }
-    let magnitude = v.abs().log10().floor() as i32;
-    if (-4..6).contains(&magnitude) {
-        let decimals = (5 - magnitude).max(0) as usize;
-        let text = format!("{v:.decimals$}");
-        if text.contains('.') {
-            text.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            text
-        }
-    } else {
-        format!("{v:.5e}")
-    }
-}
+/// Six significant digits, the report's number format: the same function draws the
+/// figures' captions, so report and figures print a number alike.
+pub use dec_plot::reproduce::sig;
 
 /// A rounding-level quantity: its value when above `floor`, else "below `floor`"
 /// (the last bits differ between platforms and would make the report unstable).
