@@ -86,18 +86,16 @@ impl Piece {
         even + odd
     }
 
-    /// [y, ẏ, ÿ] as weights on the coefficients (see `DelayGrid::end_weights`).
+    /// Four linear functionals of the interpolant, Σ_j c_j W_j with one column W_j of four
+    /// weights per coefficient (values at fixed fractions, or a jet at one: see
+    /// `DelayGrid`), added to `sum`: eight 4-wide multiply-adds.
     #[inline]
-    pub fn jet_with(&self, weights: &[[f64; 8]; 3]) -> [f64; 3] {
-        let c = &self.coefficients;
-        std::array::from_fn(|k| {
-            let w = &weights[k];
-            let mut sum = 0.0;
-            for j in 0..8 {
-                sum += c[j] * w[j];
+    pub fn accumulate(&self, weights: &[[f64; 4]; 8], sum: &mut [f64; 4]) {
+        for (c, w) in self.coefficients.iter().zip(weights) {
+            for i in 0..4 {
+                sum[i] += c * w[i];
             }
-            sum
-        })
+        }
     }
 
     /// [y, ẏ, ÿ] at t.
@@ -203,12 +201,10 @@ impl History {
             return None;
         }
         let (oldest, newest) = (self.oldest(), self.closed - 1);
-        let guess = ((reference - self.run_start) / self.step).floor();
-        let mut n = if guess.is_nan() || guess < oldest as f64 {
-            oldest
-        } else {
-            (guess as u64).min(newest)
-        };
+        // reference ≥ run_start, so the quotient is ≥ 0 (or NaN) and truncation is its
+        // floor (`as` maps NaN to 0 and saturates above).
+        let guess = ((reference - self.run_start) / self.step) as u64;
+        let mut n = guess.clamp(oldest, newest);
         loop {
             let slot = &self.ring[(n & self.mask) as usize];
             if n < newest && slot.piece.end <= reference {
@@ -253,6 +249,31 @@ impl History {
     /// Adds a piece of the substep being made.
     pub fn push(&mut self, piece: Piece) {
         self.open.push(piece);
+    }
+
+    /// Stores the one piece of a substep that was not split and closes it: what
+    /// [`History::push`] then [`History::close_substep`] do, without the list of open pieces.
+    #[inline]
+    pub fn push_whole(&mut self, piece: Piece) {
+        if !self.open.is_empty() {
+            self.push(piece);
+            self.close_substep();
+            return;
+        }
+        let n = self.closed;
+        self.ring[(n & self.mask) as usize] = Slot {
+            piece,
+            parts: 1,
+            first_split: 0,
+        };
+        self.closed = n + 1;
+        if !self.split.is_empty() {
+            let oldest = self.oldest();
+            while self.split.front().is_some_and(|(m, _)| *m < oldest) {
+                self.split.pop_front();
+                self.split_dropped += 1;
+            }
+        }
     }
 
     /// Closes the substep being made: its pieces (pushed since the last close, in time

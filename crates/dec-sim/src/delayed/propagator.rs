@@ -80,11 +80,16 @@ pub(crate) struct DelayGrid {
     pub node_offsets: [u64; NODES],
     /// [1, σ_i, …, σ_i⁷].
     pub node_powers: [[f64; 8]; NODES],
+    /// The same as columns per coefficient: `node_weights[0][j][i]` = σ_i^j for the nodes
+    /// in substep n − m (0 for the others), `node_weights[1]` for those in n − m − 1.
+    pub node_weights: [[[f64; 4]; 8]; 2],
+    /// Whether some node lies in substep n − m − 1 (not when φ = 0).
+    pub uses_older: bool,
     /// m: the substep holding t_n + h − τ (as its end if φ = 0).
     pub end_offset: u64,
     /// The value, first and second time derivative of Σ_j c_j σ^j at σ = 1 − φ, as weights
-    /// on c_0..c_7 (the derivatives divided by h and h²).
-    pub end_weights: [[f64; 8]; 3],
+    /// on c_0..c_7 (the derivatives divided by h and h²; the fourth entry 0).
+    pub end_weights: [[f64; 4]; 8],
 }
 
 impl DelayGrid {
@@ -127,22 +132,31 @@ impl DelayGrid {
             }
             node_powers[i] = powers(sigma);
         }
+        let mut node_weights = [[[0.0; 4]; 8]; 2];
+        for i in 0..NODES {
+            let older = usize::from(node_offsets[i] != m);
+            for j in 0..8 {
+                node_weights[older][j][i] = node_powers[i][j];
+            }
+        }
         let sigma = 1.0 - phi;
         let p = powers(sigma);
-        let mut end_weights = [[0.0; 8]; 3];
+        let mut end_weights = [[0.0; 4]; 8];
         for j in 0..8 {
             let jf = j as f64;
-            end_weights[0][j] = p[j];
+            end_weights[j][0] = p[j];
             if j >= 1 {
-                end_weights[1][j] = jf * p[j - 1] / h;
+                end_weights[j][1] = jf * p[j - 1] / h;
             }
             if j >= 2 {
-                end_weights[2][j] = jf * (jf - 1.0) * p[j - 2] / (h * h);
+                end_weights[j][2] = jf * (jf - 1.0) * p[j - 2] / (h * h);
             }
         }
         Some(Self {
             node_offsets,
             node_powers,
+            node_weights,
+            uses_older: node_offsets.iter().any(|&o| o != m),
             end_offset: m,
             end_weights,
         })

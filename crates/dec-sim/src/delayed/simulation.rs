@@ -27,7 +27,6 @@ use crate::delayed::propagator::{DelayedPropagator, MAX_HISTORY_STEPS};
 use crate::error::{finite, SimError};
 use crate::input::{Harmonic, Input};
 use crate::kinks::Kinks;
-use crate::propagator::saturate;
 use crate::quadrature::NODES;
 use crate::simulation::Row;
 
@@ -125,6 +124,40 @@ fn rotation_by(angle: f64) -> (f64, f64) {
     (c, s)
 }
 
+/// Below this |angle| [`small_rotation`] sums Taylor series instead of calling `sin_cos`.
+const SMALL_ANGLE: f64 = 1.0 / 16.0;
+
+/// (cos a, sin a): for |a| ≤ 1/16 (an angle inside one substep, ω h, in practice) by the
+/// Taylor polynomials to a⁸ and a⁹, whose remainders a¹⁰/10! and a¹¹/11! are below
+/// 3·10⁻¹⁹ and 2·10⁻²¹ (less than a tenth of an ulp of cos a and sin a), so only the
+/// rounding of the sums remains (about an ulp, like `sin_cos`, at a sixth of its cost);
+/// otherwise `sin_cos`.
+#[inline]
+fn small_rotation(angle: f64) -> (f64, f64) {
+    if angle.abs() > SMALL_ANGLE {
+        return rotation_by(angle);
+    }
+    let a2 = angle * angle;
+    let cos = 1.0 - a2 * (0.5 - a2 * (1.0 / 24.0 - a2 * (1.0 / 720.0 - a2 * (1.0 / 40_320.0))));
+    let sin = angle
+        * (1.0 - a2 * (1.0 / 6.0 - a2 * (1.0 / 120.0 - a2 * (1.0 / 5_040.0 - a2 / 362_880.0))));
+    (cos, sin)
+}
+
+/// θ-saturation σ_θ(v) = max(−θ, min(θ, v)) (the dead band's clamp, paper eq. (deadband):
+/// ρ(v) = v − σ_θ(v)); the same value as `crate::propagator::saturate` for every
+/// non-NaN v, written as two selects that compile to `minsd`/`maxsd` (no branches, no
+/// NaN fix-up of `f64::min`).
+#[inline]
+fn clamp_band(v: f64, dead_band: f64) -> f64 {
+    let upper = if v > dead_band { dead_band } else { v };
+    if upper < -dead_band {
+        -dead_band
+    } else {
+        upper
+    }
+}
+
 impl Rotation {
     fn new(harmonic: Harmonic, t: f64, h: f64, nodes: &[f64; NODES], tau: f64) -> Self {
         let w = harmonic.omega;
@@ -168,7 +201,7 @@ impl Rotation {
     /// (one trigonometric call for both).
     #[inline]
     fn trig_after(&self, delta: f64) -> ((f64, f64), (f64, f64)) {
-        let (c, s) = rotation_by(self.harmonic.omega * delta);
+        let (c, s) = small_rotation(self.harmonic.omega * delta);
         let now = (
             self.cos_phase * c - self.sin_phase * s,
             self.sin_phase * c + self.cos_phase * s,
@@ -431,8 +464,8 @@ impl<'a> DelayedSimulation<'a> {
             }
             None => (self.input.value(s), self.delayed_input(d)),
         };
-        let band = u - saturate(u, p.dead_band);
-        let w = self.history.value(d) - p.delayed_gain * saturate(delayed_u, p.dead_band);
+        let band = u - clamp_band(u, p.dead_band);
+        let w = self.history.value(d) - p.delayed_gain * clamp_band(delayed_u, p.dead_band);
         let mut f = p.speed_direction * u + p.band_direction * band;
         f[1] += w;
         f
@@ -596,7 +629,7 @@ impl<'a> DelayedSimulation<'a> {
             }
         }
         let theta = p.dead_band;
-        let clamp = |v: f64| saturate(v, theta);
+        let clamp = |v: f64| clamp_band(v, theta);
         let band = u - u.map(clamp);
         let w = Vector4::from(self.history_at_nodes(t, h)) - delayed_u.map(clamp) * p.delayed_gain;
         let next =
@@ -605,15 +638,20 @@ impl<'a> DelayedSimulation<'a> {
         let delayed = live[1].then_some((delayed_end_jet, delayed_u[1]));
         let end_piece = p.delay_grid.as_ref().and_then(|g| {
             let n = self.substeps_done.checked_sub(g.end_offset)?;
-            self.history
-                .whole_piece(n)
-                .map(|piece| piece.jet_with(&g.end_weights))
+            self.history.whole_piece(n).map(|piece| {
+                let mut jet = [0.0; 4];
+                piece.accumulate(&g.end_weights, &mut jet);
+                [jet[0], jet[1], jet[2]]
+            })
         });
         let jet_end = match end_piece {
             Some(y) => jet_of(p, &next, end_jet, u[1], delayed, y),
             None => self.jet_from(&next, t_next, -1.0, end_jet, u[1], delayed),
         };
-        self.store(Piece::new(t, t_next, self.jet_now, jet_end));
+        let piece = Piece::new(t, t_next, self.jet_now, jet_end);
+        if piece.start + p.delay < self.t_end {
+            self.history.push_whole(piece);
+        }
         self.jet_now = jet_end;
         self.state = next;
     }
@@ -626,6 +664,26 @@ impl<'a> DelayedSimulation<'a> {
     fn history_at_nodes(&mut self, t: f64, h: f64) -> [f64; NODES] {
         let p = self.propagator;
         let n = self.substeps_done;
+        // The usual case: the substeps holding the nodes were not split.
+        if let Some(g) = &p.delay_grid {
+            let newer = n
+                .checked_sub(g.end_offset)
+                .and_then(|k| self.history.whole_piece(k));
+            let older = if g.uses_older {
+                n.checked_sub(g.end_offset + 1)
+                    .and_then(|k| self.history.whole_piece(k))
+            } else {
+                newer
+            };
+            if let (Some(newer), Some(older)) = (newer, older) {
+                let mut values = [0.0; NODES];
+                newer.accumulate(&g.node_weights[0], &mut values);
+                if g.uses_older {
+                    older.accumulate(&g.node_weights[1], &mut values);
+                }
+                return values;
+            }
+        }
         std::array::from_fn(|i| {
             let at = t + p.nodes[i] * h - p.delay;
             if let Some(g) = &p.delay_grid {
@@ -702,5 +760,30 @@ impl Iterator for DelayedSimulation<'_> {
     fn size_hint(&self) -> (usize, Option<usize>) {
         let left = (self.steps - self.done + u64::from(!self.started)) as usize;
         (left, Some(left))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The small-angle series against libm's `sin_cos` (an independent route): within an
+    /// ulp and a half of each over the whole range it serves, and `sin_cos` itself past it.
+    #[test]
+    fn small_rotation_matches_sin_cos() {
+        let mut worst: f64 = 0.0;
+        for k in -4000..=4000 {
+            let angle = f64::from(k) * SMALL_ANGLE / 4000.0 * (1.0 - 1e-12);
+            let (c, s) = small_rotation(angle);
+            let (sin, cos) = angle.sin_cos();
+            worst = worst.max((c - cos).abs() / f64::EPSILON);
+            worst = worst.max((s - sin).abs() / (f64::EPSILON * sin.abs().max(f64::MIN_POSITIVE)));
+        }
+        assert!(worst <= 1.5, "{worst} ulp");
+        let (sin, cos) = 0.5f64.sin_cos();
+        assert_eq!(small_rotation(0.5), (cos, sin));
+        assert_eq!(clamp_band(0.3, 0.1), 0.1);
+        assert_eq!(clamp_band(-0.3, 0.1), -0.1);
+        assert_eq!(clamp_band(0.05, 0.1), 0.05);
     }
 }
