@@ -14,7 +14,7 @@ use clap::ValueEnum;
 use dec_model::Model;
 use dec_signal::binning::{parse_bins, Bin};
 use dec_signal::measured_request::{
-    measured_report, CycleSpec, MeasuredReport, MeasuredRequest, MeasuredRequestError,
+    measured_report_at, CycleSpec, MeasuredReport, MeasuredRequest, MeasuredRequestError,
 };
 use dec_signal::prts::PrtsSequence;
 use dec_signal::recording::{ColumnNames, GapPolicy, Recording, DEFAULT_JITTER_TOLERANCE};
@@ -43,8 +43,10 @@ pub struct Args {
     #[arg(long, value_name = "SPEC")]
     stimulus: Option<String>,
     /// Tilt peak-to-peak amplitudes, comma-separated angles with `deg` or `rad` suffix.
-    /// Model route default: 0.5deg,1deg,2deg,4deg,8deg. With --measured and --params, the
-    /// amplitude of the overlaid model (default: the recording's tilt peak-to-peak).
+    /// Model route default: 0.5deg,1deg,2deg,4deg,8deg. With --measured and --stimulus:
+    /// the one amplitude of the recorded PRTS, written to the output's `amplitude` (for
+    /// `dec fit`) and used by the overlaid model (default: estimated as the recorded
+    /// tilt's max − min, reported as `estimated`).
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     peak_to_peak: Option<String>,
     /// Feedback delay τ in s, overriding the parameter file's controller.delay.
@@ -380,6 +382,22 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
         }
     };
     request.check().map_err(refused)?;
+    let peak_to_peak = match (&args.peak_to_peak, known) {
+        (None, _) => None,
+        (Some(_), None) => {
+            return Err(CliError::Input(
+                "--peak-to-peak: an amplitude needs --stimulus prts:SEQUENCE:STATE_DURATION".into(),
+            ))
+        }
+        (Some(text), Some(_)) => match parse_angles(text, "--peak-to-peak")?.as_slice() {
+            [one] => Some(*one),
+            _ => {
+                return Err(CliError::Input(format!(
+                    "--peak-to-peak '{text}': a recording has one amplitude; give one angle"
+                )))
+            }
+        },
+    };
     let gaps = if args.fill_gaps {
         GapPolicy::Interpolate
     } else {
@@ -388,7 +406,8 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
     let text = read_text(path, "recording")?;
     let recording = Recording::from_csv_str(&text, &columns, gaps)
         .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
-    let (report, uniform) = measured_report(recording, &file, &request).map_err(refused)?;
+    let (report, _) =
+        measured_report_at(recording, &file, &request, peak_to_peak).map_err(refused)?;
     let text = match args.format {
         Format::Json => json_text(&report)?,
         Format::Csv => measured_csv(&report),
@@ -413,19 +432,12 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
                     .collect(),
                 measured: true,
             };
-            match (&args.params, known) {
-                (Some(_), Some((sequence, state_duration))) => {
-                    let peak_to_peak = match &args.peak_to_peak {
-                        Some(text) => parse_angles(text, "--peak-to-peak")?,
-                        None => vec![peak_to_peak_of_cycles(
-                            &uniform.tilt,
-                            report.samples_per_cycle,
-                        )],
-                    };
+            match (&args.params, known, report.amplitude) {
+                (Some(_), Some((sequence, state_duration)), Some(amplitude)) => {
                     let overlay = ModelFrfRequest {
                         sequence,
                         state_duration,
-                        peak_to_peak,
+                        peak_to_peak: vec![amplitude.peak_to_peak],
                         max_frequency: args.max_frequency,
                         bins: Some(report.stimulus.bins.clone()),
                     };
@@ -437,17 +449,6 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
         }
     };
     Ok((text, svg))
-}
-
-/// The tilt's peak-to-peak over the cycles after the first.
-fn peak_to_peak_of_cycles(tilt: &[f64], samples_per_cycle: usize) -> f64 {
-    let used = &tilt[samples_per_cycle.min(tilt.len())..];
-    let (lo, hi) = used
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    hi - lo
 }
 
 fn option(v: Option<f64>) -> String {

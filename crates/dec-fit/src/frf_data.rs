@@ -1,6 +1,11 @@
 //! The FRF files a fit reads (the JSON of `dec frf` and `dec frf --measured`) and the
 //! dataset assembled from them: for every bin its measured value, coherence and the
 //! stimulus harmonics it averages with their weights.
+//!
+//! Two layouts are read: the model layout of `dec frf` (`amplitudes`, one FRF per
+//! amplitude, each with `peak_to_peak`, `speed` and `bins`) and the measured layout of
+//! `dec frf --measured` (one recording: top-level `bins` and `cycles_used`, the PRTS
+//! amplitude in `amplitude`).
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -21,6 +26,57 @@ pub struct FrfFile {
     /// Cycles averaged (measured FRFs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cycles_used: Option<usize>,
+    /// Which layout the document had (for the field paths of errors).
+    #[serde(skip)]
+    pub layout: FrfLayout,
+}
+
+/// The layout of an FRF document.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrfLayout {
+    /// `dec frf`: `amplitudes[i].bins`.
+    #[default]
+    Model,
+    /// `dec frf --measured`: `amplitude` and top-level `bins`.
+    Measured,
+}
+
+impl FrfLayout {
+    /// The JSON path of amplitude `i`'s block (`peak_to_peak`, `speed`) and of its bins.
+    fn paths(self, i: usize) -> (String, String) {
+        match self {
+            Self::Model => (format!("amplitudes[{i}]"), format!("amplitudes[{i}].bins")),
+            Self::Measured => ("amplitude".to_string(), "bins".to_string()),
+        }
+    }
+}
+
+/// The measured layout (`dec frf --measured`); other fields are ignored.
+#[derive(Debug, Deserialize)]
+struct MeasuredDocument {
+    stimulus: MeasuredStimulusDescription,
+    #[serde(default)]
+    amplitude: Option<MeasuredAmplitudeDescription>,
+    #[serde(default)]
+    cycles_used: Option<usize>,
+    bins: Vec<BinFrf>,
+}
+
+#[derive(Debug, Deserialize)]
+struct MeasuredStimulusDescription {
+    kind: String,
+    #[serde(default)]
+    sequence: Option<PrtsSequence>,
+    #[serde(default)]
+    state_duration: Option<f64>,
+    #[serde(default)]
+    cycle: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+struct MeasuredAmplitudeDescription {
+    peak_to_peak: f64,
+    speed: f64,
 }
 
 /// The stimulus of an FRF file.
@@ -33,6 +89,9 @@ pub struct StimulusDescription {
     pub sequence: PrtsSequence,
     /// Δ, s.
     pub state_duration: f64,
+    /// The cycle N Δ, s, if the file states it (checked against the sequence and Δ).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cycle: Option<f64>,
 }
 
 fn prts_kind() -> String {
@@ -90,21 +149,86 @@ pub struct BinFrf {
 }
 
 impl FrfFile {
-    /// Parses an FRF document, naming the JSON path of a missing or mistyped field.
+    /// Parses an FRF document in either layout (`amplitudes`: `dec frf`; top-level `bins`:
+    /// `dec frf --measured`), naming the JSON path of a missing or mistyped field.
     pub fn from_json_str(text: &str) -> Result<Self, FitError> {
-        let mut de = serde_json::Deserializer::from_str(text);
-        let file: FrfFile = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = e.path().to_string();
-            FitError::NotFrf {
-                path,
+        let not_frf = |path: &str, message: String| FitError::NotFrf {
+            path: path.to_string(),
+            message,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| not_frf(".", e.to_string()))?;
+        let Some(object) = value.as_object() else {
+            return Err(not_frf(".", "expected a JSON object".to_string()));
+        };
+        let layout = if object.contains_key("amplitudes") {
+            FrfLayout::Model
+        } else if object.contains_key("bins") {
+            FrfLayout::Measured
+        } else {
+            return Err(not_frf(
+                "amplitudes",
+                "missing: neither the model layout of `dec frf` (amplitudes) nor the measured layout of `dec frf --measured` (bins)".to_string(),
+            ));
+        };
+        fn typed<T: serde::de::DeserializeOwned>(value: serde_json::Value) -> Result<T, FitError> {
+            serde_path_to_error::deserialize(value).map_err(|e| FitError::NotFrf {
+                path: e.path().to_string(),
                 message: e.into_inner().to_string(),
-            }
+            })
+        }
+        match layout {
+            FrfLayout::Model => typed(value),
+            FrfLayout::Measured => Self::from_measured(typed(value)?),
+        }
+    }
+
+    /// The measured layout as a one-amplitude file.
+    fn from_measured(doc: MeasuredDocument) -> Result<Self, FitError> {
+        let missing = |path: &str, message: &str| FitError::NotFrf {
+            path: path.to_string(),
+            message: message.to_string(),
+        };
+        if doc.stimulus.kind != "prts" {
+            return Err(FitError::InvalidData {
+                field: "stimulus.kind".to_string(),
+                message: format!(
+                    "a fit needs a PRTS stimulus, got '{}' (estimate the FRF with `dec frf --measured --stimulus prts:SEQUENCE:STATE_DURATION`)",
+                    doc.stimulus.kind
+                ),
+            });
+        }
+        let sequence = doc
+            .stimulus
+            .sequence
+            .ok_or_else(|| missing("stimulus.sequence", "missing field `sequence`"))?;
+        let state_duration = doc
+            .stimulus
+            .state_duration
+            .ok_or_else(|| missing("stimulus.state_duration", "missing field `state_duration`"))?;
+        let amplitude = doc.amplitude.ok_or_else(|| {
+            missing(
+                "amplitude",
+                "missing: a measured FRF needs its PRTS amplitude (written by `dec frf --measured --stimulus ...`, optionally with --peak-to-peak)",
+            )
         })?;
-        de.end().map_err(|e| FitError::NotFrf {
-            path: ".".to_string(),
-            message: e.to_string(),
-        })?;
-        Ok(file)
+        Ok(Self {
+            stimulus: StimulusDescription {
+                kind: doc.stimulus.kind,
+                sequence,
+                state_duration,
+                cycle: doc.stimulus.cycle,
+            },
+            amplitudes: vec![AmplitudeFrf {
+                peak_to_peak: amplitude.peak_to_peak,
+                speed: amplitude.speed,
+                compensation: None,
+                cycles_used: doc.cycles_used,
+                bins: doc.bins,
+            }],
+            cycles_used: doc.cycles_used,
+            layout: FrfLayout::Measured,
+        })
     }
 }
 
@@ -177,21 +301,25 @@ impl Dataset {
         let mut amplitudes = Vec::new();
         for (name, file) in files {
             let shape = check_stimulus(name, &file.stimulus)?;
-            if shape != stimulus {
+            if shape.sequence != stimulus.sequence {
                 return Err(FitError::StimulusMismatch(format!(
-                    "{name} has {} with {} s states, {first_name} has {} with {} s states",
+                    "{name}: stimulus.sequence is {}, but {first_name} has {}",
                     shape.sequence.name(),
-                    shape.state_duration,
                     stimulus.sequence.name(),
-                    stimulus.state_duration
+                )));
+            }
+            if shape.state_duration != stimulus.state_duration {
+                return Err(FitError::StimulusMismatch(format!(
+                    "{name}: stimulus.state_duration is {} s, but {first_name} has {} s",
+                    shape.state_duration, stimulus.state_duration,
                 )));
             }
             if file.amplitudes.is_empty() {
                 return Err(invalid(name, "amplitudes", "is empty"));
             }
             for (i, amp) in file.amplitudes.iter().enumerate() {
-                let at = format!("amplitudes[{i}]");
-                let mut amplitude = build_amplitude(name, &at, amp, &stimulus)?;
+                let (at, at_bins) = file.layout.paths(i);
+                let mut amplitude = build_amplitude(name, (&at, &at_bins), amp, &stimulus)?;
                 amplitude.cycles = amp.cycles_used.or(file.cycles_used);
                 amplitudes.push(amplitude);
             }
@@ -225,15 +353,26 @@ fn check_stimulus(name: &str, s: &StimulusDescription) -> Result<PrtsShape, FitE
             &format!("must be positive and finite, got {}", s.state_duration),
         ));
     }
-    Ok(PrtsShape {
+    let shape = PrtsShape {
         sequence: s.sequence,
         state_duration: s.state_duration,
-    })
+    };
+    if let Some(cycle) = s.cycle {
+        if !(cycle.is_finite() && (cycle - shape.cycle()).abs() <= 1e-9 * shape.cycle()) {
+            return Err(FitError::StimulusMismatch(format!(
+                "{name}: stimulus.cycle = {cycle} s, but {} states of {} s last {} s",
+                shape.states(),
+                shape.state_duration,
+                shape.cycle()
+            )));
+        }
+    }
+    Ok(shape)
 }
 
 fn build_amplitude(
     name: &str,
-    at: &str,
+    (at, at_bins): (&str, &str),
     amp: &AmplitudeFrf,
     stimulus: &PrtsShape,
 ) -> Result<DataAmplitude, FitError> {
@@ -252,12 +391,12 @@ fn build_amplitude(
         )));
     }
     if amp.bins.is_empty() {
-        return Err(invalid(name, &format!("{at}.bins"), "is empty"));
+        return Err(invalid(name, at_bins, "is empty"));
     }
     let mut harmonic_index: Vec<usize> = Vec::new(); // j of each entry of `harmonics`
     let mut bins = Vec::with_capacity(amp.bins.len());
     for (b, bin) in amp.bins.iter().enumerate() {
-        let field = |f: &str| format!("{at}.bins[{b}].{f}");
+        let field = |f: &str| format!("{at_bins}[{b}].{f}");
         let measured = Complex64::new(bin.re, bin.im);
         if !(bin.re.is_finite() && bin.im.is_finite()) || measured.norm() == 0.0 {
             return Err(invalid(name, &field("re"), "H must be finite and non-zero"));

@@ -53,7 +53,7 @@ pub use fit::{
     fit, latin_hypercube, FitOptions, BEST_COST_RELATIVE, CORRELATION_WARNING, MAX_STARTS,
 };
 pub use frf_data::{
-    AmplitudeFrf, BinFrf, DataAmplitude, DataBin, Dataset, FrfFile, StimulusDescription,
+    AmplitudeFrf, BinFrf, DataAmplitude, DataBin, Dataset, FrfFile, FrfLayout, StimulusDescription,
     MAX_BIN_HARMONIC,
 };
 pub use model_frf::Plant;

@@ -9,7 +9,7 @@ use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::FitError;
-use crate::frf_data::{AmplitudeFrf, BinFrf, FrfFile, StimulusDescription};
+use crate::frf_data::{AmplitudeFrf, BinFrf, FrfFile, FrfLayout, StimulusDescription};
 use crate::stimulus::PrtsShape;
 
 /// The stimulus description of `shape`.
@@ -18,6 +18,7 @@ fn description(shape: &PrtsShape) -> StimulusDescription {
         kind: "prts".to_string(),
         sequence: shape.sequence,
         state_duration: shape.state_duration,
+        cycle: None,
     }
 }
 
@@ -90,6 +91,7 @@ pub fn model_frf(
         stimulus: description(shape),
         amplitudes,
         cycles_used: None,
+        layout: FrfLayout::Model,
     })
 }
 
@@ -210,6 +212,7 @@ pub fn noisy_frf(
         stimulus: description(shape),
         amplitudes,
         cycles_used: Some(cycles),
+        layout: FrfLayout::Model,
     })
 }
 

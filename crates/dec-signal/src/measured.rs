@@ -171,7 +171,9 @@ pub fn estimate(
         let gxx: f64 = spectra.input_power[range.clone()].iter().sum();
         let gyy: f64 = spectra.output_power[range].iter().sum();
         values.push(gxy / gxx);
-        let coherence = gxy.norm_sqr() / (gxx * gyy);
+        // |G_xy|² <= G_xx G_yy (Cauchy–Schwarz), so γ² <= 1; rounding can push the
+        // quotient a few ulps above 1 when the cycles are identical (noise-free data).
+        let coherence = (gxy.norm_sqr() / (gxx * gyy)).min(1.0);
         let dof = 2 * spectra.cycles * bin.len();
         stats.push((coherence, dof));
     }

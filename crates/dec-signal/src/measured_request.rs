@@ -140,6 +140,51 @@ pub struct MeasuredReport {
     pub harmonics: Vec<MeasuredPoint>,
     /// At each bin.
     pub bins: Vec<MeasuredPoint>,
+    /// The PRTS amplitude (prts stimuli only): what `dec fit` needs besides the bins to
+    /// compute the model FRF at the same stimulus.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<MeasuredAmplitude>,
+}
+
+/// Where a measured FRF's peak-to-peak amplitude comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AmplitudeSource {
+    /// Given by the caller (`--peak-to-peak`).
+    Given,
+    /// The recorded tilt's max − min over the cycles averaged.
+    Estimated,
+}
+
+/// The PRTS amplitude of a measured FRF: peak-to-peak A_pp and state speed
+/// v = A_pp / (Δ · R) (R the range of the running sums of the sequence).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MeasuredAmplitude {
+    /// A_pp, rad.
+    pub peak_to_peak: f64,
+    /// v, rad/s.
+    pub speed: f64,
+    /// Given or estimated.
+    pub source: AmplitudeSource,
+    /// The recorded tilt's max − min over the cycles averaged, rad (after unit
+    /// conversion). For a PRTS sampled with its state boundaries on the sample grid this
+    /// is A_pp exactly (the tilt is piecewise linear with its extremes at boundaries).
+    pub recorded_peak_to_peak: f64,
+}
+
+/// The tilt's max − min over the samples after the first cycle (the cycles a measured
+/// FRF averages); 0 for fewer samples.
+pub fn recorded_peak_to_peak(tilt: &[f64], samples_per_cycle: usize) -> f64 {
+    let used = &tilt[samples_per_cycle.min(tilt.len())..];
+    if used.is_empty() {
+        return 0.0;
+    }
+    let (lo, hi) = used
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    hi - lo
 }
 
 /// Why a measured-FRF request is refused. Field errors start with the field's name;
@@ -187,6 +232,17 @@ pub enum MeasuredRequestError {
     /// The recording cannot be analysed (too short, cycle not whole, ...).
     #[error("{0}")]
     Recording(SignalError),
+    /// The given peak-to-peak amplitude is not positive and finite.
+    #[error("peak_to_peak {0}: must be a positive angle in rad")]
+    PeakToPeak(f64),
+    /// A peak-to-peak amplitude was given for a stimulus that is not a PRTS.
+    #[error(
+        "peak_to_peak: an amplitude needs a PRTS stimulus (give the sequence and state duration)"
+    )]
+    PeakToPeakWithoutPrts,
+    /// The recorded tilt does not move (no amplitude to estimate).
+    #[error("the recorded tilt is constant over the cycles averaged: no PRTS amplitude to estimate (give peak_to_peak)")]
+    NoTiltAmplitude,
 }
 
 impl MeasuredRequestError {
@@ -201,7 +257,8 @@ impl MeasuredRequestError {
             | Self::BelowFirstHarmonic { .. }
             | Self::NoStandardBin { .. } => Some("max_frequency"),
             Self::Bins(_) => Some("bins"),
-            Self::NotUniform(_) | Self::Recording(_) => None,
+            Self::PeakToPeak(_) | Self::PeakToPeakWithoutPrts => Some("peak_to_peak"),
+            Self::NotUniform(_) | Self::Recording(_) | Self::NoTiltAmplitude => None,
         }
     }
 }
@@ -239,13 +296,34 @@ impl MeasuredRequest {
 /// The FRF, coherence and 95% bounds of `recording` for `request` (Peterka 2002; see
 /// [`measured_frf`]): the computation of `dec frf --measured`. `file` names the data in
 /// the report. Returns the report and the uniform recording analysed (after unit
-/// conversion and any resampling).
+/// conversion and any resampling). For a PRTS the amplitude is estimated from the
+/// recorded tilt ([`measured_report_at`] takes a known one).
 pub fn measured_report(
-    mut recording: Recording,
+    recording: Recording,
     file: &str,
     request: &MeasuredRequest,
 ) -> Result<(MeasuredReport, Recording), MeasuredRequestError> {
+    measured_report_at(recording, file, request, None)
+}
+
+/// [`measured_report`] with the PRTS peak-to-peak amplitude (rad) if known: the report's
+/// `amplitude` is then `given`, else `estimated` as the recorded tilt's max − min over
+/// the cycles averaged ([`recorded_peak_to_peak`]). An amplitude needs a PRTS stimulus.
+pub fn measured_report_at(
+    mut recording: Recording,
+    file: &str,
+    request: &MeasuredRequest,
+    peak_to_peak: Option<f64>,
+) -> Result<(MeasuredReport, Recording), MeasuredRequestError> {
     request.check()?;
+    if let Some(a) = peak_to_peak {
+        if !matches!(request.stimulus, CycleSpec::Prts { .. }) {
+            return Err(MeasuredRequestError::PeakToPeakWithoutPrts);
+        }
+        if !(a.is_finite() && a > 0.0) {
+            return Err(MeasuredRequestError::PeakToPeak(a));
+        }
+    }
     if request.units == Units::Deg {
         for v in recording.tilt.iter_mut().chain(recording.sway.iter_mut()) {
             *v = v.to_radians();
@@ -318,6 +396,33 @@ pub fn measured_report(
         } => ("prts", Some(sequence), Some(state_duration)),
         CycleSpec::Cycle { .. } => ("cycle", None, None),
     };
+    let amplitude = match request.stimulus {
+        CycleSpec::Prts {
+            sequence,
+            state_duration,
+        } => {
+            let recorded = recorded_peak_to_peak(&uniform.tilt, frf.samples_per_cycle);
+            let (value, source) = match peak_to_peak {
+                Some(a) => (a, AmplitudeSource::Given),
+                None if recorded > 0.0 && recorded.is_finite() => {
+                    (recorded, AmplitudeSource::Estimated)
+                }
+                None => return Err(MeasuredRequestError::NoTiltAmplitude),
+            };
+            let stimulus = PrtsStimulus {
+                sequence,
+                state_duration,
+                peak_to_peak: value,
+            };
+            Some(MeasuredAmplitude {
+                peak_to_peak: value,
+                speed: stimulus.speed(),
+                source,
+                recorded_peak_to_peak: recorded,
+            })
+        }
+        CycleSpec::Cycle { .. } => None,
+    };
     let report = MeasuredReport {
         recording: RecordingInfo {
             file: file.to_string(),
@@ -341,6 +446,7 @@ pub fn measured_report(
         samples_per_cycle: frf.samples_per_cycle,
         harmonics: frf.harmonics,
         bins: frf.bins,
+        amplitude,
     };
     Ok((report, uniform))
 }
@@ -372,7 +478,13 @@ mod tests {
         assert_eq!(report.cycles_used, 3);
         for point in &report.harmonics[..2] {
             assert!((point.gain - 0.5).abs() < 1e-12, "{point:?}");
+            // Identical cycles: γ² = 1 up to rounding, never above (a fit refuses γ² > 1).
+            assert!(point.coherence <= 1.0 && point.coherence > 1.0 - 1e-12);
         }
+        assert!(
+            report.amplitude.is_none(),
+            "a bare cycle has no PRTS amplitude"
+        );
         let mut bad = request.clone();
         bad.jitter_tolerance = -1.0;
         let e = bad.check().expect_err("negative");
