@@ -27,6 +27,7 @@
 //! ```
 
 pub mod binning;
+mod csv_lines;
 mod error;
 pub mod frf;
 pub mod measured;

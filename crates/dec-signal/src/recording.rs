@@ -91,6 +91,17 @@ impl Recording {
         columns: &ColumnNames,
         gaps: GapPolicy,
     ) -> Result<Self, SignalError> {
+        Self::parse_csv(text, columns, gaps, true)
+    }
+
+    /// [`Recording::from_csv_str`], with the line splitter of `csv_lines` tried first if
+    /// `plain_first` (the tests compare both routes).
+    fn parse_csv(
+        text: &str,
+        columns: &ColumnNames,
+        gaps: GapPolicy,
+        plain_first: bool,
+    ) -> Result<Self, SignalError> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
@@ -122,44 +133,27 @@ impl Recording {
             lines: Vec::new(),
             gaps_filled: 0,
         };
-        for result in reader.records() {
-            let record = result.map_err(csv_error)?;
-            let line = record.position().map_or(0, |p| p.line());
-            let get = |i: usize, name: &str| parse_field(record.get(i).unwrap_or(""), line, name);
-            let t = get(ti, &columns.time)?;
-            if !t.is_finite() {
-                return Err(SignalError::BadTime { line });
+        let wanted = [ti, ai, si];
+        let fast = plain_first
+            && crate::csv_lines::read_plain(text, &header, wanted, |line, fields| {
+                rec.push_row(line, fields, columns, gaps)
+            })?;
+        if !fast {
+            // Quotes, comments, blank lines, lone carriage returns or ragged rows: the csv
+            // crate reads the file (and words its structural errors).
+            rec = Recording {
+                time: Vec::new(),
+                tilt: Vec::new(),
+                sway: Vec::new(),
+                lines: Vec::new(),
+                gaps_filled: 0,
+            };
+            let mut record = csv::StringRecord::new();
+            while reader.read_record(&mut record).map_err(csv_error)? {
+                let line = record.position().map_or(0, |p| p.line());
+                let field = |i: usize| record.get(i).unwrap_or("");
+                rec.push_row(line, [field(ti), field(ai), field(si)], columns, gaps)?;
             }
-            if let Some(&previous) = rec.time.last() {
-                if t <= previous {
-                    return Err(SignalError::TimeNotIncreasing {
-                        line,
-                        time: t,
-                        previous,
-                    });
-                }
-            }
-            let tilt = get(ai, &columns.tilt)?;
-            let sway = get(si, &columns.sway)?;
-            for (v, name) in [(tilt, &columns.tilt), (sway, &columns.sway)] {
-                if v.is_infinite() {
-                    return Err(SignalError::BadNumber {
-                        line,
-                        column: name.clone(),
-                        text: v.to_string(),
-                    });
-                }
-                if v.is_nan() && gaps == GapPolicy::Refuse {
-                    return Err(SignalError::Gap {
-                        line,
-                        column: name.clone(),
-                    });
-                }
-            }
-            rec.time.push(t);
-            rec.tilt.push(tilt);
-            rec.sway.push(sway);
-            rec.lines.push(line);
         }
         if rec.time.len() < 2 {
             return Err(SignalError::TooFewRows(rec.time.len()));
@@ -168,6 +162,53 @@ impl Recording {
         let filled_sway = fill_gaps(&rec.time, &mut rec.sway, &rec.lines, &columns.sway)?;
         rec.gaps_filled = filled_tilt + filled_sway;
         Ok(rec)
+    }
+
+    /// Appends one data row (`fields`: the time, tilt and sway text), refusing a
+    /// non-finite or non-increasing time, an infinite value and, under
+    /// [`GapPolicy::Refuse`], a missing one.
+    fn push_row(
+        &mut self,
+        line: u64,
+        [time, tilt, sway]: [&str; 3],
+        columns: &ColumnNames,
+        gaps: GapPolicy,
+    ) -> Result<(), SignalError> {
+        let t = parse_field(time, line, &columns.time)?;
+        if !t.is_finite() {
+            return Err(SignalError::BadTime { line });
+        }
+        if let Some(&previous) = self.time.last() {
+            if t <= previous {
+                return Err(SignalError::TimeNotIncreasing {
+                    line,
+                    time: t,
+                    previous,
+                });
+            }
+        }
+        let tilt = parse_field(tilt, line, &columns.tilt)?;
+        let sway = parse_field(sway, line, &columns.sway)?;
+        for (v, name) in [(tilt, &columns.tilt), (sway, &columns.sway)] {
+            if v.is_infinite() {
+                return Err(SignalError::BadNumber {
+                    line,
+                    column: name.clone(),
+                    text: v.to_string(),
+                });
+            }
+            if v.is_nan() && gaps == GapPolicy::Refuse {
+                return Err(SignalError::Gap {
+                    line,
+                    column: name.clone(),
+                });
+            }
+        }
+        self.time.push(t);
+        self.tilt.push(tilt);
+        self.sway.push(sway);
+        self.lines.push(line);
+        Ok(())
     }
 
     /// A recording from vectors (validated: equal lengths >= 2, finite values, increasing time).
@@ -366,6 +407,90 @@ mod tests {
             Recording::from_csv_str(edge, &cols, GapPolicy::Interpolate),
             Err(SignalError::GapAtEdge { line: 2, .. })
         ));
+    }
+
+    /// The line splitter and the csv crate give the same recording or the same error, on
+    /// plain files (where the splitter answers) and on the files it hands back.
+    #[test]
+    fn the_line_splitter_agrees_with_the_csv_crate() {
+        let cols = ColumnNames::default();
+        let texts = [
+            "t,tilt,sway\n0,1,2\n1,3,4\n",
+            "t,tilt,sway\r\n0,1,2\r\n1,3,4\r\n",
+            "t,tilt,sway\n0,1,2\n1,3,4",
+            " t , tilt ,sway\n 0 , 1 ,\t2 \n1,3,4\n",
+            "x,sway,y,tilt,t,z\n9,2,9,1,0,9\n9,4,9,3,1,9\n",
+            "t,tilt,sway\n0,1,2\n1,NaN,4\n2,5,6\n",
+            "t,tilt,sway\n0,1,2\n1,,4\n2,5,6\n",
+            "t,tilt,sway\n0,1,2\n1,inf,4\n",
+            "t,tilt,sway\n0,1,2\n1,1e400,4\n",
+            "t,tilt,sway\n0,1,2\nnan,1,4\n",
+            "t,tilt,sway\n0,1,2\n0,1,2\n",
+            "t,tilt,sway\n0,1,2\n1,x,2\n",
+            "t,tilt,sway\n0,1,2\n1,1\n",
+            "t,tilt,sway\n0,1,2\n1,1,2,3\n",
+            "t,tilt,sway\n0,1,2\n\n1,3,4\n",
+            "# comment\nt,tilt,sway\n0,1,2\n1,3,4\n",
+            "t,tilt,sway\n0,1,2\n# comment\n1,3,4\n",
+            "t,tilt,sway\n\"0\",1,2\n1,3,4\n",
+            "t,tilt,sway\r0,1,2\r1,3,4\r",
+            "t,tilt,sway\n0,1,2\n1,3,4\r5\n",
+            "\u{feff}t,tilt,sway\n0,1,2\n1,3,4\n",
+            "t,tilt,sway\n0,1,2\n1,3,\u{e9}\n",
+            "t,tilt,sway\n0,+1.5e-3,.5\n1e-3,-0,1.\n",
+            "t,tilt\n0,1\n1,2\n",
+        ];
+        for text in texts {
+            // The csv crate numbers the rows of a `\r\n` file one line short (line 1 for
+            // the first data row); the splitter gives the file's lines, those of the same
+            // file with `\n` ends.
+            let reference = text.replace("\r\n", "\n");
+            for gaps in [GapPolicy::Refuse, GapPolicy::Interpolate] {
+                let fast = Recording::parse_csv(text, &cols, gaps, true);
+                let csv = Recording::parse_csv(&reference, &cols, gaps, false);
+                assert_eq!(fast, csv, "{text:?}");
+            }
+        }
+    }
+
+    use proptest::prelude::*;
+
+    proptest::proptest! {
+        /// Random plain rows (numbers, blanks, NaN, junk, ragged widths): both routes agree.
+        #[test]
+        fn the_routes_agree_on_random_rows(
+            rows in proptest::collection::vec(
+                proptest::collection::vec(
+                    proptest::prop_oneof![
+                        (-1e3f64..1e3).prop_map(|v| format!("{v}")),
+                        proptest::strategy::Just(String::new()),
+                        proptest::strategy::Just("NaN".to_string()),
+                        proptest::strategy::Just(" 1 ".to_string()),
+                        proptest::strategy::Just("z".to_string()),
+                    ],
+                    2..5,
+                ),
+                0..8,
+            ),
+            increasing in proptest::bool::ANY,
+        ) {
+            let mut text = String::from("t,tilt,sway\n");
+            for (i, row) in rows.iter().enumerate() {
+                let t = if increasing { i.to_string() } else { row[0].clone() };
+                text.push_str(&t);
+                for field in &row[1..] {
+                    text.push(',');
+                    text.push_str(field);
+                }
+                text.push('\n');
+            }
+            let cols = ColumnNames::default();
+            for gaps in [GapPolicy::Refuse, GapPolicy::Interpolate] {
+                let fast = Recording::parse_csv(&text, &cols, gaps, true);
+                let csv = Recording::parse_csv(&text, &cols, gaps, false);
+                prop_assert_eq!(fast, csv, "{:?}", text);
+            }
+        }
     }
 
     #[test]
