@@ -157,3 +157,85 @@ fn bad_delays_are_refused_naming_the_field() {
     );
     refused(&["bode", "--frequencies-hz", "0"], "--frequencies-hz");
 }
+
+/// `dec bode --plot`: the figure is written in the format its extension names (SVG text
+/// with both limits and units on the axes, a PNG signature), stdout still holds the table,
+/// the same run gives the same bytes, and a bad extension, an input as the target or a
+/// missing folder exit 2 with nothing written.
+#[test]
+fn bode_plot_is_written_by_extension_and_bad_targets_are_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let svg = dir.path().join("bode.svg");
+    let png = dir.path().join("bode.png");
+    let args = |plot: &std::path::Path| {
+        let plot = plot.to_str().expect("utf-8").to_string();
+        vec![
+            "bode".to_string(),
+            "--delay".into(),
+            "0.15".into(),
+            "--frequencies-hz".into(),
+            "logspace:0.01:5:60".into(),
+            "--plot".into(),
+            plot,
+        ]
+    };
+    let run = |plot: &std::path::Path| {
+        let owned = args(plot);
+        let borrowed: Vec<&str> = owned.iter().map(String::as_str).collect();
+        dec(&borrowed)
+    };
+    let out = run(&svg);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let table: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON table");
+    assert_eq!(table["compensation_on"].as_array().map(Vec::len), Some(60));
+    let text = std::fs::read_to_string(&svg).expect("svg written");
+    for needle in [
+        "frequency f (Hz)",
+        "(deg)",
+        "ρ(u) = 0",
+        "ρ(u) = u",
+        "τ = 0.15 s",
+    ] {
+        assert!(text.contains(needle), "{needle}");
+    }
+    assert_eq!(dec_plot::lint::lint(&text), Vec::<String>::new());
+    assert_eq!(run(&svg).status.code(), Some(0));
+    assert_eq!(
+        std::fs::read_to_string(&svg).expect("svg"),
+        text,
+        "same bytes"
+    );
+    assert_eq!(run(&png).status.code(), Some(0));
+    let bytes = std::fs::read(&png).expect("png written");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+
+    let bad = dir.path().join("bode.txt");
+    refused(
+        &args(&bad).iter().map(String::as_str).collect::<Vec<_>>(),
+        "is not a figure format",
+    );
+    assert!(!bad.exists());
+    let missing = dir.path().join("no-such-folder").join("bode.svg");
+    refused(
+        &args(&missing)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        "--plot",
+    );
+    // The parameter file as the plot target is refused and left as it was.
+    let params = dir.path().join("p.svg");
+    std::fs::copy(support::root().join("params/human.json"), &params).expect("copy");
+    let before = std::fs::read(&params).expect("params");
+    refused(
+        &[
+            "bode",
+            "--params",
+            params.to_str().expect("utf-8"),
+            "--plot",
+            params.to_str().expect("utf-8"),
+        ],
+        "refusing to overwrite an input",
+    );
+    assert_eq!(std::fs::read(&params).expect("params"), before);
+}

@@ -252,3 +252,44 @@ fn chart_plot_is_deterministic() {
         assert!(a.contains(label), "{label}");
     }
 }
+
+/// `dec region --delay-range --plot`: the τ × K_d^a figure is written (SVG passing the
+/// figure lint, with the delay axis in s and the file's point listed; a PDF by its
+/// extension) beside the JSON on stdout; a bad extension exits 2 with nothing written.
+#[test]
+fn delay_range_chart_plot_is_written_and_a_bad_extension_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let svg = dir.path().join("range.svg");
+    let base = ["region", "--delay-range", "0:0.3:16", "--kd", "-1200:0:13"];
+    let with = |plot: &std::path::Path| {
+        let mut args = base.to_vec();
+        args.extend(["--plot", plot.to_str().expect("utf-8")]);
+        dec(&args)
+    };
+    let out = with(&svg);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let chart: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON chart");
+    assert_eq!(chart["delay"]["count"], 16);
+    let text = std::fs::read_to_string(&svg).expect("svg written");
+    for needle in [
+        "feedback delay τ (s)",
+        "the file's τ = 0 s",
+        "stable: every root",
+    ] {
+        assert!(text.contains(needle), "{needle}");
+    }
+    assert_eq!(dec_plot::lint::lint(&text), Vec::<String>::new());
+    let pdf = dir.path().join("range.pdf");
+    assert_eq!(with(&pdf).status.code(), Some(0));
+    assert!(std::fs::read(&pdf).expect("pdf").starts_with(b"%PDF-"));
+    let bad = dir.path().join("range.jpg");
+    let out = with(&bad);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    assert!(
+        stderr(&out).contains("is not a figure format"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!bad.exists());
+}

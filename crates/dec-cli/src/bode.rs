@@ -1,5 +1,6 @@
 //! `dec bode`: the linear tilt-to-sway frequency response H(iω) with the feedback delay
-//! (`dec_sim::bode_report`), for the dead band's two linear limits, as JSON or CSV.
+//! (`dec_sim::bode_report`), for the dead band's two linear limits, as JSON or CSV, and
+//! its Bode figure (`--plot`, `dec_plot::bode`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -35,6 +36,9 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,
+    /// Also draw the Bode figure into this file: .svg, .png or .pdf (docs/figures.md).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
 }
 
 /// `--format`.
@@ -48,6 +52,15 @@ enum Format {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    if let Some(plot) = &args.plot {
+        let inputs: Vec<(&str, &std::path::Path)> = args
+            .params
+            .iter()
+            .map(|p| ("--params", p.as_path()))
+            .collect();
+        crate::output::refuse_overwriting_inputs(&inputs, &[("--plot", plot)])?;
+        crate::plot::check_plot_target(plot)?;
+    }
     let (flag, text, hertz) = match (&args.frequencies_rad_s, &args.frequencies_hz) {
         (_, Some(text)) => ("--frequencies-hz", text.as_str(), true),
         (Some(text), None) => ("--frequencies-rad-s", text.as_str(), false),
@@ -71,8 +84,49 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         }
         Format::Csv => csv(&report, &listed, hertz),
     };
+    // The plot is written (to its temporary file) before stdout and renamed after it.
+    let staged = match &args.plot {
+        Some(path) => Some((path, crate::plot::stage_svg(path, &bode_plot(&report)?)?)),
+        None => None,
+    };
     print_stdout(&text)?;
+    if let Some((path, staged)) = staged {
+        staged.commit(|e| crate::plot::plot_write_error(path, e))?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The Bode figure of a report: the dead band's two linear limits, inside it (ρ(u) = 0,
+/// small tilts) and passed (ρ(u) = u, large tilts), in that order of amplitude.
+fn bode_plot(report: &BodeReport) -> Result<String, CliError> {
+    let curve = |label: &str, points: &[dec_sim::BodePoint]| dec_plot::bode::BodeCurve {
+        label: label.to_string(),
+        points: points
+            .iter()
+            .map(|p| dec_plot::bode::BodePoint {
+                frequency_hz: p.frequency / std::f64::consts::TAU,
+                gain: p.gain,
+                phase_deg: p.phase_degrees,
+                bounds: None,
+            })
+            .collect(),
+        measured: false,
+    };
+    let curves = [
+        curve(
+            "small tilts, inside the dead band: ρ(u) = 0 (no compensation)",
+            &report.compensation_off,
+        ),
+        curve(
+            "large tilts, dead band passed: ρ(u) = u (full compensation)",
+            &report.compensation_on,
+        ),
+    ];
+    let title = format!(
+        "Linear frequency response from support tilt α_{{FS}} to body sway α_{{BS}}, τ = {} s",
+        dec_plot::reproduce::sig(report.delay)
+    );
+    Ok(dec_plot::bode::bode_svg(&title, &curves)?)
 }
 
 fn csv(report: &BodeReport, listed: &[f64], hertz: bool) -> String {

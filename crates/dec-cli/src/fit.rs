@@ -113,7 +113,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some(target) = &plot_target {
         let curves = curves(&data, &report);
         let svg = fit_svg(&curves)?;
-        write_file(target, "plot", svg.as_bytes())?;
+        let named = args.plot.as_deref().unwrap_or(target);
+        write_file(target, "plot", &crate::plot::encode_for(named, &svg)?)?;
     }
     if let Some(target) = &params_target {
         let mut text = serde_json::to_string_pretty(&report.fitted_params)

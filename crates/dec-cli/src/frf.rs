@@ -271,9 +271,9 @@ fn model_curves(frf: &ModelFrf) -> Vec<BodeCurve> {
         .iter()
         .map(|a| BodeCurve {
             label: format!(
-                "model, {:.3}° p-p (c = {:.3})",
-                a.peak_to_peak.to_degrees(),
-                a.compensation
+                "model, {}° p-p (c = {})",
+                dec_plot::reproduce::sig(a.peak_to_peak.to_degrees()),
+                dec_plot::reproduce::sig(a.compensation)
             ),
             points: a
                 .bins
@@ -292,16 +292,19 @@ fn model_curves(frf: &ModelFrf) -> Vec<BodeCurve> {
 
 fn model_plot(frf: &ModelFrf, measured: Option<BodeCurve>) -> Result<String, CliError> {
     let mut curves = model_curves(frf);
-    let mut title = format!(
-        "Support tilt to body sway, PRTS {} (Δ = {} s), τ = {} s",
+    let stimulus = format!(
+        "PRTS {} (Δ = {} s), τ = {} s",
         frf.stimulus.sequence.name(),
-        frf.stimulus.state_duration,
-        frf.stimulus.delay
+        dec_plot::reproduce::sig(frf.stimulus.state_duration),
+        dec_plot::reproduce::sig(frf.stimulus.delay)
     );
-    if let Some(m) = measured {
-        curves.push(m);
-        title = format!("Measured FRF with 95% bounds; {title}");
-    }
+    let title = match measured {
+        Some(m) => {
+            curves.push(m);
+            format!("Measured FRF from support tilt to body sway and the model, {stimulus}")
+        }
+        None => format!("Model FRF from support tilt to body sway per tilt amplitude, {stimulus}"),
+    };
     Ok(bode_svg(&title, &curves)?)
 }
 
@@ -432,11 +435,25 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
                     let model_frf = model_frf(&model(args)?, &overlay).map_err(request_error)?;
                     Some(model_plot(&model_frf, Some(curve))?)
                 }
-                _ => Some(bode_svg("Measured FRF with 95% bounds", &[curve])?),
+                _ => Some(bode_svg(
+                    &format!(
+                        "Measured FRF from support tilt to body sway, {}",
+                        file_name(path)
+                    ),
+                    &[curve],
+                )?),
             }
         }
     };
     Ok((text, svg))
+}
+
+/// The last component of `path`, as a title names the recording.
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |f| f.to_string_lossy().into_owned(),
+    )
 }
 
 /// The tilt's peak-to-peak over the cycles after the first.

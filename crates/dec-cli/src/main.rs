@@ -21,6 +21,7 @@ mod region;
 mod region_delay;
 mod reproduce;
 mod robust;
+mod scenario_title;
 mod simulate;
 mod stability;
 mod stimulus;

@@ -1,7 +1,8 @@
 //! Writing figures: every command that offers `--plot FILE` draws with `dec_plot` and
 //! writes the figure through these functions, atomically (see `crate::output`), in the
 //! format of the file's extension: `.png` (2× raster) and `.pdf` are rendered from the SVG
-//! by `dec_plot::export`; every other name gets the SVG document.
+//! by `dec_plot::export`, `.svg` gets the SVG document, and any other name is refused
+//! before any work ([`check_plot_target`]).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -20,13 +21,19 @@ pub fn write_svg(path: &Path, svg: &str) -> Result<(), CliError> {
 pub fn stage_svg(path: &Path, svg: &str) -> Result<crate::output::Staged, CliError> {
     let target = crate::output::resolve_target(path, "--plot")?;
     let fail = |e: std::io::Error| plot_write_error(path, e);
+    let bytes = encode_for(path, svg)?;
+    crate::output::stage(&target, |file| file.write_all(&bytes).map_err(fail), fail)
+}
+
+/// The bytes of the figure `svg` in the format `path`'s extension names (`.png`, `.pdf`;
+/// SVG for any other name).
+pub fn encode_for(path: &Path, svg: &str) -> Result<Vec<u8>, CliError> {
     let format = path
         .extension()
         .and_then(|e| e.to_str())
         .and_then(dec_plot::export::Format::from_extension)
         .unwrap_or(dec_plot::export::Format::Svg);
-    let bytes = dec_plot::export::encode(svg, format)?;
-    crate::output::stage(&target, |file| file.write_all(&bytes).map_err(fail), fail)
+    Ok(dec_plot::export::encode(svg, format)?)
 }
 
 /// The failure (exit 3) of writing the plot `path`.
@@ -39,6 +46,22 @@ pub fn plot_write_error(path: &Path, e: std::io::Error) -> CliError {
 /// exist, the path must name a file, an existing target must be a regular file or a link
 /// to one). Every command with `--plot` calls this first, so a typo in the path costs
 /// nothing and exits 2 (docs/cli.md), instead of failing with exit 3 after the computation.
+/// The file's extension must name a format (`.svg`, `.png` or `.pdf`, any case): a
+/// figure is never written in a format its name does not say.
 pub fn check_plot_target(path: &Path) -> Result<PathBuf, CliError> {
+    let extension = path.extension().and_then(|e| e.to_str());
+    if extension
+        .and_then(dec_plot::export::Format::from_extension)
+        .is_none()
+    {
+        return Err(CliError::Input(format!(
+            "--plot {}: {}; name the file .svg, .png or .pdf",
+            path.display(),
+            match extension {
+                Some(e) => format!("'.{e}' is not a figure format"),
+                None => "the file name has no extension".to_string(),
+            }
+        )));
+    }
     crate::output::resolve_target(path, "--plot")
 }

@@ -52,8 +52,8 @@ pub struct Args {
         conflicts_with_all = ["kp", "delay"]
     )]
     delay_range: Option<String>,
-    /// Also draw the map as SVG into this file.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Also draw the map into this file: .svg, .png or .pdf (docs/figures.md).
+    #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
 }
 
@@ -162,14 +162,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     }
     let kd = parse_axis("kd", &args.kd)?;
     if let Some(range) = &args.delay_range {
-        if args.plot.is_some() {
-            return Err(CliError::Input(
-                "--plot: the --delay-range chart is written as JSON or CSV only".to_string(),
-            ));
-        }
         let delay = parse_axis("delay-range", range)?;
         let model = load_model(args.params.as_deref())?;
-        return crate::region_delay::run_delay_range(&model, delay, kd, args.format);
+        let plot = args.plot.as_deref();
+        return crate::region_delay::run_delay_range(&model, delay, kd, args.format, plot);
     }
     let kp = parse_axis("kp", args.kp.as_deref().unwrap_or_default())?;
     let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;

@@ -1,5 +1,5 @@
 //! `dec region --delay T` and `dec region --delay-range`: stability charts of the delayed
-//! model, as JSON or CSV.
+//! model, as JSON or CSV, and their figures (`--plot`, `dec_plot::delay_chart`).
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -94,14 +94,21 @@ pub fn run_gains(
     })
 }
 
-/// The τ × K_d^a chart at the model's K_p^a.
+/// The τ × K_d^a chart at the model's K_p^a, and its figure when `plot` names a file
+/// (the file's τ and K_d^a marked).
 pub fn run_delay_range(
     model: &Model,
     delay: GridAxis,
     kd: GridAxis,
     format: Format,
+    plot: Option<&std::path::Path>,
 ) -> Result<ExitCode, CliError> {
     let chart = delay_range_chart(model, delay, kd).map_err(error)?;
+    if let Some(path) = plot {
+        let file_point = (model.delay(), model.params().controller.kd);
+        let svg = dec_plot::delay_chart::render_delay_range(&chart, Some(file_point))?;
+        crate::plot::write_svg(path, &svg)?;
+    }
     write_out(|out| match format {
         Format::Json => json(&chart, out),
         Format::Csv => csv("delay,kd", &chart.delay, &chart.kd, &chart.points, out),

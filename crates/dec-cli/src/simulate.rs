@@ -111,9 +111,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     }
     crate::output::refuse_overwriting_inputs(&inputs, &outputs)?;
     let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
-    let mut scenario = match (&args.scenario, args.condition) {
-        (Some(path), _) => load_scenario(path, &outputs)?,
-        (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
+    let (mut scenario, samples_file) = match (&args.scenario, args.condition) {
+        (Some(path), _) => load_scenario_with_samples(path, &outputs)?,
+        (None, Some(n)) => (Scenario::condition(n).map_err(input_error)?, None),
         (None, None) => unreachable!("clap requires --scenario or --condition"),
     };
     if scenario.noise.is_some() {
@@ -179,14 +179,17 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let staged_plot = match &plot_target {
         Some(target) => {
             let title = match (&args.scenario, args.condition) {
-                (Some(path), _) => format!("Scenario {}", path.display()),
+                (Some(path), _) => {
+                    crate::scenario_title::scenario_title(path, &scenario, samples_file.as_deref())
+                }
                 (None, Some(n)) => condition_title(n),
                 (None, None) => "Simulation".to_string(),
             };
             let svg = table.plot_svg(&title)?;
+            let bytes = crate::plot::encode_for(args.plot.as_deref().unwrap_or(target), &svg)?;
             Some(crate::output::stage(
                 target,
-                |file| file.write_all(svg.as_bytes()).map_err(plot_failure),
+                |file| file.write_all(&bytes).map_err(plot_failure),
                 plot_failure,
             )?)
         }
@@ -276,16 +279,26 @@ fn input_error(e: SimError) -> CliError {
 /// `dec_sim::scenario_file` (path relative to the scenario file's directory), after
 /// checking that no output is that file.
 pub(crate) fn load_scenario(path: &Path, outputs: &[(&str, &Path)]) -> Result<Scenario, CliError> {
+    Ok(load_scenario_with_samples(path, outputs)?.0)
+}
+
+/// [`load_scenario`], also returning the samples CSV the scenario named, if any.
+fn load_scenario_with_samples(
+    path: &Path,
+    outputs: &[(&str, &Path)],
+) -> Result<(Scenario, Option<PathBuf>), CliError> {
     let text = read_text(path, "scenario")?;
     let base = path.parent().unwrap_or(Path::new("."));
     let document = parse_scenario_document(&text, base)
         .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
-    if let Some(csv_path) = document.samples_file() {
+    let samples = document.samples_file().map(Path::to_path_buf);
+    if let Some(csv_path) = &samples {
         crate::output::refuse_overwriting_inputs(&[("input.file", csv_path)], outputs)?;
     }
-    document
+    let scenario = document
         .into_scenario()
-        .map_err(|e| CliError::Input(e.to_string()))
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    Ok((scenario, samples))
 }
 
 /// The rows of one validated run, to be formatted.

@@ -259,12 +259,18 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let (Some(path), Some(_)) = (&common.plot, &plot_target) {
         let title = match &signal.stimulus {
             Stimulus::Prts(p) => format!(
-                "PRTS {} tilt, Δ = {} s, {:.3}° peak-to-peak",
+                "Support tilt of a PRTS {}, Δ = {} s, {}° peak-to-peak",
                 p.sequence.name(),
-                p.state_duration,
-                p.peak_to_peak.to_degrees()
+                dec_plot::reproduce::sig(p.state_duration),
+                dec_plot::reproduce::sig(p.peak_to_peak.to_degrees())
             ),
-            Stimulus::SumOfSines(s) => format!("sum of {} sines", s.frequencies_hz.len()),
+            Stimulus::SumOfSines(s) => match s.frequencies_hz.as_slice() {
+                [f] => format!(
+                    "Support tilt of a sine at {} Hz",
+                    dec_plot::reproduce::sig(*f)
+                ),
+                all => format!("Support tilt of a sum of {} sines", all.len()),
+            },
         };
         let svg = dec_plot::bode::stimulus_svg(&title, &signal.t, &signal.tilt)?;
         plot::write_svg(path, &svg)?;

@@ -1,24 +1,13 @@
-//! Posturography plots: the Bode form of a frequency response (gain on log-log axes above,
-//! unwrapped phase on lin-log axes below, one curve per stimulus amplitude, measured points
-//! with their 95% bounds) and the trace of a tilt stimulus. Same conventions as `plot.rs`:
-//! plotters' SVG backend only, deterministic bytes.
+//! Posturography figures: the Bode form of a frequency response (gain |α_BS / α_FS| on
+//! log-log axes above, unwrapped phase in degrees on lin-log axes below, over one shared
+//! frequency axis in Hz; one curve per stimulus amplitude, measured points with their 95%
+//! bounds as bars) and the trace of a tilt stimulus. Drawn with [`crate::figure`] to the
+//! standard of docs/figures.md; deterministic bytes.
 
-use plotters::prelude::*;
-
+use crate::common::padded_range;
+use crate::figure::style::{family, Colour, Dash, LineStyle, Marker, BLACK, GREEN};
+use crate::figure::{Axis, Figure, Item, LegendPosition, Panel, TALL_HEIGHT};
 use crate::PlotError;
-
-/// Canvas size, SVG pixels.
-const SIZE: (u32, u32) = (960, 760);
-const FONT: &str = "sans-serif";
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-const MEASURED: RGBColor = RGBColor(20, 20, 20);
 
 /// One point of a Bode curve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,7 +19,7 @@ pub struct BodePoint {
     /// Unwrapped phase, degrees.
     pub phase_deg: f64,
     /// 95% bounds on the gain and phase, for measured points.
-    pub bounds: Option<([f64; 2], [f64; 2])>,
+    pub bounds: Option<Bounds>,
 }
 
 /// A curve: a label and its points; measured curves are drawn as markers with bounds.
@@ -44,234 +33,299 @@ pub struct BodeCurve {
     pub measured: bool,
 }
 
-fn plot_error<E: std::fmt::Display>(e: E) -> PlotError {
-    PlotError(format!("cannot draw plot: {e}"))
+/// The 95% bounds of a measured point: gain, phase in degrees.
+pub type Bounds = ([f64; 2], [f64; 2]);
+
+/// Dash patterns cycled through the members of a family, so the curves stay apart in
+/// greyscale too.
+pub(crate) const DASHES: [Dash; 4] = [Dash::Solid, Dash::Dashed, Dash::DashDot, Dash::Dotted];
+/// Markers cycled through measured series.
+pub(crate) const MARKERS: [Marker; 4] = [
+    Marker::Circle,
+    Marker::Square,
+    Marker::Triangle,
+    Marker::Diamond,
+];
+
+/// A log axis range holding `values` (positive, finite ones) with a factor `pad` of room
+/// on each side, if its ends are normal finite numbers.
+pub(crate) fn log_range(values: impl Iterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| *v > 0.0 && v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    let (lo, hi) = (lo / pad, hi * pad);
+    (lo.is_normal() && hi.is_finite() && lo < hi).then_some((lo, hi))
 }
 
-/// A compact tick label.
-fn label(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    let a = v.abs();
-    if (1e-3..1e4).contains(&a) {
-        let s = format!("{v:.3}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
+/// The frequency axis of every frequency-response figure.
+pub(crate) fn frequency_axis(range: (f64, f64)) -> Axis {
+    Axis::log("frequency f", "Hz", range.0, range.1)
+}
+
+/// The gain axis (|α_BS / α_FS| is rad/rad: a pure number).
+pub(crate) fn gain_axis(range: (f64, f64)) -> Axis {
+    Axis::log("gain |α_{BS} / α_{FS}|", "", range.0, range.1)
+}
+
+/// The phase axis: the range of `values` with 5 % room, at least ±5°.
+pub(crate) fn phase_axis(values: impl Iterator<Item = f64>) -> Axis {
+    let (lo, hi) = padded_range(values);
+    let (lo, hi) = if hi - lo < 10.0 {
+        let mid = 0.5 * (lo + hi);
+        (mid - 5.0, mid + 5.0)
     } else {
-        format!("{v:.0e}")
-    }
+        (lo, hi)
+    };
+    Axis::linear("phase of α_{BS} / α_{FS}", "deg", lo, hi)
 }
 
-/// The Bode figure of `curves` under `title`.
+/// The two-panel Bode figure of `gain` and `phase` items under `title`.
+pub(crate) fn bode_figure(
+    title: &str,
+    caption: Option<String>,
+    f_range: (f64, f64),
+    g_range: (f64, f64),
+    phase: Axis,
+    (gain_items, phase_items): (Vec<Item>, Vec<Item>),
+) -> Result<String, PlotError> {
+    let mut gain = Panel::new(frequency_axis(f_range), gain_axis(g_range), gain_items);
+    gain.weight = 1.2;
+    let phase = Panel::new(frequency_axis(f_range), phase, phase_items);
+    let mut figure = Figure::new(title, vec![gain, phase]);
+    figure.height = TALL_HEIGHT;
+    figure.caption = caption;
+    figure.share_x = true;
+    figure.legend = LegendPosition::Below;
+    Ok(figure.to_svg()?)
+}
+
+fn drawable(p: &BodePoint) -> bool {
+    p.frequency_hz > 0.0
+        && p.frequency_hz.is_finite()
+        && p.gain > 0.0
+        && p.gain.is_finite()
+        && p.phase_deg.is_finite()
+}
+
+/// The Bode figure of `curves` under `title`: model curves (in `curves` order, an ordered
+/// family such as one per amplitude) as lines in viridis samples with alternating dash
+/// patterns, measured curves as black markers with their 95% bounds as bars. A gain bound
+/// that is not positive is drawn down to the axis.
 pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, PlotError> {
     let points = || {
-        curves.iter().flat_map(|c| c.points.iter()).filter(|p| {
-            p.frequency_hz > 0.0 && p.gain > 0.0 && p.gain.is_finite() && p.phase_deg.is_finite()
-        })
+        curves
+            .iter()
+            .flat_map(|c| c.points.iter())
+            .filter(|p| drawable(p))
     };
-    let (f_lo, f_hi) = points().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
-        (lo.min(p.frequency_hz), hi.max(p.frequency_hz))
-    });
-    let (g_lo, g_hi) = points().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
-        let (blo, bhi) = p.bounds.map_or((p.gain, p.gain), |(g, _)| (g[0], g[1]));
-        let blo = if blo > 0.0 { blo } else { p.gain };
-        (lo.min(blo), hi.max(bhi.max(p.gain)))
-    });
-    let (p_lo, p_hi) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-        let (blo, bhi) = p
+    let unusable =
+        || PlotError("cannot plot: no point with positive finite frequency, gain and phase".into());
+    let f_range = log_range(points().map(|p| p.frequency_hz), 1.25).ok_or_else(unusable)?;
+    let g_range = log_range(
+        points().flat_map(|p| {
+            let (lo, hi) = p.bounds.map_or((p.gain, p.gain), |(g, _)| (g[0], g[1]));
+            [p.gain, lo, hi]
+        }),
+        1.4,
+    )
+    .ok_or_else(unusable)?;
+    let phase = phase_axis(points().flat_map(|p| {
+        let (lo, hi) = p
             .bounds
             .map_or((p.phase_deg, p.phase_deg), |(_, ph)| (ph[0], ph[1]));
-        (lo.min(blo), hi.max(bhi))
-    });
-    let normal = |v: f64| v.is_normal() && v > 0.0;
-    if !(normal(f_lo)
-        && normal(f_hi)
-        && normal(g_lo)
-        && normal(g_hi)
-        && p_lo.is_finite()
-        && p_hi.is_finite())
-    {
-        return Err(PlotError(
-            "cannot plot: no point with positive finite frequency and gain".into(),
-        ));
-    }
-    let x_range = (f_lo / 1.3)..(f_hi * 1.3);
-    let y_range = (g_lo / 1.5)..(g_hi * 1.5);
-    let pad = ((p_hi - p_lo) * 0.08).max(5.0);
-    let phase_range = (p_lo - pad)..(p_hi + pad);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let root = root.titled(title, (FONT, 24)).map_err(plot_error)?;
-        let (upper, lower) = root.split_vertically(400);
-        let mut gain_chart = ChartBuilder::on(&upper)
-            .margin(14)
-            .x_label_area_size(36)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range.clone().log_scale(), y_range.clone().log_scale())
-            .map_err(plot_error)?;
-        gain_chart
-            .configure_mesh()
-            .y_desc("gain |α_BS / α_FS|")
-            .axis_desc_style((FONT, 17))
-            .label_style((FONT, 14))
-            .x_label_formatter(&|v| label(*v))
-            .y_label_formatter(&|v| label(*v))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(plot_error)?;
-        let mut phase_chart = ChartBuilder::on(&lower)
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x_range.clone().log_scale(), phase_range)
-            .map_err(plot_error)?;
-        phase_chart
-            .configure_mesh()
-            .x_desc("frequency (Hz)")
-            .y_desc("phase (deg)")
-            .axis_desc_style((FONT, 17))
-            .label_style((FONT, 14))
-            .x_label_formatter(&|v| label(*v))
-            .y_label_formatter(&|v| format!("{v:.0}"))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(plot_error)?;
-        let mut model_index = 0;
-        for curve in curves {
-            let color = if curve.measured {
-                MEASURED
-            } else {
-                let c = PALETTE[model_index % PALETTE.len()];
-                model_index += 1;
-                c
+        [p.phase_deg, lo, hi]
+    }));
+    let models = curves.iter().filter(|c| !c.measured).count();
+    let (mut gain_items, mut phase_items) = (Vec::new(), Vec::new());
+    let (mut model_index, mut measured_index) = (0, 0);
+    for curve in curves {
+        let shown: Vec<&BodePoint> = curve.points.iter().filter(|p| drawable(p)).collect();
+        let gains: Vec<(f64, f64)> = shown.iter().map(|p| (p.frequency_hz, p.gain)).collect();
+        let phases: Vec<(f64, f64)> = shown
+            .iter()
+            .map(|p| (p.frequency_hz, p.phase_deg))
+            .collect();
+        if curve.measured {
+            let marker = MARKERS[measured_index % MARKERS.len()];
+            measured_index += 1;
+            let bars = |pick: &dyn Fn(&Bounds) -> [f64; 2]| {
+                shown
+                    .iter()
+                    .filter_map(|p| {
+                        let [lo, hi] = pick(&p.bounds?);
+                        (lo.is_finite() && hi.is_finite() && hi > lo).then_some((
+                            p.frequency_hz,
+                            lo,
+                            hi,
+                        ))
+                    })
+                    .collect::<Vec<_>>()
             };
-            let drawable: Vec<BodePoint> = curve
-                .points
-                .iter()
-                .copied()
-                .filter(|p| {
-                    p.frequency_hz > 0.0
-                        && p.gain > 0.0
-                        && p.gain.is_finite()
-                        && p.phase_deg.is_finite()
-                })
-                .collect();
-            let gains: Vec<(f64, f64)> =
-                drawable.iter().map(|p| (p.frequency_hz, p.gain)).collect();
-            let phases: Vec<(f64, f64)> = drawable
-                .iter()
-                .map(|p| (p.frequency_hz, p.phase_deg))
-                .collect();
-            if curve.measured {
-                gain_chart
-                    .draw_series(gains.iter().map(|&p| Circle::new(p, 4, color.filled())))
-                    .map_err(plot_error)?
-                    .label(curve.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
-                phase_chart
-                    .draw_series(phases.iter().map(|&p| Circle::new(p, 4, color.filled())))
-                    .map_err(plot_error)?;
-                for p in &drawable {
-                    if let Some((g, ph)) = p.bounds {
-                        let lo = if g[0] > 0.0 { g[0] } else { y_range.start };
-                        gain_chart
-                            .draw_series(std::iter::once(PathElement::new(
-                                vec![
-                                    (p.frequency_hz, lo),
-                                    (p.frequency_hz, g[1].min(y_range.end)),
-                                ],
-                                color.stroke_width(1),
-                            )))
-                            .map_err(plot_error)?;
-                        phase_chart
-                            .draw_series(std::iter::once(PathElement::new(
-                                vec![(p.frequency_hz, ph[0]), (p.frequency_hz, ph[1])],
-                                color.stroke_width(1),
-                            )))
-                            .map_err(plot_error)?;
-                    }
-                }
-            } else {
-                gain_chart
-                    .draw_series(LineSeries::new(
-                        gains.iter().copied(),
-                        color.stroke_width(2),
-                    ))
-                    .map_err(plot_error)?
-                    .label(curve.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-                phase_chart
-                    .draw_series(LineSeries::new(
-                        phases.iter().copied(),
-                        color.stroke_width(2),
-                    ))
-                    .map_err(plot_error)?;
+            let gain_bars = bars(&|b| [if b.0[0] > 0.0 { b.0[0] } else { g_range.0 }, b.0[1]]);
+            gain_items.push(measured_items(
+                &curve.label,
+                gains,
+                gain_bars,
+                marker,
+                BLACK,
+            ));
+            phase_items.push(measured_items("", phases, bars(&|b| b.1), marker, BLACK));
+        } else {
+            let style = LineStyle::dashed(
+                family(model_index, models),
+                DASHES[model_index % DASHES.len()],
+            );
+            model_index += 1;
+            gain_items.push(vec![Item::Line {
+                label: Some(curve.label.clone()),
+                points: gains,
+                style,
+            }]);
+            phase_items.push(vec![Item::Line {
+                label: None,
+                points: phases,
+                style,
+            }]);
+        }
+    }
+    // Draw bars behind the markers, each measured series as (bars, markers).
+    let flatten = |items: Vec<Item>| -> Vec<Item> {
+        let (mut back, mut front): (Vec<Item>, Vec<Item>) = (Vec::new(), Vec::new());
+        for item in items {
+            match item {
+                Item::ErrorBars { .. } => back.push(item),
+                other => front.push(other),
             }
         }
-        gain_chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
-    }
-    Ok(svg)
+        back.extend(front);
+        back
+    };
+    let split = |items: Vec<Vec<Item>>| flatten(items.into_iter().flatten().collect());
+    let gain_items = split(gain_items);
+    let phase_items = split(phase_items);
+    let caption = (measured_index > 0).then(|| "bars: 95% bounds of the measured points".into());
+    bode_figure(
+        title,
+        caption,
+        f_range,
+        g_range,
+        phase,
+        (gain_items, phase_items),
+    )
 }
 
-/// The tilt α_FS (degrees) against time, reduced to its envelope for long records.
+/// A measured series: its bars and its markers (labelled unless `label` is empty).
+pub(crate) fn measured_items(
+    label: &str,
+    points: Vec<(f64, f64)>,
+    bars: Vec<(f64, f64, f64)>,
+    marker: Marker,
+    colour: Colour,
+) -> Vec<Item> {
+    vec![
+        Item::ErrorBars { bars, colour },
+        Item::Markers {
+            label: (!label.is_empty()).then(|| label.to_string()),
+            points,
+            marker,
+            colour,
+            size: 7.0,
+        },
+    ]
+}
+
+/// The tilt α_FS in degrees against time under `title`, reduced to its min/max envelope
+/// for long records ([`crate::common::envelope`]).
 pub fn stimulus_svg(title: &str, time: &[f64], tilt: &[f64]) -> Result<String, PlotError> {
+    let n = time.len().min(tilt.len());
+    if n < 2 || time.len() != tilt.len() {
+        return Err(PlotError(format!(
+            "cannot plot the stimulus: need at least two samples and equal lengths (t: {}, tilt: {})",
+            time.len(),
+            tilt.len()
+        )));
+    }
     let degrees: Vec<f64> = tilt.iter().map(|v| v.to_degrees()).collect();
-    let curve = crate::common::envelope(time, &degrees, crate::common::MAX_POINTS_PER_CURVE);
-    let (t_lo, t_hi) = (
-        curve.first().map_or(0.0, |p| p.0),
-        curve.last().map_or(1.0, |p| p.0),
-    );
-    let (lo, hi) = curve
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.1), hi.max(p.1))
-        });
-    if !(lo.is_finite() && hi.is_finite() && t_hi > t_lo) {
+    if !(time.iter().chain(&degrees).all(|v| v.is_finite()) && time[n - 1] > time[0]) {
         return Err(PlotError(
-            "cannot plot an empty or non-finite stimulus".into(),
+            "cannot plot the stimulus: times and tilts must be finite and the times increasing"
+                .into(),
         ));
     }
-    let pad = ((hi - lo) * 0.08).max(1e-9);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (960, 400)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, (FONT, 22))
-            .margin(14)
-            .x_label_area_size(44)
-            .y_label_area_size(70)
-            .build_cartesian_2d(t_lo..t_hi, (lo - pad)..(hi + pad))
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .y_desc("tilt α_FS (deg)")
-            .axis_desc_style((FONT, 17))
-            .label_style((FONT, 14))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(plot_error)?;
-        chart
-            .draw_series(LineSeries::new(curve, PALETTE[2].stroke_width(2)))
-            .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
+    let curve = crate::common::envelope(time, &degrees, crate::common::MAX_POINTS_PER_CURVE);
+    let (lo, hi) = padded_range(degrees.iter().copied());
+    let panel = Panel::new(
+        Axis::linear("time t", "s", time[0], time[n - 1]),
+        Axis::linear("support tilt α_{FS}", "deg", lo, hi),
+        vec![Item::Line {
+            label: None,
+            points: curve,
+            style: LineStyle::solid(GREEN).width(1.5),
+        }],
+    );
+    let mut figure = Figure::new(title, vec![panel]);
+    figure.caption = Some(format!(
+        "{n} samples over {} s (tilt in degrees: 1° = π/180 rad)",
+        crate::reproduce::sig(time[n - 1] - time[0]),
+    ));
+    Ok(figure.to_svg()?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curve(gain_at: impl Fn(f64) -> f64) -> Vec<BodePoint> {
+        (0..40)
+            .map(|k| {
+                let f = 0.01 * 1.2f64.powi(k);
+                BodePoint {
+                    frequency_hz: f,
+                    gain: gain_at(f),
+                    phase_deg: -90.0 * f,
+                    bounds: None,
+                }
+            })
+            .collect()
     }
-    Ok(svg)
+
+    /// The Bode figure labels each tick once (the plotters version printed "1" twice on
+    /// the frequency axis) and keeps the phase in degrees.
+    #[test]
+    fn bode_tick_labels_are_distinct() {
+        let curves = [BodeCurve {
+            label: "model".into(),
+            points: curve(|f| 1.0 / (1.0 + f)),
+            measured: false,
+        }];
+        let svg = bode_svg("t", &curves).expect("drawn");
+        for axis in ["p1y", "p2x", "p2y"] {
+            let mut labels: Vec<&str> = svg
+                .split("class=\"tick-label\" data-axis=\"")
+                .skip(1)
+                .filter(|s| s.starts_with(&format!("{axis}\"")))
+                .filter_map(|s| s.split_once('>')?.1.split("</text>").next())
+                .collect();
+            let n = labels.len();
+            assert!(n >= 2, "{axis}: {labels:?}");
+            labels.sort_unstable();
+            labels.dedup();
+            assert_eq!(labels.len(), n, "{axis} repeats a label");
+        }
+        assert!(svg.contains("(deg)") && svg.contains("(Hz)"));
+    }
+
+    #[test]
+    fn bode_refuses_curves_without_drawable_points() {
+        let curves = [BodeCurve {
+            label: "x".into(),
+            points: curve(|_| 0.0),
+            measured: false,
+        }];
+        assert!(bode_svg("t", &curves).is_err());
+        assert!(stimulus_svg("t", &[0.0], &[0.0]).is_err());
+        assert!(stimulus_svg("t", &[0.0, 1.0], &[0.0, f64::NAN]).is_err());
+    }
 }

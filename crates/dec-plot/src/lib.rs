@@ -7,7 +7,7 @@
 //!
 //! Modules: [`paper`] (simulation, amplitude sweep and nonlinearity figures of the
 //! paper), [`region`] (the delay-free stability region over the active gains),
-//! [`delay_chart`] (the stability chart at a delay), [`bode`] (frequency responses and
+//! [`delay_chart`] (the stability charts of the delayed model), [`bode`] (frequency responses and
 //! stimulus traces), [`fit`] (measured FRF against a fitted model), [`psd`] (power
 //! spectra of noise runs) and [`reproduce`] (the two figures of `dec reproduce` that have
 //! no general form).
@@ -17,7 +17,6 @@ pub mod common;
 pub mod delay_chart;
 pub mod export;
 pub mod fit;
-mod legacy;
 pub mod lint;
 pub mod paper;
 pub mod psd;

@@ -1,122 +1,109 @@
-//! The SVG drawing of `dec noise --plot`: the Welch PSD of α_BS per dead-band value (mean
-//! over runs, log–log), with the Lyapunov / statistical-linearisation prediction dashed.
-//! Deterministic: same report, same bytes.
+//! The figure of `dec noise --plot`: the Welch PSD of α_BS per dead-band value θ (the
+//! mean over runs as a line, its 95% interval as a band where there are several runs),
+//! with the Lyapunov / statistical-linearisation prediction dashed in the same colour, on
+//! log-log axes. Drawn with [`crate::figure`] (docs/figures.md); same report, same bytes.
 
 use dec_sim::noise::NoiseReport;
-use plotters::prelude::*;
 
+use crate::bode::log_range;
+use crate::figure::style::{family, Dash, LineStyle};
+use crate::figure::{Axis, Figure, Item, LegendPosition, Panel};
 use crate::PlotError;
 
-const WIDTH: u32 = 960;
-const HEIGHT: u32 = 600;
-const FONT: &str = "sans-serif";
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-
-fn plot_error<E: std::fmt::Display>(e: E) -> PlotError {
-    PlotError(format!("cannot draw the plot: {e}"))
-}
-
-/// The PSD figure of a noise report.
+/// The PSD figure of a noise report. Frequencies that are not positive (the 0 Hz bin)
+/// and PSD values that are not positive have no place on log axes and are left out.
 pub fn psd_svg(report: &NoiseReport) -> Result<String, PlotError> {
     let f = &report.frequencies;
-    let positive = |v: &f64| v.is_normal() && *v > 0.0;
+    let positive = |v: f64| v > 0.0 && v.is_finite();
+    let unusable = || {
+        PlotError(
+            "cannot plot: the PSD needs at least two positive frequencies and positive finite values"
+                .into(),
+        )
+    };
+    if f.iter().filter(|v| positive(**v)).count() < 2 {
+        return Err(unusable());
+    }
+    let f_range = log_range(f.iter().copied(), 1.0).ok_or_else(unusable)?;
     let values = report.results.iter().flat_map(|r| {
         r.psd
             .mean
             .iter()
             .chain(r.predicted_psd.iter().flatten())
+            .chain(r.psd.low.iter().flatten())
+            .chain(r.psd.high.iter().flatten())
             .copied()
     });
-    let (lo, hi) = values
-        .filter(positive)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    let (f_lo, f_hi) = (
-        f.first().copied().unwrap_or(0.0),
-        f.last().copied().unwrap_or(0.0),
-    );
-    let drawable = |a: f64, b: f64| positive(&a) && (b * 2.0).is_finite() && a < b;
-    if !(drawable(lo, hi) && drawable(f_lo, f_hi)) {
-        return Err(PlotError(
-            "cannot plot: the PSD needs at least two frequencies and positive finite values".into(),
-        ));
-    }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "Welch PSD of body sway, {} runs × {} s (mean; prediction dashed)",
-                    report.runs, report.duration
-                ),
-                (FONT, 22),
-            )
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(90)
-            .build_cartesian_2d(
-                (f_lo..f_hi).log_scale(),
-                ((lo / 2.0)..(hi * 2.0)).log_scale(),
-            )
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("frequency (Hz)")
-            .y_desc("PSD of α_BS (rad²/Hz)")
-            .axis_desc_style((FONT, 18))
-            .label_style((FONT, 14))
-            .x_label_formatter(&|v| format!("{v:.3}"))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(plot_error)?;
-        for (i, r) in report.results.iter().enumerate() {
-            let colour = COLOURS[i % COLOURS.len()];
-            let points: Vec<(f64, f64)> = f
-                .iter()
-                .copied()
-                .zip(r.psd.mean.iter().copied())
-                .filter(|(_, v)| positive(v))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                .map_err(plot_error)?
-                .label(format!("θ = {} rad/s", r.dead_band))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+    let y_range = log_range(values, 1.5).ok_or_else(unusable)?;
+    let pairs = |values: &[f64]| -> Vec<(f64, f64)> {
+        f.iter()
+            .copied()
+            .zip(values.iter().copied())
+            .filter(|(x, v)| positive(*x) && positive(*v))
+            .collect()
+    };
+    let n = report.results.len();
+    let mut bands = Vec::new();
+    let mut lines = Vec::new();
+    for (i, r) in report.results.iter().enumerate() {
+        let colour = family(i, n);
+        let theta = crate::reproduce::sig(r.dead_band);
+        if let (Some(low), Some(high)) = (&r.psd.low, &r.psd.high) {
+            let mut polygon = pairs(high);
+            // A lower end at or below zero (few runs, wide interval) is drawn at the axis.
+            let floored: Vec<f64> = low.iter().map(|v| v.max(y_range.0)).collect();
+            let mut lower = pairs(&floored);
+            lower.reverse();
+            polygon.extend(lower);
+            if polygon.len() > 2 {
+                bands.push(Item::Area {
+                    label: None,
+                    polygon,
+                    colour,
+                    opacity: 0.15,
+                    outline: None,
                 });
-            if let Some(predicted) = &r.predicted_psd {
-                let points: Vec<(f64, f64)> = f
-                    .iter()
-                    .copied()
-                    .zip(predicted.iter().copied())
-                    .filter(|(_, v)| positive(v))
-                    .collect();
-                chart
-                    .draw_series(DashedLineSeries::new(points, 6, 4, colour.stroke_width(1)))
-                    .map_err(plot_error)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.3))
-            .label_font((FONT, 14))
-            .draw()
-            .map_err(plot_error)?;
-        root.present().map_err(plot_error)?;
+        lines.push(Item::Line {
+            label: Some(format!(
+                "θ = {theta} rad/s: Monte Carlo mean of {} runs",
+                report.runs
+            )),
+            points: pairs(&r.psd.mean),
+            style: LineStyle::solid(colour),
+        });
+        if let Some(predicted) = &r.predicted_psd {
+            lines.push(Item::Line {
+                label: Some(format!("θ = {theta} rad/s: predicted ({})", prediction(r))),
+                points: pairs(predicted),
+                style: LineStyle::dashed(colour, Dash::Dashed).width(1.5),
+            });
+        }
     }
-    Ok(svg)
+    bands.extend(lines);
+    let panel = Panel::new(
+        Axis::log("frequency f", "Hz", f_range.0, f_range.1),
+        Axis::log("PSD of body sway α_{BS}", "rad²/Hz", y_range.0, y_range.1),
+        bands,
+    );
+    let mut figure = Figure::new("Power spectrum of body sway in quiet stance", vec![panel]);
+    figure.caption = Some(format!(
+        "Welch PSD, {} runs × {} s (segments of {} s), dt = {} s; shaded: 95% interval of the mean; dashed: stationary prediction",
+        report.runs,
+        crate::reproduce::sig(report.duration),
+        crate::reproduce::sig(report.psd_segment),
+        crate::reproduce::sig(report.dt)
+    ));
+    figure.legend = LegendPosition::Below;
+    Ok(figure.to_svg()?)
+}
+
+/// How a dead band's prediction was made, for the legend.
+fn prediction(r: &dec_sim::noise::DeadBandStatistics) -> &'static str {
+    match r.prediction.as_ref().map(|p| p.method) {
+        Some(dec_sim::noise::PredictionMethod::ExactLyapunov) => "exact Lyapunov",
+        Some(_) => "statistical linearisation",
+        None => "stationary",
+    }
 }

@@ -51,3 +51,179 @@ fn the_region_figure_of_a_thin_band_passes_the_lint() {
     // The thin band got its zoom panel.
     assert!(svg.contains("zoom onto the counterexample band"));
 }
+
+/// The human preset at τ = 0.15 s.
+fn delayed_human() -> dec_model::Model {
+    let params = dec_model::Model::human()
+        .params()
+        .with_delay(0.15)
+        .expect("valid delay");
+    dec_model::Model::new(params).expect("valid model")
+}
+
+/// The Bode points of a `dec_sim::bode_report` table.
+fn bode_points(table: &[dec_sim::BodePoint]) -> Vec<dec_plot::bode::BodePoint> {
+    table
+        .iter()
+        .map(|p| dec_plot::bode::BodePoint {
+            frequency_hz: p.frequency / std::f64::consts::TAU,
+            gain: p.gain,
+            phase_deg: p.phase_degrees,
+            bounds: None,
+        })
+        .collect()
+}
+
+fn assert_clean(name: &str, svg: &str) {
+    assert_eq!(lint(svg), Vec::<String>::new(), "{name}");
+}
+
+#[test]
+fn the_bode_figure_passes_the_lint() {
+    let model = delayed_human();
+    let frequencies = dec_sim::log_spaced(0.05, 60.0, 120);
+    let report = dec_sim::bode_report(&model, &frequencies, dec_sim::FrequencyUnit::RadPerSecond)
+        .expect("bode");
+    // A measured series: every 10th model point with ±20 % gain and ±15° phase bounds.
+    let measured = bode_points(&report.compensation_on)
+        .into_iter()
+        .step_by(10)
+        .map(|p| dec_plot::bode::BodePoint {
+            bounds: Some((
+                [0.8 * p.gain, 1.2 * p.gain],
+                [p.phase_deg - 15.0, p.phase_deg + 15.0],
+            )),
+            ..p
+        })
+        .collect();
+    let curves = [
+        dec_plot::bode::BodeCurve {
+            label: "inside the dead band".into(),
+            points: bode_points(&report.compensation_off),
+            measured: false,
+        },
+        dec_plot::bode::BodeCurve {
+            label: "dead band passed".into(),
+            points: bode_points(&report.compensation_on),
+            measured: false,
+        },
+        dec_plot::bode::BodeCurve {
+            label: "measured".into(),
+            points: measured,
+            measured: true,
+        },
+    ];
+    let svg = dec_plot::bode::bode_svg("Bode", &curves).expect("drawn");
+    assert_clean("bode", &svg);
+    assert!(svg.contains("error-bars"), "the bounds are drawn");
+}
+
+#[test]
+fn the_fit_figure_passes_the_lint() {
+    let model = delayed_human();
+    let frequencies = dec_sim::log_spaced(0.1, 12.0, 14);
+    let report = dec_sim::bode_report(&model, &frequencies, dec_sim::FrequencyUnit::RadPerSecond)
+        .expect("bode");
+    let curves: Vec<dec_plot::fit::FitCurve> = [
+        (1.0, &report.compensation_off),
+        (4.0, &report.compensation_on),
+    ]
+    .into_iter()
+    .map(|(peak_to_peak_deg, table)| dec_plot::fit::FitCurve {
+        peak_to_peak_deg,
+        points: table
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let model = num_complex::Complex64::new(p.real, p.imaginary);
+                // "Measured" = model times a deterministic wobble, bounds ±25 %.
+                let measured = model
+                    * num_complex::Complex64::from_polar(
+                        1.0 + 0.1 * (k as f64).sin(),
+                        0.1 * (k as f64).cos(),
+                    );
+                dec_plot::fit::FitPoint {
+                    frequency_hz: p.frequency / std::f64::consts::TAU,
+                    measured,
+                    gain_bounds: Some([0.75 * measured.norm(), 1.25 * measured.norm()]),
+                    phase_half_width_deg: Some(12.0),
+                    model,
+                }
+            })
+            .collect(),
+    })
+    .collect();
+    assert_clean("fit", &dec_plot::fit::fit_svg(&curves).expect("drawn"));
+}
+
+#[test]
+fn the_stimulus_figure_passes_the_lint() {
+    let t: Vec<f64> = (0..2001).map(|i| i as f64 * 0.01).collect();
+    // A triangle wave of ±1° (the shape of a PRTS tilt's ramps).
+    let tilt: Vec<f64> = t
+        .iter()
+        .map(|t| (2.0 * ((t / 2.0).fract() - 0.5).abs() - 0.5) * 2.0f64.to_radians())
+        .collect();
+    let svg = dec_plot::bode::stimulus_svg("PRTS", &t, &tilt).expect("drawn");
+    assert_clean("stimulus", &svg);
+}
+
+#[test]
+fn the_psd_figure_passes_the_lint() {
+    let study = dec_sim::noise::NoiseStudy {
+        x0: [0.0; 4],
+        input: dec_sim::Input::Zero {},
+        noise: dec_sim::noise::NoiseSpec {
+            vestibular: Some(dec_sim::noise::OrnsteinUhlenbeck {
+                sd: 0.0124,
+                correlation_time: 0.1,
+            }),
+            motor: None,
+            seed: 3,
+        },
+        runs: 3,
+        duration: 8.0,
+        burn_in: 1.0,
+        dt: 0.005,
+        dead_bands: vec![0.0, 0.0028],
+        spectrum: dec_sim::noise::Spectrum {
+            segment_duration: 2.0,
+            max_frequency: 5.0,
+        },
+    };
+    let report = study
+        .run(dec_model::Model::human().params())
+        .expect("study");
+    let svg = dec_plot::psd::psd_svg(&report).expect("drawn");
+    assert_clean("psd", &svg);
+    assert!(svg.contains("predicted"), "the prediction is drawn");
+}
+
+#[test]
+fn the_delay_charts_pass_the_lint() {
+    let model = delayed_human();
+    let chart = dec_stability::delay::scan_delay_region(
+        &model,
+        dec_stability::GridAxis::new("kp", -3000.0, 0.0, 25).expect("axis"),
+        dec_stability::GridAxis::new("kd", -1200.0, 100.0, 25).expect("axis"),
+    )
+    .expect("chart");
+    let marks = dec_plot::delay_chart::ChartMarks {
+        file_gains: (model.params().controller.kp, model.params().controller.kd),
+        fastest: None,
+    };
+    let svg = dec_plot::delay_chart::render(&chart, &marks).expect("drawn");
+    assert_clean("delay chart", &svg);
+    let range = dec_stability::delay::delay_range_chart(
+        &model,
+        dec_stability::GridAxis::new("delay", 0.0, 0.4, 21).expect("axis"),
+        dec_stability::GridAxis::new("kd", -1200.0, 100.0, 21).expect("axis"),
+    )
+    .expect("chart");
+    let svg = dec_plot::delay_chart::render_delay_range(
+        &range,
+        Some((model.delay(), model.params().controller.kd)),
+    )
+    .expect("drawn");
+    assert_clean("delay-range chart", &svg);
+}

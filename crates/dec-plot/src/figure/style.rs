@@ -52,12 +52,13 @@ pub const VIRIDIS: [Colour; 9] = [
 ];
 
 /// The `index`-th of `count` members of an ordered family: viridis samples spread over
-/// the dark 85 % of the map (the lightest yellow is unreadable as a thin line on white).
+/// the darker three quarters of the map, up to its green #5EC962 (the yellow-greens and
+/// the yellow beyond are too light for a thin line on white).
 pub fn family(index: usize, count: usize) -> Colour {
     if count <= 1 {
         return VIRIDIS[2];
     }
-    let last = VIRIDIS.len() - 2;
+    let last = VIRIDIS.len() - 3;
     VIRIDIS[(index.min(count - 1) * last + (count - 1) / 2) / (count - 1)]
 }
 
