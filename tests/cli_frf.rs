@@ -111,7 +111,8 @@ fn bode_plot_is_written() {
     args.extend(["--plot", svg.to_str().expect("utf-8")]);
     ok(&args);
     let text = std::fs::read_to_string(&svg).expect("svg");
-    assert!(text.starts_with("<svg") && text.contains("phase (deg)"));
+    assert!(text.starts_with("<svg") && text.contains("(deg)") && text.contains("(Hz)"));
+    assert_eq!(dec_plot::lint::lint(&text), Vec::<String>::new());
 }
 
 /// The state at t = 0 of the periodic orbit under the PRTS, by the library's propagator:

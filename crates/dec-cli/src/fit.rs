@@ -59,7 +59,12 @@ enum Weight {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let plot_target = args.plot.as_deref().map(check_plot_target).transpose()?;
+    // Where the plot lands first (to refuse an input as the target), then its format.
+    let plot_target = args
+        .plot
+        .as_deref()
+        .map(|p| resolve_target(p, "--plot"))
+        .transpose()?;
     let params_target = args
         .write_params
         .as_deref()
@@ -75,6 +80,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         if let Some(target) = target {
             refuse_overwriting_inputs(flag, target, &inputs)?;
         }
+    }
+    if let Some(plot) = &args.plot {
+        check_plot_target(plot)?;
     }
     if let (Some(a), Some(b)) = (&plot_target, &params_target) {
         if a == b {

@@ -49,6 +49,7 @@ pub fn plot_write_error(path: &Path, e: std::io::Error) -> CliError {
 /// The file's extension must name a format (`.svg`, `.png` or `.pdf`, any case): a
 /// figure is never written in a format its name does not say.
 pub fn check_plot_target(path: &Path) -> Result<PathBuf, CliError> {
+    let target = crate::output::resolve_target(path, "--plot")?;
     let extension = path.extension().and_then(|e| e.to_str());
     if extension
         .and_then(dec_plot::export::Format::from_extension)
@@ -63,5 +64,5 @@ pub fn check_plot_target(path: &Path) -> Result<PathBuf, CliError> {
             }
         )));
     }
-    crate::output::resolve_target(path, "--plot")
+    Ok(target)
 }
