@@ -113,6 +113,19 @@ fn bode_plot_is_written() {
     let text = std::fs::read_to_string(&svg).expect("svg");
     assert!(text.starts_with("<svg") && text.contains("(deg)") && text.contains("(Hz)"));
     assert_eq!(dec_plot::lint::lint(&text), Vec::<String>::new());
+    // The parameter file as the plot or the output is refused and left as it was.
+    let params = dir.path().join("p.svg");
+    std::fs::copy(support::root().join("params/human.json"), &params).expect("copy");
+    let before = std::fs::read(&params).expect("params");
+    for flag in ["--plot", "--out"] {
+        let mut args = HUMAN_PRTS80.to_vec();
+        args.extend(["--params", params.to_str().expect("utf-8")]);
+        args.extend([flag, params.to_str().expect("utf-8")]);
+        let out = support::dec(&args);
+        assert_eq!(out.status.code(), Some(2), "{flag}");
+        assert!(support::stderr(&out).contains("refusing to overwrite an input"));
+    }
+    assert_eq!(std::fs::read(&params).expect("params"), before);
 }
 
 /// The state at t = 0 of the periodic orbit under the PRTS, by the library's propagator:

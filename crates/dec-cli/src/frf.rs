@@ -148,6 +148,15 @@ fn parse_stimulus(spec: &str) -> Result<(PrtsSequence, f64), CliError> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
+    let inputs: Vec<(&str, &Path)> = [("--measured", &args.measured), ("--params", &args.params)]
+        .into_iter()
+        .filter_map(|(flag, path)| Some((flag, path.as_deref()?)))
+        .collect();
+    let outputs: Vec<(&str, &Path)> = [("--out", &args.out), ("--plot", &args.plot)]
+        .into_iter()
+        .filter_map(|(flag, path)| Some((flag, path.as_deref()?)))
+        .collect();
+    crate::output::refuse_overwriting_inputs(&inputs, &outputs)?;
     let plot_target = match &args.plot {
         Some(path) => Some(plot::check_plot_target(path)?),
         None => None,
