@@ -252,3 +252,60 @@ fn chart_plot_is_deterministic() {
         assert!(a.contains(label), "{label}");
     }
 }
+
+/// The simulation's own delay refusals (τ too short for dt, a history too long) name where
+/// τ came from: `--delay` when the flag set it, `controller.delay` when the parameter file did.
+#[test]
+fn simulation_delay_refusals_name_the_flag_or_the_field() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("p.json");
+    let text = std::fs::read_to_string(support::root().join("params/human.json")).expect("preset");
+    // (delay, extra arguments, what the message says)
+    let cases: [(&str, &[&str], &str); 2] = [
+        ("1e-9", &["--t-end", "0.01"], "too short for dt"),
+        (
+            "300",
+            &[
+                "--t-end",
+                "600",
+                "--dt",
+                "0.0001",
+                "--max-steps",
+                "10000000",
+            ],
+            "needs a history of",
+        ),
+    ];
+    for (delay, extra, says) in cases {
+        let mut flag = vec!["simulate", "--condition", "1", "--delay", delay];
+        flag.extend_from_slice(extra);
+        let out = dec(&flag);
+        assert_eq!(out.status.code(), Some(2), "{flag:?}");
+        let message = stderr(&out);
+        assert!(
+            message.contains(&format!("--delay = {delay} s")) && message.contains(says),
+            "{message}"
+        );
+        assert!(!message.contains("controller.delay"), "{message}");
+        assert_eq!(message.trim_end().lines().count(), 1, "{message}");
+        assert!(stdout(&out).is_empty());
+
+        let with_delay = text.replace(
+            "\"kd\": -1000.0",
+            &format!("\"kd\": -1000.0, \"delay\": {delay}"),
+        );
+        std::fs::write(&file, with_delay).expect("write");
+        let path = file.to_str().expect("utf-8");
+        let mut field = vec!["simulate", "--condition", "1", "--params", path];
+        field.extend_from_slice(extra);
+        let out = dec(&field);
+        assert_eq!(out.status.code(), Some(2), "{field:?}");
+        let message = stderr(&out);
+        assert!(
+            message.contains(&format!("controller.delay = {delay} s")) && message.contains(says),
+            "{message}"
+        );
+        assert!(!message.contains("--delay"), "{message}");
+        assert!(stdout(&out).is_empty());
+    }
+}

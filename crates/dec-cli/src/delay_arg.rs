@@ -3,9 +3,12 @@
 //!
 //! One validation for both sources: dec-model's [`dec_model::Params::validate`]. A bad
 //! delay in the file is refused when the file is read, naming `controller.delay` (and the
-//! file); a bad `--delay` is refused here, naming the flag.
+//! file); a bad `--delay` is refused here, naming the flag. The simulation's own delay
+//! refusals (τ too short for dt, a history too long) name where τ came from too
+//! ([`sim_error`]).
 
 use dec_model::{Model, ParamsError};
+use dec_sim::SimError;
 
 use crate::error::CliError;
 
@@ -37,6 +40,16 @@ fn flag_error(e: ParamsError) -> CliError {
         } => format!("--delay: must be at most {limit} s, got {value:e}"),
         // Only the delay changed, so any other error is the delay's too.
         other => format!("--delay: {other}"),
+    })
+}
+
+/// A dec-sim error as bad input, a delay refusal worded for the source of τ: `--delay`
+/// when the flag (`flag`, its value) set it, the parameter file's `controller.delay`
+/// otherwise ([`SimError::naming_delay`]).
+pub fn sim_error(e: SimError, flag: Option<f64>) -> CliError {
+    CliError::Input(match flag {
+        Some(_) if e.is_about_delay() => e.naming_delay("--delay"),
+        _ => e.to_string(),
     })
 }
 

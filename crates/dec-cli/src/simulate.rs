@@ -157,13 +157,14 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             crate::input::implausibly_fast(&model, args.params.as_deref(), "step size dt")
                 .unwrap_or_else(|| input_error(e))
         }
-        other => input_error(other),
+        other => crate::delay_arg::sim_error(other, args.delay),
     })?;
     let table = Table {
         model: &model,
         scenario: &scenario,
         propagator: &propagator,
         steps,
+        delay_flag: args.delay,
     };
     // Building a run validates what is left (sample coverage, frequency vs dt).
     table.run()?;
@@ -294,6 +295,8 @@ struct Table<'a> {
     scenario: &'a Scenario,
     propagator: &'a ModelPropagator,
     steps: u64,
+    /// `--delay`, if it set τ: delay refusals name it.
+    delay_flag: Option<f64>,
 }
 
 /// Why writing stopped.
@@ -317,7 +320,7 @@ impl Table<'_> {
                 0.0,
                 self.steps,
             )
-            .map_err(input_error)
+            .map_err(|e| crate::delay_arg::sim_error(e, self.delay_flag))
     }
 
     /// All COLUMNS of one row.

@@ -2,6 +2,9 @@
 
 use thiserror::Error;
 
+/// The parameter that holds τ, named by the delay refusals' `Display`.
+pub const DELAY_FIELD: &str = "controller.delay";
+
 /// Everything that can make a simulation request invalid.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
@@ -33,12 +36,7 @@ pub enum SimError {
     },
     /// A feedback delay too short for the output step: the delayed propagator's substeps
     /// must not be longer than τ.
-    #[error(
-        "controller.delay = {} s is too short for dt = {} s: the delayed propagator takes \
-         substeps no longer than the delay, at most {limit} per step; use a smaller dt",
-        readable(*.delay),
-        readable(*.dt)
-    )]
+    #[error("{}", self.naming_delay(DELAY_FIELD))]
     DelayTooShort {
         /// τ, s.
         delay: f64,
@@ -48,13 +46,7 @@ pub enum SimError {
         limit: u32,
     },
     /// The history of the last τ would hold more steps than allowed.
-    #[error(
-        "controller.delay = {} s needs a history of {} steps of {} s, more than the limit of \
-         {limit}; use a larger dt or a shorter delay",
-        readable(*.delay),
-        readable(*.steps),
-        readable(*.substep)
-    )]
+    #[error("{}", self.naming_delay(DELAY_FIELD))]
     HistoryTooLong {
         /// τ, s.
         delay: f64,
@@ -164,6 +156,44 @@ pub(crate) fn finite(field: &str, value: f64) -> Result<f64, SimError> {
             field: field.to_string(),
             value,
         })
+    }
+}
+
+impl SimError {
+    /// The message with τ named `source` where the error is about the delay
+    /// ([`SimError::DelayTooShort`], [`SimError::HistoryTooLong`]): `Display` names
+    /// [`DELAY_FIELD`], the parameter file's field; a caller that took τ from elsewhere
+    /// (the CLI's `--delay`) names that instead. Other errors: their `Display`.
+    pub fn naming_delay(&self, source: &str) -> String {
+        match self {
+            Self::DelayTooShort { delay, dt, limit } => format!(
+                "{source} = {} s is too short for dt = {} s: the delayed propagator takes \
+                 substeps no longer than the delay, at most {limit} per step; use a smaller dt",
+                readable(*delay),
+                readable(*dt)
+            ),
+            Self::HistoryTooLong {
+                delay,
+                substep,
+                steps,
+                limit,
+            } => format!(
+                "{source} = {} s needs a history of {} steps of {} s, more than the limit of \
+                 {limit}; use a larger dt or a shorter delay",
+                readable(*delay),
+                readable(*steps),
+                readable(*substep)
+            ),
+            other => other.to_string(),
+        }
+    }
+
+    /// Whether the error is a refusal of the delay τ ([`SimError::naming_delay`] rewords it).
+    pub fn is_about_delay(&self) -> bool {
+        matches!(
+            self,
+            Self::DelayTooShort { .. } | Self::HistoryTooLong { .. }
+        )
     }
 }
 

@@ -66,7 +66,7 @@ pub use delayed::{
 pub use delayed_orbit::{
     check_delayed_stable, HarmonicOrbit, MAX_HARMONICS, SERIES_GAIN_TOLERANCE,
 };
-pub use error::SimError;
+pub use error::{SimError, DELAY_FIELD};
 pub use growth::{
     measure_free_growth, paper_free_growth, FreeGrowth, FreeGrowthOptions, GrowthError,
     PAPER_GROWTH_DELAY,
