@@ -33,7 +33,8 @@ fn delayed(tau: f64) -> Model {
 /// about 300 every 10 periods (measured: 5e-7 after 10, 2e-9 after 20, 5e-12 after 30).
 /// After 39 periods it is below 1e-13, the propagator's error at T/1000 steps is at
 /// rounding level (docs/simulation.md: 1e-9 over 20 s is the worst case), so over the
-/// 40th period |α_BS(sim) − α_BS(series)| ≤ tail bound + 1e-12 rad. The platform tilt
+/// 40th period |α_BS(sim) − α_BS(series)| ≤ tail bound + 1e-12 rad, and each other state
+/// within its own bound ([`HarmonicOrbit::state_tail_bounds`]). The platform tilt
 /// x4 = A sin(ωt) agrees to rounding accumulated over the run (1e-12 A).
 #[test]
 fn delayed_propagator_converges_to_the_series_orbit() {
@@ -54,6 +55,7 @@ fn delayed_propagator_converges_to_the_series_orbit() {
         )
         .unwrap();
     let (mut first, mut last) = (0.0f64, 0.0f64);
+    let mut last_states = [0.0f64; 4];
     for (i, row) in run.enumerate() {
         let expected = orbit.state(row.t);
         let error = (row.state[0] - expected[0]).abs();
@@ -62,8 +64,28 @@ fn delayed_propagator_converges_to_the_series_orbit() {
         }
         if i >= (periods - 1) * steps_per_period {
             last = last.max(error);
+            for j in 0..4 {
+                last_states[j] = last_states[j].max((row.state[j] - expected[j]).abs());
+            }
         }
         assert!((row.state[3] - expected[3]).abs() < 1e-12 * tl.amplitude);
+    }
+    // Every state of the last period within its own tail bound (plus the same 1e-12 for the
+    // propagator and the rest of the transient); the bounds are not vacuous (below 1e-4 A).
+    let bounds = orbit.state_tail_bounds();
+    assert_eq!(bounds[0], orbit.tail_bound());
+    for j in 0..4 {
+        assert!(
+            bounds[j] < 1e-4 * tl.amplitude,
+            "state {j}: bound {:e}",
+            bounds[j]
+        );
+        assert!(
+            last_states[j] <= bounds[j] + 1e-12,
+            "state {j}: last period {:e} > {:e} + 1e-12",
+            last_states[j],
+            bounds[j]
+        );
     }
     let tolerance = orbit.tail_bound() + 1e-12;
     assert!(

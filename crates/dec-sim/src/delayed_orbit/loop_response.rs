@@ -109,6 +109,15 @@ mod tests {
                 );
                 if let Some(c) = constants.tail_constant(w) {
                     assert!(scalar.norm() <= c / (w * w));
+                    // The other states' bounds of `HarmonicOrbit::state_tail_bounds`, on the
+                    // full state response: α̇_BS ≤ C/Ω, α̂_BS ≤ 1/Ω + C/Ω², no ρ in α_FS.
+                    let response = model.state_response(s).unwrap().dead_band;
+                    assert!(response[1].norm() <= c / w * (1.0 + 1e-12), "w = {w}");
+                    assert!(
+                        response[2].norm() <= (1.0 / w + c / (w * w)) * (1.0 + 1e-12),
+                        "w = {w}"
+                    );
+                    assert_eq!(response[3].norm(), 0.0);
                 }
             }
         }

@@ -22,6 +22,21 @@
 //!
 //! sup_t |α_BS(t) − α_BS,K(t)| ≤ 4 A C((K+1)ω) (sin φ₀ + cos φ₀/(K+1)) / (π ω K (K+1)²).
 //!
+//! The other states' tails follow from the same two bounds. On the dead band's channel
+//! α̇_BS,ρ(iΩ) = iΩ α_BS,ρ(iΩ), so |α̇_BS,ρ| ≤ C/Ω; and α̂_BS = α̂_FS + α_BS − α_FS with
+//! d/dt α̂_FS = ρ(u) − c_L α̂_FS, so |α̂_BS,ρ| ≤ 1/Ω + C/Ω² (|iΩ + c_L| ≥ Ω); the platform
+//! row has no ρ term (x4 is exact). With 1/(k(k² − 1)) = ½(1/((k−1)k) − 1/(k(k+1))),
+//! Σ_{k>K} 1/(k(k² − 1)) = 1/(2K(K+1)), so with g = sin φ₀ + cos φ₀/(K+1)
+//!
+//! sup_t |α̇_BS − α̇_BS,K| ≤ 2 A C g / (π K (K+1)),
+//! sup_t |α̂_BS − α̂_BS,K| ≤ 2 A g / (π K (K+1)) + (the α_BS bound)
+//!
+//! ([`HarmonicOrbit::state_tail_bounds`]). They decay like 1/K² only, so at the K chosen
+//! for α_BS they are larger than its bound (human preset, A = 0.01 rad, ω = 10 rad/s,
+//! τ = 0.05 s, K = 2611: 1.3·10⁻⁸ rad/s and 9.3·10⁻¹⁰ rad against 1.0·10⁻¹² rad for α_BS;
+//! a 40-period delayed run meets the orbit to 2.3·10⁻⁹ rad/s and 3.9·10⁻¹¹ rad,
+//! `tests/delayed_periodic.rs`), but rigorous.
+//!
 //! K is the smallest odd number with this bound ≤ [`SERIES_GAIN_TOLERANCE`]·A, so every
 //! extremum of α_BS, its peak-to-peak and the gain peak-to-peak/(2A) are within
 //! [`SERIES_GAIN_TOLERANCE`] (in gain) of the exact ones, up to rounding. The bound
@@ -68,6 +83,8 @@ pub struct HarmonicOrbit {
     /// C_k for k = 1, 3, 5, ..., K: x(t) = Re Σ C_k e^{ikωt}.
     coefficients: Vec<Vector4<Complex<f64>>>,
     tail_bound: f64,
+    /// The tail bounds of all four states (module docs).
+    state_tail_bounds: [f64; 4],
     max: Extremum,
     min: Extremum,
     extrema: usize,
@@ -119,6 +136,26 @@ fn tail_bound(constants: &LoopConstants, tilt: SinusoidalTilt, dead_band: f64, k
     };
     4.0 * tilt.amplitude * c * (phi0.sin() + phi0.cos() / (kf + 1.0))
         / (std::f64::consts::PI * tilt.frequency * kf * (kf + 1.0) * (kf + 1.0))
+}
+
+/// The tails of [α_BS, α̇_BS, α̂_BS, α_FS] after harmonic `k`, given α_BS's (module docs).
+fn state_tail_bounds(
+    constants: &LoopConstants,
+    tilt: SinusoidalTilt,
+    dead_band: f64,
+    k: usize,
+    sway: f64,
+) -> [f64; 4] {
+    let Some(phi0) = opening_phase(tilt.speed_amplitude(), dead_band) else {
+        return [0.0; 4];
+    };
+    let kf = k as f64;
+    let Some(c) = constants.tail_constant((kf + 1.0) * tilt.frequency) else {
+        return [f64::INFINITY, f64::INFINITY, f64::INFINITY, 0.0];
+    };
+    let g = phi0.sin() + phi0.cos() / (kf + 1.0);
+    let common = 2.0 * tilt.amplitude * g / (std::f64::consts::PI * kf * (kf + 1.0));
+    [sway, c * common, common + sway, 0.0]
 }
 
 /// The smallest odd K with [`tail_bound`] ≤ [`SERIES_GAIN_TOLERANCE`]·A.
@@ -180,6 +217,7 @@ impl HarmonicOrbit {
             coefficients.push(c);
         }
         let tail = tail_bound(&constants, tilt, dead_band, last);
+        let state_tail_bounds = state_tail_bounds(&constants, tilt, dead_band, last, tail);
         let sway: Vec<Complex<f64>> = coefficients.iter().map(|c| c[0]).collect();
         let (max, min, extrema) = extrema(&sway, tilt);
         if !(max.value.is_finite() && min.value.is_finite()) {
@@ -190,6 +228,7 @@ impl HarmonicOrbit {
             delay: model.delay(),
             coefficients,
             tail_bound: tail,
+            state_tail_bounds,
             max,
             min,
             extrema,
@@ -221,6 +260,13 @@ impl HarmonicOrbit {
     /// [`SERIES_GAIN_TOLERANCE`]·A.
     pub fn tail_bound(&self) -> f64 {
         self.tail_bound
+    }
+
+    /// Bounds on sup_t |x_j(t) − x_j,K(t)| for the four states [α_BS, α̇_BS, α̂_BS, α_FS]
+    /// (rad, rad/s, rad, rad): the truncation error of [`HarmonicOrbit::state`], rounding
+    /// aside (module docs). The first is [`HarmonicOrbit::tail_bound`]; the last is 0.
+    pub fn state_tail_bounds(&self) -> [f64; 4] {
+        self.state_tail_bounds
     }
 
     /// The truncated series' state at time t (s) on the orbit.
