@@ -6,7 +6,6 @@
 //! coherence and 95% bounds from a recording (`dec_signal::measured_request::measured_report`). This module parses arguments, reads the recording, formats
 //! JSON or CSV and draws the Bode plot.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -23,7 +22,7 @@ use dec_sim::frf_request::{model_frf, ModelFrfRequest, ModelFrfRequestError};
 use serde::Serialize;
 
 use crate::error::CliError;
-use crate::input::{print_stdout, read_text};
+use crate::input::read_text;
 use crate::plot;
 use crate::stimulus::{parse_angles, parse_sequence};
 use dec_plot::bode::{bode_svg, BodeCurve, BodePoint};
@@ -171,19 +170,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let (Some(path), Some(_), Some(svg)) = (&args.plot, plot_target, svg) {
         plot::write_svg(path, &svg)?;
     }
-    match (&args.out, out_target) {
-        (Some(path), Some(target)) => {
-            let fail = |e: std::io::Error| {
-                CliError::Failure(format!("cannot write {}: {e}", path.display()))
-            };
-            crate::output::write_atomically(
-                &target,
-                |file| file.write_all(text.as_bytes()).map_err(fail),
-                fail,
-            )?;
-        }
-        _ => print_stdout(&text)?,
-    }
+    let out = args.out.as_deref().zip(out_target.as_deref());
+    crate::output::write_text_or_print(out, &text)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -321,6 +321,23 @@ pub fn print_stdout(text: &str) -> Result<(), CliError> {
     stdout_result(out.write_all(text.as_bytes()).and_then(|()| out.flush()))
 }
 
+/// Writes `text` to the file `--out` named (`path` as given, for messages; `target` as
+/// resolved by [`resolve_target`]) atomically, or to stdout when there is no `--out`.
+pub fn write_text_or_print(out: Option<(&Path, &Path)>, text: &str) -> Result<(), CliError> {
+    match out {
+        Some((path, target)) => {
+            let fail =
+                |e: io::Error| CliError::Failure(format!("cannot write {}: {e}", path.display()));
+            write_atomically(
+                target,
+                |file| file.write_all(text.as_bytes()).map_err(fail),
+                fail,
+            )
+        }
+        None => print_stdout(text),
+    }
+}
+
 /// `value` as pretty JSON with a final newline, every negative zero written as `0.0`
 /// (a sign on zero is rounding noise that no reader should have to handle).
 pub fn json_text(value: &impl serde::Serialize, what: &str) -> Result<String, CliError> {

@@ -2,7 +2,6 @@
 //! `t,tilt,tilt_speed` (rad, rad/s) or JSON, optionally plotted. The signals come from
 //! `dec_signal::stimulus::generate`; this module parses arguments and writes files.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -13,7 +12,7 @@ use dec_signal::stimulus::{
 };
 
 use crate::error::CliError;
-use crate::input::print_stdout;
+
 use crate::plot;
 
 /// Arguments of `dec stimulus`.
@@ -269,19 +268,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         let svg = dec_plot::bode::stimulus_svg(&title, &signal.t, &signal.tilt)?;
         plot::write_svg(path, &svg)?;
     }
-    match (&common.out, out_target) {
-        (Some(path), Some(target)) => {
-            let fail = |e: std::io::Error| {
-                CliError::Failure(format!("cannot write {}: {e}", path.display()))
-            };
-            crate::output::write_atomically(
-                &target,
-                |file| file.write_all(text.as_bytes()).map_err(fail),
-                fail,
-            )?;
-        }
-        _ => print_stdout(&text)?,
-    }
+    let out = common.out.as_deref().zip(out_target.as_deref());
+    crate::output::write_text_or_print(out, &text)?;
     Ok(ExitCode::SUCCESS)
 }
 

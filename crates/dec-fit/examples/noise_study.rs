@@ -6,40 +6,23 @@
 //! `cargo run --release -p dec-fit --example noise_study -- [SEEDS] [AMPLITUDES_DEG]
 //! [coherence|none] [verbose]` (defaults: 50 seeds; 0.5,1,2,4,8; coherence weighting).
 
-use dec_fit::{fit, synthetic, Dataset, FitOptions, Parameter, PrtsSequence, PrtsShape};
-use dec_model::Params;
+mod common;
+
+use dec_fit::{fit, synthetic, Dataset, FitOptions};
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let seeds: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(50);
-    let amplitudes: Vec<f64> = args
-        .next()
-        .map(|s| s.split(',').filter_map(|d| d.parse::<f64>().ok()).collect())
-        .unwrap_or_else(|| vec![0.5, 1.0, 2.0, 4.0, 8.0])
-        .iter()
-        .map(|d: &f64| d.to_radians())
-        .collect();
+    let amplitudes = common::amplitudes(args.next());
     // Third argument `none`: unweighted cost; fourth `verbose`: print each fit's warnings.
     let weighting = match args.next().as_deref() {
         Some("none") => dec_fit::Weighting::None,
         _ => dec_fit::Weighting::Coherence,
     };
     let verbose = args.next().as_deref() == Some("verbose");
-    let mut truth = Params::human();
-    truth.controller.delay = 0.15;
-    truth.sensory.leak_rate = 0.3;
-    let shape = PrtsShape {
-        sequence: PrtsSequence::Prts80,
-        state_duration: 0.25,
-    };
-    let free = vec![
-        Parameter::Kp,
-        Parameter::Kd,
-        Parameter::Delay,
-        Parameter::DeadBand,
-        Parameter::LeakRate,
-        Parameter::Fraction,
-    ];
+    let truth = common::truth();
+    let shape = common::SHAPE;
+    let free = common::FREE.to_vec();
     let mut bias = vec![0.0; free.len()];
     let mut covered = vec![0usize; free.len()];
     let mut with_interval = vec![0usize; free.len()];
