@@ -17,7 +17,7 @@ const REGENERATE: &str =
     "regenerate with `cargo run --release -p dec-cli -- reproduce --out docs/reproduction`";
 
 /// Every file `dec reproduce` writes.
-const FILES: [&str; 15] = [
+const FILES: [&str; 16] = [
     "parameters.md",
     "report.json",
     "report.md",
@@ -29,6 +29,7 @@ const FILES: [&str; 15] = [
     "condition3-last-2s.svg",
     "gain.svg",
     "gain.csv",
+    "prts-gain.svg",
     "counterexample.svg",
     "counterexample-scenario.json",
     "no-dead-band.json",

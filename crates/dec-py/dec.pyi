@@ -173,3 +173,15 @@ def noise(
 ) -> Dict[str, Any]:
     """Sway statistics under noise per dead band θ (rad/s): Monte Carlo with 95%
     intervals beside the prediction, as ``dec noise`` prints it."""
+
+def reproduce(out_dir: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
+    """Re-derives every claim of the paper and writes ``report.md``, ``report.json``,
+    ``parameters.md`` and the figures into ``out_dir`` (created if missing; each file
+    written atomically), byte for byte what ``dec reproduce --out out_dir`` writes.
+
+    Returns ``paper``, ``claims`` (one dict per claim: ``id``, ``key``, ``title``,
+    ``source``, ``statement``, ``command``, ``result``, ``verdict``: ``"holds"``,
+    ``"fails"``, ``"structural"`` or ``{"holds_under_reading": reading}``), ``figures``
+    (``file``, ``caption``) and ``files`` (every file written, relative to ``out_dir``).
+    Raises ``ValueError`` when ``out_dir`` cannot be a folder, ``RuntimeError`` when a
+    file cannot be written."""

@@ -322,57 +322,10 @@ pub fn print_stdout(text: &str) -> Result<(), CliError> {
 }
 
 /// `value` as pretty JSON with a final newline, every negative zero written as `0.0`
-/// (a sign on zero is rounding noise that no reader should have to handle).
+/// (`dec_model::json_text::pretty_json`, shared with the library front ends).
 pub fn json_text(value: &impl serde::Serialize, what: &str) -> Result<String, CliError> {
-    let text = serde_json::to_string_pretty(value)
-        .map_err(|e| CliError::Failure(format!("cannot serialise {what}: {e}")))?;
-    let mut text = without_negative_zero(&text);
-    text.push('\n');
-    Ok(text)
-}
-
-/// JSON text with every number token that is a negative zero (`-0.0`, `-0`, `-0e0`)
-/// written without its sign; strings are left as they are.
-pub fn without_negative_zero(json: &str) -> String {
-    let bytes = json.as_bytes();
-    let mut out = String::with_capacity(json.len());
-    let (mut i, mut copied) = (0, 0);
-    let mut in_string = false;
-    while i < bytes.len() {
-        let b = bytes[i];
-        if in_string {
-            match b {
-                b'\\' => i += 1,
-                b'"' => in_string = false,
-                _ => {}
-            }
-            i += 1;
-            continue;
-        }
-        if b == b'"' {
-            in_string = true;
-            i += 1;
-            continue;
-        }
-        // A '-' right after a digit or an exponent letter belongs to that number.
-        let starts_token =
-            i == 0 || !(bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'.');
-        if b == b'-' && starts_token {
-            let end = bytes[i + 1..]
-                .iter()
-                .position(|c| !matches!(c, b'0'..=b'9' | b'.' | b'e' | b'E' | b'+' | b'-'))
-                .map_or(bytes.len(), |n| i + 1 + n);
-            if json[i..end].parse::<f64>().is_ok_and(|v| v == 0.0) {
-                out.push_str(&json[copied..i]);
-                copied = i + 1;
-            }
-            i = end;
-            continue;
-        }
-        i += 1;
-    }
-    out.push_str(&json[copied..]);
-    out
+    dec_model::json_text::pretty_json(value)
+        .map_err(|e| CliError::Failure(format!("cannot serialise {what}: {e}")))
 }
 
 /// `v` with a negative zero made positive (-0.0 + 0.0 = +0.0 in IEEE 754 arithmetic),
@@ -387,11 +340,6 @@ mod tests {
 
     #[test]
     fn negative_zero_loses_its_sign_outside_strings() {
-        let json = r#"{"a": -0.0, "b": [-0.0,-0.5, -0, -0e0, 1e-0], "s": "-0.0", "c": -10.0}"#;
-        assert_eq!(
-            without_negative_zero(json),
-            r#"{"a": 0.0, "b": [0.0,-0.5, 0, 0e0, 1e-0], "s": "-0.0", "c": -10.0}"#
-        );
         let text = json_text(
             &serde_json::json!({"x": -0.0_f64, "y": [0.0_f64, -0.0_f64]}),
             "t",

@@ -3,8 +3,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use dec_model::Model;
-
 use crate::error::CliError;
 use crate::input::load_model;
 use crate::plot::{check_plot_target, write_svg};
@@ -52,7 +50,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         None if theta > 0.0 => 5.0 * theta,
         None => 0.01,
     };
-    let points = samples(&model, max_speed);
+    let points = dec_reproduce::figure_data::nonlinearity_samples(&model, max_speed);
     // f(u) = (K_d^a g(u) - K_d^p u)/J_B may still overflow for a parameter file with huge
     // gains; a plot of infinities is refused rather than drawn on a meaningless axis.
     if points.iter().any(|p| !(p.1.is_finite() && p.2.is_finite())) {
@@ -75,21 +73,4 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let svg = nonlinearity_svg(&points, theta)?;
     write_svg(&args.plot, &svg)?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// (u, f(u), g(u)) at the ends of [-max_speed, max_speed] and at the kinks u = ±θ. f and g
-/// are linear between these points (paper eqs. (deadband), (g)), so straight segments
-/// through them draw the curves exactly, with sharp corners and no sampling staircase.
-pub fn samples(model: &Model, max_speed: f64) -> Vec<(f64, f64, f64)> {
-    let theta = model.params().sensory.dead_band;
-    let mut speeds = vec![-max_speed, 0.0, max_speed];
-    if theta > 0.0 && theta < max_speed {
-        speeds.extend([-theta, theta]);
-    }
-    speeds.sort_by(f64::total_cmp);
-    speeds.dedup();
-    speeds
-        .into_iter()
-        .map(|u| (u, model.f(u), model.g(u)))
-        .collect()
 }

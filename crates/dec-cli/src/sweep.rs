@@ -169,7 +169,7 @@ pub fn sweep_plot(model: &Model, result: &Sweep) -> Result<String, CliError> {
             gain_describing_function: p.gain_describing_function,
         })
         .collect();
-    let dense = dense_gain_curve(model, result);
+    let dense = dec_reproduce::figure_data::dense_gain_curve(model, result);
     dec_plot::sweep_svg(
         &points,
         &dense,
@@ -180,31 +180,6 @@ pub fn sweep_plot(model: &Model, result: &Sweep) -> Result<String, CliError> {
         },
     )
     .map_err(CliError::from)
-}
-
-/// The exact gain (periodic orbit) as a dense curve over the sweep's amplitude range, for
-/// the figure: 33 log-spaced amplitudes, refined where the curve bends by more than 0.002
-/// decades from its chords (`dec_plot::common::adaptive_log_samples`, at most 400 points,
-/// about 0.3 ms each), so the dip is drawn at its true minimum. Empty when the range is a
-/// single amplitude or the periodic orbit cannot be computed (a delayed model).
-pub fn dense_gain_curve(model: &Model, result: &Sweep) -> Vec<(f64, f64)> {
-    let (lo, hi) = result
-        .points
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.tilt_amplitude), hi.max(p.tilt_amplitude))
-        });
-    if !(lo > 0.0 && lo < hi && hi.is_finite()) {
-        return Vec::new();
-    }
-    dec_plot::common::adaptive_log_samples(
-        |a| dec_sim::sweep_point(model, result.frequency, a, SweepMethod::Periodic).map(|p| p.gain),
-        lo,
-        hi,
-        33,
-        400,
-        0.002,
-    )
 }
 
 /// The points in the order asked. The periodic method is serial (about 0.3 ms a point, less
@@ -257,37 +232,17 @@ fn model_source(args: &Args, about_delay: bool) -> String {
     }
 }
 
-/// With τ > 0, the sweep needs the linear delayed loop asymptotically stable: decided by
-/// dec-stability's certified count of the roots of q in the right half-plane (Stépán's
-/// formula, the `unstable_root_count` of `dec stability`). Above the delay margin that is
-/// bad input (exit 2) naming where the delay came from and the margin.
+/// With τ > 0, the sweep needs the linear delayed loop asymptotically stable
+/// (`dec_stability::delay::require_periodic_steady_state`, the certified root count).
+/// Above the delay margin that is bad input (exit 2) naming where the delay came from.
 fn check_delayed_loop(model: &Model, args: &Args) -> Result<(), CliError> {
-    let tau = model.delay();
-    if tau == 0.0 {
-        return Ok(());
-    }
-    let analysis = dec_stability::delay::analyse_delay(model).map_err(|e| {
-        if e.is_input_error() {
-            CliError::Input(format!("{}: {e}", model_source(args, true)))
-        } else {
+    use dec_stability::delay::{require_periodic_steady_state, SteadyStateError};
+    require_periodic_steady_state(model).map_err(|e| match e {
+        SteadyStateError::Analysis(e) if !e.is_input_error() => {
             CliError::Failure(format!("the delay analysis failed: {e}"))
         }
-    })?;
-    let margin = match analysis.margin {
-        Some(m) => format!("the delay margin is {:.6} s", m.delay),
-        None => "the loop has no delay margin".to_string(),
-    };
-    let why = match analysis.unstable_root_count {
-        Some(0) => return Ok(()),
-        Some(n) => format!("{n} root(s) of q lie in the right half-plane"),
-        None => "a root of q lies on the imaginary axis within rounding".to_string(),
-    };
-    Err(CliError::Input(format!(
-        "{}: no periodic steady state at controller.delay = {tau} s: the linear delayed loop \
-         is not asymptotically stable ({why}; {margin}), so the forced response grows instead \
-         of settling; choose a delay below the margin",
-        model_source(args, true)
-    )))
+        e => CliError::Input(format!("{}: {e}", model_source(args, true))),
+    })
 }
 
 /// A library error as a message naming the flag at fault.

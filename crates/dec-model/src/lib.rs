@@ -25,6 +25,7 @@
 
 pub mod components;
 mod error;
+pub mod json_text;
 mod model;
 mod noise;
 mod nonlinearity;

@@ -20,6 +20,7 @@ pub mod fit;
 mod legacy;
 pub mod lint;
 pub mod paper;
+pub mod prts_gain;
 pub mod psd;
 pub mod region;
 pub mod reproduce;

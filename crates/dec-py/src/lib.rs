@@ -5,7 +5,7 @@
 //! `dec_sim::ModelPropagator` with `output_columns`, `dec_sim::sweep`,
 //! `dec_signal::stimulus::generate`, `dec_sim::frf_request::model_frf`,
 //! `dec_signal::measured_request::measured_report`, `dec_sim::bode_report`, `dec_fit::fit`,
-//! `dec_sim::noise::NoiseRequest::study`) and returns its serde
+//! `dec_sim::noise::NoiseRequest::study`, `dec_reproduce::run`) and returns its serde
 //! result converted to Python objects (the CLI's JSON keys and numbers), with NumPy
 //! arrays for per-sample and per-grid-point data. The GIL is released while the
 //! computation runs. Bad input raises `ValueError` with the CLI's message (naming the
@@ -18,6 +18,7 @@ mod fitting;
 mod input;
 mod output;
 mod params;
+mod reproduce;
 mod signal;
 mod simulation;
 
@@ -25,7 +26,8 @@ use pyo3::prelude::*;
 
 /// The DEC (Disturbance Estimate and Compensation) balance model: stability reports,
 /// simulations, gain sweeps, gain design, stability regions, robustness, tilt stimuli,
-/// frequency responses (model and measured), Bode tables, model fits and noise studies, computed
+/// frequency responses (model and measured), Bode tables, model fits, noise studies and the
+/// paper's reproduction, computed
 /// by the Rust library behind the ``dec`` command-line tool (same keys, same numbers).
 ///
 /// Units are SI throughout: kg, m, s, rad, N·m. ``params`` is ``None`` (the human
@@ -47,5 +49,6 @@ fn dec_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(signal::bode, m)?)?;
     m.add_function(wrap_pyfunction!(fitting::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fitting::noise, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
     Ok(())
 }

@@ -173,7 +173,8 @@ fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
 /// (``sequence``, ``state_duration``) or, with ``cycle`` (s), any periodic stimulus whose
 /// ``harmonics`` are ``"odd"`` or ``"all"``. ``resample`` (Hz) interpolates onto a uniform
 /// grid; otherwise sampling intervals may deviate from their mean by
-/// ``jitter_tolerance`` (relative). ``fill_gaps`` interpolates missing CSV values.
+/// ``jitter_tolerance`` (relative). ``fill_gaps`` interpolates missing values (empty CSV
+/// fields, NaN in the arrays) linearly in time, as ``dec frf --fill-gaps``.
 ///
 /// Returns the CLI's JSON as a dict: per amplitude (model) or for the recording
 /// (measured) the ``harmonics`` and ``bins`` with ``frequency_hz``, ``re``, ``im``,
@@ -318,9 +319,50 @@ fn recording(
                 ))
             })
     };
-    let recording = Recording::new(column("t")?, column("tilt")?, column("sway")?)
-        .map_err(|e| PyValueError::new_err(format!("measured: {e}")))?;
+    let (time, tilt, sway) = (column("t")?, column("tilt")?, column("sway")?);
+    let recording = if fill_gaps {
+        // The CLI's reader fills the gaps (`Recording::from_csv_str` with
+        // `GapPolicy::Interpolate`): the arrays go through it as CSV text, each number in
+        // its shortest round-trip form (exact), a NaN as an empty field.
+        Recording::from_csv_str(
+            &csv_text(&time, &tilt, &sway)?,
+            &ColumnNames::default(),
+            GapPolicy::Interpolate,
+        )
+    } else {
+        Recording::new(time, tilt, sway)
+    }
+    .map_err(|e| PyValueError::new_err(format!("measured: {e}")))?;
     Ok((recording, "measured".to_string()))
+}
+
+/// The arrays as a `t,tilt,sway` CSV: `{:e}` is the shortest round-trip form of a float
+/// (so parsing gives the same bits), NaN an empty field (a gap), ±inf `inf` (refused by
+/// the reader as a bad number).
+fn csv_text(time: &[f64], tilt: &[f64], sway: &[f64]) -> PyResult<String> {
+    for (name, len) in [("tilt", tilt.len()), ("sway", sway.len())] {
+        if len != time.len() {
+            let e = dec_signal::SignalError::LengthMismatch {
+                first: "time",
+                first_len: time.len(),
+                second: name,
+                second_len: len,
+            };
+            return Err(PyValueError::new_err(format!("measured: {e}")));
+        }
+    }
+    let field = |v: f64| {
+        if v.is_nan() {
+            String::new()
+        } else {
+            format!("{v:e}")
+        }
+    };
+    let mut text = String::from("t,tilt,sway\n");
+    for ((t, a), b) in time.iter().zip(tilt).zip(sway) {
+        text.push_str(&format!("{},{},{}\n", field(*t), field(*a), field(*b)));
+    }
+    Ok(text)
 }
 
 /// The linear tilt-to-sway frequency response H(iω) = α_BS/α_FS with the feedback delay,

@@ -6,6 +6,7 @@ use dec_sim::{
     output_columns, sweep as run_sweep, ModelPropagator, PeriodicError, Scenario, SimError,
     SinusoidalTilt, SweepMethod, OUTPUT_COLUMNS,
 };
+use dec_stability::delay::{require_periodic_steady_state, SteadyStateError};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -180,6 +181,19 @@ pub fn sweep<'py>(
     }
     let (model, source) = input::model(params)?;
     let model = crate::signal::with_delay(model, delay)?;
+    // Where the delay came from, as the CLI names `--delay T` or the parameter file.
+    let delay_source = match delay {
+        Some(delay) => format!("delay {delay}"),
+        None => source.clone(),
+    };
+    // The CLI's check (`dec sweep`): the certified root count, before any amplitude.
+    py.detach(|| require_periodic_steady_state(&model))
+        .map_err(|e| match e {
+            SteadyStateError::Analysis(e) if !e.is_input_error() => {
+                PyRuntimeError::new_err(format!("the delay analysis failed: {e}"))
+            }
+            e => PyValueError::new_err(format!("{delay_source}: {e}")),
+        })?;
     let describe = |e: PeriodicError| match e {
         PeriodicError::Amplitude(_) | PeriodicError::NotFinite { .. } => {
             PyValueError::new_err(format!("amplitudes: {e}"))

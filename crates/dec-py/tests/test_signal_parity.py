@@ -112,6 +112,54 @@ def test_measured_frf_equals_cli(cli, recording):
                    max_frequency=1.0) == by_cycle
 
 
+def test_measured_arrays_fill_gaps_as_the_cli(cli, recording, tmp_path):
+    """NaN in the arrays are the CLI's empty CSV fields: refused by default, filled by
+    linear interpolation in time with fill_gaps=True, to the CLI's numbers."""
+    path, arrays = recording
+    tilt, sway = arrays["tilt"].copy(), arrays["sway"].copy()
+    tilt[7] = np.nan
+    sway[30:33] = np.nan
+    gappy = {"t": arrays["t"], "tilt": tilt, "sway": sway}
+    gap_path = tmp_path / "gaps.csv"
+    rows = path.read_text().splitlines()
+    for i in (7, 30, 31, 32):
+        t, a, b = rows[i + 1].split(",")
+        rows[i + 1] = f"{t},{'' if i == 7 else a},{b if i == 7 else ''}"
+    gap_path.write_text("\n".join(rows) + "\n")
+    expected = cli("frf", "--measured", gap_path, "--stimulus", "prts:prts80:0.25",
+                   "--fill-gaps")
+    assert expected["recording"]["gaps_filled"] == 4
+    filled = dec.frf(measured=gappy, sequence="prts80", fill_gaps=True)
+    assert filled["recording"]["file"] == "measured"
+    filled["recording"]["file"] = expected["recording"]["file"]
+    assert filled == expected
+    # Without fill_gaps the first gap is refused, named by its row and column.
+    with pytest.raises(ValueError, match="measured: .*tilt"):
+        dec.frf(measured=gappy, sequence="prts80")
+    # A gap at an end cannot be interpolated: refused as the CLI refuses it.
+    tilt[0] = np.nan
+    with pytest.raises(ValueError, match="^measured: "):
+        dec.frf(measured=gappy, sequence="prts80", fill_gaps=True)
+
+
+def test_sweep_above_the_delay_margin_has_the_cli_message(cli_error):
+    """The refusal names the certified root count and the margin, as `dec sweep` does
+    (one library check, dec_stability::delay::require_periodic_steady_state)."""
+    code, message = cli_error("sweep", "--frequency", "1.5", "--amplitudes", "0.01",
+                              "--delay", "0.15")
+    assert code == 2
+    assert message.startswith("error: --delay 0.15: ")
+    cli_reason = message.removeprefix("error: --delay 0.15: ")
+    assert "root(s) of q lie in the right half-plane" in cli_reason
+    with pytest.raises(ValueError) as refused:
+        dec.sweep(frequency=1.5, amplitudes=[0.01], delay=0.15)
+    assert str(refused.value) == "delay 0.15: " + cli_reason
+    # The same through the parameters' own controller.delay.
+    with pytest.raises(ValueError) as from_params:
+        dec.sweep(dec.Params.human().with_delay(0.15), frequency=1.5, amplitudes=[0.01])
+    assert str(from_params.value).endswith(": " + cli_reason)
+
+
 def test_fit_equals_cli(cli, tmp_path):
     truth = dec.Params.human().to_dict()
     truth["controller"]["kp"] *= 1.1

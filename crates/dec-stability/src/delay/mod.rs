@@ -17,6 +17,7 @@ mod count;
 mod crossing;
 mod design;
 mod quasi;
+mod steady_state;
 
 pub use analysis::{
     analyse_delay, analyse_delayed, Crossing, DelayAnalysis, DelayError, Margin, Root,
@@ -38,3 +39,4 @@ pub use design::{
     FastestDesign,
 };
 pub use quasi::QuasiPolynomial;
+pub use steady_state::{require_periodic_steady_state, SteadyStateError};

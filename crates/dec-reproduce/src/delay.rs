@@ -7,22 +7,22 @@ use dec_stability::delay::{
 };
 use dec_stability::GridAxis;
 
-use super::claim::{failure, sig, Claim, Verdict};
-use crate::error::CliError;
+use crate::claim::{failure, sig, Claim, Verdict};
+use crate::error::ReproduceError;
 
 /// A human delay, s (fits to human posture data give 0.1-0.2 s).
 const HUMAN_DELAY: f64 = 0.15;
 /// The delays of the gain-limit measurement, s.
 const DELAYS: [f64; 6] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.25];
 
-fn at(delay: f64) -> Result<Model, CliError> {
+fn at(delay: f64) -> Result<Model, ReproduceError> {
     let params = Params::human().with_delay(delay).map_err(failure)?;
     Model::new(params).map_err(failure)
 }
 
 /// The delay claims: the paper's design at a human delay, its free response there, and
 /// the gain limit.
-pub fn claims() -> Result<Vec<Claim>, CliError> {
+pub fn claims() -> Result<Vec<Claim>, ReproduceError> {
     Ok(vec![paper_design()?, free_growth()?, gain_limit()?])
 }
 
@@ -34,7 +34,7 @@ const GROWTH_AGREEMENT: f64 = 1e-3;
 /// oscillates with growing amplitude, at the growth rate and frequency of the rightmost root
 /// pair of q (two independent routes: the delayed propagator's peaks and the collocation
 /// roots refined by Newton).
-fn free_growth() -> Result<Claim, CliError> {
+fn free_growth() -> Result<Claim, ReproduceError> {
     let growth = dec_sim::paper_free_growth().map_err(failure)?;
     let analysis = analyse_delay(&at(growth.delay)?).map_err(failure)?;
     let top = analysis
@@ -82,7 +82,7 @@ fn free_growth() -> Result<Claim, CliError> {
     ))
 }
 
-fn paper_design() -> Result<Claim, CliError> {
+fn paper_design() -> Result<Claim, ReproduceError> {
     let analysis = analyse_delay(&at(HUMAN_DELAY)?).map_err(failure)?;
     let margin = analysis
         .margin
@@ -115,7 +115,7 @@ fn paper_design() -> Result<Claim, CliError> {
     ))
 }
 
-fn gain_limit() -> Result<Claim, CliError> {
+fn gain_limit() -> Result<Claim, ReproduceError> {
     let kp = GridAxis::new("kp", -3000.0, 0.0, 121).map_err(failure)?;
     let kd = GridAxis::new("kd", -1500.0, 0.0, 121).map_err(failure)?;
     let mut fractions = Vec::new();

@@ -14,8 +14,8 @@ use dec_model::components::reduced_state_derivative;
 use dec_model::Model;
 use nalgebra::Vector4;
 
-use super::claim::{at_most, max_of, Claim, Verdict};
-use super::conditions::Run;
+use crate::claim::{at_most, max_of, Claim, Verdict};
+use crate::conditions::Run;
 
 /// RK4 steps per millisecond of the reference.
 const SUBSTEPS_PER_MS: usize = 10;

@@ -5,8 +5,8 @@
 use dec_model::Model;
 use dec_sim::{sweep, tilt_to_sway_response, Sweep, SweepMethod, SweepPoint};
 
-use super::claim::{failure, sig, Claim, Verdict};
-use crate::error::CliError;
+use crate::claim::{failure, sig, Claim, Verdict};
+use crate::error::ReproduceError;
 
 /// ω of the paper's sweep (Condition 3's frequency), rad/s.
 pub const FREQUENCY: f64 = 10.0;
@@ -25,12 +25,12 @@ pub fn amplitudes() -> Vec<f64> {
 }
 
 /// The sweep of the figure (exact periodic orbits and describing function).
-pub fn figure_sweep(model: &Model) -> Result<Sweep, CliError> {
+pub fn figure_sweep(model: &Model) -> Result<Sweep, ReproduceError> {
     sweep(model, FREQUENCY, &amplitudes(), SweepMethod::Periodic).map_err(failure)
 }
 
 /// The claims about the gain figure.
-pub fn claims(model: &Model, figure: &Sweep) -> Result<Vec<Claim>, CliError> {
+pub fn claims(model: &Model, figure: &Sweep) -> Result<Vec<Claim>, ReproduceError> {
     Ok(vec![
         plateau(model, figure)?,
         fall(figure),
@@ -41,7 +41,7 @@ pub fn claims(model: &Model, figure: &Sweep) -> Result<Vec<Claim>, CliError> {
 
 const COMMAND: &str = "dec sweep --frequency 10 --amplitudes logspace:1e-4:1:17";
 
-fn plateau(model: &Model, figure: &Sweep) -> Result<Claim, CliError> {
+fn plateau(model: &Model, figure: &Sweep) -> Result<Claim, ReproduceError> {
     let threshold = figure.threshold_amplitude;
     // The figure's own points below the threshold and a few more down to 1e-6 rad.
     let below: Vec<f64> = [1e-6, 1e-5, 0.5 * threshold, 0.97 * threshold]

@@ -5,8 +5,8 @@ use dec_model::{Model, Params};
 use dec_sim::{PeriodicOrbit, Scenario, SinusoidalTilt};
 use nalgebra::Vector4;
 
-use super::claim::{at_most, failure, max_of, sig, Claim, Verdict};
-use crate::error::CliError;
+use crate::claim::{at_most, failure, max_of, sig, Claim, Verdict};
+use crate::error::ReproduceError;
 
 /// Upper bound on the steps of one run (the longest here is 2,000 s at 10 ms).
 const STEP_LIMIT: u64 = 1_000_000;
@@ -33,7 +33,7 @@ impl Run {
 }
 
 /// Runs `scenario` on `model` with the Lemma 2 propagator of `dec-sim`.
-pub fn simulate(model: &Model, scenario: &Scenario) -> Result<Run, CliError> {
+pub fn simulate(model: &Model, scenario: &Scenario) -> Result<Run, ReproduceError> {
     let propagator = scenario.propagator(model).map_err(failure)?;
     let run = scenario
         .simulation(&propagator, STEP_LIMIT)
@@ -43,7 +43,7 @@ pub fn simulate(model: &Model, scenario: &Scenario) -> Result<Run, CliError> {
 }
 
 /// The three condition runs of the paper's figures: 20 s at 1 ms (`dec simulate --condition N`).
-pub fn condition_runs(model: &Model) -> Result<[Run; 3], CliError> {
+pub fn condition_runs(model: &Model) -> Result<[Run; 3], ReproduceError> {
     Ok([
         simulate(model, &Scenario::condition1())?,
         simulate(model, &Scenario::condition2())?,
@@ -52,7 +52,7 @@ pub fn condition_runs(model: &Model) -> Result<[Run; 3], CliError> {
 }
 
 /// The claims about Conditions 1–3, from the runs of [`condition_runs`].
-pub fn claims(model: &Model, runs: &[Run; 3]) -> Result<Vec<Claim>, CliError> {
+pub fn claims(model: &Model, runs: &[Run; 3]) -> Result<Vec<Claim>, ReproduceError> {
     Ok(vec![
         condition1_second_order(model, &runs[0]),
         condition1_estimate(&runs[0]),
@@ -183,7 +183,7 @@ pub fn steady_lean(model: &Model, tilt: f64) -> (f64, f64) {
     (lean, estimate)
 }
 
-fn condition2_residual_lean(model: &Model, run: &Run) -> Result<Claim, CliError> {
+fn condition2_residual_lean(model: &Model, run: &Run) -> Result<Claim, ReproduceError> {
     let tilt = run.states[0][3];
     let (lean, estimate) = steady_lean(model, tilt);
     let mut long = Scenario::condition2();
@@ -249,7 +249,7 @@ const CONDITION3_TILT: SinusoidalTilt = SinusoidalTilt {
     frequency: 10.0,
 };
 
-fn condition3_partial_rejection(model: &Model, run: &Run) -> Result<Claim, CliError> {
+fn condition3_partial_rejection(model: &Model, run: &Run) -> Result<Claim, ReproduceError> {
     let tilt_p2p = 2.0 * CONDITION3_TILT.amplitude;
     let run_gain = last_period_peak_to_peak(run, CONDITION3_TILT.period()) / tilt_p2p;
     let orbit = PeriodicOrbit::new(model, CONDITION3_TILT).map_err(failure)?;
@@ -292,7 +292,7 @@ pub fn without_dead_band_params(model: &Model) -> Params {
     params
 }
 
-fn condition3_estimate_difference(model: &Model, run: &Run) -> Result<Claim, CliError> {
+fn condition3_estimate_difference(model: &Model, run: &Run) -> Result<Claim, ReproduceError> {
     let gap = |run: &Run| max_of(run.states.iter().map(|x| (x[0] - x[2]).abs()));
     let with_dead_band = gap(run);
     let linear = Model::new(without_dead_band_params(model)).map_err(failure)?;

@@ -6,22 +6,86 @@ use dec_model::Model;
 use dec_signal::binning::standard_bins;
 use dec_signal::prts::PrtsSequence;
 
-use super::claim::{failure, sig, Claim, Verdict};
-use crate::error::CliError;
+use crate::claim::{failure, sig, Claim, Verdict};
+use crate::error::ReproduceError;
 
 /// Peak-to-peak amplitudes of the PRTS, degrees.
 const AMPLITUDES_DEG: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];
+/// The PRTS state duration Δ, s.
+const STATE_DURATION: f64 = 0.25;
 /// The largest amplitude up to which the claim asks a falling gain in every bin, degrees.
 const FALLING_UP_TO_DEG: f64 = 4.0;
+
+/// The range of the figure's dense curves, degrees peak-to-peak (around the claim's
+/// amplitudes, down into the plateau where the dead band stays shut).
+const FIGURE_RANGE_DEG: (f64, f64) = (0.2, 16.0);
+
+/// The data of the figure `prts-gain.svg`.
+pub struct GainFigure {
+    /// The claim's computation (the markers).
+    pub marked: dec_sim::GainAgainstAmplitude,
+    /// Per drawn bin: its index in `marked.bins` and the dense curve (peak-to-peak rad,
+    /// gain rad/rad).
+    pub dense: Vec<(usize, Vec<(f64, f64)>)>,
+    /// The peak-to-peak tilt (rad) at which the PRTS speed equals θ.
+    pub opening_peak_to_peak: f64,
+}
+
+/// The gain curves of every other bin (the lowest, the third, ... : six of the eleven),
+/// each sampled adaptively in log amplitude (33 log-spaced amplitudes over 0.2–16 deg,
+/// refined where a curve leaves its chords by more than 0.002 decades, at most 400
+/// points), with the claim's five amplitudes as the marked points.
+pub fn gain_figure(model: &Model) -> Result<GainFigure, ReproduceError> {
+    let sequence = PrtsSequence::Prts80;
+    let bins = standard_bins(sequence);
+    let amplitudes: Vec<f64> = AMPLITUDES_DEG.iter().map(|d| d.to_radians()).collect();
+    let marked =
+        dec_sim::gain_against_amplitude(model, sequence, STATE_DURATION, &amplitudes, bins)
+            .map_err(failure)?;
+    let first = &marked.amplitudes[0];
+    let opening_peak_to_peak = model.params().sensory.dead_band * first.peak_to_peak / first.speed;
+    let (lo, hi) = (
+        FIGURE_RANGE_DEG.0.to_radians(),
+        FIGURE_RANGE_DEG.1.to_radians(),
+    );
+    let dense = (0..bins.len())
+        .step_by(2)
+        .map(|b| {
+            let curve = dec_plot::common::adaptive_log_samples(
+                |peak_to_peak| {
+                    dec_sim::gain_against_amplitude(
+                        model,
+                        sequence,
+                        STATE_DURATION,
+                        &[peak_to_peak],
+                        bins,
+                    )
+                    .map(|c| c.amplitudes[0].gains[b])
+                },
+                lo,
+                hi,
+                33,
+                400,
+                0.002,
+            );
+            (b, curve)
+        })
+        .collect();
+    Ok(GainFigure {
+        marked,
+        dense,
+        opening_peak_to_peak,
+    })
+}
 
 /// The claim: under a PRTS the DEC's sway gain falls as the stimulus amplitude grows (the
 /// dead band passes c(v) = max(0, 1 − θ/v) of the tilt speed v to the compensation), the
 /// amplitude dependence the paper's gain figure shows for sinusoids.
-pub fn claim(model: &Model) -> Result<Claim, CliError> {
+pub fn claim(model: &Model) -> Result<Claim, ReproduceError> {
     let sequence = PrtsSequence::Prts80;
     let bins = standard_bins(sequence);
     let amplitudes: Vec<f64> = AMPLITUDES_DEG.iter().map(|d| d.to_radians()).collect();
-    let curve = dec_sim::gain_against_amplitude(model, sequence, 0.25, &amplitudes, bins)
+    let curve = dec_sim::gain_against_amplitude(model, sequence, STATE_DURATION, &amplitudes, bins)
         .map_err(failure)?;
     let up_to = AMPLITUDES_DEG
         .iter()

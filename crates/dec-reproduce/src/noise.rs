@@ -4,8 +4,8 @@
 use dec_model::Params;
 use dec_sim::noise::noise_hypothesis;
 
-use super::claim::{failure, sig, Claim, Verdict};
-use crate::error::CliError;
+use crate::claim::{failure, sig, Claim, Verdict};
+use crate::error::ReproduceError;
 
 /// A Monte Carlo figure at three digits: its interval is far wider than the digits that
 /// could depend on the platform's rounding.
@@ -14,7 +14,7 @@ fn mc(v: f64) -> String {
 }
 
 /// The claim, measured at the paper's parameters with a human-like vestibular noise.
-pub fn claim() -> Result<Claim, CliError> {
+pub fn claim() -> Result<Claim, ReproduceError> {
     let h = noise_hypothesis(&Params::human()).map_err(failure)?;
     let row = |theta: f64| {
         h.rows

@@ -98,10 +98,10 @@ pub fn number(claims: &mut [Claim]) {
     }
 }
 
-/// A library error as a computation failure of `dec reproduce` (exit 3): the inputs are
-/// the paper's, so any error here is a defect, not bad user input.
-pub fn failure(e: impl std::fmt::Display) -> crate::error::CliError {
-    crate::error::CliError::Failure(format!("reproduce: {e}"))
+/// A library error as a computation failure of the reproduction: the inputs are the
+/// paper's, so any error here is a defect, not bad user input.
+pub fn failure(e: impl std::fmt::Display) -> crate::error::ReproduceError {
+    crate::error::ReproduceError::Computation(e.to_string())
 }
 
 /// The largest value of an iterator of non-negative numbers (0 when empty).

@@ -1,17 +1,16 @@
 //! The paper's figures: the data gathered here, drawn as SVG by `dec_plot`, and the small
 //! CSV of the gain figure.
 
-use std::path::Path;
-
 use dec_model::Model;
 use dec_sim::Sweep;
 use dec_stability::{scan_region, GridAxis};
 
-use super::claim::{failure, sig};
-use super::conditions::Run;
-use super::report::write_file;
-use crate::error::CliError;
+use crate::claim::{failure, sig};
+use crate::conditions::Run;
+use crate::error::ReproduceError;
+use crate::sink::FileSink;
 
+use dec_plot::prts_gain::{prts_gain_svg, BinGainCurve, PrtsGainNotes};
 use dec_plot::region::{Mark, MarkKind};
 use dec_plot::reproduce::{condition3_zoom_svg, counterexample_svg, SwayRun};
 use dec_plot::{
@@ -19,7 +18,7 @@ use dec_plot::{
 };
 
 /// A written figure: file name and what it shows.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct Figure {
     /// File name inside the output folder.
     pub file: String,
@@ -39,11 +38,14 @@ pub struct FigureData<'a> {
     pub counterexample: (&'a Model, &'a Run),
 }
 
-/// Writes every figure into `dir` and returns them in report order.
-pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliError> {
+/// Writes every figure into `sink` and returns them in report order.
+pub fn write_all(
+    sink: &mut dyn FileSink,
+    data: &FigureData<'_>,
+) -> Result<Vec<Figure>, ReproduceError> {
     let mut figures = Vec::new();
-    let mut add = |file: &str, caption: String, contents: String| -> Result<(), CliError> {
-        write_file(dir, file, &contents)?;
+    let mut add = |file: &str, caption: String, contents: String| -> Result<(), ReproduceError> {
+        sink.write_file(file, contents.as_bytes())?;
         figures.push(Figure {
             file: file.to_string(),
             caption,
@@ -59,7 +61,7 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
             sig(theta)
         ),
         nonlinearity_svg(
-            &crate::plot_nonlinearity::samples(data.model, 5.0 * theta),
+            &crate::figure_data::nonlinearity_samples(data.model, 5.0 * theta),
             theta,
         )?,
     )?;
@@ -82,10 +84,10 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
             condition_svg(titles[i], run, f64::INFINITY)?,
         )?;
         if i == 2 {
-            let linear = Model::new(super::conditions::without_dead_band_params(data.model))
+            let linear = Model::new(crate::conditions::without_dead_band_params(data.model))
                 .map_err(failure)?;
             let linear_run =
-                super::conditions::simulate(&linear, &dec_sim::Scenario::condition3())?;
+                crate::conditions::simulate(&linear, &dec_sim::Scenario::condition3())?;
             add(
                 "condition3-last-2s.svg",
                 "Condition 3, the last 2 s: α_BS, α̂_BS and α_BS − α̂_BS, against α_BS − α̂_BS with θ = 0.".to_string(),
@@ -120,7 +122,7 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
         dead_band: data.sweep.dead_band,
         linear_gain: Some(data.sweep.linear_gain),
     };
-    let dense = crate::sweep::dense_gain_curve(data.model, data.sweep);
+    let dense = crate::figure_data::dense_gain_curve(data.model, data.sweep);
     let (dip_amplitude, dip_gain) =
         dense
             .iter()
@@ -149,6 +151,55 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
         "gain.csv",
         "The data of gain.svg (6 significant digits).".to_string(),
         gain_csv(data.sweep),
+    )?;
+
+    let prts = crate::posturography::gain_figure(data.model)?;
+    let curves: Vec<(f64, Vec<(f64, f64)>)> = prts
+        .dense
+        .iter()
+        .map(|(bin, _)| {
+            let marked = prts
+                .marked
+                .amplitudes
+                .iter()
+                .map(|a| (a.peak_to_peak, a.gains[*bin]))
+                .collect();
+            (prts.marked.frequencies_hz[*bin], marked)
+        })
+        .collect();
+    let drawn: Vec<BinGainCurve<'_>> = prts
+        .dense
+        .iter()
+        .zip(&curves)
+        .map(|((_, dense), (frequency_hz, marked))| BinGainCurve {
+            frequency_hz: *frequency_hz,
+            dense,
+            marked,
+        })
+        .collect();
+    add(
+        "prts-gain.svg",
+        format!(
+            "The PRTS counterpart of the gain figure (claim prts_gain_falls_with_amplitude): the \
+             binned tilt-to-sway FRF gain against the peak-to-peak tilt of a prts80 PRTS (Δ = 0.25 s) \
+             for {} of the {} standard bins, each an adaptive curve of {} to {} amplitudes over \
+             0.2-16 deg with the claim's 0.5, 1, 2, 4 and 8 deg marked; the dead band opens at \
+             {} rad peak-to-peak.",
+            drawn.len(),
+            prts.marked.bins.len(),
+            drawn.iter().map(|c| c.dense.len()).min().unwrap_or(0),
+            drawn.iter().map(|c| c.dense.len()).max().unwrap_or(0),
+            sig(prts.opening_peak_to_peak)
+        ),
+        prts_gain_svg(
+            &drawn,
+            &PrtsGainNotes {
+                sequence: "prts80".to_string(),
+                state_duration: prts.marked.state_duration,
+                dead_band: prts.marked.dead_band,
+                opening_peak_to_peak: prts.opening_peak_to_peak,
+            },
+        )?,
     )?;
 
     let (counter_model, counter_run) = data.counterexample;
@@ -181,12 +232,12 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
     add(
         "counterexample-scenario.json",
         "The scenario of counterexample.svg, for `dec simulate --params tests/fixtures/lemma1-counterexample.json --scenario`.".to_string(),
-        json(&super::counterexample::scenario())?,
+        json("counterexample-scenario.json", &crate::counterexample::scenario())?,
     )?;
     add(
         "no-dead-band.json",
         "The human preset with θ = 0, for `dec simulate --params` (claim condition3_estimate_difference).".to_string(),
-        json(&super::conditions::without_dead_band_params(data.model))?,
+        json("no-dead-band.json", &crate::conditions::without_dead_band_params(data.model))?,
     )?;
 
     let map = scan_region(
@@ -224,7 +275,7 @@ pub fn write_all(dir: &Path, data: &FigureData<'_>) -> Result<Vec<Figure>, CliEr
 }
 
 /// A condition figure of the run up to `t_max` seconds.
-fn condition_svg(title: &str, run: &Run, t_max: f64) -> Result<String, CliError> {
+fn condition_svg(title: &str, run: &Run, t_max: f64) -> Result<String, ReproduceError> {
     let n = run.time.iter().take_while(|t| **t <= t_max + 1e-9).count();
     let (sway, estimate, tilt) = (run.component(0), run.component(2), run.component(3));
     simulation_svg(&SimulationSeries {
@@ -234,11 +285,11 @@ fn condition_svg(title: &str, run: &Run, t_max: f64) -> Result<String, CliError>
         body_sway_estimate: &estimate[..n],
         tilt: &tilt[..n],
     })
-    .map_err(CliError::from)
+    .map_err(ReproduceError::from)
 }
 
 /// The Condition 3 zoom of `run` against `linear` (the same run with θ = 0).
-fn zoom_figure(run: &Run, linear: &Run) -> Result<String, CliError> {
+fn zoom_figure(run: &Run, linear: &Run) -> Result<String, ReproduceError> {
     let (sway, estimate) = (run.component(0), run.component(2));
     let (linear_sway, linear_estimate) = (linear.component(0), linear.component(2));
     condition3_zoom_svg(
@@ -257,8 +308,11 @@ fn zoom_figure(run: &Run, linear: &Run) -> Result<String, CliError> {
 }
 
 /// Pretty JSON with a final newline (serde_json prints floats in shortest round-trip form).
-fn json(value: &impl serde::Serialize) -> Result<String, CliError> {
-    crate::output::json_text(value, "a figure's data")
+fn json(file: &str, value: &impl serde::Serialize) -> Result<String, ReproduceError> {
+    dec_model::json_text::pretty_json(value).map_err(|e| ReproduceError::Serialise {
+        file: file.to_string(),
+        message: e.to_string(),
+    })
 }
 
 fn gain_csv(sweep: &Sweep) -> String {

@@ -1,66 +1,45 @@
 //! Writing the reproduction: the parameter table, report.md and report.json.
 
-use std::path::Path;
-
 use dec_model::{Model, Params};
 use dec_stability::analyse;
 use serde::Serialize;
 
-use super::claim::{sig, Claim};
-use super::figures::Figure;
-use crate::error::CliError;
+use crate::claim::{failure, sig, Claim};
+use crate::error::ReproduceError;
+use crate::figures::Figure;
+use crate::sink::FileSink;
 
 #[derive(Serialize)]
 struct ReportJson<'a> {
     paper: &'static str,
     claims: &'a [Claim],
-    figures: Vec<FigureJson<'a>>,
+    figures: &'a [Figure],
 }
 
-#[derive(Serialize)]
-struct FigureJson<'a> {
-    file: &'a str,
-    caption: &'a str,
-}
+/// The paper the reproduction checks.
+pub const PAPER: &str = "V. Lippi, F. Molinari, \"Lyapunov Stability of a Nonlinear Bio-inspired System for the Control of Humanoid Balance\"";
 
-const PAPER: &str = "V. Lippi, F. Molinari, \"Lyapunov Stability of a Nonlinear Bio-inspired System for the Control of Humanoid Balance\"";
-
-/// Writes a file atomically (temporary file, then rename), naming it in errors.
-pub fn write_file(dir: &Path, name: &str, contents: &str) -> Result<(), CliError> {
-    use std::io::Write;
-    let path = dir.join(name);
-    let fail =
-        |e: std::io::Error| CliError::Failure(format!("cannot write {}: {e}", path.display()));
-    crate::output::write_atomically(
-        &path,
-        |file| file.write_all(contents.as_bytes()).map_err(fail),
-        fail,
-    )
-}
-
-/// Writes the parameter table, report.md and report.json; returns the file names.
+/// Writes the parameter table, report.md and report.json into `sink`; returns the file
+/// names.
 pub fn write_all(
-    dir: &Path,
+    sink: &mut dyn FileSink,
     claims: &[Claim],
     figures: &[Figure],
-) -> Result<Vec<String>, CliError> {
+) -> Result<Vec<String>, ReproduceError> {
     let table = parameter_table()?;
-    write_file(dir, "parameters.md", &table)?;
+    sink.write_file("parameters.md", table.as_bytes())?;
     let mut json = serde_json::to_string_pretty(&ReportJson {
         paper: PAPER,
         claims,
-        figures: figures
-            .iter()
-            .map(|f| FigureJson {
-                file: &f.file,
-                caption: &f.caption,
-            })
-            .collect(),
+        figures,
     })
-    .map_err(|e| CliError::Failure(format!("cannot serialise report.json: {e}")))?;
+    .map_err(|e| ReproduceError::Serialise {
+        file: "report.json".to_string(),
+        message: e.to_string(),
+    })?;
     json.push('\n');
-    write_file(dir, "report.json", &json)?;
-    write_file(dir, "report.md", &markdown(claims, figures, &table))?;
+    sink.write_file("report.json", json.as_bytes())?;
+    sink.write_file("report.md", markdown(claims, figures, &table).as_bytes())?;
     Ok(vec![
         "parameters.md".to_string(),
         "report.json".to_string(),
@@ -68,7 +47,7 @@ pub fn write_all(
     ])
 }
 
-fn parameter_table() -> Result<String, CliError> {
+fn parameter_table() -> Result<String, ReproduceError> {
     let mut out = String::from(
         "# Parameters\n\nThe paper's table, with both readings of its \"K_G = 0.8\", and the gains it designs.\n\n\
          | symbol | meaning | value | unit |\n|---|---|---|---|\n",
@@ -118,8 +97,8 @@ fn parameter_table() -> Result<String, CliError> {
             Params::paper_literal(),
         ),
     ] {
-        let model = Model::new(params).map_err(|e| CliError::Failure(e.to_string()))?;
-        let r = analyse(&model).map_err(|e| CliError::Failure(e.to_string()))?;
+        let model = Model::new(params).map_err(failure)?;
+        let r = analyse(&model).map_err(failure)?;
         let mark = |b: bool| if b { "holds" } else { "fails" };
         out.push_str(&format!(
             "| {name} | {} | {} | {} | {} | {} | {} |\n",

@@ -5,10 +5,10 @@ use dec_model::Model;
 use dec_sim::{Input, Scenario};
 use dec_stability::analyse;
 
-use super::claim::{failure, sig, Claim, Verdict};
-use super::conditions::{simulate, Run};
-use super::stability_claims::{counterexample_params, eig_list};
-use crate::error::CliError;
+use crate::claim::{failure, sig, Claim, Verdict};
+use crate::conditions::{simulate, Run};
+use crate::error::ReproduceError;
+use crate::stability_claims::{counterexample_params, eig_list};
 
 /// Length of the free-response run, s: long enough for e^{0.00224 t} to show (×3.8).
 pub const DURATION: f64 = 600.0;
@@ -30,7 +30,7 @@ pub fn scenario() -> Scenario {
 }
 
 /// The counterexample model and its free response from a small lean.
-pub fn free_response() -> Result<(Model, Run), CliError> {
+pub fn free_response() -> Result<(Model, Run), ReproduceError> {
     let model = Model::new(counterexample_params()).map_err(failure)?;
     let run = simulate(&model, &scenario())?;
     Ok((model, run))
@@ -55,7 +55,7 @@ fn maxima(run: &Run) -> Vec<(f64, f64)> {
 
 /// The claim that gains chosen by Lemma 1 give a bounded free response, checked by
 /// simulating the counterexample.
-pub fn claim(model: &Model, run: &Run) -> Result<Claim, CliError> {
+pub fn claim(model: &Model, run: &Run) -> Result<Claim, ReproduceError> {
     let report = analyse(model).map_err(failure)?;
     let growing = report
         .eigenvalues
@@ -70,11 +70,7 @@ pub fn claim(model: &Model, run: &Run) -> Result<Claim, CliError> {
     let peaks = maxima(run);
     let (first, last) = match (peaks.first(), peaks.last()) {
         (Some(f), Some(l)) if peaks.len() >= 2 => (*f, *l),
-        _ => {
-            return Err(CliError::Failure(
-                "reproduce: the counterexample run has fewer than two maxima".into(),
-            ))
-        }
+        _ => return Err(failure("the counterexample run has fewer than two maxima")),
     };
     let rate = (last.1 / first.1).ln() / (last.0 - first.0);
     let period = (last.0 - first.0) / (peaks.len() - 1) as f64;

@@ -7,12 +7,12 @@ use faer::Mat;
 use nalgebra::Vector4;
 use num_complex::Complex64;
 
-use super::claim::{at_most, sig, Claim, Verdict};
-use crate::error::CliError;
+use crate::claim::{at_most, failure, sig, Claim, Verdict};
+use crate::error::ReproduceError;
 
-fn analysed(params: Params) -> Result<(Model, StabilityReport), CliError> {
-    let model = Model::new(params).map_err(|e| CliError::Failure(e.to_string()))?;
-    let report = analyse(&model).map_err(|e| CliError::Failure(e.to_string()))?;
+fn analysed(params: Params) -> Result<(Model, StabilityReport), ReproduceError> {
+    let model = Model::new(params).map_err(failure)?;
+    let report = analyse(&model).map_err(failure)?;
     Ok((model, report))
 }
 
@@ -62,7 +62,7 @@ pub fn eig_list(report: &StabilityReport) -> String {
 }
 
 /// All claims of this module, numbered from `first_id`.
-pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
+pub fn claims(first_id: usize) -> Result<Vec<Claim>, ReproduceError> {
     let (human_model, human) = analysed(Params::human())?;
     let (_, literal) = analysed(Params::paper_literal())?;
     let (_, counter) = analysed(counterexample_params())?;
@@ -118,7 +118,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
     ]
     .into_iter()
     .map(spectrum_split_error)
-    .collect::<Result<Vec<f64>, CliError>>()?
+    .collect::<Result<Vec<f64>, ReproduceError>>()?
     .into_iter()
     .fold(0.0, f64::max);
     push(
@@ -141,7 +141,7 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
     let leak_root_gaps = [Params::human(), other_gains, counterexample_params()]
         .iter()
         .map(leak_root_gap)
-        .collect::<Result<Vec<f64>, CliError>>()?;
+        .collect::<Result<Vec<f64>, ReproduceError>>()?;
     push(
         "gains_place_three_eigenvalues",
         "The gains place the three remaining eigenvalues",
@@ -309,10 +309,10 @@ pub fn claims(first_id: usize) -> Result<Vec<Claim>, CliError> {
 
 /// Distance from -c_L to the nearest eigenvalue of A (faer): zero when the leak root
 /// stays in the spectrum whatever the gains.
-fn leak_root_gap(params: &Params) -> Result<f64, CliError> {
-    let model = Model::new(params.clone()).map_err(|e| CliError::Failure(e.to_string()))?;
+fn leak_root_gap(params: &Params) -> Result<f64, ReproduceError> {
+    let model = Model::new(params.clone()).map_err(failure)?;
     let leak_root = Complex64::new(-params.sensory.leak_rate, 0.0);
-    let spectrum = eigenvalues(&model.a_matrix()).map_err(|e| CliError::Failure(e.to_string()))?;
+    let spectrum = eigenvalues(&model.a_matrix()).map_err(failure)?;
     Ok(spectrum
         .iter()
         .map(|z| (z - leak_root).norm())
@@ -320,14 +320,14 @@ fn leak_root_gap(params: &Params) -> Result<f64, CliError> {
 }
 
 /// max distance between eig(A) and {0} ∪ eig(Ã), both from faer.
-fn spectrum_split_error(params: &Params) -> Result<f64, CliError> {
-    let model = Model::new(params.clone()).map_err(|e| CliError::Failure(e.to_string()))?;
+fn spectrum_split_error(params: &Params) -> Result<f64, ReproduceError> {
+    let model = Model::new(params.clone()).map_err(failure)?;
     let a = model.a_matrix();
-    let full = eigenvalues(&a).map_err(|e| CliError::Failure(e.to_string()))?;
+    let full = eigenvalues(&a).map_err(failure)?;
     let reduced = Mat::<f64>::from_fn(3, 3, |i, j| a[(i, j)]);
     let mut split: Vec<Complex64> = reduced
         .eigenvalues()
-        .map_err(|_| CliError::Failure("eigenvalues of the reduced matrix".to_string()))?;
+        .map_err(|_| failure("eigenvalues of the reduced matrix"))?;
     split.push(Complex64::new(0.0, 0.0));
     let mut worst: f64 = 0.0;
     for z in &full {
