@@ -68,7 +68,7 @@ pub fn at_most(v: f64, floor: f64) -> String {
 }
 
 impl Claim {
-    /// A claim not yet numbered (`id` 0); [`number`] sets the ids in report order.
+    /// A claim not yet numbered (`id` 0); [`claims`](crate::claims) sets the ids in report order.
     pub fn new(
         key: &str,
         title: &str,
