@@ -19,6 +19,7 @@ pub mod export;
 pub mod fit;
 pub mod lint;
 pub mod paper;
+pub mod prts_gain;
 pub mod psd;
 pub mod region;
 pub mod reproduce;
