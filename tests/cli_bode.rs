@@ -130,10 +130,11 @@ fn bad_delays_are_refused_naming_the_field() {
         // The value came from the flag: the message names the flag.
         refused(args, "--delay: must be");
     }
-    // τ far below dt / 10 000, and a history of τ / h steps above its limit.
+    // τ far below dt / 10 000, and a history of τ / h steps above its limit: the
+    // simulation's own refusals also name the flag that set τ.
     refused(
         &["simulate", "--condition", "3", "--delay", "1e-9"],
-        "controller.delay",
+        "--delay = 1e-9 s is too short",
     );
     refused(
         &[
