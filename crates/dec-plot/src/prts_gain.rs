@@ -98,11 +98,20 @@ pub fn prts_gain_svg(
             style: LineStyle::dashed(colour, DASHES[i % DASHES.len()]),
         });
         items.push(Item::Markers {
-            label: Some(format!("bin at {} Hz", sig(curve.frequency_hz))),
+            label: None,
             points: curve.marked.iter().filter(positive).copied().collect(),
             marker: MARKERS[i % MARKERS.len()],
             colour,
             size: 8.0,
+        });
+        // The legend entry alone: a line item without points draws nothing in the panel,
+        // and its swatch shows both the curve's dash pattern and the bin's marker.
+        let mut swatch = LineStyle::dashed(colour, DASHES[i % DASHES.len()]);
+        swatch.marker = Some(MARKERS[i % MARKERS.len()]);
+        items.push(Item::Line {
+            label: Some(format!("bin at {} Hz", sig(curve.frequency_hz))),
+            points: Vec::new(),
+            style: swatch,
         });
     }
     let panel = Panel::new(

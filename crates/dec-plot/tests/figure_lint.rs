@@ -28,7 +28,7 @@ fn every_reproduce_figure_passes_the_lint() {
         );
         checked += 1;
     }
-    assert_eq!(checked, 9, "the nine figures of dec reproduce");
+    assert_eq!(checked, 10, "the ten figures of dec reproduce");
 }
 
 #[test]
