@@ -44,7 +44,12 @@ pub fn linear(lo: f64, hi: f64, target: usize) -> (Vec<Tick>, i32) {
     } else {
         0
     };
-    let (k0, k1) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
+    // An axis that ends on a tick keeps it although lo / step or hi / step rounds to just
+    // inside an integer (0.3 / 0.05 = 5.999999999999999): a relative slack of 1e-9 of a step.
+    let (k0, k1) = (
+        (lo / step - 1e-9).ceil() as i64,
+        (hi / step + 1e-9).floor() as i64,
+    );
     let ticks = (k0..=k1)
         .map(|k| Tick {
             value: (k * m) as f64 * 10f64.powi(p),
@@ -132,6 +137,17 @@ mod tests {
         assert_eq!(decimal(-5, -2), "-0.05");
         assert_eq!(decimal(0, -1), "0.0");
         assert_eq!(decimal(25, 2), "2500");
+    }
+
+    #[test]
+    fn an_axis_ending_on_a_tick_keeps_its_last_label() {
+        // 0.3 / 0.05 rounds to 5.999999999999999 in binary: the 0.30 tick was lost.
+        assert!((0.3f64 / 0.05).floor() < 6.0);
+        let (t, _) = linear(0.0, 0.3, 6);
+        assert_eq!(
+            labels(&t),
+            ["0.00", "0.05", "0.10", "0.15", "0.20", "0.25", "0.30"]
+        );
     }
 
     #[test]
