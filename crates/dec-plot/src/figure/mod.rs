@@ -559,13 +559,7 @@ fn legend_swatch(item: &Item, x: f64, y: f64, length: f64) -> String {
             outline,
             ..
         } => {
-            let stroke = outline.map_or(String::new(), |o| {
-                format!(
-                    r#" stroke="{}" stroke-width="{}""#,
-                    o.colour.0,
-                    num(o.width)
-                )
-            });
+            let stroke = outline_attributes(outline.as_ref());
             let _ = writeln!(
                 out,
                 r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}" fill-opacity="{}"{stroke}/>"#,
@@ -587,7 +581,8 @@ fn marker_size(style: &LineStyle) -> f64 {
 }
 
 /// An SVG path through page points, with the style's stroke.
-fn line_path(points: &[(f64, f64)], style: &LineStyle, class: &str) -> String {
+/// SVG path data through `points` in pixels: a move to the first, lines to the rest.
+fn path_data(points: &[(f64, f64)]) -> String {
     let mut d = String::new();
     for (k, (x, y)) in points.iter().enumerate() {
         let _ = write!(
@@ -598,6 +593,22 @@ fn line_path(points: &[(f64, f64)], style: &LineStyle, class: &str) -> String {
             num(*y)
         );
     }
+    d
+}
+
+/// The stroke attributes of an area's outline, empty without one.
+fn outline_attributes(outline: Option<&LineStyle>) -> String {
+    outline.map_or(String::new(), |o| {
+        format!(
+            r#" stroke="{}" stroke-width="{}""#,
+            o.colour.0,
+            num(o.width)
+        )
+    })
+}
+
+fn line_path(points: &[(f64, f64)], style: &LineStyle, class: &str) -> String {
+    let d = path_data(points);
     let dash = style
         .dash
         .array(style.width)
@@ -753,23 +764,8 @@ fn draw_panel(
             } => {
                 let pts: Vec<(f64, f64)> = polygon.iter().filter_map(page).collect();
                 if pts.len() > 2 {
-                    let mut d = String::new();
-                    for (k, (x, y)) in pts.iter().enumerate() {
-                        let _ = write!(
-                            d,
-                            "{}{} {}",
-                            if k == 0 { 'M' } else { 'L' },
-                            num(*x),
-                            num(*y)
-                        );
-                    }
-                    let stroke = outline.map_or(String::new(), |o| {
-                        format!(
-                            r#" stroke="{}" stroke-width="{}""#,
-                            o.colour.0,
-                            num(o.width)
-                        )
-                    });
+                    let d = path_data(&pts);
+                    let stroke = outline_attributes(outline.as_ref());
                     let _ = writeln!(
                         svg,
                         r#"<path class="area" d="{d}Z" fill="{}" fill-opacity="{}"{stroke}/>"#,
