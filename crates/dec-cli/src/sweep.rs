@@ -298,7 +298,7 @@ fn parse_amplitudes(text: &str) -> Result<Vec<f64>, CliError> {
                     n.trim()
                 ))
             })?;
-        logspace(lo, hi, n)
+        dec_sim::log_spaced(lo, hi, n)
     } else {
         let values = text
             .split(',')
@@ -310,21 +310,6 @@ fn parse_amplitudes(text: &str) -> Result<Vec<f64>, CliError> {
         values
     };
     Ok(amplitudes)
-}
-
-/// n values from lo to hi evenly spaced in log10, the ends exactly lo and hi.
-fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    if n == 1 {
-        return vec![lo];
-    }
-    let (l0, l1) = (lo.log10(), hi.log10());
-    (0..n)
-        .map(|i| match i {
-            0 => lo,
-            _ if i == n - 1 => hi,
-            _ => 10f64.powf(l0 + (l1 - l0) * i as f64 / (n - 1) as f64),
-        })
-        .collect()
 }
 
 /// CSV with a header; floats in Rust's shortest round-trip form, so they read back exactly.
