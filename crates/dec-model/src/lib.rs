@@ -10,6 +10,7 @@
 //! - [`Model`]: the reduced system ẋ = A x + B(u) with state
 //!   x = [α_BS, α̇_BS, α̂_BS, α_FS] and input u = α̇_FS.
 //! - [`components`]: the component equations the reduced form is derived from.
+//! - [`SwayLoop`]: the torque constants of the scalar delayed loop q(λ).
 //!
 //! ```
 //! use dec_model::{Model, Params};
@@ -30,6 +31,7 @@ mod model;
 mod noise;
 mod nonlinearity;
 mod params;
+mod sway_loop;
 pub mod text_file;
 
 pub use error::ParamsError;
@@ -40,3 +42,4 @@ pub use params::{
     Body, Controller, GravityCompensation, Params, Passive, Sensory, HUMAN_PRESET_JSON, MAX_DELAY,
     PAPER_LITERAL_PRESET_JSON, STANDARD_GRAVITY,
 };
+pub use sway_loop::SwayLoop;

@@ -8,7 +8,7 @@
 //! α̂_BS,ρ(s) = e^{−sτ} (K_p^a + K_d^a s) / ((s + c_L) q(s)),
 //! q(s) = J_B s² − K_d^p s − (m g h + K_p^p) − e^{−sτ} (K_p^a − K_G + K_d^a s)
 //!
-//! (`docs/derivation.md` §9; the test below checks it against [`Model::state_response`]).
+//! (`docs/derivation.md` §9; the test below checks it against [`dec_model::Model::state_response`]).
 //! On the imaginary axis s = iΩ, for Ω ≥ Ω_m > 0: |iΩ + c_L| ≥ Ω (c_L ≥ 0),
 //! |K_p^a + i K_d^a Ω| ≤ Ω (|K_p^a|/Ω_m + |K_d^a|) and
 //! |q(iΩ)| ≥ J_B Ω² − d Ω − c ≥ Ω² (J_B − d/Ω_m − c/Ω_m²) with d = |K_d^p| + |K_d^a|,
@@ -18,78 +18,39 @@
 //!
 //! whenever the denominator is positive.
 
-use nalgebra::Complex;
+use dec_model::SwayLoop;
 
-use dec_model::Model;
+/// The constants of q and of the numerator, from the parameters (not from A):
+/// [`SwayLoop`], shared with the stability analysis.
+pub type LoopConstants = SwayLoop;
 
-/// The constants of q and of the numerator, from the parameters (not from A).
-#[derive(Debug, Clone, Copy)]
-pub struct LoopConstants {
-    /// J_B, kg m².
-    pub inertia: f64,
-    /// K_d^p, N m s/rad.
-    pub passive_damping: f64,
-    /// m g h + K_p^p, N m/rad.
-    pub undelayed_stiffness: f64,
-    /// K_p^a − K_G, N m/rad.
-    pub delayed_stiffness: f64,
-    /// K_p^a, N m/rad.
-    pub kp: f64,
-    /// K_d^a, N m s/rad.
-    pub kd: f64,
-    /// c_L, 1/s.
-    pub leak_rate: f64,
-    /// τ, s.
-    pub delay: f64,
+/// α̂_BS,ρ(s), the sway per unit of the dead band's output (module docs).
+#[cfg(test)]
+pub fn sway_per_dead_band(
+    constants: &LoopConstants,
+    s: nalgebra::Complex<f64>,
+) -> nalgebra::Complex<f64> {
+    let decay = (-s * constants.delay).exp();
+    decay * (s * constants.active_damping + constants.active_stiffness)
+        / ((s + constants.leak_rate) * constants.q(s))
 }
 
-impl LoopConstants {
-    /// The constants of `model`.
-    pub fn of(model: &Model) -> Self {
-        let p = model.params();
-        Self {
-            inertia: p.body.inertia,
-            passive_damping: p.passive.damping,
-            undelayed_stiffness: p.gravity_torque_gain() + p.passive.stiffness,
-            delayed_stiffness: p.controller.kp - model.gravity_compensation_gain(),
-            kp: p.controller.kp,
-            kd: p.controller.kd,
-            leak_rate: p.sensory.leak_rate,
-            delay: p.controller.delay,
-        }
-    }
-
-    /// q(s) (module docs).
-    pub fn q(&self, s: Complex<f64>) -> Complex<f64> {
-        let decay = (-s * self.delay).exp();
-        s * s * self.inertia
-            - s * self.passive_damping
-            - self.undelayed_stiffness
-            - decay * (s * self.kd + self.delayed_stiffness)
-    }
-
-    /// α̂_BS,ρ(s), the sway per unit of the dead band's output (module docs).
-    #[cfg(test)]
-    pub fn sway_per_dead_band(&self, s: Complex<f64>) -> Complex<f64> {
-        let decay = (-s * self.delay).exp();
-        decay * (s * self.kd + self.kp) / ((s + self.leak_rate) * self.q(s))
-    }
-
-    /// C(Ω_m) of the module docs, or `None` where J_B − d/Ω_m − c/Ω_m² ≤ 0.
-    pub fn tail_constant(&self, lowest_frequency: f64) -> Option<f64> {
-        let w = lowest_frequency;
-        let d = self.passive_damping.abs() + self.kd.abs();
-        let c = self.undelayed_stiffness.abs() + self.delayed_stiffness.abs();
-        let denominator = self.inertia - d / w - c / (w * w);
-        (denominator > 0.0 && denominator.is_finite())
-            .then(|| (self.kp.abs() / w + self.kd.abs()) / denominator)
-    }
+/// C(Ω_m) of the module docs, or `None` where J_B − d/Ω_m − c/Ω_m² ≤ 0.
+pub fn tail_constant(constants: &LoopConstants, lowest_frequency: f64) -> Option<f64> {
+    let w = lowest_frequency;
+    let d = constants.passive_damping.abs() + constants.active_damping.abs();
+    let c = constants.undelayed_stiffness.abs() + constants.delayed_stiffness.abs();
+    let denominator = constants.inertia - d / w - c / (w * w);
+    (denominator > 0.0 && denominator.is_finite()).then(|| {
+        (constants.active_stiffness.abs() / w + constants.active_damping.abs()) / denominator
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use dec_model::Params;
+    use dec_model::{Model, Params};
+    use nalgebra::Complex;
 
     /// The scalar response is the first entry of the 4×4 state response built from the
     /// delayed split A0, A1 (which is tested against the component equations in dec-model),
@@ -102,12 +63,12 @@ mod tests {
             for w in [0.3, 1.0, 7.0, 12.0, 40.0, 300.0, 5e3] {
                 let s = Complex::new(0.0, w);
                 let full = model.state_response(s).unwrap().dead_band[0];
-                let scalar = constants.sway_per_dead_band(s);
+                let scalar = sway_per_dead_band(&constants, s);
                 assert!(
                     (full - scalar).norm() <= 1e-12 * full.norm(),
                     "tau = {delay}, w = {w}: {full} vs {scalar}"
                 );
-                if let Some(c) = constants.tail_constant(w) {
+                if let Some(c) = tail_constant(&constants, w) {
                     assert!(scalar.norm() <= c / (w * w));
                     // The other states' bounds of `HarmonicOrbit::state_tail_bounds`, on the
                     // full state response: α̇_BS ≤ C/Ω, α̂_BS ≤ 1/Ω + C/Ω², no ρ in α_FS.

@@ -36,7 +36,7 @@ pub enum LoopStability {
 /// The number of roots of q in the open right half-plane (module docs).
 pub fn loop_stability(constants: &LoopConstants) -> LoopStability {
     let j = constants.inertia;
-    let da = constants.kd.abs();
+    let da = constants.active_damping.abs();
     let stiff = constants.undelayed_stiffness.abs() + constants.delayed_stiffness.abs();
     let top = (da + (da * da + 4.0 * j * stiff).sqrt()) / (2.0 * j) * (1.0 + 1e-9) + 1e-300;
     let samples = (top * constants.delay * 64.0).max(MIN_SAMPLES);

@@ -131,7 +131,7 @@ fn tail_bound(constants: &LoopConstants, tilt: SinusoidalTilt, dead_band: f64, k
         return 0.0;
     };
     let kf = k as f64;
-    let Some(c) = constants.tail_constant((kf + 1.0) * tilt.frequency) else {
+    let Some(c) = loop_response::tail_constant(constants, (kf + 1.0) * tilt.frequency) else {
         return f64::INFINITY;
     };
     4.0 * tilt.amplitude * c * (phi0.sin() + phi0.cos() / (kf + 1.0))
@@ -150,7 +150,7 @@ fn state_tail_bounds(
         return [0.0; 4];
     };
     let kf = k as f64;
-    let Some(c) = constants.tail_constant((kf + 1.0) * tilt.frequency) else {
+    let Some(c) = loop_response::tail_constant(constants, (kf + 1.0) * tilt.frequency) else {
         return [f64::INFINITY, f64::INFINITY, f64::INFINITY, 0.0];
     };
     let g = phi0.sin() + phi0.cos() / (kf + 1.0);

@@ -8,7 +8,7 @@
 //! P(λ) = J_B λ² − K_d^p λ − k0 the undelayed part (inertia, passive torque, gravity) and
 //! G(λ) = k_a + K_d^a λ the delayed active torque, k0 = m g h + K_p^p, k_a = K_p^a − K_G.
 
-use dec_model::Model;
+use dec_model::{Model, SwayLoop};
 use num_complex::Complex64;
 
 /// q(λ) = J λ² − d_p λ − k0 − e^{−λτ}(k_a + d_a λ), a second-order retarded quasi-polynomial.
@@ -29,16 +29,21 @@ pub struct QuasiPolynomial {
 }
 
 impl QuasiPolynomial {
-    /// The q of a model, at the model's delay.
+    /// The q of a model, at the model's delay ([`SwayLoop::of`], the constants shared
+    /// with the simulation's delayed orbit).
     pub fn of(model: &Model) -> Self {
-        let p = model.params();
+        Self::from_sway_loop(&SwayLoop::of(model))
+    }
+
+    /// The q of the loop constants `sway`.
+    pub fn from_sway_loop(sway: &SwayLoop) -> Self {
         Self {
-            inertia: p.body.inertia,
-            passive_damping: p.passive.damping,
-            undelayed_stiffness: p.gravity_torque_gain() + p.passive.stiffness,
-            delayed_stiffness: p.controller.kp - model.gravity_compensation_gain(),
-            delayed_damping: p.controller.kd,
-            delay: p.controller.delay,
+            inertia: sway.inertia,
+            passive_damping: sway.passive_damping,
+            undelayed_stiffness: sway.undelayed_stiffness,
+            delayed_stiffness: sway.delayed_stiffness,
+            delayed_damping: sway.active_damping,
+            delay: sway.delay,
         }
     }
 
