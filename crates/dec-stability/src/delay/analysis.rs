@@ -268,7 +268,8 @@ fn delay_free_roots(q: &QuasiPolynomial) -> Vec<(Complex64, f64)> {
         .collect()
 }
 
-fn margin_of(s: &CrossingStructure) -> (Option<Margin>, String) {
+/// The delay margin of a crossing structure and the note saying what it means.
+pub(crate) fn margin_of(s: &CrossingStructure) -> (Option<Margin>, String) {
     if s.zero_root {
         return (
             None,

@@ -14,6 +14,8 @@
 //! The D-subdivision boundaries are reported beside the points: the zero-root line
 //! K_p^a = K_G − m g h − K_p^p (q(0) = 0 at every delay) and the imaginary-root curve
 //! K_p^a(ω) = K_G + Re C(ω), K_d^a(ω) = Im C(ω)/ω with C(ω) = e^{iωτ} P(iω), sampled in ω.
+//! The τ × K_d^a chart reports the delay-margin curve τ*(K_d^a) beside its points
+//! ([`super::margin_curve`]), adaptively sampled over its K_d^a axis.
 
 use dec_model::{Model, MAX_DELAY};
 use num_complex::Complex64;
@@ -23,6 +25,7 @@ use serde::Serialize;
 use super::analysis::DelayError;
 use super::certify::DelayPlant;
 use super::crossing::{Classification, CrossingStructure};
+use super::margin_curve::{delay_margin_curve, DelayMarginCurve};
 use super::quasi::QuasiPolynomial;
 use crate::region::GridAxis;
 
@@ -110,6 +113,9 @@ pub struct DelayRangeChart {
     pub delay: GridAxis,
     /// The K_d^a axis (rows).
     pub kd: GridAxis,
+    /// The delay-margin curve τ*(K_d^a) over the K_d^a axis ([`delay_margin_curve`]): the
+    /// edge of the stable region adjacent to τ = 0.
+    pub delay_margin: DelayMarginCurve,
     /// Counts.
     pub summary: ChartSummary,
     /// The points, row-major: index = kd_index · delay.count + delay_index.
@@ -400,6 +406,7 @@ pub fn delay_range_chart(
     let (summary, points) = assemble(rows);
     Ok(DelayRangeChart {
         kp,
+        delay_margin: delay_margin_curve(model, kd.min, kd.max, delay.max),
         delay,
         kd,
         summary,

@@ -16,6 +16,7 @@ mod collocation;
 mod count;
 mod crossing;
 mod design;
+mod margin_curve;
 mod quasi;
 mod steady_state;
 
@@ -37,6 +38,10 @@ pub use crossing::{Branch, Classification, CrossingStructure, Direction, BOUNDAR
 pub use design::{
     fastest_design, largest_stabilisable_delay, place_delayed, spectral_abscissa, DelayedPlacement,
     FastestDesign,
+};
+pub use margin_curve::{
+    delay_margin, delay_margin_curve, DelayMarginCurve, MarginPoint, MARGIN_CURVE_MIN_WIDTH,
+    MARGIN_CURVE_START, MARGIN_CURVE_TOLERANCE, MAX_MARGIN_SAMPLES,
 };
 pub use quasi::QuasiPolynomial;
 pub use steady_state::{require_periodic_steady_state, SteadyStateError};
