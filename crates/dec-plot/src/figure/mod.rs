@@ -245,6 +245,20 @@ struct Frame {
     height: f64,
 }
 
+/// Bold text is this much wider than `text::width`'s estimate for regular text.
+const BOLD_WIDTH: f64 = 1.1;
+
+/// The title's font size: `TITLE_SIZE`, or smaller (in steps of 0.5 px, at least the
+/// caption's size) so that a long title stays inside the page's margins.
+fn title_size(title: &str, page_width: f64) -> f64 {
+    let room = page_width - 2.0 * MARGIN;
+    let per_px = BOLD_WIDTH * width(title, 1.0);
+    if per_px * TITLE_SIZE <= room {
+        return TITLE_SIZE;
+    }
+    ((2.0 * room / per_px).floor() / 2.0).max(CAPTION_SIZE)
+}
+
 impl Figure {
     /// A 960 × 600 figure with the legend on the right.
     pub fn new(title: &str, panels: Vec<Panel>) -> Self {
@@ -392,7 +406,7 @@ impl Figure {
                 "<text class=\"title\" x=\"{}\" y=\"{}\" font-size=\"{}\" text-anchor=\"middle\" font-weight=\"bold\">{}</text>\n",
                 num(self.width / 2.0),
                 num(MARGIN + TITLE_SIZE),
-                num(TITLE_SIZE),
+                num(title_size(&self.title, self.width)),
                 rich(&self.title)
             ),
         );
@@ -881,4 +895,21 @@ fn draw_panel(
         num(cy),
         rich(&panel.y.title(y_exponent))
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_title_is_set_smaller_to_stay_inside_the_page() {
+        assert_eq!(title_size("Condition 3", WIDTH), TITLE_SIZE);
+        // The measured FRF's title ran past both edges of the page at 18 px.
+        let long = "Measured FRF from support tilt to body sway and the model, PRTS prts80 \
+                    (Δ = 0.25 s), τ = 0 s";
+        let size = title_size(long, WIDTH);
+        assert!((CAPTION_SIZE..TITLE_SIZE).contains(&size), "{size}");
+        assert!(BOLD_WIDTH * width(long, size) <= WIDTH - 2.0 * MARGIN);
+        assert_eq!(size * 2.0, (size * 2.0).round());
+    }
 }

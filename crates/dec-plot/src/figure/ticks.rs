@@ -6,8 +6,10 @@
 //! units of a common factor 10^e, which the axis label states. Labels are computed from
 //! integers (tick k is k·m·10^p), so no label ever reads "-0" or carries rounding digits.
 //!
-//! Log axes: labels 10^k at the decades; an axis spanning less than two decades also
-//! labels 2·10^k and 5·10^k; unlabelled minor ticks at 2..9 × 10^k.
+//! Log axes: labels 10^k at the decades; an axis spanning fewer than three decades
+//! (hi/lo < 10³) also labels 2·10^k and 5·10^k (a 1-2-5 sequence, same format), one
+//! spanning less than a decade every m·10^k (m = 1..9); unlabelled minor ticks at the
+//! other 2..9 × 10^k.
 
 /// One tick of an axis.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,6 +74,12 @@ fn decimal(n: i64, shift: i32) -> String {
     format!("{sign}{int}.{frac}")
 }
 
+/// A log axis spanning fewer decades than this labels 2·10^k and 5·10^k besides 10^k.
+pub const LABEL_1_2_5_BELOW_DECADES: f64 = 3.0;
+
+/// A log axis spanning less than one decade labels every m·10^k, m = 1..9.
+pub const LABEL_EVERY_DIGIT_BELOW_DECADES: f64 = 1.0;
+
 /// The ticks of a log axis over [lo, hi] (0 < lo < hi).
 pub fn log(lo: f64, hi: f64) -> Vec<Tick> {
     if !(lo > 0.0 && lo < hi && hi.is_finite()) {
@@ -79,8 +87,14 @@ pub fn log(lo: f64, hi: f64) -> Vec<Tick> {
     }
     let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
     let inside = |v: f64| v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12) && v.is_normal();
-    let decades = (first..=last).filter(|k| inside(10f64.powi(*k))).count();
-    let label_25 = decades < 2;
+    // Fewer than three decades leave too few labels to read a value off the axis, less
+    // than one decade too few even with 2 and 5.
+    let decades = (hi / lo).log10();
+    let labelled = |m: i32| match m {
+        1 => true,
+        2 | 5 => decades < LABEL_1_2_5_BELOW_DECADES,
+        _ => decades < LABEL_EVERY_DIGIT_BELOW_DECADES,
+    };
     let mut ticks = Vec::new();
     for k in first..=last {
         for m in 1..=9 {
@@ -89,9 +103,9 @@ pub fn log(lo: f64, hi: f64) -> Vec<Tick> {
                 continue;
             }
             let label = match m {
+                _ if !labelled(m) => String::new(),
                 1 => format!("10^{{{}}}", minus(k)),
-                2 | 5 if label_25 => format!("{m}×10^{{{}}}", minus(k)),
-                _ => String::new(),
+                _ => format!("{m}×10^{{{}}}", minus(k)),
             };
             ticks.push(Tick { value: v, label });
         }
@@ -151,7 +165,7 @@ mod tests {
     }
 
     #[test]
-    fn log_labels_are_powers_of_ten() {
+    fn log_labels_are_decades_then_1_2_5_then_every_digit() {
         assert_eq!(
             labels(&log(5e-5, 2.0)),
             ["10^{−4}", "10^{−3}", "10^{−2}", "10^{−1}", "10^{0}"]
@@ -159,6 +173,40 @@ mod tests {
         assert_eq!(
             labels(&log(0.004, 0.06)),
             ["5×10^{−3}", "10^{−2}", "2×10^{−2}", "5×10^{−2}"]
+        );
+        // 3.6 decades (a Bode frequency axis): the decades only.
+        assert_eq!(
+            labels(&log(0.05, 200.0)),
+            ["10^{−1}", "10^{0}", "10^{1}", "10^{2}"]
+        );
+        // 1.9 decades (the PRTS gain figure's amplitude axis): 1-2-5.
+        assert_eq!(
+            labels(&log(0.01, 0.8)),
+            [
+                "10^{−2}",
+                "2×10^{−2}",
+                "5×10^{−2}",
+                "10^{−1}",
+                "2×10^{−1}",
+                "5×10^{−1}"
+            ]
+        );
+        // 0.58 decades (a measured FRF's gain axis): every digit, not just 10^{−1}, 2×10^{−1}.
+        assert_eq!(
+            labels(&log(0.065, 0.25)),
+            [
+                "7×10^{−2}",
+                "8×10^{−2}",
+                "9×10^{−2}",
+                "10^{−1}",
+                "2×10^{−1}"
+            ]
+        );
+        // Just under three decades still 1-2-5, exactly three decades not.
+        assert_eq!(labels(&log(1.0, 999.0)).len(), 9);
+        assert_eq!(
+            labels(&log(1.0, 1000.0)),
+            ["10^{0}", "10^{1}", "10^{2}", "10^{3}"]
         );
         assert!(log(0.0, 1.0).is_empty());
         assert!(log(1e-320, 1e-319).is_empty());
