@@ -113,6 +113,8 @@ fn bode_plot_is_written() {
     let text = std::fs::read_to_string(&svg).expect("svg");
     assert!(text.starts_with("<svg") && text.contains("(deg)") && text.contains("(Hz)"));
     assert_eq!(dec_plot::lint::lint(&text), Vec::<String>::new());
+    // The figure's bytes, so that any change to the FRF figure shows in review.
+    insta::assert_snapshot!("frf_human_prts80_figure", text);
     // The parameter file as the plot or the output is refused and left as it was.
     let params = dir.path().join("p.svg");
     std::fs::copy(support::root().join("params/human.json"), &params).expect("copy");

@@ -1,7 +1,9 @@
 //! The figure lint (docs/figures.md, `dec_plot::lint`) over the figures the tool writes:
 //! every SVG of `dec reproduce` (the committed docs/reproduction/, which
-//! tests/cli_reproduce.rs keeps byte-identical to a fresh run) and the region figure of
-//! a scanned grid.
+//! tests/cli_reproduce.rs keeps byte-identical to a fresh run) and a figure of each other
+//! form (region, Bode, fit, stimulus, PSD, the delay charts). Those others are also insta
+//! snapshots (`tests/snapshots/figure_lint__*.snap`), so a change in any figure's bytes
+//! shows in review; under CI=true a changed figure fails until its snapshot is accepted.
 
 use std::path::Path;
 
@@ -47,7 +49,7 @@ fn the_region_figure_of_a_thin_band_passes_the_lint() {
         kind: dec_plot::region::MarkKind::Design,
     }];
     let svg = dec_plot::region::render(&map, &marks).expect("drawn");
-    assert_eq!(lint(&svg), Vec::<String>::new());
+    assert_clean("region", &svg);
     // The thin band got its zoom panel.
     assert!(svg.contains("zoom onto the counterexample band"));
 }
@@ -74,8 +76,10 @@ fn bode_points(table: &[dec_sim::BodePoint]) -> Vec<dec_plot::bode::BodePoint> {
         .collect()
 }
 
+/// The figure passes the lint and its bytes are the snapshot `name`.
 fn assert_clean(name: &str, svg: &str) {
     assert_eq!(lint(svg), Vec::<String>::new(), "{name}");
+    insta::assert_snapshot!(name, svg);
 }
 
 #[test]
@@ -213,7 +217,7 @@ fn the_delay_charts_pass_the_lint() {
         fastest: None,
     };
     let svg = dec_plot::delay_chart::render(&chart, &marks).expect("drawn");
-    assert_clean("delay chart", &svg);
+    assert_clean("delay_chart", &svg);
     let range = dec_stability::delay::delay_range_chart(
         &model,
         dec_stability::GridAxis::new("delay", 0.0, 0.4, 21).expect("axis"),
@@ -225,5 +229,6 @@ fn the_delay_charts_pass_the_lint() {
         Some((model.delay(), model.params().controller.kd)),
     )
     .expect("drawn");
-    assert_clean("delay-range chart", &svg);
+    assert_clean("delay_range_chart", &svg);
+    assert!(svg.contains("delay margin τ"), "the margin curve is listed");
 }
