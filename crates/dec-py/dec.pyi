@@ -118,7 +118,7 @@ def frf(
     delay: Optional[float] = None,
     sequence: Optional[Literal["peterka242", "prts80"]] = None,
     state_duration: float = 0.25,
-    peak_to_peak: Optional[FloatArray] = None,
+    peak_to_peak: Union[None, float, FloatArray] = None,
     max_frequency: float = 2.5,
     bins: Union[None, str, Sequence[Tuple[int, int]]] = None,
     measured: Union[None, str, "os.PathLike[str]", Dict[str, FloatArray]] = None,
@@ -132,7 +132,8 @@ def frf(
 ) -> Dict[str, Any]:
     """Frequency response functions (gain rad/rad, phase deg, frequency Hz), as
     ``dec frf`` prints them: the model's under a PRTS, or one estimated from a
-    recording (``measured``: a CSV path or a dict of arrays ``t``, ``tilt``, ``sway``)."""
+    recording (``measured``: a CSV path or a dict of arrays ``t``, ``tilt``, ``sway``;
+    with a PRTS, ``peak_to_peak`` is the recorded amplitude in rad, else estimated)."""
 
 def bode(
     params: ParamsLike = None,

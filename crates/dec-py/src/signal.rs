@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use dec_model::Model;
 use dec_signal::binning::{parse_bins, Bin};
 use dec_signal::measured_request::{
-    measured_report, CycleSpec, Harmonics, MeasuredRequest, MeasuredRequestError, Units,
+    measured_report_at, CycleSpec, Harmonics, MeasuredRequest, MeasuredRequestError, Units,
 };
 use dec_signal::prts::PrtsSequence;
 use dec_signal::recording::{ColumnNames, GapPolicy, Recording, DEFAULT_JITTER_TOLERANCE};
@@ -140,6 +140,15 @@ fn bins(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<Bin>>> {
     ))
 }
 
+/// `peak_to_peak`: one angle (rad) or a list of them.
+#[derive(FromPyObject)]
+pub enum Amplitudes {
+    /// One angle, rad.
+    One(f64),
+    /// Several angles, rad (a list, tuple or 1-D array).
+    Many(Vec<f64>),
+}
+
 fn frf_error(e: FrfError) -> PyErr {
     match e {
         FrfError::Signal(s) => PyValueError::new_err(s.to_string()),
@@ -162,7 +171,7 @@ fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
 /// Model route (``measured=None``): the model's FRF from support tilt α_FS to body sway
 /// α_BS under a PRTS (``sequence`` ``"peterka242"`` or ``"prts80"``, ``state_duration``
 /// Δ in s) on the exact periodic steady state, for each tilt peak-to-peak in
-/// ``peak_to_peak`` (rad; default 0.5°, 1°, 2°, 4°, 8°), at the energy-bearing harmonics
+/// ``peak_to_peak`` (rad, a float or a list; default 0.5°, 1°, 2°, 4°, 8°), at the energy-bearing harmonics
 /// up to ``max_frequency`` (Hz) and binned (Peterka 2002; ``bins`` a string ``"1,2,3-4"``
 /// or a list of ``(first, last)`` harmonic-index pairs; default the standard bins).
 /// ``delay`` (s) overrides ``controller.delay``.
@@ -174,12 +183,20 @@ fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
 /// ``harmonics`` are ``"odd"`` or ``"all"``. ``resample`` (Hz) interpolates onto a uniform
 /// grid; otherwise sampling intervals may deviate from their mean by
 /// ``jitter_tolerance`` (relative). ``fill_gaps`` interpolates missing values (empty CSV
-/// fields, NaN in the arrays) linearly in time, as ``dec frf --fill-gaps``.
+/// fields, NaN in the arrays) linearly in time, as ``dec frf --fill-gaps``. With a PRTS,
+/// ``peak_to_peak`` is the recorded stimulus's one tilt peak-to-peak amplitude (rad, a
+/// float or a list of one), reported as the ``amplitude`` (``source`` ``"given"``; for
+/// ``dec.fit``), as ``dec frf --measured ... --peak-to-peak``; without it the amplitude
+/// is estimated as the recorded tilt's max − min over the cycles averaged
+/// (``"estimated"``).
 ///
 /// Returns the CLI's JSON as a dict: per amplitude (model) or for the recording
 /// (measured) the ``harmonics`` and ``bins`` with ``frequency_hz``, ``re``, ``im``,
 /// ``gain`` (rad/rad) and ``phase_deg``; measured points add ``coherence``, 95% bounds
-/// and ``dof``. Raises ``ValueError`` naming the field at fault.
+/// and ``dof``, a PRTS recording its ``amplitude`` (``peak_to_peak`` rad, ``speed``
+/// rad/s, ``source``, ``recorded_peak_to_peak`` rad). Raises ``ValueError`` naming the
+/// field at fault (a ``peak_to_peak`` that is not positive, given with ``cycle``, or
+/// more than one for a recording; a constant recorded tilt when it is to be estimated).
 #[pyfunction]
 #[pyo3(signature = (params=None, *, delay=None, sequence=None, state_duration=0.25, peak_to_peak=None, max_frequency=DEFAULT_MAX_FREQUENCY_HZ, bins=None, measured=None, columns=("t".to_string(), "tilt".to_string(), "sway".to_string()), units="rad", resample=None, jitter_tolerance=DEFAULT_JITTER_TOLERANCE, fill_gaps=false, cycle=None, harmonics="odd"))]
 #[allow(clippy::too_many_arguments)]
@@ -189,7 +206,7 @@ pub fn frf<'py>(
     delay: Option<f64>,
     sequence: Option<&str>,
     state_duration: f64,
-    peak_to_peak: Option<Vec<f64>>,
+    peak_to_peak: Option<Amplitudes>,
     max_frequency: f64,
     bins: Option<&Bound<'py, PyAny>>,
     measured: Option<&Bound<'py, PyAny>>,
@@ -210,8 +227,10 @@ pub fn frf<'py>(
             bins,
             ..ModelFrfRequest::default()
         };
-        if let Some(peak_to_peak) = peak_to_peak {
-            request.peak_to_peak = peak_to_peak;
+        match peak_to_peak {
+            Some(Amplitudes::One(a)) => request.peak_to_peak = vec![a],
+            Some(Amplitudes::Many(list)) => request.peak_to_peak = list,
+            None => {}
         }
         request.check().map_err(model_frf_error)?;
         let (model, _) = input::model(params)?;
@@ -265,6 +284,24 @@ pub fn frf<'py>(
         max_frequency,
         bins,
     };
+    let peak_to_peak = match peak_to_peak {
+        None => None,
+        Some(Amplitudes::One(a)) => Some(a),
+        Some(Amplitudes::Many(list)) => match list.as_slice() {
+            [one] => Some(*one),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "peak_to_peak {list:?}: a recording has one amplitude; give one angle"
+                )))
+            }
+        },
+    };
+    request
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    request
+        .check_peak_to_peak(peak_to_peak)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let (recording, file) = recording(measured, columns, fill_gaps)?;
     let refused = |e: MeasuredRequestError| match e {
         MeasuredRequestError::NotUniform(e) => {
@@ -273,11 +310,19 @@ pub fn frf<'py>(
         MeasuredRequestError::Recording(e) => PyValueError::new_err(format!("{file}: {e}")),
         other => PyValueError::new_err(other.to_string()),
     };
-    request.check().map_err(refused)?;
     let (report, _) = py
-        .detach(|| measured_report(recording, &file, &request))
+        .detach(|| measured_report_at(recording, &file, &request, peak_to_peak))
         .map_err(refused)?;
     to_python(py, &report)
+}
+
+/// `fill_gaps` as the reader's policy (`dec frf --fill-gaps`).
+fn gap_policy(fill_gaps: bool) -> GapPolicy {
+    if fill_gaps {
+        GapPolicy::Interpolate
+    } else {
+        GapPolicy::Refuse
+    }
 }
 
 /// The recording of `measured` (a CSV path or a dict of arrays) and its name.
@@ -295,12 +340,7 @@ fn recording(
             tilt: columns.1,
             sway: columns.2,
         };
-        let gaps = if fill_gaps {
-            GapPolicy::Interpolate
-        } else {
-            GapPolicy::Refuse
-        };
-        let recording = Recording::from_csv_str(&text, &names, gaps)
+        let recording = Recording::from_csv_str(&text, &names, gap_policy(fill_gaps))
             .map_err(|e| PyValueError::new_err(format!("{file}: {e}")))?;
         return Ok((recording, file));
     }
@@ -320,49 +360,9 @@ fn recording(
             })
     };
     let (time, tilt, sway) = (column("t")?, column("tilt")?, column("sway")?);
-    let recording = if fill_gaps {
-        // The CLI's reader fills the gaps (`Recording::from_csv_str` with
-        // `GapPolicy::Interpolate`): the arrays go through it as CSV text, each number in
-        // its shortest round-trip form (exact), a NaN as an empty field.
-        Recording::from_csv_str(
-            &csv_text(&time, &tilt, &sway)?,
-            &ColumnNames::default(),
-            GapPolicy::Interpolate,
-        )
-    } else {
-        Recording::new(time, tilt, sway)
-    }
-    .map_err(|e| PyValueError::new_err(format!("measured: {e}")))?;
+    let recording = Recording::from_samples(time, tilt, sway, gap_policy(fill_gaps))
+        .map_err(|e| PyValueError::new_err(format!("measured: {e}")))?;
     Ok((recording, "measured".to_string()))
-}
-
-/// The arrays as a `t,tilt,sway` CSV: `{:e}` is the shortest round-trip form of a float
-/// (so parsing gives the same bits), NaN an empty field (a gap), ±inf `inf` (refused by
-/// the reader as a bad number).
-fn csv_text(time: &[f64], tilt: &[f64], sway: &[f64]) -> PyResult<String> {
-    for (name, len) in [("tilt", tilt.len()), ("sway", sway.len())] {
-        if len != time.len() {
-            let e = dec_signal::SignalError::LengthMismatch {
-                first: "time",
-                first_len: time.len(),
-                second: name,
-                second_len: len,
-            };
-            return Err(PyValueError::new_err(format!("measured: {e}")));
-        }
-    }
-    let field = |v: f64| {
-        if v.is_nan() {
-            String::new()
-        } else {
-            format!("{v:e}")
-        }
-    };
-    let mut text = String::from("t,tilt,sway\n");
-    for ((t, a), b) in time.iter().zip(tilt).zip(sway) {
-        text.push_str(&format!("{},{},{}\n", field(*t), field(*a), field(*b)));
-    }
-    Ok(text)
 }
 
 /// The linear tilt-to-sway frequency response H(iω) = α_BS/α_FS with the feedback delay,

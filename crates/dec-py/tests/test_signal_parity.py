@@ -136,10 +136,91 @@ def test_measured_arrays_fill_gaps_as_the_cli(cli, recording, tmp_path):
     # Without fill_gaps the first gap is refused, named by its row and column.
     with pytest.raises(ValueError, match="measured: .*tilt"):
         dec.frf(measured=gappy, sequence="prts80")
+    # An infinity is a bad number, as the CLI reads `inf` in a CSV field.
+    inf_tilt = tilt.copy()
+    inf_tilt[9] = np.inf
+    refused = "^measured: recording line 11, column 'tilt': 'inf' is not a number$"
+    with pytest.raises(ValueError, match=refused):
+        dec.frf(measured={"t": arrays["t"], "tilt": inf_tilt, "sway": sway},
+                sequence="prts80", fill_gaps=True)
     # A gap at an end cannot be interpolated: refused as the CLI refuses it.
     tilt[0] = np.nan
     with pytest.raises(ValueError, match="^measured: "):
         dec.frf(measured=gappy, sequence="prts80", fill_gaps=True)
+
+
+def test_measured_frf_with_a_given_amplitude_equals_cli(cli, recording):
+    """peak_to_peak= is `dec frf --measured ... --peak-to-peak`: the report's amplitude
+    is the given one, every other number as the CLI's."""
+    path, arrays = recording
+    expected = cli("frf", "--measured", path, "--stimulus", "prts:prts80:0.25",
+                   "--peak-to-peak", "0.03")
+    assert expected["amplitude"]["source"] == "given"
+    assert expected["amplitude"]["peak_to_peak"] == 0.03
+    assert dec.frf(measured=str(path), sequence="prts80", peak_to_peak=0.03) == expected
+    assert dec.frf(measured=path, sequence="prts80", peak_to_peak=[0.03]) == expected
+    from_arrays = dec.frf(measured=arrays, sequence="prts80",
+                          peak_to_peak=np.array([0.03]))
+    from_arrays["recording"]["file"] = expected["recording"]["file"]
+    assert from_arrays == expected
+    # An amplitude in degrees on the command line is np.radians of it here.
+    in_degrees = cli("frf", "--measured", path, "--stimulus", "prts:prts80:0.25",
+                     "--peak-to-peak", "1.5deg", "--units", "deg")
+    assert dec.frf(measured=path, sequence="prts80", units="deg",
+                   peak_to_peak=np.radians(1.5)) == in_degrees
+    # Without it the amplitude is estimated, as the CLI estimates it.
+    estimated = dec.frf(measured=path, sequence="prts80")
+    assert estimated["amplitude"]["source"] == "estimated"
+    assert estimated["amplitude"]["recorded_peak_to_peak"] == \
+        expected["amplitude"]["recorded_peak_to_peak"]
+
+
+def test_measured_amplitude_refusals_have_the_cli_messages(
+    cli, cli_error, recording, tmp_path
+):
+    path, _ = recording
+    stimulus = ("--stimulus", "prts:prts80:0.25")
+    code, message = cli_error("frf", "--measured", path, *stimulus,
+                              "--peak-to-peak", "-0.01")
+    assert code == 2
+    with pytest.raises(ValueError) as raised:
+        dec.frf(measured=path, sequence="prts80", peak_to_peak=-0.01)
+    assert "error: " + str(raised.value) == message.replace("--peak-to-peak", "peak_to_peak")
+    assert str(raised.value) == "peak_to_peak -0.01: must be a positive angle in rad"
+    # Refused before the recording is read.
+    with pytest.raises(ValueError, match="^peak_to_peak NaN: "):
+        dec.frf(measured="/nonexistent.csv", sequence="prts80", peak_to_peak=float("nan"))
+    # One amplitude per recording.
+    code, message = cli_error("frf", "--measured", path, *stimulus,
+                              "--peak-to-peak", "0.01,0.02")
+    reason = ": a recording has one amplitude; give one angle"
+    assert code == 2 and message.endswith(reason)
+    with pytest.raises(ValueError) as raised:
+        dec.frf(measured=path, sequence="prts80", peak_to_peak=[0.01, 0.02])
+    assert str(raised.value) == "peak_to_peak [0.01, 0.02]" + reason
+    # An amplitude needs a PRTS (the CLI names its --stimulus flag, Python the fields).
+    code, message = cli_error("frf", "--measured", path, "--cycle", "20",
+                              "--peak-to-peak", "0.03")
+    assert code == 2 and "an amplitude needs" in message
+    with pytest.raises(ValueError) as raised:
+        dec.frf(measured=path, cycle=20.0, peak_to_peak=0.03)
+    assert str(raised.value) == (
+        "peak_to_peak: an amplitude needs a PRTS stimulus "
+        "(give the sequence and state duration)")
+    # A constant tilt has no amplitude to estimate: the same message as the CLI's.
+    flat = tmp_path / "flat.csv"
+    rows = path.read_text().splitlines()
+    flat.write_text("\n".join([rows[0]] + [
+        f"{t},0.0,{b}" for t, _, b in (row.split(",") for row in rows[1:])
+    ]) + "\n")
+    code, message = cli_error("frf", "--measured", flat, *stimulus)
+    assert code == 2 and "tilt is constant" in message
+    with pytest.raises(ValueError) as raised:
+        dec.frf(measured=flat, sequence="prts80")
+    assert "error: " + str(raised.value) == message
+    # Given, the amplitude needs no estimate.
+    given = dec.frf(measured=flat, sequence="prts80", peak_to_peak=0.03)
+    assert given == cli("frf", "--measured", flat, *stimulus, "--peak-to-peak", "0.03")
 
 
 def test_sweep_above_the_delay_margin_has_the_cli_message(cli_error):

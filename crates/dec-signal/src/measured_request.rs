@@ -291,6 +291,25 @@ impl MeasuredRequest {
         }
         Ok(())
     }
+
+    /// Checks a known PRTS peak-to-peak amplitude (rad) for [`measured_report_at`]
+    /// before a recording is read: it needs a PRTS stimulus and must be positive and
+    /// finite. `None` (estimate it) always passes here.
+    pub fn check_peak_to_peak(
+        &self,
+        peak_to_peak: Option<f64>,
+    ) -> Result<(), MeasuredRequestError> {
+        let Some(a) = peak_to_peak else {
+            return Ok(());
+        };
+        if !matches!(self.stimulus, CycleSpec::Prts { .. }) {
+            return Err(MeasuredRequestError::PeakToPeakWithoutPrts);
+        }
+        if !(a.is_finite() && a > 0.0) {
+            return Err(MeasuredRequestError::PeakToPeak(a));
+        }
+        Ok(())
+    }
 }
 
 /// The FRF, coherence and 95% bounds of `recording` for `request` (Peterka 2002; see
@@ -316,14 +335,7 @@ pub fn measured_report_at(
     peak_to_peak: Option<f64>,
 ) -> Result<(MeasuredReport, Recording), MeasuredRequestError> {
     request.check()?;
-    if let Some(a) = peak_to_peak {
-        if !matches!(request.stimulus, CycleSpec::Prts { .. }) {
-            return Err(MeasuredRequestError::PeakToPeakWithoutPrts);
-        }
-        if !(a.is_finite() && a > 0.0) {
-            return Err(MeasuredRequestError::PeakToPeak(a));
-        }
-    }
+    request.check_peak_to_peak(peak_to_peak)?;
     if request.units == Units::Deg {
         for v in recording.tilt.iter_mut().chain(recording.sway.iter_mut()) {
             *v = v.to_radians();

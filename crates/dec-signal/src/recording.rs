@@ -155,13 +155,7 @@ impl Recording {
                 rec.push_row(line, [field(ti), field(ai), field(si)], columns, gaps)?;
             }
         }
-        if rec.time.len() < 2 {
-            return Err(SignalError::TooFewRows(rec.time.len()));
-        }
-        let filled_tilt = fill_gaps(&rec.time, &mut rec.tilt, &rec.lines, &columns.tilt)?;
-        let filled_sway = fill_gaps(&rec.time, &mut rec.sway, &rec.lines, &columns.sway)?;
-        rec.gaps_filled = filled_tilt + filled_sway;
-        Ok(rec)
+        rec.finish(columns)
     }
 
     /// Appends one data row (`fields`: the time, tilt and sway text), refusing a
@@ -175,6 +169,27 @@ impl Recording {
         gaps: GapPolicy,
     ) -> Result<(), SignalError> {
         let t = parse_field(time, line, &columns.time)?;
+        self.check_time(line, t)?;
+        let tilt = parse_field(tilt, line, &columns.tilt)?;
+        let sway = parse_field(sway, line, &columns.sway)?;
+        self.push_checked(line, [t, tilt, sway], columns, gaps)
+    }
+
+    /// Appends one row of values (NaN a missing value) with the checks of
+    /// [`Recording::push_row`], in its order.
+    fn push_values(
+        &mut self,
+        line: u64,
+        [t, tilt, sway]: [f64; 3],
+        columns: &ColumnNames,
+        gaps: GapPolicy,
+    ) -> Result<(), SignalError> {
+        self.check_time(line, t)?;
+        self.push_checked(line, [t, tilt, sway], columns, gaps)
+    }
+
+    /// Refuses a non-finite time or one not above the previous row's.
+    fn check_time(&self, line: u64, t: f64) -> Result<(), SignalError> {
         if !t.is_finite() {
             return Err(SignalError::BadTime { line });
         }
@@ -187,8 +202,18 @@ impl Recording {
                 });
             }
         }
-        let tilt = parse_field(tilt, line, &columns.tilt)?;
-        let sway = parse_field(sway, line, &columns.sway)?;
+        Ok(())
+    }
+
+    /// Appends a row whose time is checked, refusing an infinite value and, under
+    /// [`GapPolicy::Refuse`], a missing one.
+    fn push_checked(
+        &mut self,
+        line: u64,
+        [t, tilt, sway]: [f64; 3],
+        columns: &ColumnNames,
+        gaps: GapPolicy,
+    ) -> Result<(), SignalError> {
         for (v, name) in [(tilt, &columns.tilt), (sway, &columns.sway)] {
             if v.is_infinite() {
                 return Err(SignalError::BadNumber {
@@ -209,6 +234,68 @@ impl Recording {
         self.sway.push(sway);
         self.lines.push(line);
         Ok(())
+    }
+
+    /// A recording from sample arrays in which NaN marks a missing tilt or sway value (a
+    /// gap), refused or filled by linear interpolation in time according to `gaps`: the
+    /// recording [`Recording::from_csv_str`] reads from the CSV text `t,tilt,sway` of the
+    /// same numbers with an empty field for each NaN, without the text. Row `i` is named
+    /// as line `i + 2` of that file (the header is line 1), the columns `t`, `tilt` and
+    /// `sway`. Refused: unequal lengths, a non-finite or non-increasing time, an
+    /// infinite value, fewer than two rows, a gap under [`GapPolicy::Refuse`] and, under
+    /// [`GapPolicy::Interpolate`], a gap at either end.
+    ///
+    /// ```
+    /// use dec_signal::recording::{GapPolicy, Recording};
+    ///
+    /// let time = vec![0.0, 0.5, 1.0, 2.0];
+    /// let tilt = vec![0.0, f64::NAN, 2.0, 4.0];
+    /// let sway = vec![1.0, 1.0, 1.0, 1.0];
+    /// let filled =
+    ///     Recording::from_samples(time, tilt, sway, GapPolicy::Interpolate).expect("inner gap");
+    /// assert_eq!(filled.tilt, vec![0.0, 1.0, 2.0, 4.0]);
+    /// assert_eq!(filled.gaps_filled, 1);
+    /// ```
+    pub fn from_samples(
+        time: Vec<f64>,
+        tilt: Vec<f64>,
+        sway: Vec<f64>,
+        gaps: GapPolicy,
+    ) -> Result<Self, SignalError> {
+        for (name, len) in [("tilt", tilt.len()), ("sway", sway.len())] {
+            if len != time.len() {
+                return Err(SignalError::LengthMismatch {
+                    first: "time",
+                    first_len: time.len(),
+                    second: name,
+                    second_len: len,
+                });
+            }
+        }
+        let columns = ColumnNames::default();
+        let mut rec = Recording {
+            time: Vec::with_capacity(time.len()),
+            tilt: Vec::with_capacity(time.len()),
+            sway: Vec::with_capacity(time.len()),
+            lines: Vec::with_capacity(time.len()),
+            gaps_filled: 0,
+        };
+        for (line, ((&t, &a), &b)) in (2u64..).zip(time.iter().zip(&tilt).zip(&sway)) {
+            rec.push_values(line, [t, a, b], &columns, gaps)?;
+        }
+        rec.finish(&columns)
+    }
+
+    /// The checks and gap filling after the last row: at least two rows, each column's
+    /// gaps interpolated (none are left under [`GapPolicy::Refuse`]).
+    fn finish(mut self, columns: &ColumnNames) -> Result<Self, SignalError> {
+        if self.time.len() < 2 {
+            return Err(SignalError::TooFewRows(self.time.len()));
+        }
+        let filled_tilt = fill_gaps(&self.time, &mut self.tilt, &self.lines, &columns.tilt)?;
+        let filled_sway = fill_gaps(&self.time, &mut self.sway, &self.lines, &columns.sway)?;
+        self.gaps_filled = filled_tilt + filled_sway;
+        Ok(self)
     }
 
     /// A recording from vectors (validated: equal lengths >= 2, finite values, increasing time).
@@ -489,6 +576,116 @@ mod tests {
                 let fast = Recording::parse_csv(&text, &cols, gaps, true);
                 let csv = Recording::parse_csv(&text, &cols, gaps, false);
                 prop_assert_eq!(fast, csv, "{:?}", text);
+            }
+        }
+    }
+
+    /// `values` as the CSV text `t,tilt,sway`: each number in its shortest round-trip
+    /// form (parsing gives the same bits), NaN an empty field, ±inf `inf`/`-inf`.
+    fn csv_of(time: &[f64], tilt: &[f64], sway: &[f64]) -> String {
+        let field = |v: f64| {
+            if v.is_nan() {
+                String::new()
+            } else {
+                format!("{v:e}")
+            }
+        };
+        let mut text = String::from("t,tilt,sway\n");
+        for ((t, a), b) in time.iter().zip(tilt).zip(sway) {
+            text.push_str(&format!("{},{},{}\n", field(*t), field(*a), field(*b)));
+        }
+        text
+    }
+
+    /// A linear signal with inner gaps at uneven times is filled with the line's values
+    /// (closed form), and the gaps are counted per value.
+    #[test]
+    fn from_samples_fills_inner_gaps_on_the_line() {
+        let time = vec![0.0, 0.1, 0.25, 0.7, 1.0, 1.5];
+        let line = |t: f64| 0.5 - 2.0 * t;
+        let mut tilt: Vec<f64> = time.iter().map(|&t| line(t)).collect();
+        let mut sway = tilt.clone();
+        tilt[1] = f64::NAN;
+        sway[2] = f64::NAN;
+        sway[3] = f64::NAN;
+        let rec = Recording::from_samples(
+            time.clone(),
+            tilt.clone(),
+            sway.clone(),
+            GapPolicy::Interpolate,
+        )
+        .expect("inner gaps");
+        assert_eq!(rec.gaps_filled, 3);
+        for (i, &t) in time.iter().enumerate() {
+            assert!((rec.tilt[i] - line(t)).abs() < 1e-15, "{i}");
+            assert!((rec.sway[i] - line(t)).abs() < 1e-15, "{i}");
+        }
+        assert_eq!(rec.lines, vec![2, 3, 4, 5, 6, 7]);
+        let refused = Recording::from_samples(time.clone(), tilt, sway.clone(), GapPolicy::Refuse);
+        assert_eq!(
+            refused,
+            Err(SignalError::Gap {
+                line: 3,
+                column: "tilt".to_string()
+            })
+        );
+        // The last row (index 5, line 7) missing: the inner gap is filled, the end refused.
+        let mut edge = sway;
+        edge[5] = f64::NAN;
+        assert_eq!(
+            Recording::from_samples(time.clone(), time, edge, GapPolicy::Interpolate),
+            Err(SignalError::GapAtEdge {
+                line: 7,
+                column: "sway".to_string()
+            })
+        );
+    }
+
+    proptest::proptest! {
+        /// Structural: [`Recording::from_samples`] gives the recording, or the error, that
+        /// the CSV reader gives for the same numbers written as text (NaN an empty field),
+        /// on random rows with gaps, infinities, repeated or falling times and unequal
+        /// lengths.
+        #[test]
+        fn from_samples_is_the_csv_reader_without_text(
+            rows in proptest::collection::vec(
+                proptest::collection::vec(
+                    proptest::prop_oneof![
+                        6 => -1e3f64..1e3,
+                        1 => proptest::strategy::Just(f64::NAN),
+                        1 => proptest::strategy::Just(f64::INFINITY),
+                    ],
+                    3,
+                ),
+                0..9,
+            ),
+            increasing in proptest::bool::ANY,
+            short_sway in proptest::bool::ANY,
+        ) {
+            let time: Vec<f64> = rows
+                .iter()
+                .enumerate()
+                .map(|(i, r)| if increasing { i as f64 * 0.01 } else { r[0] })
+                .collect();
+            let tilt: Vec<f64> = rows.iter().map(|r| r[1]).collect();
+            let mut sway: Vec<f64> = rows.iter().map(|r| r[2]).collect();
+            if short_sway && !sway.is_empty() {
+                sway.pop();
+                let e = Recording::from_samples(time, tilt, sway, GapPolicy::Interpolate);
+                prop_assert!(matches!(e, Err(SignalError::LengthMismatch { second: "sway", .. })), "{:?}", e);
+                return Ok(());
+            }
+            let text = csv_of(&time, &tilt, &sway);
+            let cols = ColumnNames::default();
+            for gaps in [GapPolicy::Refuse, GapPolicy::Interpolate] {
+                let direct = Recording::from_samples(time.clone(), tilt.clone(), sway.clone(), gaps);
+                let read = Recording::from_csv_str(&text, &cols, gaps);
+                // NaN != NaN: compare the bits of the values.
+                let bits = |r: &Result<Recording, SignalError>| r.clone().map(|r| {
+                    let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    (b(&r.time), b(&r.tilt), b(&r.sway), r.lines, r.gaps_filled)
+                });
+                prop_assert_eq!(bits(&direct), bits(&read), "{:?}", text);
             }
         }
     }
