@@ -8,8 +8,8 @@
 //!
 //! Log axes: labels 10^k at the decades; an axis spanning fewer than three decades
 //! (hi/lo < 10³) also labels 2·10^k and 5·10^k (a 1-2-5 sequence, same format), one
-//! spanning less than a decade every m·10^k (m = 1..9); unlabelled minor ticks at the
-//! other 2..9 × 10^k.
+//! spanning less than a decade 1, 2, 3, 5, 7 × 10^k (every digit if that leaves fewer
+//! than two labels); unlabelled minor ticks at the other 2..9 × 10^k.
 
 /// One tick of an axis.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,8 +77,9 @@ fn decimal(n: i64, shift: i32) -> String {
 /// A log axis spanning fewer decades than this labels 2·10^k and 5·10^k besides 10^k.
 pub const LABEL_1_2_5_BELOW_DECADES: f64 = 3.0;
 
-/// A log axis spanning less than one decade labels every m·10^k, m = 1..9.
-pub const LABEL_EVERY_DIGIT_BELOW_DECADES: f64 = 1.0;
+/// A log axis spanning less than one decade labels 1, 2, 3, 5 and 7 × 10^k (every digit
+/// if that leaves fewer than two labels).
+pub const LABEL_MORE_DIGITS_BELOW_DECADES: f64 = 1.0;
 
 /// The ticks of a log axis over [lo, hi] (0 < lo < hi).
 pub fn log(lo: f64, hi: f64) -> Vec<Tick> {
@@ -88,29 +89,39 @@ pub fn log(lo: f64, hi: f64) -> Vec<Tick> {
     let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
     let inside = |v: f64| v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12) && v.is_normal();
     // Fewer than three decades leave too few labels to read a value off the axis, less
-    // than one decade too few even with 2 and 5.
+    // than one decade too few even with 2 and 5: then 1-2-3-5-7 (no two labels closer
+    // than 0.15 decades), or every digit if that still gives fewer than two labels.
     let decades = (hi / lo).log10();
-    let labelled = |m: i32| match m {
-        1 => true,
-        2 | 5 => decades < LABEL_1_2_5_BELOW_DECADES,
-        _ => decades < LABEL_EVERY_DIGIT_BELOW_DECADES,
+    let digits: &[i32] = if decades >= LABEL_1_2_5_BELOW_DECADES {
+        &[1]
+    } else if decades >= LABEL_MORE_DIGITS_BELOW_DECADES {
+        &[1, 2, 5]
+    } else {
+        &[1, 2, 3, 5, 7]
     };
-    let mut ticks = Vec::new();
-    for k in first..=last {
-        for m in 1..=9 {
-            let v = m as f64 * 10f64.powi(k);
-            if !inside(v) {
-                continue;
-            }
-            let label = match m {
-                _ if !labelled(m) => String::new(),
+    let values = |digits: &[i32]| -> Vec<(i32, i32, f64)> {
+        (first..=last)
+            .flat_map(|k| (1..=9).map(move |m| (k, m, m as f64 * 10f64.powi(k))))
+            .filter(|&(_, m, v)| inside(v) && digits.contains(&m))
+            .collect()
+    };
+    let every_digit = [1, 2, 3, 4, 5, 6, 7, 8, 9];
+    let labelled = if values(digits).len() < 2 && decades < LABEL_MORE_DIGITS_BELOW_DECADES {
+        &every_digit[..]
+    } else {
+        digits
+    };
+    values(&every_digit)
+        .into_iter()
+        .map(|(k, m, value)| Tick {
+            value,
+            label: match m {
+                _ if !labelled.contains(&m) => String::new(),
                 1 => format!("10^{{{}}}", minus(k)),
                 _ => format!("{m}×10^{{{}}}", minus(k)),
-            };
-            ticks.push(Tick { value: v, label });
-        }
-    }
-    ticks
+            },
+        })
+        .collect()
 }
 
 /// An integer with a typographic minus sign.
@@ -165,7 +176,7 @@ mod tests {
     }
 
     #[test]
-    fn log_labels_are_decades_then_1_2_5_then_every_digit() {
+    fn log_labels_are_decades_then_1_2_5_then_1_2_3_5_7() {
         assert_eq!(
             labels(&log(5e-5, 2.0)),
             ["10^{−4}", "10^{−3}", "10^{−2}", "10^{−1}", "10^{0}"]
@@ -191,17 +202,20 @@ mod tests {
                 "5×10^{−1}"
             ]
         );
-        // 0.58 decades (a measured FRF's gain axis): every digit, not just 10^{−1}, 2×10^{−1}.
+        // 0.58 decades (a measured FRF's gain axis): 1-2-3-5-7, not just 10^{−1}, 2×10^{−1}.
         assert_eq!(
             labels(&log(0.065, 0.25)),
-            [
-                "7×10^{−2}",
-                "8×10^{−2}",
-                "9×10^{−2}",
-                "10^{−1}",
-                "2×10^{−1}"
-            ]
+            ["7×10^{−2}", "10^{−1}", "2×10^{−1}"]
         );
+        // 0.78 decades (a PSD's frequency axis): 8 and 9 × 10^{−1} would crowd each other.
+        assert_eq!(labels(&log(0.78, 4.7)), ["10^{0}", "2×10^{0}", "3×10^{0}"]);
+        // 0.15 decades with no 1-2-3-5-7 inside: every digit.
+        assert_eq!(
+            labels(&log(0.58, 0.82)),
+            ["6×10^{−1}", "7×10^{−1}", "8×10^{−1}"]
+        );
+        // Every tick is kept as a (minor) tick, labelled or not.
+        assert_eq!(log(0.78, 4.7).len(), 6);
         // Just under three decades still 1-2-5, exactly three decades not.
         assert_eq!(labels(&log(1.0, 999.0)).len(), 9);
         assert_eq!(
