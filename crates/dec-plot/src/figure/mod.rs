@@ -729,20 +729,8 @@ fn draw_panel(
                     }
                 }
             }
-            Item::Markers {
-                points,
-                marker,
-                colour,
-                size,
-                ..
-            } => {
-                let _ = writeln!(svg, "<g class=\"markers\">");
-                for q in points.iter().filter_map(page) {
-                    svg.push_str(&marker_svg(*marker, q.0, q.1, *size, *colour));
-                    svg.push('\n');
-                }
-                svg.push_str("</g>\n");
-            }
+            // Drawn after the clip group (below): a marked point on the frame stays whole.
+            Item::Markers { .. } => {}
             Item::Cells {
                 cells,
                 colour,
@@ -815,6 +803,30 @@ fn draw_panel(
         num(frame.height),
         BLACK.0
     );
+    // Marked points over the frame, unclipped, so that one on the frame (τ = 0 on a chart
+    // starting at 0) is drawn whole; points outside the plot area are not drawn.
+    let on_plot = |q: &(f64, f64)| {
+        let slack = 1e-6 * (frame.width + frame.height);
+        (frame.left - slack..=right + slack).contains(&q.0)
+            && (frame.top - slack..=bottom + slack).contains(&q.1)
+    };
+    for item in &panel.items {
+        if let Item::Markers {
+            points,
+            marker,
+            colour,
+            size,
+            ..
+        } = item
+        {
+            let _ = writeln!(svg, "<g class=\"markers\">");
+            for q in points.iter().filter_map(page).filter(on_plot) {
+                svg.push_str(&marker_svg(*marker, q.0, q.1, *size, *colour));
+                svg.push('\n');
+            }
+            svg.push_str("</g>\n");
+        }
+    }
     let _ = writeln!(
         svg,
         "<g class=\"ticks\" stroke=\"{}\" stroke-width=\"1.00\">",
