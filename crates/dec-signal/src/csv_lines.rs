@@ -1,6 +1,8 @@
 //! The fast path of [`crate::recording::Recording::from_csv_str`]: plain numeric CSV (no
 //! quotes, no comment or blank lines, `\n` or `\r\n` line ends, every row as wide as the
-//! header) split with memchr, taking only the three named columns.
+//! header) split with memchr, taking only the three named columns: one `memchr2` pass
+//! over the body finds every comma and line end (a row's fields are the text between
+//! them), instead of a line search, a comma search and a comma count per row.
 //!
 //! Hand-written rather than the csv crate's `ByteRecord` loop because the csv state
 //! machine (quoting, escapes, per-field trimming of every column) cost about 150 ms of
@@ -29,11 +31,11 @@ where
     F: FnMut(u64, [&str; 3]) -> Result<(), SignalError>,
 {
     let bytes = text.as_bytes();
-    if memchr::memchr(b'"', bytes).is_some() {
-        return Ok(false);
-    }
-    // Every carriage return must end a line (`\r\n`); a lone one is a line end to csv.
-    if memchr::memchr_iter(b'\r', bytes).any(|i| bytes.get(i + 1) != Some(&b'\n')) {
+    // No quotes, and every carriage return ends a line (`\r\n`; a lone one is a line end
+    // to csv): one pass for both.
+    if memchr::memchr2_iter(b'"', b'\r', bytes)
+        .any(|i| bytes[i] == b'"' || bytes.get(i + 1) != Some(&b'\n'))
+    {
         return Ok(false);
     }
     let width = header.len();
@@ -53,54 +55,122 @@ where
     {
         return Ok(false);
     }
+    // The body after the header, scanned once for its commas and line ends (memchr2: one
+    // SIMD pass instead of a line search, a comma search and a comma count per row).
+    let body_start = lines.at;
+    let body = &text[body_start..];
+    let body_bytes = body.as_bytes();
     let mut line_number: u64 = 1;
     let mut fields: [&str; 3] = [""; 3];
-    for line in lines {
-        line_number += 1;
-        if line.is_empty() || line.starts_with('#') {
-            return Ok(false);
-        }
-        let line_bytes = line.as_bytes();
-        let mut start = 0;
-        let mut index = 0;
-        let mut commas = memchr::memchr_iter(b',', line_bytes);
-        loop {
-            let end = if index < width - 1 {
-                match commas.next() {
-                    Some(end) => end,
-                    None => return Ok(false), // fewer fields than the header
-                }
-            } else {
-                line.len()
-            };
-            for (slot, &w) in fields.iter_mut().zip(&wanted) {
-                if w == index {
-                    *slot = trim(&line[start..end]);
+    let mut line_start = 0;
+    let mut field_start = 0;
+    let mut index = 0;
+    let last = width - 1;
+    let shape = Shape { last, wanted };
+    for at in memchr::memchr2_iter(b',', b'\n', body_bytes) {
+        if body_bytes[at] == b',' {
+            if index == last {
+                return Ok(false); // more fields than the header
+            }
+            if index <= last_wanted {
+                for (slot, &w) in fields.iter_mut().zip(&wanted) {
+                    if w == index {
+                        *slot = trim(&body[field_start..at]);
+                    }
                 }
             }
-            if index == last_wanted {
-                break;
-            }
-            start = end + 1;
             index += 1;
-        }
-        // The commas not yet consumed must complete the header's width − 1.
-        let consumed = if index < width - 1 {
-            index + 1
+            field_start = at + 1;
         } else {
-            width - 1
+            line_number += 1;
+            let line = Line {
+                start: line_start,
+                last_field: field_start,
+                end: at,
+                fields: index,
+            };
+            if !shape.end_line(body, line, &mut fields, line_number, &mut row)? {
+                return Ok(false);
+            }
+            index = 0;
+            line_start = at + 1;
+            field_start = at + 1;
+        }
+    }
+    // A last line without a line end.
+    if line_start < body.len() {
+        line_number += 1;
+        let line = Line {
+            start: line_start,
+            last_field: field_start,
+            end: body.len(),
+            fields: index,
         };
-        if commas.count() != width - 1 - consumed {
+        if !shape.end_line(body, line, &mut fields, line_number, &mut row)? {
             return Ok(false);
         }
-        row(line_number, fields)?;
     }
     Ok(true)
 }
 
+/// The header's shape: the index of its last field and the wanted fields.
+struct Shape {
+    last: usize,
+    wanted: [usize; 3],
+}
+
+/// A data line found by the scan: byte offsets in the body, and how many commas it had.
+struct Line {
+    start: usize,
+    last_field: usize,
+    end: usize,
+    fields: usize,
+}
+
+impl Shape {
+    /// Ends a data line: takes its last field if wanted and passes the row on. `Ok(false)`
+    /// for a line the csv crate must read (blank, a comment, fewer fields than the header).
+    fn end_line<'t, F>(
+        &self,
+        body: &'t str,
+        line: Line,
+        fields: &mut [&'t str; 3],
+        line_number: u64,
+        row: &mut F,
+    ) -> Result<bool, SignalError>
+    where
+        F: FnMut(u64, [&str; 3]) -> Result<(), SignalError>,
+    {
+        let bytes = body.as_bytes();
+        // Strip the `\r` of a `\r\n` end (the only place one can be, see above).
+        let end = if line.end > line.start && bytes[line.end - 1] == b'\r' {
+            line.end - 1
+        } else {
+            line.end
+        };
+        if end == line.start || bytes[line.start] == b'#' || line.fields != self.last {
+            return Ok(false);
+        }
+        for (slot, &w) in fields.iter_mut().zip(&self.wanted) {
+            if w == self.last {
+                *slot = trim(&body[line.last_field..end]);
+            }
+        }
+        row(line_number, *fields)?;
+        Ok(true)
+    }
+}
+
 /// ASCII-whitespace trim (the csv crate's `Trim::All`).
 fn trim(field: &str) -> &str {
-    field.trim_matches(|c: char| c.is_ascii_whitespace())
+    match (field.as_bytes().first(), field.as_bytes().last()) {
+        (Some(first), Some(last))
+            if !first.is_ascii_whitespace() && !last.is_ascii_whitespace() =>
+        {
+            field
+        }
+        _ => field.trim_matches(|c: char| c.is_ascii_whitespace()),
+    }
 }
 
 /// Lines of `text` without their `\n` or `\r\n`; a final line end gives no empty line.
