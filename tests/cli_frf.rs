@@ -442,3 +442,86 @@ fn bad_recordings_exit_2_naming_the_problem() {
     bad(&["frf", "--bins", "1,2-90"], "--bins");
     bad(&["frf", "--delay", "-1"], "--delay");
 }
+
+/// A recording of 1 MiB or more is memory-mapped (crates/dec-cli/src/recording_text.rs);
+/// the same bytes through a pipe are read by the plain reader. Both give the same report,
+/// with or without a byte-order mark, and the same refusal of text that is not UTF-8.
+#[test]
+fn a_mapped_recording_reads_as_a_piped_one() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().expect("temp dir");
+    // 4 cycles of 50 s at 100 Hz, 9 columns as `dec simulate` writes: about 2.4 MB.
+    let mut text = String::from("\u{feff}t,u,tilt,a,b,c,d,sway,e\n");
+    for i in 0..20_000 {
+        let t = i as f64 / 100.0;
+        let w = std::f64::consts::TAU * t / 50.0;
+        let tilt = 0.01 * (w.sin() + 0.3 * (3.0 * w).sin());
+        let sway = 0.5 * tilt + 1e-4 * (7.0 * w).cos();
+        text.push_str(&format!(
+            "{t},{},{tilt},{},{},{},{},{sway},{}\n",
+            w.cos(),
+            w.sin(),
+            tilt * tilt,
+            t * 1e-3,
+            -sway,
+            sway / 3.0
+        ));
+    }
+    assert!(text.len() > 2 << 20, "{} bytes", text.len());
+    let piped = |bytes: &[u8]| {
+        let mut child = Command::new(support::dec_binary())
+            .args(["frf", "--measured", "/dev/stdin", "--cycle", "50"])
+            .current_dir(support::root())
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("dec runs");
+        let mut stdin = child.stdin.take().expect("stdin");
+        let bytes = bytes.to_vec();
+        let writer = std::thread::spawn(move || stdin.write_all(&bytes));
+        let out = child.wait_with_output().expect("dec ends");
+        writer.join().expect("writer").expect("written");
+        out
+    };
+    for with_mark in [true, false] {
+        let body = if with_mark {
+            text.as_str()
+        } else {
+            text.trim_start_matches('\u{feff}')
+        };
+        let path = dir.path().join("large.csv");
+        std::fs::write(&path, body).expect("write");
+        let file = path.to_str().expect("utf-8");
+        let mut mapped = json(&["frf", "--measured", file, "--cycle", "50"]);
+        let out = piped(body.as_bytes());
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let mut read: serde_json::Value =
+            serde_json::from_str(&stdout(&out)).expect("stdout is one JSON object");
+        assert_eq!(mapped["recording"]["rows"], 20_000);
+        mapped["recording"]["file"] = "-".into();
+        read["recording"]["file"] = "-".into();
+        assert_eq!(mapped, read, "with_mark = {with_mark}");
+    }
+    // An invalid byte far into the file: the reader's message, at the same offset.
+    let mut bytes = text.into_bytes();
+    let at = bytes.len() - 100;
+    bytes[at] = 0xff;
+    let path = dir.path().join("binary.csv");
+    std::fs::write(&path, &bytes).expect("write");
+    let file = path.to_str().expect("utf-8");
+    bad(
+        &["frf", "--measured", file, "--cycle", "50"],
+        &format!(
+            "recording file {file} is not UTF-8 text: invalid utf-8 sequence of 1 bytes from index {at}"
+        ),
+    );
+    let out = piped(&bytes);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains(&format!("from index {at}")),
+        "{}",
+        stderr(&out)
+    );
+}
