@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::binning::{bin_frequency, check_bins, Bin};
 use crate::error::{positive, SignalError};
 use crate::frf::{confidence_bounds, confidence_radius_95, frf_points};
-use crate::spectrum::{average_spectra, cycle_coefficients, AveragedSpectra};
+use crate::spectrum::{average_spectra, cycle_coefficients_pair, AveragedSpectra};
 
 /// Cycles a recording needs: one dropped as transient and at least two averaged.
 pub const MIN_CYCLES: usize = 3;
@@ -134,8 +134,7 @@ pub fn measured_frf(
     }
     check_bins(bins, harmonics.len())?;
     let used = n..cycles * n;
-    let x = cycle_coefficients(&tilt[used.clone()], n, harmonics);
-    let y = cycle_coefficients(&sway[used], n, harmonics);
+    let (x, y) = cycle_coefficients_pair(&tilt[used.clone()], &sway[used], n, harmonics);
     let spectra = average_spectra(&x, &y);
     let frequencies: Vec<f64> = harmonics.iter().map(|&k| k as f64 / cycle).collect();
     let harmonic_bins: Vec<Bin> = (1..=harmonics.len()).map(|j| Bin::new(j, j)).collect();

@@ -29,10 +29,37 @@ pub fn cycle_coefficients(
     samples_per_cycle: usize,
     harmonics: &[usize],
 ) -> CycleCoefficients {
+    let mut planner = FftPlanner::<f64>::new();
+    coefficients_with(&mut planner, signal, samples_per_cycle, harmonics)
+}
+
+/// [`cycle_coefficients`] of an input and an output signal (the tilt and sway of a
+/// measured FRF) with one FFT plan for both: planning a length N computes its N
+/// twiddle factors, as much work as a few of the FFTs themselves.
+pub fn cycle_coefficients_pair(
+    input: &[f64],
+    output: &[f64],
+    samples_per_cycle: usize,
+    harmonics: &[usize],
+) -> (CycleCoefficients, CycleCoefficients) {
+    let mut planner = FftPlanner::<f64>::new();
+    (
+        coefficients_with(&mut planner, input, samples_per_cycle, harmonics),
+        coefficients_with(&mut planner, output, samples_per_cycle, harmonics),
+    )
+}
+
+/// [`cycle_coefficients`] with `planner`, which keeps the plan of each length it made.
+fn coefficients_with(
+    planner: &mut FftPlanner<f64>,
+    signal: &[f64],
+    samples_per_cycle: usize,
+    harmonics: &[usize],
+) -> CycleCoefficients {
     let n = samples_per_cycle;
     let mut coefficients = Vec::new();
     if n > 0 {
-        let fft = FftPlanner::<f64>::new().plan_fft_forward(n);
+        let fft = planner.plan_fft_forward(n);
         let mut buffer = vec![Complex64::new(0.0, 0.0); n];
         let mut scratch = vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()];
         for cycle in signal.chunks_exact(n) {
@@ -131,6 +158,11 @@ mod tests {
                 assert!((direct - value).norm() < 1e-14, "k = {k}");
             }
         }
+        // Structural: one plan for two signals gives each signal's own coefficients.
+        let other: Vec<f64> = signal.iter().map(|v| v * v - 0.1).collect();
+        let (a, b) = cycle_coefficients_pair(&signal, &other, n, &harmonics);
+        assert_eq!(a, fft);
+        assert_eq!(b, cycle_coefficients(&other, n, &harmonics));
         let beyond = cycle_coefficients(&signal, n, &[180]);
         assert!(beyond.coefficients[0][0].re.is_nan());
     }
