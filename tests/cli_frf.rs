@@ -445,11 +445,12 @@ fn bad_recordings_exit_2_naming_the_problem() {
     bad(&["frf", "--delay", "-1"], "--delay");
 }
 
-/// A recording of 1 MiB or more is memory-mapped (crates/dec-cli/src/recording_text.rs);
-/// the same bytes through a pipe are read by the plain reader. Both give the same report,
+/// A recording of 1 MiB or more is read into a huge-page buffer
+/// (crates/dec-cli/src/recording_text.rs); the same bytes through a pipe are read by the
+/// plain reader. Both give the same report,
 /// with or without a byte-order mark, and the same refusal of text that is not UTF-8.
 #[test]
-fn a_mapped_recording_reads_as_a_piped_one() {
+fn a_large_recording_reads_as_a_piped_one() {
     use std::io::Write;
     use std::process::{Command, Stdio};
     let dir = tempfile::tempdir().expect("temp dir");
@@ -496,15 +497,15 @@ fn a_mapped_recording_reads_as_a_piped_one() {
         let path = dir.path().join("large.csv");
         std::fs::write(&path, body).expect("write");
         let file = path.to_str().expect("utf-8");
-        let mut mapped = json(&["frf", "--measured", file, "--cycle", "50"]);
+        let mut large = json(&["frf", "--measured", file, "--cycle", "50"]);
         let out = piped(body.as_bytes());
         assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
         let mut read: serde_json::Value =
             serde_json::from_str(&stdout(&out)).expect("stdout is one JSON object");
-        assert_eq!(mapped["recording"]["rows"], 20_000);
-        mapped["recording"]["file"] = "-".into();
+        assert_eq!(large["recording"]["rows"], 20_000);
+        large["recording"]["file"] = "-".into();
         read["recording"]["file"] = "-".into();
-        assert_eq!(mapped, read, "with_mark = {with_mark}");
+        assert_eq!(large, read, "with_mark = {with_mark}");
     }
     // An invalid byte far into the file: the reader's message, at the same offset.
     let mut bytes = text.into_bytes();
