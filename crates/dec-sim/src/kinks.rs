@@ -115,6 +115,20 @@ impl<'a> Kinks<'a> {
         }
     }
 
+    /// The level ℓ of these breakpoints in u(t): the lowest derivative of u or ρ(u) that
+    /// jumps there (0 where u itself jumps: a step, a PRTS state boundary; 1 at a corner of
+    /// a sampled input and at a dead-band crossing, where u and ρ(u) are continuous and
+    /// their slopes jump). The delayed input u(t − τ) repeats the kink at p + τ with the
+    /// same level.
+    pub fn level(&self) -> i8 {
+        match self {
+            Kinks::Jump { .. } | Kinks::Boundaries { .. } => 0,
+            Kinks::Smooth | Kinks::Harmonic { .. } | Kinks::Samples { .. } | Kinks::Scan { .. } => {
+                1
+            }
+        }
+    }
+
     /// The first breakpoint strictly after `t`, if any.
     pub fn next_after(&self, t: f64) -> Option<f64> {
         match self {

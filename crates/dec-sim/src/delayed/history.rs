@@ -59,6 +59,12 @@ impl Piece {
         }
     }
 
+    /// c₀..c₇.
+    #[inline]
+    pub fn coefficients(&self) -> &[f64; 8] {
+        &self.coefficients
+    }
+
     /// y(t).
     #[inline]
     pub fn value(&self, t: f64) -> f64 {

@@ -14,6 +14,7 @@ mod history;
 mod jet;
 mod propagator;
 mod simulation;
+mod smooth;
 
 use nalgebra::Vector4;
 

@@ -297,9 +297,12 @@ impl DelayedPropagator {
             vectors[i + 1] = forcing[i] * (self.weights[i] * width);
         }
         let last = self.centres.len() - 1;
-        let centre: [usize; NODES + 1] = std::array::from_fn(|v| {
-            ((times[v] / self.centre_spacing).floor().max(0.0) as usize).min(last)
-        });
+        // (`as` truncates, the floor of a non-negative quotient; no libm `floor` call.)
+        let centre: [usize; NODES + 1] = if last == 0 {
+            [0; NODES + 1]
+        } else {
+            std::array::from_fn(|v| ((times[v] / self.centre_spacing).max(0.0) as usize).min(last))
+        };
         let mut total = Vector4::zeros();
         let mut done = [false; NODES + 1];
         for first in 0..=NODES {

@@ -10,12 +10,16 @@
 //! where u(t) has one (dead-band crossings, corners, jumps: [`crate::kinks`]), and at the
 //! breakpoints carried forward by the delay: a kink of the forcing at p of level ℓ (its
 //! ℓ-th derivative jumps) makes the (ℓ+1)-th derivative of x jump, so the delayed term has a
-//! kink of level ℓ+1 at p + τ; a kink of u at p also appears in u(t − τ) at p + τ. Input
-//! kinks and t_start count as level −1 (so that p + τ has level 0), and a breakpoint is
-//! carried while its level is at most [`MAX_BREAKPOINT_LEVEL`]: the 4-point Gauss–Legendre
-//! rule has local error O(h⁹), and a jump in the m-th derivative inside a piece costs
-//! O(h^{m+1}), so levels ≥ 8 no longer lower the order. That splits at t_start + kτ for
-//! k = 1..=8 and at p + kτ for every input kink p.
+//! kink of level ℓ+1 at p + τ; a kink of u at p of level ℓ_u also appears in u(t − τ) at
+//! p + τ with the same level ℓ_u. So an input kink is queued with level ℓ_u − 1 (then
+//! p + τ gets ℓ_u, the lower of the two): −1 for a jump of u (a step, a PRTS boundary), 0
+//! for a corner or a dead-band crossing, where u and ρ(u) are continuous and only their
+//! slopes jump ([`Kinks::level`]). t_start counts as level −1 (u jumps from 0 to
+//! u(t_start) in the delayed input at t_start + τ). A breakpoint is carried while its
+//! level is at most [`MAX_BREAKPOINT_LEVEL`]: the 4-point Gauss–Legendre rule has local
+//! error O(h⁹), and a jump in the m-th derivative inside a piece costs O(h^{m+1}), so
+//! levels ≥ 8 no longer lower the order. That splits at t_start + kτ for k = 1..=8, at
+//! p + kτ for k = 1..=8 after a jump p of u and k = 1..=7 after a corner or crossing.
 
 use std::collections::VecDeque;
 
@@ -24,6 +28,7 @@ use nalgebra::Vector4;
 use crate::delayed::history::{History, Jet4, Piece};
 use crate::delayed::jet::{dead_band_jet, input_jet, Jet3};
 use crate::delayed::propagator::{DelayedPropagator, MAX_HISTORY_STEPS};
+use crate::delayed::smooth::{SinusoidAtNodes, SmoothMaps};
 use crate::error::{finite, SimError};
 use crate::input::{Harmonic, Input};
 use crate::kinks::Kinks;
@@ -90,6 +95,15 @@ pub struct DelayedSimulation<'a> {
     substeps_done: u64,
     /// The current substep's start, s (where `rotation`'s phase is).
     substep_start: f64,
+    /// For a sinusoid on the substep grid: a whole smooth substep as one affine map.
+    smooth: Option<SmoothMaps>,
+    /// Σ ((t_next − t) − h) over the substeps integrated with the fixed h since the last
+    /// correction, s: the grid times t_k = t_start + k·dt are rounded, so a substep
+    /// [t, t_next] is not exactly h long, and the state lags the grid (and the input's
+    /// resynchronised phase) by this much. Every [`RESYNC_STEPS`] steps the state is moved
+    /// on by ẋ·lag; left alone the lag's effect adds up over a run (the rounding of t_k
+    /// against the input's total variation: 1e-14 rad in 40 periods at 10 rad/s).
+    clock_lag: f64,
 }
 
 /// How often (in output steps) the rotating phase is reset from the exact value.
@@ -342,7 +356,20 @@ impl<'a> DelayedSimulation<'a> {
                 .map(|h| Rotation::new(h, t_start, propagator.h, &propagator.nodes, tau)),
             substeps_done: 0,
             substep_start: t_start,
+            smooth: None,
+            clock_lag: 0.0,
         };
+        if let (Some(r), Some(grid)) = (&run.rotation, &propagator.delay_grid) {
+            let input = SinusoidAtNodes {
+                offset: r.harmonic.offset,
+                omega: r.harmonic.omega,
+                nodes: r.nodes,
+                delayed_nodes: r.delayed_nodes,
+                end: r.end,
+                delayed_end: r.delayed_end,
+            };
+            run.smooth = Some(SmoothMaps::new(propagator, grid, &input));
+        }
         run.jet_now = run.jet_at(&x0, t_start, t_start + 0.5 * propagator.h, 1.0);
         Ok(run)
     }
@@ -434,7 +461,26 @@ impl<'a> DelayedSimulation<'a> {
             if let Some(r) = &mut self.rotation {
                 r.resync(t);
             }
+            if self.clock_lag != 0.0 {
+                let rate = self.time_derivative(t);
+                self.state += rate * self.clock_lag;
+                self.clock_lag = 0.0;
+            }
         }
+    }
+
+    /// ẋ(t) = A0 x + B0(u(t)) + e₂ (y(t − τ) − κ σ_θ(u(t − τ))) with the current state
+    /// (the input and the history in closed form, for the clock correction).
+    fn time_derivative(&self, t: f64) -> Vector4<f64> {
+        let p = self.propagator;
+        let u = self.input.value(t);
+        let d = t - p.delay;
+        let band = u - clamp_band(u, p.dead_band);
+        let w =
+            self.history.value(d) - p.delayed_gain * clamp_band(self.delayed_input(d), p.dead_band);
+        let mut f = p.a0 * self.state + p.speed_direction * u + p.band_direction * band;
+        f[1] += w;
+        f
     }
 
     /// u(s) for the delayed term: 0 before the run.
@@ -547,7 +593,7 @@ impl<'a> DelayedSimulation<'a> {
         self.splits.clear();
         while self.next_kink < t_next + tol {
             let kink = self.next_kink;
-            self.splits.push((kink, -1));
+            self.splits.push((kink, self.kinks.level() - 1));
             self.next_kink = self
                 .kinks
                 .next_after(kink)
@@ -564,20 +610,23 @@ impl<'a> DelayedSimulation<'a> {
         let mut kink_next = None;
         if !self.splits.is_empty() {
             self.splits.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut merged: Vec<(f64, i8)> = Vec::with_capacity(self.splits.len());
-            for &(at, level) in &self.splits {
+            // Merged in place: `kept` split points so far, at the front.
+            let mut kept = 0;
+            for i in 0..self.splits.len() {
+                let (at, level) = self.splits[i];
                 if at <= t + tol {
                     self.kink_now = Some(self.kink_now.map_or(level, |l| l.min(level)));
                 } else if at >= t_next - tol {
                     kink_next = Some(kink_next.map_or(level, |l: i8| l.min(level)));
+                } else if kept > 0 && at - self.splits[kept - 1].0 <= tol {
+                    let last = &mut self.splits[kept - 1];
+                    last.1 = last.1.min(level);
                 } else {
-                    match merged.last_mut() {
-                        Some(last) if at - last.0 <= tol => last.1 = last.1.min(level),
-                        _ => merged.push((at, level)),
-                    }
+                    self.splits[kept] = (at, level);
+                    kept += 1;
                 }
             }
-            self.splits = merged;
+            self.splits.truncate(kept);
         }
         if self.splits.is_empty() && self.kink_now.is_none() {
             self.smooth_full_step(t, t_next);
@@ -593,6 +642,34 @@ impl<'a> DelayedSimulation<'a> {
     /// the input from the rotating phase instead of trigonometric calls).
     fn smooth_full_step(&mut self, t: f64, t_next: f64) {
         let p = self.propagator;
+        if let (Some(maps), Some(r)) = (&self.smooth, &self.rotation) {
+            let n = self.substeps_done;
+            if t - p.delay >= self.t_start {
+                let newer = n
+                    .checked_sub(maps.newer_offset)
+                    .and_then(|k| self.history.whole_piece(k));
+                let older = if maps.uses_older() {
+                    n.checked_sub(maps.newer_offset + 1)
+                        .and_then(|k| self.history.whole_piece(k))
+                } else {
+                    None
+                };
+                if let Some(newer) = newer {
+                    if older.is_some() || !maps.uses_older() {
+                        let (next, jet_end) =
+                            maps.step(&self.state, (r.cos_phase, r.sin_phase), newer, older);
+                        self.clock_lag += (t_next - t) - p.h;
+                        let piece = Piece::new(t, t_next, self.jet_now, jet_end);
+                        if piece.start + p.delay < self.t_end {
+                            self.history.push_whole(piece);
+                        }
+                        self.jet_now = jet_end;
+                        self.state = next;
+                        return;
+                    }
+                }
+            }
+        }
         let h = t_next - t;
         // Every node's delayed instant inside the run (always, after the first τ).
         let all_live = t - p.delay >= self.t_start;
@@ -634,6 +711,7 @@ impl<'a> DelayedSimulation<'a> {
         let w = Vector4::from(self.history_at_nodes(t, h)) - delayed_u.map(clamp) * p.delayed_gain;
         let next =
             p.transition * self.state + p.node_speed * u + p.node_band * band + p.node_delayed * w;
+        self.clock_lag += (t_next - t) - p.h;
         // No kink inside: the branch at the second node is the branch at the end.
         let delayed = live[1].then_some((delayed_end_jet, delayed_u[1]));
         let end_piece = p.delay_grid.as_ref().and_then(|g| {
@@ -766,6 +844,41 @@ impl Iterator for DelayedSimulation<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Structural check (the same arithmetic regrouped, not an independent route): whole
+    /// smooth substeps by the affine maps of `SmoothMaps` against the node-by-node path,
+    /// on a cosine crossing the dead band, with τ on the substep grid and off it.
+    #[test]
+    fn smooth_maps_match_the_node_by_node_substep() {
+        let input = Input::Cosine {
+            amplitude: 0.05,
+            frequency: 7.0,
+            phase: 0.2,
+            offset: 0.001,
+        };
+        let x0 = Vector4::new(0.01, -0.02, 0.005, 0.0);
+        for tau in [0.1, 0.1005] {
+            let mut params = dec_model::Params::human().with_delay(tau).unwrap();
+            params.controller.kp = -900.0;
+            params.controller.kd = -400.0;
+            let model = dec_model::Model::new(params).unwrap();
+            let p = DelayedPropagator::new(&model, 0.001).unwrap();
+            let fast: Vec<Row> = DelayedSimulation::new(&p, &input, x0, 0.0, 3000)
+                .unwrap()
+                .collect();
+            let mut plain_run = DelayedSimulation::new(&p, &input, x0, 0.0, 3000).unwrap();
+            assert!(plain_run.smooth.is_some());
+            plain_run.smooth = None;
+            let plain: Vec<Row> = plain_run.collect();
+            let worst = fast
+                .iter()
+                .zip(&plain)
+                .map(|(a, b)| (a.state - b.state).amax())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-14, "tau = {tau}: {worst:e}");
+            assert!(worst > 0.0, "tau = {tau}: the fast path was not taken");
+        }
+    }
 
     /// The small-angle series against libm's `sin_cos` (an independent route): within an
     /// ulp and a half of each over the whole range it serves, and `sin_cos` itself past it.
