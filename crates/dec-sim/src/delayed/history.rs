@@ -7,6 +7,12 @@
 //! |y⁽⁸⁾| (t₁ − t₀)⁸ / (8! · 4⁴) at most, so the dense output keeps the order 8 of the
 //! propagator's quadrature. Memory is a ring buffer ([`VecDeque`]) of the pieces that end
 //! within the last τ; older ones are dropped as the run advances.
+//!
+//! A substep that made one piece is stored as its two jets ([`WholePiece`]), not as the
+//! interpolant's coefficients: the coefficients are linear in the jets, so the values the
+//! next substeps read at fixed fractions σ are fixed combinations of the eight jet entries
+//! ([`hermite_basis`] folds the coefficient map into those weights), and the
+//! coefficients are only formed where a value is asked at an arbitrary time.
 
 use std::collections::VecDeque;
 
@@ -19,6 +25,21 @@ pub(crate) struct Piece {
     pub start: f64,
     pub end: f64,
     coefficients: [f64; 8],
+    /// The jets it interpolates: [y, ẏ, ÿ, y⃛] at the start (right limits), then at the end.
+    jets: [f64; 8],
+}
+
+/// The coefficients c_j of the Hermite interpolant on a piece of length `len` per unit jet
+/// entry: `basis[k]` are those of the jet with 1 in entry k (k < 4: the start's y⁽ᵏ⁾,
+/// k ≥ 4: the end's y⁽ᵏ⁻⁴⁾) and 0 elsewhere. Σ_k J_k basis[k] = [`Piece::new`]'s
+/// coefficients for the jets J, so a functional Σ_j c_j W_j of the interpolant is
+/// Σ_k J_k (Σ_j basis[k][j] W_j).
+pub(crate) fn hermite_basis(len: f64) -> [[f64; 8]; 8] {
+    std::array::from_fn(|k| {
+        let mut jets = [0.0; 8];
+        jets[k] = 1.0;
+        Piece::from_jets(0.0, len, jets).coefficients
+    })
 }
 
 impl Piece {
@@ -29,6 +50,25 @@ impl Piece {
     /// the coefficients are c_j = a_j (j ≤ 3) and c₄..c₇ = M⁻¹ r with
     /// r_j = b_j − Σ_{i=j}^{3} C(i, j) a_i and M_{j,i} = C(i, j), i = 4..7, j = 0..3.
     pub fn new(start: f64, end: f64, at_start: Jet4, at_end: Jet4) -> Self {
+        let jets = [
+            at_start[0],
+            at_start[1],
+            at_start[2],
+            at_start[3],
+            at_end[0],
+            at_end[1],
+            at_end[2],
+            at_end[3],
+        ];
+        Self::from_jets(start, end, jets)
+    }
+
+    /// [`Piece::new`] from the eight jet entries, the start's then the end's.
+    pub fn from_jets(start: f64, end: f64, jets: [f64; 8]) -> Self {
+        let (at_start, at_end) = (
+            [jets[0], jets[1], jets[2], jets[3]],
+            [jets[4], jets[5], jets[6], jets[7]],
+        );
         let len = end - start;
         let scale = [1.0, len, len * len / 2.0, len * len * len / 6.0];
         let a: [f64; 4] = std::array::from_fn(|j| at_start[j] * scale[j]);
@@ -56,13 +96,8 @@ impl Piece {
             start,
             end,
             coefficients: [a[0], a[1], a[2], a[3], high[0], high[1], high[2], high[3]],
+            jets,
         }
-    }
-
-    /// c₀..c₇.
-    #[inline]
-    pub fn coefficients(&self) -> &[f64; 8] {
-        &self.coefficients
     }
 
     /// y(t).
@@ -80,28 +115,6 @@ impl Piece {
             sum = sum * sigma + coefficient;
         }
         sum
-    }
-
-    /// y at the fraction σ of the piece, from [1, σ, …, σ⁷].
-    #[inline]
-    pub fn value_at_powers(&self, powers: &[f64; 8]) -> f64 {
-        let c = &self.coefficients;
-        // Two partial sums, so the products do not wait on each other.
-        let even = c[0] * powers[0] + c[2] * powers[2] + c[4] * powers[4] + c[6] * powers[6];
-        let odd = c[1] * powers[1] + c[3] * powers[3] + c[5] * powers[5] + c[7] * powers[7];
-        even + odd
-    }
-
-    /// Four linear functionals of the interpolant, Σ_j c_j W_j with one column W_j of four
-    /// weights per coefficient (values at fixed fractions, or a jet at one: see
-    /// `DelayGrid`), added to `sum`: eight 4-wide multiply-adds.
-    #[inline]
-    pub fn accumulate(&self, weights: &[[f64; 4]; 8], sum: &mut [f64; 4]) {
-        for (c, w) in self.coefficients.iter().zip(weights) {
-            for i in 0..4 {
-                sum[i] += c * w[i];
-            }
-        }
     }
 
     /// [y, ẏ, ÿ] at t.
@@ -122,11 +135,50 @@ impl Piece {
     }
 }
 
+/// The piece of a substep that made exactly one, as its jets: [y, ẏ, ÿ, y⃛] at the start
+/// (right limits), then at the end (left limits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct WholePiece {
+    pub start: f64,
+    pub end: f64,
+    pub jets: [f64; 8],
+}
+
+impl WholePiece {
+    /// Four linear functionals of the interpolant given as weights on the jet entries (one
+    /// column of four per entry: values at fixed fractions, or a jet at one, with
+    /// [`hermite_basis`] folded in; see `DelayGrid`), added to `sum`: eight 4-wide
+    /// multiply-adds.
+    #[inline]
+    pub fn accumulate(&self, weights: &[[f64; 4]; 8], sum: &mut [f64; 4]) {
+        for (c, w) in self.jets.iter().zip(weights) {
+            for i in 0..4 {
+                sum[i] += c * w[i];
+            }
+        }
+    }
+
+    /// One linear functional from its eight weights on the jet entries.
+    #[inline]
+    pub fn functional(&self, weights: &[f64; 8]) -> f64 {
+        let j = &self.jets;
+        let even = j[0] * weights[0] + j[2] * weights[2] + j[4] * weights[4] + j[6] * weights[6];
+        let odd = j[1] * weights[1] + j[3] * weights[3] + j[5] * weights[5] + j[7] * weights[7];
+        even + odd
+    }
+
+    /// The interpolant's coefficients on its own [start, end].
+    #[inline]
+    pub fn piece(&self) -> Piece {
+        Piece::from_jets(self.start, self.end, self.jets)
+    }
+}
+
 /// A substep's record in the ring: its piece if it made one spanning it (`parts == 1`),
 /// else only its bounds (its pieces are in [`History::split`]).
 #[derive(Debug, Clone, Copy)]
 struct Slot {
-    piece: Piece,
+    piece: WholePiece,
     parts: u32,
     /// For a split substep: the absolute index of its first piece in [`History::split`].
     first_split: u64,
@@ -155,6 +207,9 @@ pub(crate) struct History {
     split: VecDeque<(u64, Piece)>,
     /// Pieces dropped from the front of `split` so far.
     split_dropped: u64,
+    /// The substep of the front piece of `split` (u64::MAX when there is none): one
+    /// comparison tells whether any is due to be dropped.
+    split_front: u64,
     /// Pieces of the substep being made.
     open: Vec<Piece>,
 }
@@ -164,12 +219,11 @@ impl History {
     pub fn new(run_start: f64, before: f64, step: f64, substeps: usize) -> Self {
         let size = substeps.max(2).next_power_of_two();
         let empty = Slot {
-            piece: Piece::new(
-                run_start,
-                run_start,
-                [before, 0.0, 0.0, 0.0],
-                [before, 0.0, 0.0, 0.0],
-            ),
+            piece: WholePiece {
+                start: run_start,
+                end: run_start,
+                jets: [before, 0.0, 0.0, 0.0, before, 0.0, 0.0, 0.0],
+            },
             parts: 0,
             first_split: 0,
         };
@@ -182,6 +236,7 @@ impl History {
             closed: 0,
             split: VecDeque::new(),
             split_dropped: 0,
+            split_front: u64::MAX,
             open: Vec::with_capacity(4),
         }
     }
@@ -202,7 +257,7 @@ impl History {
     /// before the run. `reference` must lie inside the piece wanted, away from its ends,
     /// so that a query at a kink sees the side of the reference.
     #[inline]
-    fn locate(&self, reference: f64) -> Option<&Piece> {
+    fn locate(&self, reference: f64) -> Option<Piece> {
         if reference < self.run_start || self.closed == 0 {
             return None;
         }
@@ -223,7 +278,7 @@ impl History {
         }
         let slot = &self.ring[(n & self.mask) as usize];
         if slot.parts == 1 {
-            return Some(&slot.piece);
+            return Some(slot.piece.piece());
         }
         // The last piece of substep n starting at most at the reference (or its first).
         let first = usize::try_from(slot.first_split.checked_sub(self.split_dropped)?).ok()?;
@@ -237,7 +292,14 @@ impl History {
             }
             found = Some(piece);
         }
-        found
+        found.copied()
+    }
+
+    /// The piece holding `reference` (see `locate`), with its coefficients, or `None`
+    /// before the run.
+    #[inline]
+    pub fn piece_at(&self, reference: f64) -> Option<Piece> {
+        self.locate(reference)
     }
 
     /// y(t), from the piece holding t.
@@ -260,26 +322,32 @@ impl History {
     /// Stores the one piece of a substep that was not split and closes it: what
     /// [`History::push`] then [`History::close_substep`] do, without the list of open pieces.
     #[inline]
-    pub fn push_whole(&mut self, piece: Piece) {
+    pub fn push_whole(&mut self, piece: WholePiece) {
         if !self.open.is_empty() {
-            self.push(piece);
+            self.push(piece.piece());
             self.close_substep();
             return;
         }
         let n = self.closed;
-        self.ring[(n & self.mask) as usize] = Slot {
-            piece,
-            parts: 1,
-            first_split: 0,
-        };
+        let slot = &mut self.ring[(n & self.mask) as usize];
+        slot.piece.start = piece.start;
+        slot.piece.end = piece.end;
+        slot.piece.jets = piece.jets;
+        slot.parts = 1;
         self.closed = n + 1;
-        if !self.split.is_empty() {
-            let oldest = self.oldest();
-            while self.split.front().is_some_and(|(m, _)| *m < oldest) {
-                self.split.pop_front();
-                self.split_dropped += 1;
-            }
+        if self.split_front < self.oldest() {
+            self.drop_expired_splits();
         }
+    }
+
+    /// Drops the split pieces of substeps the ring no longer holds.
+    fn drop_expired_splits(&mut self) {
+        let oldest = self.oldest();
+        while self.split.front().is_some_and(|(m, _)| *m < oldest) {
+            self.split.pop_front();
+            self.split_dropped += 1;
+        }
+        self.split_front = self.split.front().map_or(u64::MAX, |(m, _)| *m);
     }
 
     /// Closes the substep being made: its pieces (pushed since the last close, in time
@@ -293,13 +361,20 @@ impl History {
         let parts = self.open.len() as u32;
         let slot = match self.open.as_slice() {
             [one] => Slot {
-                piece: *one,
+                piece: WholePiece {
+                    start: one.start,
+                    end: one.end,
+                    jets: one.jets,
+                },
                 parts,
                 first_split: 0,
             },
             [first, .., last] => {
-                let mut bounds = *first;
-                bounds.end = last.end;
+                let bounds = WholePiece {
+                    start: first.start,
+                    end: last.end,
+                    jets: first.jets,
+                };
                 Slot {
                     piece: bounds,
                     parts,
@@ -310,21 +385,20 @@ impl History {
         };
         if parts > 1 {
             self.split.extend(self.open.iter().map(|piece| (n, *piece)));
+            self.split_front = self.split_front.min(n);
         }
         self.open.clear();
         self.ring[index] = slot;
         self.closed = n + 1;
-        let oldest = self.oldest();
-        while self.split.front().is_some_and(|(m, _)| *m < oldest) {
-            self.split.pop_front();
-            self.split_dropped += 1;
+        if self.split_front < self.oldest() {
+            self.drop_expired_splits();
         }
     }
 
     /// The piece spanning substep `n`, if that substep made exactly one and the ring
     /// still holds it.
     #[inline]
-    pub fn whole_piece(&self, n: u64) -> Option<&Piece> {
+    pub fn whole_piece(&self, n: u64) -> Option<&WholePiece> {
         if n >= self.closed || n < self.oldest() {
             return None;
         }
@@ -341,6 +415,33 @@ impl History {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A whole piece's jet-entry functionals with the coefficient map folded in
+    /// ([`hermite_basis`]) give the interpolant's values (structural: the same map).
+    #[test]
+    fn jet_weights_reproduce_the_interpolant() {
+        let len = 1e-3;
+        let jets = [0.3, -2.0, 40.0, 900.0, 0.29, -1.5, 55.0, -300.0];
+        let whole = WholePiece {
+            start: 2.0,
+            end: 2.0 + len,
+            jets,
+        };
+        let piece = whole.piece();
+        let basis = hermite_basis(len);
+        for sigma in [0.0f64, 0.07, 0.5, 0.93, 1.0] {
+            let weights: [f64; 8] =
+                std::array::from_fn(|k| (0..8).map(|j| basis[k][j] * sigma.powi(j as i32)).sum());
+            let value = whole.functional(&weights);
+            let expected = piece.value(2.0 + sigma * len);
+            // The time 2 + σ L is rounded to 4e-16 s, which moves σ by 4e-13.
+            assert!(
+                (value - expected).abs() < 1e-14,
+                "{sigma}: {value} vs {expected}"
+            );
+        }
+        assert!((piece.value(2.0) - 0.3).abs() < 1e-16);
+    }
 
     /// The interpolant reproduces a degree-7 polynomial exactly and has error O(L⁸) on a
     /// smooth function.

@@ -13,6 +13,7 @@ use nalgebra::{Matrix4, RowVector4, Vector4};
 
 use dec_model::Model;
 
+use crate::delayed::history::hermite_basis;
 use crate::error::SimError;
 use crate::propagator::{MAX_SCALED_STEP, MAX_SCALED_SUBSTEP};
 use crate::quadrature::{gauss_legendre, NODES};
@@ -72,23 +73,24 @@ pub struct DelayedPropagator {
 /// The delayed instants of a whole substep [t_n, t_n + h] on the substep grid: with
 /// τ/h = m + φ (0 ≤ φ < 1), t_n + c_i h − τ = t_{n−o_i} + σ_i h with o_i ∈ {m, m + 1} and
 /// σ_i ∈ [0, 1), and t_n + h − τ = t_{n−m} + (1 − φ) h. A history piece spanning a whole
-/// substep is then evaluated at these fixed σ by dot products with precomputed powers
-/// (no search, no division, no Horner chain).
+/// substep is then evaluated at these fixed σ by dot products of its eight jet entries with
+/// precomputed weights (the Hermite coefficient map of `hermite_basis` times the powers of
+/// σ: no search, no division, no coefficients).
 #[derive(Debug, Clone)]
 pub(crate) struct DelayGrid {
     /// o_i, in substeps.
     pub node_offsets: [u64; NODES],
-    /// [1, σ_i, …, σ_i⁷].
-    pub node_powers: [[f64; 8]; NODES],
-    /// The same as columns per coefficient: `node_weights[0][j][i]` = σ_i^j for the nodes
-    /// in substep n − m (0 for the others), `node_weights[1]` for those in n − m − 1.
+    /// y(σ_i) per jet entry: Σ_j basis[k][j] σ_i^j, k = 0..8.
+    pub node_values: [[f64; 8]; NODES],
+    /// The same as columns per jet entry: `node_weights[0][k][i]` for the nodes in substep
+    /// n − m (0 for the others), `node_weights[1]` for those in n − m − 1.
     pub node_weights: [[[f64; 4]; 8]; 2],
     /// Whether some node lies in substep n − m − 1 (not when φ = 0).
     pub uses_older: bool,
     /// m: the substep holding t_n + h − τ (as its end if φ = 0).
     pub end_offset: u64,
-    /// The value, first and second time derivative of Σ_j c_j σ^j at σ = 1 − φ, as weights
-    /// on c_0..c_7 (the derivatives divided by h and h²; the fourth entry 0).
+    /// The value, first and second time derivative of y at σ = 1 − φ, as weights on the
+    /// eight jet entries (the fourth entry 0).
     pub end_weights: [[f64; 4]; 8],
 }
 
@@ -115,46 +117,48 @@ impl DelayGrid {
             return None;
         }
         let m = whole as u64;
-        let powers = |sigma: f64| -> [f64; 8] {
-            let mut p = [1.0; 8];
-            for j in 1..8 {
-                p[j] = p[j - 1] * sigma;
-            }
-            p
+        let basis = hermite_basis(h);
+        // Σ_j basis[k][j] W_j per jet entry k, for coefficient weights W_j.
+        let per_jet = |w: &dyn Fn(usize) -> f64| -> [f64; 8] {
+            std::array::from_fn(|k| (0..8).map(|j| basis[k][j] * w(j)).sum())
         };
         let mut node_offsets = [m; NODES];
-        let mut node_powers = [[0.0; 8]; NODES];
+        let mut node_values = [[0.0; 8]; NODES];
         for i in 0..NODES {
             let mut sigma = nodes[i] - phi;
             if sigma < 0.0 {
                 sigma += 1.0;
                 node_offsets[i] = m + 1;
             }
-            node_powers[i] = powers(sigma);
+            node_values[i] = per_jet(&|j| sigma.powi(j as i32));
         }
         let mut node_weights = [[[0.0; 4]; 8]; 2];
         for i in 0..NODES {
             let older = usize::from(node_offsets[i] != m);
-            for j in 0..8 {
-                node_weights[older][j][i] = node_powers[i][j];
+            for k in 0..8 {
+                node_weights[older][k][i] = node_values[i][k];
             }
         }
         let sigma = 1.0 - phi;
-        let p = powers(sigma);
-        let mut end_weights = [[0.0; 4]; 8];
-        for j in 0..8 {
-            let jf = j as f64;
-            end_weights[j][0] = p[j];
+        let value = per_jet(&|j| sigma.powi(j as i32));
+        let slope = per_jet(&|j| {
             if j >= 1 {
-                end_weights[j][1] = jf * p[j - 1] / h;
+                j as f64 * sigma.powi(j as i32 - 1) / h
+            } else {
+                0.0
             }
+        });
+        let curvature = per_jet(&|j| {
             if j >= 2 {
-                end_weights[j][2] = jf * (jf - 1.0) * p[j - 2] / (h * h);
+                (j * (j - 1)) as f64 * sigma.powi(j as i32 - 2) / (h * h)
+            } else {
+                0.0
             }
-        }
+        });
+        let end_weights = std::array::from_fn(|k| [value[k], slope[k], curvature[k], 0.0]);
         Some(Self {
             node_offsets,
-            node_powers,
+            node_values,
             node_weights,
             uses_older: node_offsets.iter().any(|&o| o != m),
             end_offset: m,

@@ -15,17 +15,23 @@
 //! p + τ gets ℓ_u, the lower of the two): −1 for a jump of u (a step, a PRTS boundary), 0
 //! for a corner or a dead-band crossing, where u and ρ(u) are continuous and only their
 //! slopes jump ([`Kinks::level`]). t_start counts as level −1 (u jumps from 0 to
-//! u(t_start) in the delayed input at t_start + τ). A breakpoint is carried while its
-//! level is at most [`MAX_BREAKPOINT_LEVEL`]: the 4-point Gauss–Legendre rule has local
-//! error O(h⁹), and a jump in the m-th derivative inside a piece costs O(h^{m+1}), so
-//! levels ≥ 8 no longer lower the order. That splits at t_start + kτ for k = 1..=8, at
-//! p + kτ for k = 1..=8 after a jump p of u and k = 1..=7 after a corner or crossing.
+//! u(t_start) in the delayed input at t_start + τ).
+//!
+//! A breakpoint is carried while its level is at most [`MAX_BREAKPOINT_LEVEL`] = 6: the
+//! 4-point Gauss–Legendre rule has local error O(h⁹), so global error O(h⁸); a jump in the
+//! m-th derivative of the forcing left inside a piece costs O(h^{m+1}) in that step, and
+//! such breakpoints are isolated (a bounded number per unit time, however small h), so
+//! each adds O(h^{m+1}) to the global error: levels ≥ 7 are within the method's O(h⁸).
+//! (The Hermite history of such a step is off by O(h^{m+1}) on one piece, read by one
+//! later step: O(h^{m+2}).) The start's chain t_start + kτ is split for k = 1..=8
+//! regardless (levels 0..=7). So steps are split at t_start + kτ for k = 1..=8, at
+//! p + kτ for k = 1..=7 after a jump p of u and k = 1..=6 after a corner or crossing.
 
 use std::collections::VecDeque;
 
 use nalgebra::Vector4;
 
-use crate::delayed::history::{History, Jet4, Piece};
+use crate::delayed::history::{History, Jet4, Piece, WholePiece};
 use crate::delayed::jet::{dead_band_jet, input_jet, Jet3};
 use crate::delayed::propagator::{DelayedPropagator, MAX_HISTORY_STEPS};
 use crate::delayed::smooth::{SinusoidAtNodes, SmoothMaps};
@@ -35,8 +41,11 @@ use crate::kinks::Kinks;
 use crate::quadrature::NODES;
 use crate::simulation::Row;
 
-/// Highest level of a breakpoint that still splits steps (see the module docs).
-pub const MAX_BREAKPOINT_LEVEL: i8 = 7;
+/// Highest level of a carried breakpoint that still splits steps (see the module docs).
+pub const MAX_BREAKPOINT_LEVEL: i8 = 6;
+
+/// The breakpoints t_start + kτ, k = 1..=8, are always split (levels 0..=7).
+const START_BREAKPOINTS: u32 = 8;
 
 /// Relative slack, in units of dt, by which samples may fall short of the run's ends.
 const COVER_SLACK: f64 = 1e-9;
@@ -62,6 +71,25 @@ fn jet_of(
     };
     let z: Jet3 = std::array::from_fn(|j| y[j] + p.delayed_gain * (dband[j] - du[j]));
     p.output_jet(x, &u, &band, &z)
+}
+
+/// The record of a substep that made one piece, from its jets at both ends.
+#[inline]
+fn whole_piece(start: f64, end: f64, at_start: &Jet4, at_end: &Jet4) -> WholePiece {
+    WholePiece {
+        start,
+        end,
+        jets: [
+            at_start[0],
+            at_start[1],
+            at_start[2],
+            at_start[3],
+            at_end[0],
+            at_end[1],
+            at_end[2],
+            at_end[3],
+        ],
+    }
 }
 
 /// A run of the delayed model over t_k = t_start + k·dt, k = 0..=steps; as an
@@ -97,6 +125,9 @@ pub struct DelayedSimulation<'a> {
     substep_start: f64,
     /// For a sinusoid on the substep grid: a whole smooth substep as one affine map.
     smooth: Option<SmoothMaps>,
+    /// In a split substep: the history piece holding the delayed midpoint of the piece being
+    /// integrated (its delayed nodes and ends usually lie in it: one search per piece).
+    history_hint: Option<Piece>,
     /// Σ ((t_next − t) − h) over the substeps integrated with the fixed h since the last
     /// correction, s: the grid times t_k = t_start + k·dt are rounded, so a substep
     /// [t, t_next] is not exactly h long, and the state lags the grid (and the input's
@@ -358,6 +389,7 @@ impl<'a> DelayedSimulation<'a> {
             substep_start: t_start,
             smooth: None,
             clock_lag: 0.0,
+            history_hint: None,
         };
         if let (Some(r), Some(grid)) = (&run.rotation, &propagator.delay_grid) {
             let input = SinusoidAtNodes {
@@ -369,6 +401,10 @@ impl<'a> DelayedSimulation<'a> {
                 delayed_end: r.delayed_end,
             };
             run.smooth = Some(SmoothMaps::new(propagator, grid, &input));
+        }
+        // The start's own chain, t_start + kτ for k = 1..=START_BREAKPOINTS (levels k − 1).
+        for k in 1..=START_BREAKPOINTS {
+            run.queue(t_start + f64::from(k) * tau, k as i8 - 1);
         }
         run.jet_now = run.jet_at(&x0, t_start, t_start + 0.5 * propagator.h, 1.0);
         Ok(run)
@@ -511,10 +547,19 @@ impl<'a> DelayedSimulation<'a> {
             None => (self.input.value(s), self.delayed_input(d)),
         };
         let band = u - clamp_band(u, p.dead_band);
-        let w = self.history.value(d) - p.delayed_gain * clamp_band(delayed_u, p.dead_band);
+        let w = self.history_value(d) - p.delayed_gain * clamp_band(delayed_u, p.dead_band);
         let mut f = p.speed_direction * u + p.band_direction * band;
         f[1] += w;
         f
+    }
+
+    /// y(d) from the split piece's history piece if it holds d, else by a search.
+    #[inline]
+    fn history_value(&self, d: f64) -> f64 {
+        match &self.history_hint {
+            Some(piece) if piece.start <= d && d <= piece.end => piece.value(d),
+            _ => self.history.value(d),
+        }
     }
 
     /// [y, ẏ, ÿ, y⃛] at `at` from the state there, on the smooth branch at `reference`:
@@ -561,21 +606,32 @@ impl<'a> DelayedSimulation<'a> {
         let p = self.propagator;
         let d = at - p.delay;
         let nudged = d + side * self.tolerance(at);
-        let y = self.history.jet(d, nudged);
+        let y = match &self.history_hint {
+            Some(piece) if piece.start <= nudged && nudged < piece.end => piece.jet(d),
+            _ => self.history.jet(d, nudged),
+        };
         jet_of(p, x, u, u_reference, delayed, y)
     }
 
     /// Queues p + τ as a breakpoint of level `level` + 1, if it still matters.
     fn carry(&mut self, p: f64, level: i8) {
         let next = level + 1;
-        let at = p + self.propagator.delay;
-        if next > MAX_BREAKPOINT_LEVEL || at >= self.t_end {
+        if next <= MAX_BREAKPOINT_LEVEL {
+            self.queue(p + self.propagator.delay, next);
+        }
+    }
+
+    /// Inserts a breakpoint in time order (merged with one within the tolerance, which
+    /// keeps the lower level), unless it lies at or past the end of the run.
+    fn queue(&mut self, at: f64, level: i8) {
+        if at >= self.t_end {
             return;
         }
         let tol = self.tolerance(at);
-        match self.breakpoints.back_mut() {
-            Some(last) if (at - last.0).abs() <= tol => last.1 = last.1.min(next),
-            _ => self.breakpoints.push_back((at, next)),
+        let i = self.breakpoints.partition_point(|b| b.0 < at - tol);
+        match self.breakpoints.get_mut(i) {
+            Some(b) if b.0 <= at + tol => b.1 = b.1.min(level),
+            _ => self.breakpoints.insert(i, (at, level)),
         }
     }
 
@@ -659,9 +715,13 @@ impl<'a> DelayedSimulation<'a> {
                         let (next, jet_end) =
                             maps.step(&self.state, (r.cos_phase, r.sin_phase), newer, older);
                         self.clock_lag += (t_next - t) - p.h;
-                        let piece = Piece::new(t, t_next, self.jet_now, jet_end);
-                        if piece.start + p.delay < self.t_end {
-                            self.history.push_whole(piece);
+                        if t + p.delay < self.t_end {
+                            self.history.push_whole(whole_piece(
+                                t,
+                                t_next,
+                                &self.jet_now,
+                                &jet_end,
+                            ));
                         }
                         self.jet_now = jet_end;
                         self.state = next;
@@ -726,9 +786,9 @@ impl<'a> DelayedSimulation<'a> {
             Some(y) => jet_of(p, &next, end_jet, u[1], delayed, y),
             None => self.jet_from(&next, t_next, -1.0, end_jet, u[1], delayed),
         };
-        let piece = Piece::new(t, t_next, self.jet_now, jet_end);
-        if piece.start + p.delay < self.t_end {
-            self.history.push_whole(piece);
+        if t + p.delay < self.t_end {
+            self.history
+                .push_whole(whole_piece(t, t_next, &self.jet_now, &jet_end));
         }
         self.jet_now = jet_end;
         self.state = next;
@@ -773,7 +833,7 @@ impl<'a> DelayedSimulation<'a> {
                         piece.start - 1e-9 * h <= at && at <= piece.end + 1e-9 * h,
                         "node {i} at {at} outside piece {piece:?}"
                     );
-                    return piece.value_at_powers(&g.node_powers[i]);
+                    return piece.functional(&g.node_values[i]);
                 }
             }
             self.history.value(at)
@@ -794,6 +854,7 @@ impl<'a> DelayedSimulation<'a> {
                 None => (t_next, None),
             };
             let mid = 0.5 * (start + end);
+            self.history_hint = self.history.piece_at(mid - p.delay);
             let jet_start = match start_level {
                 Some(level) => {
                     self.carry(start, level);
@@ -813,6 +874,7 @@ impl<'a> DelayedSimulation<'a> {
             start = end;
             start_level = end_level;
         }
+        self.history_hint = None;
         self.splits = splits;
     }
 

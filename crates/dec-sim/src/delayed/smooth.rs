@@ -7,22 +7,23 @@
 //!   (ψ_n the input's phase at t_n, the angle-sum formulas of the rotating phase);
 //! - ρ(u) = u − β θ with β ∈ {−1, 0, 1} the side of the dead band the whole substep lies on
 //!   (β = 0: ρ = 0), and σ_θ(u(t − τ)) = u(t − τ) inside the band, β′θ outside;
-//! - y(t_n + c_i h − τ) = Σ_j c_j σ_i^j from the coefficients c_j of the (at most two) whole
-//!   history pieces the delayed nodes fall in (`DelayGrid`).
+//! - y(t_n + c_i h − τ) = Σ_k J_k v_{ik}: fixed weights on the eight jet entries J_k (the
+//!   values and three derivatives of y at both ends) of the (at most two) whole history
+//!   pieces the delayed nodes fall in (`DelayGrid`).
 //!
 //! So the step x(t_n + h) = e^{A0 h} x + Σ_i h w_i e^{A0 h (1 − c_i)} F_i (Lemma 2, eq. (sol),
 //! by 4-point Gauss–Legendre, F = B0(u) + e₂ (y(t − τ) − κ σ_θ(u(t − τ)))) is
 //!
-//! x′ = e^{A0 h} x + g_c^{ββ′} cos ψ + g_s^{ββ′} sin ψ + g_1^{ββ′} + Σ_j c_j k_j (+ the older piece's),
+//! x′ = e^{A0 h} x + g_c^{ββ′} cos ψ + g_s^{ββ′} sin ψ + g_1^{ββ′} + Σ_k J_k k_k (+ the older piece's),
 //!
 //! and the jet [y, ẏ, ÿ, y⃛] at the substep's end (`DelayedPropagator::output_jet`) is
-//! R x′ + ℓ_c cos ψ + ℓ_s sin ψ + ℓ_1 + Σ_j c_j m_j with R = [a₁ A0^k]_k. The nine
+//! R x′ + ℓ_c cos ψ + ℓ_s sin ψ + ℓ_1 + Σ_k J_k m_k with R = [a₁ A0^k]_k. The nine
 //! branch pairs (β, β′) each get their own g and ℓ; the same arithmetic as the general
 //! path, regrouped, so the results agree to rounding (checked in this module's test).
 
 use nalgebra::{Matrix4, Vector4};
 
-use crate::delayed::history::Piece;
+use crate::delayed::history::WholePiece;
 use crate::delayed::propagator::{DelayGrid, DelayedPropagator};
 use crate::quadrature::NODES;
 
@@ -57,11 +58,11 @@ pub(crate) struct SmoothMaps {
     jet_rows: Matrix4<f64>,
     /// Indexed [β + 1][β′ + 1].
     branches: [[BranchMaps; 3]; 3],
-    /// k_j: the state's weights on the coefficients of the piece holding t_n + h − τ.
+    /// k_k: the state's weights on the jet entries of the piece holding t_n + h − τ.
     newer_state: [Vector4<f64>; 8],
     /// The same for the piece before it (only if some node falls there).
     older_state: Option<[Vector4<f64>; 8]>,
-    /// m_j: the end jet's weights on the newer piece's coefficients.
+    /// m_k: the end jet's weights on the newer piece's jet entries.
     newer_jet: [[f64; 4]; 8],
     /// u and u(t − τ) at the second node: (P, Q), for the branch of the substep.
     reference: [f64; 2],
@@ -183,26 +184,26 @@ impl SmoothMaps {
         &self,
         x: &Vector4<f64>,
         (c, s): (f64, f64),
-        newer: &Piece,
-        older: Option<&Piece>,
+        newer: &WholePiece,
+        older: Option<&WholePiece>,
     ) -> (Vector4<f64>, [f64; 4]) {
         let u = self.offset + self.reference[0] * c + self.reference[1] * s;
         let du = self.offset + self.delayed_reference[0] * c + self.delayed_reference[1] * s;
         let b = &self.branches[self.side(u)][self.side(du)];
         let mut next = self.transition * x + b.state_cos * c + b.state_sin * s + b.state_one;
-        let coefficients = newer.coefficients();
-        for (k, &cj) in self.newer_state.iter().zip(coefficients) {
+        let jets = &newer.jets;
+        for (k, &cj) in self.newer_state.iter().zip(jets) {
             next += k * cj;
         }
         if let (Some(weights), Some(older)) = (&self.older_state, older) {
-            for (k, &cj) in weights.iter().zip(older.coefficients()) {
+            for (k, &cj) in weights.iter().zip(&older.jets) {
                 next += k * cj;
             }
         }
         let rx = self.jet_rows * next;
         let mut jet: [f64; 4] =
             std::array::from_fn(|i| rx[i] + b.jet_cos[i] * c + b.jet_sin[i] * s + b.jet_one[i]);
-        for (m, &cj) in self.newer_jet.iter().zip(coefficients) {
+        for (m, &cj) in self.newer_jet.iter().zip(jets) {
             for i in 0..4 {
                 jet[i] += m[i] * cj;
             }
