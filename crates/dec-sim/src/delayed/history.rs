@@ -321,7 +321,7 @@ impl History {
 
     /// Stores the one piece of a substep that was not split and closes it: what
     /// [`History::push`] then [`History::close_substep`] do, without the list of open pieces.
-    #[inline]
+    #[inline(always)]
     pub fn push_whole(&mut self, piece: WholePiece) {
         if !self.open.is_empty() {
             self.push(piece.piece());
@@ -352,10 +352,15 @@ impl History {
 
     /// Closes the substep being made: its pieces (pushed since the last close, in time
     /// order) go to the ring, over the oldest substep's.
+    #[inline(always)]
     pub fn close_substep(&mut self) {
-        if self.open.is_empty() {
-            return;
+        if !self.open.is_empty() {
+            self.close_split_substep();
         }
+    }
+
+    #[inline(never)]
+    fn close_split_substep(&mut self) {
         let n = self.closed;
         let index = (n & self.mask) as usize;
         let parts = self.open.len() as u32;
@@ -397,7 +402,7 @@ impl History {
 
     /// The piece spanning substep `n`, if that substep made exactly one and the ring
     /// still holds it.
-    #[inline]
+    #[inline(always)]
     pub fn whole_piece(&self, n: u64) -> Option<&WholePiece> {
         if n >= self.closed || n < self.oldest() {
             return None;

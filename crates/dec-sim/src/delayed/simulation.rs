@@ -696,40 +696,58 @@ impl<'a> DelayedSimulation<'a> {
 
     /// A substep without kinks, from the precomputed node weights (and, for a sinusoid,
     /// the input from the rotating phase instead of trigonometric calls).
+    #[inline(always)]
     fn smooth_full_step(&mut self, t: f64, t_next: f64) {
-        let p = self.propagator;
-        if let (Some(maps), Some(r)) = (&self.smooth, &self.rotation) {
-            let n = self.substeps_done;
-            if t - p.delay >= self.t_start {
-                let newer = n
-                    .checked_sub(maps.newer_offset)
-                    .and_then(|k| self.history.whole_piece(k));
-                let older = if maps.uses_older() {
-                    n.checked_sub(maps.newer_offset + 1)
-                        .and_then(|k| self.history.whole_piece(k))
-                } else {
-                    None
-                };
-                if let Some(newer) = newer {
-                    if older.is_some() || !maps.uses_older() {
-                        let (next, jet_end) =
-                            maps.step(&self.state, (r.cos_phase, r.sin_phase), newer, older);
-                        self.clock_lag += (t_next - t) - p.h;
-                        if t + p.delay < self.t_end {
-                            self.history.push_whole(whole_piece(
-                                t,
-                                t_next,
-                                &self.jet_now,
-                                &jet_end,
-                            ));
-                        }
-                        self.jet_now = jet_end;
-                        self.state = next;
-                        return;
-                    }
-                }
-            }
+        if !self.affine_step(t, t_next) {
+            self.node_by_node_step(t, t_next);
         }
+    }
+
+    /// A whole smooth substep by [`SmoothMaps`] (a sinusoid on the substep grid, every
+    /// delayed node in the run and in whole history pieces); false if it does not apply.
+    #[inline(always)]
+    fn affine_step(&mut self, t: f64, t_next: f64) -> bool {
+        let p = self.propagator;
+        let (Some(maps), Some(r)) = (&self.smooth, &self.rotation) else {
+            return false;
+        };
+        if t - p.delay < self.t_start {
+            return false;
+        }
+        let n = self.substeps_done;
+        let Some(newer) = n
+            .checked_sub(maps.newer_offset)
+            .and_then(|k| self.history.whole_piece(k))
+        else {
+            return false;
+        };
+        let older = if maps.uses_older() {
+            let older = n
+                .checked_sub(maps.newer_offset + 1)
+                .and_then(|k| self.history.whole_piece(k));
+            if older.is_none() {
+                return false;
+            }
+            older
+        } else {
+            None
+        };
+        let (next, jet_end) = maps.step(&self.state, (r.cos_phase, r.sin_phase), newer, older);
+        self.clock_lag += (t_next - t) - p.h;
+        if t + p.delay < self.t_end {
+            self.history
+                .push_whole(whole_piece(t, t_next, &self.jet_now, &jet_end));
+        }
+        self.jet_now = jet_end;
+        self.state = next;
+        true
+    }
+
+    /// A whole smooth substep node by node: the forcing at the four nodes from the input,
+    /// the dead band and the history's values there.
+    #[inline(never)]
+    fn node_by_node_step(&mut self, t: f64, t_next: f64) {
+        let p = self.propagator;
         let h = t_next - t;
         // Every node's delayed instant inside the run (always, after the first τ).
         let all_live = t - p.delay >= self.t_start;
@@ -843,6 +861,7 @@ impl<'a> DelayedSimulation<'a> {
     /// A substep cut at its split points into smooth pieces, each integrated by Gauss–Legendre
     /// by [`DelayedPropagator::piece`] (one shared Taylor series for its five exponentials) and
     /// stored as its own history piece.
+    #[inline(never)]
     fn split_step(&mut self, t: f64, t_next: f64) {
         let p = self.propagator;
         let splits = std::mem::take(&mut self.splits);
