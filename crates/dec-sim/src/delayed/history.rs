@@ -322,17 +322,18 @@ impl History {
     /// Stores the one piece of a substep that was not split and closes it: what
     /// [`History::push`] then [`History::close_substep`] do, without the list of open pieces.
     #[inline(always)]
-    pub fn push_whole(&mut self, piece: WholePiece) {
+    pub fn push_whole(&mut self, start: f64, end: f64, at_start: &Jet4, at_end: &Jet4) {
         if !self.open.is_empty() {
-            self.push(piece.piece());
+            self.push(Piece::new(start, end, *at_start, *at_end));
             self.close_substep();
             return;
         }
         let n = self.closed;
         let slot = &mut self.ring[(n & self.mask) as usize];
-        slot.piece.start = piece.start;
-        slot.piece.end = piece.end;
-        slot.piece.jets = piece.jets;
+        slot.piece.start = start;
+        slot.piece.end = end;
+        slot.piece.jets[..4].copy_from_slice(at_start);
+        slot.piece.jets[4..].copy_from_slice(at_end);
         slot.parts = 1;
         self.closed = n + 1;
         if self.split_front < self.oldest() {

@@ -31,7 +31,7 @@ use std::collections::VecDeque;
 
 use nalgebra::Vector4;
 
-use crate::delayed::history::{History, Jet4, Piece, WholePiece};
+use crate::delayed::history::{History, Jet4, Piece};
 use crate::delayed::jet::{dead_band_jet, input_jet, Jet3};
 use crate::delayed::propagator::{DelayedPropagator, MAX_HISTORY_STEPS};
 use crate::delayed::smooth::{SinusoidAtNodes, SmoothMaps};
@@ -71,25 +71,6 @@ fn jet_of(
     };
     let z: Jet3 = std::array::from_fn(|j| y[j] + p.delayed_gain * (dband[j] - du[j]));
     p.output_jet(x, &u, &band, &z)
-}
-
-/// The record of a substep that made one piece, from its jets at both ends.
-#[inline]
-fn whole_piece(start: f64, end: f64, at_start: &Jet4, at_end: &Jet4) -> WholePiece {
-    WholePiece {
-        start,
-        end,
-        jets: [
-            at_start[0],
-            at_start[1],
-            at_start[2],
-            at_start[3],
-            at_end[0],
-            at_end[1],
-            at_end[2],
-            at_end[3],
-        ],
-    }
 }
 
 /// A run of the delayed model over t_k = t_start + k·dt, k = 0..=steps; as an
@@ -735,8 +716,7 @@ impl<'a> DelayedSimulation<'a> {
         let (next, jet_end) = maps.step(&self.state, (r.cos_phase, r.sin_phase), newer, older);
         self.clock_lag += (t_next - t) - p.h;
         if t + p.delay < self.t_end {
-            self.history
-                .push_whole(whole_piece(t, t_next, &self.jet_now, &jet_end));
+            self.history.push_whole(t, t_next, &self.jet_now, &jet_end);
         }
         self.jet_now = jet_end;
         self.state = next;
@@ -805,8 +785,7 @@ impl<'a> DelayedSimulation<'a> {
             None => self.jet_from(&next, t_next, -1.0, end_jet, u[1], delayed),
         };
         if t + p.delay < self.t_end {
-            self.history
-                .push_whole(whole_piece(t, t_next, &self.jet_now, &jet_end));
+            self.history.push_whole(t, t_next, &self.jet_now, &jet_end);
         }
         self.jet_now = jet_end;
         self.state = next;

@@ -17,9 +17,11 @@
 //! x′ = e^{A0 h} x + g_c^{ββ′} cos ψ + g_s^{ββ′} sin ψ + g_1^{ββ′} + Σ_k J_k k_k (+ the older piece's),
 //!
 //! and the jet [y, ẏ, ÿ, y⃛] at the substep's end (`DelayedPropagator::output_jet`) is
-//! R x′ + ℓ_c cos ψ + ℓ_s sin ψ + ℓ_1 + Σ_k J_k m_k with R = [a₁ A0^k]_k. The nine
-//! branch pairs (β, β′) each get their own g and ℓ; the same arithmetic as the general
-//! path, regrouped, so the results agree to rounding (checked in this module's test).
+//! R x′ + ℓ_c cos ψ + ℓ_s sin ψ + ℓ_1 + Σ_k J_k m_k with R = [a₁ A0^k]_k. Substituting x′,
+//! both are one 8 × 14 matrix (rows R e^{A0 h}, R g + ℓ, R k + m for the jet) times
+//! [x, cos ψ, sin ψ, J] plus a constant column. The nine branch pairs (β, β′) each get
+//! their own matrix; the same arithmetic as the node-by-node path, regrouped, so the
+//! results agree to rounding (checked in the simulation's tests).
 
 use nalgebra::{Matrix4, Vector4};
 
@@ -52,18 +54,17 @@ pub(crate) struct SinusoidAtNodes {
 }
 
 /// The affine map of a whole smooth substep (module docs).
+/// Entries of the input vector v = [x (4), cos ψ, sin ψ, J (8)] of [`SmoothMaps::step`].
+const INPUTS: usize = 14;
+
 #[derive(Debug, Clone)]
 pub(crate) struct SmoothMaps {
-    transition: Matrix4<f64>,
-    jet_rows: Matrix4<f64>,
-    /// Indexed [β + 1][β′ + 1].
-    branches: [[BranchMaps; 3]; 3],
-    /// k_k: the state's weights on the jet entries of the piece holding t_n + h − τ.
-    newer_state: [Vector4<f64>; 8],
-    /// The same for the piece before it (only if some node falls there).
-    older_state: Option<[Vector4<f64>; 8]>,
-    /// m_k: the end jet's weights on the newer piece's jet entries.
-    newer_jet: [[f64; 4]; 8],
+    /// Per branch pair [3 (β + 1) + β′ + 1]: the columns of the 8 × 14 matrix taking v to
+    /// [x′, jet] (the jet's rows are R times the state's rows plus its own terms), and the
+    /// constant column.
+    branches: [([[f64; 8]; INPUTS], [f64; 8]); 9],
+    /// The columns for the older piece's jet entries (only if some node falls there).
+    older: Option<[[f64; 8]; 8]>,
     /// u and u(t − τ) at the second node: (P, Q), for the branch of the substep.
     reference: [f64; 2],
     delayed_reference: [f64; 2],
@@ -71,6 +72,21 @@ pub(crate) struct SmoothMaps {
     dead_band: f64,
     /// o_newer = m: the newer piece is that of substep n − m.
     pub newer_offset: u64,
+}
+
+/// [state; R state + jet]: one column of the combined matrix.
+fn column(jet_rows: &Matrix4<f64>, state: &Vector4<f64>, jet: &[f64; 4]) -> [f64; 8] {
+    let r = jet_rows * state;
+    [
+        state[0],
+        state[1],
+        state[2],
+        state[3],
+        r[0] + jet[0],
+        r[1] + jet[1],
+        r[2] + jet[2],
+        r[3] + jet[3],
+    ]
 }
 
 /// [0, g(0,0), g(1,0) + g(0,1), g(2,0) + g(1,1) + g(0,2)] with
@@ -136,21 +152,32 @@ impl SmoothMaps {
         let history_state = |weights: &[[f64; 4]; 8]| -> [Vector4<f64>; 8] {
             std::array::from_fn(|j| p.node_delayed * Vector4::from(weights[j]))
         };
-        let newer_jet = std::array::from_fn(|j| {
+        let newer_state = history_state(&grid.node_weights[0]);
+        let newer_jet: [[f64; 4]; 8] = std::array::from_fn(|j| {
             let e = grid.end_weights[j];
             forcing_jet(p, &[0.0; 3], &[0.0; 3], &[e[0], e[1], e[2]])
         });
+        let r = &p.jet_rows;
+        let combined = |maps: &BranchMaps| {
+            let mut columns = [[0.0; 8]; INPUTS];
+            for (j, c) in columns.iter_mut().take(4).enumerate() {
+                *c = column(r, &p.transition.column(j).into_owned(), &[0.0; 4]);
+            }
+            columns[4] = column(r, &maps.state_cos, &maps.jet_cos);
+            columns[5] = column(r, &maps.state_sin, &maps.jet_sin);
+            for k in 0..8 {
+                columns[6 + k] = column(r, &newer_state[k], &newer_jet[k]);
+            }
+            (columns, column(r, &maps.state_one, &maps.jet_one))
+        };
         let node = 1;
         debug_assert!(NODES > node);
         Self {
-            transition: p.transition,
-            jet_rows: p.jet_rows,
-            branches,
-            newer_state: history_state(&grid.node_weights[0]),
-            older_state: grid
-                .uses_older
-                .then(|| history_state(&grid.node_weights[1])),
-            newer_jet,
+            branches: std::array::from_fn(|i| combined(&branches[i / 3][i % 3])),
+            older: grid.uses_older.then(|| {
+                let state = history_state(&grid.node_weights[1]);
+                std::array::from_fn(|k| column(r, &state[k], &[0.0; 4]))
+            }),
             reference: [pn[node], qn[node]],
             delayed_reference: [pd[node], qd[node]],
             offset: input.offset,
@@ -162,7 +189,7 @@ impl SmoothMaps {
     /// Whether the older piece is read.
     #[inline]
     pub fn uses_older(&self) -> bool {
-        self.older_state.is_some()
+        self.older.is_some()
     }
 
     /// The side of the dead band, as an index 0, 1, 2 for β = −1, 0, 1.
@@ -178,8 +205,9 @@ impl SmoothMaps {
     }
 
     /// x(t_n + h) and the jet at t_n + h from x(t_n), (cos ψ_n, sin ψ_n) and the whole
-    /// history pieces of substeps n − m (`newer`) and n − m − 1 (`older`, if read).
-    #[inline]
+    /// history pieces of substeps n − m (`newer`) and n − m − 1 (`older`, if read): one
+    /// 8 × 14 matrix-vector product (plus 8 columns for the older piece).
+    #[inline(always)]
     pub fn step(
         &self,
         x: &Vector4<f64>,
@@ -189,25 +217,27 @@ impl SmoothMaps {
     ) -> (Vector4<f64>, [f64; 4]) {
         let u = self.offset + self.reference[0] * c + self.reference[1] * s;
         let du = self.offset + self.delayed_reference[0] * c + self.delayed_reference[1] * s;
-        let b = &self.branches[self.side(u)][self.side(du)];
-        let mut next = self.transition * x + b.state_cos * c + b.state_sin * s + b.state_one;
-        let jets = &newer.jets;
-        for (k, &cj) in self.newer_state.iter().zip(jets) {
-            next += k * cj;
-        }
-        if let (Some(weights), Some(older)) = (&self.older_state, older) {
-            for (k, &cj) in weights.iter().zip(&older.jets) {
-                next += k * cj;
+        let (columns, constant) = &self.branches[3 * self.side(u) + self.side(du)];
+        let j = &newer.jets;
+        let v = [
+            x[0], x[1], x[2], x[3], c, s, j[0], j[1], j[2], j[3], j[4], j[5], j[6], j[7],
+        ];
+        let mut out = *constant;
+        for (column, &vk) in columns.iter().zip(&v) {
+            for i in 0..8 {
+                out[i] += column[i] * vk;
             }
         }
-        let rx = self.jet_rows * next;
-        let mut jet: [f64; 4] =
-            std::array::from_fn(|i| rx[i] + b.jet_cos[i] * c + b.jet_sin[i] * s + b.jet_one[i]);
-        for (m, &cj) in self.newer_jet.iter().zip(jets) {
-            for i in 0..4 {
-                jet[i] += m[i] * cj;
+        if let (Some(columns), Some(older)) = (&self.older, older) {
+            for (column, &vk) in columns.iter().zip(&older.jets) {
+                for i in 0..8 {
+                    out[i] += column[i] * vk;
+                }
             }
         }
-        (next, jet)
+        (
+            Vector4::new(out[0], out[1], out[2], out[3]),
+            [out[4], out[5], out[6], out[7]],
+        )
     }
 }
