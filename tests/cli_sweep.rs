@@ -124,6 +124,51 @@ fn simulate_method_agrees_with_the_periodic_method() {
     }
 }
 
+/// With the feedback delay the simulate method (the delayed propagator from rest until
+/// successive periods agree) agrees with the harmonic series of the periodic method to
+/// 1e-6, at τ = 0.1 s; the leak rate is raised to c_L = 0.3 /s so the estimator's mode
+/// settles in a test's time (the preset's 0.0125 /s takes about 3 300 periods).
+#[test]
+fn delayed_simulate_method_agrees_with_the_periodic_method() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("fast_leak.json");
+    let mut params: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("params/human.json")).expect("preset"),
+    )
+    .expect("JSON");
+    params["sensory"]["leak_rate"] = serde_json::json!(0.3);
+    std::fs::write(&file, params.to_string()).expect("written");
+    let file = file.to_str().expect("UTF-8 path").to_string();
+    let args = |method| {
+        vec![
+            "sweep",
+            "--params",
+            &file,
+            "--delay",
+            "0.1",
+            "--frequency",
+            "10",
+            "--amplitudes",
+            "0.003,0.01,0.1",
+            "--method",
+            method,
+        ]
+    };
+    let exact = json(&args("periodic"));
+    let simulated = json(&args("simulate"));
+    assert_eq!(simulated["method"], "simulate");
+    assert_eq!(simulated["delay"], 0.1);
+    for (e, s) in exact["points"]
+        .as_array()
+        .expect("points")
+        .iter()
+        .zip(simulated["points"].as_array().expect("points"))
+    {
+        let (ge, gs) = (e["gain"].as_f64().unwrap(), s["gain"].as_f64().unwrap());
+        assert!((ge - gs).abs() <= 1e-6 * ge, "{ge} vs {gs}");
+    }
+}
+
 #[test]
 fn sweep_plot_is_deterministic_and_snapshotted() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -509,8 +554,8 @@ fn sweep_above_the_delay_margin_is_refused() {
         (vec!["--delay", "-0.1"], "--delay"),
         (vec!["--delay", "nan"], "--delay"),
         (
-            vec!["--delay", "0.1", "--method", "simulate"],
-            "delay-free model only",
+            vec!["--delay", "0.15", "--method", "simulate"],
+            "--delay 0.15: no periodic steady state",
         ),
     ];
     for (extra, needle) in cases {

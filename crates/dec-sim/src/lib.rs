@@ -86,6 +86,7 @@ pub use prts_start::{prts_periodic_start, PeriodicStartError};
 pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};
 pub use sweep::{
-    simulated_sway_peak_to_peak, sweep, sweep_point, sweep_summary, Sweep, SweepMethod, SweepPoint,
-    MAX_SIMULATE_STEPS, SETTLE_TOLERANCE, SIMULATE_STEPS_PER_PERIOD,
+    simulated_delayed_sway_peak_to_peak, simulated_sway_peak_to_peak, sweep, sweep_point,
+    sweep_summary, Sweep, SweepMethod, SweepPoint, MAX_SIMULATE_STEPS, SETTLE_RATIOS,
+    SETTLE_TOLERANCE, SIMULATE_STEPS_PER_PERIOD,
 };

@@ -13,13 +13,27 @@
 //!   the measured one, leaving the transient below 1e-9 of its initial size (about 1,660 s
 //!   of model time for the human preset). The extrema are read off the samples of the last
 //!   period by a parabola through each local extreme sample and its two neighbours (error
-//!   O(dt³) in time, far below 1e-6 of the gain at [`SIMULATE_STEPS_PER_PERIOD`]). It is
-//!   for τ = 0 only ([`PeriodicError::Delayed`]).
+//!   O(dt³) in time, far below 1e-6 of the gain at [`SIMULATE_STEPS_PER_PERIOD`]).
+//!
+//!   With the delay (τ > 0) the run is the delayed propagator's ([`DelayedSimulation`],
+//!   history x = 0, u = 0 before t = 0), and the slowest decay rate is that of the
+//!   rightmost root of the delayed loop's characteristic function, which dec-sim does not
+//!   compute. So the run goes period by period until the periods agree: with δ_n the
+//!   largest change of the state at the period's start from one period to the next and
+//!   r the largest of the last [`SETTLE_RATIOS`] ratios δ_n/δ_{n−1}, it stops once r < 1
+//!   and the geometric tail δ_n r/(1 − r) (the transient left if it keeps decaying at
+//!   least by r a period) is below [`SETTLE_TOLERANCE`] times the largest |state| of the
+//!   period, and measures that period as above. The tail is an estimate from the run's
+//!   own decay, not a bound; the test checks the result against the harmonic series of
+//!   [`HarmonicOrbit`], an independent route. A run that has not settled after
+//!   [`MAX_SIMULATE_STEPS`] steps is refused ([`PeriodicError::DelayedNotStable`]).
 
 use serde::Serialize;
 
 use dec_model::Model;
 
+use crate::delayed::{DelayedPropagator, DelayedSimulation};
+use crate::delayed_orbit::check_delayed_stable;
 use crate::delayed_orbit::HarmonicOrbit;
 use crate::harmonic::{dead_band_describing_function, describing_function_gain, linear_gain};
 use crate::periodic::{
@@ -30,6 +44,10 @@ use crate::simulation::Simulation;
 
 /// Relative size the transient must fall to before [`SweepMethod::Simulate`] measures.
 pub const SETTLE_TOLERANCE: f64 = 1e-9;
+
+/// Consecutive period-to-period ratios whose largest is the decay estimate of the delayed
+/// [`SweepMethod::Simulate`] run (see the module docs).
+pub const SETTLE_RATIOS: usize = 8;
 
 /// Steps per period of the plain run of [`SweepMethod::Simulate`].
 pub const SIMULATE_STEPS_PER_PERIOD: usize = 1000;
@@ -101,7 +119,7 @@ pub fn sweep_point(
     let sway_peak_to_peak = match method {
         SweepMethod::Periodic if delayed => HarmonicOrbit::new(model, tilt)?.sway_peak_to_peak(),
         SweepMethod::Periodic => PeriodicOrbit::new(model, tilt)?.sway_peak_to_peak(),
-        SweepMethod::Simulate if delayed => return Err(PeriodicError::Delayed(model.delay())),
+        SweepMethod::Simulate if delayed => simulated_delayed_sway_peak_to_peak(model, tilt)?,
         SweepMethod::Simulate => simulated_sway_peak_to_peak(model, tilt)?,
     };
     let dead_band = model.params().sensory.dead_band;
@@ -200,6 +218,74 @@ pub fn simulated_sway_peak_to_peak(
         }
     }
     Ok(peak_to_peak_by_parabolas(&window))
+}
+
+/// max α_BS - min α_BS over the first period of a delayed run from rest after which the
+/// periods agree by the rule in the module docs (τ > 0).
+pub fn simulated_delayed_sway_peak_to_peak(
+    model: &Model,
+    tilt: SinusoidalTilt,
+) -> Result<f64, PeriodicError> {
+    tilt.validate()?;
+    check_delayed_stable(model)?;
+    let period = tilt.period();
+    let steps_per_period = SIMULATE_STEPS_PER_PERIOD as u64;
+    let max_periods = MAX_SIMULATE_STEPS / steps_per_period;
+    let propagator = DelayedPropagator::new(model, period / SIMULATE_STEPS_PER_PERIOD as f64)?;
+    let input = tilt.input();
+    let mut run = DelayedSimulation::new(
+        &propagator,
+        &input,
+        nalgebra::Vector4::zeros(),
+        0.0,
+        max_periods * steps_per_period,
+    )?;
+    // The period's sway samples with one sample on each side (the last of the previous
+    // period and the first of the next), so every extreme has two neighbours.
+    let mut window = Vec::with_capacity(SIMULATE_STEPS_PER_PERIOD + 2);
+    let mut start = run.state();
+    let mut previous_change: Option<f64> = None;
+    let mut ratios = std::collections::VecDeque::with_capacity(SETTLE_RATIOS);
+    let mut before = start[0];
+    for _ in 0..max_periods {
+        window.clear();
+        window.push(before);
+        window.push(start[0]);
+        let mut size = start.amax();
+        for _ in 0..steps_per_period {
+            let Some(row) = run.step() else { break };
+            window.push(row.state[0]);
+            size = size.max(row.state.amax());
+        }
+        let end = run.state();
+        let change = (end - start).amax();
+        if let Some(last) = previous_change {
+            if ratios.len() == SETTLE_RATIOS {
+                ratios.pop_front();
+            }
+            ratios.push_back(if last > 0.0 { change / last } else { 0.0 });
+        }
+        previous_change = Some(change);
+        let r = ratios.iter().copied().fold(0.0, f64::max);
+        let settled = ratios.len() == SETTLE_RATIOS
+            && r < 1.0
+            && change * r / (1.0 - r) <= SETTLE_TOLERANCE * size;
+        if settled || change == 0.0 {
+            // The period just run, with the first sample of the next as its right neighbour.
+            let next = run.step().map_or(end[0], |row| row.state[0]);
+            window.push(next);
+            return Ok(peak_to_peak_by_parabolas(&window[..]));
+        }
+        before = window[window.len() - 2];
+        start = end;
+    }
+    Err(PeriodicError::DelayedNotStable {
+        delay: model.delay(),
+        reason: format!(
+            "the run from rest did not settle within {max_periods} periods \
+             ({MAX_SIMULATE_STEPS} steps)"
+        ),
+    })
 }
 
 /// max - min of a sampled smooth curve, each local extreme sample replaced by the vertex of

@@ -142,10 +142,40 @@ fn above_the_delay_margin_there_is_no_periodic_steady_state() {
             other => panic!("tau = {tau}: {other:?}"),
         }
     }
-    assert_eq!(
-        sweep_point(&delayed(0.1), W, 0.01, SweepMethod::Simulate),
-        Err(PeriodicError::Delayed(0.1))
-    );
+    match sweep_point(&delayed(0.15), W, 0.01, SweepMethod::Simulate) {
+        Err(PeriodicError::DelayedNotStable { delay, .. }) => assert_eq!(delay, 0.15),
+        other => panic!("simulate above the margin: {other:?}"),
+    }
+}
+
+/// The simulate method with the delay (a run from rest of the delayed propagator until
+/// successive periods agree) against the harmonic series of `HarmonicOrbit`, two
+/// independent routes, at τ = 0.1 s: the gains agree within 1e-6 (the series' tail
+/// bound, the parabola's O(dt³) extrema at T/1000 and the settling tolerance are all far
+/// below). The leak rate is raised to c_L = 0.3 /s so the estimator's mode (c_L = 0.0125 /s
+/// in the preset: about 3 300 periods) settles in a test's time.
+#[test]
+fn simulated_delayed_sweep_point_matches_the_series() {
+    let mut params = Params::human().with_delay(0.1).unwrap();
+    params.sensory.leak_rate = 0.3;
+    let model = Model::new(params).unwrap();
+    for amplitude in [1e-3, 0.01, 0.1] {
+        let started = std::time::Instant::now();
+        let simulated = sweep_point(&model, W, amplitude, SweepMethod::Simulate).unwrap();
+        let series = sweep_point(&model, W, amplitude, SweepMethod::Periodic).unwrap();
+        let gap = (simulated.gain / series.gain - 1.0).abs();
+        eprintln!(
+            "A = {amplitude}: simulated gain {:.12}, series {:.12}, relative gap {gap:.2e} ({:.2?})",
+            simulated.gain,
+            series.gain,
+            started.elapsed()
+        );
+        assert!(gap < 1e-6, "A = {amplitude}: {gap:e}");
+        assert_eq!(
+            simulated.gain_describing_function,
+            series.gain_describing_function
+        );
+    }
 }
 
 /// With the delay the plateau (|u| inside the band, A < θ/ω) is exactly the linear
