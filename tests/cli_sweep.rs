@@ -127,7 +127,7 @@ fn simulate_method_agrees_with_the_periodic_method() {
 /// With the feedback delay the simulate method (the delayed propagator from rest until
 /// successive periods agree) agrees with the harmonic series of the periodic method to
 /// 1e-6, at τ = 0.1 s; the leak rate is raised to c_L = 0.3 /s so the estimator's mode
-/// settles in a test's time (the preset's 0.0125 /s takes about 3 300 periods).
+/// settles in a test's time (the preset's 0.0125 /s takes about 2 000 periods).
 #[test]
 fn delayed_simulate_method_agrees_with_the_periodic_method() {
     let dir = tempfile::tempdir().expect("temp dir");

@@ -87,6 +87,6 @@ pub use scenario::{Scenario, DEFAULT_DT, DEFAULT_T_END};
 pub use simulation::{Row, Simulation};
 pub use sweep::{
     simulated_delayed_sway_peak_to_peak, simulated_sway_peak_to_peak, sweep, sweep_point,
-    sweep_summary, Sweep, SweepMethod, SweepPoint, MAX_SIMULATE_STEPS, SETTLE_RATIOS,
-    SETTLE_TOLERANCE, SIMULATE_STEPS_PER_PERIOD,
+    sweep_summary, Sweep, SweepMethod, SweepPoint, CLEAN_SPREAD, MAX_SIMULATE_STEPS, SETTLE_FLOOR,
+    SETTLE_RATIOS, SETTLE_TOLERANCE, SIMULATE_STEPS_PER_PERIOD,
 };

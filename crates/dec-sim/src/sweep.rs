@@ -23,7 +23,16 @@
 //!   r the largest of the last [`SETTLE_RATIOS`] ratios δ_n/δ_{n−1}, it stops once r < 1
 //!   and the geometric tail δ_n r/(1 − r) (the transient left if it keeps decaying at
 //!   least by r a period) is below [`SETTLE_TOLERANCE`] times the largest |state| of the
-//!   period, and measures that period as above. The tail is an estimate from the run's
+//!   period, and measures that period as above. The changes stop falling at the run's
+//!   period-to-period rounding jitter (about 1e-11 of the state for the human preset),
+//!   which a slow decay's tail factor r/(1 − r) (124 at c_L = 0.0125 /s, ω = 10 rad/s)
+//!   lifts above 1e-9; so the last decay seen clean (the ratios within
+//!   [`CLEAN_SPREAD`] of each other: r_c, δ_c at period n_c) also predicts the tail,
+//!   δ_c r_c^{n − n_c} r_c/(1 − r_c), and the run stops when either is below the tolerance.
+//!   A transient that oscillates from period to period (complex roots of q, the ratios
+//!   alternating about 1) decays fast; it stops when the last [`SETTLE_RATIOS`] changes are
+//!   all below [`SETTLE_FLOOR`] = 1e-12 of the state (the transient left is below 1e-9 of
+//!   it for any decay of at most 0.999 a period, i.e. faster than 1.6e-3 /s at 10 rad/s). The tail is an estimate from the run's
 //!   own decay, not a bound; the test checks the result against the harmonic series of
 //!   [`HarmonicOrbit`], an independent route. A run that has not settled after
 //!   [`MAX_SIMULATE_STEPS`] steps is refused ([`PeriodicError::DelayedNotStable`]).
@@ -48,6 +57,16 @@ pub const SETTLE_TOLERANCE: f64 = 1e-9;
 /// Consecutive period-to-period ratios whose largest is the decay estimate of the delayed
 /// [`SweepMethod::Simulate`] run (see the module docs).
 pub const SETTLE_RATIOS: usize = 8;
+
+/// The delayed [`SweepMethod::Simulate`] run has settled when the last [`SETTLE_RATIOS`]
+/// period-to-period changes are all below this fraction of the state: with any decay of
+/// at most 0.999 a period the transient left is then below 1e-9 of it (see the module
+/// docs).
+pub const SETTLE_FLOOR: f64 = 1e-12;
+
+/// The ratios count as one clean geometric decay when their spread is at most this
+/// fraction of the largest (see the module docs).
+pub const CLEAN_SPREAD: f64 = 0.01;
 
 /// Steps per period of the plain run of [`SweepMethod::Simulate`].
 pub const SIMULATE_STEPS_PER_PERIOD: usize = 1000;
@@ -247,7 +266,10 @@ pub fn simulated_delayed_sway_peak_to_peak(
     let mut previous_change: Option<f64> = None;
     let mut ratios = std::collections::VecDeque::with_capacity(SETTLE_RATIOS);
     let mut before = start[0];
-    for _ in 0..max_periods {
+    // (ratio, change, period) when the last SETTLE_RATIOS ratios last agreed.
+    let mut clean: Option<(f64, f64, u64)> = None;
+    let mut changes = std::collections::VecDeque::with_capacity(SETTLE_RATIOS);
+    for period_index in 0..max_periods {
         window.clear();
         window.push(before);
         window.push(start[0]);
@@ -266,10 +288,24 @@ pub fn simulated_delayed_sway_peak_to_peak(
             ratios.push_back(if last > 0.0 { change / last } else { 0.0 });
         }
         previous_change = Some(change);
+        if changes.len() == SETTLE_RATIOS {
+            changes.pop_front();
+        }
+        changes.push_back(change);
+        let largest_change = changes.iter().copied().fold(0.0, f64::max);
         let r = ratios.iter().copied().fold(0.0, f64::max);
-        let settled = ratios.len() == SETTLE_RATIOS
-            && r < 1.0
-            && change * r / (1.0 - r) <= SETTLE_TOLERANCE * size;
+        let low = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+        let full = ratios.len() == SETTLE_RATIOS;
+        if full && r < 1.0 && r - low <= CLEAN_SPREAD * r {
+            clean = Some((r, change, period_index));
+        }
+        // The transient predicted from the last clean decay, once the changes sink into the
+        // run's period-to-period rounding jitter (about 1e-11 of the state).
+        let predicted = clean
+            .map(|(rho, at, from)| at * rho.powf((period_index - from) as f64) * rho / (1.0 - rho));
+        let settled = (full && r < 1.0 && change * r / (1.0 - r) <= SETTLE_TOLERANCE * size)
+            || predicted.is_some_and(|tail| tail <= SETTLE_TOLERANCE * size)
+            || (changes.len() == SETTLE_RATIOS && largest_change <= SETTLE_FLOOR * size);
         if settled || change == 0.0 {
             // The period just run, with the first sample of the next as its right neighbour.
             let next = run.step().map_or(end[0], |row| row.state[0]);

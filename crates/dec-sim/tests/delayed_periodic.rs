@@ -153,13 +153,13 @@ fn above_the_delay_margin_there_is_no_periodic_steady_state() {
 /// independent routes, at τ = 0.1 s: the gains agree within 1e-6 (the series' tail
 /// bound, the parabola's O(dt³) extrema at T/1000 and the settling tolerance are all far
 /// below). The leak rate is raised to c_L = 0.3 /s so the estimator's mode (c_L = 0.0125 /s
-/// in the preset: about 3 300 periods) settles in a test's time.
+/// in the preset: about 2 000 periods) settles in a test's time.
 #[test]
 fn simulated_delayed_sweep_point_matches_the_series() {
     let mut params = Params::human().with_delay(0.1).unwrap();
     params.sensory.leak_rate = 0.3;
     let model = Model::new(params).unwrap();
-    for amplitude in [1e-3, 0.01, 0.1] {
+    for amplitude in [1e-4, 1e-3, 0.01, 0.1] {
         let started = std::time::Instant::now();
         let simulated = sweep_point(&model, W, amplitude, SweepMethod::Simulate).unwrap();
         let series = sweep_point(&model, W, amplitude, SweepMethod::Periodic).unwrap();
