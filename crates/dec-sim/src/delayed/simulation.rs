@@ -10,12 +10,22 @@
 //! where u(t) has one (dead-band crossings, corners, jumps: [`crate::kinks`]), and at the
 //! breakpoints carried forward by the delay: a kink of the forcing at p of level ℓ (its
 //! ℓ-th derivative jumps) makes the (ℓ+1)-th derivative of x jump, so the delayed term has a
-//! kink of level ℓ+1 at p + τ; a kink of u at p also appears in u(t − τ) at p + τ. Input
-//! kinks and t_start count as level −1 (so that p + τ has level 0), and a breakpoint is
-//! carried while its level is at most [`MAX_BREAKPOINT_LEVEL`]: the 4-point Gauss–Legendre
-//! rule has local error O(h⁹), and a jump in the m-th derivative inside a piece costs
-//! O(h^{m+1}), so levels ≥ 8 no longer lower the order. That splits at t_start + kτ for
-//! k = 1..=8 and at p + kτ for every input kink p.
+//! kink of level ℓ+1 at p + τ; a kink of u at p of level ℓ_u also appears in u(t − τ) at
+//! p + τ with the same level ℓ_u. So an input kink is queued with level ℓ_u − 1 (then
+//! p + τ gets ℓ_u, the lower of the two): −1 for a jump of u (a step, a PRTS boundary), 0
+//! for a corner or a dead-band crossing, where u and ρ(u) are continuous and only their
+//! slopes jump ([`Kinks::level`]). t_start counts as level −1 (u jumps from 0 to
+//! u(t_start) in the delayed input at t_start + τ).
+//!
+//! A breakpoint is carried while its level is at most [`MAX_BREAKPOINT_LEVEL`] = 6: the
+//! 4-point Gauss–Legendre rule has local error O(h⁹), so global error O(h⁸); a jump in the
+//! m-th derivative of the forcing left inside a piece costs O(h^{m+1}) in that step, and
+//! such breakpoints are isolated (a bounded number per unit time, however small h), so
+//! each adds O(h^{m+1}) to the global error: levels ≥ 7 are within the method's O(h⁸).
+//! (The Hermite history of such a step is off by O(h^{m+1}) on one piece, read by one
+//! later step: O(h^{m+2}).) The start's chain t_start + kτ is split for k = 1..=8
+//! regardless (levels 0..=7). So steps are split at t_start + kτ for k = 1..=8, at
+//! p + kτ for k = 1..=7 after a jump p of u and k = 1..=6 after a corner or crossing.
 
 use std::collections::VecDeque;
 
@@ -24,14 +34,18 @@ use nalgebra::Vector4;
 use crate::delayed::history::{History, Jet4, Piece};
 use crate::delayed::jet::{dead_band_jet, input_jet, Jet3};
 use crate::delayed::propagator::{DelayedPropagator, MAX_HISTORY_STEPS};
+use crate::delayed::smooth::{SinusoidAtNodes, SmoothMaps};
 use crate::error::{finite, SimError};
 use crate::input::{Harmonic, Input};
 use crate::kinks::Kinks;
 use crate::quadrature::NODES;
 use crate::simulation::Row;
 
-/// Highest level of a breakpoint that still splits steps (see the module docs).
-pub const MAX_BREAKPOINT_LEVEL: i8 = 7;
+/// Highest level of a carried breakpoint that still splits steps (see the module docs).
+pub const MAX_BREAKPOINT_LEVEL: i8 = 6;
+
+/// The breakpoints t_start + kτ, k = 1..=8, are always split (levels 0..=7).
+const START_BREAKPOINTS: u32 = 8;
 
 /// Relative slack, in units of dt, by which samples may fall short of the run's ends.
 const COVER_SLACK: f64 = 1e-9;
@@ -90,6 +104,18 @@ pub struct DelayedSimulation<'a> {
     substeps_done: u64,
     /// The current substep's start, s (where `rotation`'s phase is).
     substep_start: f64,
+    /// For a sinusoid on the substep grid: a whole smooth substep as one affine map.
+    smooth: Option<SmoothMaps>,
+    /// In a split substep: the history piece holding the delayed midpoint of the piece being
+    /// integrated (its delayed nodes and ends usually lie in it: one search per piece).
+    history_hint: Option<Piece>,
+    /// Σ ((t_next − t) − h) over the substeps integrated with the fixed h since the last
+    /// correction, s: the grid times t_k = t_start + k·dt are rounded, so a substep
+    /// [t, t_next] is not exactly h long, and the state lags the grid (and the input's
+    /// resynchronised phase) by this much. Every [`RESYNC_STEPS`] steps the state is moved
+    /// on by ẋ·lag; left alone the lag's effect adds up over a run (the rounding of t_k
+    /// against the input's total variation: 1e-14 rad in 40 periods at 10 rad/s).
+    clock_lag: f64,
 }
 
 /// How often (in output steps) the rotating phase is reset from the exact value.
@@ -342,7 +368,25 @@ impl<'a> DelayedSimulation<'a> {
                 .map(|h| Rotation::new(h, t_start, propagator.h, &propagator.nodes, tau)),
             substeps_done: 0,
             substep_start: t_start,
+            smooth: None,
+            clock_lag: 0.0,
+            history_hint: None,
         };
+        if let (Some(r), Some(grid)) = (&run.rotation, &propagator.delay_grid) {
+            let input = SinusoidAtNodes {
+                offset: r.harmonic.offset,
+                omega: r.harmonic.omega,
+                nodes: r.nodes,
+                delayed_nodes: r.delayed_nodes,
+                end: r.end,
+                delayed_end: r.delayed_end,
+            };
+            run.smooth = Some(SmoothMaps::new(propagator, grid, &input));
+        }
+        // The start's own chain, t_start + kτ for k = 1..=START_BREAKPOINTS (levels k − 1).
+        for k in 1..=START_BREAKPOINTS {
+            run.queue(t_start + f64::from(k) * tau, k as i8 - 1);
+        }
         run.jet_now = run.jet_at(&x0, t_start, t_start + 0.5 * propagator.h, 1.0);
         Ok(run)
     }
@@ -434,7 +478,26 @@ impl<'a> DelayedSimulation<'a> {
             if let Some(r) = &mut self.rotation {
                 r.resync(t);
             }
+            if self.clock_lag != 0.0 {
+                let rate = self.time_derivative(t);
+                self.state += rate * self.clock_lag;
+                self.clock_lag = 0.0;
+            }
         }
+    }
+
+    /// ẋ(t) = A0 x + B0(u(t)) + e₂ (y(t − τ) − κ σ_θ(u(t − τ))) with the current state
+    /// (the input and the history in closed form, for the clock correction).
+    fn time_derivative(&self, t: f64) -> Vector4<f64> {
+        let p = self.propagator;
+        let u = self.input.value(t);
+        let d = t - p.delay;
+        let band = u - clamp_band(u, p.dead_band);
+        let w =
+            self.history.value(d) - p.delayed_gain * clamp_band(self.delayed_input(d), p.dead_band);
+        let mut f = p.a0 * self.state + p.speed_direction * u + p.band_direction * band;
+        f[1] += w;
+        f
     }
 
     /// u(s) for the delayed term: 0 before the run.
@@ -465,10 +528,19 @@ impl<'a> DelayedSimulation<'a> {
             None => (self.input.value(s), self.delayed_input(d)),
         };
         let band = u - clamp_band(u, p.dead_band);
-        let w = self.history.value(d) - p.delayed_gain * clamp_band(delayed_u, p.dead_band);
+        let w = self.history_value(d) - p.delayed_gain * clamp_band(delayed_u, p.dead_band);
         let mut f = p.speed_direction * u + p.band_direction * band;
         f[1] += w;
         f
+    }
+
+    /// y(d) from the split piece's history piece if it holds d, else by a search.
+    #[inline]
+    fn history_value(&self, d: f64) -> f64 {
+        match &self.history_hint {
+            Some(piece) if piece.start <= d && d <= piece.end => piece.value(d),
+            _ => self.history.value(d),
+        }
     }
 
     /// [y, ẏ, ÿ, y⃛] at `at` from the state there, on the smooth branch at `reference`:
@@ -515,21 +587,32 @@ impl<'a> DelayedSimulation<'a> {
         let p = self.propagator;
         let d = at - p.delay;
         let nudged = d + side * self.tolerance(at);
-        let y = self.history.jet(d, nudged);
+        let y = match &self.history_hint {
+            Some(piece) if piece.start <= nudged && nudged < piece.end => piece.jet(d),
+            _ => self.history.jet(d, nudged),
+        };
         jet_of(p, x, u, u_reference, delayed, y)
     }
 
     /// Queues p + τ as a breakpoint of level `level` + 1, if it still matters.
     fn carry(&mut self, p: f64, level: i8) {
         let next = level + 1;
-        let at = p + self.propagator.delay;
-        if next > MAX_BREAKPOINT_LEVEL || at >= self.t_end {
+        if next <= MAX_BREAKPOINT_LEVEL {
+            self.queue(p + self.propagator.delay, next);
+        }
+    }
+
+    /// Inserts a breakpoint in time order (merged with one within the tolerance, which
+    /// keeps the lower level), unless it lies at or past the end of the run.
+    fn queue(&mut self, at: f64, level: i8) {
+        if at >= self.t_end {
             return;
         }
         let tol = self.tolerance(at);
-        match self.breakpoints.back_mut() {
-            Some(last) if (at - last.0).abs() <= tol => last.1 = last.1.min(next),
-            _ => self.breakpoints.push_back((at, next)),
+        let i = self.breakpoints.partition_point(|b| b.0 < at - tol);
+        match self.breakpoints.get_mut(i) {
+            Some(b) if b.0 <= at + tol => b.1 = b.1.min(level),
+            _ => self.breakpoints.insert(i, (at, level)),
         }
     }
 
@@ -547,7 +630,7 @@ impl<'a> DelayedSimulation<'a> {
         self.splits.clear();
         while self.next_kink < t_next + tol {
             let kink = self.next_kink;
-            self.splits.push((kink, -1));
+            self.splits.push((kink, self.kinks.level() - 1));
             self.next_kink = self
                 .kinks
                 .next_after(kink)
@@ -564,20 +647,23 @@ impl<'a> DelayedSimulation<'a> {
         let mut kink_next = None;
         if !self.splits.is_empty() {
             self.splits.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut merged: Vec<(f64, i8)> = Vec::with_capacity(self.splits.len());
-            for &(at, level) in &self.splits {
+            // Merged in place: `kept` split points so far, at the front.
+            let mut kept = 0;
+            for i in 0..self.splits.len() {
+                let (at, level) = self.splits[i];
                 if at <= t + tol {
                     self.kink_now = Some(self.kink_now.map_or(level, |l| l.min(level)));
                 } else if at >= t_next - tol {
                     kink_next = Some(kink_next.map_or(level, |l: i8| l.min(level)));
+                } else if kept > 0 && at - self.splits[kept - 1].0 <= tol {
+                    let last = &mut self.splits[kept - 1];
+                    last.1 = last.1.min(level);
                 } else {
-                    match merged.last_mut() {
-                        Some(last) if at - last.0 <= tol => last.1 = last.1.min(level),
-                        _ => merged.push((at, level)),
-                    }
+                    self.splits[kept] = (at, level);
+                    kept += 1;
                 }
             }
-            self.splits = merged;
+            self.splits.truncate(kept);
         }
         if self.splits.is_empty() && self.kink_now.is_none() {
             self.smooth_full_step(t, t_next);
@@ -591,7 +677,56 @@ impl<'a> DelayedSimulation<'a> {
 
     /// A substep without kinks, from the precomputed node weights (and, for a sinusoid,
     /// the input from the rotating phase instead of trigonometric calls).
+    #[inline(always)]
     fn smooth_full_step(&mut self, t: f64, t_next: f64) {
+        if !self.affine_step(t, t_next) {
+            self.node_by_node_step(t, t_next);
+        }
+    }
+
+    /// A whole smooth substep by [`SmoothMaps`] (a sinusoid on the substep grid, every
+    /// delayed node in the run and in whole history pieces); false if it does not apply.
+    #[inline(always)]
+    fn affine_step(&mut self, t: f64, t_next: f64) -> bool {
+        let p = self.propagator;
+        let (Some(maps), Some(r)) = (&self.smooth, &self.rotation) else {
+            return false;
+        };
+        if t - p.delay < self.t_start {
+            return false;
+        }
+        let n = self.substeps_done;
+        let Some(newer) = n
+            .checked_sub(maps.newer_offset)
+            .and_then(|k| self.history.whole_piece(k))
+        else {
+            return false;
+        };
+        let older = if maps.uses_older() {
+            let older = n
+                .checked_sub(maps.newer_offset + 1)
+                .and_then(|k| self.history.whole_piece(k));
+            if older.is_none() {
+                return false;
+            }
+            older
+        } else {
+            None
+        };
+        let (next, jet_end) = maps.step(&self.state, (r.cos_phase, r.sin_phase), newer, older);
+        self.clock_lag += (t_next - t) - p.h;
+        if t + p.delay < self.t_end {
+            self.history.push_whole(t, t_next, &self.jet_now, &jet_end);
+        }
+        self.jet_now = jet_end;
+        self.state = next;
+        true
+    }
+
+    /// A whole smooth substep node by node: the forcing at the four nodes from the input,
+    /// the dead band and the history's values there.
+    #[inline(never)]
+    fn node_by_node_step(&mut self, t: f64, t_next: f64) {
         let p = self.propagator;
         let h = t_next - t;
         // Every node's delayed instant inside the run (always, after the first τ).
@@ -634,6 +769,7 @@ impl<'a> DelayedSimulation<'a> {
         let w = Vector4::from(self.history_at_nodes(t, h)) - delayed_u.map(clamp) * p.delayed_gain;
         let next =
             p.transition * self.state + p.node_speed * u + p.node_band * band + p.node_delayed * w;
+        self.clock_lag += (t_next - t) - p.h;
         // No kink inside: the branch at the second node is the branch at the end.
         let delayed = live[1].then_some((delayed_end_jet, delayed_u[1]));
         let end_piece = p.delay_grid.as_ref().and_then(|g| {
@@ -648,9 +784,8 @@ impl<'a> DelayedSimulation<'a> {
             Some(y) => jet_of(p, &next, end_jet, u[1], delayed, y),
             None => self.jet_from(&next, t_next, -1.0, end_jet, u[1], delayed),
         };
-        let piece = Piece::new(t, t_next, self.jet_now, jet_end);
-        if piece.start + p.delay < self.t_end {
-            self.history.push_whole(piece);
+        if t + p.delay < self.t_end {
+            self.history.push_whole(t, t_next, &self.jet_now, &jet_end);
         }
         self.jet_now = jet_end;
         self.state = next;
@@ -695,7 +830,7 @@ impl<'a> DelayedSimulation<'a> {
                         piece.start - 1e-9 * h <= at && at <= piece.end + 1e-9 * h,
                         "node {i} at {at} outside piece {piece:?}"
                     );
-                    return piece.value_at_powers(&g.node_powers[i]);
+                    return piece.functional(&g.node_values[i]);
                 }
             }
             self.history.value(at)
@@ -705,6 +840,7 @@ impl<'a> DelayedSimulation<'a> {
     /// A substep cut at its split points into smooth pieces, each integrated by Gauss–Legendre
     /// by [`DelayedPropagator::piece`] (one shared Taylor series for its five exponentials) and
     /// stored as its own history piece.
+    #[inline(never)]
     fn split_step(&mut self, t: f64, t_next: f64) {
         let p = self.propagator;
         let splits = std::mem::take(&mut self.splits);
@@ -716,6 +852,7 @@ impl<'a> DelayedSimulation<'a> {
                 None => (t_next, None),
             };
             let mid = 0.5 * (start + end);
+            self.history_hint = self.history.piece_at(mid - p.delay);
             let jet_start = match start_level {
                 Some(level) => {
                     self.carry(start, level);
@@ -735,6 +872,7 @@ impl<'a> DelayedSimulation<'a> {
             start = end;
             start_level = end_level;
         }
+        self.history_hint = None;
         self.splits = splits;
     }
 
@@ -766,6 +904,41 @@ impl Iterator for DelayedSimulation<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Structural check (the same arithmetic regrouped, not an independent route): whole
+    /// smooth substeps by the affine maps of `SmoothMaps` against the node-by-node path,
+    /// on a cosine crossing the dead band, with τ on the substep grid and off it.
+    #[test]
+    fn smooth_maps_match_the_node_by_node_substep() {
+        let input = Input::Cosine {
+            amplitude: 0.05,
+            frequency: 7.0,
+            phase: 0.2,
+            offset: 0.001,
+        };
+        let x0 = Vector4::new(0.01, -0.02, 0.005, 0.0);
+        for tau in [0.1, 0.1005] {
+            let mut params = dec_model::Params::human().with_delay(tau).unwrap();
+            params.controller.kp = -900.0;
+            params.controller.kd = -400.0;
+            let model = dec_model::Model::new(params).unwrap();
+            let p = DelayedPropagator::new(&model, 0.001).unwrap();
+            let fast: Vec<Row> = DelayedSimulation::new(&p, &input, x0, 0.0, 3000)
+                .unwrap()
+                .collect();
+            let mut plain_run = DelayedSimulation::new(&p, &input, x0, 0.0, 3000).unwrap();
+            assert!(plain_run.smooth.is_some());
+            plain_run.smooth = None;
+            let plain: Vec<Row> = plain_run.collect();
+            let worst = fast
+                .iter()
+                .zip(&plain)
+                .map(|(a, b)| (a.state - b.state).amax())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-14, "tau = {tau}: {worst:e}");
+            assert!(worst > 0.0, "tau = {tau}: the fast path was not taken");
+        }
+    }
 
     /// The small-angle series against libm's `sin_cos` (an independent route): within an
     /// ulp and a half of each over the whole range it serves, and `sin_cos` itself past it.
