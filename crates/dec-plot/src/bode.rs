@@ -47,6 +47,10 @@ pub(crate) const MARKERS: [Marker; 4] = [
     Marker::Diamond,
 ];
 
+/// Model curves with at most this many points (a binned FRF, not a dense Bode curve)
+/// carry a marker at each point.
+pub(crate) const MARKED_UP_TO: usize = 40;
+
 /// A log axis range holding `values` (positive, finite ones) with a factor `pad` of room
 /// on each side, if its ends are normal finite numbers.
 pub(crate) fn log_range(values: impl Iterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
@@ -111,7 +115,7 @@ fn drawable(p: &BodePoint) -> bool {
 
 /// The Bode figure of `curves` under `title`: model curves (in `curves` order, an ordered
 /// family such as one per amplitude) as lines in viridis samples with alternating dash
-/// patterns, measured curves as black markers with their 95% bounds as bars. A gain bound
+/// patterns (marked at each point when there are at most 40), measured curves as black markers with their 95% bounds as bars. A gain bound
 /// that is not positive is drawn down to the axis.
 pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, PlotError> {
     let points = || {
@@ -173,10 +177,15 @@ pub fn bode_svg(title: &str, curves: &[BodeCurve]) -> Result<String, PlotError> 
             ));
             phase_items.push(measured_items("", phases, bars(&|b| b.1), marker, BLACK));
         } else {
-            let style = LineStyle::dashed(
+            let mut style = LineStyle::dashed(
                 family(model_index, models),
                 DASHES[model_index % DASHES.len()],
             );
+            // A sparse curve (the binned FRF) is computed only at its points: they are
+            // marked, so the straight segments between them read as joins, not as data.
+            if shown.len() <= MARKED_UP_TO {
+                style.marker = Some(MARKERS[model_index % MARKERS.len()]);
+            }
             model_index += 1;
             gain_items.push(vec![Item::Line {
                 label: Some(curve.label.clone()),
