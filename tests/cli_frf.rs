@@ -445,9 +445,9 @@ fn bad_recordings_exit_2_naming_the_problem() {
     bad(&["frf", "--delay", "-1"], "--delay");
 }
 
-/// A recording of 1 MiB or more is read into a huge-page buffer
-/// (crates/dec-cli/src/recording_text.rs); the same bytes through a pipe are read by the
-/// plain reader. Both give the same report,
+/// A recording of 1 MiB or more is read into a pre-sized huge-page buffer
+/// (`dec_model::text_file::read_text`); the same bytes through a pipe get a growing
+/// buffer. Both give the same report,
 /// with or without a byte-order mark, and the same refusal of text that is not UTF-8.
 #[test]
 fn a_large_recording_reads_as_a_piped_one() {

@@ -22,8 +22,8 @@ use dec_sim::frf_request::{model_frf, ModelFrfRequest, ModelFrfRequestError};
 use serde::Serialize;
 
 use crate::error::CliError;
+use crate::input::read_text;
 use crate::plot;
-use crate::recording_text::with_recording_text;
 use crate::stimulus::{parse_angles, parse_sequence};
 use dec_plot::bode::{bode_svg, BodeCurve, BodePoint};
 
@@ -403,9 +403,9 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
     } else {
         GapPolicy::Refuse
     };
-    let recording =
-        with_recording_text(path, |text| Recording::from_csv_str(text, &columns, gaps))?
-            .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    let text = read_text(path, "recording")?;
+    let recording = Recording::from_csv_str(&text, &columns, gaps)
+        .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
     let (report, _) =
         measured_report_at(recording, &file, &request, peak_to_peak).map_err(refused)?;
     let text = match args.format {

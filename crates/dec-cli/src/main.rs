@@ -17,7 +17,6 @@ mod noise;
 mod output;
 mod plot;
 mod plot_nonlinearity;
-mod recording_text;
 mod region;
 mod region_delay;
 mod reproduce;

@@ -55,7 +55,7 @@ pub fn read_text(path: &Path, what: &str) -> Result<String, ReadError> {
         source,
     };
     let file = std::fs::File::open(path).map_err(cannot)?;
-    let mut bytes = Vec::new();
+    let mut bytes = buffer_for(&file);
     file.take(MAX_INPUT_BYTES + 1)
         .read_to_end(&mut bytes)
         .map_err(cannot)?;
@@ -75,6 +75,62 @@ pub fn read_text(path: &Path, what: &str) -> Result<String, ReadError> {
         None => text,
     })
 }
+
+/// Files from this size on get a buffer backed by transparent huge pages.
+const HUGE_PAGES_FROM_BYTES: u64 = 1 << 20;
+
+/// An empty buffer for reading `file`: sized to a regular file's length (plus the one
+/// byte that reaching its end needs), so reading it never regrows and copies the buffer;
+/// for a file of [`HUGE_PAGES_FROM_BYTES`] or more, advised for transparent huge pages.
+/// A 63 MB recording read into fresh 4 KiB pages took 15 000 page faults, about 40 ms of
+/// system time, more than half the parse (docs/performance.md); 2 MiB pages take about
+/// 30. The file is still read with `read`, not memory-mapped, so a file truncated by
+/// another program meanwhile yields a shorter text, never a SIGBUS. Pipes, special files
+/// and files over the limit get an ordinary growing buffer.
+fn buffer_for(file: &std::fs::File) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    let Ok(metadata) = file.metadata() else {
+        return bytes;
+    };
+    let len = metadata.len();
+    if !metadata.is_file() || len > MAX_INPUT_BYTES {
+        return bytes;
+    }
+    let Some(capacity) = usize::try_from(len).ok().and_then(|n| n.checked_add(1)) else {
+        return bytes;
+    };
+    if bytes.try_reserve_exact(capacity).is_ok() && len >= HUGE_PAGES_FROM_BYTES {
+        advise_huge_pages(&mut bytes);
+    }
+    bytes
+}
+
+/// Asks the kernel to back the whole 2 MiB pages of `buffer`'s (unused) capacity with
+/// transparent huge pages. Advice only: where the kernel declines (THP set to `never`),
+/// the buffer is ordinary memory.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages(buffer: &mut Vec<u8>) {
+    const HUGE_PAGE: usize = 2 << 20;
+    let start = buffer.as_mut_ptr() as usize;
+    let end = start + buffer.capacity();
+    let first = start.div_ceil(HUGE_PAGE) * HUGE_PAGE;
+    let last = end / HUGE_PAGE * HUGE_PAGE;
+    if last > first {
+        // SAFETY: madvise(MADV_HUGEPAGE) on whole pages inside memory this Vec owns only
+        // changes how the kernel backs them; their contents and validity are unchanged,
+        // and an error (a kernel without huge pages) is harmless and ignored.
+        unsafe {
+            libc::madvise(
+                first as *mut libc::c_void,
+                last - first,
+                libc::MADV_HUGEPAGE,
+            );
+        }
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn advise_huge_pages(_buffer: &mut Vec<u8>) {}
 
 #[cfg(test)]
 mod tests {
