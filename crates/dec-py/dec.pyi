@@ -129,6 +129,17 @@ def frf(
     fill_gaps: bool = False,
     cycle: Optional[float] = None,
     harmonics: Literal["odd", "all"] = "odd",
+    delimiter: Literal["auto", ",", ";", "tab", "whitespace"] = "auto",
+    decimal: Literal[".", ","] = ".",
+    skip_lines: int = 0,
+    time_unit: Optional[Literal["s", "ms", "us"]] = None,
+    rate: Optional[float] = None,
+    tilt_file: Union[None, str, "os.PathLike[str]"] = None,
+    tilt_columns: Tuple[str, str] = ("1", "2"),
+    start: Optional[float] = None,
+    platform_lag: float = 0.0,
+    skip_cycles: Optional[int] = None,
+    skip: Optional[float] = None,
 ) -> Dict[str, Any]:
     """Frequency response functions (gain rad/rad, phase deg, frequency Hz), as
     ``dec frf`` prints them: the model's under a PRTS, or one estimated from a

@@ -16,13 +16,12 @@ use dec_signal::measured_request::{
     measured_report_at, CycleSpec, MeasuredReport, MeasuredRequest, MeasuredRequestError,
 };
 use dec_signal::prts::PrtsSequence;
-use dec_signal::recording::{ColumnNames, GapPolicy, Recording, DEFAULT_JITTER_TOLERANCE};
+use dec_signal::recording::{GapPolicy, DEFAULT_JITTER_TOLERANCE};
 use dec_sim::frf::{FrfError, ModelFrf, DEFAULT_MAX_FREQUENCY_HZ};
 use dec_sim::frf_request::{model_frf, ModelFrfRequest, ModelFrfRequestError};
 use serde::Serialize;
 
 use crate::error::CliError;
-use crate::input::read_text;
 use crate::plot;
 use crate::stimulus::{parse_angles, parse_sequence};
 use dec_plot::bode::{bode_svg, BodeCurve, BodePoint};
@@ -67,12 +66,13 @@ pub struct Args {
     /// Also draw the Bode plot (gain and phase of the bins) into FILE.svg.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
-    /// A recording (CSV with a header) to estimate the FRF from, instead of the model.
+    /// A recording (delimited text: time, tilt and sway columns) to estimate the FRF
+    /// from, instead of the model.
     #[arg(long, value_name = "FILE.csv")]
     measured: Option<PathBuf>,
-    /// The recording's time, tilt and sway column names.
-    #[arg(long, value_name = "T,TILT,SWAY", default_value = "t,tilt,sway")]
-    columns: String,
+    /// How to read the recording and where its cycles lie.
+    #[command(flatten)]
+    recording: crate::recording_args::RecordingArgs,
     /// Units of the recording's tilt and sway columns.
     #[arg(long, value_enum, default_value_t = Units::Rad)]
     units: Units,
@@ -149,10 +149,14 @@ fn parse_stimulus(spec: &str) -> Result<(PrtsSequence, f64), CliError> {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let inputs: Vec<(&str, &Path)> = [("--measured", &args.measured), ("--params", &args.params)]
-        .into_iter()
-        .filter_map(|(flag, path)| Some((flag, path.as_deref()?)))
-        .collect();
+    let inputs: Vec<(&str, &Path)> = [
+        ("--measured", &args.measured),
+        ("--params", &args.params),
+        ("--tilt-file", &args.recording.tilt_file),
+    ]
+    .into_iter()
+    .filter_map(|(flag, path)| Some((flag, path.as_deref()?)))
+    .collect();
     let outputs: Vec<(&str, &Path)> = [("--out", &args.out), ("--plot", &args.plot)]
         .into_iter()
         .filter_map(|(flag, path)| Some((flag, path.as_deref()?)))
@@ -323,18 +327,7 @@ fn model_csv(frf: &ModelFrf) -> String {
 }
 
 fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliError> {
-    let names: Vec<&str> = args.columns.split(',').map(str::trim).collect();
-    let [time, tilt, sway] = names.as_slice() else {
-        return Err(CliError::Input(format!(
-            "--columns '{}': expected three names T,TILT,SWAY",
-            args.columns
-        )));
-    };
-    let columns = ColumnNames {
-        time: time.to_string(),
-        tilt: tilt.to_string(),
-        sway: sway.to_string(),
-    };
+    args.recording.check()?;
     let file = path.display().to_string();
     // Cheap argument checks first.
     let known = match &args.stimulus {
@@ -370,12 +363,17 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
         jitter_tolerance: args.jitter_tolerance,
         max_frequency: args.max_frequency,
         bins: requested_bins(args)?,
+        skip: args.recording.skip()?,
+        start: args.recording.start,
+        platform_lag: args.recording.platform_lag,
     };
     let refused = |e: MeasuredRequestError| match e {
         MeasuredRequestError::NotUniform(e) => {
             CliError::Input(format!("{file}: {e} (--resample RATE)"))
         }
-        MeasuredRequestError::Recording(e) => CliError::Input(format!("{file}: {e}")),
+        MeasuredRequestError::Recording(_) | MeasuredRequestError::NoTiltAmplitude => {
+            CliError::Input(format!("{file}: {e}"))
+        }
         other => {
             let field = other.field();
             CliError::Input(flagged(other.to_string(), field))
@@ -403,11 +401,14 @@ fn measured(args: &Args, path: &Path) -> Result<(String, Option<String>), CliErr
     } else {
         GapPolicy::Refuse
     };
-    let text = read_text(path, "recording")?;
-    let recording = Recording::from_csv_str(&text, &columns, gaps)
-        .map_err(|e| CliError::Input(format!("{file}: {e}")))?;
+    let recording = args.recording.read(path, gaps)?;
+    // Printed once the analysis succeeded: a refusal is one line on stderr.
+    let warnings = recording.layout.warnings.clone();
     let (report, _) =
         measured_report_at(recording, &file, &request, peak_to_peak).map_err(refused)?;
+    for warning in &warnings {
+        eprintln!("warning: {file}: {warning}");
+    }
     let text = match args.format {
         Format::Json => json_text(&report)?,
         Format::Csv => measured_csv(&report),

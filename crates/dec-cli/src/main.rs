@@ -17,6 +17,7 @@ mod noise;
 mod output;
 mod plot;
 mod plot_nonlinearity;
+mod recording_args;
 mod region;
 mod region_delay;
 mod reproduce;

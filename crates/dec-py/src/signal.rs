@@ -7,12 +7,14 @@ use std::path::PathBuf;
 
 use dec_model::Model;
 use dec_signal::binning::{parse_bins, Bin};
+use dec_signal::lab_format::{DecimalMark, Delimiter, ReadOptions, TimeUnit};
 use dec_signal::measured_request::{
-    measured_report_at, CycleSpec, Harmonics, MeasuredRequest, MeasuredRequestError, Units,
+    measured_report_at, CycleSpec, Harmonics, MeasuredRequest, MeasuredRequestError, Skip, Units,
 };
 use dec_signal::prts::PrtsSequence;
 use dec_signal::recording::{ColumnNames, GapPolicy, Recording, DEFAULT_JITTER_TOLERANCE};
 use dec_signal::stimulus::{generate, StimulusRequest};
+use dec_signal::SignalError;
 use dec_sim::frf::{FrfError, DEFAULT_MAX_FREQUENCY_HZ};
 use dec_sim::frf_request::{model_frf, ModelFrfRequest, ModelFrfRequestError};
 use dec_sim::{bode_report, log_spaced, FrequencyUnit};
@@ -190,6 +192,18 @@ fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
 /// is estimated as the recorded tilt's max − min over the cycles averaged
 /// (``"estimated"``).
 ///
+/// A recording file is read as ``dec frf --measured`` reads it: ``columns`` entries are
+/// header names or 1-based positions (``("1", "2", "3")`` for a headerless file), an
+/// empty entry leaves the column out; ``delimiter`` ``"auto"`` (sniffed), ``","``,
+/// ``";"``, ``"tab"`` or ``"whitespace"``; ``decimal`` ``"."`` or ``","``; ``skip_lines``
+/// metadata lines before the header; ``time_unit`` ``"s"``, ``"ms"`` or ``"us"`` (default:
+/// the header's unit, ``time[ms]``, else s); ``rate`` (Hz): row i at i / rate, a named time
+/// column only compared. ``tilt_file`` reads the tilt from its own file (``tilt_columns``,
+/// default ``("1", "2")``; the recording's tilt entry empty). The window: ``start`` (s)
+/// of the first stimulus cycle, ``platform_lag`` (s) by which the sway's cycles start
+/// later, ``skip_cycles`` (default 1) or ``skip`` (s, rounded up to whole cycles)
+/// dropped as transient.
+///
 /// Returns the CLI's JSON as a dict: per amplitude (model) or for the recording
 /// (measured) the ``harmonics`` and ``bins`` with ``frequency_hz``, ``re``, ``im``,
 /// ``gain`` (rad/rad) and ``phase_deg``; measured points add ``coherence``, 95% bounds
@@ -198,7 +212,7 @@ fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
 /// field at fault (a ``peak_to_peak`` that is not positive, given with ``cycle``, or
 /// more than one for a recording; a constant recorded tilt when it is to be estimated).
 #[pyfunction]
-#[pyo3(signature = (params=None, *, delay=None, sequence=None, state_duration=0.25, peak_to_peak=None, max_frequency=DEFAULT_MAX_FREQUENCY_HZ, bins=None, measured=None, columns=("t".to_string(), "tilt".to_string(), "sway".to_string()), units="rad", resample=None, jitter_tolerance=DEFAULT_JITTER_TOLERANCE, fill_gaps=false, cycle=None, harmonics="odd"))]
+#[pyo3(signature = (params=None, *, delay=None, sequence=None, state_duration=0.25, peak_to_peak=None, max_frequency=DEFAULT_MAX_FREQUENCY_HZ, bins=None, measured=None, columns=("t".to_string(), "tilt".to_string(), "sway".to_string()), units="rad", resample=None, jitter_tolerance=DEFAULT_JITTER_TOLERANCE, fill_gaps=false, cycle=None, harmonics="odd", delimiter="auto", decimal=".", skip_lines=0, time_unit=None, rate=None, tilt_file=None, tilt_columns=("1".to_string(), "2".to_string()), start=None, platform_lag=0.0, skip_cycles=None, skip=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn frf<'py>(
     py: Python<'py>,
@@ -217,7 +231,23 @@ pub fn frf<'py>(
     fill_gaps: bool,
     cycle: Option<f64>,
     harmonics: &str,
+    delimiter: &str,
+    decimal: &str,
+    skip_lines: usize,
+    time_unit: Option<&str>,
+    rate: Option<f64>,
+    tilt_file: Option<PathBuf>,
+    tilt_columns: (String, String),
+    start: Option<f64>,
+    platform_lag: f64,
+    skip_cycles: Option<usize>,
+    skip: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let layout = Layout {
+        options: read_options(delimiter, decimal, skip_lines, time_unit, rate)?,
+        tilt_file,
+        tilt_columns,
+    };
     let bins = self::bins(bins)?;
     let Some(measured) = measured.filter(|m| !m.is_none()) else {
         let mut request = ModelFrfRequest {
@@ -283,6 +313,18 @@ pub fn frf<'py>(
         jitter_tolerance,
         max_frequency,
         bins,
+        skip: match (skip_cycles, skip) {
+            (Some(_), Some(_)) => {
+                return Err(PyValueError::new_err(
+                    "skip: give skip (seconds) or skip_cycles, not both",
+                ))
+            }
+            (_, Some(seconds)) => Skip::Seconds(seconds),
+            (Some(cycles), None) => Skip::Cycles(cycles),
+            (None, None) => Skip::default(),
+        },
+        start,
+        platform_lag,
     };
     let peak_to_peak = match peak_to_peak {
         None => None,
@@ -302,12 +344,14 @@ pub fn frf<'py>(
     request
         .check_peak_to_peak(peak_to_peak)
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let (recording, file) = recording(measured, columns, fill_gaps)?;
+    let (recording, file) = recording(measured, columns, fill_gaps, &layout)?;
     let refused = |e: MeasuredRequestError| match e {
         MeasuredRequestError::NotUniform(e) => {
             PyValueError::new_err(format!("{file}: {e} (resample=RATE)"))
         }
-        MeasuredRequestError::Recording(e) => PyValueError::new_err(format!("{file}: {e}")),
+        MeasuredRequestError::Recording(_) | MeasuredRequestError::NoTiltAmplitude => {
+            PyValueError::new_err(format!("{file}: {e}"))
+        }
         other => PyValueError::new_err(other.to_string()),
     };
     let (report, _) = py
@@ -325,11 +369,72 @@ fn gap_policy(fill_gaps: bool) -> GapPolicy {
     }
 }
 
+/// How to read a recording file: the text layout and a separate tilt file.
+struct Layout {
+    options: ReadOptions,
+    tilt_file: Option<PathBuf>,
+    tilt_columns: (String, String),
+}
+
+/// The keyword arguments of the text layout (`dec frf --delimiter ... --rate`).
+fn read_options(
+    delimiter: &str,
+    decimal: &str,
+    skip_lines: usize,
+    time_unit: Option<&str>,
+    rate: Option<f64>,
+) -> PyResult<ReadOptions> {
+    let delimiter = match delimiter {
+        "auto" => Delimiter::Auto,
+        "," | "comma" => Delimiter::Comma,
+        ";" | "semicolon" => Delimiter::Semicolon,
+        "\t" | "tab" => Delimiter::Tab,
+        "whitespace" | " " => Delimiter::Whitespace,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "delimiter {other:?}: expected \"auto\", \",\", \";\", \"tab\" or \"whitespace\""
+            )))
+        }
+    };
+    let decimal = match decimal {
+        "." => DecimalMark::Point,
+        "," => DecimalMark::Comma,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "decimal {other:?}: expected \".\" or \",\""
+            )))
+        }
+    };
+    let time_unit = match time_unit {
+        None => None,
+        Some(text) => Some(TimeUnit::parse(text).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "time_unit {text:?}: expected \"s\", \"ms\" or \"us\""
+            ))
+        })?),
+    };
+    if let Some(r) = rate {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "rate {r}: must be a positive number of Hz"
+            )));
+        }
+    }
+    Ok(ReadOptions {
+        delimiter,
+        decimal,
+        skip_lines,
+        time_unit,
+        rate,
+    })
+}
+
 /// The recording of `measured` (a CSV path or a dict of arrays) and its name.
 fn recording(
     measured: &Bound<'_, PyAny>,
     columns: (String, String, String),
     fill_gaps: bool,
+    layout: &Layout,
 ) -> PyResult<(Recording, String)> {
     if measured.is_instance_of::<PyString>() || measured.hasattr("__fspath__")? {
         let path: PathBuf = measured.extract()?;
@@ -340,9 +445,38 @@ fn recording(
             tilt: columns.1,
             sway: columns.2,
         };
-        let recording = Recording::from_csv_str(&text, &names, gap_policy(fill_gaps))
-            .map_err(|e| PyValueError::new_err(format!("{file}: {e}")))?;
+        let gaps = gap_policy(fill_gaps);
+        let recording = match &layout.tilt_file {
+            None => Recording::read(&text, &names, &layout.options, gaps)
+                .map_err(|e| PyValueError::new_err(format!("{file}: {e}")))?,
+            Some(tilt_path) => {
+                let tilt_text = input::read_text(tilt_path, "tilt")?;
+                let tilt_columns = [
+                    layout.tilt_columns.0.as_str(),
+                    layout.tilt_columns.1.as_str(),
+                ];
+                Recording::read_with_tilt_file(
+                    &text,
+                    &names,
+                    &tilt_text,
+                    tilt_columns,
+                    &layout.options,
+                    gaps,
+                )
+                .map_err(|e| match e {
+                    SignalError::InTiltFile(inner) => {
+                        PyValueError::new_err(format!("{}: {inner}", tilt_path.display()))
+                    }
+                    other => PyValueError::new_err(format!("{file}: {other}")),
+                })?
+            }
+        };
         return Ok((recording, file));
+    }
+    if layout.tilt_file.is_some() {
+        return Err(PyValueError::new_err(
+            "tilt_file: a separate tilt file goes with a recording file, not with arrays",
+        ));
     }
     let Ok(dict) = measured.cast::<PyDict>() else {
         return Err(PyValueError::new_err(

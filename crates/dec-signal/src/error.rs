@@ -133,9 +133,11 @@ pub enum SignalError {
         /// The recording's duration, s.
         duration: f64,
     },
-    /// Too few whole cycles to drop the transient one and average.
-    #[error("the recording holds {cycles} whole cycle(s) of {cycle} s; at least {needed} are needed (the first is dropped as transient, the rest averaged)")]
+    /// Too few whole cycles to drop the transient ones and average.
+    #[error("the recording holds {cycles} whole cycle(s) of {cycle} s; at least {needed} are needed ({skipped} skipped as transient, at least 2 averaged)")]
     TooFewCycles {
+        /// Cycles skipped at the start.
+        skipped: usize,
         /// Whole cycles in the recording.
         cycles: usize,
         /// The cycle, s.
@@ -158,6 +160,97 @@ pub enum SignalError {
         frequency_hz: f64,
         /// rate / 2, Hz.
         nyquist_hz: f64,
+    },
+    /// A column position that is not a whole number from 1.
+    #[error("the {role} column '{text}': column positions count from 1")]
+    BadColumnPosition {
+        /// The quantity (time, tilt, sway).
+        role: &'static str,
+        /// The text given.
+        text: String,
+    },
+    /// A column position beyond the last field of the first row.
+    #[error("recording has no column at position {position} (its first row has {width} fields)")]
+    PositionPastEnd {
+        /// The 1-based position asked for.
+        position: usize,
+        /// Fields in the first row.
+        width: usize,
+    },
+    /// A name that two header fields carry.
+    #[error("recording has 2 columns named '{name}' (columns {first} and {second}); give the one meant by its position")]
+    AmbiguousColumn {
+        /// The name.
+        name: String,
+        /// The first 1-based position.
+        first: usize,
+        /// The second.
+        second: usize,
+    },
+    /// One column asked for as two quantities.
+    #[error("column '{column}' is given for both the {first} and the {second}")]
+    DuplicateColumn {
+        /// The column.
+        column: String,
+        /// The first quantity.
+        first: &'static str,
+        /// The second.
+        second: &'static str,
+    },
+    /// Neither a time column nor a rate.
+    #[error("no time column and no sampling rate: name the time column or give the rate")]
+    NoTime,
+    /// A quantity the computation needs was left out of the column list.
+    #[error("no {role} column is read (its name in the column list is empty)")]
+    AbsentColumn {
+        /// The quantity.
+        role: &'static str,
+    },
+    /// More lines to skip than the file has.
+    #[error("recording: cannot skip {skip} lines, the file has {lines}")]
+    SkipPastEnd {
+        /// Lines to skip.
+        skip: usize,
+        /// Lines in the file.
+        lines: usize,
+    },
+    /// A number written with a decimal comma while the decimal mark is a point.
+    #[error("recording line {line}, column '{column}': '{text}' is not a number with a decimal point (a decimal comma? set the decimal mark to ',')")]
+    DecimalComma {
+        /// The 1-based line of the file.
+        line: u64,
+        /// The column's name.
+        column: String,
+        /// The text found.
+        text: String,
+    },
+    /// An error in the separate tilt file.
+    #[error("tilt file: {0}")]
+    InTiltFile(Box<SignalError>),
+    /// A tilt column named in the recording while the tilt comes from its own file.
+    #[error("the tilt comes from the tilt file, so the recording's tilt column must be empty (given '{column}')")]
+    TiltTwice {
+        /// The column named.
+        column: String,
+    },
+    /// A comma as both delimiter and decimal mark.
+    #[error("a decimal comma needs another delimiter than the comma (';', tab or whitespace)")]
+    CommaTwice,
+    /// A header unit of the time column that is not a time unit.
+    #[error("the unit '{unit}' of column '{header}' is not a time unit (s, ms, us)")]
+    NotATimeUnit {
+        /// The header field.
+        header: String,
+        /// The unit found.
+        unit: String,
+    },
+    /// A given time unit that contradicts the time column's header.
+    #[error("the time unit {given} contradicts the header '{header}', which says {}", crate::lab_format::split_unit(header).1.unwrap_or(""))]
+    TimeUnitConflict {
+        /// The header field.
+        header: String,
+        /// The unit given.
+        given: crate::lab_format::TimeUnit,
     },
 }
 

@@ -9,6 +9,8 @@
 //!   cycle-averaged auto- and cross-spectra;
 //! - [`binning`]: the frequency bins of Peterka 2002 (J Neurophysiol 88:1097);
 //! - [`frf`]: FRF points (gain, unwrapped phase), the F-distribution confidence bounds;
+//! - [`lab_format`]: the text layouts labs export (delimiters, decimal comma, metadata
+//!   lines, headerless files, time units, a given rate);
 //! - [`recording`]: CSV recordings, gaps, jitter checks and resampling;
 //! - [`measured`]: the FRF, coherence and 95% bounds from a recording.
 //!
@@ -30,6 +32,7 @@ pub mod binning;
 mod csv_lines;
 mod error;
 pub mod frf;
+pub mod lab_format;
 pub mod measured;
 pub mod measured_request;
 pub mod prts;

@@ -1,5 +1,5 @@
 //! The frequency response from a recording (Peterka 2002; Bendat & Piersol, ch. 9):
-//! drop the first cycle (transient), split the rest into whole cycles, DFT each at the
+//! drop the first cycle(s) (transient), split the rest into whole cycles, DFT each at the
 //! stimulus harmonics, average the auto- and cross-spectra over cycles, bin, then
 //! H = G_xy / G_xx, coherence γ² = |G_xy|² / (G_xx G_yy) and 95% confidence bounds from
 //! the F distribution with ν = 2 × cycles × harmonics-in-bin degrees of freedom.
@@ -12,8 +12,37 @@ use crate::error::{positive, SignalError};
 use crate::frf::{confidence_bounds, confidence_radius_95, frf_points};
 use crate::spectrum::{average_spectra, cycle_coefficients_pair, AveragedSpectra};
 
-/// Cycles a recording needs: one dropped as transient and at least two averaged.
+/// Cycles a recording needs with the default window: one dropped as transient and at
+/// least two averaged.
 pub const MIN_CYCLES: usize = 3;
+
+/// Cycles that must remain to be averaged after the skipped ones.
+pub const MIN_AVERAGED_CYCLES: usize = 2;
+
+/// Where the cycles of a recording lie (sample indices of the uniform recording). Cycle
+/// c of the tilt is samples [tilt_start + c n, tilt_start + (c + 1) n), the sway's the
+/// same from `sway_start` (later by the platform lag); cycles c < `skip_cycles` are
+/// dropped as transient, the rest up to the last whole cycle of both averaged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Window {
+    /// Cycles dropped at the start.
+    pub skip_cycles: usize,
+    /// The tilt's first sample of cycle 0.
+    pub tilt_start: usize,
+    /// The sway's first sample of cycle 0.
+    pub sway_start: usize,
+}
+
+impl Default for Window {
+    /// One cycle dropped, both signals from the first sample.
+    fn default() -> Self {
+        Self {
+            skip_cycles: 1,
+            tilt_start: 0,
+            sway_start: 0,
+        }
+    }
+}
 
 /// How close cycle × rate must be to a whole number of samples (relative).
 pub const WHOLE_CYCLE_TOLERANCE: f64 = 1e-6;
@@ -102,6 +131,22 @@ pub fn measured_frf(
     harmonics: &[usize],
     bins: &[Bin],
 ) -> Result<MeasuredFrf, SignalError> {
+    measured_frf_in(tilt, sway, rate, cycle, harmonics, bins, &Window::default())
+}
+
+/// [`measured_frf`] over the cycles of `window`: the tilt's cycles from
+/// `window.tilt_start`, the sway's from `window.sway_start`, the first
+/// `window.skip_cycles` dropped. `cycles_recorded` counts the whole cycles both signals
+/// have from their starts.
+pub fn measured_frf_in(
+    tilt: &[f64],
+    sway: &[f64],
+    rate: f64,
+    cycle: f64,
+    harmonics: &[usize],
+    bins: &[Bin],
+    window: &Window,
+) -> Result<MeasuredFrf, SignalError> {
     if tilt.len() != sway.len() {
         return Err(SignalError::LengthMismatch {
             first: "tilt",
@@ -115,12 +160,15 @@ pub fn measured_frf(
     }
     let duration = tilt.len() as f64 / rate;
     let n = samples_per_cycle(cycle, rate, tilt.len(), duration)?;
-    let cycles = tilt.len() / n;
-    if cycles < MIN_CYCLES {
+    let available = |start: usize| tilt.len().saturating_sub(start) / n;
+    let cycles = available(window.tilt_start).min(available(window.sway_start));
+    let needed = window.skip_cycles.saturating_add(MIN_AVERAGED_CYCLES);
+    if cycles < needed {
         return Err(SignalError::TooFewCycles {
             cycles,
             cycle,
-            needed: MIN_CYCLES,
+            needed,
+            skipped: window.skip_cycles,
         });
     }
     for &k in harmonics {
@@ -133,8 +181,14 @@ pub fn measured_frf(
         }
     }
     check_bins(bins, harmonics.len())?;
-    let used = n..cycles * n;
-    let (x, y) = cycle_coefficients_pair(&tilt[used.clone()], &sway[used], n, harmonics);
+    let from = window.skip_cycles * n;
+    let to = cycles * n;
+    let (x, y) = cycle_coefficients_pair(
+        &tilt[window.tilt_start + from..window.tilt_start + to],
+        &sway[window.sway_start + from..window.sway_start + to],
+        n,
+        harmonics,
+    );
     let spectra = average_spectra(&x, &y);
     let frequencies: Vec<f64> = harmonics.iter().map(|&k| k as f64 / cycle).collect();
     let harmonic_bins: Vec<Bin> = (1..=harmonics.len()).map(|j| Bin::new(j, j)).collect();

@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::binning::{choose_bins, standard_bins, Bin, BinChoiceError};
-use crate::measured::{measured_frf, MeasuredFrf, MeasuredPoint};
+use crate::lab_format::Layout;
+use crate::measured::{measured_frf_in, Window};
+use crate::measured::{MeasuredFrf, MeasuredPoint};
 use crate::prts::{PrtsSequence, PrtsStimulus};
 use crate::recording::{Recording, DEFAULT_JITTER_TOLERANCE};
 use crate::SignalError;
@@ -68,11 +70,40 @@ pub struct MeasuredRequest {
     pub max_frequency: f64,
     /// Bins of energy-harmonic indices (from 1).
     pub bins: Option<Vec<Bin>>,
+    /// Whole cycles dropped as transient at the start (default 1); see [`Skip`].
+    #[serde(default)]
+    pub skip: Skip,
+    /// The time of the first stimulus cycle's start in the recording's clock, s (on its
+    /// sample grid); `None`: the recording's first sample.
+    #[serde(default)]
+    pub start: Option<f64>,
+    /// The lag of the platform's motion behind the tilt signal, s (a whole number of
+    /// samples, >= 0): the sway's cycles start this much later than the tilt's.
+    #[serde(default)]
+    pub platform_lag: f64,
+}
+
+/// What is dropped at the start of a recording before the cycles are averaged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Skip {
+    /// This many whole cycles.
+    Cycles(usize),
+    /// At least this many seconds from the start: ⌈seconds / T⌉ whole cycles.
+    Seconds(f64),
+}
+
+impl Default for Skip {
+    /// One cycle (the transient of Peterka 2002).
+    fn default() -> Self {
+        Self::Cycles(1)
+    }
 }
 
 impl MeasuredRequest {
     /// A request for `stimulus` with the CLI's defaults (rad, no resampling, the default
-    /// jitter tolerance, 2.5 Hz, standard bins).
+    /// jitter tolerance, 2.5 Hz, standard bins, one cycle skipped, the first sample the
+    /// start, no platform lag).
     pub fn new(stimulus: CycleSpec) -> Self {
         Self {
             stimulus,
@@ -81,8 +112,26 @@ impl MeasuredRequest {
             jitter_tolerance: DEFAULT_JITTER_TOLERANCE,
             max_frequency: 2.5,
             bins: None,
+            skip: Skip::default(),
+            start: None,
+            platform_lag: 0.0,
         }
     }
+}
+
+/// The analysis window in the report (the window rule of docs/posturography.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WindowInfo {
+    /// The start of the tilt's cycle 0, s (recording clock).
+    pub start_s: f64,
+    /// The sway's cycles start this much later, s.
+    pub platform_lag_s: f64,
+    /// Cycles dropped at the start.
+    pub cycles_skipped: usize,
+    /// The tilt's first sample of cycle 0 (0-based, in the analysed uniform samples).
+    pub tilt_start_sample: usize,
+    /// The sway's first sample of cycle 0.
+    pub sway_start_sample: usize,
 }
 
 /// The recording's description in the report.
@@ -102,6 +151,8 @@ pub struct RecordingInfo {
     pub max_jitter: f64,
     /// Missing values filled by interpolation.
     pub gaps_filled: usize,
+    /// How the text was read: delimiter, decimal mark, header, time unit and source.
+    pub layout: Layout,
 }
 
 /// The stimulus's description in the report.
@@ -132,8 +183,10 @@ pub struct MeasuredReport {
     pub stimulus: MeasuredStimulus,
     /// Whole cycles in the recording.
     pub cycles_recorded: usize,
-    /// Cycles averaged (all but the first).
+    /// Cycles averaged (all but the skipped ones).
     pub cycles_used: usize,
+    /// Where the cycles lie.
+    pub window: WindowInfo,
     /// Samples per cycle.
     pub samples_per_cycle: usize,
     /// At each stimulus harmonic.
@@ -240,6 +293,25 @@ pub enum MeasuredRequestError {
         "peak_to_peak: an amplitude needs a PRTS stimulus (give the sequence and state duration)"
     )]
     PeakToPeakWithoutPrts,
+    /// The skip in seconds is negative or not finite.
+    #[error("skip {0}: must be a finite number of seconds >= 0")]
+    SkipSeconds(f64),
+    /// The start is not finite.
+    #[error("start {0}: must be a finite time in s")]
+    Start(f64),
+    /// The platform lag is negative or not finite.
+    #[error("platform_lag {0}: must be a finite number of seconds >= 0")]
+    PlatformLag(f64),
+    /// A start or lag that is not on the sample grid, or a start outside the recording.
+    #[error("{field} {value} s: {why}")]
+    OffGrid {
+        /// `start` or `platform_lag`.
+        field: &'static str,
+        /// The value, s.
+        value: f64,
+        /// What is wrong.
+        why: String,
+    },
     /// The recorded tilt does not move (no amplitude to estimate).
     #[error("the recorded tilt is constant over the cycles averaged: no PRTS amplitude to estimate (give peak_to_peak)")]
     NoTiltAmplitude,
@@ -258,6 +330,10 @@ impl MeasuredRequestError {
             | Self::NoStandardBin { .. } => Some("max_frequency"),
             Self::Bins(_) => Some("bins"),
             Self::PeakToPeak(_) | Self::PeakToPeakWithoutPrts => Some("peak_to_peak"),
+            Self::SkipSeconds(_) => Some("skip"),
+            Self::Start(_) => Some("start"),
+            Self::PlatformLag(_) => Some("platform_lag"),
+            Self::OffGrid { field, .. } => Some(field),
             Self::NotUniform(_) | Self::Recording(_) | Self::NoTiltAmplitude => None,
         }
     }
@@ -288,6 +364,19 @@ impl MeasuredRequest {
             if !(rate.is_finite() && rate > 0.0) {
                 return Err(MeasuredRequestError::Resample(rate));
             }
+        }
+        if let Skip::Seconds(s) = self.skip {
+            if !(s.is_finite() && s >= 0.0) {
+                return Err(MeasuredRequestError::SkipSeconds(s));
+            }
+        }
+        if let Some(start) = self.start {
+            if !start.is_finite() {
+                return Err(MeasuredRequestError::Start(start));
+            }
+        }
+        if !(self.platform_lag.is_finite() && self.platform_lag >= 0.0) {
+            return Err(MeasuredRequestError::PlatformLag(self.platform_lag));
         }
         Ok(())
     }
@@ -392,13 +481,15 @@ pub fn measured_report_at(
                 source: e,
             },
         })?;
-    let frf: MeasuredFrf = measured_frf(
+    let window = analysis_window(request, &uniform, sampling.rate, cycle)?;
+    let frf: MeasuredFrf = measured_frf_in(
         &uniform.tilt,
         &uniform.sway,
         sampling.rate,
         cycle,
         &harmonics,
         &bins,
+        &window,
     )
     .map_err(MeasuredRequestError::Recording)?;
     let (kind, sequence, state_duration) = match request.stimulus {
@@ -413,7 +504,10 @@ pub fn measured_report_at(
             sequence,
             state_duration,
         } => {
-            let recorded = recorded_peak_to_peak(&uniform.tilt, frf.samples_per_cycle);
+            let n = frf.samples_per_cycle;
+            let averaged = window.tilt_start + window.skip_cycles * n
+                ..window.tilt_start + frf.cycles_recorded * n;
+            let recorded = recorded_peak_to_peak(&uniform.tilt[averaged], 0);
             let (value, source) = match peak_to_peak {
                 Some(a) => (a, AmplitudeSource::Given),
                 None if recorded > 0.0 && recorded.is_finite() => {
@@ -444,6 +538,7 @@ pub fn measured_report_at(
             resampled: sampling.resampled,
             max_jitter: sampling.max_jitter,
             gaps_filled: uniform.gaps_filled,
+            layout: uniform.layout.clone(),
         },
         stimulus: MeasuredStimulus {
             kind,
@@ -455,12 +550,88 @@ pub fn measured_report_at(
         },
         cycles_recorded: frf.cycles_recorded,
         cycles_used: frf.cycles_used,
+        window: WindowInfo {
+            start_s: uniform.time[0] + window.tilt_start as f64 / sampling.rate,
+            platform_lag_s: request.platform_lag,
+            cycles_skipped: window.skip_cycles,
+            tilt_start_sample: window.tilt_start,
+            sway_start_sample: window.sway_start,
+        },
         samples_per_cycle: frf.samples_per_cycle,
         harmonics: frf.harmonics,
         bins: frf.bins,
         amplitude,
     };
     Ok((report, uniform))
+}
+
+/// Whole samples in `seconds` at `rate`, if it is whole (to 1e-6 of a sample).
+fn whole_samples(seconds: f64, rate: f64) -> Option<i64> {
+    let exact = seconds * rate;
+    let n = exact.round();
+    ((exact - n).abs() <= 1e-6 * exact.abs().max(1.0) && n.abs() < 1e15).then_some(n as i64)
+}
+
+/// The window rule: cycle c of the tilt is [start + cT, start + (c + 1)T), the sway's
+/// the same shifted later by the platform lag; the first cycles skipped. The start and
+/// the lag must lie on the sample grid of the uniform recording.
+fn analysis_window(
+    request: &MeasuredRequest,
+    uniform: &Recording,
+    rate: f64,
+    cycle: f64,
+) -> Result<Window, MeasuredRequestError> {
+    let t0 = uniform.time.first().copied().unwrap_or(0.0);
+    let off_grid = |field: &'static str, value: f64, why: String| MeasuredRequestError::OffGrid {
+        field,
+        value,
+        why,
+    };
+    let tilt_start = match request.start {
+        None => 0,
+        Some(start) => {
+            let Some(k) = whole_samples(start - t0, rate) else {
+                return Err(off_grid(
+                    "start",
+                    start,
+                    format!(
+                        "not on the {rate} Hz sample grid of the recording (its first sample at {t0} s)"
+                    ),
+                ));
+            };
+            if k < 0 || k as usize >= uniform.time.len() {
+                return Err(off_grid(
+                    "start",
+                    start,
+                    format!(
+                        "outside the recording ({t0} s to {} s)",
+                        uniform.time.last().copied().unwrap_or(t0)
+                    ),
+                ));
+            }
+            k as usize
+        }
+    };
+    let lag = match whole_samples(request.platform_lag, rate) {
+        Some(k) if k >= 0 => k as usize,
+        _ => {
+            return Err(off_grid(
+                "platform_lag",
+                request.platform_lag,
+                format!("not a whole number of samples at {rate} Hz"),
+            ))
+        }
+    };
+    let skip_cycles = match request.skip {
+        Skip::Cycles(c) => c,
+        // ⌈s/T⌉, with a ulp's slack so that 40 s of a 20 s cycle is 2 cycles.
+        Skip::Seconds(s) => (s / cycle - 1e-9).ceil().clamp(0.0, 1e9) as usize,
+    };
+    Ok(Window {
+        skip_cycles,
+        tilt_start,
+        sway_start: tilt_start.saturating_add(lag),
+    })
 }
 
 #[cfg(test)]

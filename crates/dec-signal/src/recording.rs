@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, SignalError};
+use crate::lab_format::{read_columns, ColumnRef, Columns, Layout, ReadOptions};
 
 /// Default tolerance on the sampling interval: 0.1% of the mean interval.
 pub const DEFAULT_JITTER_TOLERANCE: f64 = 1e-3;
@@ -57,6 +58,9 @@ pub struct Recording {
     pub lines: Vec<u64>,
     /// How many missing values were filled by interpolation.
     pub gaps_filled: usize,
+    /// How the text was read (delimiter, header, time unit and source, warnings).
+    #[serde(default)]
+    pub layout: Layout,
 }
 
 /// Uniform sampling found or made.
@@ -70,113 +74,88 @@ pub struct Sampling {
     pub resampled: bool,
 }
 
-fn parse_field(text: &str, line: u64, column: &str) -> Result<f64, SignalError> {
-    let t = text.trim();
-    if t.is_empty() {
-        return Ok(f64::NAN);
-    }
-    t.parse::<f64>().map_err(|_| SignalError::BadNumber {
-        line,
-        column: column.to_string(),
-        text: t.to_string(),
-    })
-}
-
 impl Recording {
     /// Parses CSV text with a header row naming the columns; other columns are ignored.
     /// Time must be finite and strictly increasing; missing tilt or sway values (empty or
-    /// NaN) are refused or interpolated according to `gaps`.
+    /// NaN) are refused or interpolated according to `gaps`. The delimiter is sniffed
+    /// ([`Recording::read`] with the default [`ReadOptions`]).
     pub fn from_csv_str(
         text: &str,
         columns: &ColumnNames,
         gaps: GapPolicy,
     ) -> Result<Self, SignalError> {
-        Self::parse_csv(text, columns, gaps, true)
+        Self::read(text, columns, &ReadOptions::default(), gaps)
     }
 
-    /// [`Recording::from_csv_str`], with the line splitter of `csv_lines` tried first if
+    /// Reads a recording in any of the layouts of [`crate::lab_format`]: `columns` names
+    /// the time, tilt and sway columns by header name or 1-based position (an empty time
+    /// name with `options.rate`: row i at i / rate); `options` the delimiter, decimal
+    /// mark, lines to skip, time unit and rate. What was found is in the result's
+    /// `layout`. The tilt and sway must both be read (see [`read_columns`] for files
+    /// without one of them).
+    pub fn read(
+        text: &str,
+        columns: &ColumnNames,
+        options: &ReadOptions,
+        gaps: GapPolicy,
+    ) -> Result<Self, SignalError> {
+        Self::parse_csv(text, columns, options, gaps, true)
+    }
+
+    /// [`Recording::read`], with the line splitter of `csv_lines` tried first if
     /// `plain_first` (the tests compare both routes).
     fn parse_csv(
         text: &str,
         columns: &ColumnNames,
+        options: &ReadOptions,
         gaps: GapPolicy,
         plain_first: bool,
     ) -> Result<Self, SignalError> {
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .from_reader(text.as_bytes());
-        let csv_error = |e: csv::Error| SignalError::Csv {
-            line: e.position().map_or(1, |p| p.line()),
-            message: e.to_string(),
-        };
-        let header = reader.headers().map_err(csv_error)?.clone();
-        let find = |name: &str| {
-            header
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| SignalError::MissingColumn {
-                    name: name.to_string(),
-                    available: header.iter().collect::<Vec<_>>().join(","),
-                })
-        };
-        let (ti, ai, si) = (
-            find(&columns.time)?,
-            find(&columns.tilt)?,
-            find(&columns.sway)?,
-        );
-        let mut rec = Recording {
-            time: Vec::new(),
-            tilt: Vec::new(),
-            sway: Vec::new(),
-            lines: Vec::new(),
-            gaps_filled: 0,
-        };
-        let wanted = [ti, ai, si];
-        let fast = plain_first
-            && crate::csv_lines::read_plain(text, &header, wanted, |line, fields| {
-                rec.push_row(line, fields, columns, gaps)
-            })?;
-        if !fast {
-            // Quotes, comments, blank lines, lone carriage returns or ragged rows: the csv
-            // crate reads the file (and words its structural errors).
-            rec = Recording {
-                time: Vec::new(),
-                tilt: Vec::new(),
-                sway: Vec::new(),
-                lines: Vec::new(),
-                gaps_filled: 0,
-            };
-            let mut record = csv::StringRecord::new();
-            while reader.read_record(&mut record).map_err(csv_error)? {
-                let line = record.position().map_or(0, |p| p.line());
-                let field = |i: usize| record.get(i).unwrap_or("");
-                rec.push_row(line, [field(ti), field(ai), field(si)], columns, gaps)?;
+        let time = ColumnRef::parse("time", &columns.time)?;
+        let tilt = ColumnRef::parse("tilt", &columns.tilt)?;
+        let sway = ColumnRef::parse("sway", &columns.sway)?;
+        for (role, r) in [("tilt", &tilt), ("sway", &sway)] {
+            if *r == ColumnRef::Absent {
+                return Err(SignalError::AbsentColumn { role });
             }
         }
-        rec.finish(columns)
+        let read = read_columns(
+            text,
+            &["time", "tilt", "sway"],
+            &time,
+            &[tilt, sway],
+            options,
+            gaps == GapPolicy::Refuse,
+            plain_first,
+        )?;
+        Self::from_columns(read)
     }
 
-    /// Appends one data row (`fields`: the time, tilt and sway text), refusing a
-    /// non-finite or non-increasing time, an infinite value and, under
-    /// [`GapPolicy::Refuse`], a missing one.
-    fn push_row(
-        &mut self,
-        line: u64,
-        [time, tilt, sway]: [&str; 3],
-        columns: &ColumnNames,
-        gaps: GapPolicy,
-    ) -> Result<(), SignalError> {
-        let t = parse_field(time, line, &columns.time)?;
-        self.check_time(line, t)?;
-        let tilt = parse_field(tilt, line, &columns.tilt)?;
-        let sway = parse_field(sway, line, &columns.sway)?;
-        self.push_checked(line, [t, tilt, sway], columns, gaps)
+    /// The recording of columns read by [`read_columns`] (time, tilt, sway), its gaps
+    /// filled.
+    fn from_columns(read: Columns) -> Result<Self, SignalError> {
+        let mut values = read.values.into_iter();
+        let (Some(Some(tilt)), Some(Some(sway))) = (values.next(), values.next()) else {
+            return Err(SignalError::AbsentColumn { role: "tilt" });
+        };
+        let names = ColumnNames {
+            time: String::new(),
+            tilt: read.names[0].clone(),
+            sway: read.names[1].clone(),
+        };
+        let rec = Recording {
+            time: read.time,
+            tilt,
+            sway,
+            lines: read.lines,
+            gaps_filled: 0,
+            layout: read.layout,
+        };
+        rec.finish(&names)
     }
 
-    /// Appends one row of values (NaN a missing value) with the checks of
-    /// [`Recording::push_row`], in its order.
+    /// Appends one row of values (NaN a missing value) with the checks of the text
+    /// reader, in its order (time, then infinite values, then gaps).
     fn push_values(
         &mut self,
         line: u64,
@@ -279,6 +258,7 @@ impl Recording {
             sway: Vec::with_capacity(time.len()),
             lines: Vec::with_capacity(time.len()),
             gaps_filled: 0,
+            layout: Layout::default(),
         };
         for (line, ((&t, &a), &b)) in (2u64..).zip(time.iter().zip(&tilt).zip(&sway)) {
             rec.push_values(line, [t, a, b], &columns, gaps)?;
@@ -340,7 +320,147 @@ impl Recording {
             sway,
             lines,
             gaps_filled: 0,
+            layout: Layout::default(),
         })
+    }
+
+    /// A recording whose tilt is in a second file (a platform command or encoder file):
+    /// `columns.tilt` must be empty; `tilt_columns` names the tilt file's time and tilt
+    /// columns (`1`, `2` for a headerless two-column file). Both files are read with
+    /// `options` except `skip_lines`, which applies to the recording only. With
+    /// `options.rate` the files are aligned by sample (row i of each at i / rate; the
+    /// shorter sets the length, and a difference in length is a warning); without it by
+    /// time: the tilt is interpolated linearly at the recording's times, and recording
+    /// rows outside the tilt file's time range are dropped (a warning says how many).
+    /// Errors about the tilt file start with [`SignalError::InTiltFile`].
+    pub fn read_with_tilt_file(
+        text: &str,
+        columns: &ColumnNames,
+        tilt_text: &str,
+        tilt_columns: [&str; 2],
+        options: &ReadOptions,
+        gaps: GapPolicy,
+    ) -> Result<Self, SignalError> {
+        let time = ColumnRef::parse("time", &columns.time)?;
+        let sway = ColumnRef::parse("sway", &columns.sway)?;
+        if ColumnRef::parse("tilt", &columns.tilt)? != ColumnRef::Absent {
+            return Err(SignalError::TiltTwice {
+                column: columns.tilt.clone(),
+            });
+        }
+        if sway == ColumnRef::Absent {
+            return Err(SignalError::AbsentColumn { role: "sway" });
+        }
+        let refuse = gaps == GapPolicy::Refuse;
+        let main = read_columns(
+            text,
+            &["time", "sway"],
+            &time,
+            &[sway],
+            options,
+            refuse,
+            true,
+        )?;
+        let in_tilt_file = |e: SignalError| SignalError::InTiltFile(Box::new(e));
+        let tilt_options = ReadOptions {
+            skip_lines: 0,
+            ..*options
+        };
+        let tilt_time = ColumnRef::parse("time", tilt_columns[0]).map_err(in_tilt_file)?;
+        let tilt_ref = ColumnRef::parse("tilt", tilt_columns[1]).map_err(in_tilt_file)?;
+        if tilt_ref == ColumnRef::Absent {
+            return Err(in_tilt_file(SignalError::AbsentColumn { role: "tilt" }));
+        }
+        let platform = read_columns(
+            tilt_text,
+            &["time", "tilt"],
+            &tilt_time,
+            &[tilt_ref],
+            &tilt_options,
+            refuse,
+            true,
+        )
+        .map_err(in_tilt_file)?;
+        let mut layout = main.layout;
+        let sway_name = main.names[0].clone();
+        let tilt_name = format!("tilt file: {}", platform.names[0]);
+        let sway_values = main.values.into_iter().next().flatten().unwrap_or_default();
+        let tilt_values = platform
+            .values
+            .into_iter()
+            .next()
+            .flatten()
+            .unwrap_or_default();
+        let (time, tilt, sway, lines) = if options.rate.is_some() {
+            let n = main.time.len().min(platform.time.len());
+            if main.time.len() != platform.time.len() {
+                layout.warnings.push(format!(
+                    "the recording has {} rows and the tilt file {}: the first {n} of each are used",
+                    main.time.len(),
+                    platform.time.len()
+                ));
+            }
+            (
+                main.time[..n].to_vec(),
+                tilt_values[..n].to_vec(),
+                sway_values[..n].to_vec(),
+                main.lines[..n].to_vec(),
+            )
+        } else {
+            let (first, last) = match (platform.time.first(), platform.time.last()) {
+                (Some(&a), Some(&b)) if platform.time.len() >= 2 => (a, b),
+                _ => return Err(in_tilt_file(SignalError::TooFewRows(platform.time.len()))),
+            };
+            let mut time = Vec::with_capacity(main.time.len());
+            let mut tilt = Vec::with_capacity(main.time.len());
+            let mut sway = Vec::with_capacity(main.time.len());
+            let mut lines = Vec::with_capacity(main.time.len());
+            let mut j = 0;
+            for (i, &t) in main.time.iter().enumerate() {
+                if t < first || t > last {
+                    continue;
+                }
+                while j + 2 < platform.time.len() && platform.time[j + 1] <= t {
+                    j += 1;
+                }
+                let (t0, t1) = (platform.time[j], platform.time[j + 1]);
+                let w = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+                let (a, b) = (tilt_values[j], tilt_values[j + 1]);
+                // A sample on the tilt file's own grid takes its value exactly.
+                let value = if w == 0.0 {
+                    a
+                } else if w == 1.0 {
+                    b
+                } else {
+                    a + w * (b - a)
+                };
+                time.push(t);
+                tilt.push(value);
+                sway.push(sway_values[i]);
+                lines.push(main.lines[i]);
+            }
+            let dropped = main.time.len() - time.len();
+            if dropped > 0 {
+                layout.warnings.push(format!(
+                    "{dropped} recording rows lie outside the tilt file's time range ({first} s to {last} s) and are not used"
+                ));
+            }
+            (time, tilt, sway, lines)
+        };
+        let names = ColumnNames {
+            time: String::new(),
+            tilt: tilt_name,
+            sway: sway_name,
+        };
+        Recording {
+            time,
+            tilt,
+            sway,
+            lines,
+            gaps_filled: 0,
+            layout,
+        }
+        .finish(&names)
     }
 
     /// The duration t_last − t_first, s.
@@ -424,6 +544,7 @@ impl Recording {
                 sway,
                 lines,
                 gaps_filled: self.gaps_filled,
+                layout: self.layout.clone(),
             },
             Sampling {
                 rate,
@@ -533,8 +654,9 @@ mod tests {
             // file with `\n` ends.
             let reference = text.replace("\r\n", "\n");
             for gaps in [GapPolicy::Refuse, GapPolicy::Interpolate] {
-                let fast = Recording::parse_csv(text, &cols, gaps, true);
-                let csv = Recording::parse_csv(&reference, &cols, gaps, false);
+                let fast = Recording::parse_csv(text, &cols, &ReadOptions::default(), gaps, true);
+                let csv =
+                    Recording::parse_csv(&reference, &cols, &ReadOptions::default(), gaps, false);
                 assert_eq!(fast, csv, "{text:?}");
             }
         }
@@ -573,8 +695,8 @@ mod tests {
             }
             let cols = ColumnNames::default();
             for gaps in [GapPolicy::Refuse, GapPolicy::Interpolate] {
-                let fast = Recording::parse_csv(&text, &cols, gaps, true);
-                let csv = Recording::parse_csv(&text, &cols, gaps, false);
+                let fast = Recording::parse_csv(&text, &cols, &ReadOptions::default(), gaps, true);
+                let csv = Recording::parse_csv(&text, &cols, &ReadOptions::default(), gaps, false);
                 prop_assert_eq!(fast, csv, "{:?}", text);
             }
         }

@@ -1,0 +1,222 @@
+//! The options that say how to read a lab's recording (`dec frf --measured`): the
+//! columns, the text layout (`dec_signal::lab_format`), a separate tilt file, and the
+//! analysis window (start, platform lag, skipped cycles). Parsing only; the reading is
+//! `Recording::read` and `Recording::read_with_tilt_file`.
+
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+use dec_signal::lab_format::{DecimalMark, Delimiter, ReadOptions, TimeUnit};
+use dec_signal::measured_request::Skip;
+use dec_signal::recording::{ColumnNames, GapPolicy, Recording};
+use dec_signal::SignalError;
+
+use crate::error::CliError;
+use crate::input::read_text;
+
+/// How to read the recording.
+#[derive(Debug, clap::Args)]
+pub struct RecordingArgs {
+    /// The recording's time, tilt and sway columns: header names or 1-based positions
+    /// (`1,2,3` for a headerless file); an empty entry leaves a column out (`,tilt,sway`:
+    /// no time column, give --rate; `t,,sway`: the tilt from --tilt-file).
+    #[arg(long, value_name = "T,TILT,SWAY", default_value = "t,tilt,sway")]
+    pub columns: String,
+    /// The field delimiter (default: sniffed from the first rows).
+    #[arg(long, value_enum, default_value_t = DelimiterArg::Auto)]
+    pub delimiter: DelimiterArg,
+    /// The decimal mark: `.` or `,` (with a decimal comma the delimiter is `;`, tab or
+    /// whitespace).
+    #[arg(long, value_name = "MARK", default_value = ".")]
+    pub decimal: String,
+    /// Lines of metadata to drop before the header (`#` lines are dropped anywhere).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub skip_lines: usize,
+    /// The time column's unit (default: the unit in its header, `time[ms]`, else s).
+    #[arg(long, value_enum)]
+    pub time_unit: Option<TimeUnitArg>,
+    /// The sampling rate, Hz: row i is at i / RATE (from 0) and a named time column is
+    /// only compared with it (a disagreement is reported).
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    pub rate: Option<f64>,
+    /// The support tilt from a separate file (a platform command or encoder file:
+    /// time and tilt columns, with or without a header); the recording's tilt column is
+    /// then empty (`--columns t,,sway`).
+    #[arg(long, value_name = "FILE")]
+    pub tilt_file: Option<PathBuf>,
+    /// The tilt file's time and tilt columns (names or 1-based positions).
+    #[arg(long, value_name = "T,TILT", default_value = "1,2")]
+    pub tilt_columns: String,
+    /// The start of the first stimulus cycle, s, in the recording's clock (with --rate:
+    /// row i at i / RATE); default: the first sample.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    pub start: Option<f64>,
+    /// The lag of the platform's motion behind the tilt signal, s: the sway's cycles
+    /// start this much later than the tilt's (a whole number of samples).
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub platform_lag: f64,
+    /// Whole cycles dropped as transient from the start.
+    #[arg(long, value_name = "N", conflicts_with = "skip")]
+    pub skip_cycles: Option<usize>,
+    /// Drop at least this many seconds from the start (rounded up to whole cycles).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub skip: Option<f64>,
+}
+
+/// --delimiter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DelimiterArg {
+    /// Sniffed: tab, `;` or `,` if one occurs equally often on the first rows, else runs
+    /// of whitespace.
+    Auto,
+    /// `,`.
+    Comma,
+    /// `;`.
+    Semicolon,
+    /// A tab.
+    Tab,
+    /// Runs of spaces or tabs.
+    Whitespace,
+}
+
+/// --time-unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TimeUnitArg {
+    /// Seconds.
+    S,
+    /// Milliseconds.
+    Ms,
+    /// Microseconds.
+    Us,
+}
+
+impl RecordingArgs {
+    /// The read options, checked.
+    pub fn read_options(&self) -> Result<ReadOptions, CliError> {
+        let decimal = match self.decimal.trim() {
+            "." => DecimalMark::Point,
+            "," => DecimalMark::Comma,
+            other => {
+                return Err(CliError::Input(format!(
+                    "--decimal '{other}': expected '.' or ','"
+                )))
+            }
+        };
+        if let Some(rate) = self.rate {
+            if !(rate.is_finite() && rate > 0.0) {
+                return Err(CliError::Input(format!(
+                    "--rate {rate}: must be a positive number of Hz"
+                )));
+            }
+        }
+        Ok(ReadOptions {
+            delimiter: match self.delimiter {
+                DelimiterArg::Auto => Delimiter::Auto,
+                DelimiterArg::Comma => Delimiter::Comma,
+                DelimiterArg::Semicolon => Delimiter::Semicolon,
+                DelimiterArg::Tab => Delimiter::Tab,
+                DelimiterArg::Whitespace => Delimiter::Whitespace,
+            },
+            decimal,
+            skip_lines: self.skip_lines,
+            time_unit: self.time_unit.map(|u| match u {
+                TimeUnitArg::S => TimeUnit::S,
+                TimeUnitArg::Ms => TimeUnit::Ms,
+                TimeUnitArg::Us => TimeUnit::Us,
+            }),
+            rate: self.rate,
+        })
+    }
+
+    /// --columns as three entries (each may be empty).
+    pub fn column_names(&self) -> Result<ColumnNames, CliError> {
+        let names: Vec<&str> = self.columns.split(',').map(str::trim).collect();
+        let [time, tilt, sway] = names.as_slice() else {
+            return Err(CliError::Input(format!(
+                "--columns '{}': expected three entries T,TILT,SWAY (an entry may be empty)",
+                self.columns
+            )));
+        };
+        Ok(ColumnNames {
+            time: time.to_string(),
+            tilt: tilt.to_string(),
+            sway: sway.to_string(),
+        })
+    }
+
+    /// --tilt-columns as two entries.
+    fn tilt_column_names(&self) -> Result<[&str; 2], CliError> {
+        let names: Vec<&str> = self.tilt_columns.split(',').map(str::trim).collect();
+        match names.as_slice() {
+            [time, tilt] => Ok([time, tilt]),
+            _ => Err(CliError::Input(format!(
+                "--tilt-columns '{}': expected two entries T,TILT",
+                self.tilt_columns
+            ))),
+        }
+    }
+
+    /// --skip-cycles or --skip (default: one cycle).
+    pub fn skip(&self) -> Result<Skip, CliError> {
+        match (self.skip_cycles, self.skip) {
+            (_, Some(s)) if !(s.is_finite() && s >= 0.0) => Err(CliError::Input(format!(
+                "--skip {s}: must be a number of seconds >= 0"
+            ))),
+            (_, Some(s)) => Ok(Skip::Seconds(s)),
+            (Some(c), None) => Ok(Skip::Cycles(c)),
+            (None, None) => Ok(Skip::default()),
+        }
+    }
+
+    /// Checks everything that needs no file (before any is read).
+    pub fn check(&self) -> Result<(), CliError> {
+        self.read_options()?;
+        self.column_names()?;
+        self.tilt_column_names()?;
+        self.skip()?;
+        Ok(())
+    }
+
+    /// Reads the recording at `path` (and the tilt file, if given). Every error names the
+    /// file it is about.
+    pub fn read(&self, path: &Path, gaps: GapPolicy) -> Result<Recording, CliError> {
+        let options = self.read_options()?;
+        let columns = self.column_names()?;
+        let file = path.display().to_string();
+        let text = read_text(path, "recording")?;
+        match &self.tilt_file {
+            None => Recording::read(&text, &columns, &options, gaps).map_err(|e| match e {
+                SignalError::AbsentColumn { role: "tilt" } => CliError::Input(format!(
+                    "{file}: {e}: give the tilt in a separate file with --tilt-file"
+                )),
+                other => CliError::Input(format!("{file}: {other}")),
+            }),
+            Some(tilt_path) => {
+                let tilt_text = read_text(tilt_path, "tilt")?;
+                let tilt_file = tilt_path.display().to_string();
+                Recording::read_with_tilt_file(
+                    &text,
+                    &columns,
+                    &tilt_text,
+                    self.tilt_column_names()?,
+                    &options,
+                    gaps,
+                )
+                .map_err(|e| match e {
+                    SignalError::InTiltFile(inner) => {
+                        CliError::Input(format!("{tilt_file}: {inner}"))
+                    }
+                    SignalError::TiltTwice { .. } => {
+                        CliError::Input(format!("--columns '{}': {e}", self.columns))
+                    }
+                    other => CliError::Input(format!("{file}: {other}")),
+                })
+            }
+        }
+    }
+}

@@ -1,0 +1,987 @@
+//! The text layouts labs export, read into columns: the delimiter sniffed or given
+//! (`,` `;` tab or runs of whitespace), a decimal comma, metadata lines before the header
+//! (a count to skip, and `#` comment lines), headerless files whose columns are named by
+//! position, a column left out (an empty name), and the time unit (given, or from the
+//! header: `time[ms]`, `t (us)`).
+//!
+//! Plain comma-separated files with a header go through the line splitter of
+//! `csv_lines` (the 63 MB reader's fast path); `;` and tab files, quoted fields and
+//! ragged rows through the `csv` crate; whitespace-separated files are split by hand,
+//! since the csv crate takes one delimiter byte and a run of blanks is not one.
+
+use serde::{Deserialize, Serialize};
+
+use crate::SignalError;
+
+/// How the fields of a row are separated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Delimiter {
+    /// Sniffed from the first rows (see [`sniff_delimiter`]).
+    #[default]
+    Auto,
+    /// `,`.
+    Comma,
+    /// `;` (the usual choice with a decimal comma).
+    Semicolon,
+    /// A tab.
+    Tab,
+    /// One or more spaces or tabs (leading and trailing blanks ignored).
+    Whitespace,
+}
+
+impl Delimiter {
+    /// The delimiter's byte for the csv crate (none for whitespace or auto).
+    fn byte(self) -> Option<u8> {
+        match self {
+            Self::Comma => Some(b','),
+            Self::Semicolon => Some(b';'),
+            Self::Tab => Some(b'\t'),
+            Self::Auto | Self::Whitespace => None,
+        }
+    }
+}
+
+/// The decimal mark of the numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DecimalMark {
+    /// `1.5`.
+    #[default]
+    Point,
+    /// `1,5` (the fields must then be separated by something else than a comma).
+    Comma,
+}
+
+/// The unit of the time column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeUnit {
+    /// Seconds.
+    #[default]
+    S,
+    /// Milliseconds.
+    Ms,
+    /// Microseconds.
+    Us,
+}
+
+impl TimeUnit {
+    /// Units per second (the time in s is the value divided by this; a division, so that
+    /// `10 ms` is `0.01 s` correctly rounded).
+    pub fn per_second(self) -> f64 {
+        match self {
+            Self::S => 1.0,
+            Self::Ms => 1e3,
+            Self::Us => 1e6,
+        }
+    }
+
+    /// Parses `s`, `ms`, `us` (also `sec`, `µs`, `μs`).
+    pub fn parse(text: &str) -> Option<Self> {
+        match text.trim() {
+            "s" | "sec" => Some(Self::S),
+            "ms" => Some(Self::Ms),
+            "us" | "µs" | "μs" => Some(Self::Us),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for TimeUnit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::S => "s",
+            Self::Ms => "ms",
+            Self::Us => "us",
+        })
+    }
+}
+
+/// How to read a recording's text (every field has a default: a sniffed delimiter,
+/// decimal point, no lines skipped, the time unit from the header or seconds, the time
+/// from the time column).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReadOptions {
+    /// The field delimiter.
+    pub delimiter: Delimiter,
+    /// The decimal mark.
+    pub decimal: DecimalMark,
+    /// Lines to drop before the header (metadata); `#` lines are dropped anywhere.
+    pub skip_lines: usize,
+    /// The time column's unit; `None`: the unit in its header (`time[ms]`), else s.
+    pub time_unit: Option<TimeUnit>,
+    /// The sampling rate, Hz: row i is at t = i / rate and a named time column is only
+    /// compared with it (for a file whose time column is missing or wrong).
+    pub rate: Option<f64>,
+}
+
+/// Which column of the file a quantity is in: by header name, by 1-based position, or
+/// absent (an empty name).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ColumnRef {
+    /// A header name (matched exactly, or with a unit suffix `[..]`/`(..)` dropped).
+    Name(String),
+    /// A 0-based index (written 1-based).
+    Position(usize),
+    /// Not in the file.
+    Absent,
+}
+
+impl ColumnRef {
+    /// `""` is absent, a whole number from 1 a position, anything else a name.
+    pub fn parse(role: &'static str, text: &str) -> Result<Self, SignalError> {
+        let t = text.trim();
+        if t.is_empty() {
+            return Ok(Self::Absent);
+        }
+        if t.bytes().all(|b| b.is_ascii_digit()) {
+            return match t.parse::<usize>() {
+                Ok(p) if p >= 1 => Ok(Self::Position(p - 1)),
+                _ => Err(SignalError::BadColumnPosition {
+                    role,
+                    text: t.to_string(),
+                }),
+            };
+        }
+        Ok(Self::Name(t.to_string()))
+    }
+}
+
+/// What the reader found and did: reported with the recording.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Layout {
+    /// The delimiter used (sniffed or given).
+    pub delimiter: Delimiter,
+    /// The decimal mark used.
+    pub decimal: DecimalMark,
+    /// Whether the first row read was a header.
+    pub header: bool,
+    /// Lines dropped before the header.
+    pub skipped_lines: usize,
+    /// The time column's unit (if a time column was read).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_unit: Option<TimeUnit>,
+    /// `column` (the time column) or `rate` (row i at i / rate).
+    pub time_from: TimeSource,
+    /// With a rate and a named time column: the time column's mean step, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_column_step: Option<f64>,
+    /// What a user should know (a time column that disagrees with the rate, ...).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// Where the sample times come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeSource {
+    /// The time column.
+    #[default]
+    Column,
+    /// The given rate.
+    Rate,
+}
+
+/// The columns read from a file: the time in s (from its column or the rate), the
+/// quantities asked for (`None` where absent), NaN where a value is missing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Columns {
+    /// t_i, s, strictly increasing.
+    pub time: Vec<f64>,
+    /// The quantities in the order asked for (`None`: absent).
+    pub values: Vec<Option<Vec<f64>>>,
+    /// The display name of each quantity's column (for messages).
+    pub names: Vec<String>,
+    /// The 1-based file line of each row.
+    pub lines: Vec<u64>,
+    /// What was read and how.
+    pub layout: Layout,
+}
+
+/// The lines of `text` after the first `skip` (their byte offset), or an error if the
+/// text has fewer.
+fn after_skipped(text: &str, skip: usize) -> Result<usize, SignalError> {
+    let mut at = 0;
+    for _ in 0..skip {
+        match memchr::memchr(b'\n', &text.as_bytes()[at..]) {
+            Some(i) => at += i + 1,
+            None => {
+                return Err(SignalError::SkipPastEnd {
+                    skip,
+                    lines: text.lines().count(),
+                })
+            }
+        }
+    }
+    Ok(at)
+}
+
+/// Up to `count` lines that hold data or a header (not blank, not `#` comments).
+fn sample_lines(text: &str, count: usize) -> Vec<&str> {
+    text.lines()
+        .map(|l| l.strip_suffix('\r').unwrap_or(l))
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .take(count)
+        .collect()
+}
+
+/// The delimiter of `text` (its lines after any skipped ones): the first of tab, `;` and
+/// `,` (`,` only with a decimal point) that occurs the same nonzero number of times on
+/// each of the first 10 data or header lines; else runs of whitespace if they split
+/// every such line into the same number (>= 2) of fields; else `,`.
+pub fn sniff_delimiter(text: &str, decimal: DecimalMark) -> Delimiter {
+    let lines = sample_lines(text, 10);
+    if lines.is_empty() {
+        return Delimiter::Comma;
+    }
+    let candidates: &[(u8, Delimiter)] = match decimal {
+        DecimalMark::Point => &[
+            (b'\t', Delimiter::Tab),
+            (b';', Delimiter::Semicolon),
+            (b',', Delimiter::Comma),
+        ],
+        DecimalMark::Comma => &[(b'\t', Delimiter::Tab), (b';', Delimiter::Semicolon)],
+    };
+    for &(byte, delimiter) in candidates {
+        let count = |l: &str| l.bytes().filter(|&b| b == byte).count();
+        let first = count(lines[0]);
+        if first > 0 && lines.iter().all(|l| count(l) == first) {
+            return delimiter;
+        }
+    }
+    let fields = |l: &str| l.split_ascii_whitespace().count();
+    let first = fields(lines[0]);
+    if first >= 2 && lines.iter().all(|l| fields(l) == first) {
+        return Delimiter::Whitespace;
+    }
+    Delimiter::Comma
+}
+
+/// A field as a number under the decimal mark: empty is NaN (a gap).
+pub(crate) fn parse_number(
+    text: &str,
+    decimal: DecimalMark,
+    line: u64,
+    column: &str,
+) -> Result<f64, SignalError> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Ok(f64::NAN);
+    }
+    let parsed = match decimal {
+        DecimalMark::Point => t.parse::<f64>().ok(),
+        DecimalMark::Comma => t.replace(',', ".").parse::<f64>().ok(),
+    };
+    parsed.ok_or_else(|| {
+        if decimal == DecimalMark::Point
+            && t.contains(',')
+            && t.replace(',', ".").parse::<f64>().is_ok()
+        {
+            SignalError::DecimalComma {
+                line,
+                column: column.to_string(),
+                text: t.to_string(),
+            }
+        } else {
+            SignalError::BadNumber {
+                line,
+                column: column.to_string(),
+                text: t.to_string(),
+            }
+        }
+    })
+}
+
+/// A header name without a trailing unit: `time[ms]` -> (`time`, `ms`),
+/// `t (s)` -> (`t`, `s`).
+pub(crate) fn split_unit(header: &str) -> (&str, Option<&str>) {
+    let h = header.trim();
+    for (open, close) in [('[', ']'), ('(', ')')] {
+        if let Some(stripped) = h.strip_suffix(close) {
+            if let Some(at) = stripped.rfind(open) {
+                return (stripped[..at].trim_end(), Some(stripped[at + 1..].trim()));
+            }
+        }
+    }
+    (h, None)
+}
+
+/// The index of `reference` among the header's fields (`width` fields); a name matches
+/// exactly or, if no field matches exactly, without its unit suffix; a name found twice
+/// is refused.
+fn resolve(
+    reference: &ColumnRef,
+    header: Option<&[String]>,
+    width: usize,
+) -> Result<Option<usize>, SignalError> {
+    let available = || header.map(|h| h.join(",")).unwrap_or_default();
+    match reference {
+        ColumnRef::Absent => Ok(None),
+        ColumnRef::Position(p) => {
+            if *p < width {
+                Ok(Some(*p))
+            } else {
+                Err(SignalError::PositionPastEnd {
+                    position: p + 1,
+                    width,
+                })
+            }
+        }
+        ColumnRef::Name(name) => {
+            let Some(header) = header else {
+                return Err(SignalError::MissingColumn {
+                    name: name.clone(),
+                    available: available(),
+                });
+            };
+            let exact: Vec<usize> = (0..header.len()).filter(|&i| header[i] == *name).collect();
+            let found = if exact.is_empty() {
+                (0..header.len())
+                    .filter(|&i| split_unit(&header[i]).0 == name)
+                    .collect()
+            } else {
+                exact
+            };
+            match found.as_slice() {
+                [] => Err(SignalError::MissingColumn {
+                    name: name.clone(),
+                    available: available(),
+                }),
+                [one] => Ok(Some(*one)),
+                [a, b, ..] => Err(SignalError::AmbiguousColumn {
+                    name: name.clone(),
+                    first: a + 1,
+                    second: b + 1,
+                }),
+            }
+        }
+    }
+}
+
+/// Fields of a whitespace-separated line.
+fn whitespace_fields(line: &str) -> Vec<&str> {
+    line.split_ascii_whitespace().collect()
+}
+
+/// Whether every field of `fields` is a number (an empty field counts as one): the
+/// first row of a file whose columns are given by position is a header otherwise.
+fn all_numbers<'a>(fields: impl Iterator<Item = &'a str>, decimal: DecimalMark) -> bool {
+    fields
+        .map(str::trim)
+        .all(|f| f.is_empty() || parse_number(f, decimal, 0, "").is_ok())
+}
+
+/// The time unit of the time column: the given one, the header's, or s; a given unit
+/// that contradicts the header's is refused.
+fn time_unit(given: Option<TimeUnit>, header_name: Option<&str>) -> Result<TimeUnit, SignalError> {
+    let from_header = match header_name.map(split_unit) {
+        Some((_, Some(unit))) => match TimeUnit::parse(unit) {
+            Some(u) => Some(u),
+            None => {
+                return Err(SignalError::NotATimeUnit {
+                    header: header_name.unwrap_or_default().to_string(),
+                    unit: unit.to_string(),
+                })
+            }
+        },
+        _ => None,
+    };
+    match (given, from_header) {
+        (Some(g), Some(h)) if g != h => Err(SignalError::TimeUnitConflict {
+            header: header_name.unwrap_or_default().to_string(),
+            given: g,
+        }),
+        (Some(g), _) => Ok(g),
+        (None, Some(h)) => Ok(h),
+        (None, None) => Ok(TimeUnit::S),
+    }
+}
+
+/// The state of reading rows: the values so far and the checks of each row.
+struct Rows<'a> {
+    time_index: bool,
+    time_from_column: bool,
+    per_second: f64,
+    decimal: DecimalMark,
+    refuse_gaps: bool,
+    names: &'a [String],
+    time_name: &'a str,
+    present: Vec<bool>,
+    time: Vec<f64>,
+    values: Vec<Vec<f64>>,
+    lines: Vec<u64>,
+}
+
+impl Rows<'_> {
+    /// One data row: `time` the time field (if a time column is read), `fields` the
+    /// quantities' fields (any text for an absent one). Refuses a non-finite or
+    /// non-increasing time (when the time comes from its column), a field that is not a
+    /// number, an infinite value and, when gaps are refused, a missing one: in this order.
+    fn push(&mut self, line: u64, time: &str, fields: &[&str]) -> Result<(), SignalError> {
+        if self.time_index {
+            let raw = parse_number(time, self.decimal, line, self.time_name)?;
+            let t = raw / self.per_second;
+            if self.time_from_column {
+                if !t.is_finite() {
+                    return Err(SignalError::BadTime { line });
+                }
+                if let Some(&previous) = self.time.last() {
+                    if t <= previous {
+                        return Err(SignalError::TimeNotIncreasing {
+                            line,
+                            time: t,
+                            previous,
+                        });
+                    }
+                }
+            }
+            self.time.push(t);
+        }
+        let mut parsed = [f64::NAN; 3];
+        for (k, field) in fields.iter().enumerate() {
+            if self.present[k] {
+                parsed[k] = parse_number(field, self.decimal, line, &self.names[k])?;
+            }
+        }
+        for (k, &v) in parsed.iter().enumerate().take(fields.len()) {
+            if !self.present[k] {
+                continue;
+            }
+            if v.is_infinite() {
+                return Err(SignalError::BadNumber {
+                    line,
+                    column: self.names[k].clone(),
+                    text: v.to_string(),
+                });
+            }
+            if v.is_nan() && self.refuse_gaps {
+                return Err(SignalError::Gap {
+                    line,
+                    column: self.names[k].clone(),
+                });
+            }
+        }
+        for (k, &v) in parsed.iter().enumerate().take(fields.len()) {
+            if self.present[k] {
+                self.values[k].push(v);
+            }
+        }
+        self.lines.push(line);
+        Ok(())
+    }
+}
+
+/// Reads `time` and up to two `quantities` (columns by name, position or absent) from
+/// `text` under `options`. `refuse_gaps`: a missing value (empty or NaN) in a quantity is
+/// an error (else it is kept as NaN). Without a rate the time column must be present,
+/// finite and strictly increasing; with one, row i is at i / rate and a named time column
+/// is only compared with it (`roles` names the time and each quantity in messages; a step that differs by more than 0.1% is a warning in the
+/// layout). `plain_first`: try the line splitter first on plain comma files (the tests
+/// compare both routes).
+pub(crate) fn read_columns(
+    text: &str,
+    roles: &[&'static str],
+    time: &ColumnRef,
+    quantities: &[ColumnRef],
+    options: &ReadOptions,
+    refuse_gaps: bool,
+    plain_first: bool,
+) -> Result<Columns, SignalError> {
+    debug_assert!(quantities.len() <= 2 && roles.len() == quantities.len() + 1);
+    if let Some(rate) = options.rate {
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(SignalError::InvalidValue {
+                field: "rate".to_string(),
+                expected: "a positive finite number of Hz",
+                value: rate,
+            });
+        }
+    }
+    if options.rate.is_none() && *time == ColumnRef::Absent {
+        return Err(SignalError::NoTime);
+    }
+    let start = after_skipped(text, options.skip_lines)?;
+    let body = &text[start..];
+    let line_offset = options.skip_lines as u64;
+    let delimiter = match options.delimiter {
+        Delimiter::Auto => sniff_delimiter(body, options.decimal),
+        given => given,
+    };
+    if delimiter == Delimiter::Comma && options.decimal == DecimalMark::Comma {
+        return Err(SignalError::CommaTwice);
+    }
+    // The first data or header row, split: it decides the width and, when every column is
+    // given by position, whether it is a header.
+    let refs: Vec<&ColumnRef> = std::iter::once(time).chain(quantities).collect();
+    let by_name = refs.iter().any(|r| matches!(r, ColumnRef::Name(_)));
+    let first_line = sample_lines(body, 1).first().copied().unwrap_or("");
+    let first_fields: Vec<String> = match delimiter {
+        Delimiter::Whitespace => whitespace_fields(first_line)
+            .into_iter()
+            .map(str::to_string)
+            .collect(),
+        other => {
+            let mut reader = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .delimiter(other.byte().unwrap_or(b','))
+                .trim(csv::Trim::All)
+                .comment(Some(b'#'))
+                .from_reader(body.as_bytes());
+            let mut record = csv::StringRecord::new();
+            match reader.read_record(&mut record) {
+                Ok(true) => record.iter().map(str::to_string).collect(),
+                Ok(false) => Vec::new(),
+                Err(e) => {
+                    return Err(SignalError::Csv {
+                        line: e.position().map_or(1, |p| p.line()) + line_offset,
+                        message: e.to_string(),
+                    })
+                }
+            }
+        }
+    };
+    let header = by_name
+        || !first_fields.is_empty()
+            && !all_numbers(first_fields.iter().map(String::as_str), options.decimal);
+    if first_fields.is_empty() && by_name {
+        return Err(SignalError::MissingColumn {
+            name: refs
+                .iter()
+                .find_map(|r| match r {
+                    ColumnRef::Name(n) => Some(n.clone()),
+                    _ => None,
+                })
+                .unwrap_or_default(),
+            available: String::new(),
+        });
+    }
+    let header_fields = header.then_some(first_fields.as_slice());
+    let width = first_fields.len();
+    let mut indices = Vec::with_capacity(refs.len());
+    for r in &refs {
+        indices.push(resolve(r, header_fields, width)?);
+    }
+    // The same column for two quantities.
+    for a in 0..indices.len() {
+        for b in a + 1..indices.len() {
+            if let (Some(x), Some(y)) = (indices[a], indices[b]) {
+                if x == y {
+                    let display = display_name(refs[a], header_fields, x);
+                    return Err(SignalError::DuplicateColumn {
+                        column: display,
+                        first: roles[a],
+                        second: roles[b],
+                    });
+                }
+            }
+        }
+    }
+    let names: Vec<String> = refs
+        .iter()
+        .zip(&indices)
+        .map(|(r, i)| match i {
+            Some(i) => display_name(r, header_fields, *i),
+            None => String::new(),
+        })
+        .collect();
+    let time_header = indices[0].and_then(|i| header_fields.map(|h| h[i].as_str()));
+    let unit = match indices[0] {
+        Some(_) => Some(time_unit(options.time_unit, time_header)?),
+        None => None,
+    };
+    let mut rows = Rows {
+        time_index: indices[0].is_some(),
+        time_from_column: options.rate.is_none(),
+        per_second: unit.unwrap_or_default().per_second(),
+        decimal: options.decimal,
+        refuse_gaps,
+        names: &names[1..],
+        time_name: &names[0],
+        present: indices[1..].iter().map(Option::is_some).collect(),
+        time: Vec::new(),
+        values: vec![Vec::new(); quantities.len()],
+        lines: Vec::new(),
+    };
+    let wanted_of = |k: usize| indices.get(k).copied().flatten().unwrap_or(0);
+    let mut done = false;
+    if plain_first
+        && delimiter == Delimiter::Comma
+        && options.decimal == DecimalMark::Point
+        && header
+    {
+        let header_record = csv::StringRecord::from(first_fields.clone());
+        let wanted = [wanted_of(0), wanted_of(1), wanted_of(2)];
+        // The line splitter takes three fields (the time and two quantities).
+        if quantities.len() <= 2 {
+            let n = quantities.len();
+            done = crate::csv_lines::read_plain(body, &header_record, wanted, |line, f| {
+                rows.push(line + line_offset, f[0], &f[1..1 + n])
+            })?;
+        }
+        if !done {
+            rows.time.clear();
+            rows.values.iter_mut().for_each(Vec::clear);
+            rows.lines.clear();
+        }
+    }
+    if !done {
+        match delimiter {
+            Delimiter::Whitespace => {
+                let mut skipped_header = !header;
+                for (number, raw) in body.lines().enumerate() {
+                    let line = raw.strip_suffix('\r').unwrap_or(raw);
+                    if line.trim().is_empty() || line.starts_with('#') {
+                        continue;
+                    }
+                    let file_line = number as u64 + 1 + line_offset;
+                    if !skipped_header {
+                        skipped_header = true;
+                        continue;
+                    }
+                    let fields = whitespace_fields(line);
+                    if fields.len() != width {
+                        return Err(SignalError::Csv {
+                            line: file_line,
+                            message: format!(
+                                "found a row with {} fields, but the first row has {width}",
+                                fields.len()
+                            ),
+                        });
+                    }
+                    let get = |k: usize| indices[k].map_or("", |i| fields[i]);
+                    let qs: Vec<&str> = (1..indices.len()).map(get).collect();
+                    rows.push(file_line, get(0), &qs)?;
+                }
+            }
+            other => {
+                let mut reader = csv::ReaderBuilder::new()
+                    .has_headers(header)
+                    .delimiter(other.byte().unwrap_or(b','))
+                    .trim(csv::Trim::All)
+                    .comment(Some(b'#'))
+                    .from_reader(body.as_bytes());
+                let csv_error = |e: csv::Error| SignalError::Csv {
+                    line: e.position().map_or(1, |p| p.line()) + line_offset,
+                    message: e.to_string(),
+                };
+                if header {
+                    reader.headers().map_err(csv_error)?;
+                }
+                let mut record = csv::StringRecord::new();
+                while reader.read_record(&mut record).map_err(csv_error)? {
+                    let line = record.position().map_or(0, |p| p.line()) + line_offset;
+                    let get = |k: usize| indices[k].map_or("", |i| record.get(i).unwrap_or(""));
+                    let qs: Vec<&str> = (1..indices.len()).map(get).collect();
+                    rows.push(line, get(0), &qs)?;
+                }
+            }
+        }
+    }
+    let n = rows.lines.len();
+    let mut layout = Layout {
+        delimiter,
+        decimal: options.decimal,
+        header,
+        skipped_lines: options.skip_lines,
+        time_unit: unit,
+        time_from: TimeSource::Column,
+        time_column_step: None,
+        warnings: Vec::new(),
+    };
+    let time = match options.rate {
+        None => rows.time,
+        Some(rate) => {
+            layout.time_from = TimeSource::Rate;
+            if rows.time_index && n >= 2 {
+                let step = (rows.time[n - 1] - rows.time[0]) / (n - 1) as f64;
+                layout.time_column_step = Some(step);
+                let expected = 1.0 / rate;
+                if !(step.is_finite() && ((step - expected) / expected).abs() <= 1e-3) {
+                    layout.warnings.push(format!(
+                        "the time column '{}' steps {} s on average, not 1/rate = {} s; the rate is used",
+                        names[0],
+                        significant(step),
+                        significant(expected)
+                    ));
+                }
+            }
+            (0..n).map(|i| i as f64 / rate).collect()
+        }
+    };
+    let mut values = Vec::with_capacity(quantities.len());
+    let mut taken = rows.values.into_iter();
+    for k in 0..quantities.len() {
+        let column = taken.next().unwrap_or_default();
+        values.push(indices[k + 1].is_some().then_some(column));
+    }
+    Ok(Columns {
+        time,
+        values,
+        names: names[1..].to_vec(),
+        lines: rows.lines,
+        layout,
+    })
+}
+
+/// `value` to 6 significant digits, shortest form (a message's number: 0.02, not
+/// 0.019999999999999997).
+fn significant(value: f64) -> String {
+    let rounded: f64 = format!("{value:.5e}").parse().unwrap_or(value);
+    format!("{rounded}")
+}
+
+/// The name messages give a column: its header, else `column N`.
+fn display_name(reference: &ColumnRef, header: Option<&[String]>, index: usize) -> String {
+    match (reference, header) {
+        (ColumnRef::Name(n), _) => n.clone(),
+        (_, Some(h)) if !h[index].is_empty() => h[index].clone(),
+        _ => format!("column {}", index + 1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(list: &[&str]) -> Result<Vec<ColumnRef>, SignalError> {
+        list.iter().map(|t| ColumnRef::parse("column", t)).collect()
+    }
+
+    fn read(text: &str, cols: &[&str], options: &ReadOptions) -> Result<Columns, SignalError> {
+        let refs = names(cols)?;
+        let roles = ["time", "tilt", "sway"];
+        read_columns(
+            text,
+            &roles[..refs.len()],
+            &refs[0],
+            &refs[1..],
+            options,
+            true,
+            true,
+        )
+    }
+
+    #[test]
+    fn sniffs_the_usual_delimiters() {
+        let p = DecimalMark::Point;
+        assert_eq!(sniff_delimiter("t;a;b\n0;1;2\n", p), Delimiter::Semicolon);
+        assert_eq!(sniff_delimiter("t\ta\tb\n0\t1\t2\n", p), Delimiter::Tab);
+        assert_eq!(sniff_delimiter("t,a,b\n0,1,2\n", p), Delimiter::Comma);
+        assert_eq!(
+            sniff_delimiter("  t  a b\n 0  1   2\n", p),
+            Delimiter::Whitespace
+        );
+        assert_eq!(
+            sniff_delimiter("   0.010 ,   0.00223\n", p),
+            Delimiter::Comma
+        );
+        // A decimal comma: the comma is never the delimiter.
+        let c = DecimalMark::Comma;
+        assert_eq!(sniff_delimiter("t;a\n0,5;1,5\n", c), Delimiter::Semicolon);
+        assert_eq!(
+            sniff_delimiter("0,5 1,5\n1,0 2,5\n", c),
+            Delimiter::Whitespace
+        );
+        // Metadata lines starting with # do not vote.
+        assert_eq!(
+            sniff_delimiter("# a, b, c\nt;a\n0;1\n", p),
+            Delimiter::Semicolon
+        );
+    }
+
+    #[test]
+    fn reads_one_recording_written_in_every_dialect() {
+        let expected_time = vec![0.0, 0.01, 0.02];
+        let tilt = vec![0.5, 1.5, -2.25];
+        let sway = vec![1.0, 0.0, 0.125];
+        let dialects: Vec<(String, ReadOptions, &[&str])> = vec![
+            (
+                "t,tilt,sway\n0,0.5,1\n0.01,1.5,0\n0.02,-2.25,0.125\n".into(),
+                ReadOptions::default(),
+                &["t", "tilt", "sway"],
+            ),
+            (
+                "t;tilt;sway\n0;0,5;1\n0,01;1,5;0\n0,02;-2,25;0,125\n".into(),
+                ReadOptions {
+                    decimal: DecimalMark::Comma,
+                    ..ReadOptions::default()
+                },
+                &["t", "tilt", "sway"],
+            ),
+            (
+                "t\ttilt\tsway\n0\t0.5\t1\n0.01\t1.5\t0\n0.02\t-2.25\t0.125\n".into(),
+                ReadOptions::default(),
+                &["t", "tilt", "sway"],
+            ),
+            (
+                "  0   0.5  1\n  0.01 1.5 0\n 0.02 -2.25 0.125\n".into(),
+                ReadOptions::default(),
+                &["1", "2", "3"],
+            ),
+            (
+                "subject: 7\ndate: 2026-12-24\n# a comment\ntime[ms],x,tilt,sway\n0,9,0.5,1\n10,9,1.5,0\n20,9,-2.25,0.125\n".into(),
+                ReadOptions {
+                    skip_lines: 2,
+                    ..ReadOptions::default()
+                },
+                &["time", "tilt", "sway"],
+            ),
+            (
+                "t_us\ttilt\tsway\n0\t0,5\t1\n10000\t1,5\t0\n20000\t-2,25\t0,125\n".into(),
+                ReadOptions {
+                    decimal: DecimalMark::Comma,
+                    time_unit: Some(TimeUnit::Us),
+                    ..ReadOptions::default()
+                },
+                &["t_us", "tilt", "sway"],
+            ),
+            (
+                "sway,tilt\n1,0.5\n0,1.5\n0.125,-2.25\n".into(),
+                ReadOptions {
+                    rate: Some(100.0),
+                    ..ReadOptions::default()
+                },
+                &["", "tilt", "sway"],
+            ),
+        ];
+        for (text, options, cols) in &dialects {
+            let got = read(text, cols, options).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+            for (a, b) in got.time.iter().zip(&expected_time) {
+                assert!((a - b).abs() < 1e-15, "{text:?}: {:?}", got.time);
+            }
+            assert_eq!(got.values[0].as_deref(), Some(tilt.as_slice()), "{text:?}");
+            assert_eq!(got.values[1].as_deref(), Some(sway.as_slice()), "{text:?}");
+        }
+        // The millisecond header gave the unit; file lines count the skipped ones.
+        let ms = read(&dialects[4].0, dialects[4].2, &dialects[4].1).expect("valid");
+        assert_eq!(ms.layout.time_unit, Some(TimeUnit::Ms));
+        assert_eq!(ms.lines, vec![5, 6, 7]);
+        assert!(
+            !read(&dialects[3].0, dialects[3].2, &dialects[3].1)
+                .expect("valid")
+                .layout
+                .header
+        );
+    }
+
+    #[test]
+    fn a_headerless_file_by_position_and_a_header_detected() {
+        let text = "   0.010 ,   0.00223\n   0.020 ,   0.00446\n   0.030 ,   0.00669\n";
+        let got = read(text, &["1", "2"], &ReadOptions::default()).expect("headerless");
+        assert_eq!(got.time, vec![0.01, 0.02, 0.03]);
+        assert_eq!(
+            got.values[0].as_deref(),
+            Some(&[0.00223, 0.00446, 0.00669][..])
+        );
+        assert!(!got.layout.header);
+        let with_header = format!("time,tilt\n{text}");
+        let got = read(&with_header, &["1", "2"], &ReadOptions::default()).expect("header");
+        assert!(got.layout.header);
+        assert_eq!(got.lines, vec![2, 3, 4]);
+    }
+
+    #[test]
+    fn a_rate_replaces_a_wrong_time_column_and_says_so() {
+        // 0.02 s steps on 100 Hz data (the layout of a protocol's test recording).
+        let text = "time,COM_x\n0.02,0.1\n0.04,0.2\n0.06,0.3\n";
+        let options = ReadOptions {
+            rate: Some(100.0),
+            ..ReadOptions::default()
+        };
+        let got = read(text, &["time", "", "COM_x"], &options).expect("valid");
+        assert_eq!(got.time, vec![0.0, 0.01, 0.02]);
+        assert!(got.values[0].is_none());
+        let step = got.layout.time_column_step.expect("compared");
+        assert!((step - 0.02).abs() < 1e-15, "{step}");
+        assert_eq!(got.layout.warnings.len(), 1, "{:?}", got.layout);
+        assert!(got.layout.warnings[0].contains("'time' steps 0.02 s"));
+        // Without the rate the time column is used.
+        let plain = read(text, &["time", "", "COM_x"], &ReadOptions::default()).expect("valid");
+        assert_eq!(plain.time, vec![0.02, 0.04, 0.06]);
+    }
+
+    #[test]
+    fn refuses_what_it_cannot_read_naming_line_and_column() {
+        let d = ReadOptions::default();
+        let cases: Vec<(&str, &[&str], ReadOptions, &str)> = vec![
+            (
+                "t,tilt,tilt,sway\n0,1,2,3\n",
+                &["t", "tilt", "sway"],
+                d,
+                "2 columns named 'tilt' (columns 2 and 3)",
+            ),
+            (
+                "t,tilt,sway\n0,1,2\n",
+                &["t", "t", "sway"],
+                d,
+                "column 't' is given for both the time and the tilt",
+            ),
+            (
+                "t,tilt,sway\n0,1,2\n",
+                &["1", "t", "sway"],
+                d,
+                "column 't' is given for both",
+            ),
+            ("t,tilt,sway\n0,1,2\n", &["t", "tilt", "4"], d, "position 4"),
+            (
+                "t,tilt,sway\n0,1,2\n",
+                &["t", "tilt", "0"],
+                d,
+                "positions count from 1",
+            ),
+            (
+                "t;tilt;sway\n0;1,5;2\n",
+                &["t", "tilt", "sway"],
+                d,
+                "line 2, column 'tilt': '1,5' is not a number with a decimal point",
+            ),
+            ("t,tilt\n0,1\n", &["", "tilt"], d, "no time column"),
+            (
+                "a\nb\n",
+                &["t", "tilt"],
+                ReadOptions { skip_lines: 5, ..d },
+                "skip 5 lines",
+            ),
+            (
+                "t[min],tilt\n0,1\n",
+                &["t", "tilt"],
+                d,
+                "'min' of column 't[min]' is not a time unit",
+            ),
+            (
+                "t[ms],tilt\n0,1\n",
+                &["t", "tilt"],
+                ReadOptions {
+                    time_unit: Some(TimeUnit::S),
+                    ..d
+                },
+                "says ms",
+            ),
+            (
+                "t,a\n0,1\n",
+                &["t", "a"],
+                ReadOptions {
+                    delimiter: Delimiter::Comma,
+                    decimal: DecimalMark::Comma,
+                    ..d
+                },
+                "decimal comma",
+            ),
+            (
+                "0 1\n1 2 3\n",
+                &["1", "2"],
+                ReadOptions {
+                    delimiter: Delimiter::Whitespace,
+                    ..d
+                },
+                "line 2: found a row with 3 fields",
+            ),
+        ];
+        for (text, cols, options, needle) in cases {
+            let e = read(text, cols, &options).expect_err(text).to_string();
+            assert!(e.contains(needle), "{text:?}: {e}");
+        }
+    }
+}
