@@ -40,6 +40,9 @@ struct Cli {
     command: Command,
 }
 
+// Parsed once per process: the size of the largest variant (`frf` with the recording
+// options) costs nothing worth a box.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Eigenvalues, Lemma 1 and the exact stability conditions, as one JSON report.
