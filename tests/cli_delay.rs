@@ -350,3 +350,77 @@ fn simulation_delay_refusals_name_the_flag_or_the_field() {
         assert!(stdout(&out).is_empty());
     }
 }
+
+/// Writes a parameter file for one test into the system's temporary directory.
+fn params_file(name: &str, text: &str) -> std::path::PathBuf {
+    let path =
+        std::env::temp_dir().join(format!("dec-cli-delay-{}-{name}.json", std::process::id()));
+    std::fs::write(&path, text).expect("temporary parameter file");
+    path
+}
+
+/// The delay-free pair on a double root of F (D = 0, K_p^a = K_G), the q(0) = 0 fixture and
+/// a triple zero root: the exit status of `--fail-unstable` follows the verdict (0 stable,
+/// 1 unstable, 4 undecided). The counts are the mpmath argument-principle counts of
+/// `crates/dec-stability/tests/reference/argument_count.py`.
+#[test]
+fn fail_unstable_exits_by_the_delayed_verdict() {
+    let double_root = |damping: f64| {
+        format!(
+            r#"{{"body": {{"mass": 80.0, "com_height": 1.8, "inertia": 71.55, "gravity": 9.81}},
+            "passive": {{"stiffness": -2000.0, "damping": {damping}}},
+            "gravity_compensation": {{"gain": 1000.0}},
+            "sensory": {{"leak_rate": 0.0125, "dead_band": 0.0028}},
+            "controller": {{"kp": 1000.0, "kd": {}}}}}"#,
+            -damping
+        )
+    };
+    let stable = params_file("double-root-stable", &double_root(-39.32));
+    let mirror = params_file("double-root-mirror", &double_root(39.32));
+    let triple = params_file(
+        "triple-zero",
+        r#"{"body": {"mass": 1.0, "com_height": 1.0, "inertia": 1.0, "gravity": 1.0},
+        "passive": {"stiffness": 1.0, "damping": 0.0},
+        "gravity_compensation": {"gain": 0.0},
+        "sensory": {"leak_rate": 0.0125, "dead_band": 0.0028},
+        "controller": {"kp": -2.0, "kd": -2.0}}"#,
+    );
+    let fixture = "tests/fixtures/semisimple-double-zero.json";
+    for (file, delay, code, verdict) in [
+        (
+            stable.to_str().expect("utf-8"),
+            "0.15",
+            0,
+            "lyapunov_stable",
+        ),
+        (mirror.to_str().expect("utf-8"), "0.15", 1, "unstable"),
+        (fixture, "1e-9", 0, "lyapunov_stable"),
+        (fixture, "0.1", 0, "lyapunov_stable"),
+        (fixture, "1", 1, "unstable"),
+        (triple.to_str().expect("utf-8"), "2", 4, "undecided"),
+    ] {
+        let out = dec(&[
+            "stability",
+            "--params",
+            file,
+            "--delay",
+            delay,
+            "--fail-unstable",
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{file} {delay}: {}",
+            stderr(&out)
+        );
+        let r: serde_json::Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+        assert_eq!(
+            r["verdict"], verdict,
+            "{file} {delay}: {}",
+            r["verdict_reason"]
+        );
+    }
+    for p in [stable, mirror, triple] {
+        let _ = std::fs::remove_file(p);
+    }
+}

@@ -3,7 +3,8 @@
 //! A thin shell: parse arguments, call the library crates, print JSON or CSV.
 //! Exit status: 0 success; 1 the verdict asked for by `--fail-unstable` is
 //! `unstable`; 2 bad input (arguments, files, parameters), with one message on
-//! stderr and nothing on stdout; 3 an output or numerical failure.
+//! stderr and nothing on stdout; 3 an output or numerical failure; 4 the verdict
+//! asked for by `--fail-unstable` is `undecided`.
 
 mod bode;
 mod delay_arg;

@@ -18,7 +18,7 @@ pub struct Args {
     /// Feedback delay τ in s, overriding the file's `controller.delay`.
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     delay: Option<f64>,
-    /// Exit with status 1 when the verdict is `unstable`.
+    /// Exit with status 1 when the verdict is `unstable`, 4 when it is `undecided`.
     #[arg(long)]
     fail_unstable: bool,
 }
@@ -39,11 +39,9 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     })?;
     let text = crate::output::json_text(&report, "the report")?;
     print_stdout(&text)?;
-    Ok(
-        if args.fail_unstable && report.verdict == Verdict::Unstable {
-            ExitCode::from(1)
-        } else {
-            ExitCode::SUCCESS
-        },
-    )
+    Ok(match (args.fail_unstable, report.verdict) {
+        (true, Verdict::Unstable) => ExitCode::from(1),
+        (true, Verdict::Undecided) => ExitCode::from(4),
+        _ => ExitCode::SUCCESS,
+    })
 }

@@ -24,6 +24,9 @@ pub enum Verdict {
     LyapunovStable,
     /// An eigenvalue has positive real part, or one on the imaginary axis is defective.
     Unstable,
+    /// Not decided (only the delayed analysis, at its precision cap or at a triple zero
+    /// root at an earlier delay: `docs/delay.md`); the reason says which.
+    Undecided,
 }
 
 impl Verdict {
@@ -33,6 +36,7 @@ impl Verdict {
             Verdict::AsymptoticallyStable => "asymptotically_stable",
             Verdict::LyapunovStable => "lyapunov_stable",
             Verdict::Unstable => "unstable",
+            Verdict::Undecided => "undecided",
         }
     }
 }

@@ -114,6 +114,7 @@ fn check_laws(p: Params) -> Result<(), TestCaseError> {
             prop_assert!(report.imaginary_axis.iter().all(|e| e.semisimple));
         }
         Verdict::AsymptoticallyStable => prop_assert!(false, "0 is always an eigenvalue"),
+        Verdict::Undecided => prop_assert!(false, "the delay-free verdict is always decided"),
     }
     // Away from the boundaries the exact conditions decide the verdict.
     let e = &report.exact_conditions;

@@ -5,7 +5,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
-use super::certify::{CertifiedDecision, DelayPlant, MAX_PRECISION_BITS};
+use super::certify::{CertifiedDecision, DelayPlant};
 use super::collocation::{default_nodes, rightmost_roots};
 use super::count::certified_unstable_count;
 use super::crossing::{Classification, CrossingStructure, Direction};
@@ -110,8 +110,9 @@ pub struct DelayAnalysis {
     pub unstable_root_count: Option<u32>,
     /// The same number by the certified crossing count N(0) + 2(#destabilising −
     /// #stabilising crossings below τ): exact signs and ball arithmetic (`docs/delay.md`);
-    /// the verdict at τ is decided by it. `null` when a root is exactly on the axis
-    /// (q(0) = 0) or the precision cap was reached.
+    /// the verdict at τ is decided by it. With q(0) = 0 it counts the other roots (the real
+    /// root through 0 included, `docs/delay.md`). `null` when q does not depend on τ and
+    /// has the delay-free imaginary pair, or when the count is undecided.
     pub crossing_count: Option<u32>,
     /// The methods, in one paragraph.
     pub method: String,
@@ -148,7 +149,7 @@ pub fn analyse_delay(model: &Model) -> Result<DelayAnalysis, DelayError> {
 }
 
 /// [`analyse_delay`] and the certified decision its `crossing_count` comes from.
-fn analyse_delay_certified(
+pub(crate) fn analyse_delay_certified(
     model: &Model,
 ) -> Result<(DelayAnalysis, CertifiedDecision), DelayError> {
     let q = QuasiPolynomial::of(model);
@@ -197,12 +198,9 @@ fn analyse_delay_certified(
     let unstable_root_count = certified.ok();
     let (kp, kd) = (model.params().controller.kp, model.params().controller.kd);
     let decision = DelayPlant::of(model).decide(kp, kd, tau);
-    let crossing_count = decision.classification.unstable_count();
-    if decision.classification == Classification::Undecided {
-        warnings.push(format!(
-            "the certified crossing count reached its precision cap of {MAX_PRECISION_BITS} \
-             bits without a decision"
-        ));
+    let crossing_count = decision.right_half_plane_roots();
+    if let Some(why) = &decision.undecided_reason {
+        warnings.push(format!("the certified crossing count is undecided: {why}"));
     }
     let floating = structure.classify(tau).unstable_count();
     if floating.is_some() && floating != crossing_count {
@@ -412,7 +410,13 @@ fn precision_note(decision: &CertifiedDecision) -> String {
         .map(|b| b.precision_bits)
         .max()
         .unwrap_or(0);
+    let double_root_pair = decision.damping_sum == Sign::Zero
+        && decision.stiffness_sum == Sign::Negative
+        && decision.frequency_discriminant == Sign::Zero;
     match bits {
+        0 if double_root_pair => "exact: the delay-free imaginary pair on a double root of \
+                                  F, whose side is the sign of K_d^p (argument principle)"
+            .to_string(),
         0 => "no crossing branch".to_string(),
         53 => "f64 ball arithmetic".to_string(),
         b => format!("{b}-bit ball arithmetic"),
@@ -475,41 +479,50 @@ fn delayed_verdict(
                 report.verdict_reason
             ),
         ),
-        // With q(0) = 0 the zero eigenvalue has algebraic multiplicity at least
-        // 2 + [c_L = 0] at every delay (lambda, q's root, and lambda + c_L when c_L = 0).
-        Classification::Boundary
-            if zero.geometric_multiplicity
-                < 2 + usize::from(
-                    report
-                        .decided_by
-                        .iter()
-                        .any(|s| s.quantity == "c_L" && s.sign == Sign::Zero),
-                ) =>
-        {
-            (
-                Verdict::Unstable,
-                format!(
-                "q(0) = 0 exactly (K_p^a = K_G - m g h - K_p^p): at tau = {tau} s, 0 is a root of \
-                 q as well as of lambda (lambda + c_L), and its geometric multiplicity {} (from \
-                 rank A, which tau does not change) is below its algebraic multiplicity: defective",
-                zero.geometric_multiplicity
-            ),
-            )
+        // q(0) = 0 and no root of q in the right half-plane: the zero eigenvalue has
+        // algebraic multiplicity 1 + [c_L = 0] + m (lambda, lambda + c_L and q's m-fold zero)
+        // and geometric multiplicity 4 - rank A (Delta(0) = -A does not depend on tau).
+        Classification::Boundary => {
+            let leak_zero = report
+                .decided_by
+                .iter()
+                .any(|s| s.quantity == "c_L" && s.sign == Sign::Zero);
+            let m = decision.zero_root_multiplicity as usize;
+            let algebraic = 1 + usize::from(leak_zero) + m;
+            let others = "q's other roots have negative real part (certified crossing count \
+                          with the real root through 0)";
+            if zero.geometric_multiplicity < algebraic {
+                (
+                    Verdict::Unstable,
+                    format!(
+                        "q(0) = 0 exactly (K_p^a = K_G - m g h - K_p^p): at tau = {tau} s, 0 is a \
+                         {m}-fold root of q (exact derivatives) and of lambda (lambda + c_L), \
+                         algebraic multiplicity {algebraic}, geometric multiplicity {} (from rank \
+                         A, which tau does not change): defective; {others}",
+                        zero.geometric_multiplicity
+                    ),
+                )
+            } else {
+                (
+                    Verdict::LyapunovStable,
+                    format!(
+                        "q(0) = 0 exactly (K_p^a = K_G - m g h - K_p^p): at tau = {tau} s, 0 is a \
+                         {m}-fold root of q (exact derivatives) and a semisimple eigenvalue \
+                         (algebraic and geometric multiplicity {algebraic}); {others} ({})",
+                        precision_note(decision)
+                    ),
+                )
+            }
         }
-        Classification::Boundary => (
-            Verdict::Unstable,
-            format!(
-                "q(0) = 0 exactly: at tau = {tau} s, 0 is a root of q; the location of q's other \
-                 roots at a zero root is not decided by the crossing count, so asymptotic \
-                 stability is excluded and Lyapunov stability is not established"
-            ),
-        ),
         Classification::Undecided => (
-            Verdict::Unstable,
+            Verdict::Undecided,
             format!(
-                "at tau = {tau} s a root of q lies within 2^-{MAX_PRECISION_BITS} of the \
-                 imaginary axis: the certified count reached its precision cap undecided, and \
-                 stability is not established"
+                "at tau = {tau} s the certified crossing count is undecided: {}; stability is \
+                 neither established nor excluded",
+                decision
+                    .undecided_reason
+                    .as_deref()
+                    .unwrap_or("no reason recorded")
             ),
         ),
     }

@@ -24,6 +24,8 @@
 //! rug/inari need the C libraries GMP and MPFR; hence this small hand-written ball type.)
 
 use std::cmp::Ordering;
+use std::collections::HashMap;
+use std::sync::{OnceLock, RwLock};
 
 use num_bigint::{BigInt, Sign as BigSign};
 use num_rational::BigRational;
@@ -215,10 +217,17 @@ pub(crate) struct FixedBall {
     bits: u32,
 }
 
-/// ⌊n / d⌋ for d > 0.
+/// ⌊n / d⌋ for d ≠ 0 of either sign: the sign of d moves to the numerator
+/// (n/d = (−n)/(−d)), then the truncating division by |d| > 0 is corrected downwards when
+/// the numerator is negative and the division is inexact.
 fn floor_div(n: &BigInt, d: &BigInt) -> BigInt {
-    let q = n / d;
-    if n.is_negative() && &q * d != *n {
+    let (n, d) = if d.is_negative() {
+        (-n, -d)
+    } else {
+        (n.clone(), d.clone())
+    };
+    let q = &n / &d;
+    if n.is_negative() && &q * &d != n {
         q - 1
     } else {
         q
@@ -269,6 +278,17 @@ impl FixedBall {
         self.mid.abs() + &self.rad
     }
 
+    /// π = 16 atan(1/5) − 4 atan(1/239) (Machin), both by [`Self::atan_series`].
+    fn machin_pi(&self) -> Self {
+        let fifth = self.int(1).div(&self.int(5)).expect("5 is not 0");
+        let inv239 = self.int(1).div(&self.int(239)).expect("239 is not 0");
+        let a = fifth.atan_series();
+        let b = inv239.atan_series();
+        let four_a = self.with(a.mid * 4, a.rad * 4);
+        let diff = four_a.sub(&b);
+        self.with(diff.mid * 4, diff.rad * 4)
+    }
+
     /// arctan for |x| ≤ 1/4 by the alternating series (module docs).
     fn atan_series(&self) -> Self {
         let quarter = self.one() >> 2;
@@ -279,7 +299,10 @@ impl FixedBall {
         let mut k: i64 = 1;
         loop {
             power = power.mul(&square);
-            if power.magnitude() <= BigInt::from(1) || k > 4 * i64::from(self.bits) {
+            // Stop once x^{2k+1} is below its own rounding radius (a few units): the tail
+            // bound then costs a few units. (The term count is about p / (2 log₂(1/|x|)),
+            // p/4.6 for |x| ≤ 0.2; 4p + 1 terms is a guard that is never reached.)
+            if power.mid.abs() <= power.rad || k > 4 * i64::from(self.bits) {
                 // Σ_{j ≥ k} |x|^{2j+1}/(2j+1) ≤ |x|^{2k+1} Σ 16^{-i} < 2 |x|^{2k+1}.
                 let tail = power.magnitude() * 2 + 1;
                 return self.with(sum.mid, sum.rad + tail);
@@ -376,13 +399,18 @@ impl Ball for FixedBall {
     }
 
     fn pi(&self) -> Self {
-        let fifth = self.int(1).div(&self.int(5)).expect("5 is not 0");
-        let inv239 = self.int(1).div(&self.int(239)).expect("239 is not 0");
-        let a = fifth.atan_series();
-        let b = inv239.atan_series();
-        let four_a = self.with(a.mid * 4, a.rad * 4);
-        let diff = four_a.sub(&b);
-        self.with(diff.mid * 4, diff.rad * 4)
+        // Machin's series costs hundreds of big-integer products at 4096 bits: π is
+        // computed once per precision (in practice the escalation ladder's six).
+        static CACHE: OnceLock<RwLock<HashMap<u32, (BigInt, BigInt)>>> = OnceLock::new();
+        let cache = CACHE.get_or_init(Default::default);
+        if let Some((mid, rad)) = cache.read().ok().and_then(|c| c.get(&self.bits).cloned()) {
+            return self.with(mid, rad);
+        }
+        let pi = self.machin_pi();
+        if let Ok(mut c) = cache.write() {
+            c.insert(self.bits, (pi.mid.clone(), pi.rad.clone()));
+        }
+        pi
     }
 
     fn sign(&self) -> Option<Sign> {
@@ -423,8 +451,51 @@ impl Ball for FixedBall {
 }
 
 #[cfg(test)]
+#[path = "ball_laws.rs"]
+mod laws;
+
+#[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn division_by_a_negative_midpoint_encloses() {
+        // (−683245 ± 1)/(−399055) at p = 16 (the old floor division gave [112204, 112208]).
+        let n = FixedBall {
+            mid: BigInt::from(-683245),
+            rad: BigInt::from(1),
+            bits: 16,
+        };
+        let d = FixedBall {
+            mid: BigInt::from(-399055),
+            rad: BigInt::zero(),
+            bits: 16,
+        };
+        let q = n.div(&d).expect("d excludes 0");
+        let lo = &q.mid - &q.rad;
+        let hi = &q.mid + &q.rad;
+        // Exactly: 683244·2^16/399055 = 112207.787… and 683246·2^16/399055 = 112208.116….
+        assert!(
+            lo <= BigInt::from(112207) && hi >= BigInt::from(112209),
+            "{lo} {hi}"
+        );
+        assert_eq!(
+            floor_div(&BigInt::from(-7), &BigInt::from(-2)),
+            BigInt::from(3)
+        );
+        assert_eq!(
+            floor_div(&BigInt::from(7), &BigInt::from(-2)),
+            BigInt::from(-4)
+        );
+        assert_eq!(
+            floor_div(&BigInt::from(-7), &BigInt::from(2)),
+            BigInt::from(-4)
+        );
+        assert_eq!(
+            floor_div(&BigInt::from(6), &BigInt::from(-2)),
+            BigInt::from(-3)
+        );
+    }
 
     fn contains(ball: [f64; 2], x: f64) -> bool {
         ball[0] <= x && x <= ball[1]

@@ -28,9 +28,32 @@
 //! then reported as [`Classification::Undecided`], never guessed. The one exact axis case
 //! besides q(0) = 0 is θ = 0, i.e. P(iω) = G(iω): the delay-free quadratic has the pair ±iω
 //! (D = 0, S < 0); it is detected exactly and its k = 0 crossing sits at τ = 0.
+//!
+//! **The delay-free pair on a double root of F.** With D = 0 and S < 0 the discriminant
+//! is b² − 4J²c = 4J²k_a², so F has a double root exactly when k_a = 0 (K_p^a = K_G), and then
+//! F(w) = (J w + k0)² ≥ 0: the pair ±iω₀, ω₀² = −k0/J, touches the axis at τ_k = 2πk/ω₀ and
+//! never crosses it. The count is decided exactly by the argument principle: with
+//! K_d^a = −K_d^p, q(iy) = J(ω₀² − y²) + K_d^p y sin(yτ) − i K_d^p y (1 − cos(yτ)), so Im q(iy)
+//! has the sign of −K_d^p for every y > 0 (zero only where cos(yτ) = 1), q(0) = −k0 > 0 and
+//! q(iy) ~ −J y²: arg q(iy) runs from 0 to π through the closed upper half-plane when
+//! K_d^p < 0 (Stépán's N = 1 − Δ/π = 0: stable) and to −π through the lower one when
+//! K_d^p > 0 (N = 2). No root lies on the axis at an f64 τ > 0: τ ω₀ = 2πk with algebraic
+//! ω₀ and rational τ would make π algebraic. (K_d^p = 0 makes q independent of τ.)
+//!
+//! **The zero root.** q(0) = 0 (S = 0, so k_a = −k0) at every delay. Its multiplicity at τ
+//! is the order of the first non-zero exact derivative: q′(0) = −D + τ k_a,
+//! q″(0) = 2J − τ² k_a + 2τ K_d^a, q⁽ᵏ⁾(0) = −(−τ)^{k−1}(k K_d^a − τ k_a) for k ≥ 3. The other
+//! roots are counted by the crossing count with one more event: at τ = 0 they are D/J (in
+//! the right half-plane when D > 0); a real root passes through 0 only where q′(0) = 0,
+//! i.e. at τ₀ = D/k_a when k_a ≠ 0, moving with dμ/dτ = −2k_a/q″(0) (the implicit function
+//! theorem on q(λ)/λ), and, when k_a = 0 and D = 0 (0 a double root at every delay), at
+//! τ₀ = −J/K_d^a moving right (dμ/dτ = 2/τ₀² on q(λ)/λ²). Every quantity is an exact
+//! rational; the crossings at iω ≠ 0 are the branches above. The one case left undecided is
+//! q″(0) = 0 at τ₀ < τ (a triple zero at an earlier delay, whose passage is not resolved
+//! to first order): it is reported with that reason.
 
 use num_rational::BigRational;
-use num_traits::Zero;
+use num_traits::{Signed, Zero};
 use serde::Serialize;
 
 use super::ball::{Ball, FixedBall, FloatBall};
@@ -80,6 +103,22 @@ pub struct CertifiedDecision {
     pub frequency_discriminant: Sign,
     /// The branches counted (touching branches cross nothing and are left out).
     pub branches: Vec<CertifiedBranch>,
+    /// The multiplicity of λ = 0 as a root of q at τ (0 when q(0) ≠ 0), from the exact
+    /// derivatives q⁽ᵏ⁾(0) (module docs).
+    pub zero_root_multiplicity: u32,
+    /// Why the classification is undecided, in one sentence (`None` when it is decided).
+    pub undecided_reason: Option<String>,
+}
+
+impl CertifiedDecision {
+    /// The number of roots of q in the open right half-plane, `None` when undecided or
+    /// with the delay-free imaginary pair on the axis (a zero root of q is not counted).
+    pub fn right_half_plane_roots(&self) -> Option<u32> {
+        match self.classification {
+            Classification::Boundary if self.zero_root_multiplicity > 0 => Some(0),
+            c => c.unstable_count(),
+        }
+    }
 }
 
 /// A plant prepared for certified delayed decisions at any gains and delay.
@@ -293,9 +332,14 @@ impl DelayPlant {
             frequency_linear,
             frequency_discriminant,
             branches: Vec::new(),
+            zero_root_multiplicity: 0,
+            undecided_reason: None,
         };
         if stiffness_sum == Sign::Zero {
             out.classification = Classification::Boundary;
+            if tau > 0.0 {
+                self.decide_zero_root(kp, kd, tau, &mut out);
+            }
             return out;
         }
         let independent_of_delay = kd == 0.0 && self.gravity_kp.sign_of_excess(kp) == Sign::Zero;
@@ -304,6 +348,7 @@ impl DelayPlant {
             return out;
         }
         let Some(n0) = delay_free_unstable.or(pair_at_zero.then_some(0)) else {
+            out.undecided_reason = Some("the delay-free count is not defined".to_string());
             return out;
         };
         if tau == 0.0 {
@@ -319,16 +364,38 @@ impl DelayPlant {
             (_, Sign::Zero, Sign::Negative) => &[Root::Larger],
             _ => &[],
         };
+        if pair_at_zero && frequency_discriminant == Sign::Zero {
+            // D = 0, S < 0 and b² − 4J²c = 4J²k_a² = 0: k_a = 0, K_d^a ≠ 0 (module docs).
+            out.classification = if sign(&self.passive_damping) == Sign::Negative {
+                Classification::Stable
+            } else {
+                Classification::Unstable(2)
+            };
+            return out;
+        }
         let theta_zero_root = if pair_at_zero {
-            match self.pair_root(kp, kd, frequency_discriminant) {
-                Some(r) => Some(r),
-                // A double root of F at the delay-free pair: its motion is not decided here.
-                None => return out,
-            }
+            self.pair_root(kp, kd, frequency_discriminant)
         } else {
             None
         };
-        let mut n = i64::from(n0);
+        let n = i64::from(n0);
+        self.count_branches(kp, kd, tau, roots, theta_zero_root, n, &mut out);
+        out
+    }
+
+    /// Adds the crossings below τ of each branch of F to the count `n` and classifies.
+    #[allow(clippy::too_many_arguments)]
+    fn count_branches(
+        &self,
+        kp: f64,
+        kd: f64,
+        tau: f64,
+        roots: &[Root],
+        theta_zero_root: Option<Root>,
+        mut n: i64,
+        out: &mut CertifiedDecision,
+    ) {
+        let frequency_linear = out.frequency_linear;
         for &root in roots {
             let theta_zero = theta_zero_root == Some(root);
             let direction = match root {
@@ -337,7 +404,13 @@ impl DelayPlant {
             };
             let Some(branch) = self.certify_branch(kp, kd, tau, frequency_linear, root, theta_zero)
             else {
-                return out;
+                out.classification = Classification::Undecided;
+                out.undecided_reason = Some(format!(
+                    "the enclosure of (omega tau - theta)/(2 pi) on a crossing branch still \
+                     contains an integer at {MAX_PRECISION_BITS} bits (a root of q within about \
+                     2^-{MAX_PRECISION_BITS} of the imaginary axis)"
+                ));
+                return;
             };
             let branch = CertifiedBranch {
                 direction,
@@ -352,8 +425,73 @@ impl DelayPlant {
             };
             out.branches.push(branch);
         }
-        out.classification = classification(n);
-        out
+        let zero_root = out.zero_root_multiplicity > 0;
+        out.classification = match classification(n) {
+            // A root at 0 and none to the right: on the boundary.
+            Classification::Stable if zero_root => Classification::Boundary,
+            c => c,
+        };
+        if out.classification == Classification::Undecided {
+            out.undecided_reason = Some(format!(
+                "the crossing count came out negative ({n}), which contradicts the theory"
+            ));
+        }
+    }
+
+    /// q(0) = 0 (S = 0) at τ > 0: the multiplicity of the zero root and the number of the
+    /// other roots in the open right half-plane (module docs, "The zero root").
+    fn decide_zero_root(&self, kp: f64, kd: f64, tau: f64, out: &mut CertifiedDecision) {
+        let (Some(ka), Some(da), Some(t)) = (
+            rational(kp).map(|k| k - &self.gravity_compensation),
+            rational(kd),
+            rational(tau),
+        ) else {
+            return;
+        };
+        let j = &self.inertia;
+        let damping = &da + &self.passive_damping;
+        let multiplicity = (1..=4u32)
+            .find(|&k| !zero_derivative(j, &damping, &ka, &da, &t, k).is_zero())
+            .unwrap_or(4);
+        out.zero_root_multiplicity = multiplicity;
+        // At τ = 0 the roots are 0 and D/J_B.
+        let mut n = i64::from(out.damping_sum == Sign::Positive);
+        // A real root passes through 0 where q′(0) = −D + τ k_a vanishes.
+        if !ka.is_zero() {
+            let crossing = &damping / &ka;
+            if !crossing.is_negative() && crossing < t {
+                let second = zero_derivative(j, &damping, &ka, &da, &crossing, 2);
+                if second.is_zero() {
+                    out.classification = Classification::Undecided;
+                    out.undecided_reason = Some(format!(
+                        "q(0) = 0 and at tau = {} s (below the delay analysed) 0 is a triple \
+                         root of q (q'(0) = q''(0) = 0 exactly): which way the real root \
+                         passing through 0 moves is not decided",
+                        nearest_f64(&crossing)
+                    ));
+                    return;
+                }
+                // dμ/dτ = 2 k0 / q″(0) = −2 k_a / q″(0) at the crossing.
+                n += if (sign(&ka) == Sign::Positive) == (sign(&second) == Sign::Positive) {
+                    -1
+                } else {
+                    1
+                };
+            }
+        } else if damping.is_zero() && da.is_negative() {
+            // k_a = 0, D = 0: 0 is a double root at every delay; a third real root passes
+            // through 0 where q″(0) = 2 J_B + 2 τ K_d^a vanishes, moving right.
+            let crossing = -(j / &da);
+            if crossing < t {
+                n += 1;
+            }
+        }
+        let roots: &[Root] = if out.frequency_linear == Sign::Negative {
+            &[Root::Larger]
+        } else {
+            &[]
+        };
+        self.count_branches(kp, kd, tau, roots, None, n, out);
     }
 
     /// With D = 0 and S < 0: which root of F is w₀ = −S/J (F(w₀) = 0 there, P(iω₀) = G(iω₀));
@@ -485,6 +623,28 @@ fn branch_from<B: Ball>(
         delay_free_pair: theta_zero,
         precision_bits: t.precision_bits(),
     })
+}
+
+/// q⁽ᵏ⁾(0) for q(0) = 0 (k ≥ 1), exactly: q′(0) = −D + τ k_a, q″(0) = 2 J_B − τ² k_a +
+/// 2 τ K_d^a and, for k ≥ 3, q⁽ᵏ⁾(0) = −(−τ)^{k−1} (k K_d^a − τ k_a) (from
+/// (e^{−λτ} G)⁽ᵏ⁾(0) = (−τ)ᵏ k_a + k (−τ)^{k−1} K_d^a).
+fn zero_derivative(
+    inertia: &BigRational,
+    damping: &BigRational,
+    ka: &BigRational,
+    da: &BigRational,
+    tau: &BigRational,
+    k: u32,
+) -> BigRational {
+    let two = BigRational::from_integer(2.into());
+    match k {
+        1 => -damping + tau * ka,
+        2 => &two * inertia - tau * tau * ka + &two * tau * da,
+        _ => {
+            let power = num_traits::pow::pow(-tau.clone(), (k - 1) as usize);
+            -(power * (BigRational::from_integer(k.into()) * da - tau * ka))
+        }
+    }
 }
 
 fn negate(s: Sign) -> Sign {

@@ -4,7 +4,8 @@
 use dec_model::Model;
 use thiserror::Error;
 
-use super::analysis::{analyse_delay, DelayError};
+use super::analysis::{analyse_delay_certified, DelayError};
+use super::crossing::Classification;
 
 /// Why no periodic steady state exists at the model's delay, or why that could not be
 /// decided.
@@ -32,25 +33,34 @@ pub enum SteadyStateError {
     Analysis(#[from] DelayError),
 }
 
-/// Ok when τ = 0 or the linear delayed loop is asymptotically stable at τ, decided by
-/// the certified count of the roots of q in the right half-plane (Stépán's formula, the
-/// `unstable_root_count` of [`analyse_delay`]); otherwise
-/// [`SteadyStateError::NotSettling`] naming the count and the delay margin (s, printed to
-/// 6 decimals).
+/// Ok when τ = 0 or every root of q lies in the open left half-plane at τ, decided by the
+/// certified crossing count that decides the delayed verdict (`crossing_count` of
+/// [`super::analyse_delay`]: exact signs and ball arithmetic); otherwise
+/// [`SteadyStateError::NotSettling`] naming the count (or the exact root on the axis, or
+/// why the count is undecided) and the delay margin (s, printed to 6 decimals).
 pub fn require_periodic_steady_state(model: &Model) -> Result<(), SteadyStateError> {
     let delay = model.delay();
     if delay == 0.0 {
         return Ok(());
     }
-    let analysis = analyse_delay(model)?;
+    let (analysis, decision) = analyse_delay_certified(model)?;
     let margin = match analysis.margin {
         Some(m) => format!("the delay margin is {:.6} s", m.delay),
         None => "the loop has no delay margin".to_string(),
     };
-    let why = match analysis.unstable_root_count {
-        Some(0) => return Ok(()),
-        Some(n) => format!("{n} root(s) of q lie in the right half-plane"),
-        None => "a root of q lies on the imaginary axis within rounding".to_string(),
+    let why = match decision.classification {
+        Classification::Stable => return Ok(()),
+        Classification::Unstable(n) => {
+            format!("{n} root(s) of q lie in the right half-plane (certified crossing count)")
+        }
+        Classification::Boundary => "a root of q lies exactly on the imaginary axis".to_string(),
+        Classification::Undecided => format!(
+            "the certified crossing count is undecided: {}",
+            decision
+                .undecided_reason
+                .as_deref()
+                .unwrap_or("no reason recorded")
+        ),
     };
     Err(SteadyStateError::NotSettling { delay, why, margin })
 }
@@ -80,5 +90,8 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("the delay margin is 0.108"), "{text}");
+        // One f64 below the margin's closed form, τ* = 0.10823706539454597362… (mpmath):
+        // certified stable, so a steady state exists.
+        assert!(require_periodic_steady_state(&at(0.108237065394545)).is_ok());
     }
 }
