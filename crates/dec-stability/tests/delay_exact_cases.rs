@@ -144,6 +144,9 @@ fn the_mirror_case_is_unstable_for_the_right_reason() {
     let report = analyse_delayed(&double_root(39.32, 0.15)).expect("analysis");
     assert_eq!(report.verdict, Verdict::Unstable);
     let why = &report.verdict_reason;
-    assert!(why.contains("2 root(s) of q lie in the right half-plane"), "{why}");
+    assert!(
+        why.contains("2 root(s) of q lie in the right half-plane"),
+        "{why}"
+    );
     assert!(why.contains("double root of F"), "{why}");
 }
