@@ -374,6 +374,77 @@ fn a_closed_stdout_exits_3_and_a_closed_pipe_0() {
     assert!(fs::read_to_string(&out).unwrap().starts_with("t,u,"));
 }
 
+/// Every command with its stdout on a read-write /dev/null, as Python's
+/// `subprocess.DEVNULL`, Node's `stdio: 'ignore'` and systemd give it: the output is
+/// discarded as asked, exit 0 (a closed descriptor, `>&-`, is the other case above).
+#[cfg(unix)]
+#[test]
+fn every_command_writes_to_a_read_write_dev_null() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name).display().to_string();
+    fs::write(d("u.json"), r#"{"body": {"inertia": [70, 73]}}"#).unwrap();
+    fs::write(
+        d("noise.json"),
+        r#"{"x0": [0, 0, 0, 0], "input": {"kind": "zero"}, "dt": 0.002, "t_end": 1.0,
+            "noise": {"vestibular": {"sd": 0.0124, "correlation_time": 0.1}, "seed": 3}}"#,
+    )
+    .unwrap();
+    let frf = dec_in(
+        dir.path(),
+        &[
+            "frf",
+            "--stimulus",
+            "prts:prts80:0.25",
+            "--peak-to-peak",
+            "2deg",
+            "--out",
+            "frf.json",
+        ],
+    );
+    assert!(frf.status.success(), "{}", stderr(&frf));
+    let commands = [
+        "stability".to_string(),
+        "stability --delay 0.1".to_string(),
+        "simulate --condition 1 --t-end 1".to_string(),
+        "simulate --condition 3 --t-end 1 --delay 0.1 --format json".to_string(),
+        "sweep --frequency 1 --amplitudes 0.01,0.1".to_string(),
+        "sweep --frequency 1 --amplitudes 0.01 --delay 0.1".to_string(),
+        "design --natural-frequency 3 --damping 0.7".to_string(),
+        "design --delay 0.1 --fastest".to_string(),
+        "region --kp -1500:-500:3 --kd -1500:-500:3".to_string(),
+        "region --kp -1500:-500:3 --kd -1500:-500:3 --format csv".to_string(),
+        "region --kp -1500:-500:3 --kd -400:-200:3 --delay 0.1".to_string(),
+        format!("robust --uncertainty {}", d("u.json")),
+        format!("plot-nonlinearity --plot {}", d("f.svg")),
+        format!(
+            "fit --frf {} --free kp --weight none --starts 2",
+            d("frf.json")
+        ),
+        format!("noise --scenario {} --runs 2", d("noise.json")),
+        format!("reproduce --out {}", d("r")),
+        "stimulus prts --sequence prts80 --peak-to-peak 1deg --cycles 1".to_string(),
+        "stimulus sine --frequency 1 --peak-to-peak 1deg".to_string(),
+        "frf --stimulus prts:prts80:0.25 --peak-to-peak 1deg".to_string(),
+        "bode --delay 0.1".to_string(),
+    ];
+    for args in &commands {
+        let null = fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open("/dev/null")
+            .unwrap();
+        let output = Command::new(dec_binary())
+            .args(args.split(' '))
+            .current_dir(dir.path())
+            .stdout(Stdio::from(null))
+            .output()
+            .unwrap();
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(0), "{args}: {message}");
+        assert!(!message.contains("error"), "{args}: {message}");
+    }
+}
+
 #[cfg(unix)]
 #[test]
 fn reproduce_on_a_closed_pipe_ends_with_0() {

@@ -73,7 +73,6 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    output::note_closed_stdout();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

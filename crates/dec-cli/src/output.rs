@@ -267,34 +267,30 @@ fn default_permissions() -> Option<fs::Permissions> {
 /// Whether file descriptor 1 was closed when the process started.
 static STDOUT_WAS_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// Notes whether stdout was closed when the process started (`dec ... >&-`). Rust's
-/// runtime puts /dev/null, opened read-write, on a closed standard descriptor before
-/// `main`, so that writes would silently vanish; a shell's `> /dev/null` opens it
-/// write-only. So a read-write /dev/null on descriptor 1 is taken as a closed stdout.
-/// Call first thing in `main`.
-pub fn note_closed_stdout() {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::{FileTypeExt, MetadataExt};
-        let Ok(null) = fs::metadata("/dev/null") else {
-            return;
-        };
-        let Ok(stdout) = fs::metadata("/proc/self/fd/1").or_else(|_| fs::metadata("/dev/fd/1"))
-        else {
-            return;
-        };
-        // SAFETY: F_GETFL only reads descriptor 1's status flags.
-        let flags = unsafe { libc::fcntl(libc::STDOUT_FILENO, libc::F_GETFL) };
-        let read_write = flags != -1 && flags & libc::O_ACCMODE == libc::O_RDWR;
-        if stdout.file_type().is_char_device() && stdout.rdev() == null.rdev() && read_write {
-            STDOUT_WAS_CLOSED.store(true, std::sync::atomic::Ordering::Relaxed);
-        }
+/// Notes whether descriptor 1 is closed (`dec ... >&-`), run by the C runtime before
+/// Rust's: Rust's start-up puts /dev/null (read-write) on a closed standard descriptor
+/// before `main`, after which a closed stdout and a caller's read-write /dev/null
+/// (Python's `subprocess.DEVNULL`, Node's `stdio: 'ignore'`, systemd) cannot be told
+/// apart. Functions in `.init_array` run before the C `main` that starts Rust's runtime,
+/// so this sees the descriptors as the caller left them. A /dev/null on descriptor 1 is
+/// an ordinary output: what is written there is discarded, as the caller asked.
+#[cfg(target_os = "linux")]
+extern "C" fn note_closed_stdout() {
+    // SAFETY: F_GETFD only reads descriptor 1's flags; -1 (EBADF) means it is closed.
+    if unsafe { libc::fcntl(libc::STDOUT_FILENO, libc::F_GETFD) } == -1 {
+        STDOUT_WAS_CLOSED.store(true, std::sync::atomic::Ordering::Relaxed);
     }
 }
 
-/// Locked stdout, refused (exit 3) when file descriptor 1 was closed (`dec ... >&-`):
-/// Rust's stdout would silently discard every byte then. Call it only when stdout is
-/// the chosen output.
+#[cfg(target_os = "linux")]
+#[used]
+#[link_section = ".init_array"]
+static NOTE_CLOSED_STDOUT: extern "C" fn() = note_closed_stdout;
+
+/// Locked stdout, refused (exit 3) when file descriptor 1 was closed at start
+/// (`dec ... >&-`, detected on Linux): Rust's stdout would silently discard every byte
+/// then. A /dev/null opened by the caller, read-only, write-only or read-write, is
+/// written like any other output. Call it only when stdout is the chosen output.
 pub fn stdout() -> Result<io::StdoutLock<'static>, CliError> {
     if STDOUT_WAS_CLOSED.load(std::sync::atomic::Ordering::Relaxed) {
         return Err(CliError::Failure(

@@ -23,13 +23,9 @@ fn error(e: DelayError) -> CliError {
 fn write_out(
     text: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<ExitCode, CliError> {
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::with_capacity(1 << 20, stdout.lock());
-    match text(&mut out).and_then(|()| out.flush()) {
-        Ok(()) => Ok(ExitCode::SUCCESS),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
-        Err(e) => Err(CliError::Failure(format!("cannot write output: {e}"))),
-    }
+    let mut out = std::io::BufWriter::with_capacity(1 << 20, crate::output::stdout()?);
+    crate::output::stdout_result(text(&mut out).and_then(|()| out.flush()))?;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn json<T: Serialize>(value: &T, out: &mut dyn Write) -> std::io::Result<()> {
