@@ -243,3 +243,57 @@ fn bad_input_exits_2_naming_the_problem() {
         assert_eq!(message.lines().count(), 1, "{message}");
     }
 }
+
+/// prts80, Δ = 0.2 s, 50 Hz, 3 cycles: every state starts on its own sample (sample 10 m is
+/// the first of state m; t = 0.6 s used to compute as state 2.9999999999999996), so the file's
+/// speed is the sequence state for state, and the second half-cycle negates the first.
+#[test]
+fn prts_file_is_the_sequence_state_for_state() {
+    let csv = ok(&[
+        "stimulus",
+        "prts",
+        "--sequence",
+        "prts80",
+        "--state-duration",
+        "0.2",
+        "--peak-to-peak",
+        "0.03rad",
+        "--rate",
+        "50",
+        "--cycles",
+        "3",
+    ]);
+    let rows = rows(&csv);
+    assert_eq!(rows.len(), 3 * 80 * 10 + 1);
+    let values = dec_signal::prts::PrtsSequence::Prts80.values();
+    let v = 0.03 / (0.2 * 9.0);
+    for (i, row) in rows.iter().enumerate() {
+        let state = (i / 10) % 80;
+        assert_eq!(row[2], v * f64::from(values[state]), "sample {i}");
+    }
+    for i in 0..400 {
+        assert_eq!(rows[i + 400][2], -rows[i][2], "sample {i}");
+    }
+}
+
+/// A stimulus whose tilt speed would overflow exits 2 naming the argument; no file gets
+/// `NaN` or `inf`.
+#[test]
+fn a_stimulus_that_would_overflow_exits_2() {
+    for (duration, peak) in [("5e-324", "0.03"), ("1e-10", "1e308")] {
+        let out = dec(&[
+            "stimulus",
+            "prts",
+            "--state-duration",
+            duration,
+            "--peak-to-peak",
+            peak,
+        ]);
+        let message = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{duration} {peak}: {message}");
+        assert!(out.stdout.is_empty());
+        assert_eq!(message.lines().count(), 1, "{message}");
+        assert!(message.contains("state_duration"), "{message}");
+        assert!(message.contains(duration), "{message}");
+    }
+}

@@ -7,7 +7,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SignalError {
     /// A number outside its allowed range (or not finite).
-    #[error("{field} must be {expected}, got {value}")]
+    #[error("{field} must be {expected}, got {value:?}")]
     InvalidValue {
         /// The field or argument at fault.
         field: String,

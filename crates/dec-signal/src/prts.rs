@@ -163,6 +163,16 @@ impl PrtsStimulus {
     pub fn validate(&self) -> Result<(), SignalError> {
         positive("state_duration", self.state_duration)?;
         positive("peak_to_peak", self.peak_to_peak)?;
+        // v = A / (Δ · range) overflows for a tiny Δ (5e-324) or a huge A over a short Δ.
+        let speed = self.speed();
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(SignalError::InvalidValue {
+                field: "state_duration".to_string(),
+                expected: "long enough for the peak_to_peak that the tilt speed \
+                           peak_to_peak / (state_duration × tilt range) is finite",
+                value: self.state_duration,
+            });
+        }
         Ok(())
     }
 
@@ -204,6 +214,23 @@ impl PrtsStimulus {
         self.speed()
             * (self.state_duration * f64::from(table.cumulative[m])
                 + f64::from(table.values[m]) * into)
+    }
+
+    /// The tilt and tilt speed at t_i = i / `rate`, i = 0..`count`, each sample's state
+    /// decided exactly ([`SampleStates`]): α_i = (A / range)(S_m + s_m f_i), f_i the
+    /// fraction of state m elapsed at t_i, and u_i = v s_m. Returns (tilt, tilt speed).
+    pub fn samples(&self, rate: f64, count: usize) -> (Vec<f64>, Vec<f64>) {
+        let table = self.sequence.table();
+        let speed = self.speed();
+        let unit = self.peak_to_peak / f64::from(table.range);
+        let mut tilt = Vec::with_capacity(count);
+        let mut tilt_speed = Vec::with_capacity(count);
+        for (m, fraction) in SampleStates::new(self, rate).take(count) {
+            let s = f64::from(table.values[m]);
+            tilt.push(unit * (f64::from(table.cumulative[m]) + s * fraction));
+            tilt_speed.push(speed * s);
+        }
+        (tilt, tilt_speed)
     }
 
     /// The next state boundary strictly after `t`, s (where u jumps).
@@ -270,6 +297,146 @@ impl PrtsStimulus {
         (1..=top.min(1e7) as usize)
             .filter(|k| k % 2 == 1 && k % n != 0)
             .collect()
+    }
+}
+
+/// The states of the samples t_i = i / rate of a PRTS, decided in integer arithmetic.
+///
+/// Sample i lies in state ⌊i / P⌋ (states are closed on the left), P = rate · Δ the
+/// samples per state. P is an exact fraction p/q: the simplest one (q ≤ 2¹⁶) within
+/// 4 ulp of the floating-point product, so that Δ = 0.2 s at 50 Hz is exactly 10 samples
+/// per state as the decimal inputs mean (neither 0.2 nor 0.2 · 50 is exact in binary);
+/// else the exact value of the product of the two binary numbers. The position
+/// x_i = i q / p is kept as its whole part mod N and its remainder i q mod p, and stepped
+/// by q / p = a + b / p, so every comparison is between integers: no sample takes its
+/// state from its neighbour by rounding (t = 0.6 s with Δ = 0.2 s is state 3, where
+/// 0.6 / 0.2 computes as 2.9999999999999996), and the sampled tilt speed keeps the
+/// sequence's antiperiodicity u_{i + N P / 2} = −u_i whenever N P / 2 is whole.
+#[derive(Debug, Clone)]
+pub struct SampleStates {
+    /// N, the states of one cycle.
+    states: u128,
+    /// p, the numerator of P (samples per state); 0 when P exceeds every sample index.
+    numerator: u128,
+    /// a mod N, a = ⌊q / p⌋ the whole states per sample.
+    whole_step: u128,
+    /// b = q mod p.
+    remainder_step: u128,
+    /// The next sample's state mod N and remainder.
+    state: u128,
+    remainder: u128,
+    /// The next sample's index (for the case of one long state).
+    index: u64,
+    /// P as a float (for the case of one long state).
+    samples_per_state: f64,
+}
+
+/// The largest denominator tried when P is read as a decimal-like fraction.
+const SIMPLEST_DENOMINATOR: u64 = 1 << 16;
+
+/// P at or above this many samples per state puts every sample of a run of at most 2⁴⁰
+/// samples into state 0.
+const LONGEST_STATE_SAMPLES: f64 = 1_099_511_627_776.0;
+
+/// x = m · 2^e with m an integer (x positive and finite).
+fn binary_parts(x: f64) -> (u64, i32) {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1u64 << 52) - 1);
+    if exponent == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1u64 << 52), exponent - 1075)
+    }
+}
+
+/// The simplest fraction p/q (smallest q ≤ [`SIMPLEST_DENOMINATOR`]) within 4 ulp of `x`.
+fn simplest_fraction(x: f64) -> Option<(u128, u128)> {
+    let tolerance = 4.0 * f64::EPSILON * x;
+    (1..=SIMPLEST_DENOMINATOR).find_map(|q| {
+        let p = (x * q as f64).round();
+        (p >= 1.0 && (p / q as f64 - x).abs() <= tolerance).then_some((p as u128, u128::from(q)))
+    })
+}
+
+impl SampleStates {
+    /// The states of the samples at `rate` Hz of `stimulus` (rate and Δ positive finite).
+    pub fn new(stimulus: &PrtsStimulus, rate: f64) -> Self {
+        let states = stimulus.sequence.len() as u128;
+        let product = rate * stimulus.state_duration;
+        let mut clock = Self {
+            states,
+            numerator: 0,
+            whole_step: 0,
+            remainder_step: 0,
+            state: 0,
+            remainder: 0,
+            index: 0,
+            samples_per_state: product,
+        };
+        if product >= LONGEST_STATE_SAMPLES {
+            return clock;
+        }
+        let whole = |clock: &mut Self, p: u128, q: u128| {
+            clock.numerator = p;
+            clock.whole_step = (q / p) % states;
+            clock.remainder_step = q % p;
+        };
+        if let Some((p, q)) = simplest_fraction(product) {
+            whole(&mut clock, p, q);
+            return clock;
+        }
+        // The exact product of the two binary numbers: P = M · 2^e.
+        let (rate_m, rate_e) = binary_parts(rate);
+        let (delta_m, delta_e) = binary_parts(stimulus.state_duration);
+        let mut m = u128::from(rate_m) * u128::from(delta_m);
+        let mut e = rate_e + delta_e;
+        let zeros = m.trailing_zeros();
+        m >>= zeros;
+        e += zeros as i32;
+        if e >= 0 {
+            // A whole number of samples per state, below 2⁴⁰ (checked above).
+            whole(&mut clock, m << e, 1);
+            return clock;
+        }
+        // q = 2^E: the long division of 2^E by M, one binary digit at a time, keeps the
+        // quotient mod N and the remainder below M < 2¹⁰⁶.
+        let mut quotient = 0u128;
+        let mut remainder = 0u128;
+        for digit in std::iter::once(1u128).chain(std::iter::repeat_n(0, (-e) as usize)) {
+            remainder = 2 * remainder + digit;
+            let bit = u128::from(remainder >= m);
+            if bit == 1 {
+                remainder -= m;
+            }
+            quotient = (2 * quotient + bit) % states;
+        }
+        clock.numerator = m;
+        clock.whole_step = quotient;
+        clock.remainder_step = remainder;
+        clock
+    }
+}
+
+impl Iterator for SampleStates {
+    /// (the state index m mod N, the fraction (t_i − mΔ)/Δ of the state elapsed, in [0, 1)).
+    type Item = (usize, f64);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let index = self.index;
+        self.index += 1;
+        if self.numerator == 0 {
+            return Some((0, index as f64 / self.samples_per_state));
+        }
+        let out = (
+            self.state as usize,
+            self.remainder as f64 / self.numerator as f64,
+        );
+        self.remainder += self.remainder_step;
+        let carry = u128::from(self.remainder >= self.numerator);
+        self.remainder -= carry * self.numerator;
+        self.state = (self.state + self.whole_step + carry) % self.states;
+        Some(out)
     }
 }
 

@@ -95,6 +95,24 @@ impl SumOfSines {
             )?;
             check(&format!("phases[{j}]"), p, "a finite number", |_| true)?;
         }
+        // |α| ≤ Σ a_j and |u| ≤ Σ 2π f_j a_j: both finite, so every sample is.
+        let peak_tilt: f64 = self.amplitudes.iter().sum();
+        if !peak_tilt.is_finite() {
+            return Err(SignalError::InvalidValue {
+                field: "amplitudes".to_string(),
+                expected: "of a finite sum",
+                value: peak_tilt,
+            });
+        }
+        let peak_speed: f64 = self.components().map(|(w, a, _)| w * a).sum();
+        if !peak_speed.is_finite() {
+            return Err(SignalError::InvalidValue {
+                field: "frequencies_hz".to_string(),
+                expected: "low enough for the amplitudes that the tilt speed \
+                           Σ 2π f_j a_j is finite",
+                value: peak_speed,
+            });
+        }
         Ok(())
     }
 

@@ -55,7 +55,8 @@ impl Stimulus {
         }
     }
 
-    /// Samples at t_i = i / rate for i = 0..=round(duration · rate).
+    /// Samples at t_i = i / rate for i = 0..=round(duration · rate); a PRTS sample's state
+    /// is decided exactly ([`crate::prts::SampleStates`]). Every sample is finite.
     pub fn sample(&self, rate: f64, duration: f64) -> Result<StimulusSamples, SignalError> {
         self.validate()?;
         positive("rate", rate)?;
@@ -70,9 +71,26 @@ impl Stimulus {
         }
         let count = count as usize;
         let time: Vec<f64> = (0..count).map(|i| i as f64 / rate).collect();
+        let (tilt, tilt_speed) = match self {
+            // Each sample's state by integer arithmetic, not by t_i / Δ in floating point.
+            Stimulus::Prts(p) => p.samples(rate, count),
+            Stimulus::SumOfSines(s) => (
+                time.iter().map(|&t| s.tilt(t)).collect(),
+                time.iter().map(|&t| s.tilt_speed(t)).collect(),
+            ),
+        };
+        // The checks above bound every sample; this guard keeps any non-finite number
+        // out of a stimulus file whatever the parameters.
+        if let Some(&bad) = tilt.iter().chain(&tilt_speed).find(|v| !v.is_finite()) {
+            return Err(SignalError::InvalidValue {
+                field: "the stimulus samples".to_string(),
+                expected: "finite (choose a smaller amplitude or speed)",
+                value: bad,
+            });
+        }
         Ok(StimulusSamples {
-            tilt: time.iter().map(|&t| self.tilt(t)).collect(),
-            tilt_speed: time.iter().map(|&t| self.tilt_speed(t)).collect(),
+            tilt,
+            tilt_speed,
             time,
         })
     }
