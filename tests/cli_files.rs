@@ -587,3 +587,34 @@ fn negative_zero_never_appears_in_csv_or_json() {
     }
     assert!(has_negative_zero("1,-0.0,2") && !has_negative_zero("1,-0.5,0.0"));
 }
+
+/// An argument error is one line on stderr (no usage, no tips), exit 2, stdout empty; a
+/// negative number with an exponent, or `-inf`, is a value, refused by its value as given.
+#[test]
+fn argument_errors_are_one_line_and_negative_exponents_are_values() {
+    let cases: [(&[&str], &[&str]); 6] = [
+        (
+            &["stability", "--delay", "-1e-300"],
+            &["--delay", "-1e-300"],
+        ),
+        (&["stability", "--delay", "-inf"], &["--delay", "-inf"]),
+        (
+            &["simulate", "--condition", "3", "--delay", "-1e-300"],
+            &["--delay", "-1e-300"],
+        ),
+        (&["stability", "--bogus"], &["--bogus"]),
+        (&["sweep", "--frequency", "1"], &["--amplitudes"]),
+        (&["stability", "--delay", "soon"], &["--delay", "soon"]),
+    ];
+    for (args, needles) in cases {
+        let output = dec_in(&root(), args);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+        assert!(output.stdout.is_empty(), "{args:?}");
+        assert_eq!(message.lines().count(), 1, "{args:?}: {message}");
+        assert!(!message.contains("unexpected argument '-1'"), "{message}");
+        for needle in needles {
+            assert!(message.contains(needle), "{args:?}: {message}");
+        }
+    }
+}

@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// Feedback delay τ in s (overrides the file's controller.delay).
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     delay: Option<f64>,
     /// Angular frequencies in rad/s: `W1,W2,...` or `logspace:LO:HI:N`
     /// (default logspace:0.01:10:200).

@@ -19,7 +19,7 @@ pub fn apply(model: Model, delay: Option<f64>) -> Result<Model, CliError> {
         return Ok(model);
     };
     let params = model.params().with_delay(delay).map_err(flag_error)?;
-    Model::new(params).map_err(|e| CliError::Input(format!("--delay {delay}: {e}")))
+    Model::new(params).map_err(|e| CliError::Input(format!("--delay {delay:?}: {e}")))
 }
 
 /// The validation error of `controller.delay`, worded for the flag that set it.
@@ -28,16 +28,16 @@ fn flag_error(e: ParamsError) -> CliError {
         ParamsError::NonFinite {
             field: "controller.delay",
             value,
-        } => format!("--delay: must be a finite number of seconds, got {value}"),
+        } => format!("--delay: must be a finite number of seconds, got {value:?}"),
         ParamsError::Negative {
             field: "controller.delay",
             value,
-        } => format!("--delay: must be at least 0 s, got {value}"),
+        } => format!("--delay: must be at least 0 s, got {value:?}"),
         ParamsError::TooLarge {
             field: "controller.delay",
             value,
             limit,
-        } => format!("--delay: must be at most {limit} s, got {value:e}"),
+        } => format!("--delay: must be at most {limit} s, got {value:?}"),
         // Only the delay changed, so any other error is the delay's too.
         other => format!("--delay: {other}"),
     })

@@ -21,7 +21,7 @@ pub struct Args {
         long,
         value_name = "W",
         requires = "damping",
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     natural_frequency: Option<f64>,
     /// Damping ratio ζ of the dominant pair (dimensionless).
@@ -29,7 +29,7 @@ pub struct Args {
         long,
         value_name = "Z",
         requires = "natural_frequency",
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     damping: Option<f64>,
     /// Two poles in 1/s, comma-separated: two real numbers (`-1,-4`) or a
@@ -46,7 +46,7 @@ pub struct Args {
     allow_unstable: bool,
     /// Feedback delay τ in s, overriding the file's `controller.delay`; with τ > 0 the
     /// roots of the delayed characteristic function are placed (see `docs/delay.md`).
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     delay: Option<f64>,
     /// The gains with the fastest decay at the delay (a dominant triple real root).
     #[arg(long, conflicts_with_all = ["natural_frequency", "poles"])]

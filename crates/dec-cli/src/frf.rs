@@ -49,10 +49,10 @@ pub struct Args {
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     peak_to_peak: Option<String>,
     /// Feedback delay τ in s, overriding the parameter file's controller.delay.
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     delay: Option<f64>,
     /// Highest harmonic frequency, Hz.
-    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_MAX_FREQUENCY_HZ, allow_negative_numbers = true)]
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_MAX_FREQUENCY_HZ, allow_hyphen_values = true)]
     max_frequency: f64,
     /// Bins as ranges of energy-harmonic indices j (from 1), e.g. `1,2,3-4,4-5`; default:
     /// the stimulus's standard bins (docs/posturography.md) within --max-frequency.
@@ -77,11 +77,11 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Units::Rad)]
     units: Units,
     /// Interpolate the recording linearly onto a uniform grid at RATE Hz.
-    #[arg(long, value_name = "RATE", allow_negative_numbers = true)]
+    #[arg(long, value_name = "RATE", allow_hyphen_values = true)]
     resample: Option<f64>,
     /// Without --resample: the largest accepted deviation of a sampling interval from
     /// the mean interval, relative.
-    #[arg(long, value_name = "FRACTION", default_value_t = DEFAULT_JITTER_TOLERANCE, allow_negative_numbers = true)]
+    #[arg(long, value_name = "FRACTION", default_value_t = DEFAULT_JITTER_TOLERANCE, allow_hyphen_values = true)]
     jitter_tolerance: f64,
     /// Fill missing values (empty or NaN) by linear interpolation instead of refusing them.
     #[arg(long)]
@@ -90,7 +90,7 @@ pub struct Args {
     #[arg(
         long,
         value_name = "S",
-        allow_negative_numbers = true,
+        allow_hyphen_values = true,
         conflicts_with = "stimulus"
     )]
     cycle: Option<f64>,

@@ -72,13 +72,33 @@ enum Command {
     Bode(bode::Args),
 }
 
+/// clap's message for an argument error as one line: its text up to the usage and tips
+/// (the first blank line), lines joined (a list of missing arguments stays in it).
+fn one_line(error: &clap::Error) -> String {
+    let text = error.render().to_string();
+    let head = text.split("\n\n").next().unwrap_or_default();
+    head.lines()
+        .map(str::trim)
+        .filter(|line| !line.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            // clap prints help/version to stdout (exit 0), and the help to stderr for a
+            // missing subcommand (exit 2); any other argument error is one line on stderr
+            // (exit 2), as every other bad input.
+            if !e.use_stderr()
+                || e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            {
+                let _ = e.print();
+                return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            }
+            eprintln!("{}", one_line(&e));
+            return ExitCode::from(2);
         }
     };
     if let Err(e) = output::install_signal_cleanup() {

@@ -40,14 +40,14 @@ pub struct Args {
     #[arg(long, default_value_t = 200)]
     runs: u64,
     /// Recorded seconds per run (default: the scenario's t_end).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     duration: Option<f64>,
     /// Seconds simulated and discarded before recording (runs start near stationarity).
     #[arg(
         long,
         value_name = "S",
         default_value_t = 0.0,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     burn_in: f64,
     /// Dead-band values θ in rad/s, comma separated (default: the parameter file's).
@@ -57,14 +57,14 @@ pub struct Args {
     #[arg(long)]
     seed: Option<u64>,
     /// Grid step in s (overrides the scenario's dt).
-    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// Longest Welch segment, s.
     #[arg(
         long,
         value_name = "S",
         default_value_t = 40.0,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     psd_segment: f64,
     /// Highest PSD frequency reported, Hz.
@@ -72,7 +72,7 @@ pub struct Args {
         long,
         value_name = "HZ",
         default_value_t = 5.0,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     psd_max_frequency: f64,
     /// Output format.

@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.svg")]
     plot: PathBuf,
     /// Largest tilt speed |u| shown, in rad/s; default 5 θ (0.01 rad/s when θ = 0).
-    #[arg(long, value_name = "U", allow_negative_numbers = true)]
+    #[arg(long, value_name = "U", allow_hyphen_values = true)]
     max_speed: Option<f64>,
 }
 

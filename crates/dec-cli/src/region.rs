@@ -42,7 +42,7 @@ pub struct Args {
     format: Format,
     /// Feedback delay τ in s, overriding the file's `controller.delay`; with τ > 0 the chart
     /// of the delayed model (`docs/delay.md`).
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     delay: Option<f64>,
     /// A τ × K_d^a chart at the file's K_p^a instead: delay axis MIN:MAX:N in s.
     #[arg(

@@ -49,13 +49,13 @@ pub struct Args {
     /// One of the paper's conditions: 1 and 2 free responses, 3 the forced response
     /// to u = 0.1 cos(10 t). Default t_end 20 s, dt 1 ms.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3),
-          allow_negative_numbers = true)]
+          allow_hyphen_values = true)]
     condition: Option<u32>,
     /// End time in s (overrides the scenario's).
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     t_end: Option<f64>,
     /// Step and output interval in s (overrides the scenario's).
-    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
@@ -69,11 +69,11 @@ pub struct Args {
     plot: Option<PathBuf>,
     /// Feedback delay τ in s on the active torque (overrides the parameter file's
     /// controller.delay; 0 is the delay-free model). History: x = x0, u = 0 before t = 0.
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     delay: Option<f64>,
     /// Refuse runs of more than N steps (round(t_end / dt)).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS,
-          allow_negative_numbers = true, value_parser = parse_max_steps)]
+          allow_hyphen_values = true, value_parser = parse_max_steps)]
     max_steps: u64,
     /// Exit with status 1 (after writing the output) when the model is unstable,
     /// the verdict of `dec stability`.

@@ -16,7 +16,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// Feedback delay τ in s, overriding the file's `controller.delay`.
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     delay: Option<f64>,
     /// Exit with status 1 when the verdict is `unstable`.
     #[arg(long)]

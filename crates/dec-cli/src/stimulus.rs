@@ -30,7 +30,7 @@ struct Common {
         long,
         value_name = "HZ",
         default_value_t = 100.0,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     rate: f64,
     /// Output format.
@@ -56,7 +56,7 @@ enum Kind {
             long,
             value_name = "S",
             default_value_t = 0.25,
-            allow_negative_numbers = true
+            allow_hyphen_values = true
         )]
         state_duration: f64,
         /// Tilt peak-to-peak, with `deg` or `rad` suffix (rad without one).
@@ -71,7 +71,7 @@ enum Kind {
     /// One sine in the tilt, α = (A/2) sin(2π f t).
     Sine {
         /// Frequency f, Hz.
-        #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+        #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
         frequency: f64,
         /// Tilt peak-to-peak A (`deg` or `rad` suffix; rad without one).
         #[arg(long, value_name = "ANGLE", allow_hyphen_values = true)]
@@ -102,7 +102,7 @@ enum Kind {
         #[arg(long, value_name = "N")]
         seed: Option<u64>,
         /// Duration, s.
-        #[arg(long, value_name = "S", allow_negative_numbers = true)]
+        #[arg(long, value_name = "S", allow_hyphen_values = true)]
         duration: f64,
         #[command(flatten)]
         common: Common,

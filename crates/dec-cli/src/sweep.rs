@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// Tilt frequency ω in rad/s: α_FS(t) = A sin(ω t), u = A ω cos(ω t).
-    #[arg(long, value_name = "W", allow_negative_numbers = true)]
+    #[arg(long, value_name = "W", allow_hyphen_values = true)]
     frequency: f64,
     /// Tilt amplitudes A in rad: a list `A1,A2,...` or `logspace:LO:HI:N` (N values from LO
     /// to HI, evenly spaced in log A; the paper's figure is `logspace:1e-4:1:17`).
@@ -44,7 +44,7 @@ pub struct Args {
     /// Feedback delay τ in s on the active torque (overrides the parameter file's
     /// controller.delay; 0 is the delay-free model). Above the delay margin there is no
     /// periodic steady state and the sweep is refused.
-    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     delay: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Json)]
