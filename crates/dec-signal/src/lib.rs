@@ -10,7 +10,8 @@
 //! - [`binning`]: the frequency bins of Peterka 2002 (J Neurophysiol 88:1097);
 //! - [`frf`]: FRF points (gain, unwrapped phase), the F-distribution confidence bounds;
 //! - [`recording`]: CSV recordings, gaps, jitter checks and resampling;
-//! - [`measured`]: the FRF, coherence and 95% bounds from a recording.
+//! - [`measured`]: the FRF, coherence and 95% bounds from a recording;
+//! - [`likeness`]: the human-likeness score (Mahalanobis distance from a normative group).
 //!
 //! ```
 //! use dec_signal::prts::{PrtsSequence, PrtsStimulus};
@@ -30,6 +31,7 @@ pub mod binning;
 mod csv_lines;
 mod error;
 pub mod frf;
+pub mod likeness;
 pub mod measured;
 pub mod measured_request;
 pub mod prts;
