@@ -128,7 +128,7 @@ enum Harmonics {
 }
 
 /// Parses `prts:SEQUENCE:STATE_DURATION`.
-fn parse_stimulus(spec: &str) -> Result<(PrtsSequence, f64), CliError> {
+pub(crate) fn parse_stimulus(spec: &str) -> Result<(PrtsSequence, f64), CliError> {
     let bad = |why: &str| CliError::Input(format!("--stimulus '{spec}': {why}"));
     let parts: Vec<&str> = spec.split(':').collect();
     match parts.as_slice() {

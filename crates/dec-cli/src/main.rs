@@ -13,6 +13,7 @@ mod error;
 mod fit;
 mod frf;
 mod input;
+mod likeness;
 mod noise;
 mod output;
 mod plot;
@@ -70,6 +71,9 @@ enum Command {
     Frf(frf::Args),
     /// The linear tilt-to-sway frequency response H(iω) with the feedback delay (Bode table).
     Bode(bode::Args),
+    /// The human-likeness score of an FRF (or of the model's) against a normative group,
+    /// and references built from a group's FRFs.
+    Likeness(likeness::Args),
 }
 
 fn main() -> ExitCode {
@@ -100,6 +104,7 @@ fn main() -> ExitCode {
         Command::Stimulus(args) => stimulus::run(&args),
         Command::Frf(args) => frf::run(&args),
         Command::Bode(args) => bode::run(&args),
+        Command::Likeness(args) => likeness::run(&args),
     };
     match outcome {
         Ok(code) => code,

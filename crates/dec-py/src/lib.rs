@@ -16,6 +16,7 @@
 mod analysis;
 mod fitting;
 mod input;
+mod likeness;
 mod output;
 mod params;
 mod reproduce;
@@ -50,5 +51,7 @@ fn dec_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fitting::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fitting::noise, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce::reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(likeness::likeness, m)?)?;
+    m.add_function(wrap_pyfunction!(likeness::build_reference, m)?)?;
     Ok(())
 }

@@ -246,7 +246,7 @@ fn spd_inverse(field: &str, matrix: DMatrix<f64>) -> Result<DMatrix<f64>, Likene
         .fold((f64::INFINITY, 0.0_f64), |(lo, hi), d| {
             (lo.min(*d), hi.max(*d))
         });
-    if !(smallest > 1e-12 * largest) {
+    if smallest.is_nan() || smallest <= 1e-12 * largest {
         return Err(not_pd());
     }
     let inverse = cholesky.inverse();
@@ -256,7 +256,25 @@ fn spd_inverse(field: &str, matrix: DMatrix<f64>) -> Result<DMatrix<f64>, Likene
     Ok(inverse)
 }
 
+impl ReferenceFile {
+    /// Parses a reference document, naming the JSON path of a missing, unknown or mistyped
+    /// field.
+    pub fn from_json_str(text: &str) -> Result<Self, LikenessError> {
+        serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(text)).map_err(
+            |e| {
+                let path = e.path().to_string();
+                invalid(path, e.into_inner().to_string())
+            },
+        )
+    }
+}
+
 impl Reference {
+    /// Parses and checks a reference document.
+    pub fn from_json_str(text: &str) -> Result<Self, LikenessError> {
+        Self::from_file(&ReferenceFile::from_json_str(text)?)
+    }
+
     /// Checks a reference file: consistent sizes, finite numbers, increasing positive
     /// frequencies, non-negative weights, one symmetric positive-definite matrix.
     pub fn from_file(file: &ReferenceFile) -> Result<Self, LikenessError> {
@@ -512,7 +530,7 @@ pub fn build_reference(
     for i in 0..p {
         covariance[(i, i)] += shrinkage * mu;
     }
-    if !(mu > 0.0) {
+    if !mu.is_finite() || mu <= 0.0 {
         return Err(invalid(
             "group",
             "the FRFs are all equal: their covariance is zero and has no inverse",

@@ -46,6 +46,7 @@ mod growth;
 mod harmonic;
 mod input;
 mod kinks;
+pub mod likeness;
 pub mod noise;
 mod periodic;
 mod propagator;
