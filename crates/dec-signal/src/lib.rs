@@ -12,7 +12,8 @@
 //! - [`lab_format`]: the text layouts labs export (delimiters, decimal comma, metadata
 //!   lines, headerless files, time units, a given rate);
 //! - [`recording`]: CSV recordings, gaps, jitter checks and resampling;
-//! - [`measured`]: the FRF, coherence and 95% bounds from a recording.
+//! - [`measured`]: the FRF, coherence and 95% bounds from a recording;
+//! - [`likeness`]: the human-likeness score (Mahalanobis distance from a normative group).
 //!
 //! ```
 //! use dec_signal::prts::{PrtsSequence, PrtsStimulus};
@@ -33,6 +34,7 @@ mod csv_lines;
 mod error;
 pub mod frf;
 pub mod lab_format;
+pub mod likeness;
 pub mod measured;
 pub mod measured_request;
 pub mod prts;
