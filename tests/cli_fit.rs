@@ -110,7 +110,9 @@ fn fits_two_files_writes_parameters_and_a_plot() {
         3
     );
     assert_eq!(report["correlation"].as_array().expect("matrix").len(), 3);
-    assert_eq!(report["starts"]["count"], 8);
+    // The first batch of 8, then more until 5 starts reach the best cost.
+    assert!(report["starts"]["count"].as_u64().expect("count") >= 8);
+    assert!(report["global_optimum"].is_string());
     // The written parameters are a valid file with the fitted values.
     let text = std::fs::read_to_string(&fitted).expect("fitted file");
     let params = Params::from_json_str(&text).expect("valid parameters");
@@ -238,4 +240,37 @@ fn bad_input_exits_2_naming_the_problem() {
     );
     // The start file's gravity form does not have `gain`.
     run(&["--frf", s(&a), "--free", "gain"], "free parameter 'gain'");
+}
+
+/// A search whose budget is spent before the best cost is confirmed: exit 0, the report
+/// says "not_confirmed" and flags every interval, and stderr has one warning line.
+#[test]
+fn an_unconfirmed_optimum_exits_0_with_one_warning_line() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (a, _, start) = fixtures(dir.path());
+    let out = dec(&[
+        "fit",
+        "--frf",
+        s(&a),
+        "--params",
+        s(&start),
+        "--free",
+        "kp,kd,delay",
+        "--starts",
+        "2",
+        "--max-starts",
+        "2",
+    ]);
+    let stderr = support::stderr(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("warning: global optimum not confirmed"),
+        "{stderr}"
+    );
+    let report: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(report["global_optimum"], "not_confirmed");
+    for p in report["parameters"].as_array().expect("parameters") {
+        assert_eq!(p["ci95_flag"], "global optimum not confirmed");
+    }
 }

@@ -34,10 +34,19 @@ pub struct Args {
     /// Bin weighting: coherence/(1 − coherence), or none.
     #[arg(long, value_enum, default_value_t = Weight::Coherence)]
     weight: Weight,
-    /// Number of starts (the start file's values, then a Latin hypercube in the bounds).
+    /// The first batch of starts (the start file's values, then a Latin hypercube in the
+    /// bounds); more batches follow until the best cost is confirmed.
     #[arg(long, default_value_t = 32)]
     starts: usize,
-    /// Seed of the Latin hypercube.
+    /// The start budget: batches are drawn until `--confirmations` starts reached the
+    /// best cost or this many starts ran.
+    #[arg(long, default_value_t = dec_fit::DEFAULT_MAX_STARTS)]
+    max_starts: usize,
+    /// Starts that must reach the best cost (within 1e-9 relative) for a confirmed
+    /// global optimum.
+    #[arg(long, default_value_t = dec_fit::DEFAULT_CONFIRMATIONS)]
+    confirmations: usize,
+    /// Seed of the Latin hypercubes.
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Write the start file with the fitted values here (for `dec stability`, `dec frf`).
@@ -113,6 +122,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Weight::None => Weighting::None,
     };
     options.starts = args.starts;
+    options.max_starts = args.max_starts;
+    options.confirmations = args.confirmations;
     options.seed = args.seed;
     let report = fit(&data, model.params(), &options).map_err(|e| map_fit_error(&e, args))?;
     let mut out = serde_json::to_string_pretty(&report)
@@ -131,6 +142,13 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         write_file(target, "parameter file", text.as_bytes())?;
     }
     print_stdout(&out)?;
+    if report.global_optimum == dec_fit::GlobalOptimum::NotConfirmed {
+        // A result, not a failure: exit 0, and one line so that a script sees it.
+        eprintln!(
+            "warning: global optimum not confirmed ({} of {} starts reached the best cost, {} needed); the intervals are flagged",
+            report.starts.converged_starts, report.starts.count, report.starts.required
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -1,31 +1,31 @@
-//! The fit: bounds, Latin-hypercube multi-start, Levenberg-Marquardt per start (in
-//! parallel with rayon), then the uncertainty and the report at the best optimum.
+//! The fit: bounds, the global search of [`crate::search`] (Latin-hypercube batches,
+//! Levenberg-Marquardt per start, in parallel with rayon), then the uncertainty and the
+//! report at the best optimum.
 
 use dec_model::{Model, Params};
 use nalgebra::{DMatrix, DVector};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 
 use crate::bounds::Transform;
 use crate::cost::{bin_weight, Problem, Weighting};
 use crate::error::FitError;
 use crate::frf_data::Dataset;
 use crate::lm::{minimise, LmSettings};
+
+/// The flag every interval carries when the optimum is not confirmed as global.
+pub const NOT_CONFIRMED_FLAG: &str = "global optimum not confirmed";
 use crate::model_frf::Plant;
 use crate::parameter::Parameter;
-use crate::profile::ProfileSetup;
+use crate::profile::{OpenAt, ProfileSetup};
 use crate::report::{
     AmplitudeResidual, BinResidual, ComplexValue, FitReport, FittedParameter, StartSummary,
 };
+use crate::search::{hypercube, search, GlobalOptimum, SearchRule};
 use crate::uncertainty::{uncertainty, Uncertainty};
 
 /// |correlation| above this is reported as a warning.
 pub const CORRELATION_WARNING: f64 = 0.95;
-
-/// A start has reached the best cost when F <= F_best (1 + 10⁻⁶) + 10⁻¹⁴ n (n residuals:
-/// a relative error of 10⁻⁷ per residual counts as zero).
-pub const BEST_COST_RELATIVE: f64 = 1e-6;
 
 /// How a fit runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,30 +36,49 @@ pub struct FitOptions {
     pub bounds: Vec<(Parameter, [f64; 2])>,
     /// Bin weighting.
     pub weighting: Weighting,
-    /// Number of starts: the start file's values, then a Latin hypercube of the rest.
+    /// The first batch of starts: the start file's values, then a Latin hypercube of the
+    /// rest.
     pub starts: usize,
-    /// Seed of the Latin hypercube (ChaCha8).
+    /// The start budget: further batches are drawn until `confirmations` starts reached
+    /// the best cost or this many starts ran (at least `starts`).
+    pub max_starts: usize,
+    /// Starts that must reach the best cost for the optimum to count as confirmed (k).
+    pub confirmations: usize,
+    /// Seed of the Latin hypercubes (ChaCha8).
     pub seed: u64,
     /// Levenberg-Marquardt stopping rules.
     pub settings: LmSettings,
 }
 
 impl FitOptions {
-    /// Defaults: coherence weighting, 32 starts, seed 1.
+    /// Defaults: coherence weighting, a first batch of 32 starts, a budget of
+    /// [`DEFAULT_MAX_STARTS`], [`DEFAULT_CONFIRMATIONS`] confirmations, seed 1.
     pub fn new(free: Vec<Parameter>) -> Self {
         Self {
             free,
             bounds: Vec::new(),
             weighting: Weighting::Coherence,
             starts: 32,
+            max_starts: DEFAULT_MAX_STARTS,
+            confirmations: DEFAULT_CONFIRMATIONS,
             seed: 1,
             settings: LmSettings::default(),
         }
     }
 }
 
+/// The default start budget.
+pub const DEFAULT_MAX_STARTS: usize = 2048;
+
+/// The default number of starts that must reach the best cost (k).
+pub const DEFAULT_CONFIRMATIONS: usize = 5;
+
 /// The most starts a fit accepts.
 pub const MAX_STARTS: usize = 100_000;
+
+/// The estimate after [`refine`]: the problem the intervals profile, x̂, its residuals,
+/// the uncertainty and whether the GLS step ran.
+type Refined<'a> = (Problem<'a>, Vec<f64>, DVector<f64>, Uncertainty, bool);
 
 /// Fits the free parameters of `start` to `data`.
 pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitReport, FitError> {
@@ -79,34 +98,23 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
         .iter()
         .map(|p| p.get(&start).unwrap_or(0.0))
         .collect();
-    let starts = latin_hypercube(&transforms, &start_x, options.starts, options.seed);
-    let outcomes: Vec<Option<(f64, DVector<f64>, usize)>> = starts
-        .par_iter()
-        .map(|z0| {
-            minimise(&problem, z0.clone(), &options.settings).map(|o| (o.cost, o.z, o.iterations))
-        })
-        .collect();
-    let finite: Vec<(usize, f64)> = outcomes
-        .iter()
-        .enumerate()
-        .filter_map(|(i, o)| o.as_ref().map(|o| (i, o.0)))
-        .filter(|(_, c)| c.is_finite())
-        .collect();
-    let Some(&(best_index, best_cost)) = finite
-        .iter()
-        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-    else {
+    let rule = SearchRule {
+        first: options.starts,
+        budget: options.max_starts.max(options.starts),
+        confirmations: options.confirmations,
+        seed: options.seed,
+    };
+    let found = search(&problem, &start_x, &rule, &options.settings);
+    let Some(best) = found.finite.get(found.best) else {
         return Err(FitError::Numerical(
             "the model FRF is not finite at any start".to_string(),
         ));
     };
     let n = problem.residual_count();
-    let threshold = best_cost * (1.0 + BEST_COST_RELATIVE) + 1e-14 * n as f64;
-    let at_best = finite.iter().filter(|(_, c)| *c <= threshold).count();
-    let (_, best_z, iterations) = outcomes[best_index]
-        .clone()
-        .ok_or_else(|| FitError::Numerical("lost the best start".to_string()))?;
-    let (problem, x, r, unc) = refine(&problem, &best_z, &options.settings)?;
+    let (best_index, best_z, iterations) = (best.index, best.z.clone(), best.iterations);
+    let (local_optima, distinct_optima) = found.local_optima(&problem);
+    let confirmed = found.global_optimum == GlobalOptimum::Confirmed;
+    let (problem, x, r, unc, gls) = refine(&problem, &best_z, &options.settings)?;
     let cost = {
         // The stated cost F at the reported values (the GLS cost is r's norm).
         let plain = Problem::new(
@@ -151,12 +159,33 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
                 ));
             }
             let se = unc.standard_errors[i];
-            let ci = match (se, unc.t_quantile, unc.unscaled_variances[i]) {
-                (Some(se), Some(tq), Some(unscaled)) => {
-                    profile.interval(i, tq * tq * se * se / unscaled, tq * se)
-                }
-                _ => None,
+            // The profile's threshold t² C_ii/[(JᵀJ)⁻¹]_ii; for the GLS estimate C is
+            // s²(JᵀJ)⁻¹, so it is t² s² and needs no standard error (a profile along a
+            // flat direction is still defined: it stays below the threshold to the bounds).
+            let threshold = match (gls, unc.t_quantile, unc.residual_variance) {
+                (true, Some(tq), Some(s2)) => Some(tq * tq * s2),
+                _ => match (se, unc.t_quantile, unc.unscaled_variances[i]) {
+                    (Some(se), Some(tq), Some(unscaled)) => Some(tq * tq * se * se / unscaled),
+                    _ => None,
+                },
             };
+            let first_step = match (se, unc.t_quantile) {
+                (Some(se), Some(tq)) if se > 0.0 => tq * se,
+                _ => 1e-3 * (t.upper - t.lower),
+            };
+            let ci = threshold.and_then(|th| profile.interval(i, th, first_step));
+            if let Some(open) = ci.and_then(|c| c.open_at) {
+                warnings.push(format!(
+                    "the 95% interval of {} is open at its {} bound{}: the data do not bound it there",
+                    p.name(),
+                    match open {
+                        OpenAt::Lower => "lower",
+                        OpenAt::Upper => "upper",
+                        OpenAt::Both => "lower and upper",
+                    },
+                    if open == OpenAt::Both { "s" } else { "" }
+                ));
+            }
             FittedParameter {
                 name: p,
                 field: p.field().to_string(),
@@ -164,7 +193,9 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
                 start: start_x[i],
                 bounds: [t.lower, t.upper],
                 standard_error: se,
-                ci95: ci,
+                ci95: ci.map(|c| c.ends),
+                open_at: ci.and_then(|c| c.open_at),
+                ci95_flag: (!confirmed).then(|| NOT_CONFIRMED_FLAG.to_string()),
                 at_bound: at_bound.map(str::to_string),
             }
         })
@@ -202,10 +233,10 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
             options.free.len()
         ));
     }
-    if starts.len() > 1 && at_best == 1 {
+    if !confirmed {
         warnings.push(format!(
-            "only 1 of {} starts reached the best cost: the optimum may not be global",
-            starts.len()
+            "global optimum not confirmed: {} of {} starts reached the best cost ({} needed); a lower optimum may exist and the intervals assume there is none",
+            found.converged_starts, found.count, options.confirmations
         ));
     }
     let models = problem.model_bins(&x);
@@ -248,14 +279,20 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
         t_quantile: unc.t_quantile,
         weakest_direction: unc.weakest,
         flat_direction: unc.flat,
+        global_optimum: found.global_optimum,
         starts: StartSummary {
-            count: starts.len(),
+            count: found.count,
+            batches: found.batches,
+            budget: rule.budget,
+            required: options.confirmations,
             seed: options.seed,
-            finite: finite.len(),
-            at_best_cost: at_best,
+            finite: found.finite.len(),
+            converged_starts: found.converged_starts,
             best_start: best_index,
             best_iterations: iterations,
+            distinct_optima,
         },
+        local_optima,
         amplitudes,
         warnings,
         fitted_params: fitted,
@@ -268,13 +305,13 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
 /// residuals, Levenberg-Marquardt re-minimises eᵀΣ₀⁻¹e from there, and the uncertainty is
 /// that of the whitened problem (s²(JᵀJ)⁻¹, Seber & Wild, *Nonlinear Regression*, 1989,
 /// §2.1.4). If Σ₀ is not positive definite the first optimum stands, with the sandwich
-/// covariance. Returns the problem the intervals profile, x̂, its residuals and the
-/// uncertainty.
+/// covariance. Returns the problem the intervals profile, x̂, its residuals, the
+/// uncertainty and whether the GLS step ran.
 fn refine<'a>(
     problem: &Problem<'a>,
     best_z: &DVector<f64>,
     settings: &LmSettings,
-) -> Result<(Problem<'a>, Vec<f64>, DVector<f64>, Uncertainty), FitError> {
+) -> Result<Refined<'a>, FitError> {
     let n = problem.residual_count();
     let p = problem.free().len();
     let not_finite =
@@ -291,7 +328,7 @@ fn refine<'a>(
             let x = gls.physical(&outcome.z);
             if gls.evaluate(&x, &mut r, Some(&mut jac)) {
                 let unc = uncertainty(&jac, &r, None, problem.free());
-                return Ok((gls, x, r, unc));
+                return Ok((gls, x, r, unc, true));
             }
         }
     }
@@ -299,7 +336,7 @@ fn refine<'a>(
         return Err(not_finite());
     }
     let unc = uncertainty(&jac, &r, Some(&structure), problem.free());
-    Ok((problem.clone(), x, r, unc))
+    Ok((problem.clone(), x, r, unc, false))
 }
 
 fn check_options(
@@ -315,6 +352,17 @@ fn check_options(
             "starts must be between 1 and {MAX_STARTS}, got {}",
             options.starts
         )));
+    }
+    if options.max_starts > MAX_STARTS {
+        return Err(FitError::Options(format!(
+            "max_starts must be at most {MAX_STARTS}, got {}",
+            options.max_starts
+        )));
+    }
+    if options.confirmations == 0 {
+        return Err(FitError::Options(
+            "confirmations must be at least 1".to_string(),
+        ));
     }
     if data.amplitudes.is_empty() || data.bin_count() == 0 {
         return Err(FitError::Options("no FRF bins to fit".to_string()));
@@ -392,38 +440,15 @@ pub fn latin_hypercube(
     count: usize,
     seed: u64,
 ) -> Vec<DVector<f64>> {
-    let p = transforms.len();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut uniform = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-    let m = count.saturating_sub(1);
-    let mut columns: Vec<Vec<f64>> = Vec::with_capacity(p);
-    for _ in 0..p {
-        let mut strata: Vec<usize> = (0..m).collect();
-        for i in (1..m).rev() {
-            let j = ((uniform() * (i + 1) as f64) as usize).min(i);
-            strata.swap(i, j);
-        }
-        columns.push(
-            strata
-                .into_iter()
-                .map(|s| (s as f64 + uniform()) / m as f64)
-                .collect(),
-        );
-    }
     let mut out = Vec::with_capacity(count);
     out.push(DVector::from_iterator(
-        p,
+        transforms.len(),
         transforms
             .iter()
             .zip(start)
             .map(|(t, &x)| t.to_unbounded(x)),
     ));
-    for k in 0..m {
-        let z = transforms
-            .iter()
-            .zip(&columns)
-            .map(|(t, column)| t.to_unbounded(t.lower + (t.upper - t.lower) * column[k]));
-        out.push(DVector::from_iterator(p, z));
-    }
+    out.extend(hypercube(transforms, count.saturating_sub(1), &mut rng));
     out
 }

@@ -10,7 +10,8 @@
 //! - [`Problem`]: the cost F = Σ_a Σ_b W_b |H_meas − H_model|²/|H_meas|², with
 //!   W_b = γ²/(1 − γ²) or 1, as a residual vector.
 //! - [`lm`]: Levenberg-Marquardt; [`bounds`]: the logistic bound transform.
-//! - [`fit`]: Latin-hypercube multi-start (rayon, deterministic for a seed), then
+//! - [`fit`]: the global search of [`search`] (Latin-hypercube batches until k starts
+//!   reach the best cost or the budget is spent; rayon, deterministic for a seed), then
 //!   standard errors, 95% intervals and correlations ([`uncertainty`]) in a [`FitReport`].
 //! - [`synthetic`]: synthetic FRFs for tests and studies.
 //!
@@ -43,6 +44,7 @@ mod model_frf;
 mod parameter;
 mod profile;
 mod report;
+pub mod search;
 mod stimulus;
 pub mod synthetic;
 pub mod uncertainty;
@@ -50,7 +52,8 @@ pub mod uncertainty;
 pub use cost::{bin_weight, Problem, Weighting, MAX_WEIGHT_COHERENCE};
 pub use error::FitError;
 pub use fit::{
-    fit, latin_hypercube, FitOptions, BEST_COST_RELATIVE, CORRELATION_WARNING, MAX_STARTS,
+    fit, latin_hypercube, FitOptions, CORRELATION_WARNING, DEFAULT_CONFIRMATIONS,
+    DEFAULT_MAX_STARTS, MAX_STARTS, NOT_CONFIRMED_FLAG,
 };
 pub use frf_data::{
     AmplitudeFrf, BinFrf, DataAmplitude, DataBin, Dataset, FrfFile, FrfLayout, StimulusDescription,
@@ -58,7 +61,9 @@ pub use frf_data::{
 };
 pub use model_frf::Plant;
 pub use parameter::{parse_bounds, parse_free, Parameter};
+pub use profile::{OpenAt, ProfileInterval};
 pub use report::{
     AmplitudeResidual, BinResidual, ComplexValue, FitReport, FittedParameter, StartSummary,
 };
+pub use search::{GlobalOptimum, LocalOptimum, CONFIRMATION_RELATIVE};
 pub use stimulus::{PrtsSequence, PrtsShape};

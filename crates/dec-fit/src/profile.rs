@@ -16,9 +16,34 @@
 //! "Inference for clustered data using the independence loglikelihood"). For a model
 //! linear in its parameters it is exactly x̂_i ± t √C_ii. The ends are found on the signed
 //! root √(P_i − F_min), which is close to linear in ξ, by bracketing and interpolation; a
-//! profile that stays below the threshold up to a bound ends the interval at the bound.
+//! profile that stays below the threshold up to a bound ends the interval at the bound,
+//! and the interval says so ([`ProfileInterval::open_at`]): the data do not close it
+//! there, the bound does.
 
 use nalgebra::DVector;
+use serde::Serialize;
+
+/// The side(s) at which a profile interval is open: its end is a bound of the parameter,
+/// not a point where the profile crossed the threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OpenAt {
+    /// The lower end is the lower bound.
+    Lower,
+    /// The upper end is the upper bound.
+    Upper,
+    /// Both ends are bounds.
+    Both,
+}
+
+/// A profile interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileInterval {
+    /// [lower end, upper end].
+    pub ends: [f64; 2],
+    /// Where an end is a bound rather than a crossing of the threshold (`None`: closed).
+    pub open_at: Option<OpenAt>,
+}
 
 use crate::cost::Problem;
 use crate::lm::{minimise, LmSettings};
@@ -43,13 +68,21 @@ impl ProfileSetup<'_> {
     /// The 95% profile interval of free parameter `i`, given the cost rise `threshold`
     /// (t² C_ii/[(JᵀJ)⁻¹]_ii) and the linearised half-width `half_width` (t √C_ii, the
     /// first step). `None` if the profile cannot be evaluated.
-    pub fn interval(&self, i: usize, threshold: f64, half_width: f64) -> Option<[f64; 2]> {
+    pub fn interval(&self, i: usize, threshold: f64, half_width: f64) -> Option<ProfileInterval> {
         if !(threshold > 0.0 && threshold.is_finite() && half_width > 0.0) {
             return None;
         }
-        let lower = self.end(i, -1.0, threshold, half_width)?;
-        let upper = self.end(i, 1.0, threshold, half_width)?;
-        Some([lower, upper])
+        let (lower, lower_open) = self.end(i, -1.0, threshold, half_width)?;
+        let (upper, upper_open) = self.end(i, 1.0, threshold, half_width)?;
+        Some(ProfileInterval {
+            ends: [lower, upper],
+            open_at: match (lower_open, upper_open) {
+                (true, true) => Some(OpenAt::Both),
+                (true, false) => Some(OpenAt::Lower),
+                (false, true) => Some(OpenAt::Upper),
+                (false, false) => None,
+            },
+        })
     }
 
     /// P_i(ξ) − F_min and the others' optimum (z), re-minimised from `z0`.
@@ -68,8 +101,10 @@ impl ProfileSetup<'_> {
             .then(|| ((outcome.cost - self.cost).max(0.0), outcome.z))
     }
 
-    /// One end of the interval, on the side `sign` (−1 lower, +1 upper).
-    fn end(&self, i: usize, sign: f64, threshold: f64, half_width: f64) -> Option<f64> {
+    /// One end of the interval, on the side `sign` (−1 lower, +1 upper), and whether it is
+    /// open (the profile stayed below the threshold up to the bound, or no crossing was
+    /// found within the evaluation budget).
+    fn end(&self, i: usize, sign: f64, threshold: f64, half_width: f64) -> Option<(f64, bool)> {
         let transforms = self.problem.transforms();
         let t = transforms[i];
         let margin = 1e-9 * (t.upper - t.lower);
@@ -80,7 +115,7 @@ impl ProfileSetup<'_> {
         };
         let x_hat = self.x[i];
         if (limit - x_hat) * sign <= 0.0 {
-            return Some(x_hat);
+            return Some((x_hat, true));
         }
         let mut z: DVector<f64> = DVector::from_iterator(
             transforms.len() - 1,
@@ -111,7 +146,7 @@ impl ProfileSetup<'_> {
             z = z_new;
             (xi_in, root_in) = (xi, root);
             if xi == limit || evaluations >= MAX_EVALUATIONS {
-                return Some(xi);
+                return Some((xi, true));
             }
             step *= 2.0;
         };
@@ -125,7 +160,7 @@ impl ProfileSetup<'_> {
             evaluations += 1;
             let root = rise.sqrt();
             if (root - target).abs() <= 1e-3 * target {
-                return Some(xi);
+                return Some((xi, false));
             }
             if root < target {
                 (xi_in, root_in) = (xi, root);
@@ -134,6 +169,9 @@ impl ProfileSetup<'_> {
                 (xi_out, root_out) = (xi, root);
             }
         }
-        Some(xi_in + (xi_out - xi_in) * (target - root_in) / (root_out - root_in))
+        Some((
+            xi_in + (xi_out - xi_in) * (target - root_in) / (root_out - root_in),
+            false,
+        ))
     }
 }

@@ -7,6 +7,8 @@ use serde::Serialize;
 
 use crate::cost::Weighting;
 use crate::parameter::Parameter;
+use crate::profile::OpenAt;
+use crate::search::{GlobalOptimum, LocalOptimum};
 use crate::uncertainty::Direction;
 
 /// The result of [`crate::fit`].
@@ -34,11 +36,19 @@ pub struct FitReport {
     pub weakest_direction: Direction,
     /// Whether that combination is not determined at all (no intervals then).
     pub flat_direction: bool,
+    /// "confirmed" when at least `starts.required` starts reached the best cost,
+    /// "not_confirmed" when the start budget was spent first (every interval is then
+    /// flagged).
+    pub global_optimum: GlobalOptimum,
     /// The multi-start.
     pub starts: StartSummary,
+    /// The distinct local optima the starts found (cost, how many starts, parameters in
+    /// `parameters` order), lowest first, at most ten.
+    pub local_optima: Vec<LocalOptimum>,
     /// The model against the data, per amplitude and bin.
     pub amplitudes: Vec<AmplitudeResidual>,
-    /// Parameters at a bound, correlations above 0.95, flat directions, a lone best start.
+    /// Parameters at a bound, open intervals, correlations above 0.95, flat directions, an
+    /// unconfirmed optimum.
     pub warnings: Vec<String>,
     /// The start file with the fitted values (what `--write-params` writes).
     #[serde(skip)]
@@ -60,8 +70,13 @@ pub struct FittedParameter {
     pub bounds: [f64; 2],
     /// √C_ii (null along a flat direction).
     pub standard_error: Option<f64>,
-    /// value ∓ t_{0.975, n−p} × standard error.
+    /// The 95% profile interval (null where the profile cannot be evaluated).
     pub ci95: Option<[f64; 2]>,
+    /// "lower", "upper" or "both" when an end of `ci95` is a bound, not a crossing of the
+    /// profile threshold: the data do not close the interval there.
+    pub open_at: Option<OpenAt>,
+    /// Why `ci95` should not be trusted ("global optimum not confirmed"), or null.
+    pub ci95_flag: Option<String>,
     /// "lower" or "upper" when the estimate lies within 10⁻⁶ of the range from a bound.
     pub at_bound: Option<String>,
 }
@@ -69,18 +84,26 @@ pub struct FittedParameter {
 /// The starts of the multi-start.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StartSummary {
-    /// How many starts.
+    /// How many starts ran.
     pub count: usize,
-    /// The Latin hypercube's seed.
+    /// How many Latin-hypercube batches were drawn.
+    pub batches: usize,
+    /// The start budget.
+    pub budget: usize,
+    /// Starts that must reach the best cost for a confirmed optimum (k).
+    pub required: usize,
+    /// The Latin hypercubes' seed.
     pub seed: u64,
     /// Starts where the model FRF was finite.
     pub finite: usize,
-    /// Starts that reached the best cost (within 10⁻⁶ relative): an identifiability hint.
-    pub at_best_cost: usize,
+    /// Starts that reached the best cost (within 10⁻⁹ relative).
+    pub converged_starts: usize,
     /// Index of the best start (0 = the start file's values).
     pub best_start: usize,
     /// Iterations of the best start.
     pub best_iterations: usize,
+    /// Distinct local optima found (costs apart by more than 10⁻⁹ relative).
+    pub distinct_optima: usize,
 }
 
 /// A complex FRF value as reported.

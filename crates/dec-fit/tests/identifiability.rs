@@ -24,7 +24,10 @@ fn dataset(file: dec_fit::FrfFile) -> Dataset {
 
 /// At one amplitude whose PRTS speed stays inside the dead band (0.3 deg: v = 0.0023 rad/s
 /// < θ = 0.0028 rad/s) the FRF does not depend on θ at all: the report must name the flat
-/// direction and give θ no interval.
+/// direction and give no standard errors. θ's profile interval is what the data say: θ is
+/// at least the speed v (below it the dead band would open and change the FRF), and
+/// anything above up to the bound fits as well, so the interval is [v, upper bound], open
+/// at the upper end.
 #[test]
 fn a_shut_dead_band_is_a_flat_direction() {
     let file = synthetic::model_frf(&truth(), &shape(), &[0.3f64.to_radians()]).expect("FRF");
@@ -39,7 +42,15 @@ fn a_shut_dead_band_is_a_flat_direction() {
         report.weakest_direction.components[0].0,
         Parameter::DeadBand
     );
-    assert!(report.parameters.iter().all(|p| p.ci95.is_none()));
+    assert!(report.parameters.iter().all(|p| p.standard_error.is_none()));
+    let theta = &report.parameters[1];
+    assert_eq!(theta.open_at, Some(dec_fit::OpenAt::Upper), "{theta:?}");
+    let [lo, hi] = theta.ci95.expect("a profile interval");
+    let v = synthetic::speed(&shape(), 0.3f64.to_radians());
+    assert!(
+        (lo - v).abs() < 0.05 * v && hi > 0.05 - 1e-6,
+        "{lo} {hi} v {v}"
+    );
     assert!(
         report
             .warnings

@@ -1,10 +1,15 @@
 //! A small version of the noise study of docs/fitting.md (the full one is
 //! `cargo run --release -p dec-fit --example noise_study`): synthetic measured FRFs with
 //! sway noise for a coherence of about 0.8 at five amplitudes, the three parameters the
-//! data separate well (K_d^a, τ, θ) free, over 12 seeds.
+//! data separate well (K_d^a, τ, θ) free, over 12 seeds, each fit started from a random
+//! point within the bounds (not from the truth).
 
-use dec_fit::{fit, synthetic, Dataset, FitOptions, Parameter, PrtsSequence, PrtsShape};
+use dec_fit::{
+    fit, synthetic, Dataset, FitOptions, GlobalOptimum, Parameter, PrtsSequence, PrtsShape,
+};
 use dec_model::Params;
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 #[test]
 fn noisy_fits_are_unbiased_and_their_intervals_cover_the_truth() {
@@ -26,6 +31,7 @@ fn noisy_fits_are_unbiased_and_their_intervals_cover_the_truth() {
     let mut bias = [0.0; 3];
     let mut covered = [0; 3];
     let mut coherence = 0.0;
+    let mut confirmed = 0;
     for seed in 0..seeds {
         let file =
             synthetic::noisy_frf(&truth, &shape, &amplitudes, 5, 0.8, 1000 + seed).expect("FRF");
@@ -36,12 +42,23 @@ fn noisy_fits_are_unbiased_and_their_intervals_cover_the_truth() {
             .collect();
         coherence += bins.iter().sum::<f64>() / bins.len() as f64 / seeds as f64;
         let data = Dataset::from_files(&[("noisy".to_string(), file)]).expect("valid");
-        let report = fit(&data, &truth, &options).expect("fit");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut start = truth.clone();
+        for &p in &free {
+            let [lo, hi] = p.default_bounds();
+            let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+            p.set(&mut start, lo + (hi - lo) * u);
+        }
+        let report = fit(&data, &start, &options).expect("fit");
+        if report.global_optimum == GlobalOptimum::Confirmed {
+            confirmed += 1;
+        }
         for (i, p) in report.parameters.iter().enumerate() {
             let want = p.name.get(&truth).expect("present");
             bias[i] += (p.value - want) / want / seeds as f64;
             let [lo, hi] = p.ci95.expect("an interval");
-            if lo <= want && want <= hi {
+            // An interval open at a bound does not count as covering.
+            if p.open_at.is_none() && lo <= want && want <= hi {
                 covered[i] += 1;
             }
         }
@@ -49,6 +66,10 @@ fn noisy_fits_are_unbiased_and_their_intervals_cover_the_truth() {
     assert!(
         (0.75..0.9).contains(&coherence),
         "mean coherence {coherence}"
+    );
+    assert!(
+        confirmed >= 11,
+        "global optimum confirmed in {confirmed}/12"
     );
     for i in 0..3 {
         assert!(bias[i].abs() < 0.05, "{}: bias {}", free[i].name(), bias[i]);

@@ -59,14 +59,16 @@ fn bounds_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// s, ``dead_band`` rad/s, ``leak_rate`` 1/s, ``fraction``, ``gain``, ``stiffness``,
 /// ``damping``, ``inertia``, ``mass``, ``com_height``). ``bounds`` replaces default
 /// bounds (``"kp=-3000:0"`` or ``{"kp": (-3000, 0)}``). ``weight`` is ``"coherence"``
-/// (γ²/(1 − γ²)) or ``"none"``; ``starts`` multi-start points from a Latin hypercube
-/// seeded by ``seed``.
+/// (γ²/(1 − γ²)) or ``"none"``. The search draws Latin-hypercube batches seeded by
+/// ``seed`` (the first of ``starts`` points) until ``confirmations`` starts reached the
+/// best cost or ``max_starts`` ran; ``"global_optimum"`` is ``"confirmed"`` or
+/// ``"not_confirmed"`` (then every interval carries ``"ci95_flag"``).
 ///
 /// Returns the CLI's JSON as a dict (estimates, standard errors, 95% intervals,
 /// correlations, per-bin residuals, ``fitted_params``) plus ``"params"``: a
 /// ``dec.Params`` with the fitted values (what ``--write-params`` writes).
 #[pyfunction]
-#[pyo3(signature = (frf, params=None, *, free, bounds=None, weight="coherence", starts=32, seed=1))]
+#[pyo3(signature = (frf, params=None, *, free, bounds=None, weight="coherence", starts=32, max_starts=dec_fit::DEFAULT_MAX_STARTS, confirmations=dec_fit::DEFAULT_CONFIRMATIONS, seed=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
@@ -76,6 +78,8 @@ pub fn fit<'py>(
     bounds: Option<&Bound<'py, PyAny>>,
     weight: &str,
     starts: usize,
+    max_starts: usize,
+    confirmations: usize,
     seed: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let free = parse_free(&names(free, "free")?)
@@ -115,6 +119,8 @@ pub fn fit<'py>(
     options.bounds = bounds;
     options.weighting = weighting;
     options.starts = starts;
+    options.max_starts = max_starts;
+    options.confirmations = confirmations;
     options.seed = seed;
     let report = py
         .detach(|| run_fit(&data, &start, &options))

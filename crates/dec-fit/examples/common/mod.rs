@@ -3,6 +3,8 @@
 
 use dec_fit::{Parameter, PrtsSequence, PrtsShape};
 use dec_model::Params;
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// The human preset with τ = 0.15 s and c_L = 0.3 /s.
 pub fn truth() -> Params {
@@ -39,3 +41,17 @@ pub const FREE: [Parameter; 6] = [
     Parameter::LeakRate,
     Parameter::Fraction,
 ];
+
+/// `truth` with each of `free` drawn uniformly within its default bounds (ChaCha8 seeded
+/// with `seed`): a start that knows nothing of the truth.
+#[allow(dead_code)] // the synthetic FRF writer fits nothing
+pub fn random_start(truth: &Params, free: &[Parameter], seed: u64) -> Params {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut start = truth.clone();
+    for &p in free {
+        let [lo, hi] = p.default_bounds();
+        let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        p.set(&mut start, lo + (hi - lo) * u);
+    }
+    start
+}
