@@ -183,10 +183,43 @@ fn bad_input_exits_2_naming_the_problem() {
         &["--frf", s(&a), "--free", "kp,stifness"],
         "unknown free parameter 'stifness'",
     );
-    // Bounds excluding the start (kp = -1500).
+    // The same file twice, or its copy under another name.
     run(
-        &["--frf", s(&a), "--free", "kp", "--bounds", "kp=-1000:0"],
-        "start value of 'kp'",
+        &["--frf", s(&a), "--frf", s(&a), "--free", "kp"],
+        "the same FRF as",
+    );
+    let copy = dir.path().join("copy.json");
+    std::fs::copy(&a, &copy).expect("copy");
+    run(
+        &["--frf", s(&a), "--frf", s(&copy), "--free", "kp"],
+        "copy.json: amplitudes: the same FRF as",
+    );
+    // Bounds given twice, an empty list, a range whose width overflows.
+    run(
+        &[
+            "--frf",
+            s(&a),
+            "--free",
+            "kp",
+            "--bounds",
+            "kp=-3000:0,kp=-2000:0",
+        ],
+        "--bounds: bounds for 'kp': given twice",
+    );
+    run(
+        &["--frf", s(&a), "--free", "kp", "--bounds", ""],
+        "--bounds",
+    );
+    run(
+        &[
+            "--frf",
+            s(&a),
+            "--free",
+            "kp",
+            "--bounds",
+            "kp=-1e308:1e308",
+        ],
+        "--bounds: bounds for 'kp'",
     );
     run(
         &["--frf", s(&a), "--free", "kp", "--bounds", "kp=0:-1000"],
@@ -273,4 +306,33 @@ fn an_unconfirmed_optimum_exits_0_with_one_warning_line() {
     for p in report["parameters"].as_array().expect("parameters") {
         assert_eq!(p["ci95_flag"], "global optimum not confirmed");
     }
+}
+
+/// A start value outside the bounds (kp = -1500 against -1000:0) is moved inside with a
+/// warning, not refused.
+#[test]
+fn a_start_outside_the_bounds_is_moved_inside_with_a_warning() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (a, _, start) = fixtures(dir.path());
+    let out = dec(&[
+        "fit",
+        "--frf",
+        s(&a),
+        "--params",
+        s(&start),
+        "--free",
+        "kp",
+        "--bounds",
+        "kp=-1000:0",
+    ]);
+    assert!(out.status.success(), "{}", support::stderr(&out));
+    let report: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(report["parameters"][0]["start"], -1000.0);
+    assert!(report["warnings"]
+        .as_array()
+        .expect("warnings")
+        .iter()
+        .any(|w| w
+            .as_str()
+            .is_some_and(|w| w.contains("lies outside its bounds"))));
 }

@@ -14,6 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
+use crate::block::BlockDiagonal;
 use crate::bounds::Transform;
 use crate::frf_data::Dataset;
 use crate::lm::LeastSquares;
@@ -54,8 +55,9 @@ pub struct Problem<'a> {
     transforms: Vec<Transform>,
     /// √W_b / |H_meas,b| per bin, in residual order.
     scales: Vec<f64>,
-    /// L⁻¹ with Σ₀ = LLᵀ for generalised least squares (`None`: the plain cost).
-    whitening: Option<DMatrix<f64>>,
+    /// L⁻¹ with Σ₀ = LLᵀ for generalised least squares, one block per amplitude (`None`:
+    /// the plain cost).
+    whitening: Option<BlockDiagonal>,
 }
 
 impl<'a> Problem<'a> {
@@ -85,10 +87,8 @@ impl<'a> Problem<'a> {
 
     /// The same problem with residuals whitened by Σ₀ (generalised least squares): the
     /// cost becomes eᵀΣ₀⁻¹e. `None` if Σ₀ is not positive definite.
-    pub fn whitened(&self, sigma0: &DMatrix<f64>) -> Option<Self> {
-        let cholesky = sigma0.clone().cholesky()?;
-        let l = cholesky.l();
-        let inverse = l.solve_lower_triangular(&DMatrix::identity(l.nrows(), l.nrows()))?;
+    pub fn whitened(&self, sigma0: &BlockDiagonal) -> Option<Self> {
+        let inverse = sigma0.inverse_cholesky_factor()?;
         let mut problem = self.clone();
         problem.whitening = Some(inverse);
         Some(problem)
@@ -192,9 +192,9 @@ impl<'a> Problem<'a> {
             }
         }
         if let Some(w) = &self.whitening {
-            *r = w * &*r;
+            *r = w.mul_vector(r);
             if let Some(j) = jacobian.as_deref_mut() {
-                *j = w * &*j;
+                *j = w.mul_matrix(j);
             }
         }
         let finite_j = jacobian.is_none_or(|j| j.iter().all(|v| v.is_finite()));
@@ -254,7 +254,7 @@ impl Problem<'_> {
     /// of m harmonics has about 1/m of a one-harmonic bin's variance. The residual e_b is
     /// that error times σ_b = √W_b/|H_meas,b|, shared equally by the real and imaginary
     /// parts (no cross term: a and σ are real); amplitudes are independent
-    /// (block-diagonal Σ₀).
+    /// (block-diagonal Σ₀, stored as its blocks: memory and time linear in the amplitudes).
     ///
     /// g_k from the data: a bin's coherence γ_b² gives its noise-to-input power ratio
     /// G_nn/G_xx = |H_meas,b|²(1 − γ_b²)/γ_b². Two parts of that are not noise and are
@@ -267,11 +267,9 @@ impl Problem<'_> {
     /// proportional to the stimulus power across a bin), and g_k is the mean of g_b over
     /// the bins containing k. Without a coherence g_b = |H_meas,b|² (a constant relative
     /// error, the cost's own assumption); without `cycles_used` the bias factor is 1.
-    pub fn residual_structure(&self, x: &[f64]) -> DMatrix<f64> {
+    pub fn residual_structure(&self, x: &[f64]) -> BlockDiagonal {
         let plant = self.plant(x);
-        let n = self.residual_count();
-        let mut sigma0 = DMatrix::zeros(n, n);
-        let mut offset = 0;
+        let mut blocks = Vec::with_capacity(self.data.amplitudes.len());
         let mut scale_index = 0;
         for amp in &self.data.amplitudes {
             let c = plant.compensation(amp.speed);
@@ -295,6 +293,8 @@ impl Problem<'_> {
                 .zip(&count)
                 .map(|(s, &c)| s / c.max(1) as f64)
                 .collect();
+            let m = 2 * amp.bins.len();
+            let mut sigma0 = DMatrix::zeros(m, m);
             for (b, bin) in amp.bins.iter().enumerate() {
                 for (b2, bin2) in amp.bins.iter().enumerate() {
                     let mut acc = 0.0;
@@ -305,16 +305,16 @@ impl Problem<'_> {
                     }
                     if acc != 0.0 {
                         let c = acc * self.scales[scale_index + b] * self.scales[scale_index + b2];
-                        let (i, j) = (offset + 2 * b, offset + 2 * b2);
+                        let (i, j) = (2 * b, 2 * b2);
                         sigma0[(i, j)] = c;
                         sigma0[(i + 1, j + 1)] = c;
                     }
                 }
             }
-            offset += 2 * amp.bins.len();
+            blocks.push(sigma0);
             scale_index += amp.bins.len();
         }
-        sigma0
+        BlockDiagonal { blocks }
     }
 }
 

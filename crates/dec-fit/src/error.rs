@@ -48,18 +48,6 @@ pub enum FitError {
         /// What is wrong.
         why: String,
     },
-    /// The start value lies outside its bounds.
-    #[error("start value of '{name}' = {value} lies outside its bounds [{lower}, {upper}]")]
-    StartOutsideBounds {
-        /// The parameter.
-        name: String,
-        /// The start file's value.
-        value: f64,
-        /// Lower bound.
-        lower: f64,
-        /// Upper bound.
-        upper: f64,
-    },
     /// The start parameters are invalid.
     #[error("start parameters: {0}")]
     Params(#[from] dec_model::ParamsError),

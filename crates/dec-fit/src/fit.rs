@@ -93,10 +93,24 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
         transforms.clone(),
         options.weighting,
     );
+    let mut warnings = Vec::new();
     let start_x: Vec<f64> = options
         .free
         .iter()
-        .map(|p| p.get(&start).unwrap_or(0.0))
+        .zip(&transforms)
+        .map(|(p, t)| {
+            let value = p.get(&start).unwrap_or(0.0);
+            let inside = value.clamp(t.lower, t.upper);
+            if inside != value {
+                warnings.push(format!(
+                    "the start value of {} ({value}) lies outside its bounds [{}, {}]: the fit starts from {inside}",
+                    p.name(),
+                    t.lower,
+                    t.upper
+                ));
+            }
+            inside
+        })
         .collect();
     let rule = SearchRule {
         first: options.starts,
@@ -143,7 +157,6 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
         cost: r.norm_squared(),
         settings: options.settings,
     };
-    let mut warnings = Vec::new();
     let parameters: Vec<FittedParameter> = options
         .free
         .iter()
@@ -380,7 +393,13 @@ fn check_options(
             });
         }
     }
-    for (p, _) in &options.bounds {
+    for (i, (p, _)) in options.bounds.iter().enumerate() {
+        if options.bounds[..i].iter().any(|(q, _)| q == p) {
+            return Err(FitError::Bounds {
+                name: p.name().to_string(),
+                why: "given twice".to_string(),
+            });
+        }
         if !options.free.contains(p) {
             return Err(FitError::Bounds {
                 name: p.name().to_string(),
@@ -392,7 +411,7 @@ fn check_options(
         .free
         .iter()
         .map(|&p| {
-            let value = p.get(start).ok_or_else(|| FitError::ParameterUnavailable {
+            p.get(start).ok_or_else(|| FitError::ParameterUnavailable {
                 name: p.name().to_string(),
                 why: format!(
                     "the start file gives gravity compensation as {}",
@@ -410,18 +429,14 @@ fn check_options(
                 .find(|(q, _)| *q == p)
                 .map(|b| b.1)
                 .unwrap_or_else(|| p.default_bounds());
-            if !(lower.is_finite() && upper.is_finite() && lower < upper) {
+            // The width must be finite too: the bound transform and the Latin hypercube
+            // work with upper − lower (−1e308:1e308 overflows to infinity).
+            if !(lower.is_finite() && upper.is_finite() && lower < upper && (upper - lower).is_finite()) {
                 return Err(FitError::Bounds {
                     name: p.name().to_string(),
-                    why: format!("[{lower}, {upper}] is not a finite range with lower < upper"),
-                });
-            }
-            if !(lower..=upper).contains(&value) {
-                return Err(FitError::StartOutsideBounds {
-                    name: p.name().to_string(),
-                    value,
-                    lower,
-                    upper,
+                    why: format!(
+                        "[{lower}, {upper}] is not a finite range with lower < upper and a finite width"
+                    ),
                 });
             }
             Ok(Transform { lower, upper })

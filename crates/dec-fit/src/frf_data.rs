@@ -232,6 +232,14 @@ impl FrfFile {
     }
 }
 
+/// The most bins a fit takes over all files: the cost of every evaluation is linear in
+/// the bins (and in the harmonics they average, [`MAX_FIT_HARMONICS`]), and a fit makes
+/// up to hundreds of thousands of evaluations.
+pub const MAX_FIT_BINS: usize = 20_000;
+
+/// The most harmonics (summed over amplitudes) a fit evaluates the model at.
+pub const MAX_FIT_HARMONICS: usize = 200_000;
+
 /// The most harmonics a bin may average (a guard against absurd index ranges).
 pub const MAX_BIN_HARMONIC: usize = 100_000;
 
@@ -293,13 +301,27 @@ impl Dataset {
     /// Builds the dataset from FRF files (given with their names for errors). All files
     /// must share one PRTS (sequence and Δ); each amplitude's speed must be the one its
     /// peak-to-peak gives (v = peak_to_peak / (Δ · range of the running sums)).
+    ///
+    /// A file given twice (the same name, or the same content under another name) is
+    /// refused: it would count twice.
     pub fn from_files(files: &[(String, FrfFile)]) -> Result<Self, FitError> {
         let Some((first_name, first)) = files.first() else {
             return Err(FitError::Options("no FRF file".to_string()));
         };
         let stimulus = check_stimulus(first_name, &first.stimulus)?;
         let mut amplitudes = Vec::new();
-        for (name, file) in files {
+        for (index, (name, file)) in files.iter().enumerate() {
+            // The same data twice would count twice in the cost and shrink every interval.
+            if let Some((earlier, _)) = files[..index]
+                .iter()
+                .find(|(other_name, other)| other_name == name || other == file)
+            {
+                return Err(invalid(
+                    name,
+                    "amplitudes",
+                    &format!("the same FRF as {earlier}: give each file once"),
+                ));
+            }
             let shape = check_stimulus(name, &file.stimulus)?;
             if shape.sequence != stimulus.sequence {
                 return Err(FitError::StimulusMismatch(format!(
@@ -322,6 +344,16 @@ impl Dataset {
                 let mut amplitude = build_amplitude(name, (&at, &at_bins), amp, &stimulus)?;
                 amplitude.cycles = amp.cycles_used.or(file.cycles_used);
                 amplitudes.push(amplitude);
+            }
+            let bins: usize = amplitudes
+                .iter()
+                .map(|a: &DataAmplitude| a.bins.len())
+                .sum();
+            let harmonics: usize = amplitudes.iter().map(|a| a.harmonics.len()).sum();
+            if bins > MAX_FIT_BINS || harmonics > MAX_FIT_HARMONICS {
+                return Err(FitError::Options(format!(
+                    "{name}: the FRF files up to here hold {bins} bins over {harmonics} harmonics; a fit takes at most {MAX_FIT_BINS} bins and {MAX_FIT_HARMONICS} harmonics"
+                )));
             }
         }
         Ok(Self {

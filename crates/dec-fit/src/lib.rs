@@ -34,6 +34,7 @@
 //! # Ok::<(), dec_fit::FitError>(())
 //! ```
 
+pub mod block;
 pub mod bounds;
 mod cost;
 mod error;
@@ -57,7 +58,7 @@ pub use fit::{
 };
 pub use frf_data::{
     AmplitudeFrf, BinFrf, DataAmplitude, DataBin, Dataset, FrfFile, FrfLayout, StimulusDescription,
-    MAX_BIN_HARMONIC,
+    MAX_BIN_HARMONIC, MAX_FIT_BINS, MAX_FIT_HARMONICS,
 };
 pub use model_frf::Plant;
 pub use parameter::{parse_bounds, parse_free, Parameter};

@@ -173,10 +173,21 @@ pub fn parse_free(text: &str) -> Result<Vec<Parameter>, FitError> {
     Ok(free)
 }
 
-/// Parses a `--bounds` list such as `kp=-3000:0,delay=0.05:0.3`.
+/// Parses a `--bounds` list such as `kp=-3000:0,delay=0.05:0.3` (each parameter once; an
+/// empty list or item is refused).
 pub fn parse_bounds(text: &str) -> Result<Vec<(Parameter, [f64; 2])>, FitError> {
-    let mut out = Vec::new();
-    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+    let mut out: Vec<(Parameter, [f64; 2])> = Vec::new();
+    if text.trim().is_empty() {
+        return Err(FitError::Options(
+            "the list is empty (expected NAME=LOWER:UPPER,...)".to_string(),
+        ));
+    }
+    for item in text.split(',').map(str::trim) {
+        if item.is_empty() {
+            return Err(FitError::Options(format!(
+                "empty item in '{text}' (expected NAME=LOWER:UPPER,...)"
+            )));
+        }
         let bad = |why: &str| FitError::Bounds {
             name: item.to_string(),
             why: why.to_string(),
@@ -196,6 +207,12 @@ pub fn parse_bounds(text: &str) -> Result<Vec<(Parameter, [f64; 2])>, FitError> 
             .trim()
             .parse()
             .map_err(|_| bad("upper bound is not a number"))?;
+        if out.iter().any(|(q, _)| *q == p) {
+            return Err(FitError::Bounds {
+                name: p.name().to_string(),
+                why: "given twice".to_string(),
+            });
+        }
         out.push((p, [lo, hi]));
     }
     Ok(out)

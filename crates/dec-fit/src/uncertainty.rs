@@ -16,6 +16,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use crate::block::BlockDiagonal;
 use crate::parameter::Parameter;
 
 /// A scaled singular value below this fraction of the largest is a flat direction.
@@ -58,14 +59,15 @@ pub struct Uncertainty {
 pub fn uncertainty(
     jacobian: &DMatrix<f64>,
     residuals: &DVector<f64>,
-    structure: Option<&DMatrix<f64>>,
+    structure: Option<&BlockDiagonal>,
     free: &[Parameter],
 ) -> Uncertainty {
     let (n, p) = jacobian.shape();
     let dof = n.saturating_sub(p);
-    let structure = structure.and_then(|s| s.clone().cholesky().map(|ch| (s, ch)));
+    let structure =
+        structure.and_then(|s| s.inverse_quadratic_form(residuals).map(|cost| (s, cost)));
     let weighted_cost = match &structure {
-        Some((_, ch)) => residuals.dot(&ch.solve(residuals)),
+        Some((_, cost)) => *cost,
         None => residuals.norm_squared(),
     };
     let variance = (dof > 0).then(|| weighted_cost / dof as f64);
@@ -125,7 +127,7 @@ pub fn uncertainty(
         }
         if let Some((sigma0, _)) = &structure {
             // (JsᵀJs)⁻¹ Jsᵀ Σ₀ Js (JsᵀJs)⁻¹.
-            let middle = scaled.tr_mul(&(*sigma0 * &scaled));
+            let middle = scaled.tr_mul(&sigma0.mul_matrix(&scaled));
             inv = &inv * middle * &inv;
         }
         let mut cov = inv * s2;
