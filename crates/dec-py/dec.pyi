@@ -164,6 +164,8 @@ def fit(
     bounds: Union[None, str, Dict[str, Tuple[float, float]]] = None,
     weight: Literal["coherence", "none"] = "coherence",
     starts: int = 32,
+    max_starts: int = 2048,
+    confirmations: int = 5,
     seed: int = 1,
 ) -> Dict[str, Any]:
     """The model fitted to measured FRFs, as ``dec fit`` prints it, plus ``"params"``:
@@ -197,3 +199,26 @@ def reproduce(out_dir: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
     (``file``, ``caption``) and ``files`` (every file written, relative to ``out_dir``).
     Raises ``ValueError`` when ``out_dir`` cannot be a folder, ``RuntimeError`` when a
     file cannot be written."""
+
+def likeness(
+    frf: Optional[DocumentLike] = None,
+    *,
+    reference: DocumentLike,
+    params: ParamsLike = None,
+    delay: Optional[float] = None,
+    sequence: Literal["peterka242", "prts80"] = "prts80",
+    state_duration: float = 0.25,
+    peak_to_peak: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The human-likeness score of an FRF document (or of the model's FRF) against a
+    normative reference, as ``dec likeness`` prints it."""
+
+def build_reference(
+    frfs: Sequence[DocumentLike],
+    *,
+    weights: Optional[Sequence[float]] = None,
+    source: Optional[str] = None,
+    peak_to_peak: Optional[float] = None,
+) -> Dict[str, Any]:
+    """A normative reference from a group's FRF documents, as ``dec likeness
+    --build-reference`` writes it."""

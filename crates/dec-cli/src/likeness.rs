@@ -8,7 +8,8 @@ use std::process::ExitCode;
 
 use clap::ValueEnum;
 use dec_signal::likeness::{
-    build_reference, frf_bins_from_json, LikenessScore, Reference, FREQUENCY_MATCH_TOLERANCE,
+    build_reference, frf_bins_from_json, group_at_common_bins, LikenessError, LikenessScore,
+    Reference,
 };
 use dec_signal::Complex64;
 use dec_sim::frf::DEFAULT_MAX_FREQUENCY_HZ;
@@ -209,30 +210,23 @@ fn reference_from_group(args: &Args) -> Result<String, CliError> {
         )));
     }
     let peak_to_peak = one_amplitude(args)?;
-    let mut frequencies: Vec<f64> = Vec::new();
-    let mut group = Vec::with_capacity(args.build_reference.len());
-    for (s, path) in args.build_reference.iter().enumerate() {
-        let mut bins = file_bins(path, peak_to_peak)?;
-        bins.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if s == 0 {
-            frequencies = bins.iter().map(|(f, _)| *f).collect();
-        } else {
-            let same = bins.len() == frequencies.len()
-                && bins.iter().zip(&frequencies).all(|((f, _), g)| {
-                    (f - g).abs() <= FREQUENCY_MATCH_TOLERANCE * f.abs().max(g.abs())
-                });
-            if !same {
-                return Err(CliError::Input(format!(
-                    "{}: its bins ({} Hz) differ from those of {} ({} Hz)",
-                    path.display(),
-                    list(bins.iter().map(|(f, _)| *f)),
-                    args.build_reference[0].display(),
-                    list(frequencies.iter().copied())
-                )));
-            }
-        }
-        group.push(bins.into_iter().map(|(_, h)| h).collect::<Vec<_>>());
-    }
+    let frfs = args
+        .build_reference
+        .iter()
+        .map(|path| file_bins(path, peak_to_peak))
+        .collect::<Result<Vec<_>, CliError>>()?;
+    let (frequencies, group) = group_at_common_bins(frfs).map_err(|e| match e {
+        LikenessError::GroupBinsDiffer {
+            subject,
+            bins,
+            first,
+        } => CliError::Input(format!(
+            "{}: its bins ({bins} Hz) differ from those of {} ({first} Hz)",
+            args.build_reference[subject].display(),
+            args.build_reference[0].display()
+        )),
+        other => CliError::Input(format!("--build-reference: {other}")),
+    })?;
     let weights = args
         .weights
         .as_deref()
@@ -261,8 +255,4 @@ fn reference_from_group(args: &Args) -> Result<String, CliError> {
     )
     .map_err(|e| CliError::Input(format!("--build-reference: {e}")))?;
     json_text(&reference, "the reference")
-}
-
-fn list(values: impl Iterator<Item = f64>) -> String {
-    values.map(|v| v.to_string()).collect::<Vec<_>>().join(", ")
 }

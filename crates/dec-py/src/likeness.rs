@@ -3,7 +3,7 @@
 //! while the model's FRF is computed.
 
 use dec_signal::likeness::{
-    build_reference as build, frf_bins_from_json, Reference, FREQUENCY_MATCH_TOLERANCE,
+    build_reference as build, frf_bins_from_json, group_at_common_bins, Reference,
 };
 use dec_sim::frf::DEFAULT_MAX_FREQUENCY_HZ;
 use dec_sim::frf_request::ModelFrfRequest;
@@ -108,25 +108,13 @@ pub fn build_reference<'py>(
     source: Option<String>,
     peak_to_peak: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut frequencies: Vec<f64> = Vec::new();
-    let mut group = Vec::with_capacity(frfs.len());
-    for (s, frf) in frfs.iter().enumerate() {
-        let mut bins = frf_bins(frf, "frfs", peak_to_peak)?;
-        bins.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if s == 0 {
-            frequencies = bins.iter().map(|(f, _)| *f).collect();
-        } else if bins.len() != frequencies.len()
-            || bins
-                .iter()
-                .zip(&frequencies)
-                .any(|((f, _), g)| (f - g).abs() > FREQUENCY_MATCH_TOLERANCE * f.abs().max(g.abs()))
-        {
-            return Err(PyValueError::new_err(format!(
-                "frfs[{s}]: its bins differ from those of frfs[0]"
-            )));
-        }
-        group.push(bins.into_iter().map(|(_, h)| h).collect::<Vec<_>>());
-    }
+    let frfs = frfs
+        .iter()
+        .map(|frf| frf_bins(frf, "frfs", peak_to_peak))
+        .collect::<PyResult<Vec<_>>>()?;
+    // The library names a member `group[s]`; here the argument is `frfs`.
+    let (frequencies, group) = group_at_common_bins(frfs)
+        .map_err(|e| PyValueError::new_err(e.to_string().replacen("group", "frfs", 1)))?;
     let reference = build(&frequencies, &group, weights.as_deref(), source)
         .map_err(|e| PyValueError::new_err(format!("frfs: {e}")))?;
     to_python(py, &reference)

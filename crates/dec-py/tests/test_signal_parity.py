@@ -105,6 +105,9 @@ def test_measured_frf_equals_cli(cli, recording):
     from_arrays = dec.frf(measured=arrays, sequence="prts80")
     assert from_arrays["recording"]["file"] == "measured"
     from_arrays["recording"]["file"] = expected["recording"]["file"]
+    # Arrays have no file layout (delimiter, header, time unit): only the file's is compared.
+    assert from_arrays["recording"]["layout"]["time_from"] == "column"
+    from_arrays["recording"]["layout"] = expected["recording"]["layout"]
     assert from_arrays == expected
     by_cycle = cli("frf", "--measured", path, "--cycle", "20", "--harmonics", "all",
                    "--max-frequency", "1")
@@ -132,6 +135,9 @@ def test_measured_arrays_fill_gaps_as_the_cli(cli, recording, tmp_path):
     filled = dec.frf(measured=gappy, sequence="prts80", fill_gaps=True)
     assert filled["recording"]["file"] == "measured"
     filled["recording"]["file"] = expected["recording"]["file"]
+    # Arrays have no file layout (delimiter, header, time unit): only the file's is compared.
+    assert filled["recording"]["layout"]["time_from"] == "column"
+    filled["recording"]["layout"] = expected["recording"]["layout"]
     assert filled == expected
     # Without fill_gaps the first gap is refused, named by its row and column.
     with pytest.raises(ValueError, match="measured: .*tilt"):
@@ -162,6 +168,9 @@ def test_measured_frf_with_a_given_amplitude_equals_cli(cli, recording):
     from_arrays = dec.frf(measured=arrays, sequence="prts80",
                           peak_to_peak=np.array([0.03]))
     from_arrays["recording"]["file"] = expected["recording"]["file"]
+    # Arrays have no file layout (delimiter, header, time unit): only the file's is compared.
+    assert from_arrays["recording"]["layout"]["time_from"] == "column"
+    from_arrays["recording"]["layout"] = expected["recording"]["layout"]
     assert from_arrays == expected
     # An amplitude in degrees on the command line is np.radians of it here.
     in_degrees = cli("frf", "--measured", path, "--stimulus", "prts:prts80:0.25",

@@ -47,6 +47,18 @@ pub enum LikenessError {
         /// What is wrong.
         message: String,
     },
+    /// A group member's bins are not the first member's.
+    #[error(
+        "group[{subject}]: its bins ({bins} Hz) differ from those of the first FRF ({first} Hz)"
+    )]
+    GroupBinsDiffer {
+        /// The member's index in the group.
+        subject: usize,
+        /// Its bin frequencies, comma-separated.
+        bins: String,
+        /// The first member's bin frequencies, comma-separated.
+        first: String,
+    },
     /// The FRF's bins are not the reference's.
     #[error("the FRF's bins ({frf} Hz) do not match the reference's ({reference} Hz)")]
     BinsDiffer {
@@ -158,7 +170,20 @@ fn check_finite(field: &str, values: &[f64]) -> Result<(), LikenessError> {
     }
 }
 
-fn check_frequencies(field: &str, frequencies: &[f64]) -> Result<(), LikenessError> {
+/// The number of bins n of a reference's `frequencies_hz`: 1 to [`MAX_REFERENCE_BINS`]
+/// positive, increasing, finite frequencies.
+fn check_frequencies(frequencies: &[f64]) -> Result<usize, LikenessError> {
+    let field = "frequencies_hz";
+    let n = frequencies.len();
+    if n == 0 {
+        return Err(invalid(field, "is empty"));
+    }
+    if n > MAX_REFERENCE_BINS {
+        return Err(invalid(
+            field,
+            format!("has {n} bins, more than the {MAX_REFERENCE_BINS} a reference may have"),
+        ));
+    }
     check_finite(field, frequencies)?;
     for (i, f) in frequencies.iter().enumerate() {
         if *f <= 0.0 {
@@ -177,7 +202,28 @@ fn check_frequencies(field: &str, frequencies: &[f64]) -> Result<(), LikenessErr
             ));
         }
     }
-    Ok(())
+    Ok(n)
+}
+
+/// The per-bin weights: `weights` checked (n finite, non-negative numbers), or n ones.
+fn checked_weights(weights: Option<&[f64]>, n: usize) -> Result<Vec<f64>, LikenessError> {
+    let Some(w) = weights else {
+        return Ok(vec![1.0; n]);
+    };
+    if w.len() != n {
+        return Err(invalid(
+            "weights",
+            format!("has {} entries but there are {n} bins", w.len()),
+        ));
+    }
+    check_finite("weights", w)?;
+    if let Some(i) = w.iter().position(|v| *v < 0.0) {
+        return Err(invalid(
+            format!("weights[{i}]"),
+            format!("must not be negative, got {}", w[i]),
+        ));
+    }
+    Ok(w.to_vec())
 }
 
 /// A square symmetric matrix from rows, checked: 2n × 2n, finite, symmetric to
@@ -278,17 +324,7 @@ impl Reference {
     /// Checks a reference file: consistent sizes, finite numbers, increasing positive
     /// frequencies, non-negative weights, one symmetric positive-definite matrix.
     pub fn from_file(file: &ReferenceFile) -> Result<Self, LikenessError> {
-        let n = file.frequencies_hz.len();
-        if n == 0 {
-            return Err(invalid("frequencies_hz", "is empty"));
-        }
-        if n > MAX_REFERENCE_BINS {
-            return Err(invalid(
-                "frequencies_hz",
-                format!("has {n} bins, more than the {MAX_REFERENCE_BINS} a reference may have"),
-            ));
-        }
-        check_frequencies("frequencies_hz", &file.frequencies_hz)?;
+        let n = check_frequencies(&file.frequencies_hz)?;
         for (field, values) in [("mean.re", &file.mean.re), ("mean.im", &file.mean.im)] {
             if values.len() != n {
                 return Err(invalid(
@@ -298,25 +334,7 @@ impl Reference {
             }
             check_finite(field, values)?;
         }
-        let weights = match &file.weights {
-            Some(w) => {
-                if w.len() != n {
-                    return Err(invalid(
-                        "weights",
-                        format!("has {} entries but frequencies_hz has {n}", w.len()),
-                    ));
-                }
-                check_finite("weights", w)?;
-                if let Some(i) = w.iter().position(|v| *v < 0.0) {
-                    return Err(invalid(
-                        format!("weights[{i}]"),
-                        format!("must not be negative, got {}", w[i]),
-                    ));
-                }
-                w.clone()
-            }
-            None => vec![1.0; n],
-        };
+        let weights = checked_weights(file.weights.as_deref(), n)?;
         let inverse_covariance = match (&file.inverse_covariance, &file.covariance) {
             (Some(_), Some(_)) => {
                 return Err(invalid(
@@ -461,17 +479,7 @@ pub fn build_reference(
     weights: Option<&[f64]>,
     source: Option<String>,
 ) -> Result<ReferenceFile, LikenessError> {
-    let n = frequencies_hz.len();
-    if n == 0 {
-        return Err(invalid("frequencies_hz", "is empty"));
-    }
-    if n > MAX_REFERENCE_BINS {
-        return Err(invalid(
-            "frequencies_hz",
-            format!("has {n} bins, more than the {MAX_REFERENCE_BINS} a reference may have"),
-        ));
-    }
-    check_frequencies("frequencies_hz", frequencies_hz)?;
+    let n = check_frequencies(frequencies_hz)?;
     let subjects = group.len();
     if subjects < 2 {
         return Err(invalid(
@@ -542,25 +550,7 @@ pub fn build_reference(
             .map(|i| (0..p).map(|j| 0.5 * (m[(i, j)] + m[(j, i)])).collect())
             .collect()
     };
-    let weights = match weights {
-        Some(w) => {
-            if w.len() != n {
-                return Err(invalid(
-                    "weights",
-                    format!("has {} entries but the FRFs have {n} bins", w.len()),
-                ));
-            }
-            check_finite("weights", w)?;
-            if let Some(i) = w.iter().position(|v| *v < 0.0) {
-                return Err(invalid(
-                    format!("weights[{i}]"),
-                    format!("must not be negative, got {}", w[i]),
-                ));
-            }
-            w.to_vec()
-        }
-        None => vec![1.0; n],
-    };
+    let weights = checked_weights(weights, n)?;
     Ok(ReferenceFile {
         frequencies_hz: frequencies_hz.to_vec(),
         mean: ComplexParts {
@@ -666,6 +656,36 @@ pub fn frf_bins_from_json(
             ))
         })
         .collect()
+}
+
+/// A group's FRFs (one `(frequency_hz, H)` list per subject, in any bin order) as the
+/// common bin frequencies (increasing) and each subject's values at them, for
+/// [`build_reference`]. Every subject must have the first one's bins (to
+/// [`FREQUENCY_MATCH_TOLERANCE`]); the error names the subject by its index.
+pub fn group_at_common_bins(
+    frfs: Vec<Vec<(f64, Complex64)>>,
+) -> Result<(Vec<f64>, Vec<Vec<Complex64>>), LikenessError> {
+    let mut frequencies: Vec<f64> = Vec::new();
+    let mut group = Vec::with_capacity(frfs.len());
+    for (s, mut bins) in frfs.into_iter().enumerate() {
+        bins.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if s == 0 {
+            frequencies = bins.iter().map(|(f, _)| *f).collect();
+        } else if bins.len() != frequencies.len()
+            || bins
+                .iter()
+                .zip(&frequencies)
+                .any(|((f, _), g)| !frequencies_match(*f, *g))
+        {
+            return Err(LikenessError::GroupBinsDiffer {
+                subject: s,
+                bins: join(bins.iter().map(|(f, _)| *f)),
+                first: join(frequencies.iter().copied()),
+            });
+        }
+        group.push(bins.into_iter().map(|(_, h)| h).collect());
+    }
+    Ok((frequencies, group))
 }
 
 #[cfg(test)]

@@ -402,7 +402,7 @@ impl MeasuredRequest {
 }
 
 /// The FRF, coherence and 95% bounds of `recording` for `request` (Peterka 2002; see
-/// [`measured_frf`]): the computation of `dec frf --measured`. `file` names the data in
+/// [`crate::measured::measured_frf`]): the computation of `dec frf --measured`. `file` names the data in
 /// the report. Returns the report and the uniform recording analysed (after unit
 /// conversion and any resampling). For a PRTS the amplitude is estimated from the
 /// recorded tilt ([`measured_report_at`] takes a known one).

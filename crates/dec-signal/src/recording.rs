@@ -91,7 +91,7 @@ impl Recording {
     /// the time, tilt and sway columns by header name or 1-based position (an empty time
     /// name with `options.rate`: row i at i / rate); `options` the delimiter, decimal
     /// mark, lines to skip, time unit and rate. What was found is in the result's
-    /// `layout`. The tilt and sway must both be read (see [`read_columns`] for files
+    /// `layout`. The tilt and sway must both be read (see `lab_format::read_columns` for files
     /// without one of them).
     pub fn read(
         text: &str,
