@@ -58,6 +58,27 @@ fn scaled_params(dir: &Path, s: usize, scale: f64) -> String {
     path.to_str().expect("UTF-8").to_string()
 }
 
+/// Model FRF files of the human preset with its gains scaled by `scales`, pooled by
+/// `dec likeness --build-reference` into `dir/reference.json`; returns the subjects' FRF
+/// files and the reference's path.
+fn group_reference(dir: &Path, scales: &[f64], source: &str) -> (Vec<String>, String) {
+    let subjects: Vec<String> = scales
+        .iter()
+        .enumerate()
+        .map(|(s, scale)| {
+            let params = scaled_params(dir, s, *scale);
+            model_frf(dir, &format!("frf{s}.json"), &params)
+        })
+        .collect();
+    let reference = dir.join("reference.json");
+    let reference = reference.to_str().expect("UTF-8").to_string();
+    let mut args = vec!["likeness", "--build-reference"];
+    args.extend(subjects.iter().map(String::as_str));
+    args.extend(["--out", &reference, "--source", source]);
+    assert_eq!(ok(&args), "", "--build-reference writes only the file");
+    (subjects, reference)
+}
+
 /// Each bin's (frequency, re, im) of a one-amplitude model FRF file.
 fn bins(path: &str) -> Vec<(f64, f64, f64)> {
     let v = json(&std::fs::read_to_string(path).expect("frf"));
@@ -164,18 +185,9 @@ fn the_score_of_a_diagonal_reference_is_its_closed_form_and_the_model_route_agre
 #[test]
 fn a_reference_built_from_a_group_has_its_mean_and_scores_it_zero() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let subjects: Vec<String> = (0..6)
-        .map(|s| {
-            let params = scaled_params(dir.path(), s, 0.9 + 0.04 * s as f64);
-            model_frf(dir.path(), &format!("frf{s}.json"), &params)
-        })
-        .collect();
-    let reference = dir.path().join("reference.json");
-    let reference = reference.to_str().expect("UTF-8");
-    let mut args = vec!["likeness", "--build-reference"];
-    args.extend(subjects.iter().map(String::as_str));
-    args.extend(["--out", reference, "--source", "six scaled presets"]);
-    assert_eq!(ok(&args), "");
+    let scales: Vec<f64> = (0..6).map(|s| 0.9 + 0.04 * f64::from(s)).collect();
+    let (subjects, reference) = group_reference(dir.path(), &scales, "six scaled presets");
+    let reference = reference.as_str();
     let built = json(&std::fs::read_to_string(reference).expect("written"));
     assert_eq!(built["group_size"], 6);
     let shrinkage = built["shrinkage"].as_f64().expect("shrinkage");
@@ -303,18 +315,9 @@ fn bad_references_and_mismatched_bins_exit_2_naming_file_and_field() {
 #[test]
 fn the_score_report_of_the_human_preset_against_a_group() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let subjects: Vec<String> = (0..4)
-        .map(|s| {
-            let params = scaled_params(dir.path(), s, 0.85 + 0.1 * s as f64);
-            model_frf(dir.path(), &format!("frf{s}.json"), &params)
-        })
-        .collect();
-    let reference = dir.path().join("reference.json");
-    let reference = reference.to_str().expect("UTF-8");
-    let mut args = vec!["likeness", "--build-reference"];
-    args.extend(subjects.iter().map(String::as_str));
-    args.extend(["--out", reference, "--source", "four scaled presets"]);
-    ok(&args);
+    let scales: Vec<f64> = (0..4).map(|s| 0.85 + 0.1 * f64::from(s)).collect();
+    let (_, reference) = group_reference(dir.path(), &scales, "four scaled presets");
+    let reference = reference.as_str();
     let mut value = json(&ok(&["likeness", "--reference", reference]));
     round_json(&mut value, 6, 1e-12);
     insta::assert_json_snapshot!("likeness_human_against_scaled_group", value);

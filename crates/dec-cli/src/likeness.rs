@@ -12,9 +12,7 @@ use dec_signal::likeness::{
     Reference,
 };
 use dec_signal::Complex64;
-use dec_sim::frf::DEFAULT_MAX_FREQUENCY_HZ;
-use dec_sim::frf_request::ModelFrfRequest;
-use dec_sim::likeness::{model_likeness, ModelLikenessError};
+use dec_sim::likeness::{model_likeness, one_amplitude_request, ModelLikenessError};
 
 use crate::error::CliError;
 use crate::input::read_text;
@@ -164,13 +162,7 @@ fn score(args: &Args) -> Result<String, CliError> {
         None => {
             let spec = args.stimulus.as_deref().unwrap_or("prts:prts80:0.25");
             let (sequence, state_duration) = crate::frf::parse_stimulus(spec)?;
-            let request = ModelFrfRequest {
-                sequence,
-                state_duration,
-                peak_to_peak: vec![peak_to_peak.unwrap_or_else(|| 1f64.to_radians())],
-                max_frequency: DEFAULT_MAX_FREQUENCY_HZ,
-                bins: None,
-            };
+            let request = one_amplitude_request(sequence, state_duration, peak_to_peak);
             let model = crate::delay_arg::apply(
                 crate::input::load_model(args.params.as_deref())?,
                 args.delay,

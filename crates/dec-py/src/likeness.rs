@@ -5,9 +5,7 @@
 use dec_signal::likeness::{
     build_reference as build, frf_bins_from_json, group_at_common_bins, Reference,
 };
-use dec_sim::frf::DEFAULT_MAX_FREQUENCY_HZ;
-use dec_sim::frf_request::ModelFrfRequest;
-use dec_sim::likeness::model_likeness;
+use dec_sim::likeness::{model_likeness, one_amplitude_request};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -73,13 +71,7 @@ pub fn likeness<'py>(
             "sequence {sequence:?}: unknown sequence (peterka242 or prts80)"
         ))
     })?;
-    let request = ModelFrfRequest {
-        sequence,
-        state_duration,
-        peak_to_peak: vec![peak_to_peak.unwrap_or_else(|| 1f64.to_radians())],
-        max_frequency: DEFAULT_MAX_FREQUENCY_HZ,
-        bins: None,
-    };
+    let request = one_amplitude_request(sequence, state_duration, peak_to_peak);
     request
         .check()
         .map_err(|e| PyValueError::new_err(e.to_string()))?;

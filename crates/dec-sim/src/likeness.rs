@@ -23,6 +23,22 @@ pub enum ModelLikenessError {
     Likeness(#[from] LikenessError),
 }
 
+/// The model route's request: one amplitude (default 1° peak-to-peak, the Eurobench
+/// protocol's), the standard bins up to the default frequency limit.
+pub fn one_amplitude_request(
+    sequence: dec_signal::prts::PrtsSequence,
+    state_duration: f64,
+    peak_to_peak: Option<f64>,
+) -> ModelFrfRequest {
+    ModelFrfRequest {
+        sequence,
+        state_duration,
+        peak_to_peak: vec![peak_to_peak.unwrap_or_else(|| 1f64.to_radians())],
+        max_frequency: crate::frf::DEFAULT_MAX_FREQUENCY_HZ,
+        bins: None,
+    }
+}
+
 /// The model's binned FRF `(frequency_hz, H)` for a one-amplitude request.
 pub fn model_frf_bins(
     model: &Model,
