@@ -424,18 +424,7 @@ impl Rows<'_> {
             let raw = parse_number(time, self.decimal, line, self.time_name)?;
             let t = raw / self.per_second;
             if self.time_from_column {
-                if !t.is_finite() {
-                    return Err(SignalError::BadTime { line });
-                }
-                if let Some(&previous) = self.time.last() {
-                    if t <= previous {
-                        return Err(SignalError::TimeNotIncreasing {
-                            line,
-                            time: t,
-                            previous,
-                        });
-                    }
-                }
+                crate::recording::check_row_time(self.time.last().copied(), line, t)?;
             }
             self.time.push(t);
         }

@@ -169,19 +169,7 @@ impl Recording {
 
     /// Refuses a non-finite time or one not above the previous row's.
     fn check_time(&self, line: u64, t: f64) -> Result<(), SignalError> {
-        if !t.is_finite() {
-            return Err(SignalError::BadTime { line });
-        }
-        if let Some(&previous) = self.time.last() {
-            if t <= previous {
-                return Err(SignalError::TimeNotIncreasing {
-                    line,
-                    time: t,
-                    previous,
-                });
-            }
-        }
-        Ok(())
+        check_row_time(self.time.last().copied(), line, t)
     }
 
     /// Appends a row whose time is checked, refusing an infinite value and, under
@@ -588,6 +576,24 @@ fn fill_gaps(
         }
     }
     Ok(filled)
+}
+
+/// Refuses a non-finite time `t` on `line`, or one not above the previous row's time
+/// (for every reader of recordings: the CSV routes and `lab_format`).
+pub(crate) fn check_row_time(previous: Option<f64>, line: u64, t: f64) -> Result<(), SignalError> {
+    if !t.is_finite() {
+        return Err(SignalError::BadTime { line });
+    }
+    if let Some(previous) = previous {
+        if t <= previous {
+            return Err(SignalError::TimeNotIncreasing {
+                line,
+                time: t,
+                previous,
+            });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
