@@ -1,8 +1,9 @@
 //! The range of the upper dead-band gain c for which the linear loop is stable, and the
 //! circle criterion for N = 2.
 
-use dec_model::chain::{estimate, rate, Chain};
+use dec_model::chain::{estimate, rate, Chain, DelayedSystem};
 use num_complex::Complex64;
+use num_rational::BigRational;
 use serde::Serialize;
 
 use super::ChainReportError;
@@ -42,9 +43,18 @@ fn stable_at(affine: &AffineSystem, c: f64) -> Option<bool> {
 /// between neighbours bisected 8 times (to 3.9·10⁻⁴). Stability between two samples of the
 /// same verdict is not certified (a stable pocket narrower than 0.1 can be missed).
 pub fn compensation_range(chain: &Chain) -> Result<CompensationRange, ChainReportError> {
-    let at = |k: usize| k as f64 / (SAMPLES - 1) as f64;
     let (e0, e1) = (chain.exact_system(0.0)?, chain.exact_system(1.0)?);
-    let affine = AffineSystem::new(&e0, &[&e1], chain.state_names());
+    Ok(compensation_range_of(&e0, &e1, chain.state_names()))
+}
+
+/// [`compensation_range`] from the chain's exact systems at c = 0 (`e0`) and c = 1 (`e1`).
+pub(super) fn compensation_range_of(
+    e0: &DelayedSystem<BigRational>,
+    e1: &DelayedSystem<BigRational>,
+    names: Vec<String>,
+) -> CompensationRange {
+    let at = |k: usize| k as f64 / (SAMPLES - 1) as f64;
+    let affine = AffineSystem::new(e0, &[e1], names);
     let mut verdicts = Vec::with_capacity(SAMPLES);
     let mut undecided = Vec::new();
     for k in 0..SAMPLES {
@@ -79,7 +89,7 @@ pub fn compensation_range(chain: &Chain) -> Result<CompensationRange, ChainRepor
     if let Some(s) = start {
         stable.push([s, 1.0]);
     }
-    Ok(CompensationRange {
+    CompensationRange {
         stable,
         samples: SAMPLES,
         resolution: 1.0 / (SAMPLES - 1) as f64 / f64::from(1u32 << HALVINGS),
@@ -87,7 +97,7 @@ pub fn compensation_range(chain: &Chain) -> Result<CompensationRange, ChainRepor
         note: "certified counts at the samples and at the bisection points; an interval's end \
                lies within the resolution of the last certified stable point"
             .to_string(),
-    })
+    }
 }
 
 /// The circle criterion for the upper module's dead zone (N = 2).
@@ -127,8 +137,20 @@ pub fn circle_criterion(
     chain: &Chain,
     inside_stable: bool,
 ) -> Result<CircleCriterion, ChainReportError> {
-    let n = chain.segments();
     let system = DelaySystem::of_chain(chain, 0.0)?;
+    Ok(circle_criterion_of(
+        &system,
+        chain.segments(),
+        inside_stable,
+    ))
+}
+
+/// [`circle_criterion`] on the chain's inside `system` (c = 0) of `n` segments.
+pub(super) fn circle_criterion_of(
+    system: &DelaySystem,
+    n: usize,
+    inside_stable: bool,
+) -> CircleCriterion {
     let samples = 4000;
     let mut best = (f64::INFINITY, 0.0);
     for k in 0..=samples {
@@ -137,7 +159,7 @@ pub fn circle_criterion(
         } else {
             1e-4 * 1e8f64.powf((k - 1) as f64 / (samples - 1) as f64)
         };
-        if let Some(g) = loop_gain(&system, n, omega) {
+        if let Some(g) = loop_gain(system, n, omega) {
             let value = 1.0 + g.re;
             if value < best.0 {
                 best = (value, omega);
@@ -154,11 +176,11 @@ pub fn circle_criterion(
     } else {
         "not met: this sufficient condition proves nothing either way".to_string()
     };
-    Ok(CircleCriterion {
+    CircleCriterion {
         holds,
         margin: best.0,
         frequency: best.1,
         samples: samples + 1,
         note,
-    })
+    }
 }

@@ -32,6 +32,7 @@ pub use design::{
     DesignRegimes, ModuleBounds, ModuleGains, RegimeDecay, SearchReport,
 };
 pub use global::{circle_criterion, compensation_range, CircleCriterion, CompensationRange};
+use global::{circle_criterion_of, compensation_range_of};
 pub use region::{
     scan_chain_region, ChainRegion, ChainRegionError, ChainRegionSummary, UndecidedCell,
     MAX_CHAIN_CELLS,
@@ -228,6 +229,16 @@ pub fn analyse_regime(
     label: &'static str,
 ) -> Result<RegimeReport, ChainReportError> {
     let system = DelaySystem::of_chain(chain, compensation)?;
+    regime_of(&system, compensation, label)
+}
+
+/// One regime's report of an already built `system` (the chain's at dead-band gain
+/// `compensation`), so that [`analyse_chain`] builds each exact system once.
+fn regime_of(
+    system: &DelaySystem,
+    compensation: f64,
+    label: &'static str,
+) -> Result<RegimeReport, ChainReportError> {
     let (deflated, modes) = system.deflate();
     let nodes = if deflated.terms().is_empty() {
         0
@@ -451,11 +462,10 @@ fn verdict_word(v: RegimeVerdict) -> &'static str {
 
 /// The delay margin of one regime (`None` with a reason).
 fn margin_of(
-    chain: &Chain,
+    system: &DelaySystem,
     regime: Regime,
 ) -> Result<(Option<SystemMargin>, Option<String>), ChainReportError> {
     let name = regime_name(regime);
-    let system = DelaySystem::of_chain(chain, regime.compensation())?;
     let (deflated, _) = system.deflate();
     if deflated.terms().len() > 1 {
         return Ok((
@@ -463,15 +473,9 @@ fn margin_of(
             Some("the modules' delays differ: no common delay margin".into()),
         ));
     }
-    // Stability without delay decides whether a margin exists.
-    let n = deflated.dimension();
-    let mut sum = deflated.a0().to_vec();
-    for t in deflated.terms() {
-        for (s, v) in sum.iter_mut().zip(&t.a) {
-            *s += v;
-        }
-    }
-    let free = DelaySystem::new(n, sum, Vec::new())?;
+    // Stability without delay decides whether a margin exists: the count of the enclosure
+    // of the exact A0 + Σ A_d (a sum of the f64 matrices would drop their radii).
+    let free = deflated.without_delay()?;
     match certified_count(&free) {
         Ok(c) if c.unstable == 0 => {}
         Ok(c) => {
@@ -514,12 +518,19 @@ fn margin_of(
 /// ```
 pub fn analyse_chain(chain: &Chain) -> Result<ChainReport, ChainReportError> {
     let p = chain.params();
-    let inside = analyse_regime(chain, Regime::Inside.compensation(), "inside")?;
-    let outside = analyse_regime(chain, Regime::Outside.compensation(), "outside")?;
+    // Each regime's exact system is built once (the rational build is most of a report's
+    // cost) and serves its roots, count and margin, the compensation range and the circle
+    // criterion.
+    let exact_inside = chain.exact_system(Regime::Inside.compensation())?;
+    let exact_outside = chain.exact_system(Regime::Outside.compensation())?;
+    let system_inside = DelaySystem::of_exact(&exact_inside, chain.state_names());
+    let system_outside = DelaySystem::of_exact(&exact_outside, chain.state_names());
+    let inside = regime_of(&system_inside, Regime::Inside.compensation(), "inside")?;
+    let outside = regime_of(&system_outside, Regime::Outside.compensation(), "outside")?;
     let mut warnings = Vec::new();
     let mut notes = Vec::new();
-    let (m_in, why_in) = margin_of(chain, Regime::Inside)?;
-    let (m_out, why_out) = margin_of(chain, Regime::Outside)?;
+    let (m_in, why_in) = margin_of(&system_inside, Regime::Inside)?;
+    let (m_out, why_out) = margin_of(&system_outside, Regime::Outside)?;
     notes.extend(why_in);
     notes.extend(why_out);
     let note = if notes.is_empty() {
@@ -529,12 +540,13 @@ pub fn analyse_chain(chain: &Chain) -> Result<ChainReport, ChainReportError> {
     } else {
         notes.join("; ")
     };
-    let range = compensation_range(chain)?;
+    let range = compensation_range_of(&exact_inside, &exact_outside, chain.state_names());
     let global = if p.len() == 2 {
-        Some(circle_criterion(
-            chain,
+        Some(circle_criterion_of(
+            &system_inside,
+            p.len(),
             inside.verdict == RegimeVerdict::Stable,
-        )?)
+        ))
     } else {
         warnings.push("global_stability: the circle criterion is given for N = 2 only".to_string());
         None

@@ -379,6 +379,18 @@ impl DelaySystem {
         })
     }
 
+    /// The delay-free system x′ = (A0 + Σ_d A_d) x: the enclosure of the exact delay-free
+    /// matrix (its nearest f64 with the rounding as radii), with no delayed term.
+    pub fn without_delay(&self) -> Result<Self, SystemError> {
+        Self::from_enclosure(
+            self.dim,
+            enclose(&self.exact_delay_free),
+            Vec::new(),
+            self.exact_delay_free.clone(),
+            self.names.clone(),
+        )
+    }
+
     /// The radii of A0 (tests).
     #[cfg(test)]
     pub(crate) fn a0_radius_for_tests(&self) -> Vec<f64> {
