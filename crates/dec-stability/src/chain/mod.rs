@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::delay_system::{
     certified_count, certified_count_indented, default_system_nodes, delay_margin, rightmost_roots,
-    DelaySystem, StructuralMode, SystemError, SystemMargin,
+    CertifiedCount, DelaySystem, StructuralMode, SystemError, SystemMargin,
 };
 pub use design::{
     design_fastest, float_decay, ChainDesign, ChainDesignError, DesignBounds, DesignOptions,
@@ -309,7 +309,6 @@ pub struct RegimeDecision {
 /// at 0 with no root in the right half-plane is the boundary; an exact root at 0 or an
 /// uncertified count is undecided.
 pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecision {
-    let zero_modes = modes.iter().filter(|m| m.value == 0.0).count();
     let positive_modes = modes.iter().filter(|m| m.value > 0.0).count() as u64;
     // A certified count walks the imaginary axis down to 0 and proves det Δ ≠ 0 on it, so the
     // exact test of a zero root (rational elimination) is needed only to explain a failure.
@@ -350,36 +349,8 @@ pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecisio
             ),
         },
         Ok(c) => {
-            let total = c.unstable + positive_modes;
-            let (verdict, reason) = if total > 0 {
-                (
-                    RegimeVerdict::Unstable,
-                    format!(
-                        "{total} root(s) in the right half-plane (certified argument principle \
-                         on {} contour pieces)",
-                        c.pieces
-                    ),
-                )
-            } else if zero_modes > 0 {
-                (
-                    RegimeVerdict::Boundary,
-                    format!(
-                        "no root in the right half-plane (certified), and {zero_modes} \
-                         structural mode(s) at 0 (a leak rate c_L = 0)"
-                    ),
-                )
-            } else {
-                (
-                    RegimeVerdict::Stable,
-                    format!(
-                        "every root has negative real part: none in the right half-plane \
-                         (certified argument principle on {} contour pieces) and the structural \
-                         modes -c_L,k < 0",
-                        c.pieces
-                    ),
-                )
-            };
-            (Some(total), verdict, reason, c.pieces)
+            let d = decision_of_count(&c, modes);
+            (d.unstable_root_count, d.verdict, d.reason, d.pieces)
         }
         Err(why) => (
             None,
@@ -393,6 +364,49 @@ pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecisio
         verdict,
         reason,
         pieces,
+    }
+}
+
+/// The verdict from a certified count `c` of the deflated system (no exact root at 0) and
+/// the structural modes: unstable if either has a root in the right half-plane, on the
+/// boundary if only a structural mode sits at 0, stable otherwise.
+pub(crate) fn decision_of_count(c: &CertifiedCount, modes: &[StructuralMode]) -> RegimeDecision {
+    let zero_modes = modes.iter().filter(|m| m.value == 0.0).count();
+    let positive_modes = modes.iter().filter(|m| m.value > 0.0).count() as u64;
+    let total = c.unstable + positive_modes;
+    let (verdict, reason) = if total > 0 {
+        (
+            RegimeVerdict::Unstable,
+            format!(
+                "{total} root(s) in the right half-plane (certified argument principle \
+                 on {} contour pieces)",
+                c.pieces
+            ),
+        )
+    } else if zero_modes > 0 {
+        (
+            RegimeVerdict::Boundary,
+            format!(
+                "no root in the right half-plane (certified), and {zero_modes} \
+                 structural mode(s) at 0 (a leak rate c_L = 0)"
+            ),
+        )
+    } else {
+        (
+            RegimeVerdict::Stable,
+            format!(
+                "every root has negative real part: none in the right half-plane \
+                 (certified argument principle on {} contour pieces) and the structural \
+                 modes -c_L,k < 0",
+                c.pieces
+            ),
+        )
+    };
+    RegimeDecision {
+        unstable_root_count: Some(total),
+        verdict,
+        reason,
+        pieces: c.pieces,
     }
 }
 

@@ -429,4 +429,41 @@ mod tests {
             }
         }
     }
+
+    /// An enclosure over an interval of c ([`AffineSystem::over`]) holds the exact build at
+    /// every c of it tried, the ends included, and its certified count (when it succeeds)
+    /// is the count of each of those exact systems.
+    #[test]
+    fn interval_enclosure_holds_every_member() {
+        let chain = Chain::new(ChainParams::humanoid_robot()).unwrap();
+        let (e0, e1) = (
+            chain.exact_system(0.0).unwrap(),
+            chain.exact_system(1.0).unwrap(),
+        );
+        let affine = AffineSystem::new(&e0, &[&e1], chain.state_names());
+        let (lo, hi) = (0.85, 0.8504);
+        let system = affine.over(&[[lo, hi]]).unwrap();
+        for c in [lo, 0.8501, 0.85025, hi] {
+            let exact = chain.exact_system(c).unwrap();
+            let check = |values: &[f64], radii: &[f64], truth: &[BigRational]| {
+                for ((v, r), t) in values.iter().zip(radii).zip(truth) {
+                    let gap = (BigRational::from_float(*v).unwrap() - t).abs();
+                    assert!(
+                        gap <= BigRational::from_float(*r).unwrap(),
+                        "c {c}: {v} ± {r}"
+                    );
+                }
+            };
+            check(system.a0(), system.a0_radius(), exact.a0.entries());
+            for (t, e) in system.terms().iter().zip(&exact.delayed) {
+                check(&t.a, &t.radius, e.a.entries());
+            }
+        }
+        let count = crate::delay_system::certified_count(&system.deflate().0).unwrap();
+        for c in [lo, hi] {
+            let point = DelaySystem::of_chain(&chain, c).unwrap().deflate().0;
+            let at = crate::delay_system::certified_count(&point).unwrap();
+            assert_eq!(count.unstable, at.unstable);
+        }
+    }
 }

@@ -25,6 +25,7 @@
 //! - **margin** ([`delay_margin`]): for one delayed term, the frequencies where
 //!   det(iωI − A0 − z A1) = 0 has |z| = 1 (module `margin`).
 
+mod balance;
 mod linalg;
 mod margin;
 mod roots;
@@ -147,10 +148,43 @@ impl AffineSystem {
     /// The enclosed system at coefficients `t` (one per other system); `None` when a value
     /// is not finite or `t` has the wrong length.
     pub fn at(&self, t: &[f64]) -> Option<DelaySystem> {
-        if t.len() + 1 != self.exact_delay_free.len() {
+        let ranges: Vec<[f64; 2]> = t.iter().map(|&v| [v, v]).collect();
+        self.over(&ranges)
+    }
+
+    /// One enclosure of every system E(t) with each t_j in `ranges[j]` = [lo, hi]: the
+    /// value at the midpoints m_j, with radius r_a + Σ_j (|m_j| + h_j) r_j + Σ_j h_j |p_j|
+    /// plus the rounding of [`AffineSystem::at`], h_j ≥ max(hi − m_j, m_j − lo) rounded up.
+    /// A certified count of it holds for every system of the box (the count is constant
+    /// over it). With lo = hi this is [`AffineSystem::at`] exactly. The exact delay-free
+    /// matrix kept for the zero-root test is the midpoints' (for a box it describes only
+    /// that point). `None` when a value is not finite, a range is reversed or `ranges` has
+    /// the wrong length.
+    pub(crate) fn over(&self, ranges: &[[f64; 2]]) -> Option<DelaySystem> {
+        if ranges.len() + 1 != self.exact_delay_free.len()
+            || ranges
+                .iter()
+                .any(|[lo, hi]| lo.partial_cmp(hi).is_none_or(|o| o.is_gt()))
+        {
             return None;
         }
-        let m = t.len() as f64;
+        let mid: Vec<f64> = ranges
+            .iter()
+            .map(|&[lo, hi]| if lo == hi { lo } else { lo + 0.5 * (hi - lo) })
+            .collect();
+        let half: Vec<f64> = ranges
+            .iter()
+            .zip(&mid)
+            .map(|(&[lo, hi], &m)| {
+                let h = (hi - m).max(m - lo);
+                if h == 0.0 {
+                    0.0
+                } else {
+                    h * (1.0 + 4.0 * f64::EPSILON)
+                }
+            })
+            .collect();
+        let m = mid.len() as f64;
         let eval = |part: &[(Vec<f64>, Vec<f64>)]| -> (Vec<f64>, Vec<f64>) {
             let (a, ra) = &part[0];
             (0..a.len())
@@ -159,14 +193,16 @@ impl AffineSystem {
                     let mut magnitude = a[i].abs();
                     let mut radius = ra[i];
                     let mut rounded = false;
-                    for ((p, rp), &tj) in part[1..].iter().map(|(p, r)| (p, r)).zip(t) {
+                    for (((p, rp), &tj), &hj) in
+                        part[1..].iter().map(|(p, r)| (p, r)).zip(&mid).zip(&half)
+                    {
                         let term = tj * p[i];
                         if term != 0.0 {
                             rounded = true;
                         }
                         v += term;
                         magnitude += term.abs();
-                        radius += tj.abs() * rp[i];
+                        radius += (tj.abs() + hj) * rp[i] + hj * p[i].abs();
                     }
                     if rounded {
                         radius += (m + 1.0) * f64::EPSILON * magnitude;
@@ -189,7 +225,7 @@ impl AffineSystem {
                 Term { delay, a, radius }
             })
             .collect();
-        let coefficients: Vec<BigRational> = t
+        let coefficients: Vec<BigRational> = mid
             .iter()
             .map(|v| BigRational::from_float(*v))
             .collect::<Option<_>>()?;
@@ -389,6 +425,11 @@ impl DelaySystem {
             self.exact_delay_free.clone(),
             self.names.clone(),
         )
+    }
+
+    /// The radii of A0: |A0_exact − A0| ≤ radius entrywise.
+    pub(crate) fn a0_radius(&self) -> &[f64] {
+        &self.a0_radius
     }
 
     /// The radii of A0 (tests).

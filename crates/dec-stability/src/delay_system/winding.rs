@@ -12,6 +12,9 @@
 //! walked, and the count is its change of argument over π (f(R) and f(0) are real, so their
 //! arguments are multiples of π).
 //!
+//! The walk is made on the balanced system (`balance.rs`), an exact diagonal similarity that
+//! leaves det Δ unchanged and shrinks the norms below.
+//!
 //! **One piece.** Take a piece [a, b] of a side, its midpoint z_m (on the side exactly: one
 //! coordinate is shared) and h ≥ |z − z_m| on it. Let Δ̃ be Δ(z_m) in f64 and Δ̂ = P⁻¹L̂Û its
 //! computed LU factors. For every z on the piece,
@@ -49,6 +52,7 @@
 use num_complex::Complex64;
 use serde::Serialize;
 
+use super::balance::balanced;
 use super::linalg::{abs1, inverse_norm_bound, up, Lu, EPS};
 use super::DelaySystem;
 
@@ -103,8 +107,6 @@ impl std::fmt::Display for CountFailure {
 }
 
 struct Bounds {
-    /// E without the z-dependent part: the radii's norms.
-    radius: f64,
     /// ‖A0‖ + Σ‖A_d‖ and per-term norms.
     a0: f64,
     terms: Vec<f64>,
@@ -173,19 +175,34 @@ fn certify_piece(
         })
         .sum();
     let forming = up(32.0 * EPS * up(modulus + bounds.a0 + delayed));
-    // ‖X(z)‖ ≤ κ (h + E + ‖F‖) + h Σ_d τ_d ‖Δ̂⁻¹A_d‖ e^{−τ_d x_min} (module docs); the radii of
-    // the exact A_d are in E through `bounds.radius`, times the same e^{−τ x_min} ≤ 1.
-    // Left of the axis the radii of the exact A_d grow with |e^{−λτ}| = e^{−τ Re λ} too.
-    let left_growth: f64 = system
-        .terms()
-        .iter()
-        .zip(&bounds.term_radii)
-        .map(|(t, r)| up(r * up((-t.delay * min_re.min(0.0)).exp_m1())))
-        .sum();
-    let fixed = up(up(up(bounds.radius + left_growth) + forming) + f);
+    // ‖X(z)‖ ≤ κ (h + E + ‖F‖) + h Σ_d τ_d ‖Δ̂⁻¹A_d‖ e^{−τ_d x_min} (module docs), E the
+    // forming error plus the radii of the exact matrices (the delayed ones times
+    // |e^{−λτ}| ≤ 1, which left of the axis is e^{−τ Re λ}). The radii enter as
+    // ‖Δ̂⁻¹ E_r‖ ≤ (κ/‖Y‖)·‖ |Y| r ‖ with r the row sums of R0 + Σ_d R_d e^{−τ_d min(x_min, 0)}
+    // (|Y E_r| ≤ |Y| R entrywise, and ‖|Y| R‖∞ = ‖|Y| r‖∞ for non-negative R): never above
+    // κ‖R‖, and far below it when the radii sit in a few rows (an interval of the dead-band
+    // gain c: the estimate and torque rows).
+    let radius_rows = radius_row_sums(system, min_re);
+    let mut structured = 0.0f64;
+    for i in 0..n {
+        let mut row = 0.0;
+        for (k, rk) in radius_rows.iter().enumerate() {
+            if *rk != 0.0 {
+                row += abs1(y[i * n + k]) * rk;
+            }
+        }
+        structured = structured.max(up(row * (1.0 + 2.0 * n as f64 * EPS)));
+    }
+    let radius_part = if structured == 0.0 {
+        0.0
+    } else {
+        up(structured * up(shrink * up(norm_ratio(kappa_tilde, &y, n))))
+    };
+    let fixed = up(forming + f);
+    let fixed_part = up(up(kappa * fixed) + radius_part);
     let slope = up(kappa + up(delayed_gain + kappa * radius_lipschitz(system, bounds, min_re)));
-    let s = up(up(kappa * fixed) + up(h * slope));
-    let room = (bounds.limit - up(kappa * fixed)) / slope;
+    let s = up(fixed_part + up(h * slope));
+    let room = (bounds.limit - fixed_part) / slope;
     if s.is_nan() || s > bounds.limit {
         return Err((room > 0.0).then_some(room * 0.9));
     }
@@ -207,6 +224,37 @@ fn norm_ratio(kappa_tilde: f64, y: &[Complex64], n: usize) -> f64 {
     }
 }
 
+/// The row sums of the radii R0 + Σ_d R_d e^{−τ_d min(x_min, 0)} (left of the axis the
+/// delayed radii grow with |e^{−λτ}|), rounded up.
+fn radius_row_sums(system: &DelaySystem, min_re: f64) -> Vec<f64> {
+    let n = system.dimension();
+    let a0 = system.a0_radius();
+    let growth: Vec<f64> = system
+        .terms()
+        .iter()
+        .map(|t| up((-t.delay * min_re.min(0.0)).exp()).max(1.0))
+        .collect();
+    (0..n)
+        .map(|i| {
+            let mut row = 0.0f64;
+            for j in 0..n {
+                row += a0[i * n + j];
+                for (t, g) in system.terms().iter().zip(&growth) {
+                    let r = t.radius[i * n + j];
+                    if r != 0.0 {
+                        row += up(r * g);
+                    }
+                }
+            }
+            if row == 0.0 {
+                0.0
+            } else {
+                up(row * (1.0 + 2.0 * (n * (1 + growth.len())) as f64 * EPS))
+            }
+        })
+        .collect()
+}
+
 /// Σ_d τ_d ‖A_d − Ã_d‖ e^{−τ_d x_min}: the radii's share of the slope.
 fn radius_lipschitz(system: &DelaySystem, bounds: &Bounds, min_re: f64) -> f64 {
     system
@@ -222,7 +270,7 @@ fn radius_lipschitz(system: &DelaySystem, bounds: &Bounds, min_re: f64) -> f64 {
 fn contour_bounds(system: &DelaySystem) -> Result<(Bounds, f64), CountFailure> {
     let n = system.dimension();
     let (a0_norm, term_norms) = system.norm_bounds();
-    let (a0_radius, term_radii) = system.radius_bounds();
+    let (_, term_radii) = system.radius_bounds();
     let rho0 = up(a0_norm + term_norms.iter().sum::<f64>());
     let half_width = up(rho0 * 1.0625 + 1e-3);
     if !half_width.is_finite() {
@@ -231,7 +279,6 @@ fn contour_bounds(system: &DelaySystem) -> Result<(Bounds, f64), CountFailure> {
     // n asin(s) ≤ 0.45π ⇐ s ≤ 0.99 sin(0.45π/n).
     let limit = 0.99 * (0.45 * std::f64::consts::PI / n.max(1) as f64).sin();
     let bounds = Bounds {
-        radius: up(a0_radius + term_radii.iter().sum::<f64>()),
         a0: a0_norm,
         terms: term_norms,
         term_radii: term_radii.clone(),
@@ -240,8 +287,17 @@ fn contour_bounds(system: &DelaySystem) -> Result<(Bounds, f64), CountFailure> {
     Ok((bounds, half_width))
 }
 
-/// The certified number of roots with Re λ > 0 (module docs).
+/// The certified number of roots with Re λ > 0 (module docs), counted on the balanced
+/// system D⁻¹(·)D (`balance.rs`: an exact diagonal similarity of powers of two, so the same
+/// det Δ, with smaller norms and so fewer pieces; `half_width` is the balanced contour's).
 pub fn certified_count(system: &DelaySystem) -> Result<CertifiedCount, CountFailure> {
+    certified_count_unbalanced(&balanced(system))
+}
+
+/// [`certified_count`] on `system` as given (the tests compare the two walks).
+pub(crate) fn certified_count_unbalanced(
+    system: &DelaySystem,
+) -> Result<CertifiedCount, CountFailure> {
     let (bounds, r) = contour_bounds(system)?;
     // The upper half of the contour: (R, 0) → (R, R) → (0, R) → (0, 0). The matrices are
     // real, so det Δ(λ̄) = conj det Δ(λ) and the lower half turns the argument by as much.
@@ -274,6 +330,7 @@ const INDENT_SIZES: [f64; 4] = [1e-3, 1e-5, 1e-7, 1e-9];
 /// Every piece is certified as in the module docs (left of the axis |e^{−λτ}| = e^{−τ Re λ}
 /// enters the bounds).
 pub fn certified_count_indented(system: &DelaySystem) -> Result<CertifiedCount, CountFailure> {
+    let system = &balanced(system);
     let (bounds, big) = contour_bounds(system)?;
     let mut last = CountFailure::OutOfRange;
     for size in INDENT_SIZES {
