@@ -1,13 +1,16 @@
-//! `dec group`: subjects' FRFs pooled per bin, with bootstrap intervals of the group's
-//! gain and phase (`dec_signal::group`).
+//! `dec group`: subjects' FRFs pooled per bin and per condition (the PRTS amplitude),
+//! with bootstrap intervals of the group's gain, phase and coherence
+//! (`dec_signal::group_conditions`).
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use dec_signal::group::{pool, GroupFrf, GroupOptions, DEFAULT_DRAWS};
-use num_complex::Complex64;
+use dec_signal::group::{GroupError, GroupOptions, DEFAULT_DRAWS};
+use dec_signal::group_conditions::{
+    frf_conditions_from_json, group_bins_table, group_long_table, pool_conditions,
+    ConditionOptions, GroupConditions, SubjectFrf, DEFAULT_CONDITION_TOLERANCE,
+};
 use serde::Serialize;
 
 use crate::error::CliError;
@@ -23,9 +26,14 @@ pub struct Args {
     /// The subjects' FRF files (`dec frf --measured`, or `dec frf` with --peak-to-peak).
     #[arg(long, value_name = "FRF.json", num_args = 1.., required = true)]
     frf: Vec<PathBuf>,
-    /// Which amplitude of a `dec frf` file with several (`1deg`, or rad).
+    /// Pool only the condition of this amplitude (`1deg`, or rad); without it every
+    /// condition (amplitude) the files carry is pooled, each on its own.
     #[arg(long, value_name = "ANGLE")]
     peak_to_peak: Option<String>,
+    /// Amplitudes within this relative distance of a condition's smallest are that
+    /// condition (estimated amplitudes scatter around the commanded one).
+    #[arg(long, value_name = "T", default_value_t = DEFAULT_CONDITION_TOLERANCE)]
+    condition_tolerance: f64,
     /// Bootstrap draws (subjects resampled with replacement).
     #[arg(long, value_name = "B", default_value_t = DEFAULT_DRAWS)]
     draws: usize,
@@ -40,15 +48,17 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     confidence: f64,
-    /// json: the group report; csv: one row per bin; long: one row per subject (and the
-    /// group) × bin × quantity, `subject,frequency_hz,quantity,value`, for pandas.
+    /// json: the group report, one block per condition; csv: one row per condition and
+    /// bin; long: one row per subject (and the group) × condition × bin × quantity,
+    /// `subject,peak_to_peak_deg,frequency_hz,quantity,value`, for pandas.
     #[arg(long, value_enum, default_value_t = Format::Json)]
     format: Format,
     /// Write to FILE (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
-    /// Also draw the group's figure into FILE (.svg, .png or .pdf): the subjects as faint
-    /// lines, the group mean with its bootstrap band, gain and phase on one branch.
+    /// Also draw the group's figure into FILE (.svg, .png or .pdf): one column per
+    /// condition, the subjects as faint lines, the group mean with its bootstrap band, gain
+    /// and phase on one branch, and the coherence when the files carry it.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
 }
@@ -65,7 +75,7 @@ enum Format {
 struct Report<'a> {
     files: Vec<String>,
     #[serde(flatten)]
-    group: &'a GroupFrf,
+    group: &'a GroupConditions,
 }
 
 /// Runs the command.
@@ -103,19 +113,41 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             }
         },
     };
-    let (frequencies, group) = crate::likeness::read_group(&args.frf, "--frf", peak_to_peak)?;
+    let names: Vec<String> = args.frf.iter().map(|p| p.display().to_string()).collect();
+    let subjects = args
+        .frf
+        .iter()
+        .zip(&names)
+        .map(|(path, name)| {
+            let text = crate::input::read_text(path, "FRF")?;
+            let conditions = frf_conditions_from_json(&text)
+                .map_err(|e| CliError::Input(format!("{name}: {e}")))?;
+            Ok(SubjectFrf {
+                name: name.clone(),
+                conditions,
+            })
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
     let options = GroupOptions {
         draws: args.draws,
         seed: args.seed,
         confidence: args.confidence,
     };
-    let pooled = pool(&frequencies, &group, &options).map_err(|e| match &e {
-        dec_signal::group::GroupError::Invalid { field, message } => match *field {
+    let conditions = ConditionOptions {
+        tolerance: args.condition_tolerance,
+        only: peak_to_peak,
+    };
+    let pooled = pool_conditions(&subjects, &options, &conditions).map_err(|e| match &e {
+        GroupError::Invalid { field, message } => match *field {
             "draws" | "confidence" => CliError::Input(format!("--{field}: {message}")),
+            "condition_tolerance" => CliError::Input(format!("--condition-tolerance: {message}")),
             _ => CliError::Input(format!("--frf: {message}")),
         },
+        GroupError::NoSuchCondition { .. } => CliError::Input(format!("--peak-to-peak: {e}")),
+        GroupError::Subject { .. } | GroupError::BinsDiffer { .. } => {
+            CliError::Input(e.to_string())
+        }
     })?;
-    let names: Vec<String> = args.frf.iter().map(|p| p.display().to_string()).collect();
     let text = match args.format {
         Format::Json => json_text(
             &Report {
@@ -124,14 +156,14 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
             },
             "the group",
         )?,
-        Format::Csv => csv(&pooled),
-        Format::Long => long(&names, &frequencies, &group, &pooled),
+        Format::Csv => group_bins_table(&pooled).to_csv(),
+        Format::Long => group_long_table(&pooled).to_csv(),
     };
     // The figure is staged before the text is written and renamed into place after it.
     let staged = match &args.plot {
         Some(path) => Some((
             path,
-            crate::plot::stage_svg(path, &plot(&frequencies, &group, &pooled)?)?,
+            crate::plot::stage_svg(path, &plot(&pooled)?)?,
         )),
         None => None,
     };
@@ -142,128 +174,78 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The group's figure (`dec_plot::frf_figure`): each subject faint, the complex mean
-/// with its percentile-bootstrap band and bars, on one phase branch.
-fn plot(
-    frequencies: &[f64],
-    subjects: &[Vec<Complex64>],
-    group: &GroupFrf,
-) -> Result<String, CliError> {
-    use dec_plot::frf_figure::{frf_figure_svg, FrfColumn, FrfFigure, MeasuredPoint};
-    let n = subjects.len();
-    let column = FrfColumn {
-        measured_label: "group mean".into(),
-        measured: group
-            .bins
-            .iter()
-            .map(|b| MeasuredPoint {
-                frequency_hz: b.frequency_hz,
-                gain: b.gain,
-                phase_deg: b.phase_deg,
-                gain_ci95: None,
-                phase_ci95_deg: None,
-                coherence: None,
-            })
-            .collect(),
-        join_measured: true,
-        band: group
-            .bins
-            .iter()
-            .map(|b| (b.frequency_hz, b.gain_interval, b.phase_interval_deg))
-            .collect(),
-        band_label: format!(
-            "{}% bootstrap interval of the mean",
-            dec_plot::reproduce::sig(100.0 * group.options.confidence)
-        ),
-        subjects: subjects
-            .iter()
-            .map(|s| frequencies.iter().copied().zip(s.iter().copied()).collect())
-            .collect(),
-        ..Default::default()
+/// The group's figure (`dec_plot::frf_figure`): one column per condition, each subject
+/// faint, the complex mean with its percentile-bootstrap band, on one phase branch; the
+/// mean coherence with its band over the subjects' when they carry coherence.
+fn plot(group: &GroupConditions) -> Result<String, CliError> {
+    use dec_plot::frf_figure::{frf_figure_svg, sig3, FrfColumn, FrfFigure, MeasuredPoint};
+    let several = group.conditions.len() > 1;
+    let columns = group
+        .conditions
+        .iter()
+        .map(|c| FrfColumn {
+            heading: match c.peak_to_peak_deg {
+                Some(a) => Some(format!("{}° peak to peak (n = {})", sig3(a), c.n)),
+                None => several.then(|| format!("no amplitude (n = {})", c.n)),
+            },
+            measured_label: "group mean".into(),
+            measured: c
+                .bins
+                .iter()
+                .map(|b| MeasuredPoint {
+                    frequency_hz: b.frequency_hz,
+                    gain: b.gain,
+                    phase_deg: b.phase_deg,
+                    gain_ci95: None,
+                    phase_ci95_deg: None,
+                    coherence: b.coherence,
+                })
+                .collect(),
+            join_measured: true,
+            band: c
+                .bins
+                .iter()
+                .map(|b| (b.frequency_hz, b.gain_interval, b.phase_interval_deg))
+                .collect(),
+            band_label: format!(
+                "{}% bootstrap interval of the mean",
+                dec_plot::reproduce::sig(100.0 * group.options.confidence)
+            ),
+            subjects: c
+                .values
+                .iter()
+                .map(|s| c.frequencies_hz.iter().copied().zip(s.iter().copied()).collect())
+                .collect(),
+            coherence_band: c
+                .bins
+                .iter()
+                .filter_map(|b| Some((b.frequency_hz, b.coherence_interval?)))
+                .collect(),
+            subject_coherence: c
+                .coherence
+                .iter()
+                .flatten()
+                .map(|s| c.frequencies_hz.iter().copied().zip(s.iter().copied()).collect())
+                .collect(),
+            ..Default::default()
+        })
+        .collect();
+    let n = group.conditions.iter().map(|c| c.n).max().unwrap_or(0);
+    let title = if several {
+        format!(
+            "Group FRF from support tilt to body sway: the mean of up to {n} subjects at {} amplitudes",
+            group.conditions.len()
+        )
+    } else {
+        format!("Group FRF from support tilt to body sway: the mean of {n} subjects")
     };
     let figure = FrfFigure {
-        title: format!("Group FRF from support tilt to body sway: the mean of {n} subjects"),
+        title,
         caption: Some(format!(
             "the complex mean per bin; band: its percentile bootstrap interval, {} resamples of the subjects (seed {})",
             group.options.draws, group.options.seed
         )),
-        columns: vec![column],
+        columns,
     };
     Ok(frf_figure_svg(&figure)?)
-}
-
-fn csv(group: &GroupFrf) -> String {
-    let mut out = String::from(
-        "frequency_hz,n,re,im,gain,gain_low,gain_high,phase_deg,phase_low_deg,phase_high_deg,sd_re,sd_im,sd_gain\n",
-    );
-    for b in &group.bins {
-        let _ = writeln!(
-            out,
-            "{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
-            b.frequency_hz,
-            b.n,
-            b.re,
-            b.im,
-            b.gain,
-            b.gain_interval[0],
-            b.gain_interval[1],
-            b.phase_deg,
-            b.phase_interval_deg[0],
-            b.phase_interval_deg[1],
-            b.sd_re,
-            b.sd_im,
-            b.sd_gain
-        );
-    }
-    out
-}
-
-/// Tidy rows: each subject's re, im, gain and phase per bin, then the group's quantities
-/// with subject `group`. A name with a comma or quote is quoted as CSV quotes it.
-fn long(
-    names: &[String],
-    frequencies: &[f64],
-    subjects: &[Vec<Complex64>],
-    group: &GroupFrf,
-) -> String {
-    let quote = |s: &str| {
-        if s.contains([',', '"', '\n']) {
-            format!("\"{}\"", s.replace('"', "\"\""))
-        } else {
-            s.to_string()
-        }
-    };
-    let mut out = String::from("subject,frequency_hz,quantity,value\n");
-    for (name, values) in names.iter().zip(subjects) {
-        let name = quote(name);
-        for (f, h) in frequencies.iter().zip(values) {
-            for (quantity, value) in [
-                ("re", h.re),
-                ("im", h.im),
-                ("gain", h.norm()),
-                ("phase_deg", h.arg().to_degrees()),
-            ] {
-                let _ = writeln!(out, "{name},{f:?},{quantity},{value:?}");
-            }
-        }
-    }
-    for b in &group.bins {
-        for (quantity, value) in [
-            ("re", b.re),
-            ("im", b.im),
-            ("gain", b.gain),
-            ("gain_low", b.gain_interval[0]),
-            ("gain_high", b.gain_interval[1]),
-            ("phase_deg", b.phase_deg),
-            ("phase_low_deg", b.phase_interval_deg[0]),
-            ("phase_high_deg", b.phase_interval_deg[1]),
-            ("sd_re", b.sd_re),
-            ("sd_im", b.sd_im),
-            ("sd_gain", b.sd_gain),
-            ("n", b.n as f64),
-        ] {
-            let _ = writeln!(out, "group,{:?},{quantity},{value:?}", b.frequency_hz);
-        }
-    }
-    out
 }

@@ -11,7 +11,10 @@
 //! (1 − c)/2 and (1 + c)/2 quantiles of |H̄*| and of arg H̄* taken on the branch within
 //! 180° of arg H̄ (quantile rule: linear interpolation between order statistics, NumPy's
 //! default). The report also gives the across-subject standard deviations (n − 1) of
-//! Re H, Im H and |H|.
+//! Re H, Im H and |H|. When every subject's coherence γ²_s is known at the bins, the
+//! group's coherence is their mean (1/n) Σ γ²_s, with the percentile interval of the same
+//! resamples and its standard deviation (the mean of the subjects' coherences, not the
+//! coherence of the mean: each γ²_s says how much of subject s's sway the tilt explains).
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -42,6 +45,36 @@ pub enum GroupError {
         field: &'static str,
         /// What is wrong.
         message: String,
+    },
+    /// A subject's document at fault.
+    #[error("{name}: {message}")]
+    Subject {
+        /// The subject's name (its file).
+        name: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A subject's bins at a condition are not those of the condition's first subject.
+    #[error("{name}: its bins at {condition} ({bins} Hz) differ from those of {first} ({first_bins} Hz)")]
+    BinsDiffer {
+        /// The subject.
+        name: String,
+        /// The condition's first subject.
+        first: String,
+        /// The condition ("2°", "no amplitude").
+        condition: String,
+        /// The subject's bin frequencies.
+        bins: String,
+        /// The first subject's.
+        first_bins: String,
+    },
+    /// No document has the condition asked for.
+    #[error("no condition of peak-to-peak {wanted} rad (the conditions are {listed})")]
+    NoSuchCondition {
+        /// The amplitude asked for, rad.
+        wanted: f64,
+        /// The conditions there are.
+        listed: String,
     },
 }
 
@@ -99,6 +132,15 @@ pub struct GroupBin {
     pub sd_im: f64,
     /// The same of |H|.
     pub sd_gain: f64,
+    /// The mean of the subjects' coherences γ² (when every subject has one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coherence: Option<f64>,
+    /// Its bootstrap interval (the same resamples as the gain's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coherence_interval: Option<[f64; 2]>,
+    /// The across-subject standard deviation of γ² (n − 1; 0 when n = 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sd_coherence: Option<f64>,
 }
 
 /// The pooled group.
@@ -140,6 +182,17 @@ fn sd(values: impl Iterator<Item = f64> + Clone) -> f64 {
 pub fn pool(
     frequencies_hz: &[f64],
     group: &[Vec<Complex64>],
+    options: &GroupOptions,
+) -> Result<GroupFrf, GroupError> {
+    pool_with_coherence(frequencies_hz, group, None, options)
+}
+
+/// [`pool`], and with `coherence` (`coherence[s][b]`, subject s's γ² at bin b, in [0, 1])
+/// the group's mean coherence per bin with its interval from the same resamples.
+pub fn pool_with_coherence(
+    frequencies_hz: &[f64],
+    group: &[Vec<Complex64>],
+    coherence: Option<&[Vec<f64>]>,
     options: &GroupOptions,
 ) -> Result<GroupFrf, GroupError> {
     let n = group.len();
@@ -196,20 +249,57 @@ pub fn pool(
             ));
         }
     }
-    // The resampled groups' means, draw-major: B × bins.
+    if let Some(coherence) = coherence {
+        if coherence.len() != n {
+            return Err(invalid(
+                "coherence",
+                format!("{} subjects' coherences for {n} subjects", coherence.len()),
+            ));
+        }
+        for (s, values) in coherence.iter().enumerate() {
+            if values.len() != bins {
+                return Err(invalid(
+                    "coherence",
+                    format!("subject {s} has {} coherences, not {bins}", values.len()),
+                ));
+            }
+            if let Some(b) = values.iter().position(|c| !(0.0..=1.0).contains(c)) {
+                return Err(invalid(
+                    "coherence",
+                    format!(
+                        "subject {s}'s coherence at {} Hz is {}, not in [0, 1]",
+                        frequencies_hz[b], values[b]
+                    ),
+                ));
+            }
+        }
+    }
+    // The resampled groups' means, draw-major: B × bins (and their mean coherences).
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let mut means = vec![Complex64::new(0.0, 0.0); options.draws * bins];
-    for draw in means.chunks_mut(bins.max(1)).take(options.draws) {
+    let mut coherence_means = vec![0.0; coherence.map_or(0, |_| options.draws * bins)];
+    for (d, draw) in means.chunks_mut(bins.max(1)).take(options.draws).enumerate() {
         for _ in 0..n {
             // Lemire's unbiased bounded integer: rejection of the biased low products.
             let s = bounded(&mut rng, n as u64) as usize;
             for (m, h) in draw.iter_mut().zip(&group[s]) {
                 *m += h;
             }
+            if let Some(coherence) = coherence {
+                for (m, c) in coherence_means[d * bins..(d + 1) * bins]
+                    .iter_mut()
+                    .zip(&coherence[s])
+                {
+                    *m += c;
+                }
+            }
         }
         for m in draw.iter_mut() {
             *m /= n as f64;
         }
+    }
+    for m in &mut coherence_means {
+        *m /= n as f64;
     }
     let (low, high) = (
         (1.0 - options.confidence) / 2.0,
@@ -230,6 +320,20 @@ pub fn pool(
                 .collect();
             gains.sort_by(f64::total_cmp);
             phases.sort_by(f64::total_cmp);
+            let (coherence_mean, coherence_interval, sd_coherence) = match coherence {
+                Some(coherence) => {
+                    let mut drawn: Vec<f64> = (0..options.draws)
+                        .map(|d| coherence_means[d * bins + b])
+                        .collect();
+                    drawn.sort_by(f64::total_cmp);
+                    (
+                        Some(coherence.iter().map(|s| s[b]).sum::<f64>() / n as f64),
+                        Some([quantile(&drawn, low), quantile(&drawn, high)]),
+                        Some(sd(coherence.iter().map(|s| s[b]))),
+                    )
+                }
+                None => (None, None, None),
+            };
             GroupBin {
                 frequency_hz: frequencies_hz[b],
                 n,
@@ -242,6 +346,9 @@ pub fn pool(
                 sd_re: sd(group.iter().map(|s| s[b].re)),
                 sd_im: sd(group.iter().map(|s| s[b].im)),
                 sd_gain: sd(group.iter().map(|s| s[b].norm())),
+                coherence: coherence_mean,
+                coherence_interval,
+                sd_coherence,
             }
         })
         .collect();
@@ -306,6 +413,50 @@ mod tests {
         }
         // The interval is not trivially wide: strictly inside the exact range.
         assert!(low > exact_gain[0] && high < exact_gain[exact_gain.len() - 1]);
+    }
+
+    /// The mean coherence's interval against the exact bootstrap distribution of a mean of
+    /// n = 5 coherences (all 5⁵ resamples), in the DKW band as for the gain; the mean and
+    /// SD by hand, and the complex results unchanged by giving coherences.
+    #[test]
+    fn the_coherence_interval_agrees_with_exact_enumeration() {
+        let coherence = [0.95, 0.6, 0.8, 0.3, 0.7];
+        let group: Vec<Vec<Complex64>> = (0..5)
+            .map(|i| vec![Complex64::from_polar(1.0 + 0.1 * i as f64, -0.2 * i as f64)])
+            .collect();
+        let per_subject: Vec<Vec<f64>> = coherence.iter().map(|&c| vec![c]).collect();
+        let n = coherence.len();
+        let mut exact = Vec::new();
+        for code in 0..n.pow(n as u32) {
+            let (mut c, mut sum) = (code, 0.0);
+            for _ in 0..n {
+                sum += coherence[c % n];
+                c /= n;
+            }
+            exact.push(sum / n as f64);
+        }
+        exact.sort_by(f64::total_cmp);
+        let options = GroupOptions::default();
+        let with = pool_with_coherence(&[0.1], &group, Some(&per_subject), &options)
+            .expect("pooled");
+        let bin = &with.bins[0];
+        let epsilon = ((2.0f64 / 1e-6).ln() / (2.0 * options.draws as f64)).sqrt();
+        let [low, high] = bin.coherence_interval.expect("interval");
+        for (value, p) in [(low, 0.025), (high, 0.975)] {
+            let lo = quantile(&exact, p - epsilon);
+            let hi = quantile(&exact, p + epsilon);
+            assert!(lo <= value && value <= hi, "{value} outside [{lo}, {hi}] at p = {p}");
+        }
+        assert!((bin.coherence.expect("mean") - 0.67).abs() < 1e-15);
+        let mean = 0.67;
+        let sd = (coherence.iter().map(|c| (c - mean) * (c - mean)).sum::<f64>() / 4.0).sqrt();
+        assert!((bin.sd_coherence.expect("sd") - sd).abs() < 1e-15);
+        let without = pool(&[0.1], &group, &options).expect("pooled");
+        assert_eq!(without.bins[0].gain_interval, bin.gain_interval);
+        assert_eq!(without.bins[0].coherence, None);
+        let bad = vec![vec![1.5]; 5];
+        let e = pool_with_coherence(&[0.1], &group, Some(&bad), &options).expect_err("refused");
+        assert!(e.to_string().starts_with("coherence"), "{e}");
     }
 
     /// Gaussian subjects with a large positive real mean: the gain's bootstrap interval is

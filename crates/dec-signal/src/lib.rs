@@ -41,6 +41,7 @@ mod error;
 pub mod eurobench;
 pub mod frf;
 pub mod group;
+pub mod group_conditions;
 pub mod lab_format;
 pub mod likeness;
 pub mod measured;
@@ -54,6 +55,7 @@ pub mod sines;
 pub mod spectrum;
 pub mod stimulus;
 pub mod stimulus_match;
+pub mod tidy;
 
 pub use error::SignalError;
 pub use num_complex::Complex64;

@@ -69,7 +69,7 @@ pub enum LikenessError {
     },
 }
 
-fn invalid(field: impl Into<String>, message: impl Into<String>) -> LikenessError {
+pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> LikenessError {
     LikenessError::Invalid {
         field: field.into(),
         message: message.into(),
@@ -476,7 +476,7 @@ impl Reference {
     }
 }
 
-fn frequencies_match(a: f64, b: f64) -> bool {
+pub(crate) fn frequencies_match(a: f64, b: f64) -> bool {
     (a - b).abs() <= FREQUENCY_MATCH_TOLERANCE * a.abs().max(b.abs())
 }
 
@@ -659,9 +659,18 @@ pub fn frf_bins_from_json(
             "missing: neither the measured layout of `dec frf --measured` (bins) nor the model layout of `dec frf` (amplitudes)",
         ));
     };
+    bins_at(bins, &path)
+}
+
+/// The `(frequency_hz, H)` of the list of bins `bins` (at `path` in its document, for
+/// the messages).
+pub(crate) fn bins_at(
+    bins: &serde_json::Value,
+    path: &str,
+) -> Result<Vec<(f64, Complex64)>, LikenessError> {
     let bins = bins
         .as_array()
-        .ok_or_else(|| invalid(&path, "missing or not a list"))?;
+        .ok_or_else(|| invalid(path, "missing or not a list"))?;
     bins.iter()
         .enumerate()
         .map(|(k, bin)| {
