@@ -39,7 +39,7 @@ fig frf --stimulus prts:prts80:0.25 --plot docs/figures/frf-human-prts80.svg
 fig simulate --scenario examples/scenarios/prts80-2deg.json --out WORK/run.csv
 fig frf --measured WORK/run.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --params params/human.json --plot docs/figures/frf-measured-prts80.svg
 
-# docs/posturography.md, "The publication figure": a fit at two amplitudes, and a group of six
+# docs/posturography.md, "The publication figure": a fit at two amplitudes, and a group of six at two amplitudes
 fig simulate --scenario examples/scenarios/prts80-1deg.json --periodic-start --vestibular-noise 0.0015 --seed 7 --out WORK/a1.csv
 fig frf --measured WORK/a1.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/a1.json
 fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 7 --out WORK/a4.csv
@@ -57,7 +57,19 @@ fig simulate --scenario examples/scenarios/prts80-2deg.json --periodic-start --v
 fig frf --measured WORK/s5.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/s5.json
 fig simulate --scenario examples/scenarios/prts80-2deg.json --periodic-start --vestibular-noise 0.0015 --seed 6 --out WORK/s6.csv
 fig frf --measured WORK/s6.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/s6.json
-fig group --frf WORK/s1.json WORK/s2.json WORK/s3.json WORK/s4.json WORK/s5.json WORK/s6.json --plot docs/figures/frf_group.png
+fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 1 --out WORK/t1.csv
+fig frf --measured WORK/t1.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/t1.json
+fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 2 --out WORK/t2.csv
+fig frf --measured WORK/t2.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/t2.json
+fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 3 --out WORK/t3.csv
+fig frf --measured WORK/t3.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/t3.json
+fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 4 --out WORK/t4.csv
+fig frf --measured WORK/t4.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/t4.json
+fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 5 --out WORK/t5.csv
+fig frf --measured WORK/t5.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/t5.json
+fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 6 --out WORK/t6.csv
+fig frf --measured WORK/t6.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/t6.json
+fig group --frf WORK/s1.json WORK/s2.json WORK/s3.json WORK/s4.json WORK/s5.json WORK/s6.json WORK/t1.json WORK/t2.json WORK/t3.json WORK/t4.json WORK/t5.json WORK/t6.json --plot docs/figures/frf_group.png
 
 # docs/multilink.md, "Charts over one module's gains": the two-link chain over the hip's gains
 fig region --params params/two-link.json --joint hip --kp -80:-20:61 --kd -50:-5:46 --plot docs/figures/chain_region_hip.png

@@ -289,10 +289,12 @@ def group(
     seed: int = 1,
     confidence: float = 0.95,
     peak_to_peak: Optional[float] = None,
+    condition_tolerance: float = 0.05,
     as_frame: bool = False,
 ) -> Any:
-    """Subjects' FRF documents pooled per bin with bootstrap intervals of the group's
-    gain and phase, as ``dec group`` prints it (the bins as a dict of NumPy arrays), or
+    """Subjects' FRF documents pooled per bin and per condition (amplitude) with
+    bootstrap intervals of the group's gain, phase and coherence, as ``dec group`` prints
+    it (one dict per condition in ``conditions``, its bins as a dict of NumPy arrays), or
     with ``as_frame=True`` the pandas DataFrame of ``dec group --format long``."""
 
 def most_human_like(

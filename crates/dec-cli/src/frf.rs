@@ -586,32 +586,8 @@ pub(crate) fn file_name(path: &Path) -> String {
     )
 }
 
-fn option(v: Option<f64>) -> String {
-    v.map_or_else(String::new, |v| format!("{v:?}"))
-}
-
-/// The measured route's CSV: one row per harmonic and bin.
+/// The measured route's CSV: one row per harmonic and bin, the table
+/// `dec_signal::tidy::measured_table` (the Python module's frame of the same result).
 pub(crate) fn measured_csv(harmonics: &[MeasuredPoint], bins: &[MeasuredPoint]) -> String {
-    let mut out = String::from(
-        "kind,frequency_hz,re,im,gain,phase_deg,coherence,gain_ci95_lo,gain_ci95_hi,phase_ci95_lo_deg,phase_ci95_hi_deg,dof\n",
-    );
-    for (kind, points) in [("harmonic", harmonics), ("bin", bins)] {
-        for p in points.iter() {
-            out.push_str(&format!(
-                "{kind},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{},{},{}\n",
-                p.frequency_hz,
-                p.re,
-                p.im,
-                p.gain,
-                p.phase_deg,
-                p.coherence,
-                option(p.gain_ci95[0]),
-                option(p.gain_ci95[1]),
-                option(p.phase_ci95_deg[0]),
-                option(p.phase_ci95_deg[1]),
-                p.dof
-            ));
-        }
-    }
-    out
+    dec_signal::tidy::measured_table(harmonics, bins).to_csv()
 }

@@ -231,9 +231,14 @@ fn plot(group: &GroupConditions) -> Result<String, CliError> {
         })
         .collect();
     let n = group.conditions.iter().map(|c| c.n).max().unwrap_or(0);
+    let up_to = if group.conditions.iter().all(|c| c.n == n) {
+        ""
+    } else {
+        "up to "
+    };
     let title = if several {
         format!(
-            "Group FRF from support tilt to body sway: the mean of up to {n} subjects at {} amplitudes",
+            "Group FRF from support tilt to body sway: the mean of {up_to}{n} subjects at {} amplitudes",
             group.conditions.len()
         )
     } else {

@@ -2,7 +2,8 @@
 //! and `bins`, a group's `bins`, the Bode points) come back as dicts of NumPy arrays, one
 //! array per field (`bins["gain"]`), not as lists of dicts; with `as_frame=True` as a
 //! pandas DataFrame with the columns of the CLI's CSV (`dec frf --format csv`, `dec bode
-//! --format csv`, `dec group --format long`). Documents given back to the module
+//! --format csv`, `dec group --format long`; the measured and group tables are
+//! `dec_signal::tidy`'s, the CLI's CSV of the same rows). Documents given back to the module
 //! (`dec.fit(dec.frf(...))`) are read by turning those columns back into the points
 //! ([`records`]).
 
@@ -117,7 +118,7 @@ pub fn with_columns<'py>(value: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny
                 dict.set_item(key, columns(&points)?)?;
             }
         }
-        for nested in ["amplitudes", "trials"] {
+        for nested in ["amplitudes", "trials", "conditions"] {
             if let Some(items) = dict.get_item(nested)? {
                 if let Ok(list) = items.cast::<PyList>() {
                     for item in list.iter() {
@@ -279,11 +280,6 @@ pub fn frame<'py>(
     pandas.call_method1("DataFrame", (data,))
 }
 
-/// The value of an optional number in a table (NaN for none, the CSV's empty field).
-pub fn or_nan(v: Option<f64>) -> f64 {
-    v.unwrap_or(f64::NAN)
-}
-
 type Table = Vec<(&'static str, Column)>;
 
 /// The table of `dec frf --format csv` on the model route: per amplitude its harmonics
@@ -315,56 +311,21 @@ pub fn model_frf_table(frf: &dec_sim::frf::ModelFrf) -> Table {
     ]
 }
 
-/// The table of `dec frf --measured ... --format csv`: the harmonics then the bins, with
-/// coherence, 95 % bounds (NaN where the CSV field is empty) and degrees of freedom.
-pub fn measured_table(
-    harmonics: &[dec_signal::measured::MeasuredPoint],
-    bins: &[dec_signal::measured::MeasuredPoint],
-) -> Table {
-    let mut kind = Vec::new();
-    let mut dof = Vec::new();
-    let mut values: [Vec<f64>; 10] = Default::default();
-    for (name, points) in [("harmonic", harmonics), ("bin", bins)] {
-        for p in points {
-            kind.push(name.to_string());
-            dof.push(i64::try_from(p.dof).unwrap_or(i64::MAX));
-            for (column, v) in values.iter_mut().zip([
-                p.frequency_hz,
-                p.re,
-                p.im,
-                p.gain,
-                p.phase_deg,
-                p.coherence,
-                or_nan(p.gain_ci95[0]),
-                or_nan(p.gain_ci95[1]),
-                or_nan(p.phase_ci95_deg[0]),
-                or_nan(p.phase_ci95_deg[1]),
-            ]) {
-                column.push(v);
-            }
-        }
-    }
-    let names = [
-        "frequency_hz",
-        "re",
-        "im",
-        "gain",
-        "phase_deg",
-        "coherence",
-        "gain_ci95_lo",
-        "gain_ci95_hi",
-        "phase_ci95_lo_deg",
-        "phase_ci95_hi_deg",
-    ];
-    let mut table: Table = vec![("kind", Column::Text(kind))];
-    table.extend(
-        names
-            .into_iter()
-            .zip(values)
-            .map(|(n, v)| (n, Column::Float(v))),
-    );
-    table.push(("dof", Column::Int(dof)));
+/// The columns of a library table (`dec_signal::tidy`: the table the CLI writes as CSV).
+pub fn tidy(table: dec_signal::tidy::TidyTable) -> Table {
+    use dec_signal::tidy::TidyColumn;
     table
+        .columns
+        .into_iter()
+        .map(|(name, column)| {
+            let column = match column {
+                TidyColumn::Float(v) => Column::Float(v),
+                TidyColumn::Int(v) => Column::Int(v),
+                TidyColumn::Text(v) => Column::Text(v),
+            };
+            (name, column)
+        })
+        .collect()
 }
 
 /// The table of `dec bode --format csv`: the frequencies as given (`hertz`: Hz, else
@@ -392,59 +353,5 @@ pub fn bode_table(report: &dec_sim::BodeReport, listed: &[f64], hertz: bool) -> 
         ("phase_off_deg", pick(off, |p| p.phase_degrees)),
         ("re_off", pick(off, |p| p.real)),
         ("im_off", pick(off, |p| p.imaginary)),
-    ]
-}
-
-/// The tidy table of `dec group --format long`: each subject's re, im, gain and phase
-/// per bin, then the group's quantities with subject `group`.
-pub fn group_long_table(
-    names: &[String],
-    frequencies: &[f64],
-    subjects: &[Vec<num_complex::Complex64>],
-    group: &dec_signal::group::GroupFrf,
-) -> Table {
-    let (mut subject, mut f, mut quantity, mut value) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut row = |s: &str, hz: f64, q: &str, v: f64| {
-        subject.push(s.to_string());
-        f.push(hz);
-        quantity.push(q.to_string());
-        value.push(v);
-    };
-    for (name, values) in names.iter().zip(subjects) {
-        for (hz, h) in frequencies.iter().zip(values) {
-            for (q, v) in [
-                ("re", h.re),
-                ("im", h.im),
-                ("gain", h.norm()),
-                ("phase_deg", h.arg().to_degrees()),
-            ] {
-                row(name, *hz, q, v);
-            }
-        }
-    }
-    for b in &group.bins {
-        for (q, v) in [
-            ("re", b.re),
-            ("im", b.im),
-            ("gain", b.gain),
-            ("gain_low", b.gain_interval[0]),
-            ("gain_high", b.gain_interval[1]),
-            ("phase_deg", b.phase_deg),
-            ("phase_low_deg", b.phase_interval_deg[0]),
-            ("phase_high_deg", b.phase_interval_deg[1]),
-            ("sd_re", b.sd_re),
-            ("sd_im", b.sd_im),
-            ("sd_gain", b.sd_gain),
-            ("n", b.n as f64),
-        ] {
-            row("group", b.frequency_hz, q, v);
-        }
-    }
-    vec![
-        ("subject", Column::Text(subject)),
-        ("frequency_hz", Column::Float(f)),
-        ("quantity", Column::Text(quantity)),
-        ("value", Column::Float(value)),
     ]
 }

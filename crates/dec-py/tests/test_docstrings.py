@@ -137,7 +137,11 @@ def calls(tmp_path):
                                 weight="none", starts=4, max_starts=16, confirmations=2)],
         "noise": [dec.noise(scenario=scenario, runs=2, psd_segment=1.0)],
         "reproduce": [dec.reproduce(tmp_path / "reproduction")],
-        "group": [dec.group([model_frf, delayed_frf], draws=50, peak_to_peak=0.01)],
+        "group": [dec.group([model_frf, delayed_frf], draws=50, peak_to_peak=0.01),
+                  dec.group([dec.frf(sequence="prts80", peak_to_peak=[0.01, 0.03]),
+                             model_frf], draws=50),
+                  dec.group([dec.frf(measured=recording(), sequence="prts80")] * 2,
+                            draws=50)],
         "most_human_like": [dec.most_human_like(reference, starts=2)],
     }
 

@@ -110,6 +110,25 @@ def test_measured_frf_columns_and_frame_equal_the_cli(recording, cli, pd):
         to_json(dec.group([str(path), str(path)], draws=20))
 
 
+def test_group_frame_at_several_conditions_is_the_long_table_of_the_cli(tmp_path, pd):
+    docs = [dec.frf(sequence="prts80", peak_to_peak=[0.01, 0.03], delay=d)
+            for d in (0.0, 0.05, 0.1)]
+    paths = []
+    for i, doc in enumerate(docs):
+        path = tmp_path / f"m{i}.json"
+        path.write_text(json.dumps(to_json(doc)))
+        paths.append(str(path))
+    frame = dec.group(paths, draws=200, as_frame=True)
+    want = read_csv(pd, cli_text("group", "--frf", *paths, "--draws", "200", "--format",
+                                 "long"))
+    pd.testing.assert_frame_equal(frame, want, check_exact=True)
+    # One condition per amplitude: the group's 2 × bins × 12 rows.
+    amplitudes = sorted(set(frame["peak_to_peak_deg"]))
+    np.testing.assert_allclose(amplitudes, np.degrees([0.01, 0.03]), rtol=1e-15)
+    bins = len(docs[0]["amplitudes"][0]["bins"]["frequency_hz"])
+    assert (frame["subject"] == "group").sum() == 2 * bins * 12
+
+
 def test_model_frf_frame_equals_the_cli_csv(pd):
     frame = dec.frf(sequence="prts80", peak_to_peak=[0.01, 0.05], as_frame=True)
     want = read_csv(pd, cli_text("frf", "--stimulus", "prts:prts80:0.25", "--peak-to-peak",
@@ -152,9 +171,10 @@ def test_group_frame_is_the_long_table_of_the_cli(tmp_path, pd):
     want = read_csv(pd, cli_text("group", "--frf", *paths, "--draws", "300", "--seed", "2",
                              "--format", "long"))
     pd.testing.assert_frame_equal(frame, want, check_exact=True)
-    assert list(frame.columns) == ["subject", "frequency_hz", "quantity", "value"]
+    assert list(frame.columns) == ["subject", "peak_to_peak_deg", "frequency_hz", "quantity",
+                                   "value"]
     # Tidy: pivoting the group's rows gives the JSON's bins.
-    bins = dec.group(paths, draws=300, seed=2)["bins"]
+    bins = dec.group(paths, draws=300, seed=2)["conditions"][0]["bins"]
     group = frame[frame["subject"] == "group"].pivot(index="frequency_hz",
                                                      columns="quantity", values="value")
     np.testing.assert_array_equal(group["gain"].to_numpy(), bins["gain"])
