@@ -45,6 +45,7 @@ fig frf --measured WORK/a1.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prt
 fig simulate --scenario examples/scenarios/prts80-4deg.json --periodic-start --vestibular-noise 0.0015 --seed 7 --out WORK/a4.csv
 fig frf --measured WORK/a4.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/a4.json
 fig fit --frf WORK/a1.json --frf WORK/a4.json --params params/human.json --free kp,kd,dead_band --plot docs/figures/frf_publication.png
+fig fit --frf WORK/a1.json --frf WORK/a4.json --compare dec,ic,ic-reweighting --plot docs/figures/frf_compare.png
 fig simulate --scenario examples/scenarios/prts80-2deg.json --periodic-start --vestibular-noise 0.0015 --seed 1 --out WORK/s1.csv
 fig frf --measured WORK/s1.csv --columns t,alpha_fs,alpha_bs --stimulus prts:prts80:0.25 --out WORK/s1.json
 fig simulate --scenario examples/scenarios/prts80-2deg.json --periodic-start --vestibular-noise 0.0015 --seed 2 --out WORK/s2.csv

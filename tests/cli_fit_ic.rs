@@ -410,3 +410,59 @@ fn comparison_takes_per_model_free_sets_and_bounds() {
     );
     bad_input(&["fit", "--frf", f, "--free-ic", "wp"], "--compare");
 }
+
+/// `dec fit --compare --plot`: the report does not depend on the figure; the figure has
+/// every compared model's curve and a caption line per model with its fitted values,
+/// which for noise-free IC data are the true W_p, K_p, K_d and delay (three digits).
+#[test]
+fn comparison_plot_draws_every_model_with_its_fitted_values() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = synthetic::ic_model_frf(&truth(), &SHAPE, &degrees(&[1.0, 4.0])).expect("FRF");
+    let frf = write(
+        dir.path(),
+        "ic.json",
+        &serde_json::to_string(&file).expect("json"),
+    );
+    let figure = dir.path().join("compare.svg");
+    let args = [
+        "fit",
+        "--frf",
+        s(&frf),
+        "--weight",
+        "none",
+        "--compare",
+        "dec,ic",
+        "--free-dec",
+        "kp,kd",
+        "--free-ic",
+        "wp,kp,kd,delay",
+    ];
+    let plain = dec(&args);
+    assert_eq!(plain.status.code(), Some(0), "{}", stderr(&plain));
+    let mut with_plot = args.to_vec();
+    with_plot.extend(["--plot", s(&figure)]);
+    let out = dec(&with_plot);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(out.stdout, plain.stdout, "the report does not depend on --plot");
+    let svg = std::fs::read_to_string(&figure).expect("the figure is written");
+    assert_eq!(dec_plot::lint::lint(&svg), Vec::<String>::new());
+    for needle in [
+        "DEC fit",
+        "IC fit",
+        "models ranked by",
+        "IC: wp = 0.62, kp = 1050, kd = 310, delay = 0.18; C = ",
+        "DEC: kp = ",
+        "1° peak to peak",
+        "4° peak to peak",
+    ] {
+        let captions: Vec<&str> = svg
+            .lines()
+            .filter(|l| l.contains("class=\"caption\""))
+            .collect();
+        assert!(svg.contains(needle), "the figure lacks `{needle}`: {captions:?}");
+    }
+    // An input as the target: exit 2, nothing written.
+    let mut bad = args.to_vec();
+    bad.extend(["--plot", s(&frf)]);
+    bad_input(&bad, "--plot");
+}

@@ -44,7 +44,7 @@ pub struct Args {
     per_amplitude: Option<String>,
     /// Fit each of these models to the same files and rank them: `dec`, `ic`,
     /// `ic-reweighting` (W_p per amplitude), comma-separated.
-    #[arg(long, value_name = "LIST", conflicts_with_all = ["free", "bounds", "params", "per_amplitude", "write_params", "plot"])]
+    #[arg(long, value_name = "LIST", conflicts_with_all = ["free", "bounds", "params", "per_amplitude", "write_params"])]
     compare: Option<String>,
     /// With `--compare`: the DEC's start parameters (default the human preset).
     #[arg(long, value_name = "FILE", requires = "compare")]
@@ -105,7 +105,8 @@ pub struct Args {
     /// Write the start file with the fitted values here (for `dec stability`, `dec frf`).
     #[arg(long, value_name = "FILE.json")]
     write_params: Option<PathBuf>,
-    /// Plot measured FRFs with their 95% bounds and the fitted model (SVG).
+    /// Plot measured FRFs with their 95% bounds and the fitted model, or with `--compare`
+    /// every compared model, its fitted values in the caption (.svg, .png or .pdf).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
 }
@@ -232,8 +233,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         return crate::fit_compare::run(
             &data,
             options,
-            args.params_dec.as_deref(),
-            args.params_ic.as_deref(),
+            (args.params_dec.as_deref(), args.params_ic.as_deref()),
+            plot_target.as_deref().zip(args.plot.as_deref()),
         );
     }
     if let Some((options, per_amplitude)) = ic_options {
@@ -255,7 +256,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let report = fit(&data, model.params(), &options).map_err(|e| map_fit_error(&e, args))?;
     let out = pretty(&report)?;
     if let Some(target) = &plot_target {
-        let curves = curves(&data, &report.amplitudes);
+        let curves = curves(&data, &[model_bins(&report.amplitudes)]);
         let svg = fit_svg(
             &curves,
             &["DEC fit".to_string()],
@@ -344,7 +345,7 @@ fn run_ic(
     let out = pretty(&report)?;
     if let Some(target) = plot_target {
         let svg = fit_svg(
-            &curves(data, &report.amplitudes),
+            &curves(data, &[model_bins(&report.amplitudes)]),
             &["IC fit".to_string()],
             Some(fit_caption("IC", &report.parameters, report.cost)),
         )?;
@@ -392,6 +393,11 @@ fn map_fit_error(e: &FitError, args: &Args) -> CliError {
     }
 }
 
+/// Writes a figure's bytes to `target` atomically.
+pub(crate) fn write_plot(target: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    write_file(target, "plot", bytes)
+}
+
 fn write_file(target: &Path, what: &str, bytes: &[u8]) -> Result<(), CliError> {
     let fail = |e: std::io::Error| {
         CliError::Failure(format!("cannot write {what} {}: {e}", target.display()))
@@ -424,18 +430,35 @@ pub(crate) fn fit_caption<N: dec_fit::ParameterName>(
     )
 }
 
-/// The plot's curves: per amplitude, the measured bins with their bounds and the model.
-fn curves(data: &Dataset, fitted: &[dec_fit::AmplitudeResidual]) -> Vec<FitCurve> {
+/// A fit's model values per amplitude and bin.
+fn model_bins(fitted: &[dec_fit::AmplitudeResidual]) -> Vec<Vec<num_complex::Complex64>> {
+    fitted
+        .iter()
+        .map(|a| {
+            a.bins
+                .iter()
+                .map(|b| num_complex::Complex64::new(b.model.re, b.model.im))
+                .collect()
+        })
+        .collect()
+}
+
+/// The plot's curves: per amplitude, the measured bins with their bounds and each model's
+/// values (`models[m][amplitude][bin]`).
+pub(crate) fn curves(
+    data: &Dataset,
+    models: &[Vec<Vec<num_complex::Complex64>>],
+) -> Vec<FitCurve> {
     data.amplitudes
         .iter()
-        .zip(fitted)
-        .map(|(amp, fitted)| FitCurve {
+        .enumerate()
+        .map(|(a, amp)| FitCurve {
             peak_to_peak_deg: amp.peak_to_peak.to_degrees(),
             points: amp
                 .bins
                 .iter()
-                .zip(&fitted.bins)
-                .map(|(bin, res)| FitPoint {
+                .enumerate()
+                .map(|(b, bin)| FitPoint {
                     frequency_hz: bin.frequency_hz,
                     measured: bin.measured,
                     gain_bounds: bin
@@ -445,7 +468,10 @@ fn curves(data: &Dataset, fitted: &[dec_fit::AmplitudeResidual]) -> Vec<FitCurve
                         .phase_ci95_deg
                         .and_then(|[lo, hi]| Some(0.5 * (hi? - lo?))),
                     coherence: bin.coherence,
-                    models: vec![num_complex::Complex64::new(res.model.re, res.model.im)],
+                    models: models
+                        .iter()
+                        .filter_map(|m| m.get(a)?.get(b).copied())
+                        .collect(),
                 })
                 .collect(),
         })

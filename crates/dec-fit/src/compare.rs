@@ -21,6 +21,7 @@
 
 use dec_model::{Model, Params};
 use nalgebra::DVector;
+use num_complex::Complex64;
 use serde::Serialize;
 
 use crate::block::BlockDiagonal;
@@ -266,6 +267,10 @@ pub struct ModelScore {
     pub starts: usize,
     /// The parameters at the optimum.
     pub values: Vec<NamedValue>,
+    /// The model's H at the optimum per amplitude and bin, in the data's order (for the
+    /// figure of `dec fit --compare --plot`; not in the report's JSON).
+    #[serde(skip)]
+    pub model_bins: Vec<Vec<Complex64>>,
     /// Starts moved inside their bounds, an unconfirmed optimum.
     pub warnings: Vec<String>,
 }
@@ -309,6 +314,7 @@ pub struct ComparisonReport {
 struct Scored {
     cost: f64,
     values: Vec<NamedValue>,
+    model_bins: Vec<Vec<Complex64>>,
     global_optimum: GlobalOptimum,
     converged_starts: usize,
     starts: usize,
@@ -476,6 +482,7 @@ pub fn compare(
                 converged_starts: s.converged_starts,
                 starts: s.starts,
                 values: s.values,
+                model_bins: s.model_bins,
                 warnings: s.warnings,
             }
         })
@@ -551,6 +558,7 @@ fn score<M: FrfModel, P>(
                 value,
             })
             .collect(),
+        model_bins: problem.model_bins(&x),
         global_optimum: found.global_optimum,
         converged_starts: found.converged_starts,
         starts: found.count,
