@@ -5,6 +5,8 @@
 //! the YAML files agree with `dec frf --measured` followed by `dec likeness --frf`.
 
 mod support;
+#[path = "support/c3d_writer.rs"]
+mod c3d_writer;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -386,4 +388,143 @@ fn the_ideal_tilt_stands_in_for_a_missing_tilt_record() {
         "{}",
         stderr(&out)
     );
+}
+
+/// A trial in a C3D file (analog Tilt and Sway channels at the file's 100 Hz, in degrees)
+/// gives the YAML files of the same numbers in a text file read at --rate 100, bit for
+/// bit; both summaries carry the sync block (the start detected at the protocol's 1.97 s,
+/// a full match, no even-harmonic energy); --rate for the C3D file is refused, naming it.
+#[test]
+fn a_c3d_trial_gives_the_indicators_of_the_same_numbers_as_text() {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let (sway, stim, reference) = trial(dir.path());
+    // The trial's tilt (from the platform file) and sway, as f32 (the C3D's storage).
+    let tilt: Vec<f64> = std::fs::read_to_string(&stim)
+        .expect("tilt file")
+        .lines()
+        .map(|l| l.split(',').nth(1).expect("tilt").trim().parse::<f64>().expect("number"))
+        .map(|v| v as f32 as f64)
+        .collect();
+    let sway_deg: Vec<f64> = std::fs::read_to_string(&sway)
+        .expect("sway file")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).expect("sway").parse::<f64>().expect("number"))
+        .map(|v| v as f32 as f64)
+        .collect();
+    let c3d = c3d_writer::Trial {
+        point_rate: 100.0,
+        per_frame: 1,
+        markers: vec![],
+        point_units: "mm",
+        first_frame: 1,
+        integer: None,
+        analog: vec![
+            ("Tilt".into(), "deg".into(), tilt.clone()),
+            ("Sway".into(), "deg".into(), sway_deg.clone()),
+        ],
+    };
+    let c3d_path = dir.path().join("trial.c3d");
+    std::fs::write(&c3d_path, c3d.bytes()).expect("write the C3D file");
+    let mut text = String::from("tilt,sway\n");
+    for (a, b) in tilt.iter().zip(&sway_deg) {
+        writeln!(text, "{a:?},{b:?}").expect("write");
+    }
+    let text_path = dir.path().join("trial.csv");
+    std::fs::write(&text_path, text).expect("write the text trial");
+    let run = |trial: &Path, out: &str| {
+        let out = dir.path().join(out);
+        let args = [
+            "eurobench",
+            "prts",
+            "--sway",
+            trial.to_str().expect("UTF-8"),
+            "--reference",
+            &reference,
+            "--out",
+            out.to_str().expect("UTF-8"),
+            "--columns",
+            ",tilt,sway",
+        ];
+        let summary = json(&ok(&args));
+        let yaml = |name: &str| std::fs::read_to_string(out.join(name)).expect("a YAML file");
+        (summary, yaml("pi_prts_frf.yaml"), yaml("pi_prts_sway.yaml"))
+    };
+    // The C3D channels by label, the text columns by name.
+    let (from_c3d, frf_c3d, sway_c3d) = {
+        let out = dir.path().join("pi-c3d");
+        let summary = json(&ok(&[
+            "eurobench",
+            "prts",
+            "--sway",
+            c3d_path.to_str().expect("UTF-8"),
+            "--reference",
+            &reference,
+            "--out",
+            out.to_str().expect("UTF-8"),
+            "--columns",
+            ",Tilt,Sway",
+        ]));
+        let yaml = |name: &str| std::fs::read_to_string(out.join(name)).expect("a YAML file");
+        (summary, yaml("pi_prts_frf.yaml"), yaml("pi_prts_sway.yaml"))
+    };
+    let (from_text, frf_text, sway_text) = run(&text_path, "pi-text");
+    assert_eq!(frf_c3d, frf_text);
+    assert_eq!(sway_c3d, sway_text);
+    assert_eq!(from_c3d["window"], from_text["window"]);
+    for summary in [&from_c3d, &from_text] {
+        let sync = &summary["sync"];
+        assert_eq!(sync["sequence"], "prts80", "{summary}");
+        assert!(
+            (sync["detected_start_s"].as_f64().expect("start") - 1.97).abs() < 1e-9,
+            "{sync}"
+        );
+        assert!(sync["correlation"].as_f64().expect("correlation") > 0.999, "{sync}");
+        assert!(sync["even_harmonic_share"].as_f64().expect("share") < 1e-3, "{sync}");
+    }
+    // The summary, the folder's path taken out.
+    let base = format!("{}/", dir.path().display());
+    let mut summary: serde_json::Value = serde_json::from_str(
+        &serde_json::to_string(&from_c3d).expect("JSON").replace(&base, ""),
+    )
+    .expect("JSON");
+    support::round_json(&mut summary, 8, 1e-12);
+    insta::assert_json_snapshot!("eurobench_c3d_summary", summary);
+    // --rate belongs to text: a C3D trial's rate is its own.
+    let result = dec(&[
+        "eurobench",
+        "prts",
+        "--sway",
+        c3d_path.to_str().expect("UTF-8"),
+        "--reference",
+        &reference,
+        "--out",
+        dir.path().join("pi-bad").to_str().expect("UTF-8"),
+        "--columns",
+        ",Tilt,Sway",
+        "--rate",
+        "100",
+    ]);
+    let message = stderr(&result);
+    assert_eq!(result.status.code(), Some(2), "{message}");
+    assert!(result.stdout.is_empty());
+    assert!(
+        message.contains("--rate") && message.contains("trial.c3d is a C3D file"),
+        "{message}"
+    );
+    // Without a tilt channel a C3D trial is refused (the ideal tilt is for text trials).
+    let result = dec(&[
+        "eurobench",
+        "prts",
+        "--sway",
+        c3d_path.to_str().expect("UTF-8"),
+        "--reference",
+        &reference,
+        "--out",
+        dir.path().join("pi-bad").to_str().expect("UTF-8"),
+        "--columns",
+        ",,Sway",
+    ]);
+    assert_eq!(result.status.code(), Some(2));
+    assert!(stderr(&result).contains("name its tilt channel"), "{}", stderr(&result));
 }

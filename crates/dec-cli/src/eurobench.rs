@@ -75,9 +75,11 @@ struct PrtsArgs {
     /// Units of the tilt and sway.
     #[arg(long, value_enum, default_value_t = UnitsArg::Deg)]
     units: UnitsArg,
-    /// The sampling rate, Hz (row i at i / RATE; the time column is only compared).
-    #[arg(long, value_name = "HZ", default_value_t = PrtsProtocol::default().rate_hz, allow_hyphen_values = true)]
-    rate: f64,
+    /// The sampling rate of a text trial, Hz (row i at i / RATE; the time column is only
+    /// compared), default the protocol's 100. Refused for a C3D trial (`*.c3d`, its
+    /// channels named by --columns ,TILT,SWAY), whose rate is the file's.
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
+    rate: Option<f64>,
     /// The time of the stimulus's first sample in the recording's clock (row i at
     /// i / RATE), s: the protocol's 1.97.
     #[arg(long, value_name = "T", default_value_t = PrtsProtocol::default().start, allow_hyphen_values = true)]
@@ -108,6 +110,10 @@ struct Summary<'a> {
     files: Vec<String>,
     protocol: &'static str,
     window: &'a dec_signal::measured_request::WindowInfo,
+    /// How the recorded (or ideal) tilt matched the PRTS: the detected start, the match
+    /// quality and the even-harmonic energy, as in `dec frf --measured`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sync: Option<&'a dec_signal::measured_sync::SyncInfo>,
     cycles_used: usize,
     indicators: &'a PrtsIndicators,
 }
@@ -169,6 +175,12 @@ fn run_prts(args: &PrtsArgs) -> Result<ExitCode, CliError> {
                 .to_string(),
         ));
     }
+    if ideal && dec_signal::c3d::is_c3d_path(&args.sway) {
+        return Err(CliError::Input(format!(
+            "--columns: {file} is a C3D trial: name its tilt channel (--columns ,TILT,SWAY); \
+             the protocol's ideal tilt stands in only for a text trial without a tilt record"
+        )));
+    }
     let recording = if ideal {
         ideal_tilt_recording(args, &recording_args, sequence, state_duration)?
     } else {
@@ -204,6 +216,7 @@ fn run_prts(args: &PrtsArgs) -> Result<ExitCode, CliError> {
         ],
         protocol: "Eurobench PRTS (COMTEST)",
         window: &report.window,
+        sync: report.sync.as_ref(),
         cycles_used: report.cycles_used,
         indicators: &indicators,
     };
@@ -270,7 +283,13 @@ fn recording_args_for(args: &PrtsArgs, columns: String) -> RecordingArgs {
         decimal: ".".to_string(),
         skip_lines: 0,
         time_unit: None,
-        rate: Some(args.rate),
+        // A C3D trial's rate is the file's: --rate is passed on only when given (and then
+        // refused as for `dec frf --measured`); a text trial's defaults to the protocol's.
+        rate: if dec_signal::c3d::is_c3d_path(&args.sway) {
+            args.rate
+        } else {
+            Some(args.rate.unwrap_or(PrtsProtocol::default().rate_hz))
+        },
         tilt_file: args.tilt_file.clone(),
         tilt_columns: args.tilt_columns.clone(),
         start: Some(args.start),
