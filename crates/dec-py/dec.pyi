@@ -173,7 +173,7 @@ def frf(
     ``dec frf`` prints them: the model's under a PRTS, or one estimated from a
     recording (``measured``: a CSV or C3D path or a dict of arrays ``t``, ``tilt``,
     ``sway``; a C3D file's sway from a channel, ``sway="markers:ANKLE,SHOULDER"`` or
-    ``"cop:CHANNEL"`` with ``com_height``; with a PRTS, ``peak_to_peak`` is the recorded
+    ``"cop:CHANNEL"`` or ``"cop:plateN"`` with ``com_height``; with a PRTS, ``peak_to_peak`` is the recorded
     amplitude in rad, else estimated). A dict whose ``harmonics`` and ``bins`` are dicts
     of NumPy arrays, or with ``as_frame=True`` a pandas DataFrame of the CLI's CSV."""
 

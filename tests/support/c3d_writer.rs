@@ -4,6 +4,7 @@
 
 use c3dio::analog::AnalogOffset;
 use c3dio::prelude::*;
+use c3dio::{ForcePlatform, ForcePlatformCorners, ForcePlatformOrigin, ForcePlatformType};
 
 /// A marker's label and, per frame, its coordinates and residual.
 pub type Marker = (String, Vec<([f32; 3], f32)>);
@@ -40,6 +41,12 @@ impl Trial {
 
     /// The C3D file's bytes, written by c3dio.
     pub fn bytes(&self) -> Vec<u8> {
+        self.bytes_with_plates(Vec::new())
+    }
+
+    /// The file's bytes with the force plates `plates` in its FORCE_PLATFORM parameters
+    /// (their channels numbered from 1 in the order of [`Trial::analog`]).
+    pub fn bytes_with_plates(&self, plates: Vec<ForcePlatform>) -> Vec<u8> {
         let frames = self.frames();
         let mut c = C3d::new();
         c.points.points = grid::Grid::new(frames, self.markers.len());
@@ -83,6 +90,7 @@ impl Trial {
         c.analog.samples_per_channel_per_frame = self.per_frame;
         c.analog.samples_per_frame = self.per_frame * channels as u16;
         c.analog.bits = 16;
+        c.forces.force_platforms = plates;
         for g in [
             "POINT",
             "ANALOG",
@@ -100,4 +108,19 @@ impl Trial {
         c.write_path(path.clone()).expect("c3dio writes the trial");
         std::fs::read(&path).expect("written")
     }
+}
+
+/// A type-2 force plate: its analog channels (1-based numbers) for Fx, Fy, Fz, Mx, My, Mz,
+/// ORIGIN (a, b, c) and the four CORNERS in the lab (POINT:UNITS).
+pub fn type2_plate(channels: [u8; 6], origin: [f32; 3], corners: [[f32; 3]; 4]) -> ForcePlatform {
+    let mut plate = ForcePlatform::default();
+    plate.plate_type = ForcePlatformType::Type2;
+    plate.channels[..6].copy_from_slice(&channels);
+    let mut o = ForcePlatformOrigin::new();
+    *o = origin;
+    plate.origin = o;
+    let mut c = ForcePlatformCorners::new();
+    *c = corners;
+    plate.corners = c;
+    plate
 }

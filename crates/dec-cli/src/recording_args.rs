@@ -76,15 +76,18 @@ pub struct RecordingArgs {
     /// ankle → shoulder line from the vertical) or `markers:ANKLE,HIP,SHOULDER` (of the
     /// ankle → centre-of-mass line, Winter's segment fractions), or from the centre of
     /// pressure, `cop:CHANNEL` (θ ≈ COP / --com-height, low frequencies only;
-    /// `cop:-CHANNEL` for a channel whose axis points backwards); the sway
-    /// entry of --columns is then empty (`--columns ,TILT,`). See docs/posturography.md.
+    /// `cop:-CHANNEL` for a channel whose axis points backwards) or `cop:plateN` (the centre
+    /// of pressure of force plate N from its Fx..Mz channels and FORCE_PLATFORM
+    /// parameters, along --sagittal-axes); the sway entry of --columns is then empty
+    /// (`--columns ,TILT,`). See docs/posturography.md.
     #[arg(long, value_name = "SPEC")]
     pub sway: Option<String>,
-    /// C3D markers: the lab's anterior-posterior (positive forwards) and vertical (positive
-    /// up) axes, each x, y or z, a leading `-` reversing it.
+    /// C3D markers and force plates: the lab's anterior-posterior (positive forwards) and
+    /// vertical (positive up) axes, each x, y or z, a leading `-` reversing it.
     #[arg(long, value_name = "AP,VERTICAL", default_value = "x,z")]
     pub sagittal_axes: String,
-    /// With --sway cop:CHANNEL: the height of the centre of mass above the ankle, m.
+    /// With --sway cop:CHANNEL or cop:plateN: the height of the centre of mass above the
+    /// ankle, m.
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub com_height: Option<f64>,
 }

@@ -268,8 +268,9 @@ fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
 /// ankle → shoulder line from the vertical), ``"markers:ANKLE,HIP,SHOULDER"`` (of the
 /// ankle → centre-of-mass line, Winter's segment fractions) or ``"cop:CHANNEL"`` (θ ≈
 /// COP / ``com_height``, m; valid at low frequencies only; ``"cop:-CHANNEL"`` reverses
-/// the channel's axis); ``sagittal_axes`` (default
-/// ``"x,z"``) names the markers' anterior-posterior and vertical axes, ``"-y,z"``
+/// the channel's axis) or ``"cop:plateN"`` (the centre of pressure of force plate N from
+/// its FORCE_PLATFORM parameters and Fx..Mz channels, over ``com_height``); ``sagittal_axes``
+/// (default ``"x,z"``) names the lab's anterior-posterior and vertical axes, ``"-y,z"``
 /// reversing one. A marker sample with a negative residual is invalid: refused, or
 /// interpolated with ``fill_gaps``. See docs/posturography.md, "C3D files".
 ///

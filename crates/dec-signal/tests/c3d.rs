@@ -419,3 +419,125 @@ fn truncated_corrupt_and_random_files_are_refused_without_a_panic() {
         }
     }
 }
+
+/// A type-2 force plate turned 90° in the lab (plate x = lab −y, plate y = lab x), its
+/// transducer origin 40 mm below the surface and off centre, under a body whose COP moves
+/// along the lab's x axis as h θ(t): the channels are the moments about the transducer
+/// origin of that COP (M = P × F with P on the surface at z = c), and the sway read back
+/// is AP(COP) / h, against the COP the channels were made from, within the f32 storage's
+/// rounding; the FRF is the one of θ itself (the constant offset only moves the mean).
+#[test]
+fn a_force_plate_gives_the_centre_of_pressure_of_its_channels() {
+    let rate = 100.0;
+    let (tilt, theta) = signals(rate, 4);
+    let h = 0.9;
+    let (a, b, c) = (2.0, -3.0, -40.0); // ORIGIN, mm
+    let centre = [300.0, 200.0, 0.0]; // the surface's centre in the lab, mm
+    let (half_x, half_y) = (250.0, 200.0);
+    let (ex, ey) = ([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]);
+    let corner = |sx: f64, sy: f64| -> [f32; 3] {
+        std::array::from_fn(|k| (centre[k] + sx * half_x * ex[k] + sy * half_y * ey[k]) as f32)
+    };
+    let corners = [
+        corner(1.0, 1.0),
+        corner(-1.0, 1.0),
+        corner(-1.0, -1.0),
+        corner(1.0, -1.0),
+    ];
+    let n = tilt.len();
+    let (mut fx, mut fy, mut fz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut mx, mut my, mut mz) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    // The COP relative to the surface's centre, plate frame, mm: AP along plate y, a fixed
+    // 10 mm to the lab's +y (plate −x).
+    let mut truth = Vec::with_capacity(n);
+    for i in 0..n {
+        let t = i as f64 / rate;
+        let ap = 1000.0 * h * theta[i] - 300.0; // so that the lab x of the COP is h θ
+        let (qx, qy) = (-10.0, ap);
+        let (px, py) = (qx + a, qy + b);
+        fx[i] = 4.0 * (0.7 * t).sin();
+        fy[i] = 3.0 * (1.3 * t).cos();
+        fz[i] = 700.0 + 15.0 * (0.4 * t).sin();
+        mx[i] = py * fz[i] - c * fy[i];
+        my[i] = c * fx[i] - px * fz[i];
+        mz[i] = 0.5;
+        truth.push((centre[0] + qx * ex[0] + qy * ey[0]) / 1000.0 / h);
+    }
+    let newtons = |v: &[f64]| v.to_vec();
+    // One static marker: a file of markers and plates, POINT:UNITS giving the plate's
+    // length unit.
+    let reference: Marker = ("REF".into(), vec![([0.0, 0.0, 1000.0], 0.0); n]);
+    let trial = Trial {
+        point_rate: 100.0,
+        per_frame: 1,
+        markers: vec![reference],
+        point_units: "mm",
+        first_frame: 1,
+        integer: None,
+        analog: vec![
+            ("Tilt".into(), "rad".into(), tilt.clone()),
+            ("Fx1".into(), "N".into(), newtons(&fx)),
+            ("Fy1".into(), "N".into(), newtons(&fy)),
+            ("Fz1".into(), "N".into(), newtons(&fz)),
+            ("Mx1".into(), "Nmm".into(), mx.clone()),
+            ("My1".into(), "Nmm".into(), my.clone()),
+            ("Mz1".into(), "Nmm".into(), mz),
+        ],
+    };
+    let plate = c3d_writer::type2_plate([2, 3, 4, 5, 6, 7], [2.0, -3.0, -40.0], corners);
+    let bytes = trial.bytes_with_plates(vec![plate]);
+    let spec = SwaySource::parse("cop:Plate1", Some(h)).expect("spec");
+    assert_eq!(
+        spec,
+        SwaySource::Plate {
+            plate: 1,
+            com_height: h
+        }
+    );
+    let recording = read_c3d(&bytes, &request("Tilt", spec)).expect("the plate's COP reads");
+    assert_eq!(recording.sway.len(), n);
+    // The f32 storage moves each channel by at most 2^-24 relative: the COP by at most
+    // (|M_y| + |c F_x| + |p_x F_z|) 2^-24 / |F_z| (and the same for y), here < 1e-5 mm.
+    let eps = 2f64.powi(-24);
+    for (i, (got, want)) in recording.sway.iter().zip(&truth).enumerate() {
+        let px = my[i].abs() / fz[i].abs() + a.abs() + 10.0;
+        let py = mx[i].abs() / fz[i].abs() + b.abs();
+        let bound = 3.0 * eps * (px + py + c.abs()) / 1000.0 / h + 1e-15;
+        assert!(
+            (got - want).abs() <= bound,
+            "sample {i}: {got} vs {want} (bound {bound})"
+        );
+    }
+    let source = recording.layout.c3d.clone().expect("a C3D layout");
+    assert!(source.sway.contains("force plate 1"), "{}", source.sway);
+    let (report, _) = measured_report(recording, "plate.c3d", &frf_request()).expect("FRF");
+    let exact = csv_recording(rate, &tilt, &theta);
+    let (exact_report, _) = measured_report(exact, "exact.csv", &frf_request()).expect("FRF");
+    for (x, y) in report.bins.iter().zip(&exact_report.bins) {
+        assert!((x.gain - y.gain).abs() <= 1e-6 * y.gain, "{x:?} {y:?}");
+        assert!((x.phase_deg - y.phase_deg).abs() <= 1e-4, "{x:?} {y:?}");
+    }
+    // Refusals name the plate.
+    let spec = SwaySource::parse("cop:plate2", Some(h)).expect("spec");
+    let e = read_c3d(&bytes, &request("Tilt", spec)).expect_err("no plate 2");
+    assert!(
+        e.to_string().starts_with("force plate 2: the file describes 1 force plate"),
+        "{e}"
+    );
+    let mut light = trial;
+    light.analog[3].2[57] = 5.0;
+    let bytes = light.bytes_with_plates(vec![c3d_writer::type2_plate(
+        [2, 3, 4, 5, 6, 7],
+        [2.0, -3.0, -40.0],
+        corners,
+    )]);
+    let spec = SwaySource::parse("cop:plate1", Some(h)).expect("spec");
+    let e = read_c3d(&bytes, &request("Tilt", spec)).expect_err("nobody on the plate");
+    assert!(e.to_string().contains("at analog sample 57"), "{e}");
+    assert!(SwaySource::parse("cop:-plate1", Some(h)).is_err());
+    assert!(SwaySource::parse("cop:plate0", Some(h)).is_err());
+    assert!(matches!(
+        SwaySource::parse("cop:plate1", None),
+        Err(C3dError::ComHeightMissing)
+    ));
+}

@@ -2,7 +2,8 @@
 //! recordings for the measured FRF: the support tilt from an analog channel (a platform
 //! encoder or command), the body sway from an analog channel, from markers (the ankle →
 //! shoulder line, or a centre of mass from ankle, hip and shoulder markers with Winter's
-//! segment fractions) or from a centre-of-pressure channel (θ ≈ COP / h).
+//! segment fractions), from a centre-of-pressure channel or from a force plate's centre of
+//! pressure (FORCE_PLATFORM parameters, [`force_plate`]; θ ≈ COP / h).
 //!
 //! The file is parsed by the `c3dio` crate after [`read_c3d`]'s own checks of the header
 //! (signature, block pointers, counts against the file's length), so a corrupt or
@@ -20,6 +21,7 @@
 //!   non-finite coordinates: refused, or with [`GapPolicy::Interpolate`] the sway is
 //!   interpolated linearly in time across them (not at either end).
 
+pub mod force_plate;
 mod read;
 mod sway;
 
@@ -71,6 +73,15 @@ pub enum SwaySource {
         #[serde(default)]
         negative: bool,
         /// h, the height of the centre of mass above the ankle, m.
+        com_height: f64,
+    },
+    /// The centre of pressure of a force plate described by the file's FORCE_PLATFORM
+    /// parameters (type 2), its anterior coordinate in the lab (`axes`) over h
+    /// ([`force_plate`]).
+    Plate {
+        /// The plate's number, from 1 (FORCE_PLATFORM order).
+        plate: usize,
+        /// h, m.
         com_height: f64,
     },
 }
@@ -186,9 +197,10 @@ pub struct C3dRequest {
 }
 
 impl SwaySource {
-    /// The `--sway` text: `markers:ANKLE,SHOULDER`, `markers:ANKLE,HIP,SHOULDER` or
+    /// The `--sway` text: `markers:ANKLE,SHOULDER`, `markers:ANKLE,HIP,SHOULDER`,
     /// `cop:CHANNEL` (with `com_height`, m; `cop:-CHANNEL` for a channel whose axis points
-    /// backwards).
+    /// backwards) or `cop:plateN` (force plate N of the file's FORCE_PLATFORM parameters,
+    /// any case; its direction is the lab's, set by the sagittal axes).
     pub fn parse(text: &str, com_height: Option<f64>) -> Result<Self, C3dError> {
         let bad = || C3dError::SwaySpec(text.to_string());
         let (kind, rest) = text.split_once(':').ok_or_else(bad)?;
@@ -224,8 +236,21 @@ impl SwaySource {
                 if label.is_empty() {
                     return Err(bad());
                 }
+                let plate = label
+                    .get(..5)
+                    .filter(|p| p.eq_ignore_ascii_case("plate"))
+                    .and_then(|_| label[5..].trim().parse::<usize>().ok());
                 let h = com_height.ok_or(C3dError::ComHeightMissing)?;
                 check_com_height(h)?;
+                if let Some(plate) = plate {
+                    if negative || plate == 0 {
+                        return Err(bad());
+                    }
+                    return Ok(Self::Plate {
+                        plate,
+                        com_height: h,
+                    });
+                }
                 Ok(Self::Cop {
                     label: label.to_string(),
                     negative,
@@ -340,14 +365,22 @@ pub enum C3dError {
     SwayEntry(String),
     /// A malformed `--sway`.
     #[error(
-        "sway '{0}': expected markers:ANKLE,SHOULDER, markers:ANKLE,HIP,SHOULDER or cop:CHANNEL"
+        "sway '{0}': expected markers:ANKLE,SHOULDER, markers:ANKLE,HIP,SHOULDER, cop:CHANNEL or cop:plateN (N from 1; the lab's direction from the sagittal axes, so no sign)"
     )]
     SwaySpec(String),
+    /// A force plate's centre of pressure cannot be computed.
+    #[error("force plate {plate}: {message}")]
+    Plate {
+        /// The plate's number, from 1.
+        plate: usize,
+        /// Why.
+        message: String,
+    },
     /// `cop:` without the centre-of-mass height.
     #[error("com_height: a sway from the centre of pressure needs the centre of mass's height above the ankle, m (--com-height)")]
     ComHeightMissing,
     /// A height without `cop:`.
-    #[error("com_height: only with a sway from the centre of pressure (cop:CHANNEL)")]
+    #[error("com_height: only with a sway from the centre of pressure (cop:CHANNEL or cop:plateN)")]
     ComHeightWithoutCop,
     /// A centre-of-mass height out of range.
     #[error("com_height {0}: must be a height in m, above 0 and at most 3")]

@@ -475,7 +475,7 @@ fn marker(labels: &[String], label: &str) -> Result<usize, C3dError> {
 }
 
 /// A channel's ANALOG:UNITS entry, trimmed.
-fn unit_of(c3d: &C3d, i: usize) -> String {
+pub(super) fn unit_of(c3d: &C3d, i: usize) -> String {
     c3d.analog
         .units
         .get(i)
@@ -502,6 +502,11 @@ fn check_angle_unit(c3d: &C3d, labels: &[String], i: usize, units: Units) -> Res
         }),
         _ => Ok(()),
     }
+}
+
+/// Metres per unit of POINT:UNITS, if it is a length unit.
+pub(super) fn point_metres(c3d: &C3d) -> Option<f64> {
+    metres_per(&c3d.points.units.iter().collect::<String>())
 }
 
 /// Metres per unit of a length unit (m, cm, mm), if it is one.
@@ -686,6 +691,23 @@ pub fn read_c3d(bytes: &[u8], request: &C3dRequest) -> Result<Recording, C3dErro
                 .collect();
             (time, analog_column(&c3d, tilt, 1, analog_rows), sway)
         }
+        SwaySource::Plate { plate, com_height } => {
+            super::check_com_height(*com_height)?;
+            let cop = super::force_plate::plate_cop(&c3d, *plate, &analog)?;
+            source.sway = format!(
+                "centre of pressure of {} along the lab's {} axis / {com_height} m, in {unit_name}",
+                cop.description, request.axes.anterior
+            );
+            let time: Vec<f64> = (0..analog_rows)
+                .map(|k| t0 + k as f64 / analog_rate)
+                .collect();
+            let sway: Vec<f64> = cop
+                .points
+                .iter()
+                .map(|p| in_units(request.axes.anterior.of(*p) / com_height, units))
+                .collect();
+            (time, analog_column(&c3d, tilt, 1, analog_rows), sway)
+        }
         SwaySource::Markers {
             ankle,
             hip,
@@ -823,6 +845,7 @@ pub fn read_c3d(bytes: &[u8], request: &C3dRequest) -> Result<Recording, C3dErro
     )?;
     let sway_name = match &request.sway {
         SwaySource::Channel { label } | SwaySource::Cop { label, .. } => label.clone(),
+        SwaySource::Plate { plate, .. } => format!("the centre of pressure of force plate {plate}"),
         SwaySource::Markers { .. } => "the marker sway".to_string(),
     };
     gaps_filled += fill(
