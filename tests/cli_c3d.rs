@@ -317,3 +317,101 @@ fn refusals_name_the_file_and_the_label_or_flag() {
     let random = write(dir.path(), "random.c3d", &noise);
     check(&sway, &random, "random.c3d: not a readable C3D file");
 }
+
+/// `--sway cop:plate1`: a force plate (type 2, origin 40 mm below the surface) under a
+/// body whose centre of pressure is h × (the tilt halved and delayed two samples), the
+/// channels made from that COP by M = P × F: gain 0.5 and the delay's phase at the
+/// stimulus harmonics, the layout naming the plate and its channels (snapshot).
+#[test]
+fn a_force_plate_centre_of_pressure_gives_the_closed_form_frf() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let rate = 100.0;
+    let n = (rate * CYCLE) as usize * CYCLES;
+    let h = 0.9;
+    let c = -40.0; // ORIGIN z, mm (a = b = 0)
+    let tilt: Vec<f64> = (0..n).map(|i| tilt_at(i as f64 / rate)).collect();
+    let (mut fx, mut fy, mut fz, mut mx, mut my) = (vec![], vec![], vec![], vec![], vec![]);
+    for i in 0..n {
+        let t = i as f64 / rate;
+        let theta = GAIN * tilt_at(t - DELAY_FRAMES as f64 / rate);
+        // The plate's axes are the lab's: COP x = h θ (mm), y = 15 mm.
+        let (px, py) = (1000.0 * h * theta, 15.0);
+        let (x, y, z) = (3.0 * (0.9 * t).sin(), -2.0, 690.0 + 10.0 * (0.3 * t).cos());
+        fx.push(x);
+        fy.push(y);
+        fz.push(z);
+        mx.push(py * z - c * y);
+        my.push(c * x - px * z);
+    }
+    let frame = vec![([0.0f32, 0.0, 1000.0], 0.0f32); n];
+    let trial = Trial {
+        point_rate: 100.0,
+        per_frame: 1,
+        markers: vec![("REF".into(), frame)],
+        point_units: "mm",
+        first_frame: 1,
+        integer: None,
+        analog: vec![
+            ("Platform".into(), "rad".into(), tilt.clone()),
+            ("Fx1".into(), "N".into(), fx),
+            ("Fy1".into(), "N".into(), fy),
+            ("Fz1".into(), "N".into(), fz),
+            ("Mx1".into(), "N.mm".into(), mx),
+            ("My1".into(), "N.mm".into(), my),
+            ("Mz1".into(), "N.mm".into(), vec![0.0; n]),
+        ],
+    };
+    let corners = [
+        [250.0, 200.0, 0.0],
+        [-250.0, 200.0, 0.0],
+        [-250.0, -200.0, 0.0],
+        [250.0, -200.0, 0.0],
+    ];
+    let plate = c3d_writer::type2_plate([2, 3, 4, 5, 6, 7], [0.0, 0.0, c as f32], corners);
+    let file = write(dir.path(), "plate.c3d", &trial.bytes_with_plates(vec![plate]));
+    let (value, _) = run(&[
+        "frf",
+        "--measured",
+        &file,
+        "--columns",
+        ",Platform,",
+        "--sway",
+        "cop:plate1",
+        "--com-height",
+        "0.9",
+        "--cycle",
+        "4",
+        "--max-frequency",
+        "1",
+    ]);
+    for p in value["harmonics"].as_array().expect("harmonics") {
+        let f = p["frequency_hz"].as_f64().expect("f");
+        let gain = p["gain"].as_f64().expect("gain");
+        let phase = p["phase_deg"].as_f64().expect("phase");
+        let expected = -360.0 * f * DELAY_FRAMES as f64 / rate;
+        if gain > 1e-3 {
+            assert!((gain - GAIN).abs() < 1e-5, "gain {gain} at {f} Hz");
+            assert!((phase - expected).abs() < 1e-3, "phase {phase} at {f} Hz");
+        }
+    }
+    let mut layout = value["recording"]["layout"].clone();
+    layout["c3d"]["marker_distance_m"] = serde_json::Value::Null;
+    insta::assert_json_snapshot!("c3d_force_plate_layout", layout);
+    // A text recording is refused --sway; a plate the file lacks is named.
+    bad(
+        &[
+            "frf",
+            "--measured",
+            &file,
+            "--columns",
+            ",Platform,",
+            "--sway",
+            "cop:plate3",
+            "--com-height",
+            "0.9",
+            "--cycle",
+            "4",
+        ],
+        "force plate 3",
+    );
+}
