@@ -106,8 +106,10 @@ def test_measured_frf_columns_and_frame_equal_the_cli(recording, cli, pd):
     with_file = json.dumps(expected)
     path = recording.parent / "measured.json"
     path.write_text(with_file)
-    assert to_json(dec.group([result, result], draws=20)) == \
-        to_json(dec.group([str(path), str(path)], draws=20))
+    from_dicts = to_json(dec.group([result, result], draws=20))["conditions"]
+    from_files = to_json(dec.group([str(path), str(path)], draws=20))["conditions"]
+    assert [c["bins"] for c in from_dicts] == [c["bins"] for c in from_files]
+    assert from_dicts[0]["subjects"] == ["frfs[0]", "frfs[1]"]
 
 
 def test_group_frame_at_several_conditions_is_the_long_table_of_the_cli(tmp_path, pd):

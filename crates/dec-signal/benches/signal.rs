@@ -46,31 +46,46 @@ fn signal(c: &mut Criterion) {
     );
 }
 
-/// `dec group`'s pooling at the size of a lab's study: 50 subjects × 11 bins, 2000
-/// bootstrap draws, for each of 5 amplitudes (one `pool` call per amplitude).
+/// `dec group`'s pooling at the size of a lab's study: 50 subjects × 5 amplitudes (one
+/// model document per subject with every amplitude, as `dec group` reads them) × 11 bins,
+/// 2000 bootstrap draws per condition, with coherence: `pool_conditions`, the whole
+/// library call.
 fn group(c: &mut Criterion) {
-    use dec_signal::group::{pool, GroupOptions};
+    use dec_signal::group::GroupOptions;
+    use dec_signal::group_conditions::{
+        pool_conditions, ConditionFrf, ConditionOptions, SubjectFrf,
+    };
     use num_complex::Complex64;
-    let frequencies: Vec<f64> = (0..11).map(|b| 0.05 * (b + 1) as f64).collect();
-    let amplitudes: Vec<Vec<Vec<Complex64>>> = (0..5)
-        .map(|a| {
-            (0..50)
-                .map(|s| {
-                    (0..11)
+    let subjects: Vec<SubjectFrf> = (0..50)
+        .map(|s| SubjectFrf {
+            name: format!("s{s}.json"),
+            conditions: (0..5)
+                .map(|a| ConditionFrf {
+                    peak_to_peak: Some(0.0087 * f64::from(1u32 << a)),
+                    bins: (0..11)
                         .map(|b| {
                             let x = (s * 11 + b + a) as f64;
-                            Complex64::from_polar(1.0 + 0.1 * x.sin(), -0.1 * x)
+                            (
+                                0.05 * (b + 1) as f64,
+                                Complex64::from_polar(1.0 + 0.1 * x.sin(), -0.1 * x),
+                            )
                         })
-                        .collect()
+                        .collect(),
+                    coherence: Some((0..11).map(|b| 0.5 + 0.04 * b as f64).collect()),
                 })
-                .collect()
+                .collect(),
         })
         .collect();
     c.bench_function("group_50_subjects_5_amplitudes_2000_draws", |b| {
         b.iter(|| {
-            for group in &amplitudes {
-                black_box(pool(&frequencies, group, &GroupOptions::default()).ok());
-            }
+            black_box(
+                pool_conditions(
+                    &subjects,
+                    &GroupOptions::default(),
+                    &ConditionOptions::default(),
+                )
+                .ok(),
+            )
         })
     });
 }
