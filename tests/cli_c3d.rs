@@ -368,7 +368,11 @@ fn a_force_plate_centre_of_pressure_gives_the_closed_form_frf() {
         [250.0, -200.0, 0.0],
     ];
     let plate = c3d_writer::type2_plate([2, 3, 4, 5, 6, 7], [0.0, 0.0, c as f32], corners);
-    let file = write(dir.path(), "plate.c3d", &trial.bytes_with_plates(vec![plate]));
+    let file = write(
+        dir.path(),
+        "plate.c3d",
+        &trial.bytes_with_plates(vec![plate]),
+    );
     let (value, _) = run(&[
         "frf",
         "--measured",

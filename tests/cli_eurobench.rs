@@ -4,9 +4,9 @@
 //! pure gain and delay, so the FRF of the first bin (one harmonic) is known in closed form;
 //! the YAML files agree with `dec frf --measured` followed by `dec likeness --frf`.
 
-mod support;
 #[path = "support/c3d_writer.rs"]
 mod c3d_writer;
+mod support;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -402,14 +402,27 @@ fn a_c3d_trial_gives_the_indicators_of_the_same_numbers_as_text() {
     let tilt: Vec<f64> = std::fs::read_to_string(&stim)
         .expect("tilt file")
         .lines()
-        .map(|l| l.split(',').nth(1).expect("tilt").trim().parse::<f64>().expect("number"))
+        .map(|l| {
+            l.split(',')
+                .nth(1)
+                .expect("tilt")
+                .trim()
+                .parse::<f64>()
+                .expect("number")
+        })
         .map(|v| v as f32 as f64)
         .collect();
     let sway_deg: Vec<f64> = std::fs::read_to_string(&sway)
         .expect("sway file")
         .lines()
         .skip(1)
-        .map(|l| l.split(',').nth(1).expect("sway").parse::<f64>().expect("number"))
+        .map(|l| {
+            l.split(',')
+                .nth(1)
+                .expect("sway")
+                .parse::<f64>()
+                .expect("number")
+        })
         .map(|v| v as f32 as f64)
         .collect();
     let c3d = c3d_writer::Trial {
@@ -479,13 +492,21 @@ fn a_c3d_trial_gives_the_indicators_of_the_same_numbers_as_text() {
             (sync["detected_start_s"].as_f64().expect("start") - 1.97).abs() < 1e-9,
             "{sync}"
         );
-        assert!(sync["correlation"].as_f64().expect("correlation") > 0.999, "{sync}");
-        assert!(sync["even_harmonic_share"].as_f64().expect("share") < 1e-3, "{sync}");
+        assert!(
+            sync["correlation"].as_f64().expect("correlation") > 0.999,
+            "{sync}"
+        );
+        assert!(
+            sync["even_harmonic_share"].as_f64().expect("share") < 1e-3,
+            "{sync}"
+        );
     }
     // The summary, the folder's path taken out.
     let base = format!("{}/", dir.path().display());
     let mut summary: serde_json::Value = serde_json::from_str(
-        &serde_json::to_string(&from_c3d).expect("JSON").replace(&base, ""),
+        &serde_json::to_string(&from_c3d)
+            .expect("JSON")
+            .replace(&base, ""),
     )
     .expect("JSON");
     support::round_json(&mut summary, 8, 1e-12);
@@ -526,5 +547,9 @@ fn a_c3d_trial_gives_the_indicators_of_the_same_numbers_as_text() {
         ",,Sway",
     ]);
     assert_eq!(result.status.code(), Some(2));
-    assert!(stderr(&result).contains("name its tilt channel"), "{}", stderr(&result));
+    assert!(
+        stderr(&result).contains("name its tilt channel"),
+        "{}",
+        stderr(&result)
+    );
 }

@@ -443,7 +443,10 @@ fn comparison_plot_draws_every_model_with_its_fitted_values() {
     with_plot.extend(["--plot", s(&figure)]);
     let out = dec(&with_plot);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    assert_eq!(out.stdout, plain.stdout, "the report does not depend on --plot");
+    assert_eq!(
+        out.stdout, plain.stdout,
+        "the report does not depend on --plot"
+    );
     let svg = std::fs::read_to_string(&figure).expect("the figure is written");
     assert_eq!(dec_plot::lint::lint(&svg), Vec::<String>::new());
     for needle in [
@@ -459,7 +462,10 @@ fn comparison_plot_draws_every_model_with_its_fitted_values() {
             .lines()
             .filter(|l| l.contains("class=\"caption\""))
             .collect();
-        assert!(svg.contains(needle), "the figure lacks `{needle}`: {captions:?}");
+        assert!(
+            svg.contains(needle),
+            "the figure lacks `{needle}`: {captions:?}"
+        );
     }
     // An input as the target: exit 2, nothing written.
     let mut bad = args.to_vec();

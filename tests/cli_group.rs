@@ -305,7 +305,12 @@ fn the_report_of_measured_files_at_two_amplitudes() {
                 &name,
                 a,
                 &[
-                    (0.1, gain * scale, -0.1 - 0.05 * s as f64, 0.9 - 0.1 * s as f64),
+                    (
+                        0.1,
+                        gain * scale,
+                        -0.1 - 0.05 * s as f64,
+                        0.9 - 0.1 * s as f64,
+                    ),
                     (0.3, 0.5 * gain * scale, -0.3, 0.7 + 0.05 * s as f64),
                 ],
             ));
@@ -317,7 +322,9 @@ fn the_report_of_measured_files_at_two_amplitudes() {
     assert_eq!(out.status.code(), Some(0), "{}", support::stderr(&out));
     let mut report: Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let base = format!("{}/", dir.path().display());
-    let text = serde_json::to_string(&report).expect("JSON").replace(&base, "");
+    let text = serde_json::to_string(&report)
+        .expect("JSON")
+        .replace(&base, "");
     report = serde_json::from_str(&text).expect("JSON");
     // One file per subject and amplitude: each condition pools its three files, none
     // listed as missing; the 4° amplitudes (1 % apart) are one condition.

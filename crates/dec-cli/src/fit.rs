@@ -445,10 +445,7 @@ fn model_bins(fitted: &[dec_fit::AmplitudeResidual]) -> Vec<Vec<num_complex::Com
 
 /// The plot's curves: per amplitude, the measured bins with their bounds and each model's
 /// values (`models[m][amplitude][bin]`).
-pub(crate) fn curves(
-    data: &Dataset,
-    models: &[Vec<Vec<num_complex::Complex64>>],
-) -> Vec<FitCurve> {
+pub(crate) fn curves(data: &Dataset, models: &[Vec<Vec<num_complex::Complex64>>]) -> Vec<FitCurve> {
     data.amplitudes
         .iter()
         .enumerate()

@@ -161,10 +161,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     };
     // The figure is staged before the text is written and renamed into place after it.
     let staged = match &args.plot {
-        Some(path) => Some((
-            path,
-            crate::plot::stage_svg(path, &plot(&pooled)?)?,
-        )),
+        Some(path) => Some((path, crate::plot::stage_svg(path, &plot(&pooled)?)?)),
         None => None,
     };
     write_text_or_print(args.out.as_deref().zip(target.as_deref()), &text)?;
@@ -214,7 +211,13 @@ fn plot(group: &GroupConditions) -> Result<String, CliError> {
             subjects: c
                 .values
                 .iter()
-                .map(|s| c.frequencies_hz.iter().copied().zip(s.iter().copied()).collect())
+                .map(|s| {
+                    c.frequencies_hz
+                        .iter()
+                        .copied()
+                        .zip(s.iter().copied())
+                        .collect()
+                })
                 .collect(),
             coherence_band: c
                 .bins
@@ -225,7 +228,13 @@ fn plot(group: &GroupConditions) -> Result<String, CliError> {
                 .coherence
                 .iter()
                 .flatten()
-                .map(|s| c.frequencies_hz.iter().copied().zip(s.iter().copied()).collect())
+                .map(|s| {
+                    c.frequencies_hz
+                        .iter()
+                        .copied()
+                        .zip(s.iter().copied())
+                        .collect()
+                })
                 .collect(),
             ..Default::default()
         })

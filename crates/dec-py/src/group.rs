@@ -88,11 +88,7 @@ pub fn group<'py>(
             }
         })?;
     if as_frame {
-        return frames::frame(
-            py,
-            "dec.group",
-            frames::tidy(group_long_table(&pooled)),
-        );
+        return frames::frame(py, "dec.group", frames::tidy(group_long_table(&pooled)));
     }
     frames::with_columns(&to_python(py, &pooled)?)
 }

@@ -478,7 +478,10 @@ pub fn frf<'py>(
                 measured_error(file, e.error)
             })?;
         if as_frame {
-            let table = frames::tidy(dec_signal::tidy::measured_table(&report.harmonics, &report.bins));
+            let table = frames::tidy(dec_signal::tidy::measured_table(
+                &report.harmonics,
+                &report.bins,
+            ));
             return frames::frame(py, "dec.frf", table);
         }
         return frames::with_columns(&to_python(py, &report)?);
@@ -488,7 +491,10 @@ pub fn frf<'py>(
         .detach(|| measured_report_at(recording, &file, &request, peak_to_peak))
         .map_err(|e| measured_error(&file, e))?;
     if as_frame {
-        let table = frames::tidy(dec_signal::tidy::measured_table(&report.harmonics, &report.bins));
+        let table = frames::tidy(dec_signal::tidy::measured_table(
+            &report.harmonics,
+            &report.bins,
+        ));
         return frames::frame(py, "dec.frf", table);
     }
     frames::with_columns(&to_python(py, &report)?)

@@ -130,3 +130,64 @@ def test_refusals_name_the_file_and_the_label(tmp_path):
     csv.write_text("t,tilt,sway\n0,0,0\n0.1,1,1\n")
     with pytest.raises(ValueError, match="only for a C3D recording"):
         dec.frf(measured=csv, sway="markers:A,B", cycle=1.0)
+
+
+def test_a_force_plate_sway_is_the_centre_of_pressure_ezc3d_computes(tmp_path, cli):
+    """A type-2 plate turned 90° in the lab, its transducer origin 40 mm below the surface
+    and off centre, the channels made from a moving COP by M = P × F: dec's sway from
+    cop:plate1 gives the FRF of ezc3d's own centre of pressure (extract_forceplat_data,
+    an independent implementation) over the COM height, and the CLI the same JSON."""
+    rate, n, h = 100.0, int(100 * CYCLE) * CYCLES, 0.9
+    t = np.arange(n) / rate
+    theta = 0.5 * tilt_at(t - 0.02)
+    a, b, c = 2.0, -3.0, -40.0
+    px, py = -10.0 + a, 1000.0 * h * theta - 300.0 + b
+    fx, fy, fz = 4 * np.sin(0.7 * t), 3 * np.cos(1.3 * t), 700 + 15 * np.sin(0.4 * t)
+    mx, my = py * fz - c * fy, c * fx - px * fz
+    path = tmp_path / "plate.c3d"
+    f = ezc3d.c3d()
+    f["parameters"]["POINT"]["RATE"]["value"] = [rate]
+    f["parameters"]["POINT"]["LABELS"]["value"] = ["REF"]
+    points = np.ones((4, 1, n))
+    points[:3, 0, :] = [[0.0], [0.0], [1000.0]]
+    f["data"]["points"] = points
+    f.add_parameter("POINT", "UNITS", "mm")
+    f["parameters"]["ANALOG"]["RATE"]["value"] = [rate]
+    f["parameters"]["ANALOG"]["LABELS"]["value"] = ["Tilt", "Fx1", "Fy1", "Fz1", "Mx1", "My1",
+                                                    "Mz1"]
+    f["parameters"]["ANALOG"]["UNITS"]["value"] = ["rad", "N", "N", "N", "Nmm", "Nmm", "Nmm"]
+    f["data"]["analogs"] = np.array([tilt_at(t), fx, fy, fz, mx, my, np.zeros(n)])[np.newaxis]
+    plates = f["parameters"]["FORCE_PLATFORM"]
+    plates["USED"]["value"] = np.array([1])
+    plates["TYPE"]["value"] = np.array([2])
+    plates["CHANNEL"]["value"] = np.array([[2], [3], [4], [5], [6], [7]])
+    plates["ORIGIN"]["value"] = np.array([[a], [b], [c]])
+    centre, ex, ey = np.array([300.0, 200.0, 0.0]), np.array([0, -1.0, 0]), np.array([1.0, 0, 0])
+    corners = np.zeros((3, 4, 1))
+    for k, (sx, sy) in enumerate([(1, 1), (-1, 1), (-1, -1), (1, -1)]):
+        corners[:, k, 0] = centre + sx * 250 * ex + sy * 200 * ey
+    plates["CORNERS"]["value"] = corners
+    plates["CAL_MATRIX"]["value"] = np.zeros((6, 6, 1))
+    f.write(str(path))
+    cop = ezc3d.c3d(str(path), extract_forceplat_data=True)["data"]["platform"][0]
+    assert cop["unit_position"] == "mm"
+    ap = cop["center_of_pressure"][0]  # the lab's x, mm
+    got = to_json(dec.frf(measured=str(path), columns=("", "Tilt", ""), sway="cop:plate1",
+                          com_height=h, cycle=CYCLE, max_frequency=1.0))
+    tilt32 = tilt_at(t).astype(np.float32).astype(np.float64)
+    reference = to_json(dec.frf(measured={"t": t, "tilt": tilt32, "sway": ap / 1000.0 / h},
+                                cycle=CYCLE, max_frequency=1.0))
+    for x, y in zip(got["harmonics"], reference["harmonics"]):
+        # Both from the same float32 channels; the two computations agree to rounding.
+        assert x["gain"] == pytest.approx(y["gain"], rel=1e-9)
+        assert x["phase_deg"] == pytest.approx(y["phase_deg"], abs=1e-7)
+    for x, k in zip(got["harmonics"], [1, 3]):
+        assert x["gain"] == pytest.approx(0.5, rel=1e-5)
+        assert x["phase_deg"] == pytest.approx(-360 * k / CYCLE * 0.02, abs=1e-3)
+    assert "force plate 1" in got["recording"]["layout"]["c3d"]["sway"]
+    expected = cli("frf", "--measured", str(path), "--columns", ",Tilt,", "--sway", "cop:plate1",
+                   "--com-height", "0.9", "--cycle", "4", "--max-frequency", "1")
+    assert got == expected
+    with pytest.raises(ValueError, match="force plate 2: the file describes 1 force plate"):
+        dec.frf(measured=str(path), columns=("", "Tilt", ""), sway="cop:plate2",
+                com_height=h, cycle=CYCLE)

@@ -278,7 +278,11 @@ pub fn pool_with_coherence(
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let mut means = vec![Complex64::new(0.0, 0.0); options.draws * bins];
     let mut coherence_means = vec![0.0; coherence.map_or(0, |_| options.draws * bins)];
-    for (d, draw) in means.chunks_mut(bins.max(1)).take(options.draws).enumerate() {
+    for (d, draw) in means
+        .chunks_mut(bins.max(1))
+        .take(options.draws)
+        .enumerate()
+    {
         for _ in 0..n {
             // Lemire's unbiased bounded integer: rejection of the biased low products.
             let s = bounded(&mut rng, n as u64) as usize;
@@ -437,19 +441,27 @@ mod tests {
         }
         exact.sort_by(f64::total_cmp);
         let options = GroupOptions::default();
-        let with = pool_with_coherence(&[0.1], &group, Some(&per_subject), &options)
-            .expect("pooled");
+        let with =
+            pool_with_coherence(&[0.1], &group, Some(&per_subject), &options).expect("pooled");
         let bin = &with.bins[0];
         let epsilon = ((2.0f64 / 1e-6).ln() / (2.0 * options.draws as f64)).sqrt();
         let [low, high] = bin.coherence_interval.expect("interval");
         for (value, p) in [(low, 0.025), (high, 0.975)] {
             let lo = quantile(&exact, p - epsilon);
             let hi = quantile(&exact, p + epsilon);
-            assert!(lo <= value && value <= hi, "{value} outside [{lo}, {hi}] at p = {p}");
+            assert!(
+                lo <= value && value <= hi,
+                "{value} outside [{lo}, {hi}] at p = {p}"
+            );
         }
         assert!((bin.coherence.expect("mean") - 0.67).abs() < 1e-15);
         let mean = 0.67;
-        let sd = (coherence.iter().map(|c| (c - mean) * (c - mean)).sum::<f64>() / 4.0).sqrt();
+        let sd = (coherence
+            .iter()
+            .map(|c| (c - mean) * (c - mean))
+            .sum::<f64>()
+            / 4.0)
+            .sqrt();
         assert!((bin.sd_coherence.expect("sd") - sd).abs() < 1e-15);
         let without = pool(&[0.1], &group, &options).expect("pooled");
         assert_eq!(without.bins[0].gain_interval, bin.gain_interval);

@@ -281,10 +281,7 @@ pub fn pool_conditions(
         if clusters.is_empty() {
             let mut listed: Vec<f64> = Vec::new();
             for &(a, _, _) in &with {
-                if listed
-                    .last()
-                    .is_none_or(|&l: &f64| a - l > tolerance * l)
-                {
+                if listed.last().is_none_or(|&l: &f64| a - l > tolerance * l) {
                     listed.push(a);
                 }
             }
@@ -317,7 +314,9 @@ pub fn pool_conditions(
             if i == 0 {
                 frequencies = f;
             } else if f.len() != frequencies.len()
-                || f.iter().zip(&frequencies).any(|(a, b)| !frequencies_match(*a, *b))
+                || f.iter()
+                    .zip(&frequencies)
+                    .any(|(a, b)| !frequencies_match(*a, *b))
             {
                 return Err(GroupError::BinsDiffer {
                     name: subjects[s].name.clone(),
@@ -519,7 +518,12 @@ pub fn group_bins_table(group: &GroupConditions) -> TidyTable {
         columns.push((names[0], TidyColumn::Float(f)));
     }
     columns.push(("n", TidyColumn::Int(n)));
-    columns.extend(names[1..].iter().zip(values).map(|(name, v)| (*name, TidyColumn::Float(v))));
+    columns.extend(
+        names[1..]
+            .iter()
+            .zip(values)
+            .map(|(name, v)| (*name, TidyColumn::Float(v))),
+    );
     TidyTable { columns }
 }
 

@@ -158,9 +158,10 @@ fn one_condition_is_picked_and_a_missing_one_is_named() {
 #[test]
 fn two_amplitudes_of_one_condition_in_one_document_are_refused() {
     let mut subjects = three();
-    subjects[2]
-        .conditions
-        .push(condition(Some(A4), &[(0.1, h(1.0, 0.0)), (0.3, h(1.0, 0.0))]));
+    subjects[2].conditions.push(condition(
+        Some(A4),
+        &[(0.1, h(1.0, 0.0)), (0.3, h(1.0, 0.0))],
+    ));
     let e = pool_conditions(
         &subjects,
         &GroupOptions::default(),
@@ -264,9 +265,19 @@ fn the_long_table_has_a_row_per_subject_condition_bin_and_quantity() {
         .lines()
         .find(|l| l.starts_with("s3,") && l.contains(",0.3,gain,"))
         .expect("s3's row");
-    let value: f64 = line.rsplit(',').next().expect("value").parse().expect("number");
+    let value: f64 = line
+        .rsplit(',')
+        .next()
+        .expect("value")
+        .parse()
+        .expect("number");
     assert_eq!(value, want);
-    let deg: f64 = line.split(',').nth(1).expect("amplitude").parse().expect("number");
+    let deg: f64 = line
+        .split(',')
+        .nth(1)
+        .expect("amplitude")
+        .parse()
+        .expect("number");
     assert!((deg - group.conditions[1].peak_to_peak_deg.expect("4°")).abs() == 0.0);
 }
 

@@ -521,7 +521,8 @@ fn a_force_plate_gives_the_centre_of_pressure_of_its_channels() {
     let spec = SwaySource::parse("cop:plate2", Some(h)).expect("spec");
     let e = read_c3d(&bytes, &request("Tilt", spec)).expect_err("no plate 2");
     assert!(
-        e.to_string().starts_with("force plate 2: the file describes 1 force plate"),
+        e.to_string()
+            .starts_with("force plate 2: the file describes 1 force plate"),
         "{e}"
     );
     let mut light = trial;

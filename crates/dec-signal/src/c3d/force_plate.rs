@@ -131,8 +131,7 @@ pub(super) fn plate_cop(c3d: &C3d, plate: usize, labels: &[String]) -> Result<Pl
             "FORCE_PLATFORM:CORNERS coincide: the plate's axes are not defined".into(),
         ));
     };
-    let centre: [f64; 3] =
-        std::array::from_fn(|k| corners.iter().map(|c| c[k]).sum::<f64>() / 4.0);
+    let centre: [f64; 3] = std::array::from_fn(|k| corners.iter().map(|c| c[k]).sum::<f64>() / 4.0);
     let rows = c3d.analog.rows();
     let mut points = Vec::with_capacity(rows);
     for r in 0..rows {
@@ -149,9 +148,7 @@ pub(super) fn plate_cop(c3d: &C3d, plate: usize, labels: &[String]) -> Result<Pl
         let c = origin[2];
         let px = (c * fx - my) / fz - origin[0];
         let py = (mx + c * fy) / fz - origin[1];
-        points.push(std::array::from_fn(|k| {
-            centre[k] + px * ex[k] + py * ey[k]
-        }));
+        points.push(std::array::from_fn(|k| centre[k] + px * ex[k] + py * ey[k]));
     }
     Ok(PlateCop {
         points,

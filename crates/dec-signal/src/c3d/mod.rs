@@ -380,7 +380,9 @@ pub enum C3dError {
     #[error("com_height: a sway from the centre of pressure needs the centre of mass's height above the ankle, m (--com-height)")]
     ComHeightMissing,
     /// A height without `cop:`.
-    #[error("com_height: only with a sway from the centre of pressure (cop:CHANNEL or cop:plateN)")]
+    #[error(
+        "com_height: only with a sway from the centre of pressure (cop:CHANNEL or cop:plateN)"
+    )]
     ComHeightWithoutCop,
     /// A centre-of-mass height out of range.
     #[error("com_height {0}: must be a height in m, above 0 and at most 3")]
