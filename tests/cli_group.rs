@@ -173,8 +173,11 @@ fn the_plot_draws_subjects_mean_and_band_and_leaves_stdout_alone() {
     assert!(!dir.path().join("group.txt").exists());
 }
 
+/// Bins as (Hz, Re H, Im H).
+type Bins<'a> = &'a [(f64, f64, f64)];
+
 /// A model document of `dec frf` with one entry per (peak-to-peak rad, bins).
-fn write_model(dir: &Path, name: &str, amplitudes: &[(f64, &[(f64, f64, f64)])]) -> String {
+fn write_model(dir: &Path, name: &str, amplitudes: &[(f64, Bins<'_>)]) -> String {
     let doc = json!({
         "amplitudes": amplitudes
             .iter()

@@ -113,14 +113,17 @@ impl Trial {
 /// A type-2 force plate: its analog channels (1-based numbers) for Fx, Fy, Fz, Mx, My, Mz,
 /// ORIGIN (a, b, c) and the four CORNERS in the lab (POINT:UNITS).
 pub fn type2_plate(channels: [u8; 6], origin: [f32; 3], corners: [[f32; 3]; 4]) -> ForcePlatform {
-    let mut plate = ForcePlatform::default();
-    plate.plate_type = ForcePlatformType::Type2;
-    plate.channels[..6].copy_from_slice(&channels);
+    let mut all = [0u8; 8];
+    all[..6].copy_from_slice(&channels);
     let mut o = ForcePlatformOrigin::new();
     *o = origin;
-    plate.origin = o;
     let mut c = ForcePlatformCorners::new();
     *c = corners;
-    plate.corners = c;
-    plate
+    ForcePlatform {
+        plate_type: ForcePlatformType::Type2,
+        corners: c,
+        origin: o,
+        channels: all,
+        cal_matrix: None,
+    }
 }

@@ -139,7 +139,8 @@ pub(super) fn plate_cop(c3d: &C3d, plate: usize, labels: &[String]) -> Result<Pl
             let (i, scale) = columns[k];
             c3d.analog.analog[r][i] * scale
         });
-        if !(fz.abs() >= MIN_VERTICAL_FORCE_N) {
+        // NaN fails the test too.
+        if fz.abs().is_nan() || fz.abs() < MIN_VERTICAL_FORCE_N {
             return Err(bad(format!(
                 "its vertical force {} is {fz} N at analog sample {r}, below {MIN_VERTICAL_FORCE_N} N: no one on the plate, no centre of pressure",
                 names[2]
