@@ -76,7 +76,7 @@ pub(super) fn plate_cop(c3d: &C3d, plate: usize, labels: &[String]) -> Result<Pl
             p.plate_type
         )));
     }
-    let length = super::read::point_metres(c3d).ok_or_else(|| {
+    let length = super::recording::point_metres(c3d).ok_or_else(|| {
         bad(format!(
             "POINT:UNITS '{}' is not m, cm or mm, so ORIGIN and CORNERS have no length unit",
             c3d.points.units.iter().collect::<String>().escape_debug()
@@ -93,7 +93,7 @@ pub(super) fn plate_cop(c3d: &C3d, plate: usize, labels: &[String]) -> Result<Pl
             )));
         }
         let i = number - 1;
-        let unit = super::read::unit_of(c3d, i);
+        let unit = super::recording::unit_of(c3d, i);
         let scale = if k < 3 {
             match unit.trim().to_ascii_lowercase().as_str() {
                 "n" | "" => 1.0,

@@ -23,9 +23,11 @@
 
 pub mod force_plate;
 mod read;
+mod recording;
 mod sway;
 
-pub use read::{read_c3d, C3D_SIGNATURE, MAX_C3D_ANALOG_CHANNELS, MAX_C3D_MARKERS};
+pub use read::{C3D_SIGNATURE, MAX_C3D_ANALOG_CHANNELS, MAX_C3D_MARKERS};
+pub use recording::read_c3d;
 pub use sway::{com_angle, com_point, sway_angle, ComWeights, COM_WEIGHTS};
 
 use serde::{Deserialize, Serialize};
