@@ -300,3 +300,57 @@ fn coherence_is_pooled_when_every_member_has_it() {
     // The 4° condition's members have none: no coherence.
     assert_eq!(group.conditions[1].bins[0].coherence, None);
 }
+
+proptest::proptest! {
+    /// Whatever the amplitudes (one document each, so none is refused): every document
+    /// lands in exactly one condition, each condition's members lie within the tolerance
+    /// of its smallest, the conditions come by increasing amplitude, and the smallest of
+    /// each next condition lies beyond the tolerance of the previous one's smallest.
+    #[test]
+    fn every_amplitude_lands_in_one_condition(
+        amplitudes in proptest::collection::vec(0.001f64..0.2, 1..30),
+        tolerance in 0.0f64..0.3,
+    ) {
+        let subjects: Vec<SubjectFrf> = amplitudes
+            .iter()
+            .enumerate()
+            .map(|(s, &a)| SubjectFrf {
+                name: format!("s{s}"),
+                conditions: vec![condition(Some(a), &[(0.1, h(1.0, 0.0))])],
+            })
+            .collect();
+        let group = pool_conditions(
+            &subjects,
+            &GroupOptions { draws: 5, ..GroupOptions::default() },
+            &ConditionOptions { tolerance, only: None },
+        )
+        .expect("pooled");
+        let mut seen: Vec<&str> = group
+            .conditions
+            .iter()
+            .flat_map(|c| c.subjects.iter().map(String::as_str))
+            .collect();
+        seen.sort_unstable();
+        let mut names: Vec<String> = (0..amplitudes.len()).map(|s| format!("s{s}")).collect();
+        names.sort_unstable();
+        proptest::prop_assert_eq!(seen, names.iter().map(String::as_str).collect::<Vec<_>>());
+        let mut previous_start: Option<f64> = None;
+        for c in &group.conditions {
+            let members: Vec<f64> = c
+                .subjects
+                .iter()
+                .map(|n| amplitudes[n[1..].parse::<usize>().expect("index")])
+                .collect();
+            let start = members.iter().copied().fold(f64::INFINITY, f64::min);
+            for a in &members {
+                proptest::prop_assert!(a - start <= tolerance * start);
+            }
+            let mean = members.iter().sum::<f64>() / members.len() as f64;
+            proptest::prop_assert!((c.peak_to_peak.expect("amplitude") - mean).abs() <= 1e-15 * mean);
+            if let Some(p) = previous_start {
+                proptest::prop_assert!(start - p > tolerance * p);
+            }
+            previous_start = Some(start);
+        }
+    }
+}
