@@ -173,7 +173,7 @@ def frf(
     ``dec frf`` prints them: the model's under a PRTS, or one estimated from a
     recording (``measured``: a CSV or C3D path or a dict of arrays ``t``, ``tilt``,
     ``sway``; a C3D file's sway from a channel, ``sway="markers:ANKLE,SHOULDER"`` or
-    ``"cop:CHANNEL"`` with ``com_height``; with a PRTS, ``peak_to_peak`` is the recorded
+    ``"cop:CHANNEL"`` or ``"cop:plateN"`` with ``com_height``; with a PRTS, ``peak_to_peak`` is the recorded
     amplitude in rad, else estimated). A dict whose ``harmonics`` and ``bins`` are dicts
     of NumPy arrays, or with ``as_frame=True`` a pandas DataFrame of the CLI's CSV."""
 
@@ -289,10 +289,12 @@ def group(
     seed: int = 1,
     confidence: float = 0.95,
     peak_to_peak: Optional[float] = None,
+    condition_tolerance: float = 0.05,
     as_frame: bool = False,
 ) -> Any:
-    """Subjects' FRF documents pooled per bin with bootstrap intervals of the group's
-    gain and phase, as ``dec group`` prints it (the bins as a dict of NumPy arrays), or
+    """Subjects' FRF documents pooled per bin and per condition (amplitude) with
+    bootstrap intervals of the group's gain, phase and coherence, as ``dec group`` prints
+    it (one dict per condition in ``conditions``, its bins as a dict of NumPy arrays), or
     with ``as_frame=True`` the pandas DataFrame of ``dec group --format long``."""
 
 def most_human_like(
