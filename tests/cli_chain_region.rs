@@ -374,3 +374,57 @@ fn design_refusals_name_the_flag() {
         "{err}"
     );
 }
+
+/// `--box` sets one module's search box: the designed hip gains lie in it, the report
+/// lists it, the other module keeps the default box, and a bad box is refused naming the
+/// flag and the text.
+#[test]
+fn design_box_bounds_one_module() {
+    let design = json(&[
+        "design",
+        "--params",
+        "params/two-link.json",
+        "--fastest",
+        "--restarts",
+        "0",
+        "--evaluations",
+        "80",
+        "--box",
+        "hip:-45:-40:-25:-22",
+    ]);
+    let hip = design["gains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["joint"] == "hip")
+        .expect("hip gains");
+    let (kp, kd) = (hip["kp"].as_f64().unwrap(), hip["kd"].as_f64().unwrap());
+    assert!((-45.0..=-40.0).contains(&kp), "{kp}");
+    assert!((-25.0..=-22.0).contains(&kd), "{kd}");
+    let boxes = design["bounds"].as_array().expect("bounds");
+    let hip_box = boxes.iter().find(|b| b["joint"] == "hip").expect("hip box");
+    assert_eq!(hip_box["kp"], serde_json::json!([-45.0, -40.0]));
+    assert_eq!(hip_box["kd"], serde_json::json!([-25.0, -22.0]));
+    let ankle_box = boxes
+        .iter()
+        .find(|b| b["joint"] == "ankle")
+        .expect("ankle box");
+    assert_eq!(ankle_box["kp"][1], 0.0);
+    for (text, want) in [
+        ("knee:-1:0:-1:0", "no joint named `knee`"),
+        ("hip:-1:0:-1", "expected JOINT:KP_MIN:KP_MAX:KD_MIN:KD_MAX"),
+        ("hip:0:-1:-1:0", "each min must be at most its max"),
+        ("hip:-1:0:nan:0", "'nan' is not a finite number"),
+    ] {
+        let err = bad(&[
+            "design",
+            "--params",
+            "params/two-link.json",
+            "--fastest",
+            "--box",
+            text,
+        ]);
+        assert!(err.contains("--box '"), "{err}");
+        assert!(err.contains(want), "{text}: {err}");
+    }
+}

@@ -74,6 +74,7 @@ def design(
     seed: Optional[int] = None,
     restarts: Optional[int] = None,
     evaluations: Optional[int] = None,
+    box: Optional[Sequence[str]] = None,
 ) -> Dict[str, Any]:
     """Active gains placing the dominant pair, as ``dec design`` prints it, plus
     ``"params"``: the designed ``Params``; for a chain (``fastest=True``) the CLI's

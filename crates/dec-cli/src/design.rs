@@ -73,6 +73,15 @@ pub struct Args {
     /// With a chain file and --fastest: objective values per Nelder–Mead run (default 400).
     #[arg(long, value_name = "N")]
     evaluations: Option<usize>,
+    /// With a chain file and --fastest: one module's search box,
+    /// JOINT:KP_MIN:KP_MAX:KD_MIN:KD_MAX (N·m/rad, N·m·s/rad; repeatable; other modules keep
+    /// the default box K_p in [-3 g B, 0], K_d in [-g B s, 0]).
+    #[arg(
+        long = "box",
+        value_name = "JOINT:KP_MIN:KP_MAX:KD_MIN:KD_MAX",
+        allow_hyphen_values = true
+    )]
+    search_box: Vec<String>,
 }
 
 /// Parses one pole: `a`, `a+bi`, `a-bi`, `bi` (with `i` or `j`; `e` exponents allowed).
@@ -163,11 +172,20 @@ fn run_chain(args: &Args, path: &std::path::Path, text: &str) -> Result<ExitCode
     }
     let chain = crate::chain_input::chain_from_text(path, text, args.delay)?;
     let defaults = dec_stability::chain::DesignOptions::default();
+    let texts: Vec<&str> = args.search_box.iter().map(String::as_str).collect();
+    let bounds = if texts.is_empty() {
+        None
+    } else {
+        Some(
+            dec_stability::chain::bounds_from_texts(&chain, &texts)
+                .map_err(|e| CliError::Input(format!("--{e}")))?,
+        )
+    };
     let options = dec_stability::chain::DesignOptions {
+        bounds,
         seed: args.search_seed.unwrap_or(defaults.seed),
         restarts: args.restarts.unwrap_or(defaults.restarts),
         evaluations: args.evaluations.unwrap_or(defaults.evaluations),
-        ..defaults
     };
     crate::design_chain::run(&chain, path, &options, args.write_params.as_deref())
 }
@@ -206,6 +224,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         (args.search_seed.is_some(), "--search-seed"),
         (args.restarts.is_some(), "--restarts"),
         (args.evaluations.is_some(), "--evaluations"),
+        (!args.search_box.is_empty(), "--box"),
     ] {
         if given {
             return Err(CliError::Input(format!(

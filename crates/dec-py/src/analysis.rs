@@ -132,8 +132,9 @@ fn design_error(e: &DesignError) -> PyErr {
 /// the gains of every module maximising the slower regime's decay rate, certified, as
 /// `dec design --params chain.json --fastest` prints it (no ``"params"`` key); ``seed``,
 /// ``restarts`` and ``evaluations`` set its search (the CLI's `--search-seed`, `--restarts`,
-/// `--evaluations`) and are refused for a single link; ``delay`` replaces every module's
-/// delay.
+/// `--evaluations`) and ``box``, a list of ``"JOINT:KP_MIN:KP_MAX:KD_MIN:KD_MAX"`` texts, a
+/// module's search box (the CLI's `--box`); all are refused for a single link; ``delay``
+/// replaces every module's delay.
 ///
 /// Returns the CLI's JSON as a dict (``request``, ``previous_gains``, ``gains`` in
 /// N·m/rad and N·m·s/rad, ``requested_poles``, ``leak_pole``, ``dominant_mode``,
@@ -147,7 +148,7 @@ fn design_error(e: &DesignError) -> PyErr {
 /// decay at τ (a dominant triple real root), as ``dec design --delay T [--fastest]``.
 ///
 #[pyfunction]
-#[pyo3(signature = (params=None, *, natural_frequency=None, damping_ratio=None, poles=None, allow_unstable=false, delay=None, fastest=false, allow_not_dominant=false, seed=None, restarts=None, evaluations=None))]
+#[pyo3(signature = (params=None, *, natural_frequency=None, damping_ratio=None, poles=None, allow_unstable=false, delay=None, fastest=false, allow_not_dominant=false, seed=None, restarts=None, evaluations=None, r#box=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn design<'py>(
     py: Python<'py>,
@@ -162,7 +163,9 @@ pub fn design<'py>(
     seed: Option<Arg<u64>>,
     restarts: Option<Arg<usize>>,
     evaluations: Option<Arg<usize>>,
+    r#box: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let boxes = r#box.unwrap_or_default();
     let delay = optional(delay, "delay")?;
     let seed = optional(seed, "seed")?;
     let restarts = optional(restarts, "restarts")?;
@@ -195,6 +198,7 @@ pub fn design<'py>(
                 &chain,
                 &source,
                 (seed, restarts, evaluations),
+                &boxes,
             );
         }
     };
@@ -202,6 +206,7 @@ pub fn design<'py>(
         (seed.is_some(), "seed"),
         (restarts.is_some(), "restarts"),
         (evaluations.is_some(), "evaluations"),
+        (!boxes.is_empty(), "box"),
     ] {
         if given {
             return Err(PyValueError::new_err(format!(

@@ -4,7 +4,9 @@
 //! chain.json --fastest`, returning the CLI's JSON as Python objects.
 
 use dec_model::chain::{Chain, ChainParams};
-use dec_stability::chain::{design_fastest, scan_chain_region, ChainRegionError, DesignOptions};
+use dec_stability::chain::{
+    bounds_from_texts, design_fastest, scan_chain_region, ChainRegionError, DesignOptions,
+};
 use dec_stability::GridAxis;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -63,13 +65,20 @@ pub fn design<'py>(
     chain: &Chain,
     source: &str,
     (seed, restarts, evaluations): (Option<u64>, Option<usize>, Option<usize>),
+    boxes: &[String],
 ) -> PyResult<Bound<'py, PyAny>> {
     let defaults = DesignOptions::default();
+    let texts: Vec<&str> = boxes.iter().map(String::as_str).collect();
+    let bounds = if texts.is_empty() {
+        None
+    } else {
+        Some(bounds_from_texts(chain, &texts).map_err(|e| PyValueError::new_err(e.to_string()))?)
+    };
     let options = DesignOptions {
+        bounds,
         seed: seed.unwrap_or(defaults.seed),
         restarts: restarts.unwrap_or(defaults.restarts),
         evaluations: evaluations.unwrap_or(defaults.evaluations),
-        ..defaults
     };
     let designed = py.detach(|| design_fastest(chain, &options)).map_err(|e| {
         if e.is_input_error() {

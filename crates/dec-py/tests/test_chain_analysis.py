@@ -48,3 +48,17 @@ def test_chain_design_equals_cli(cli, repo):
         dec.design(str(repo / CHAIN), natural_frequency=2.0, damping_ratio=0.7)
     with pytest.raises(ValueError, match="seed: applies to the search of a chain"):
         dec.design(fastest=True, delay=0.15, seed=3)
+    # One module's search box, as the CLI's --box.
+    box = "hip:-45:-40:-25:-22"
+    expected = cli(
+        "design", "--params", CHAIN, "--fastest", "--restarts", "0", "--evaluations", "40",
+        "--box", box,
+    )
+    got = dec.design(str(repo / CHAIN), fastest=True, restarts=0, evaluations=40, box=[box])
+    assert got == expected
+    hip = next(g for g in got["gains"] if g["joint"] == "hip")
+    assert -45 <= hip["kp"] <= -40 and -25 <= hip["kd"] <= -22
+    with pytest.raises(ValueError, match="no joint named `knee`"):
+        dec.design(str(repo / CHAIN), fastest=True, box=["knee:-1:0:-1:0"])
+    with pytest.raises(ValueError, match="box: applies to the search of a chain"):
+        dec.design(fastest=True, delay=0.15, box=["hip:-1:0:-1:0"])

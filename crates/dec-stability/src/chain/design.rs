@@ -78,6 +78,60 @@ impl DesignBounds {
     }
 }
 
+/// The search box with some modules' boxes replaced: each text is
+/// `JOINT:KP_MIN:KP_MAX:KD_MIN:KD_MAX` (N·m/rad, N·m·s/rad; the CLI's `--box`, Python's
+/// `box=`), the other modules keeping [`DesignBounds::default_for`]. Refused (naming the
+/// text): an unknown joint, a joint given twice, a number that does not parse or is not
+/// finite, a min above its max.
+pub fn bounds_from_texts(
+    chain: &Chain,
+    texts: &[&str],
+) -> Result<Vec<DesignBounds>, ChainDesignError> {
+    let mut bounds = DesignBounds::default_for(chain);
+    let params = chain.params();
+    let mut seen = vec![false; bounds.len()];
+    for text in texts {
+        let fields: Vec<&str> = text.split(':').collect();
+        let refuse = |why: String| ChainDesignError::Options(format!("box '{text}': {why}"));
+        let [joint, numbers @ ..] = fields.as_slice() else {
+            return Err(refuse("expected JOINT:KP_MIN:KP_MAX:KD_MIN:KD_MAX".into()));
+        };
+        if numbers.len() != 4 {
+            return Err(refuse("expected JOINT:KP_MIN:KP_MAX:KD_MIN:KD_MAX".into()));
+        }
+        let k = params.joint_index(joint).ok_or_else(|| {
+            let names: Vec<&str> = params.joints.iter().map(|j| j.name.as_str()).collect();
+            refuse(format!(
+                "no joint named `{joint}`; the joints are {}",
+                names.join(", ")
+            ))
+        })?;
+        if seen[k] {
+            return Err(refuse(format!("joint `{joint}` is given twice")));
+        }
+        seen[k] = true;
+        let mut v = [0.0f64; 4];
+        for (slot, field) in v.iter_mut().zip(numbers) {
+            *slot = field
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| refuse(format!("'{field}' is not a finite number")))?;
+        }
+        if v[0] > v[1] || v[2] > v[3] {
+            return Err(refuse("each min must be at most its max".into()));
+        }
+        bounds[k] = DesignBounds {
+            kp_min: v[0],
+            kp_max: v[1],
+            kd_min: v[2],
+            kd_max: v[3],
+        };
+    }
+    Ok(bounds)
+}
+
 /// Options of the search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignOptions {

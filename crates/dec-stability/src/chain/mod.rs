@@ -28,8 +28,8 @@ use crate::delay_system::{
     CertifiedCount, DelaySystem, StructuralMode, SystemError, SystemMargin,
 };
 pub use design::{
-    design_fastest, float_decay, ChainDesign, ChainDesignError, DesignBounds, DesignOptions,
-    DesignRegimes, ModuleBounds, ModuleGains, RegimeDecay, SearchReport,
+    bounds_from_texts, design_fastest, float_decay, ChainDesign, ChainDesignError, DesignBounds,
+    DesignOptions, DesignRegimes, ModuleBounds, ModuleGains, RegimeDecay, SearchReport,
 };
 pub use global::{circle_criterion, compensation_range, CircleCriterion, CompensationRange};
 use global::{circle_criterion_of, compensation_range_of};
