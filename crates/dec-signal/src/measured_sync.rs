@@ -93,6 +93,12 @@ pub fn resolve(
                 }
                 Err(e) => return Err(MeasuredRequestError::NoStimulus(e)),
             };
+            // A correlation is at most 1, so when the declared match passes within
+            // MATCH_MARGIN of 1 no other sequence can outmatch it: the search over every
+            // known sequence (most of the check's time) is skipped, with the same outcome.
+            if found.passes() && found.correlation + MATCH_MARGIN > 1.0 {
+                return Ok((stimulus, Some((found, false))));
+            }
             let best = identify(tilt, rate).ok().map(|m| m[0]);
             let outmatched = best.filter(|b| {
                 (b.sequence, b.state_duration) != (sequence, state_duration)
