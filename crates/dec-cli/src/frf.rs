@@ -26,7 +26,6 @@ use serde::Serialize;
 use crate::error::CliError;
 use crate::plot;
 use crate::stimulus::{parse_angles, parse_sequence};
-use dec_plot::bode::{bode_svg, BodeCurve, BodePoint};
 
 /// The default amplitudes of the model route.
 const DEFAULT_PEAK_TO_PEAK: &str = "0.5deg,1deg,2deg,4deg,8deg";
@@ -312,52 +311,10 @@ fn model_route(args: &Args) -> Result<(String, Option<String>), CliError> {
         Format::Csv => model_csv(&frf),
     };
     let svg = match args.plot {
-        Some(_) => Some(model_plot(&frf, None)?),
+        Some(_) => Some(dec_plot::model_frf::model_frf_svg(&frf)?),
         None => None,
     };
     Ok((text, svg))
-}
-
-fn model_curves(frf: &ModelFrf) -> Vec<BodeCurve> {
-    frf.amplitudes
-        .iter()
-        .map(|a| BodeCurve {
-            label: format!(
-                "model, {}° p-p (c = {})",
-                dec_plot::reproduce::sig(a.peak_to_peak.to_degrees()),
-                dec_plot::reproduce::sig(a.compensation)
-            ),
-            points: a
-                .bins
-                .iter()
-                .map(|p| BodePoint {
-                    frequency_hz: p.frequency_hz,
-                    gain: p.gain,
-                    phase_deg: p.phase_deg,
-                    bounds: None,
-                })
-                .collect(),
-            measured: false,
-        })
-        .collect()
-}
-
-fn model_plot(frf: &ModelFrf, measured: Option<BodeCurve>) -> Result<String, CliError> {
-    let mut curves = model_curves(frf);
-    let stimulus = format!(
-        "PRTS {} (Δ = {} s), τ = {} s",
-        frf.stimulus.sequence.name(),
-        dec_plot::reproduce::sig(frf.stimulus.state_duration),
-        dec_plot::reproduce::sig(frf.stimulus.delay)
-    );
-    let title = match measured {
-        Some(m) => {
-            curves.push(m);
-            format!("Measured FRF from support tilt to body sway and the model, {stimulus}")
-        }
-        None => format!("Model FRF from support tilt to body sway per tilt amplitude, {stimulus}"),
-    };
-    Ok(bode_svg(&title, &curves)?)
 }
 
 fn model_csv(frf: &ModelFrf) -> String {

@@ -24,6 +24,7 @@ pub mod export;
 pub mod fit;
 pub mod frf_figure;
 pub mod lint;
+pub mod model_frf;
 pub mod paper;
 pub mod phase_branch;
 pub mod prts_gain;
