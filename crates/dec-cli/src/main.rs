@@ -34,6 +34,7 @@ mod region_delay;
 mod reproduce;
 mod robust;
 mod scenario_title;
+mod serve;
 mod simulate;
 mod stability;
 mod stimulus;
@@ -94,6 +95,9 @@ enum Command {
     /// Eurobench performance indicators: the PRTS protocol's FRF and human-likeness score
     /// of a recorded trial, as the benchmark's YAML files.
     Eurobench(eurobench::Args),
+    /// The live explorer: a local web page over gains, delay, dead band and body, with the
+    /// verdict, delay margin, roots, chart, response, FRF and score updated on every change.
+    Serve(serve::Args),
 }
 
 /// clap's message for an argument error as one line: its text up to the usage and tips
@@ -146,6 +150,7 @@ fn main() -> ExitCode {
         Command::Likeness(args) => likeness::run(&args),
         Command::Group(args) => group::run(&args),
         Command::Eurobench(args) => eurobench::run(&args),
+        Command::Serve(args) => serve::run(&args),
     };
     match outcome {
         Ok(code) => code,
