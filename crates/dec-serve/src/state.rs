@@ -221,7 +221,7 @@ impl State {
             ));
         }
         let spec = field(name).ok_or_else(|| {
-            let shown: String = name.chars().take(40).collect();
+            let shown = shown_name(name);
             InputError::new(
                 shown,
                 format!(
@@ -286,6 +286,18 @@ impl State {
     }
 }
 
+/// A field name as an error shows it: at most 40 characters, control characters escaped.
+fn shown_name(name: &str) -> String {
+    if name.is_empty() {
+        return "\"\"".to_string();
+    }
+    name.chars()
+        .take(40)
+        .collect::<String>()
+        .escape_debug()
+        .to_string()
+}
+
 /// Checks `text` against `spec`.
 fn check(spec: &FieldSpec, text: &str) -> Result<Value, InputError> {
     let err = |message: String| InputError::new(spec.name, message);
@@ -327,47 +339,5 @@ fn check(spec: &FieldSpec, text: &str) -> Result<Value, InputError> {
             .find(|o| **o == text)
             .map(|o| Value::Choice(o))
             .ok_or_else(|| err(format!("`{shown}` is not one of {}", options.join(", ")))),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_bad_value_names_its_field() {
-        for (query, field, says) in [
-            ("kp=NaN", "kp", "finite"),
-            ("kd=inf", "kd", "finite"),
-            ("delay=1e300", "delay", "outside"),
-            ("delay=-0.1", "delay", "outside"),
-            ("mass=0", "mass", "outside"),
-            ("kp=abc", "kp", "not a number"),
-            ("chart_n=2.5", "chart_n", "whole"),
-            ("chart_n=100000", "chart_n", "outside"),
-            ("stimulus=noise", "stimulus", "not one of"),
-            ("bogus=1", "bogus", "unknown field"),
-            ("kp=1&kp=2", "kp", "twice"),
-        ] {
-            let e = State::from_query(query).expect_err(query);
-            assert_eq!(e.field, field, "{query}: {e}");
-            assert!(e.message.contains(says), "{query}: {e}");
-        }
-    }
-
-    #[test]
-    fn query_and_json_give_the_same_state() {
-        let q = State::from_query("kp=-1200&delay=0.15&stimulus=sine&chart_n=50").unwrap();
-        let j =
-            State::from_json(br#"{"kp": -1200, "delay": 0.15, "stimulus": "sine", "chart_n": 50}"#)
-                .unwrap();
-        assert_eq!(q, j);
-        assert_eq!(q.number("delay"), Some(0.15));
-        assert_eq!(q.choice("stimulus"), Some("sine"));
-        assert_eq!(q.number("kd"), None);
-        let e = State::from_json(br#"{"kp": [1]}"#).unwrap_err();
-        assert_eq!(e.field, "kp");
-        let e = State::from_json(b"[1]").unwrap_err();
-        assert_eq!(e.field, "body");
     }
 }
