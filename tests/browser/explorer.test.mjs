@@ -4,7 +4,8 @@
 //
 //   DEC=target/debug/dec node --test tests/browser/explorer.test.mjs
 //
-// SCREENSHOT=FILE keeps the screenshot (default: a temporary file).
+// SCREENSHOT=FILE keeps the screenshot of the viewport (1400 × 1000) after the K_d^a move
+// (default: a temporary file); docs/explorer/explorer.png is made so.
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -110,8 +111,10 @@ test('the page follows the controls as dec stability does', async () => {
   assert.notEqual(moved, before);
   assert.match(page.url(), /kd=-600/);
   await page.waitForFunction(() => document.querySelector('#response svg') && document.querySelector('#roots svg'));
+  // Every view answered: the progress indicator is gone.
+  await page.waitForFunction(() => document.getElementById('busy').hidden && !document.querySelector('.pending'));
   const shot = process.env.SCREENSHOT || join(profile, 'explorer.png');
-  await page.screenshot({ path: shot, fullPage: true });
+  await page.screenshot({ path: shot });
   assert.ok(statSync(shot).size > 10000);
   assert.deepEqual(errors, []);
   await page.close();

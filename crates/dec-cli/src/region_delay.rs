@@ -91,6 +91,7 @@ pub fn run_gains(
     if let Some(path) = plot {
         let marks = dec_plot::delay_chart::ChartMarks {
             file_gains: (model.params().controller.kp, model.params().controller.kd),
+            gains_label: "the file's gains",
             fastest: dec_stability::delay::fastest_design(model, chart.delay)
                 .ok()
                 .map(|fast| ((fast.gains.kp, fast.gains.kd), fast.decay_rate)),

@@ -18,6 +18,9 @@ use crate::PlotError;
 pub struct ChartMarks {
     /// The parameter file's active gains (K_p^a in N·m/rad, K_d^a in N·m·s/rad).
     pub file_gains: (f64, f64),
+    /// The legend's name of `file_gains`: `dec region` says "the file's gains", the
+    /// explorer of `dec serve` "the current gains".
+    pub gains_label: &'static str,
     /// The fastest gains at the chart's delay (K_p^a, K_d^a) and their decay rate in 1/s,
     /// when a design exists (`dec_stability::delay::fastest_design`).
     pub fastest: Option<((f64, f64), f64)>,
@@ -185,7 +188,7 @@ pub fn render(chart: &DelayChart, marks: &ChartMarks) -> Result<String, PlotErro
         });
     }
     let mut listed = vec![Mark {
-        label: "the file's gains".into(),
+        label: marks.gains_label.into(),
         kp: marks.file_gains.0,
         kd: marks.file_gains.1,
         kind: MarkKind::Design,

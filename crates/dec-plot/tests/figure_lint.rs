@@ -311,6 +311,7 @@ fn the_delay_charts_pass_the_lint() {
     .expect("chart");
     let marks = dec_plot::delay_chart::ChartMarks {
         file_gains: (model.params().controller.kp, model.params().controller.kd),
+        gains_label: "the file's gains",
         fastest: None,
     };
     // Each sample of the imaginary-root curve drawn puts ±iω on q's zero set.

@@ -30,6 +30,12 @@ function sig(v) {
   return v.toExponential(5);
 }
 
+// A label's sub- and superscripts: K_p^a -> K<sub>p</sub><sup>a</sup>.
+function markup(text) {
+  return text.replace(/&/g, '&amp;').replace(/</g, '&lt;')
+    .replace(/_([A-Za-z0-9]+)/g, '<sub>$1</sub>').replace(/\^([A-Za-z0-9]+)/g, '<sup>$1</sup>');
+}
+
 // The slider's practical range (typed values may go to the field's whole range).
 function sliderRange(spec) {
   const d = Number(spec.default);
@@ -59,7 +65,7 @@ function control(spec) {
   div.className = 'control';
   div.id = 'control-' + spec.name;
   const label = document.createElement('label');
-  label.textContent = spec.label;
+  label.innerHTML = markup(spec.label);
   label.htmlFor = 'input-' + spec.name;
   div.appendChild(label);
   const row = document.createElement('div');

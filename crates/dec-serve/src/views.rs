@@ -398,6 +398,7 @@ impl Explorer {
             })?;
             let marks = dec_plot::delay_chart::ChartMarks {
                 file_gains: gains,
+                gains_label: "the current gains",
                 fastest: dec_stability::delay::fastest_design(&model, chart.delay)
                     .ok()
                     .map(|fast| ((fast.gains.kp, fast.gains.kd), fast.decay_rate)),
