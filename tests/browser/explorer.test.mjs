@@ -124,7 +124,11 @@ test('a bad value in the URL is shown in the page, naming the field', async () =
   const page = await context.newPage();
   const reply = await page.goto(base + '?kp=1e300');
   assert.equal(reply.status(), 400);
-  assert.match(await text(page, '#error'), /^kp: /);
+  // Rendered by the server, then again by the script from the JSON endpoints' 400.
+  await page.waitForFunction(() => /^kp: /.test(document.getElementById('error').textContent)
+    && document.querySelector('#chart .message'));
+  assert.match(await text(page, '#error'), /^kp: .*outside/);
+  assert.match(await text(page, '#chart'), /^kp: /);
   await page.close();
 });
 
