@@ -271,13 +271,18 @@ impl Server {
 
     /// One request (`Connection: close`): the status and the body.
     fn request(&self, method: &str, target: &str, body: &[u8]) -> (u16, String) {
+        self.request_with(method, target, body, "")
+    }
+
+    /// [`Server::request`] with extra header lines (each ending in `\r\n`).
+    fn request_with(&self, method: &str, target: &str, body: &[u8], extra: &str) -> (u16, String) {
         let mut stream = TcpStream::connect(("127.0.0.1", self.port)).expect("connects");
         stream
             .set_read_timeout(Some(Duration::from_secs(120)))
             .unwrap();
         let head = format!(
             "{method} {target} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\
-             Content-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+             Content-Type: application/json\r\nContent-Length: {}\r\n{extra}\r\n",
             body.len()
         );
         stream.write_all(head.as_bytes()).unwrap();
@@ -379,4 +384,36 @@ fn the_server_refuses_bad_input_naming_the_field_and_survives_a_flood() {
     let (status, body) = server.request("GET", "/api/stability?delay=0.15", b"");
     assert_eq!(status, 200);
     assert_eq!(serde_json::from_str::<Value>(&body).unwrap(), expected);
+}
+
+#[test]
+fn a_pages_waiting_request_is_superseded_by_its_newer_one() {
+    let server = std::sync::Arc::new(Server::start());
+    // Two slow charts (no client id: never superseded) hold both computation slots.
+    let slow = "/api/chart?delay=0.15&chart_n=300";
+    let holders: Vec<_> = (0..2)
+        .map(|_| {
+            let server = std::sync::Arc::clone(&server);
+            std::thread::spawn(move || server.request("GET", slow, b"").0)
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(150));
+    let page = "X-Dec-Client: page-1\r\n";
+    let older = {
+        let server = std::sync::Arc::clone(&server);
+        std::thread::spawn(move || {
+            server.request_with("GET", "/api/stability?delay=0.1", b"", page)
+        })
+    };
+    std::thread::sleep(Duration::from_millis(150));
+    let (status, newer) = server.request_with("GET", "/api/stability?delay=0.12", b"", page);
+    assert_eq!(status, 200, "{newer}");
+    let expected = cli_json(&["stability", "--delay", "0.12"]);
+    assert_eq!(serde_json::from_str::<Value>(&newer).unwrap(), expected);
+    let (status, reply) = older.join().unwrap();
+    assert_eq!(status, 409, "{reply}");
+    assert!(reply.contains("superseded"), "{reply}");
+    for holder in holders {
+        assert_eq!(holder.join().unwrap(), 200);
+    }
 }
