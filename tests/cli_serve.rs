@@ -417,3 +417,33 @@ fn a_pages_waiting_request_is_superseded_by_its_newer_one() {
         assert_eq!(holder.join().unwrap(), 200);
     }
 }
+
+#[test]
+fn a_chain_file_or_a_taken_port_is_bad_input() {
+    let chain = format!("{}/../../params/two-link.json", env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new(DEC)
+        .args(["serve", "--port", "0", "--params", &chain])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("two-link.json") && err.contains("chain"),
+        "{err}"
+    );
+
+    let server = Server::start();
+    let out = Command::new(DEC)
+        .args(["serve", "--port", &server.port.to_string()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--port") && err.contains("cannot listen"),
+        "{err}"
+    );
+}

@@ -115,12 +115,25 @@ function control(spec) {
   return div;
 }
 
+// Only the chosen stimulus's own fields are shown (the PRTS's also set the FRF and score).
+const STIMULUS_FIELDS = { sine: ['sine_deg', 'sine_hz'], step: ['step_deg_s'] };
+function showStimulusFields() {
+  const kind = values.stimulus || (fields.stimulus && fields.stimulus.default) || 'prts';
+  for (const [k, names] of Object.entries(STIMULUS_FIELDS)) {
+    for (const n of names) {
+      const c = document.getElementById('control-' + n);
+      if (c) c.hidden = k !== kind;
+    }
+  }
+}
+
 function set(name, text) {
   const spec = fields[name];
   if (text === '' || String(spec.default) === String(text)) delete values[name];
   else values[name] = text;
   const q = queryString();
   history.replaceState(null, '', q ? '/?' + q : '/');
+  showStimulusFields();
   clearTimeout(timer);
   timer = setTimeout(update, 30);
 }
@@ -275,6 +288,7 @@ async function start() {
     for (const n of names) if (fields[n]) set.appendChild(control(fields[n]));
     form.appendChild(set);
   }
+  showStimulusFields();
   update();
 }
 
