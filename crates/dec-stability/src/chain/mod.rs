@@ -25,13 +25,14 @@ use serde::Serialize;
 
 use crate::delay_system::{
     certified_count, certified_count_indented, default_system_nodes, delay_margin, rightmost_roots,
-    DelaySystem, StructuralMode, SystemError, SystemMargin,
+    CertifiedCount, DelaySystem, StructuralMode, SystemError, SystemMargin,
 };
 pub use design::{
     design_fastest, float_decay, ChainDesign, ChainDesignError, DesignBounds, DesignOptions,
     DesignRegimes, ModuleBounds, ModuleGains, RegimeDecay, SearchReport,
 };
 pub use global::{circle_criterion, compensation_range, CircleCriterion, CompensationRange};
+use global::{circle_criterion_of, compensation_range_of};
 pub use region::{
     scan_chain_region, ChainRegion, ChainRegionError, ChainRegionSummary, UndecidedCell,
     MAX_CHAIN_CELLS,
@@ -228,6 +229,16 @@ pub fn analyse_regime(
     label: &'static str,
 ) -> Result<RegimeReport, ChainReportError> {
     let system = DelaySystem::of_chain(chain, compensation)?;
+    regime_of(&system, compensation, label)
+}
+
+/// One regime's report of an already built `system` (the chain's at dead-band gain
+/// `compensation`), so that [`analyse_chain`] builds each exact system once.
+fn regime_of(
+    system: &DelaySystem,
+    compensation: f64,
+    label: &'static str,
+) -> Result<RegimeReport, ChainReportError> {
     let (deflated, modes) = system.deflate();
     let nodes = if deflated.terms().is_empty() {
         0
@@ -298,7 +309,6 @@ pub struct RegimeDecision {
 /// at 0 with no root in the right half-plane is the boundary; an exact root at 0 or an
 /// uncertified count is undecided.
 pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecision {
-    let zero_modes = modes.iter().filter(|m| m.value == 0.0).count();
     let positive_modes = modes.iter().filter(|m| m.value > 0.0).count() as u64;
     // A certified count walks the imaginary axis down to 0 and proves det Δ ≠ 0 on it, so the
     // exact test of a zero root (rational elimination) is needed only to explain a failure.
@@ -339,36 +349,8 @@ pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecisio
             ),
         },
         Ok(c) => {
-            let total = c.unstable + positive_modes;
-            let (verdict, reason) = if total > 0 {
-                (
-                    RegimeVerdict::Unstable,
-                    format!(
-                        "{total} root(s) in the right half-plane (certified argument principle \
-                         on {} contour pieces)",
-                        c.pieces
-                    ),
-                )
-            } else if zero_modes > 0 {
-                (
-                    RegimeVerdict::Boundary,
-                    format!(
-                        "no root in the right half-plane (certified), and {zero_modes} \
-                         structural mode(s) at 0 (a leak rate c_L = 0)"
-                    ),
-                )
-            } else {
-                (
-                    RegimeVerdict::Stable,
-                    format!(
-                        "every root has negative real part: none in the right half-plane \
-                         (certified argument principle on {} contour pieces) and the structural \
-                         modes -c_L,k < 0",
-                        c.pieces
-                    ),
-                )
-            };
-            (Some(total), verdict, reason, c.pieces)
+            let d = decision_of_count(&c, modes);
+            (d.unstable_root_count, d.verdict, d.reason, d.pieces)
         }
         Err(why) => (
             None,
@@ -382,6 +364,49 @@ pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecisio
         verdict,
         reason,
         pieces,
+    }
+}
+
+/// The verdict from a certified count `c` of the deflated system (no exact root at 0) and
+/// the structural modes: unstable if either has a root in the right half-plane, on the
+/// boundary if only a structural mode sits at 0, stable otherwise.
+pub(crate) fn decision_of_count(c: &CertifiedCount, modes: &[StructuralMode]) -> RegimeDecision {
+    let zero_modes = modes.iter().filter(|m| m.value == 0.0).count();
+    let positive_modes = modes.iter().filter(|m| m.value > 0.0).count() as u64;
+    let total = c.unstable + positive_modes;
+    let (verdict, reason) = if total > 0 {
+        (
+            RegimeVerdict::Unstable,
+            format!(
+                "{total} root(s) in the right half-plane (certified argument principle \
+                 on {} contour pieces)",
+                c.pieces
+            ),
+        )
+    } else if zero_modes > 0 {
+        (
+            RegimeVerdict::Boundary,
+            format!(
+                "no root in the right half-plane (certified), and {zero_modes} \
+                 structural mode(s) at 0 (a leak rate c_L = 0)"
+            ),
+        )
+    } else {
+        (
+            RegimeVerdict::Stable,
+            format!(
+                "every root has negative real part: none in the right half-plane \
+                 (certified argument principle on {} contour pieces) and the structural \
+                 modes -c_L,k < 0",
+                c.pieces
+            ),
+        )
+    };
+    RegimeDecision {
+        unstable_root_count: Some(total),
+        verdict,
+        reason,
+        pieces: c.pieces,
     }
 }
 
@@ -451,11 +476,10 @@ fn verdict_word(v: RegimeVerdict) -> &'static str {
 
 /// The delay margin of one regime (`None` with a reason).
 fn margin_of(
-    chain: &Chain,
+    system: &DelaySystem,
     regime: Regime,
 ) -> Result<(Option<SystemMargin>, Option<String>), ChainReportError> {
     let name = regime_name(regime);
-    let system = DelaySystem::of_chain(chain, regime.compensation())?;
     let (deflated, _) = system.deflate();
     if deflated.terms().len() > 1 {
         return Ok((
@@ -463,15 +487,9 @@ fn margin_of(
             Some("the modules' delays differ: no common delay margin".into()),
         ));
     }
-    // Stability without delay decides whether a margin exists.
-    let n = deflated.dimension();
-    let mut sum = deflated.a0().to_vec();
-    for t in deflated.terms() {
-        for (s, v) in sum.iter_mut().zip(&t.a) {
-            *s += v;
-        }
-    }
-    let free = DelaySystem::new(n, sum, Vec::new())?;
+    // Stability without delay decides whether a margin exists: the count of the enclosure
+    // of the exact A0 + Σ A_d (a sum of the f64 matrices would drop their radii).
+    let free = deflated.without_delay()?;
     match certified_count(&free) {
         Ok(c) if c.unstable == 0 => {}
         Ok(c) => {
@@ -514,12 +532,19 @@ fn margin_of(
 /// ```
 pub fn analyse_chain(chain: &Chain) -> Result<ChainReport, ChainReportError> {
     let p = chain.params();
-    let inside = analyse_regime(chain, Regime::Inside.compensation(), "inside")?;
-    let outside = analyse_regime(chain, Regime::Outside.compensation(), "outside")?;
+    // Each regime's exact system is built once (the rational build is most of a report's
+    // cost) and serves its roots, count and margin, the compensation range and the circle
+    // criterion.
+    let exact_inside = chain.exact_system(Regime::Inside.compensation())?;
+    let exact_outside = chain.exact_system(Regime::Outside.compensation())?;
+    let system_inside = DelaySystem::of_exact(&exact_inside, chain.state_names());
+    let system_outside = DelaySystem::of_exact(&exact_outside, chain.state_names());
+    let inside = regime_of(&system_inside, Regime::Inside.compensation(), "inside")?;
+    let outside = regime_of(&system_outside, Regime::Outside.compensation(), "outside")?;
     let mut warnings = Vec::new();
     let mut notes = Vec::new();
-    let (m_in, why_in) = margin_of(chain, Regime::Inside)?;
-    let (m_out, why_out) = margin_of(chain, Regime::Outside)?;
+    let (m_in, why_in) = margin_of(&system_inside, Regime::Inside)?;
+    let (m_out, why_out) = margin_of(&system_outside, Regime::Outside)?;
     notes.extend(why_in);
     notes.extend(why_out);
     let note = if notes.is_empty() {
@@ -529,12 +554,13 @@ pub fn analyse_chain(chain: &Chain) -> Result<ChainReport, ChainReportError> {
     } else {
         notes.join("; ")
     };
-    let range = compensation_range(chain)?;
+    let range = compensation_range_of(&exact_inside, &exact_outside, chain.state_names());
     let global = if p.len() == 2 {
-        Some(circle_criterion(
-            chain,
+        Some(circle_criterion_of(
+            &system_inside,
+            p.len(),
             inside.verdict == RegimeVerdict::Stable,
-        )?)
+        ))
     } else {
         warnings.push("global_stability: the circle criterion is given for N = 2 only".to_string());
         None
