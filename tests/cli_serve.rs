@@ -36,6 +36,14 @@ fn explorer() -> dec_serve::Explorer {
     dec_serve::Explorer::new(dec_model::Params::human(), "the human preset", None)
 }
 
+fn explorer_without_reference() -> dec_serve::Explorer {
+    explorer()
+}
+
+fn json_any(reply: &dec_serve::Reply) -> Value {
+    serde_json::from_slice(&reply.body).expect("JSON reply")
+}
+
 fn get(explorer: &dec_serve::Explorer, path: &str, query: &str) -> dec_serve::Reply {
     dec_serve::handle(
         explorer,
@@ -197,6 +205,7 @@ fn the_score_is_dec_likeness() {
     });
     let path = dir.path().join("reference.json");
     std::fs::write(&path, reference.to_string()).unwrap();
+    let reference_json = reference.clone();
     let reference = dec_signal::likeness::Reference::from_json_str(&reference.to_string()).unwrap();
     let explorer = dec_serve::Explorer::new(
         dec_model::Params::human(),
@@ -222,6 +231,33 @@ fn the_score_is_dec_likeness() {
     ]);
     let got = json(&get(&explorer, "/api/score", "kd=-900"));
     assert_eq!(got, expected);
+    // A reference the page loaded: POSTed beside the state, to an explorer without one.
+    let bare = explorer_without_reference();
+    let body = serde_json::json!({ "kd": -900, "reference": reference_json }).to_string();
+    let posted = dec_serve::handle(
+        &bare,
+        &dec_serve::Request {
+            method: "POST",
+            path: "/api/score",
+            query: "",
+            body: body.as_bytes(),
+        },
+    );
+    assert_eq!(json(&posted), expected);
+    let no_reference = get(&bare, "/api/score", "kd=-900");
+    assert_eq!(no_reference.status, 422);
+    let body = serde_json::json!({ "reference": { "frequencies_hz": [0.1] } }).to_string();
+    let bad = dec_serve::handle(
+        &bare,
+        &dec_serve::Request {
+            method: "POST",
+            path: "/api/score",
+            query: "",
+            body: body.as_bytes(),
+        },
+    );
+    assert_eq!(bad.status, 400);
+    assert_eq!(json_any(&bad)["field"], "reference");
     // The distance by hand from the two FRFs.
     let moved = cli_json(&["frf", "--params", &params, "--peak-to-peak", "1deg"]);
     let squared: f64 = moved["amplitudes"][0]["bins"]
@@ -388,34 +424,49 @@ fn the_server_refuses_bad_input_naming_the_field_and_survives_a_flood() {
 
 #[test]
 fn a_pages_waiting_request_is_superseded_by_its_newer_one() {
-    let server = std::sync::Arc::new(Server::start());
-    // Two slow charts (no client id: never superseded) hold both computation slots.
-    let slow = "/api/chart?delay=0.15&chart_n=300";
-    let holders: Vec<_> = (0..2)
-        .map(|_| {
-            let server = std::sync::Arc::clone(&server);
-            std::thread::spawn(move || server.request("GET", slow, b"").0)
-        })
-        .collect();
-    std::thread::sleep(Duration::from_millis(150));
-    let page = "X-Dec-Client: page-1\r\n";
-    let older = {
-        let server = std::sync::Arc::clone(&server);
-        std::thread::spawn(move || {
-            server.request_with("GET", "/api/stability?delay=0.1", b"", page)
-        })
-    };
-    std::thread::sleep(Duration::from_millis(150));
-    let (status, newer) = server.request_with("GET", "/api/stability?delay=0.12", b"", page);
-    assert_eq!(status, 200, "{newer}");
+    use std::sync::Arc;
+    use std::time::Instant;
+    let server = Arc::new(Server::start());
     let expected = cli_json(&["stability", "--delay", "0.12"]);
-    assert_eq!(serde_json::from_str::<Value>(&newer).unwrap(), expected);
-    let (status, reply) = older.join().unwrap();
-    assert_eq!(status, 409, "{reply}");
-    assert!(reply.contains("superseded"), "{reply}");
-    for holder in holders {
-        assert_eq!(holder.join().unwrap(), 200);
+    let page = "X-Dec-Client: page-1\r\n";
+    // Two slow charts (no client id: never superseded) hold both computation slots while
+    // the page sends two requests for one view; the test is conclusive only when the
+    // slots were still held as the newer request was sent (else it tries again).
+    for slow in [
+        "/api/chart?delay=2&chart_n=300",
+        "/api/chart?delay=2&chart_n=300&kp_min=-1000000&kd_min=-1000000",
+    ] {
+        let holders: Vec<_> = (0..2)
+            .map(|_| {
+                let server = Arc::clone(&server);
+                std::thread::spawn(move || {
+                    let status = server.request("GET", slow, b"").0;
+                    (status, Instant::now())
+                })
+            })
+            .collect();
+        std::thread::sleep(Duration::from_millis(40));
+        let older = {
+            let server = Arc::clone(&server);
+            std::thread::spawn(move || {
+                server.request_with("GET", "/api/stability?delay=0.1", b"", page)
+            })
+        };
+        std::thread::sleep(Duration::from_millis(40));
+        let sent = Instant::now();
+        let (status, newer) = server.request_with("GET", "/api/stability?delay=0.12", b"", page);
+        let (older_status, older_reply) = older.join().unwrap();
+        let done: Vec<_> = holders.into_iter().map(|h| h.join().unwrap()).collect();
+        assert!(done.iter().all(|(s, _)| *s == 200));
+        assert_eq!(status, 200, "{newer}");
+        assert_eq!(serde_json::from_str::<Value>(&newer).unwrap(), expected);
+        if done.iter().all(|(_, at)| *at > sent) {
+            assert_eq!(older_status, 409, "{older_reply}");
+            assert!(older_reply.contains("superseded"), "{older_reply}");
+            return;
+        }
     }
+    panic!("the slow charts never held the slots long enough to test superseding");
 }
 
 #[test]

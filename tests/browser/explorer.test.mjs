@@ -10,7 +10,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn, execFileSync } from 'node:child_process';
-import { mkdtempSync, rmSync, statSync } from 'node:fs';
+import { mkdtempSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -139,6 +139,39 @@ test('chromium --dump-dom sees the delayed verdict without any interaction', () 
       { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'], timeout: 60000 });
     assert.match(dom, /id="verdict"[^>]*>unstable</);
     assert.match(dom, /id="margin"[^>]*>0\.108237 s</);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
+test('a reference loaded in the page scores the model as dec likeness does', async () => {
+  // The mean is the human preset's own FRF (1 deg p-p), Σ⁻¹ = I / 0.1²: D = 0 there.
+  const bins = cli('frf', '--peak-to-peak', '1deg').amplitudes[0].bins;
+  const n = bins.length;
+  const inverse = Array.from({ length: 2 * n }, (_, i) => Array.from({ length: 2 * n }, (_, j) => (i === j ? 100 : 0)));
+  const dir = mkdtempSync(join(tmpdir(), 'dec-ref-'));
+  try {
+    const file = join(dir, 'reference.json');
+    writeFileSync(file, JSON.stringify({
+      frequencies_hz: bins.map(b => b.frequency_hz),
+      mean: { re: bins.map(b => b.re), im: bins.map(b => b.im) },
+      inverse_covariance: inverse,
+    }));
+    const page = await context.newPage();
+    await page.goto(base + '?kd=-900');
+    await page.waitForSelector('#input-kd');
+    await page.setInputFiles('#reference-file', file);
+    await page.waitForFunction(() => /^D = /.test(document.getElementById('score').textContent));
+    const params = join(dir, 'params.json');
+    const human = cli('stability').parameters;
+    const p = { body: human.body, passive: human.passive, gravity_compensation: human.gravity_compensation,
+      sensory: human.sensory, controller: { kp: human.controller.kp, kd: -900 } };
+    writeFileSync(params, JSON.stringify(p));
+    const expected = cli('likeness', '--params', params, '--reference', file, '--stimulus', 'prts:peterka242:0.25', '--peak-to-peak', '1deg');
+    assert.match(await text(page, '#score'), new RegExp('^D = ' + sig(expected.score).replace('.', '\\.') + ' '));
+    await setField(page, 'kd', -1000);
+    await page.waitForFunction(() => /^D = 0 /.test(document.getElementById('score').textContent));
+    await page.close();
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }

@@ -153,7 +153,9 @@ function busy() {
   document.getElementById('busy').hidden = n === 0;
 }
 
-async function fetchView(view, render, target) {
+let loadedReference = null;  // a reference file the page loaded, sent with each score request
+
+async function fetchView(view, render, target, post) {
   if (running[view]) running[view].abort();
   const controller = new AbortController();
   running[view] = controller;
@@ -161,9 +163,14 @@ async function fetchView(view, render, target) {
   el.classList.add('pending');
   const shown = setTimeout(busy, 100);
   try {
-    const reply = await fetch('/api/' + view + '?' + queryString(), {
-      headers: { 'X-Dec-Client': CLIENT }, signal: controller.signal,
-    });
+    const reply = post
+      ? await fetch('/api/' + view, {
+        method: 'POST', body: JSON.stringify(post), signal: controller.signal,
+        headers: { 'X-Dec-Client': CLIENT, 'Content-Type': 'application/json' },
+      })
+      : await fetch('/api/' + view + '?' + queryString(), {
+        headers: { 'X-Dec-Client': CLIENT }, signal: controller.signal,
+      });
     if (reply.status === 409) return;  // superseded by this page's newer request
     const body = await reply.json();
     if (running[view] !== controller) return;
@@ -269,8 +276,9 @@ async function update() {
   fetchView('chart', renderSvg, 'chart');
   fetchView('response', renderSvg, 'response');
   fetchView('frf', renderSvg, 'frf');
-  if (referenceLoaded) fetchView('score', renderScore, 'score');
-  else message(document.getElementById('score'), 'no reference loaded: start the explorer with --reference REF.json');
+  if (loadedReference) fetchView('score', renderScore, 'score', Object.assign({}, values, { reference: loadedReference }));
+  else if (referenceLoaded) fetchView('score', renderScore, 'score');
+  else message(document.getElementById('score'), 'no reference loaded: load one here or start the explorer with --reference REF.json');
 }
 
 async function start() {
@@ -291,5 +299,18 @@ async function start() {
   showStimulusFields();
   update();
 }
+
+document.getElementById('reference-file').addEventListener('change', async e => {
+  const file = e.target.files[0];
+  if (!file) return;
+  try {
+    loadedReference = JSON.parse(await file.text());
+  } catch (err) {
+    loadedReference = null;
+    message(document.getElementById('score'), 'reference: ' + file.name + ' is not JSON: ' + err.message);
+    return;
+  }
+  update();
+});
 
 start().catch(e => showError('the page could not start: ' + e.message));

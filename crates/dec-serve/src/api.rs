@@ -14,7 +14,7 @@
 //! | `/api/chart` | `{svg, axes, marker, delay, counts}` |
 //! | `/api/response` | `{svg, stimulus, rows, dt, max_sway}` |
 //! | `/api/frf` | `{svg, frf}` (`frf`: `dec frf`'s JSON) |
-//! | `/api/score` | `dec likeness`'s JSON score |
+//! | `/api/score` | `dec likeness`'s JSON score (POST: `reference` in the body too) |
 //! | `/api/params` | the parameter file of the state |
 //! | `/download/params.json`, `response.csv`, `chart.svg`, `response.svg`, `frf.svg` | files |
 //!
@@ -189,6 +189,9 @@ pub fn handle(explorer: &Explorer, request: &Request) -> Reply {
             else {
                 return not_found(path);
             };
+            if path == "/api/score" && request.method == "POST" {
+                return score_with_reference(explorer, request);
+            }
             let state = match request_state(request) {
                 Ok(state) => state,
                 Err(reply) => return reply,
@@ -236,6 +239,42 @@ pub fn handle(explorer: &Explorer, request: &Request) -> Reply {
             }
         }
     }
+}
+
+/// `POST /api/score` with `{"reference": {…}, fields…}`: the score against a reference
+/// the page loaded (the body's cap, [`MAX_BODY_BYTES`], bounds it), the other keys the
+/// state. Without `reference`, the explorer's own.
+fn score_with_reference(explorer: &Explorer, request: &Request) -> Reply {
+    if request.body.len() > MAX_BODY_BYTES {
+        return body_too_large();
+    }
+    if !request.query.is_empty() {
+        return Reply::error(
+            400,
+            "query",
+            "a POST request gives its state in the body, not the query",
+        );
+    }
+    let mut object = match serde_json::from_slice::<serde_json::Value>(request.body) {
+        Ok(serde_json::Value::Object(map)) => map,
+        Ok(_) => return Reply::error(400, "body", "must be a JSON object of fields"),
+        Err(e) => return Reply::error(400, "body", &format!("not valid JSON: {e}")),
+    };
+    let reference = match object.remove("reference") {
+        Some(value) => match dec_signal::likeness::Reference::from_json_str(&value.to_string()) {
+            Ok(reference) => Some(reference),
+            Err(e) => return Reply::error(400, "reference", &e.to_string()),
+        },
+        None => None,
+    };
+    let rest = serde_json::Value::Object(object).to_string();
+    let state = match State::from_json(rest.as_bytes()) {
+        Ok(state) => state,
+        Err(e) => return e.into(),
+    };
+    explorer
+        .score_against(&state, reference.as_ref())
+        .map_or_else(Reply::from, |v| Reply::json(&v))
 }
 
 trait DownloadIf {

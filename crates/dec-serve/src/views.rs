@@ -533,9 +533,21 @@ impl Explorer {
 
     /// The human-likeness score of the model's FRF at `state`'s PRTS and peak-to-peak.
     pub fn score(&self, state: &State) -> Result<LikenessScore, ViewError> {
-        let Some(reference) = &self.reference else {
+        self.score_against(state, None)
+    }
+
+    /// [`Explorer::score`] against `reference` when given (a reference the page loaded),
+    /// else against the explorer's.
+    pub fn score_against(
+        &self,
+        state: &State,
+        reference: Option<&Reference>,
+    ) -> Result<LikenessScore, ViewError> {
+        let Some(reference) = reference.or(self.reference.as_ref()) else {
             return Err(ViewError::Unprocessable(
-                "no reference loaded: start the explorer with --reference REF.json".to_string(),
+                "no reference loaded: load one in the page or start the explorer with \
+                 --reference REF.json"
+                    .to_string(),
             ));
         };
         let model = self.model(state)?;
