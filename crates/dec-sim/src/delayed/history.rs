@@ -34,6 +34,12 @@ pub(crate) struct Piece {
 /// k ≥ 4: the end's y⁽ᵏ⁻⁴⁾) and 0 elsewhere. Σ_k J_k basis[k] = [`Piece::new`]'s
 /// coefficients for the jets J, so a functional Σ_j c_j W_j of the interpolant is
 /// Σ_k J_k (Σ_j basis[k][j] W_j).
+/// The coefficients c_0..c_7 (in σ ∈ [0, 1]) of the interpolant through the eight jet
+/// entries on a piece of length `len`.
+pub(crate) fn hermite_coefficients(len: f64, jets: [f64; 8]) -> [f64; 8] {
+    Piece::from_jets(0.0, len, jets).coefficients
+}
+
 pub(crate) fn hermite_basis(len: f64) -> [[f64; 8]; 8] {
     std::array::from_fn(|k| {
         let mut jets = [0.0; 8];

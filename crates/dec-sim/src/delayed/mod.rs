@@ -10,8 +10,8 @@
 //!   [`Propagator`] and [`Simulation`] when τ = 0 (bit for bit the same results), the
 //!   delayed ones otherwise.
 
-mod history;
-mod jet;
+pub(crate) mod history;
+pub(crate) mod jet;
 mod propagator;
 mod simulation;
 mod smooth;

@@ -1,0 +1,797 @@
+//! A run of the chain's nonlinear model over t_k = t_start + k·dt (`docs/multilink.md`,
+//! "Simulation"): pieces between the input's kinks, the breakpoints the delays carry and
+//! the state events where an upper dead band opens or closes; on each piece the
+//! variation-of-constants step of its regime,
+//!
+//! X(p + L) = e^{A_s L} X(p) + L Σ_i w_i e^{A_s L (1 − c_i)} F(p + c_i L)
+//!
+//! (4-point Gauss–Legendre, order 8; F the forcing of [`super::maps`], the delayed part
+//! read from the Hermite history), e^{A_s h} and the node matrices cached per regime for
+//! whole substeps. A state event (σ′_k = φ′_{k−1} reaching ±θ_k) is bracketed on the
+//! piece's degree-7 Hermite interpolant of φ′_{k−1}, sampled at eight points, then located
+//! by Newton's method on the propagated solution itself until the correction is below
+//! 1e-13 s; the piece is cut there and the regime switched.
+//!
+//! **Breakpoints** (as the single link's delayed run, `crate::delayed`): a kink of the
+//! forcing at p of level ℓ puts one of level ℓ + 1 at p + τ_d for every distinct delay τ_d;
+//! the start is level −1, an input kink ℓ_u − 1 (a jump −1, a corner or a crossing of θ_1
+//! 0), a state event 0 (z_k has a corner there). Breakpoints are carried up to level 7.
+
+use std::collections::HashMap;
+
+use nalgebra::DMatrix;
+
+use dec_model::chain::ChainParams;
+use dec_model::dead_band;
+
+use super::history::{History, Jets, Past, Piece};
+use super::maps::{side, ChainMaps};
+use super::ChainSimError;
+use crate::delayed::history::hermite_basis;
+use crate::delayed::jet::{dead_band_jet, input_jet};
+use crate::input::Input;
+use crate::kinks::Kinks;
+use crate::quadrature::{gauss_legendre, NODES};
+
+/// Highest level of a carried breakpoint.
+pub const MAX_CHAIN_BREAKPOINT_LEVEL: i8 = 7;
+
+/// Most internal substeps per output step.
+pub const MAX_CHAIN_SUBSTEPS: u32 = 10_000;
+
+/// Most internal substeps per run (output steps × substeps).
+pub const MAX_CHAIN_RUN_SUBSTEPS: u64 = 1_000_000_000;
+
+/// Most history pieces a run may need to hold (τ_max / h).
+pub const MAX_CHAIN_HISTORY: f64 = 2_097_152.0;
+
+/// Regimes whose whole-substep maps are cached (beyond, maps are formed per piece).
+const CACHED_REGIMES: usize = 1024;
+
+/// Band switches at one instant before a piece is taken without event detection.
+const MAX_STALLS: u32 = 4;
+
+/// ‖A‖₁ h at most this (Gauss–Legendre's order holds, the exponentials are accurate).
+const SCALED_SUBSTEP: f64 = 0.5;
+
+/// One output row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainRow {
+    /// t, s.
+    pub t: f64,
+    /// u(t), the platform's tilt speed, rad/s.
+    pub u: f64,
+    /// X = (φ_1..φ_N, φ′_1..φ′_N, σ̂_1..σ̂_N, φ_0 = α_FS), rad, rad/s, rad, rad.
+    pub state: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+struct WholeStep {
+    transition: Vec<f64>,
+    nodes: [Vec<f64>; NODES],
+}
+
+#[derive(Debug, Clone)]
+struct RegimeMaps {
+    sides: Vec<i8>,
+    a: Vec<f64>,
+    c: Vec<f64>,
+    whole: Option<WholeStep>,
+}
+
+fn mat_vec_add(m: &[f64], x: &[f64], out: &mut [f64]) {
+    let dim = x.len();
+    for (r, o) in out.iter_mut().enumerate() {
+        let row = &m[r * dim..(r + 1) * dim];
+        let mut s = 0.0;
+        for (a, b) in row.iter().zip(x) {
+            s += a * b;
+        }
+        *o += s;
+    }
+}
+
+fn axpy(a: f64, x: &[f64], out: &mut [f64]) {
+    if a != 0.0 {
+        for (o, v) in out.iter_mut().zip(x) {
+            *o += a * v;
+        }
+    }
+}
+
+/// e^{A s} row-major (nalgebra's scaling and squaring).
+fn expm(a: &[f64], dim: usize, s: f64) -> Vec<f64> {
+    let m = DMatrix::from_row_slice(dim, dim, a) * s;
+    let e = m.exp();
+    let mut out = vec![0.0; dim * dim];
+    for r in 0..dim {
+        for c in 0..dim {
+            out[r * dim + c] = e[(r, c)];
+        }
+    }
+    out
+}
+
+/// The maps of one piece length: e^{A L} and L w_i e^{A L (1 − c_i)}.
+fn piece_maps(
+    a: &[f64],
+    dim: usize,
+    len: f64,
+    nodes: &[f64; NODES],
+    weights: &[f64; NODES],
+) -> WholeStep {
+    let transition = expm(a, dim, len);
+    let nodes = std::array::from_fn(|i| {
+        let mut e = expm(a, dim, len * (1.0 - nodes[i]));
+        for v in &mut e {
+            *v *= len * weights[i];
+        }
+        e
+    });
+    WholeStep { transition, nodes }
+}
+
+/// A chain run; as an [`Iterator`] it yields the `steps + 1` rows, the initial one first.
+#[derive(Debug, Clone)]
+pub struct ChainSimulation<'a> {
+    params: ChainParams,
+    maps: ChainMaps,
+    input: &'a Input,
+    kinks: Kinks<'a>,
+    dt: f64,
+    substeps: u32,
+    h: f64,
+    nodes: [f64; NODES],
+    weights: [f64; NODES],
+    basis_h: [[f64; 8]; 8],
+    t_start: f64,
+    steps: u64,
+    done: u64,
+    started: bool,
+    t: f64,
+    x: Vec<f64>,
+    x0: Vec<f64>,
+    regime: usize,
+    initial_regime: usize,
+    regimes: Vec<RegimeMaps>,
+    regime_index: HashMap<Vec<i8>, usize>,
+    jets: Jets,
+    jets_valid: bool,
+    history: History,
+    breakpoints: Vec<(f64, i8)>,
+    next_kink: f64,
+    events: u64,
+    stalls: u32,
+}
+
+impl<'a> ChainSimulation<'a> {
+    /// A run of `params` (validated) under `input` from the augmented state `x0`
+    /// (length 3N + 1) at `t_start`, `steps` output steps of `dt`; before `t_start` the
+    /// history is X = x0, u = 0.
+    ///
+    /// Errors: dt not positive and finite, a delay shorter than dt / [`MAX_CHAIN_SUBSTEPS`],
+    /// a run past [`MAX_CHAIN_RUN_SUBSTEPS`] or a history past [`MAX_CHAIN_HISTORY`]
+    /// pieces, a non-finite x0 or start.
+    pub fn new(
+        params: &ChainParams,
+        input: &'a Input,
+        x0: Vec<f64>,
+        t_start: f64,
+        dt: f64,
+        steps: u64,
+    ) -> Result<Self, ChainSimError> {
+        params.validate()?;
+        input.validate()?;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ChainSimError::StepSize(dt));
+        }
+        if !t_start.is_finite() {
+            return Err(ChainSimError::Field {
+                field: "t_start".into(),
+                message: "must be finite".into(),
+            });
+        }
+        let maps = ChainMaps::new(params);
+        if x0.len() != maps.dim {
+            return Err(ChainSimError::Field {
+                field: "x0".into(),
+                message: format!("needs {} entries, got {}", maps.dim, x0.len()),
+            });
+        }
+        if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
+            return Err(ChainSimError::Field {
+                field: format!("x0[{i}]"),
+                message: "must be finite".into(),
+            });
+        }
+        let by_norm = (maps.norm_bound() * dt / SCALED_SUBSTEP).ceil();
+        let min_delay = maps.delays.first().copied();
+        let by_delay = min_delay.map_or(1.0, |d| (dt / d).ceil());
+        let want = by_norm.max(by_delay).max(1.0);
+        if !want.is_finite() || want > f64::from(MAX_CHAIN_SUBSTEPS) {
+            return Err(ChainSimError::TooManySubsteps {
+                substeps: want,
+                limit: MAX_CHAIN_SUBSTEPS,
+            });
+        }
+        let substeps = want as u32;
+        if (substeps as f64) * (steps as f64) > MAX_CHAIN_RUN_SUBSTEPS as f64 {
+            return Err(ChainSimError::TooMuchWork {
+                substeps: (substeps as f64) * (steps as f64),
+                limit: MAX_CHAIN_RUN_SUBSTEPS,
+            });
+        }
+        let h = dt / f64::from(substeps);
+        let reach = maps.delays.last().copied().unwrap_or(0.0);
+        if reach / h > MAX_CHAIN_HISTORY {
+            return Err(ChainSimError::HistoryTooLong {
+                pieces: reach / h,
+                limit: MAX_CHAIN_HISTORY,
+            });
+        }
+        let (nodes, weights) = gauss_legendre();
+        let kinks = Kinks::new(input, maps.first_dead_band);
+        let next_kink = kinks.next_after(t_start).unwrap_or(f64::INFINITY);
+        let sides: Vec<i8> = maps
+            .upper
+            .iter()
+            .map(|m| side(x0[m.support_rate], m.dead_band))
+            .collect();
+        let dim = maps.dim;
+        let mut run = Self {
+            params: params.clone(),
+            maps,
+            input,
+            kinks,
+            dt,
+            substeps,
+            h,
+            nodes,
+            weights,
+            basis_h: hermite_basis(h),
+            t_start,
+            steps,
+            done: 0,
+            started: false,
+            t: t_start,
+            x: x0.clone(),
+            x0,
+            regime: 0,
+            initial_regime: 0,
+            regimes: Vec::new(),
+            regime_index: HashMap::new(),
+            jets: vec![0.0; 4 * dim],
+            jets_valid: false,
+            history: History::new(reach, t_start),
+            breakpoints: Vec::new(),
+            next_kink,
+            events: 0,
+            stalls: 0,
+        };
+        run.regime = run.regime_of(sides);
+        run.initial_regime = run.regime;
+        run.carry(t_start, -1);
+        Ok(run)
+    }
+
+    /// The output step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Internal substeps per output step.
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+
+    /// Output steps taken so far.
+    pub fn steps_done(&self) -> u64 {
+        self.done
+    }
+
+    /// The state events (dead-band openings and closings) located so far.
+    pub fn events(&self) -> u64 {
+        self.events
+    }
+
+    /// The current time, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The current augmented state.
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The parameters the run simulates.
+    pub fn params(&self) -> &ChainParams {
+        &self.params
+    }
+
+    fn regime_of(&mut self, sides: Vec<i8>) -> usize {
+        if let Some(&i) = self.regime_index.get(&sides) {
+            return i;
+        }
+        let (a, c) = self.maps.regime(&sides);
+        let whole = (self.regimes.len() < CACHED_REGIMES)
+            .then(|| piece_maps(&a, self.maps.dim, self.h, &self.nodes, &self.weights));
+        self.regimes.push(RegimeMaps {
+            sides: sides.clone(),
+            a,
+            c,
+            whole,
+        });
+        let i = self.regimes.len() - 1;
+        self.regime_index.insert(sides, i);
+        i
+    }
+
+    /// Queues the breakpoints a kink of level `level` at `p` carries.
+    fn carry(&mut self, p: f64, level: i8) {
+        if level + 1 > MAX_CHAIN_BREAKPOINT_LEVEL {
+            return;
+        }
+        let delays = self.maps.delays.clone();
+        for d in delays {
+            self.insert_breakpoint(p + d, level + 1);
+        }
+    }
+
+    fn tolerance(t: f64) -> f64 {
+        1e-12 + 4.0 * f64::EPSILON * t.abs()
+    }
+
+    fn insert_breakpoint(&mut self, t: f64, level: i8) {
+        let tol = Self::tolerance(t);
+        if let Some(b) = self.breakpoints.iter_mut().find(|b| (b.0 - t).abs() <= tol) {
+            b.1 = b.1.min(level);
+            return;
+        }
+        let at = self.breakpoints.partition_point(|b| b.0 < t);
+        self.breakpoints.insert(at, (t, level));
+    }
+
+    /// The input's jets [u, u̇, ü] and ρ_1's at `t` on the branch holding at `reference`
+    /// (zero before the run).
+    fn input_jets(&self, t: f64, reference: f64) -> ([f64; 3], [f64; 3]) {
+        if reference < self.t_start {
+            return ([0.0; 3], [0.0; 3]);
+        }
+        let u = input_jet(self.input, t, reference);
+        let band = dead_band_jet(u, self.maps.first_dead_band, self.input.value(reference));
+        (u, band)
+    }
+
+    /// F and, when `order` is 3, F′ and F″ at `t` (branches and history pieces by
+    /// `reference`), for `regime`, into `out` (3 slices of dim).
+    fn forcing(&self, t: f64, reference: f64, regime: usize, order: usize, out: &mut [f64]) {
+        let dim = self.maps.dim;
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let (f0, rest) = out.split_at_mut(dim);
+        f0.copy_from_slice(&self.regimes[regime].c);
+        let (u, band) = if order == 1 {
+            if reference < self.t_start {
+                ([0.0; 3], [0.0; 3])
+            } else {
+                let u = self.input.value(t);
+                (
+                    [u, 0.0, 0.0],
+                    [dead_band(u, self.maps.first_dead_band), 0.0, 0.0],
+                )
+            }
+        } else {
+            self.input_jets(t, reference)
+        };
+        let maps = &self.maps;
+        let parts: [&mut [f64]; 3] = if order == 1 {
+            [f0, &mut [], &mut []]
+        } else {
+            let (f1, f2) = rest.split_at_mut(dim);
+            [f0, f1, &mut f2[..dim]]
+        };
+        for j in 0..order {
+            axpy(u[j], &maps.b_u, parts[j]);
+            axpy(band[j], &maps.b_rho, parts[j]);
+        }
+        if maps.input_delay > 0.0 {
+            let d = maps.input_delay;
+            let (u, band) = if order == 1 {
+                if reference - d < self.t_start {
+                    ([0.0; 3], [0.0; 3])
+                } else {
+                    let u = self.input.value(t - d);
+                    (
+                        [u, 0.0, 0.0],
+                        [dead_band(u, maps.first_dead_band), 0.0, 0.0],
+                    )
+                }
+            } else {
+                self.input_jets(t - d, reference - d)
+            };
+            for j in 0..order {
+                axpy(u[j], &maps.b1_u, parts[j]);
+                axpy(band[j], &maps.b1_rho, parts[j]);
+            }
+        }
+        if maps.delays.is_empty() {
+            return;
+        }
+        let mut past = vec![0.0; 3 * dim];
+        for (delay, a) in &maps.delayed {
+            let (tp, rp) = (t - delay, reference - delay);
+            let regime_then = self.past_into(tp, rp, order, &mut past);
+            for j in 0..order {
+                mat_vec_add(a, &past[j * dim..(j + 1) * dim], parts[j]);
+            }
+            let sides = &self.regimes[regime_then].sides;
+            for (m, &s) in maps.upper.iter().zip(sides) {
+                if m.delay != *delay {
+                    continue;
+                }
+                let open = f64::from(s.abs());
+                for j in 0..order {
+                    let mut z = open * past[j * dim + m.support_rate];
+                    if j == 0 {
+                        z -= f64::from(s) * m.dead_band;
+                    }
+                    axpy(z, &m.torque, parts[j]);
+                }
+            }
+        }
+    }
+
+    /// X (and X′, X″ if `order` is 3) at the past instant `t` (piece by `reference`) into
+    /// `out`; returns the regime that held there.
+    fn past_into(&self, t: f64, reference: f64, order: usize, out: &mut [f64]) -> usize {
+        let dim = self.maps.dim;
+        match self.history.at(reference) {
+            Past::Before => {
+                out[..dim].copy_from_slice(&self.x0);
+                out[dim..].iter_mut().for_each(|v| *v = 0.0);
+                self.initial_regime
+            }
+            Past::In(piece) => {
+                if order == 1 {
+                    piece.value_into(t, &mut out[..dim]);
+                } else {
+                    let (v, rest) = out.split_at_mut(dim);
+                    let (d1, d2) = rest.split_at_mut(dim);
+                    piece.jets_into(t, v, d1, &mut d2[..dim]);
+                }
+                piece.regime
+            }
+        }
+    }
+
+    /// [X, X′, X″, X‴] at `t` for state `x` in `regime` (one-sided by `reference`).
+    fn jets_at(&self, t: f64, x: &[f64], regime: usize, reference: f64) -> Jets {
+        let dim = self.maps.dim;
+        let mut f = vec![0.0; 3 * dim];
+        self.forcing(t, reference, regime, 3, &mut f);
+        let a = &self.regimes[regime].a;
+        let mut jets = vec![0.0; 4 * dim];
+        jets[..dim].copy_from_slice(x);
+        for j in 0..3 {
+            let (lower, upper) = jets.split_at_mut((j + 1) * dim);
+            let prev = &lower[j * dim..];
+            let next = &mut upper[..dim];
+            next.copy_from_slice(&f[j * dim..(j + 1) * dim]);
+            mat_vec_add(a, prev, next);
+        }
+        jets
+    }
+
+    /// X(p + len) from X(p) = `x` in `regime` (the piece's branches by its midpoint).
+    fn propagate(&self, x: &[f64], p: f64, len: f64, regime: usize) -> Vec<f64> {
+        let dim = self.maps.dim;
+        let maps_owned;
+        let r = &self.regimes[regime];
+        let step: &WholeStep = match &r.whole {
+            Some(w) if (len - self.h).abs() <= 1e-9 * self.h => w,
+            _ => {
+                maps_owned = piece_maps(&r.a, dim, len, &self.nodes, &self.weights);
+                &maps_owned
+            }
+        };
+        let mut out = vec![0.0; dim];
+        mat_vec_add(&step.transition, x, &mut out);
+        let mid = p + 0.5 * len;
+        let mut f = vec![0.0; dim];
+        for i in 0..NODES {
+            self.forcing(p + self.nodes[i] * len, mid, regime, 1, &mut f);
+            mat_vec_add(&step.nodes[i], &f, &mut out);
+        }
+        out
+    }
+
+    /// Integrates one piece [t, q] (q > t), cutting it at the first state event.
+    fn piece(&mut self, q: f64) {
+        let p = self.t;
+        let mid = 0.5 * (p + q);
+        if !self.jets_valid {
+            self.jets = self.jets_at(p, &self.x, self.regime, mid);
+        }
+        let len = q - p;
+        let xq = self.propagate(&self.x, p, len, self.regime);
+        let left = self.jets_at(q, &xq, self.regime, mid);
+        if let Some((tau, level, new_side, module)) = self.find_event(p, q, &left) {
+            let te = self.locate(p, q, tau, level, module);
+            if te - p <= Self::tolerance(p) && self.stalls < MAX_STALLS {
+                // The band changes side at the piece's start: switch without advancing.
+                self.stalls += 1;
+            } else if te - p <= Self::tolerance(p) {
+                // Repeated switching at one instant (a tangency): take the piece as it is.
+                self.stalls = 0;
+                self.push_piece(p, q, &left);
+                self.x = xq;
+                self.t = q;
+                self.jets = left;
+                self.jets_valid = true;
+                return;
+            } else if q - te > Self::tolerance(q) {
+                let xe = self.propagate(&self.x, p, te - p, self.regime);
+                let left_e = self.jets_at(te, &xe, self.regime, 0.5 * (p + te));
+                self.push_piece(p, te, &left_e);
+                self.x = xe;
+                self.t = te;
+            } else {
+                self.push_piece(p, q, &left);
+                self.x = xq;
+                self.t = q;
+            }
+            let mut sides = self.regimes[self.regime].sides.clone();
+            sides[module] = new_side;
+            self.regime = self.regime_of(sides);
+            self.jets_valid = false;
+            self.events += 1;
+            if self.t > p {
+                self.stalls = 0;
+            }
+            let at = self.t;
+            self.carry(at, 0);
+            return;
+        }
+        self.stalls = 0;
+        self.push_piece(p, q, &left);
+        self.x = xq;
+        self.t = q;
+        self.jets = left;
+        self.jets_valid = true;
+    }
+
+    fn push_piece(&mut self, p: f64, q: f64, left: &[f64]) {
+        if self.maps.delays.is_empty() {
+            return;
+        }
+        let dim = self.maps.dim;
+        let piece = if ((q - p) - self.h).abs() <= 1e-9 * self.h {
+            Piece::with_basis(p, q, self.regime, dim, &self.jets, left, &self.basis_h)
+        } else {
+            Piece::new(p, q, self.regime, dim, &self.jets, left)
+        };
+        self.history.push(piece);
+    }
+
+    /// The first sample σ of the piece's Hermite interpolant of a support rate that leaves
+    /// its band side: (σ bracket end, level crossed, new side, module).
+    fn find_event(&self, p: f64, q: f64, left: &[f64]) -> Option<((f64, f64), f64, i8, usize)> {
+        let dim = self.maps.dim;
+        let sides = &self.regimes[self.regime].sides;
+        let mut best: Option<((f64, f64), f64, i8, usize)> = None;
+        for (k, m) in self.maps.upper.iter().enumerate() {
+            if m.dead_band == 0.0 {
+                continue;
+            }
+            let i = m.support_rate;
+            let jets = [
+                self.jets[i],
+                self.jets[dim + i],
+                self.jets[2 * dim + i],
+                self.jets[3 * dim + i],
+                left[i],
+                left[dim + i],
+                left[2 * dim + i],
+                left[3 * dim + i],
+            ];
+            let poly = crate::delayed::history::hermite_coefficients(q - p, jets);
+            let s = sides[k];
+            let theta = m.dead_band;
+            let outside = |v: f64| match s {
+                0 => v > theta || v < -theta,
+                1 => v < theta,
+                _ => v > -theta,
+            };
+            let mut prev = 0.0;
+            for j in 1..=8 {
+                let sigma = f64::from(j) / 8.0;
+                let v = if j == 8 { left[i] } else { eval(&poly, sigma) };
+                if outside(v) {
+                    let (level, new_side) = match s {
+                        0 if v > theta => (theta, 1),
+                        0 => (-theta, -1),
+                        _ => (f64::from(s) * theta, 0),
+                    };
+                    if best.is_none_or(|b| sigma < b.0 .1) {
+                        best = Some(((prev, sigma), level, new_side, k));
+                    }
+                    break;
+                }
+                prev = sigma;
+            }
+        }
+        best.map(|((a, b), level, new_side, k)| {
+            // Bisect the interpolant for the first crossing in [a, b].
+            let i = self.maps.upper[k].support_rate;
+            let jets = [
+                self.jets[i],
+                self.jets[dim + i],
+                self.jets[2 * dim + i],
+                self.jets[3 * dim + i],
+                left[i],
+                left[dim + i],
+                left[2 * dim + i],
+                left[3 * dim + i],
+            ];
+            let poly = crate::delayed::history::hermite_coefficients(q - p, jets);
+            let g = |s: f64| eval(&poly, s) - level;
+            let (mut lo, mut hi) = (a, b);
+            let g_hi = g(hi);
+            for _ in 0..80 {
+                let m = 0.5 * (lo + hi);
+                if m <= lo || m >= hi {
+                    break;
+                }
+                if (g(m) > 0.0) == (g_hi > 0.0) {
+                    hi = m;
+                } else {
+                    lo = m;
+                }
+            }
+            ((lo, hi), level, new_side, k)
+        })
+    }
+
+    /// Newton's method on the propagated solution for the crossing of `level` by module
+    /// `k`'s support rate, from the interpolant's bracket.
+    fn locate(&self, p: f64, q: f64, bracket: (f64, f64), level: f64, k: usize) -> f64 {
+        let len = q - p;
+        let i = self.maps.upper[k].support_rate;
+        let dim = self.maps.dim;
+        let mut te = p + 0.5 * (bracket.0 + bracket.1) * len;
+        let a = &self.regimes[self.regime].a;
+        let mut f = vec![0.0; dim];
+        for _ in 0..8 {
+            let xe = self.propagate(&self.x, p, te - p, self.regime);
+            self.forcing(te, 0.5 * (p + te), self.regime, 1, &mut f);
+            let row = &a[i * dim..(i + 1) * dim];
+            let slope: f64 = row.iter().zip(&xe).map(|(a, b)| a * b).sum::<f64>() + f[i];
+            let g = xe[i] - level;
+            if slope == 0.0 || !slope.is_finite() {
+                break;
+            }
+            let step = g / slope;
+            let next = (te - step).clamp(p, q);
+            let moved = (next - te).abs();
+            te = next;
+            if moved < 1e-13 {
+                break;
+            }
+        }
+        te
+    }
+
+    /// Integrates from the current time to `end`, splitting at kinks, breakpoints and events.
+    fn integrate_to(&mut self, end: f64) {
+        let tol_end = Self::tolerance(end);
+        while self.t < end {
+            // Everything due now (within the tolerance) is a kink at the current time.
+            let tol = Self::tolerance(self.t);
+            while self.next_kink <= self.t + tol {
+                let k = self.next_kink;
+                self.carry(k, self.kinks.level() - 1);
+                self.next_kink = self
+                    .kinks
+                    .next_after(k.max(self.t))
+                    .unwrap_or(f64::INFINITY);
+                self.jets_valid = false;
+            }
+            while self
+                .breakpoints
+                .first()
+                .is_some_and(|b| b.0 <= self.t + tol)
+            {
+                let (b, level) = self.breakpoints.remove(0);
+                self.carry(b, level);
+                self.jets_valid = false;
+            }
+            let mut stop = end;
+            if self.next_kink < stop {
+                stop = self.next_kink;
+            }
+            if let Some(b) = self.breakpoints.first() {
+                if b.0 < stop {
+                    stop = b.0;
+                }
+            }
+            if end - stop <= tol_end {
+                stop = end;
+            }
+            self.piece(stop);
+        }
+        self.t = end;
+    }
+
+    /// One output step.
+    fn step(&mut self) {
+        let k = self.done;
+        let base = self.t_start + k as f64 * self.dt;
+        for j in 1..=self.substeps {
+            let end = if j == self.substeps {
+                self.t_start + (k + 1) as f64 * self.dt
+            } else {
+                base + f64::from(j) * self.h
+            };
+            self.integrate_to(end);
+        }
+        self.done += 1;
+    }
+
+    /// The current row.
+    pub fn row(&self) -> ChainRow {
+        ChainRow {
+            t: self.t,
+            u: self.input.value(self.t),
+            state: self.x.clone(),
+        }
+    }
+
+    /// Runs to the end and returns the final row.
+    pub fn run_to_end(&mut self) -> ChainRow {
+        self.started = true;
+        while self.done < self.steps {
+            self.step();
+        }
+        self.row()
+    }
+
+    /// X at `t` ≤ now from the history (the left limit at a kink), x0 before the run;
+    /// with the tilt speed u(t) (0 before the run). For delayed outputs (the torques).
+    pub fn past_state(&self, t: f64) -> (Vec<f64>, f64) {
+        let dim = self.maps.dim;
+        if t >= self.t {
+            return (self.x.clone(), self.input.value(self.t));
+        }
+        if t < self.t_start {
+            return (self.x0.clone(), 0.0);
+        }
+        let mut out = vec![0.0; dim];
+        self.past_into(t, t, 1, &mut out);
+        (out, self.input.value(t))
+    }
+}
+
+fn eval(c: &[f64; 8], s: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, v| acc * s + v)
+}
+
+impl Iterator for ChainSimulation<'_> {
+    type Item = ChainRow;
+
+    fn next(&mut self) -> Option<ChainRow> {
+        if !self.started {
+            self.started = true;
+            return Some(self.row());
+        }
+        if self.done >= self.steps {
+            return None;
+        }
+        self.step();
+        Some(self.row())
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = (self.steps - self.done) as usize + usize::from(!self.started);
+        (left, Some(left))
+    }
+}
