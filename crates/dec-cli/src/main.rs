@@ -35,6 +35,7 @@ mod reproduce;
 mod robust;
 mod scenario_title;
 mod simulate;
+mod simulate_chain;
 mod stability;
 mod stimulus;
 mod sweep;

@@ -156,6 +156,39 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         inputs.push(("--scenario", path));
     }
     crate::output::refuse_overwriting_inputs(&inputs, &outputs)?;
+    if let Some(path) = &args.params {
+        let text = read_text(path, "parameter")?;
+        if dec_model::chain::is_chain_document(&text) {
+            crate::simulate_chain::refused_flag(&[
+                ("--condition", args.condition.is_some()),
+                ("--plot", args.plot.is_some()),
+                ("--fail-unstable", args.fail_unstable),
+                ("--periodic-start", args.periodic_start),
+                ("--vestibular-noise", args.vestibular_noise.is_some()),
+                ("--motor-noise", args.motor_noise.is_some()),
+                (
+                    "--noise-correlation-time",
+                    args.noise_correlation_time.is_some(),
+                ),
+                ("--seed", args.seed.is_some()),
+            ])?;
+            let Some(scenario) = &args.scenario else {
+                unreachable!("clap requires --scenario or --condition");
+            };
+            return crate::simulate_chain::run(&crate::simulate_chain::ChainRequest {
+                params_path: path,
+                params_text: &text,
+                scenario,
+                t_end: args.t_end,
+                dt: args.dt,
+                delay: args.delay,
+                max_steps: args.max_steps,
+                format: args.format,
+                out: args.out.as_deref(),
+                outputs: &outputs,
+            });
+        }
+    }
     let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
     let (mut scenario, samples_file) = match (&args.scenario, args.condition) {
         (Some(path), _) => load_scenario_with_samples(path, &outputs)?,
