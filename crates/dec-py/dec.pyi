@@ -49,7 +49,10 @@ def simulate(
 ) -> Dict[str, npt.NDArray[np.float64]]:
     """A simulation: ``t``, ``u``, ``alpha_bs``, ``alpha_bs_dot``, ``alpha_bs_hat``,
     ``alpha_fs``, ``alpha_bf``, ``alpha_fs_hat``, ``ankle_torque`` as 1-D arrays, and with
-    noise also ``vestibular_noise`` and ``motor_noise``."""
+    noise also ``vestibular_noise`` and ``motor_noise``; for a chain (``params`` with
+    ``segments``) the columns of ``dec simulate --params chain.json``: ``t``, ``u``,
+    ``phi_<segment>``, ``phi_dot_<segment>``, ``sigma_hat_<joint>``, ``alpha_fs``,
+    ``joint_angle_<joint>``, ``joint_torque_<joint>``, ``com_angle``."""
 
 def sweep(
     params: ParamsLike = None,

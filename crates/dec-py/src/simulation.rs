@@ -133,6 +133,17 @@ fn run(
 /// delay the run warms up over whole cycles until two cycle starts agree to 1e-12 and
 /// the rows after it are returned from t = 0 (``dt`` must divide the cycle; no noise).
 ///
+/// A chain (``params`` a dict or file with ``segments``, docs/multilink.md) is simulated
+/// as ``dec simulate --params chain.json`` does, from its nonlinear model with every
+/// module's dead band: the scenario's ``x0`` is named, ``{"phi": [..N], "phi_dot": [..N],
+/// "support_estimate": [..N], "alpha_fs": 0}``; ``delay`` replaces every module's delay;
+/// ``condition``, noise and ``periodic_start`` are refused. Its dict has the CLI's chain
+/// columns: t and u, each segment's angle and rate (``phi_legs``, ``phi_dot_legs``), each
+/// module's support estimate (``sigma_hat_ankle``), the platform tilt, each joint's angle
+/// and torque (``joint_angle_hip``, ``joint_torque_hip``: T_a(t − τ) + T_p(t)) and the
+/// whole-body COM angle ``com_angle`` (names by number when a name is not a plain
+/// identifier).
+///
 /// Returns a dict of 1-D float arrays at t = k·dt, k = 0..=round(t_end/dt): ``t`` (s),
 /// ``u`` (tilt speed, rad/s), ``alpha_bs`` (body sway, rad), ``alpha_bs_dot`` (rad/s),
 /// ``alpha_bs_hat`` (sway estimate, rad), ``alpha_fs`` (platform tilt, rad),
@@ -170,9 +181,43 @@ pub fn simulate<'py>(
         correlation_time: optional(noise_correlation_time, "noise_correlation_time")?,
         seed: optional(seed, "seed")?,
     };
-    let (model, _) = input::model(params)?;
-    let model = crate::signal::with_delay(model, delay)?;
     let scenario_object = scenario.filter(|s| !s.is_none());
+    let (params, source) = input::params_or_chain(params)?;
+    let params = match params {
+        input::ParamsOrChain::Single(p) => p,
+        input::ParamsOrChain::Chain(text) => {
+            let refused = [
+                ("condition", condition.is_some()),
+                ("vestibular_noise", overrides.vestibular_sd.is_some()),
+                ("motor_noise", overrides.motor_sd.is_some()),
+                (
+                    "noise_correlation_time",
+                    overrides.correlation_time.is_some(),
+                ),
+                ("seed", overrides.seed.is_some()),
+                ("periodic_start", periodic_start),
+            ];
+            if let Some((name, _)) = refused.iter().find(|(_, given)| *given) {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: not available for a chain (a document with segments)"
+                )));
+            }
+            return crate::chain_simulation::simulate(
+                py,
+                crate::chain_simulation::ChainCall {
+                    text: &text,
+                    source: &source,
+                    scenario: scenario_object,
+                    t_end,
+                    dt,
+                    delay,
+                    max_steps,
+                },
+            );
+        }
+    };
+    let model = Model::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let model = crate::signal::with_delay(model, delay)?;
     let mut scenario = match (scenario_object, condition) {
         (Some(obj), None) => input::scenario(obj)?.0,
         (None, Some(n)) => Scenario::condition(n).map_err(input_error)?,
