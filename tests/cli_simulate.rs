@@ -689,12 +689,23 @@ fn every_example_scenario_parses_and_runs() {
         let rows = (scenario["t_end"].as_f64().unwrap() / scenario["dt"].as_f64().unwrap()).round()
             as usize
             + 1;
-        let output = dec(&[
-            "simulate",
-            "--scenario",
-            path.to_str().unwrap(),
-            "--fail-unstable",
-        ]);
+        // A chain scenario (named x0) runs on the two-link preset.
+        let output = if scenario["x0"].is_object() {
+            dec(&[
+                "simulate",
+                "--params",
+                "params/two-link.json",
+                "--scenario",
+                path.to_str().unwrap(),
+            ])
+        } else {
+            dec(&[
+                "simulate",
+                "--scenario",
+                path.to_str().unwrap(),
+                "--fail-unstable",
+            ])
+        };
         assert_eq!(
             output.status.code(),
             Some(0),

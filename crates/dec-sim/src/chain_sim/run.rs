@@ -48,6 +48,9 @@ pub const MAX_CHAIN_HISTORY: f64 = 2_097_152.0;
 /// Regimes whose whole-substep maps are cached (beyond, maps are formed per piece).
 const CACHED_REGIMES: usize = 1024;
 
+/// The largest augmented state, 3 N + 1.
+const MAX_DIM: usize = 3 * dec_model::chain::MAX_SEGMENTS + 1;
+
 /// Band switches at one instant before a piece is taken without event detection.
 const MAX_STALLS: u32 = 4;
 
@@ -77,6 +80,70 @@ struct RegimeMaps {
     a: Vec<f64>,
     c: Vec<f64>,
     whole: Option<WholeStep>,
+    /// A^k, k = 0..=TAYLOR_DEGREE, row-major, for e^{A s} on pieces shorter than h.
+    powers: Vec<f64>,
+}
+
+/// Taylor terms of e^{A s} on a piece (‖A s‖₁ ≤ ½ by the substep rule, up to the mixed
+/// regimes' norms: truncation below (1/2)²¹/21! ≈ 2e-26, and 1/21! ≈ 2e-20 at ‖A s‖₁ = 1).
+const TAYLOR_DEGREE: usize = 20;
+
+fn powers_of(a: &[f64], dim: usize) -> Vec<f64> {
+    let size = dim * dim;
+    let mut out = vec![0.0; (TAYLOR_DEGREE + 1) * size];
+    for i in 0..dim {
+        out[i * dim + i] = 1.0;
+    }
+    for k in 1..=TAYLOR_DEGREE {
+        let (done, rest) = out.split_at_mut(k * size);
+        let prev = &done[(k - 1) * size..];
+        let next = &mut rest[..size];
+        for r in 0..dim {
+            for c in 0..dim {
+                let mut v = 0.0;
+                for j in 0..dim {
+                    v += prev[r * dim + j] * a[j * dim + c];
+                }
+                next[r * dim + c] = v;
+            }
+        }
+    }
+    out
+}
+
+/// e^{A s} · scale from the powers of A (row-major).
+fn taylor_exp(powers: &[f64], dim: usize, s: f64, scale: f64) -> Vec<f64> {
+    let size = dim * dim;
+    let mut out = vec![0.0; size];
+    let mut coefficient = scale;
+    for k in 0..=TAYLOR_DEGREE {
+        if k > 0 {
+            coefficient *= s / k as f64;
+        }
+        if coefficient == 0.0 {
+            break;
+        }
+        for (o, p) in out.iter_mut().zip(&powers[k * size..(k + 1) * size]) {
+            *o += coefficient * p;
+        }
+    }
+    out
+}
+
+/// [`piece_maps`] from the powers of A.
+fn piece_maps_taylor(
+    powers: &[f64],
+    dim: usize,
+    len: f64,
+    nodes: &[f64; NODES],
+    weights: &[f64; NODES],
+) -> WholeStep {
+    WholeStep {
+        transition: taylor_exp(powers, dim, len, 1.0),
+        nodes: std::array::from_fn(|i| {
+            taylor_exp(powers, dim, len * (1.0 - nodes[i]), len * weights[i])
+        }),
+    }
 }
 
 fn mat_vec_add(m: &[f64], x: &[f64], out: &mut [f64]) {
@@ -316,11 +383,13 @@ impl<'a> ChainSimulation<'a> {
         let (a, c) = self.maps.regime(&sides);
         let whole = (self.regimes.len() < CACHED_REGIMES)
             .then(|| piece_maps(&a, self.maps.dim, self.h, &self.nodes, &self.weights));
+        let powers = powers_of(&a, self.maps.dim);
         self.regimes.push(RegimeMaps {
             sides: sides.clone(),
             a,
             c,
             whole,
+            powers,
         });
         let i = self.regimes.len() - 1;
         self.regime_index.insert(sides, i);
@@ -417,10 +486,11 @@ impl<'a> ChainSimulation<'a> {
         if maps.delays.is_empty() {
             return;
         }
-        let mut past = vec![0.0; 3 * dim];
+        let mut past_buffer = [0.0; 3 * MAX_DIM];
+        let past = &mut past_buffer[..3 * dim];
         for (delay, a) in &maps.delayed {
             let (tp, rp) = (t - delay, reference - delay);
-            let regime_then = self.past_into(tp, rp, order, &mut past);
+            let regime_then = self.past_into(tp, rp, order, past);
             for j in 0..order {
                 mat_vec_add(a, &past[j * dim..(j + 1) * dim], parts[j]);
             }
@@ -467,8 +537,9 @@ impl<'a> ChainSimulation<'a> {
     /// [X, X′, X″, X‴] at `t` for state `x` in `regime` (one-sided by `reference`).
     fn jets_at(&self, t: f64, x: &[f64], regime: usize, reference: f64) -> Jets {
         let dim = self.maps.dim;
-        let mut f = vec![0.0; 3 * dim];
-        self.forcing(t, reference, regime, 3, &mut f);
+        let mut f_buffer = [0.0; 3 * MAX_DIM];
+        let f = &mut f_buffer[..3 * dim];
+        self.forcing(t, reference, regime, 3, f);
         let a = &self.regimes[regime].a;
         let mut jets = vec![0.0; 4 * dim];
         jets[..dim].copy_from_slice(x);
@@ -490,17 +561,18 @@ impl<'a> ChainSimulation<'a> {
         let step: &WholeStep = match &r.whole {
             Some(w) if (len - self.h).abs() <= 1e-9 * self.h => w,
             _ => {
-                maps_owned = piece_maps(&r.a, dim, len, &self.nodes, &self.weights);
+                maps_owned = piece_maps_taylor(&r.powers, dim, len, &self.nodes, &self.weights);
                 &maps_owned
             }
         };
         let mut out = vec![0.0; dim];
         mat_vec_add(&step.transition, x, &mut out);
         let mid = p + 0.5 * len;
-        let mut f = vec![0.0; dim];
+        let mut f_buffer = [0.0; MAX_DIM];
+        let f = &mut f_buffer[..dim];
         for i in 0..NODES {
-            self.forcing(p + self.nodes[i] * len, mid, regime, 1, &mut f);
-            mat_vec_add(&step.nodes[i], &f, &mut out);
+            self.forcing(p + self.nodes[i] * len, mid, regime, 1, f);
+            mat_vec_add(&step.nodes[i], f, &mut out);
         }
         out
     }
