@@ -29,6 +29,14 @@ fn two_link(c: &mut Criterion) {
     group.throughput(Throughput::Elements(STEPS));
     for (name, delay) in [("delay_0.15", 0.15), ("no_delay", 0.0)] {
         let params = ChainParams::two_link().with_delay(delay).unwrap();
+        let mut probe =
+            ChainSimulation::new(&params, &input, x0.clone(), 0.0, 0.001, STEPS).unwrap();
+        probe.run_to_end();
+        eprintln!(
+            "{name}: {} substeps per step, {} state events in the run",
+            probe.substeps(),
+            probe.events()
+        );
         group.bench_function(name, |b| {
             b.iter(|| {
                 let mut run =

@@ -123,6 +123,11 @@ pub(crate) struct History {
     reach: f64,
     /// The run's start: earlier instants are [`Past::Before`].
     run_start: f64,
+    /// Pieces dropped from the front so far (absolute index = local + dropped).
+    dropped: usize,
+    /// The absolute index of the piece the last lookup found (delayed instants advance
+    /// with the run, so the next lookup is usually there or just after).
+    hint: std::cell::Cell<usize>,
 }
 
 /// Where a delayed instant falls.
@@ -139,6 +144,8 @@ impl History {
             pieces: VecDeque::new(),
             reach,
             run_start,
+            dropped: 0,
+            hint: std::cell::Cell::new(0),
         }
     }
 
@@ -148,6 +155,7 @@ impl History {
         self.pieces.push_back(piece);
         while self.pieces.len() > 1 && self.pieces[0].end < keep_from - 1e-9 * self.reach.max(1.0) {
             self.pieces.pop_front();
+            self.dropped += 1;
         }
     }
 
@@ -158,8 +166,20 @@ impl History {
             None => Past::Before,
             Some(_) if reference < self.run_start => Past::Before,
             Some(_) => {
-                let i = self.pieces.partition_point(|p| p.end < reference);
-                Past::In(&self.pieces[i.min(self.pieces.len() - 1)])
+                // The first piece whose end is not before `reference` (as a partition
+                // point), tried at the hint and the two after it before a binary search.
+                let n = self.pieces.len();
+                let holds = |i: usize| {
+                    self.pieces[i].end >= reference
+                        && (i == 0 || self.pieces[i - 1].end < reference)
+                };
+                let start = self.hint.get().saturating_sub(self.dropped);
+                let i = (start..(start + 3).min(n))
+                    .find(|&i| holds(i))
+                    .unwrap_or_else(|| self.pieces.partition_point(|p| p.end < reference))
+                    .min(n - 1);
+                self.hint.set(i + self.dropped);
+                Past::In(&self.pieces[i])
             }
         }
     }
