@@ -238,10 +238,59 @@ fn bad_input_names_the_field() {
         "params/two-link.json",
         "--scenario",
         scenario.to_str().expect("utf-8"),
-        "--plot",
-        "x.svg",
+        "--periodic-start",
     ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("--plot"));
+    assert!(out.stdout.is_empty());
+    assert!(stderr(&out).contains("--periodic-start"));
     let _ = root();
+}
+
+/// `--plot`: the figure is written beside the unchanged CSV, titled with the input and
+/// the chain file, every segment and joint named in its legend.
+#[test]
+fn plot_is_written_with_the_output() {
+    let scenario = write("plot.json", SCENARIO);
+    let figure = temp_dir().join("chain.svg");
+    let s = scenario.to_str().expect("utf-8");
+    let plain = dec(&[
+        "simulate",
+        "--params",
+        "params/two-link.json",
+        "--scenario",
+        s,
+    ]);
+    let out = dec(&[
+        "simulate",
+        "--params",
+        "params/two-link.json",
+        "--scenario",
+        s,
+        "--plot",
+        figure.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(out.stdout, plain.stdout);
+    let svg = std::fs::read_to_string(&figure).expect("written");
+    for text in [
+        "0.03 cos(3 t)",
+        "two-link.json",
+        "legs",
+        "trunk",
+        "ankle",
+        "hip",
+    ] {
+        assert!(svg.contains(text), "{text}");
+    }
+    let bad = dec(&[
+        "simulate",
+        "--params",
+        "params/two-link.json",
+        "--scenario",
+        s,
+        "--plot",
+        "x.gif",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(bad.stdout.is_empty());
 }

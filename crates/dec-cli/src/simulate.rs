@@ -161,7 +161,6 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         if dec_model::chain::is_chain_document(&text) {
             crate::simulate_chain::refused_flag(&[
                 ("--condition", args.condition.is_some()),
-                ("--plot", args.plot.is_some()),
                 ("--fail-unstable", args.fail_unstable),
                 ("--periodic-start", args.periodic_start),
                 ("--vestibular-noise", args.vestibular_noise.is_some()),
@@ -185,6 +184,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
                 max_steps: args.max_steps,
                 format: args.format,
                 out: args.out.as_deref(),
+                plot: args.plot.as_deref(),
                 outputs: &outputs,
             });
         }
