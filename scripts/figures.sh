@@ -61,6 +61,8 @@ fig group --frf WORK/s1.json WORK/s2.json WORK/s3.json WORK/s4.json WORK/s5.json
 
 # docs/multilink.md, "Charts over one module's gains": the two-link chain over the hip's gains
 fig region --params params/two-link.json --joint hip --kp -80:-20:61 --kd -50:-5:46 --plot docs/figures/chain_region_hip.png
+# docs/multilink.md, "Simulation": the two-link chain's nonlinear run from a leaning stance
+fig simulate --params params/two-link.json --scenario examples/scenarios/two-link-lean.json --plot docs/figures/chain_simulation.png
 
 # docs/noise.md, "The 200 × 600 s check at θ = 0" (the figure from 40 of its runs)
 fig noise --scenario docs/noise/quiet.json --runs 40 --duration 600 --dead-band 0,0.0028 --plot docs/noise/quiet-psd.svg
