@@ -498,3 +498,29 @@ proptest! {
         prop_assert!(scale > 0.0);
     }
 }
+
+/// Sizes are capped before any work, and a bad start is named.
+#[test]
+fn refusals_name_what_is_wrong() {
+    use dec_sim::chain_sim::ChainSimError;
+    let zero = Input::Zero {};
+    let tiny_delay = two_link(1e-6, None);
+    let e = ChainSimulation::new(&tiny_delay, &zero, vec![0.0; 7], 0.0, 0.1, 10)
+        .map(|_| ())
+        .expect_err("10⁵ substeps a step");
+    assert!(matches!(e, ChainSimError::TooManySubsteps { .. }), "{e}");
+    let mut x0 = vec![0.0; 7];
+    x0[2] = f64::NAN;
+    let e = ChainSimulation::new(&two_link(0.15, None), &zero, x0, 0.0, 0.001, 10)
+        .map(|_| ())
+        .expect_err("NaN");
+    assert!(e.to_string().contains("x0[2]"), "{e}");
+    let e = ChainSimulation::new(&two_link(0.15, None), &zero, vec![0.0; 6], 0.0, 0.001, 10)
+        .map(|_| ())
+        .expect_err("short");
+    assert!(e.to_string().contains("needs 7"), "{e}");
+    let e = ChainSimulation::new(&two_link(0.15, None), &zero, vec![0.0; 7], 0.0, 0.0, 10)
+        .map(|_| ())
+        .expect_err("dt = 0");
+    assert!(matches!(e, ChainSimError::StepSize(_)), "{e}");
+}

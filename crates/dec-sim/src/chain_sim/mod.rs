@@ -76,7 +76,7 @@ pub enum ChainSimError {
     HistoryTooLong {
         /// τ_max / h.
         pieces: f64,
-        /// [`MAX_CHAIN_HISTORY`].
+        /// [`MAX_CHAIN_HISTORY`] scaled by 7 / (3N + 1).
         limit: f64,
     },
 }

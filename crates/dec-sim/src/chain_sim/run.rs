@@ -42,11 +42,15 @@ pub const MAX_CHAIN_SUBSTEPS: u32 = 10_000;
 /// Most internal substeps per run (output steps × substeps).
 pub const MAX_CHAIN_RUN_SUBSTEPS: u64 = 1_000_000_000;
 
-/// Most history pieces a run may need to hold (τ_max / h).
+/// Most history pieces a run may need to hold (τ_max / h) for two links (7 states): each
+/// piece holds 8 coefficients per state, so the limit scales as 7 / (3N + 1) for N links
+/// (2²¹ pieces of 56 numbers, about 940 MB, at most).
 pub const MAX_CHAIN_HISTORY: f64 = 2_097_152.0;
 
-/// Regimes whose whole-substep maps are cached (beyond, maps are formed per piece).
-const CACHED_REGIMES: usize = 1024;
+/// Regimes whose whole-substep maps and Taylor table are cached (beyond, the maps are
+/// formed per piece by a Padé exponential): at most 26 (3N + 1)² numbers each, 73 MB for
+/// twelve links.
+const CACHED_REGIMES: usize = 256;
 
 /// The largest augmented state, 3 N + 1.
 const MAX_DIM: usize = 3 * dec_model::chain::MAX_SEGMENTS + 1;
@@ -80,8 +84,9 @@ struct RegimeMaps {
     a: Vec<f64>,
     c: Vec<f64>,
     whole: Option<WholeStep>,
-    /// A^k, k = 0..=TAYLOR_DEGREE, row-major, for e^{A s} on pieces shorter than h.
-    powers: Vec<f64>,
+    /// A^k, k = 0..=TAYLOR_DEGREE, row-major, for e^{A s} on pieces shorter than h (for
+    /// the cached regimes).
+    powers: Option<Vec<f64>>,
 }
 
 /// Taylor terms of e^{A s} on a piece (‖A s‖₁ ≤ ½ by the substep rule, up to the mixed
@@ -290,10 +295,11 @@ impl<'a> ChainSimulation<'a> {
         }
         let h = dt / f64::from(substeps);
         let reach = maps.delays.last().copied().unwrap_or(0.0);
-        if reach / h > MAX_CHAIN_HISTORY {
+        let history_limit = MAX_CHAIN_HISTORY * 7.0 / maps.dim as f64;
+        if reach / h > history_limit {
             return Err(ChainSimError::HistoryTooLong {
                 pieces: reach / h,
-                limit: MAX_CHAIN_HISTORY,
+                limit: history_limit,
             });
         }
         let (nodes, weights) = gauss_legendre();
@@ -383,7 +389,7 @@ impl<'a> ChainSimulation<'a> {
         let (a, c) = self.maps.regime(&sides);
         let whole = (self.regimes.len() < CACHED_REGIMES)
             .then(|| piece_maps(&a, self.maps.dim, self.h, &self.nodes, &self.weights));
-        let powers = powers_of(&a, self.maps.dim);
+        let powers = (self.regimes.len() < CACHED_REGIMES).then(|| powers_of(&a, self.maps.dim));
         self.regimes.push(RegimeMaps {
             sides: sides.clone(),
             a,
@@ -561,7 +567,10 @@ impl<'a> ChainSimulation<'a> {
         let step: &WholeStep = match &r.whole {
             Some(w) if (len - self.h).abs() <= 1e-9 * self.h => w,
             _ => {
-                maps_owned = piece_maps_taylor(&r.powers, dim, len, &self.nodes, &self.weights);
+                maps_owned = match &r.powers {
+                    Some(powers) => piece_maps_taylor(powers, dim, len, &self.nodes, &self.weights),
+                    None => piece_maps(&r.a, dim, len, &self.nodes, &self.weights),
+                };
                 &maps_owned
             }
         };
