@@ -690,11 +690,12 @@ fn every_example_scenario_parses_and_runs() {
             as usize
             + 1;
         // A chain scenario (named x0) runs on the two-link preset.
+        let chain = support::root().join("params/two-link.json");
         let output = if scenario["x0"].is_object() {
             dec(&[
                 "simulate",
                 "--params",
-                "params/two-link.json",
+                chain.to_str().unwrap(),
                 "--scenario",
                 path.to_str().unwrap(),
             ])
