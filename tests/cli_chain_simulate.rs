@@ -80,6 +80,55 @@ fn two_link_run_snapshot_and_json() {
         assert!((r[11] - (r[3] - r[2])).abs() < 1e-15);
         assert_eq!(r[12], rows[0][12]);
     }
+    // Pinned by an independent route: classical RK4 (10 µs steps) of the chain's component
+    // equations (`dec_model::chain::components`). Over these 20 ms every delayed torque
+    // reads the history (x0 with u = 0, τ = 0.15 s), the hip's sensed rate stays above its
+    // band and u above module 1's: one smooth piece.
+    let params = dec_model::chain::ChainParams::two_link();
+    let state = |x: &[f64], t: f64, u: f64| dec_model::chain::components::ChainState {
+        angles: x[..2].to_vec(),
+        rates: x[2..4].to_vec(),
+        support_estimates: x[4..6].to_vec(),
+        platform_tilt: t,
+        tilt_speed: u,
+    };
+    let x0 = [0.005, -0.004, 0.01, -0.02, 0.001, 0.0];
+    let history = state(&x0, 0.0, 0.0);
+    let derivative = |t: f64, x: &[f64]| -> Vec<f64> {
+        let now = state(x, 0.01 * (3.0 * t).sin(), 0.03 * (3.0 * t).cos());
+        dec_model::chain::components::state_derivative_delayed(
+            &params,
+            &now,
+            &[history.clone(), history.clone()],
+            dec_model::chain::components::DeadBands::Nonlinear,
+        )
+    };
+    let (mut t, mut x, h) = (0.0f64, x0.to_vec(), 1e-5);
+    for (k, row) in rows.iter().enumerate() {
+        while t < k as f64 * 0.002 - h / 2.0 {
+            let add = |a: &[f64], b: &[f64], c: f64| -> Vec<f64> {
+                a.iter().zip(b).map(|(p, q)| p + c * q).collect()
+            };
+            let k1 = derivative(t, &x);
+            let k2 = derivative(t + h / 2.0, &add(&x, &k1, h / 2.0));
+            let k3 = derivative(t + h / 2.0, &add(&x, &k2, h / 2.0));
+            let k4 = derivative(t + h, &add(&x, &k3, h));
+            for j in 0..6 {
+                x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+            t += h;
+        }
+        for j in 0..6 {
+            assert!(
+                (row[2 + j] - x[j]).abs() < 1e-13,
+                "t = {}: {} vs {}",
+                row[0],
+                row[2 + j],
+                x[j]
+            );
+        }
+        assert!((row[8] - 0.01 * (3.0 * row[0]).sin()).abs() < 1e-15);
+    }
     let json = dec(&[
         "simulate",
         "--params",
