@@ -167,6 +167,8 @@ struct Reference {
     /// Mesh points (t, x, x′ to the right, x′ to the left), increasing.
     mesh: Vec<MeshPoint>,
     events: usize,
+    /// The located events: (t, joint).
+    event_times: Vec<(f64, usize)>,
 }
 
 fn state(n: usize, x: &[f64], tilt: f64, u: f64) -> ChainState {
@@ -271,6 +273,7 @@ impl Reference {
             x0: x0.clone(),
             mesh: Vec::new(),
             events: 0,
+            event_times: Vec::new(),
         };
         let f0 = reference.derivative(0.0, &x0, 1e-9);
         reference.mesh.push((0.0, x0.clone(), f0.clone(), f0));
@@ -315,6 +318,7 @@ impl Reference {
                 step = hi;
                 y = reference.rk4(t, &x, step);
                 reference.events += 1;
+                reference.event_times.push((t + step, k));
                 carry(t + step, &mut breakpoints);
             }
             let left = reference.derivative(t + step, &y, t + step / 2.0);
@@ -338,7 +342,9 @@ fn two_link(delay: f64, hip_delay: Option<f64>) -> ChainParams {
     p
 }
 
-/// Our run against the reference at every output row; returns (worst error, our events).
+/// Our run against the reference at every output row; returns (worst error, our events,
+/// the reference's), after holding each event's instant and joint to the reference's
+/// (1e-11 s: the reference bisects its own RK4 step, good to about 1e-12 s).
 fn compare(params: ChainParams, tilt: Tilt, x0: Vec<f64>, t_end: f64) -> (f64, u64, usize) {
     let dt = 0.001;
     let input = if tilt.a == 0.0 {
@@ -364,6 +370,13 @@ fn compare(params: ChainParams, tilt: Tilt, x0: Vec<f64>, t_end: f64) -> (f64, u
         }
         worst = worst.max((row.state[row.state.len() - 1] - tilt.phi0(row.t)).abs());
     }
+    let mut latest: f64 = 0.0;
+    for (ours, theirs) in run.event_log().iter().zip(&reference.event_times) {
+        assert_eq!(ours.joint, theirs.1);
+        latest = latest.max((ours.t - theirs.0).abs());
+    }
+    eprintln!("largest event-time difference {latest:.1e} s");
+    assert!(latest < 1e-11, "{latest:e}");
     (worst, run.events(), reference.events)
 }
 

@@ -28,8 +28,8 @@ use crate::{Input, SimError, DEFAULT_DT, DEFAULT_T_END};
 
 pub use columns::{chain_column_values, chain_columns, ChainColumns};
 pub use run::{
-    ChainRow, ChainSimulation, MAX_CHAIN_BREAKPOINT_LEVEL, MAX_CHAIN_HISTORY,
-    MAX_CHAIN_RUN_SUBSTEPS, MAX_CHAIN_SUBSTEPS,
+    ChainEvent, ChainRow, ChainSimulation, MAX_CHAIN_BREAKPOINT_LEVEL, MAX_CHAIN_HISTORY,
+    MAX_CHAIN_RUN_SUBSTEPS, MAX_CHAIN_SUBSTEPS, MAX_EVENT_LOG,
 };
 
 /// Why a chain run cannot be made.

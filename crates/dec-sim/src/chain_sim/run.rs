@@ -233,7 +233,23 @@ pub struct ChainSimulation<'a> {
     breakpoints: Vec<(f64, i8)>,
     next_kink: f64,
     events: u64,
+    event_log: Vec<ChainEvent>,
     stalls: u32,
+}
+
+/// Most state events a run keeps in its log ([`ChainSimulation::event_log`]); later ones
+/// are only counted.
+pub const MAX_EVENT_LOG: usize = 100_000;
+
+/// A located state event: an upper module's dead band opening or closing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainEvent {
+    /// The instant, s (where φ′_{k−1} = ±θ_k, to 1e-13 s on the propagated solution).
+    pub t: f64,
+    /// The joint (0-based, ≥ 1).
+    pub joint: usize,
+    /// The band's side from then on: −1 below −θ_k, 0 inside, +1 above θ_k.
+    pub side: i8,
 }
 
 impl<'a> ChainSimulation<'a> {
@@ -339,6 +355,7 @@ impl<'a> ChainSimulation<'a> {
             breakpoints: Vec::new(),
             next_kink,
             events: 0,
+            event_log: Vec::new(),
             stalls: 0,
         };
         run.regime = run.regime_of(sides);
@@ -365,6 +382,11 @@ impl<'a> ChainSimulation<'a> {
     /// The state events (dead-band openings and closings) located so far.
     pub fn events(&self) -> u64 {
         self.events
+    }
+
+    /// The first [`MAX_EVENT_LOG`] state events, in time order.
+    pub fn event_log(&self) -> &[ChainEvent] {
+        &self.event_log
     }
 
     /// The current time, s.
@@ -626,6 +648,13 @@ impl<'a> ChainSimulation<'a> {
             self.regime = self.regime_of(sides);
             self.jets_valid = false;
             self.events += 1;
+            if self.event_log.len() < MAX_EVENT_LOG {
+                self.event_log.push(ChainEvent {
+                    t: self.t,
+                    joint: module + 1,
+                    side: new_side,
+                });
+            }
             if self.t > p {
                 self.stalls = 0;
             }
