@@ -234,6 +234,10 @@ pub struct ChainSimulation<'a> {
     next_kink: f64,
     events: u64,
     event_log: Vec<ChainEvent>,
+    /// The input as a sinusoid, if it is one (node values by rotation).
+    harmonic: Option<crate::input::Harmonic>,
+    /// (cos, sin) of ω c_i h for the sinusoid's whole substeps.
+    node_rotation: [(f64, f64); NODES],
     stalls: u32,
 }
 
@@ -356,8 +360,16 @@ impl<'a> ChainSimulation<'a> {
             next_kink,
             events: 0,
             event_log: Vec::new(),
+            harmonic: input.harmonic().filter(|hm| !hm.is_constant()),
+            node_rotation: [(1.0, 0.0); NODES],
             stalls: 0,
         };
+        if let Some(hm) = run.harmonic {
+            run.node_rotation = std::array::from_fn(|i| {
+                let (s, c) = (hm.omega * run.nodes[i] * run.h).sin_cos();
+                (c, s)
+            });
+        }
         run.regime = run.regime_of(sides);
         run.initial_regime = run.regime;
         run.carry(t_start, -1);
@@ -462,7 +474,17 @@ impl<'a> ChainSimulation<'a> {
 
     /// F and, when `order` is 3, F′ and F″ at `t` (branches and history pieces by
     /// `reference`), for `regime`, into `out` (3 slices of dim).
-    fn forcing(&self, t: f64, reference: f64, regime: usize, order: usize, out: &mut [f64]) {
+    ///
+    /// `given`: u(t) and u(t − τ_1) when the caller has them (order 1 only).
+    fn forcing(
+        &self,
+        t: f64,
+        reference: f64,
+        regime: usize,
+        order: usize,
+        out: &mut [f64],
+        given: Option<(f64, f64)>,
+    ) {
         let dim = self.maps.dim;
         out.iter_mut().for_each(|v| *v = 0.0);
         let (f0, rest) = out.split_at_mut(dim);
@@ -471,7 +493,7 @@ impl<'a> ChainSimulation<'a> {
             if reference < self.t_start {
                 ([0.0; 3], [0.0; 3])
             } else {
-                let u = self.input.value(t);
+                let u = given.map_or_else(|| self.input.value(t), |g| g.0);
                 (
                     [u, 0.0, 0.0],
                     [dead_band(u, self.maps.first_dead_band), 0.0, 0.0],
@@ -497,7 +519,7 @@ impl<'a> ChainSimulation<'a> {
                 if reference - d < self.t_start {
                     ([0.0; 3], [0.0; 3])
                 } else {
-                    let u = self.input.value(t - d);
+                    let u = given.map_or_else(|| self.input.value(t - d), |g| g.1);
                     (
                         [u, 0.0, 0.0],
                         [dead_band(u, maps.first_dead_band), 0.0, 0.0],
@@ -567,7 +589,7 @@ impl<'a> ChainSimulation<'a> {
         let dim = self.maps.dim;
         let mut f_buffer = [0.0; 3 * MAX_DIM];
         let f = &mut f_buffer[..3 * dim];
-        self.forcing(t, reference, regime, 3, f);
+        self.forcing(t, reference, regime, 3, f, None);
         let a = &self.regimes[regime].a;
         let mut jets = vec![0.0; 4 * dim];
         jets[..dim].copy_from_slice(x);
@@ -586,8 +608,9 @@ impl<'a> ChainSimulation<'a> {
         let dim = self.maps.dim;
         let maps_owned;
         let r = &self.regimes[regime];
+        let whole = (len - self.h).abs() <= 1e-9 * self.h;
         let step: &WholeStep = match &r.whole {
-            Some(w) if (len - self.h).abs() <= 1e-9 * self.h => w,
+            Some(w) if whole => w,
             _ => {
                 maps_owned = match &r.powers {
                     Some(powers) => piece_maps_taylor(powers, dim, len, &self.nodes, &self.weights),
@@ -601,11 +624,48 @@ impl<'a> ChainSimulation<'a> {
         let mid = p + 0.5 * len;
         let mut f_buffer = [0.0; MAX_DIM];
         let f = &mut f_buffer[..dim];
+        let given = self.node_inputs(p, len, whole);
         for i in 0..NODES {
-            self.forcing(p + self.nodes[i] * len, mid, regime, 1, f);
+            let at_node = given.map(|(now, then)| (now[i], then[i]));
+            self.forcing(p + self.nodes[i] * len, mid, regime, 1, f, at_node);
             mat_vec_add(&step.nodes[i], f, &mut out);
         }
         out
+    }
+
+    /// A sinusoid's values at the piece's nodes, now and τ_1 earlier, by rotating the phase
+    /// at the piece's start (two sin_cos a piece instead of eight cos); `None` for the
+    /// other inputs.
+    fn node_inputs(&self, p: f64, len: f64, whole: bool) -> Option<([f64; NODES], [f64; NODES])> {
+        let hm = self.harmonic?;
+        let computed;
+        let rotation = if whole {
+            &self.node_rotation
+        } else {
+            computed = std::array::from_fn(|i| {
+                let (s, c) = (hm.omega * self.nodes[i] * len).sin_cos();
+                (c, s)
+            });
+            &computed
+        };
+        let at = |t0: f64| -> [f64; NODES] {
+            let (s, c) = (hm.omega * t0 + hm.phase).sin_cos();
+            std::array::from_fn(|i| {
+                let (cr, sr) = rotation[i];
+                let trig = if hm.sine {
+                    s * cr + c * sr
+                } else {
+                    c * cr - s * sr
+                };
+                hm.offset + hm.amplitude * trig
+            })
+        };
+        let then = if self.maps.input_delay > 0.0 {
+            at(p - self.maps.input_delay)
+        } else {
+            [0.0; NODES]
+        };
+        Some((at(p), then))
     }
 
     /// Integrates one piece [t, q] (q > t), cutting it at the first state event.
@@ -773,7 +833,7 @@ impl<'a> ChainSimulation<'a> {
         let mut f = vec![0.0; dim];
         for _ in 0..8 {
             let xe = self.propagate(&self.x, p, te - p, self.regime);
-            self.forcing(te, 0.5 * (p + te), self.regime, 1, &mut f);
+            self.forcing(te, 0.5 * (p + te), self.regime, 1, &mut f, None);
             let row = &a[i * dim..(i + 1) * dim];
             let slope: f64 = row.iter().zip(&xe).map(|(a, b)| a * b).sum::<f64>() + f[i];
             let g = xe[i] - level;
