@@ -34,10 +34,21 @@ impl Piece {
         at_end: &[f64],
     ) -> Self {
         let basis = hermite_basis(end - start);
-        Self::with_basis(start, end, regime, dim, at_start, at_end, &basis)
+        Self::with_basis(
+            start,
+            end,
+            regime,
+            dim,
+            at_start,
+            at_end,
+            &basis,
+            Vec::new(),
+        )
     }
 
-    /// [`Piece::new`] with the basis of its length precomputed.
+    /// [`Piece::new`] with the basis of its length precomputed, its coefficients written
+    /// into `buffer` (a dropped piece's, so that no allocation is made).
+    #[allow(clippy::too_many_arguments)]
     pub fn with_basis(
         start: f64,
         end: f64,
@@ -46,8 +57,11 @@ impl Piece {
         at_start: &[f64],
         at_end: &[f64],
         basis: &[[f64; 8]; 8],
+        buffer: Vec<f64>,
     ) -> Self {
-        let mut coefficients = vec![0.0; 8 * dim];
+        let mut coefficients = buffer;
+        coefficients.clear();
+        coefficients.resize(8 * dim, 0.0);
         for i in 0..dim {
             let jets = [
                 at_start[i],
@@ -123,6 +137,8 @@ pub(crate) struct History {
     reach: f64,
     /// The run's start: earlier instants are [`Past::Before`].
     run_start: f64,
+    /// Coefficient buffers of dropped pieces, for reuse.
+    spare: Vec<Vec<f64>>,
     /// Pieces dropped from the front so far (absolute index = local + dropped).
     dropped: usize,
     /// The absolute index of the piece the last lookup found (delayed instants advance
@@ -144,6 +160,7 @@ impl History {
             pieces: VecDeque::new(),
             reach,
             run_start,
+            spare: Vec::new(),
             dropped: 0,
             hint: std::cell::Cell::new(0),
         }
@@ -154,9 +171,18 @@ impl History {
         let keep_from = piece.end - self.reach;
         self.pieces.push_back(piece);
         while self.pieces.len() > 1 && self.pieces[0].end < keep_from - 1e-9 * self.reach.max(1.0) {
-            self.pieces.pop_front();
+            if let Some(old) = self.pieces.pop_front() {
+                if self.spare.len() < 4 {
+                    self.spare.push(old.coefficients);
+                }
+            }
             self.dropped += 1;
         }
+    }
+
+    /// A dropped piece's coefficient buffer, or a new one.
+    pub fn buffer(&mut self) -> Vec<f64> {
+        self.spare.pop().unwrap_or_default()
     }
 
     /// The piece that holds `reference` (a time strictly inside the wanted piece, or at its

@@ -234,6 +234,10 @@ pub struct ChainSimulation<'a> {
     next_kink: f64,
     events: u64,
     event_log: Vec<ChainEvent>,
+    /// Scratch for the delayed states read in [`Self::forcing`] and the forcing's jets in
+    /// [`Self::jets_at`] (3 dim each), so that neither is zeroed or allocated per call.
+    scratch_past: std::cell::RefCell<Vec<f64>>,
+    scratch_jets: std::cell::RefCell<Vec<f64>>,
     /// The input as a sinusoid, if it is one (node values by rotation).
     harmonic: Option<crate::input::Harmonic>,
     /// (cos, sin) of ω c_i h for the sinusoid's whole substeps.
@@ -360,6 +364,8 @@ impl<'a> ChainSimulation<'a> {
             next_kink,
             events: 0,
             event_log: Vec::new(),
+            scratch_past: std::cell::RefCell::new(vec![0.0; 3 * dim]),
+            scratch_jets: std::cell::RefCell::new(vec![0.0; 3 * dim]),
             harmonic: input.harmonic().filter(|hm| !hm.is_constant()),
             node_rotation: [(1.0, 0.0); NODES],
             stalls: 0,
@@ -536,7 +542,7 @@ impl<'a> ChainSimulation<'a> {
         if maps.delays.is_empty() {
             return;
         }
-        let mut past_buffer = [0.0; 3 * MAX_DIM];
+        let mut past_buffer = self.scratch_past.borrow_mut();
         let past = &mut past_buffer[..3 * dim];
         for (delay, a) in &maps.delayed {
             let (tp, rp) = (t - delay, reference - delay);
@@ -587,7 +593,7 @@ impl<'a> ChainSimulation<'a> {
     /// [X, X′, X″, X‴] at `t` for state `x` in `regime` (one-sided by `reference`).
     fn jets_at(&self, t: f64, x: &[f64], regime: usize, reference: f64) -> Jets {
         let dim = self.maps.dim;
-        let mut f_buffer = [0.0; 3 * MAX_DIM];
+        let mut f_buffer = self.scratch_jets.borrow_mut();
         let f = &mut f_buffer[..3 * dim];
         self.forcing(t, reference, regime, 3, f, None);
         let a = &self.regimes[regime].a;
@@ -736,7 +742,17 @@ impl<'a> ChainSimulation<'a> {
         }
         let dim = self.maps.dim;
         let piece = if ((q - p) - self.h).abs() <= 1e-9 * self.h {
-            Piece::with_basis(p, q, self.regime, dim, &self.jets, left, &self.basis_h)
+            let buffer = self.history.buffer();
+            Piece::with_basis(
+                p,
+                q,
+                self.regime,
+                dim,
+                &self.jets,
+                left,
+                &self.basis_h,
+                buffer,
+            )
         } else {
             Piece::new(p, q, self.regime, dim, &self.jets, left)
         };
