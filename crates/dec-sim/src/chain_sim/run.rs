@@ -238,6 +238,9 @@ pub struct ChainSimulation<'a> {
     /// [`Self::jets_at`] (3 dim each), so that neither is zeroed or allocated per call.
     scratch_past: std::cell::RefCell<Vec<f64>>,
     scratch_jets: std::cell::RefCell<Vec<f64>>,
+    /// The previous state and jets, reused as the next piece's buffers.
+    spare_x: Vec<f64>,
+    spare_jets: Vec<f64>,
     /// The input as a sinusoid, if it is one (node values by rotation).
     harmonic: Option<crate::input::Harmonic>,
     /// (cos, sin) of ω c_i h for the sinusoid's whole substeps.
@@ -366,6 +369,8 @@ impl<'a> ChainSimulation<'a> {
             event_log: Vec::new(),
             scratch_past: std::cell::RefCell::new(vec![0.0; 3 * dim]),
             scratch_jets: std::cell::RefCell::new(vec![0.0; 3 * dim]),
+            spare_x: Vec::new(),
+            spare_jets: Vec::new(),
             harmonic: input.harmonic().filter(|hm| !hm.is_constant()),
             node_rotation: [(1.0, 0.0); NODES],
             stalls: 0,
@@ -592,12 +597,18 @@ impl<'a> ChainSimulation<'a> {
 
     /// [X, X′, X″, X‴] at `t` for state `x` in `regime` (one-sided by `reference`).
     fn jets_at(&self, t: f64, x: &[f64], regime: usize, reference: f64) -> Jets {
+        let mut jets = vec![0.0; 4 * self.maps.dim];
+        self.jets_into(t, x, regime, reference, &mut jets);
+        jets
+    }
+
+    /// [`Self::jets_at`] into `jets` (4 dim).
+    fn jets_into(&self, t: f64, x: &[f64], regime: usize, reference: f64, jets: &mut [f64]) {
         let dim = self.maps.dim;
         let mut f_buffer = self.scratch_jets.borrow_mut();
         let f = &mut f_buffer[..3 * dim];
         self.forcing(t, reference, regime, 3, f, None);
         let a = &self.regimes[regime].a;
-        let mut jets = vec![0.0; 4 * dim];
         jets[..dim].copy_from_slice(x);
         for j in 0..3 {
             let (lower, upper) = jets.split_at_mut((j + 1) * dim);
@@ -606,11 +617,17 @@ impl<'a> ChainSimulation<'a> {
             next.copy_from_slice(&f[j * dim..(j + 1) * dim]);
             mat_vec_add(a, prev, next);
         }
-        jets
     }
 
     /// X(p + len) from X(p) = `x` in `regime` (the piece's branches by its midpoint).
     fn propagate(&self, x: &[f64], p: f64, len: f64, regime: usize) -> Vec<f64> {
+        let mut out = vec![0.0; self.maps.dim];
+        self.propagate_into(x, p, len, regime, &mut out);
+        out
+    }
+
+    /// [`Self::propagate`] into `out` (dim).
+    fn propagate_into(&self, x: &[f64], p: f64, len: f64, regime: usize, out: &mut [f64]) {
         let dim = self.maps.dim;
         let maps_owned;
         let r = &self.regimes[regime];
@@ -625,8 +642,8 @@ impl<'a> ChainSimulation<'a> {
                 &maps_owned
             }
         };
-        let mut out = vec![0.0; dim];
-        mat_vec_add(&step.transition, x, &mut out);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        mat_vec_add(&step.transition, x, out);
         let mid = p + 0.5 * len;
         let mut f_buffer = [0.0; MAX_DIM];
         let f = &mut f_buffer[..dim];
@@ -634,9 +651,8 @@ impl<'a> ChainSimulation<'a> {
         for i in 0..NODES {
             let at_node = given.map(|(now, then)| (now[i], then[i]));
             self.forcing(p + self.nodes[i] * len, mid, regime, 1, f, at_node);
-            mat_vec_add(&step.nodes[i], f, &mut out);
+            mat_vec_add(&step.nodes[i], f, out);
         }
-        out
     }
 
     /// A sinusoid's values at the piece's nodes, now and τ_1 earlier, by rotating the phase
@@ -679,11 +695,19 @@ impl<'a> ChainSimulation<'a> {
         let p = self.t;
         let mid = 0.5 * (p + q);
         if !self.jets_valid {
-            self.jets = self.jets_at(p, &self.x, self.regime, mid);
+            let mut jets = std::mem::take(&mut self.jets);
+            jets.resize(4 * self.maps.dim, 0.0);
+            self.jets_into(p, &self.x, self.regime, mid, &mut jets);
+            self.jets = jets;
         }
         let len = q - p;
-        let xq = self.propagate(&self.x, p, len, self.regime);
-        let left = self.jets_at(q, &xq, self.regime, mid);
+        let dim = self.maps.dim;
+        let mut xq = std::mem::take(&mut self.spare_x);
+        xq.resize(dim, 0.0);
+        self.propagate_into(&self.x, p, len, self.regime, &mut xq);
+        let mut left = std::mem::take(&mut self.spare_jets);
+        left.resize(4 * dim, 0.0);
+        self.jets_into(q, &xq, self.regime, mid, &mut left);
         if let Some((tau, level, new_side, module)) = self.find_event(p, q, &left) {
             let te = self.locate(p, q, tau, level, module);
             if te - p <= Self::tolerance(p) && self.stalls < MAX_STALLS {
@@ -730,9 +754,9 @@ impl<'a> ChainSimulation<'a> {
         }
         self.stalls = 0;
         self.push_piece(p, q, &left);
-        self.x = xq;
+        self.spare_x = std::mem::replace(&mut self.x, xq);
         self.t = q;
-        self.jets = left;
+        self.spare_jets = std::mem::replace(&mut self.jets, left);
         self.jets_valid = true;
     }
 
