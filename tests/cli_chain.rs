@@ -124,6 +124,21 @@ fn bad_chains_are_refused_naming_the_field() {
     ]);
     assert!(err.contains("--delay: must be at least 0 s"), "{err}");
     let err = bad(&[
+        "sweep",
+        "--params",
+        "params/two-link.json",
+        "--frequency",
+        "1",
+        "--amplitudes",
+        "0.01",
+    ]);
+    assert!(
+        err.contains("a chain (a parameter file with `segments`)"),
+        "{err}"
+    );
+    // `dec simulate` runs a chain from a scenario; the paper's conditions are the single
+    // link's.
+    let err = bad(&[
         "simulate",
         "--condition",
         "1",
@@ -131,7 +146,7 @@ fn bad_chains_are_refused_naming_the_field() {
         "params/two-link.json",
     ]);
     assert!(
-        err.contains("a chain (a parameter file with `segments`)"),
+        err.contains("--condition: not available for a chain"),
         "{err}"
     );
 }

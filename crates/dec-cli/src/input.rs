@@ -50,8 +50,8 @@ pub fn model_from_text(path: &Path, text: &str) -> Result<Model, CliError> {
     if dec_model::chain::is_chain_document(text) {
         return Err(CliError::Input(format!(
             "{}: a chain (a parameter file with `segments`) is read by `dec stability`, \
-             `dec frf`, `dec region` and `dec design` only so far; this command takes a \
-             single-link file (docs/multilink.md)",
+             `dec frf`, `dec region`, `dec design` and `dec simulate` only so far; this \
+             command takes a single-link file (docs/multilink.md)",
             path.display()
         )));
     }
