@@ -82,6 +82,8 @@ struct WholeStep {
 struct RegimeMaps {
     sides: Vec<i8>,
     a: Vec<f64>,
+    /// `a` by its non-zero entries, for the jets.
+    a_sparse: Sparse,
     c: Vec<f64>,
     whole: Option<WholeStep>,
     /// A^k, k = 0..=TAYLOR_DEGREE, row-major, for e^{A s} on pieces shorter than h (for
@@ -148,6 +150,41 @@ fn piece_maps_taylor(
         nodes: std::array::from_fn(|i| {
             taylor_exp(powers, dim, len * (1.0 - nodes[i]), len * weights[i])
         }),
+    }
+}
+
+/// A matrix by its non-zero entries, row by row (A_s and A_d are mostly zeros: the φ rows
+/// pick rates, only the φ′ rows of A_d are non-zero).
+#[derive(Debug, Clone)]
+struct Sparse {
+    rows: Vec<(usize, Vec<(usize, f64)>)>,
+}
+
+impl Sparse {
+    fn of(m: &[f64], dim: usize) -> Self {
+        let rows = (0..dim)
+            .filter_map(|r| {
+                let entries: Vec<(usize, f64)> = (0..dim)
+                    .filter_map(|c| {
+                        let v = m[r * dim + c];
+                        (v != 0.0).then_some((c, v))
+                    })
+                    .collect();
+                (!entries.is_empty()).then_some((r, entries))
+            })
+            .collect();
+        Self { rows }
+    }
+
+    /// out += M x, summing each row's entries in column order (as [`mat_vec_add`]).
+    fn mul_add(&self, x: &[f64], out: &mut [f64]) {
+        for (r, entries) in &self.rows {
+            let mut s = 0.0;
+            for &(c, v) in entries {
+                s += v * x[c];
+            }
+            out[*r] += s;
+        }
     }
 }
 
@@ -238,6 +275,8 @@ pub struct ChainSimulation<'a> {
     /// [`Self::jets_at`] (3 dim each), so that neither is zeroed or allocated per call.
     scratch_past: std::cell::RefCell<Vec<f64>>,
     scratch_jets: std::cell::RefCell<Vec<f64>>,
+    /// The delayed terms' A_d by their non-zero entries.
+    delayed_sparse: Vec<Sparse>,
     /// The previous state and jets, reused as the next piece's buffers.
     spare_x: Vec<f64>,
     spare_jets: Vec<f64>,
@@ -338,6 +377,7 @@ impl<'a> ChainSimulation<'a> {
             .map(|m| side(x0[m.support_rate], m.dead_band))
             .collect();
         let dim = maps.dim;
+        let delayed_sparse = maps.delayed.iter().map(|(_, a)| Sparse::of(a, dim)).collect();
         let mut run = Self {
             params: params.clone(),
             maps,
@@ -369,6 +409,7 @@ impl<'a> ChainSimulation<'a> {
             event_log: Vec::new(),
             scratch_past: std::cell::RefCell::new(vec![0.0; 3 * dim]),
             scratch_jets: std::cell::RefCell::new(vec![0.0; 3 * dim]),
+            delayed_sparse,
             spare_x: Vec::new(),
             spare_jets: Vec::new(),
             harmonic: input.harmonic().filter(|hm| !hm.is_constant()),
@@ -435,8 +476,10 @@ impl<'a> ChainSimulation<'a> {
         let whole = (self.regimes.len() < CACHED_REGIMES)
             .then(|| piece_maps(&a, self.maps.dim, self.h, &self.nodes, &self.weights));
         let powers = (self.regimes.len() < CACHED_REGIMES).then(|| powers_of(&a, self.maps.dim));
+        let a_sparse = Sparse::of(&a, self.maps.dim);
         self.regimes.push(RegimeMaps {
             sides: sides.clone(),
+            a_sparse,
             a,
             c,
             whole,
@@ -549,11 +592,11 @@ impl<'a> ChainSimulation<'a> {
         }
         let mut past_buffer = self.scratch_past.borrow_mut();
         let past = &mut past_buffer[..3 * dim];
-        for (delay, a) in &maps.delayed {
+        for ((delay, _), a) in maps.delayed.iter().zip(&self.delayed_sparse) {
             let (tp, rp) = (t - delay, reference - delay);
             let regime_then = self.past_into(tp, rp, order, past);
             for j in 0..order {
-                mat_vec_add(a, &past[j * dim..(j + 1) * dim], parts[j]);
+                a.mul_add(&past[j * dim..(j + 1) * dim], parts[j]);
             }
             let sides = &self.regimes[regime_then].sides;
             for (m, &s) in maps.upper.iter().zip(sides) {
@@ -608,14 +651,14 @@ impl<'a> ChainSimulation<'a> {
         let mut f_buffer = self.scratch_jets.borrow_mut();
         let f = &mut f_buffer[..3 * dim];
         self.forcing(t, reference, regime, 3, f, None);
-        let a = &self.regimes[regime].a;
+        let a = &self.regimes[regime].a_sparse;
         jets[..dim].copy_from_slice(x);
         for j in 0..3 {
             let (lower, upper) = jets.split_at_mut((j + 1) * dim);
             let prev = &lower[j * dim..];
             let next = &mut upper[..dim];
             next.copy_from_slice(&f[j * dim..(j + 1) * dim]);
-            mat_vec_add(a, prev, next);
+            a.mul_add(prev, next);
         }
     }
 
