@@ -377,7 +377,11 @@ impl<'a> ChainSimulation<'a> {
             .map(|m| side(x0[m.support_rate], m.dead_band))
             .collect();
         let dim = maps.dim;
-        let delayed_sparse = maps.delayed.iter().map(|(_, a)| Sparse::of(a, dim)).collect();
+        let delayed_sparse = maps
+            .delayed
+            .iter()
+            .map(|(_, a)| Sparse::of(a, dim))
+            .collect();
         let mut run = Self {
             params: params.clone(),
             maps,
