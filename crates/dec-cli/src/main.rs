@@ -36,6 +36,7 @@ mod robust;
 mod scenario_title;
 mod serve;
 mod simulate;
+mod simulate_chain;
 mod stability;
 mod stimulus;
 mod sweep;
