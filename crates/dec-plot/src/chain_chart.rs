@@ -88,16 +88,23 @@ pub fn render(chart: &ChainRegion) -> Result<String, PlotError> {
         Axis::linear(&format!("K_d of the {joint}"), "N·m·s/rad", y.0, y.1),
         items,
     );
-    let delays: Vec<String> = chart
-        .delays
-        .iter()
-        .map(|d| crate::reproduce::sig(*d))
-        .collect();
+    // One delay for every module reads as one value; different ones are named per joint.
+    let delays = match chart.delays.split_first() {
+        Some((first, rest)) if rest.iter().all(|d| d == first) => {
+            format!("{} s", crate::reproduce::sig(*first))
+        }
+        _ => chart
+            .delays
+            .iter()
+            .zip(&chart.joints)
+            .map(|(d, j)| format!("{} s ({j})", crate::reproduce::sig(*d)))
+            .collect::<Vec<_>>()
+            .join(", "),
+    };
     let mut figure = Figure::new(
         &format!(
-            "Stability of the {}-link chain over the {joint}'s gains, τ = {} s",
+            "Stability of the {}-link chain over the {joint}'s gains, τ = {delays}",
             chart.joints.len(),
-            delays.join(", ")
         ),
         vec![panel],
     );
