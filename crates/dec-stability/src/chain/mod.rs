@@ -537,8 +537,9 @@ pub fn analyse_chain(chain: &Chain) -> Result<ChainReport, ChainReportError> {
     // criterion.
     let exact_inside = chain.exact_system(Regime::Inside.compensation())?;
     let exact_outside = chain.exact_system(Regime::Outside.compensation())?;
-    let system_inside = DelaySystem::of_exact(&exact_inside, chain.state_names());
-    let system_outside = DelaySystem::of_exact(&exact_outside, chain.state_names());
+    let names = chain.state_names();
+    let system_inside = DelaySystem::of_exact(&exact_inside, names.clone());
+    let system_outside = DelaySystem::of_exact(&exact_outside, names.clone());
     let inside = regime_of(&system_inside, Regime::Inside.compensation(), "inside")?;
     let outside = regime_of(&system_outside, Regime::Outside.compensation(), "outside")?;
     let mut warnings = Vec::new();
@@ -554,7 +555,7 @@ pub fn analyse_chain(chain: &Chain) -> Result<ChainReport, ChainReportError> {
     } else {
         notes.join("; ")
     };
-    let range = compensation_range_of(&exact_inside, &exact_outside, chain.state_names());
+    let range = compensation_range_of(&exact_inside, &exact_outside, names);
     let global = if p.len() == 2 {
         Some(circle_criterion_of(
             &system_inside,

@@ -173,17 +173,17 @@ fn walk_estimate(system: &DelaySystem) -> f64 {
 /// estimated walk (`walk_estimate`; full balancing minimises the norms but can raise
 /// ‖Δ⁻¹‖ at low frequencies more than it saves). The system itself when no scaling helps.
 pub(super) fn balanced(system: &DelaySystem) -> DelaySystem {
-    let e = chosen_exponents(system);
-    scaled(system, &e).unwrap_or_else(|| system.clone())
+    choose(system).1
 }
 
-/// The exponents [`balanced`] applies.
-fn chosen_exponents(system: &DelaySystem) -> Vec<i32> {
+/// The exponents [`balanced`] applies and the system they give (the candidate kept as
+/// built, not scaled again).
+fn choose(system: &DelaySystem) -> (Vec<i32>, DelaySystem) {
     let e = balancing_exponents(system);
-    let mut best = (walk_estimate(system), vec![0; e.len()]);
     if e.iter().all(|&k| k == 0) {
-        return best.1;
+        return (e, system.clone());
     }
+    let mut best = (walk_estimate(system), vec![0; e.len()], system.clone());
     for t in [0.25, 0.5, 0.75, 1.0] {
         let et: Vec<i32> = e
             .iter()
@@ -192,11 +192,11 @@ fn chosen_exponents(system: &DelaySystem) -> Vec<i32> {
         if let Some(candidate) = scaled(system, &et) {
             let estimate = walk_estimate(&candidate);
             if estimate < best.0 {
-                best = (estimate, et);
+                best = (estimate, et, candidate);
             }
         }
     }
-    best.1
+    (best.1, best.2)
 }
 
 #[cfg(test)]
@@ -226,7 +226,7 @@ mod tests {
                 assert!(norm(&b) <= norm(&deflated));
                 // The diagonal is untouched and every entry is a power-of-two multiple.
                 let n = b.dimension();
-                let e = chosen_exponents(&deflated);
+                let e = choose(&deflated).0;
                 for i in 0..n {
                     for j in 0..n {
                         let want = deflated.a0()[i * n + j] * 2f64.powi(e[j] - e[i]);

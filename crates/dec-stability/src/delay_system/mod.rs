@@ -636,16 +636,12 @@ impl DelaySystem {
         )
     }
 
-    /// Upper bounds of the ∞-norms of the radii: ‖A0 − Ã0‖, ‖A_d − Ã_d‖.
-    pub(crate) fn radius_bounds(&self) -> (f64, Vec<f64>) {
-        let n = self.dim;
-        (
-            linalg::norm_inf_real(&self.a0_radius, n),
-            self.terms
-                .iter()
-                .map(|t| linalg::norm_inf_real(&t.radius, n))
-                .collect(),
-        )
+    /// Upper bounds of the ∞-norms of the delayed terms' radii, ‖A_d − Ã_d‖.
+    pub(crate) fn term_radius_bounds(&self) -> Vec<f64> {
+        self.terms
+            .iter()
+            .map(|t| linalg::norm_inf_real(&t.radius, self.dim))
+            .collect()
     }
 
     /// The response x̂ = Δ(s)⁻¹ b to e^{st} b (the resolvent), `None` where Δ(s) is singular.

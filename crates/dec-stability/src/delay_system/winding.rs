@@ -111,6 +111,8 @@ struct Bounds {
     a0: f64,
     terms: Vec<f64>,
     term_radii: Vec<f64>,
+    /// [`radius_row_sums`] on the closed right half-plane.
+    radius_rows: Vec<f64>,
     limit: f64,
 }
 
@@ -182,7 +184,15 @@ fn certify_piece(
     // (|Y E_r| ≤ |Y| R entrywise, and ‖|Y| R‖∞ = ‖|Y| r‖∞ for non-negative R): never above
     // κ‖R‖, and far below it when the radii sit in a few rows (an interval of the dead-band
     // gain c: the estimate and torque rows).
-    let radius_rows = radius_row_sums(system, min_re);
+    // Right of the axis the row sums do not depend on the piece (computed once, in
+    // `Bounds`); left of it (the indented square) the delayed radii grow with the piece.
+    let left_rows;
+    let radius_rows: &[f64] = if min_re < 0.0 {
+        left_rows = radius_row_sums(system, min_re);
+        &left_rows
+    } else {
+        &bounds.radius_rows
+    };
     let mut structured = 0.0f64;
     for i in 0..n {
         let mut row = 0.0;
@@ -270,7 +280,7 @@ fn radius_lipschitz(system: &DelaySystem, bounds: &Bounds, min_re: f64) -> f64 {
 fn contour_bounds(system: &DelaySystem) -> Result<(Bounds, f64), CountFailure> {
     let n = system.dimension();
     let (a0_norm, term_norms) = system.norm_bounds();
-    let (_, term_radii) = system.radius_bounds();
+    let term_radii = system.term_radius_bounds();
     let rho0 = up(a0_norm + term_norms.iter().sum::<f64>());
     let half_width = up(rho0 * 1.0625 + 1e-3);
     if !half_width.is_finite() {
@@ -281,7 +291,8 @@ fn contour_bounds(system: &DelaySystem) -> Result<(Bounds, f64), CountFailure> {
     let bounds = Bounds {
         a0: a0_norm,
         terms: term_norms,
-        term_radii: term_radii.clone(),
+        term_radii,
+        radius_rows: radius_row_sums(system, 0.0),
         limit,
     };
     Ok((bounds, half_width))
