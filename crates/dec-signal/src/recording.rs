@@ -571,6 +571,25 @@ fn fill_gaps(
     lines: &[u64],
     column: &str,
 ) -> Result<usize, SignalError> {
+    interpolate_gaps(time, values).map_err(|edge| SignalError::GapAtEdge {
+        line: lines[edge.at],
+        column: column.to_string(),
+    })
+}
+
+/// A run of NaN that touches an end of a recording, where it cannot be interpolated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct EdgeGap {
+    /// The run's first sample (0 at the start).
+    pub at: usize,
+    /// Whether the run is at the start (else at the end).
+    pub start: bool,
+}
+
+/// Fills each run of NaN in `values` by linear interpolation in `time` between its
+/// neighbours and returns how many were filled; the first run that touches an end is
+/// refused (every reader of recordings: text and C3D).
+pub(crate) fn interpolate_gaps(time: &[f64], values: &mut [f64]) -> Result<usize, EdgeGap> {
     let n = values.len();
     let mut filled = 0;
     let mut i = 0;
@@ -584,10 +603,9 @@ fn fill_gaps(
             i += 1;
         }
         if start == 0 || i == n {
-            let at = if start == 0 { 0 } else { start };
-            return Err(SignalError::GapAtEdge {
-                line: lines[at],
-                column: column.to_string(),
+            return Err(EdgeGap {
+                at: start,
+                start: start == 0,
             });
         }
         let (t0, v0, t1, v1) = (time[start - 1], values[start - 1], time[i], values[i]);

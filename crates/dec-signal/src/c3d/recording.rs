@@ -9,7 +9,7 @@ use super::sway::{com_angle, com_point, sway_angle};
 use super::{C3dError, C3dRequest, SwaySource};
 use crate::lab_format::{C3dSource, Layout, TimeSource};
 use crate::measured_request::Units;
-use crate::recording::{GapPolicy, Recording};
+use crate::recording::{interpolate_gaps, GapPolicy, Recording};
 
 /// How many labels a refusal lists.
 const LABELS_LISTED: usize = 40;
@@ -151,40 +151,16 @@ fn fill(
     if let Some(k) = values.iter().position(|v| v.is_infinite()) {
         return Err(infinite(k, values[k]));
     }
-    let n = values.len();
-    let mut filled = 0;
-    let mut i = 0;
-    while i < n {
-        if !values[i].is_nan() {
-            i += 1;
-            continue;
-        }
-        if gaps == GapPolicy::Refuse {
+    if gaps == GapPolicy::Refuse {
+        if let Some(i) = values.iter().position(|v| v.is_nan()) {
             return Err(refuse(i));
         }
-        let start = i;
-        while i < n && values[i].is_nan() {
-            i += 1;
-        }
-        if start == 0 || i == n {
-            let (edge, at) = if start == 0 {
-                ("start", 0)
-            } else {
-                ("end", start)
-            };
-            return Err(C3dError::GapAtEdge {
-                what: what.to_string(),
-                edge,
-                time: time[at],
-            });
-        }
-        let (t0, v0, t1, v1) = (time[start - 1], values[start - 1], time[i], values[i]);
-        for k in start..i {
-            values[k] = v0 + (v1 - v0) * (time[k] - t0) / (t1 - t0);
-            filled += 1;
-        }
     }
-    Ok(filled)
+    interpolate_gaps(time, values).map_err(|edge| C3dError::GapAtEdge {
+        what: what.to_string(),
+        edge: if edge.start { "start" } else { "end" },
+        time: time[edge.at],
+    })
 }
 
 /// Reads the tilt and sway `request` names from a C3D file's `bytes` into a
