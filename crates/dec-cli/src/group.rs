@@ -171,6 +171,15 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// One subject's values over the condition's bin frequencies, as a figure's curve.
+fn curve<T: Copy>(frequencies: &[f64], values: &[T]) -> Vec<(f64, T)> {
+    frequencies
+        .iter()
+        .copied()
+        .zip(values.iter().copied())
+        .collect()
+}
+
 /// The group's figure (`dec_plot::frf_figure`): one column per condition, each subject
 /// faint, the complex mean with its percentile-bootstrap band, on one phase branch; the
 /// mean coherence with its band over the subjects' when they carry coherence.
@@ -211,13 +220,7 @@ fn plot(group: &GroupConditions) -> Result<String, CliError> {
             subjects: c
                 .values
                 .iter()
-                .map(|s| {
-                    c.frequencies_hz
-                        .iter()
-                        .copied()
-                        .zip(s.iter().copied())
-                        .collect()
-                })
+                .map(|s| curve(&c.frequencies_hz, s))
                 .collect(),
             coherence_band: c
                 .bins
@@ -228,13 +231,7 @@ fn plot(group: &GroupConditions) -> Result<String, CliError> {
                 .coherence
                 .iter()
                 .flatten()
-                .map(|s| {
-                    c.frequencies_hz
-                        .iter()
-                        .copied()
-                        .zip(s.iter().copied())
-                        .collect()
-                })
+                .map(|s| curve(&c.frequencies_hz, s))
                 .collect(),
             ..Default::default()
         })
