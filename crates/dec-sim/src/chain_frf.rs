@@ -15,7 +15,10 @@
 //! resolvent R(s) = (sI − A0 − Σ_d A_d e^{−sτ_d})⁻¹ and A_k the tilt's exact coefficient,
 //! so H_i(iω_k) = X_k(φ_i) / A_k (the φ_i entry of X_k). Bins as for the single link
 //! (Peterka 2002).
-//! With a non-zero upper dead band the chain is nonlinear and this route does not apply.
+//! With a non-zero upper dead band the chain is nonlinear and this route does not apply:
+//! [`crate::chain_periodic::frf::chain_prts_frf_periodic`] takes the DFT of the periodic
+//! orbit of the period map instead, with the same report ([`ChainFrf`], `method`
+//! `period_map`).
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -95,11 +98,26 @@ pub struct ChainAmplitudeFrf {
     pub compensation: f64,
     /// Per segment (by name) and the COM (`com`).
     pub outputs: Outputs,
+    /// How the period map converged (the `period_map` method only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<crate::chain_periodic::Convergence>,
+}
+
+/// How the FRF was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChainFrfMethod {
+    /// The resolvent of the linear system (every upper dead band 0).
+    ClosedForm,
+    /// The Fourier coefficients of the periodic orbit of the period map.
+    PeriodMap,
 }
 
 /// The chain's FRF at each amplitude.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ChainFrf {
+    /// How it was computed.
+    pub method: ChainFrfMethod,
     /// The stimulus (`delay`: joint 1's, the delay of the tilt's path into the torques).
     pub stimulus: FrfStimulus,
     /// The joints' delays, s.
@@ -172,6 +190,54 @@ pub fn chain_prts_frf(
             dead_band: j.sensory.dead_band,
         });
     }
+    let system = chain.regime(Regime::Outside);
+    assemble(
+        params,
+        ChainFrfMethod::ClosedForm,
+        sequence,
+        state_duration,
+        peak_to_peaks,
+        max_frequency_hz,
+        bins,
+        &mut |stimulus, c, harmonics, frequencies| {
+            let mut out = Vec::with_capacity(harmonics.len());
+            for (&k, &f) in harmonics.iter().zip(frequencies) {
+                let x = state_response(&system, stimulus.angular_frequency(k), c)
+                    .ok_or(FrfError::Singular { frequency_hz: f })?;
+                out.push((0..params.len()).map(|i| x[angle(i)]).collect());
+            }
+            Ok((out, None))
+        },
+    )
+}
+
+/// Per-harmonic segment responses H_i(iω_k) for one amplitude (its stimulus, c(v), the
+/// harmonics and their frequencies), with the orbit's convergence if any.
+pub(crate) type Responder<'a> = dyn FnMut(
+        &PrtsStimulus,
+        f64,
+        &[usize],
+        &[f64],
+    ) -> Result<
+        (
+            Vec<Vec<Complex64>>,
+            Option<crate::chain_periodic::Convergence>,
+        ),
+        ChainFrfError,
+    > + 'a;
+
+/// The report from per-harmonic segment responses: the COM, the bins, the stimulus.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn assemble(
+    params: &dec_model::chain::ChainParams,
+    method: ChainFrfMethod,
+    sequence: PrtsSequence,
+    state_duration: f64,
+    peak_to_peaks: &[f64],
+    max_frequency_hz: f64,
+    bins: &[Bin],
+    respond: &mut Responder<'_>,
+) -> Result<ChainFrf, ChainFrfError> {
     let PrtsGrid {
         base,
         harmonics,
@@ -183,8 +249,7 @@ pub fn chain_prts_frf(
         max_frequency_hz,
         bins,
     )?;
-    let system = chain.regime(Regime::Outside);
-    let segments = chain.segments();
+    let segments = params.len();
     let moments: Vec<f64> = mechanics::gravity_moments(params);
     let total: f64 = moments.iter().sum();
     let mut names: Vec<String> = params.segments.iter().map(|s| s.name.clone()).collect();
@@ -202,14 +267,13 @@ pub fn chain_prts_frf(
         };
         stimulus.validate()?;
         let c = compensation(stimulus.speed(), dead_band);
+        let (per_harmonic, orbit) = respond(&stimulus, c, &harmonics, &frequencies)?;
         let mut responses = vec![Vec::with_capacity(harmonics.len()); segments + 1];
         let mut power = Vec::with_capacity(harmonics.len());
-        for (&k, &f) in harmonics.iter().zip(&frequencies) {
-            let x = state_response(&system, stimulus.angular_frequency(k), c)
-                .ok_or(FrfError::Singular { frequency_hz: f })?;
+        for (&k, x) in harmonics.iter().zip(&per_harmonic) {
             let mut com = Complex64::new(0.0, 0.0);
             for (i, response) in responses.iter_mut().take(segments).enumerate() {
-                let h = x[angle(i)];
+                let h = x[i];
                 com += h * moments[i];
                 response.push(h);
             }
@@ -238,9 +302,11 @@ pub fn chain_prts_frf(
             speed: stimulus.speed(),
             compensation: c,
             outputs: Outputs(outputs),
+            orbit,
         });
     }
     Ok(ChainFrf {
+        method,
         stimulus: FrfStimulus {
             kind: "prts".to_string(),
             sequence,

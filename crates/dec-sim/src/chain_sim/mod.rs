@@ -13,7 +13,7 @@
 
 mod columns;
 mod history;
-mod maps;
+pub(crate) mod maps;
 mod run;
 
 use std::path::Path;

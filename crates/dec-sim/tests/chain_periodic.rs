@@ -1,0 +1,133 @@
+//! The chain's period map (`dec_sim::chain_periodic`) against two independent routes: the
+//! closed-form resolvent FRF of `chain_frf` when every upper dead band is 0 (the chain is
+//! then linear), and a long plain simulation (`chain_sim`, its own integrator, history and
+//! event location) with the presets' non-zero upper dead bands.
+
+use dec_model::chain::{Chain, ChainParams};
+use dec_signal::binning::PRTS80_BINS;
+use dec_signal::prts::{PrtsSequence, PrtsStimulus};
+use dec_sim::chain_frf::{chain_prts_frf, ChainFrfMethod};
+use dec_sim::chain_periodic::frf::chain_prts_frf_periodic;
+use dec_sim::chain_periodic::{chain_periodic_orbit, ChainPeriodicInput, DEFAULT_GRID_STEP};
+use dec_sim::chain_sim::ChainSimulation;
+use dec_sim::Input;
+
+fn two_link() -> ChainParams {
+    ChainParams::from_json_str(include_str!("../../../params/two-link.json")).expect("preset")
+}
+
+fn linear(mut p: ChainParams) -> ChainParams {
+    for j in p.joints.iter_mut().skip(1) {
+        j.sensory.dead_band = 0.0;
+    }
+    p
+}
+
+/// Largest |a − b| over every harmonic and bin of every output, relative to the largest gain.
+fn frf_difference(a: &dec_sim::chain_frf::ChainFrf, b: &dec_sim::chain_frf::ChainFrf) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (x, y) in a.amplitudes.iter().zip(&b.amplitudes) {
+        for ((nx, ox), (ny, oy)) in x.outputs.0.iter().zip(&y.outputs.0) {
+            assert_eq!(nx, ny);
+            for (p, q) in ox
+                .harmonics
+                .iter()
+                .chain(&ox.bins)
+                .zip(oy.harmonics.iter().chain(&oy.bins))
+            {
+                let d = ((p.re - q.re).powi(2) + (p.im - q.im).powi(2)).sqrt() / q.gain.max(1e-3);
+                worst = worst.max(d);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn linear_chain_period_map_frf_equals_the_closed_form() {
+    let amplitudes: Vec<f64> = [0.5f64, 4.0].iter().map(|d| d.to_radians()).collect();
+    for delay in [0.0, 0.15] {
+        let mut p = linear(two_link());
+        p.delay = delay;
+        let chain = Chain::new(p).expect("chain");
+        let closed = chain_prts_frf(
+            &chain,
+            PrtsSequence::Prts80,
+            0.25,
+            &amplitudes,
+            2.5,
+            &PRTS80_BINS,
+        )
+        .expect("closed form");
+        let periodic = chain_prts_frf_periodic(
+            &chain,
+            PrtsSequence::Prts80,
+            0.25,
+            &amplitudes,
+            2.5,
+            &PRTS80_BINS,
+            DEFAULT_GRID_STEP,
+        )
+        .expect("period map");
+        assert_eq!(periodic.method, ChainFrfMethod::PeriodMap);
+        let d = frf_difference(&periodic, &closed);
+        eprintln!("delay {delay}: period map against closed form {d:e}");
+        for a in &periodic.amplitudes {
+            let c = a.orbit.expect("convergence");
+            eprintln!("  {c:?}");
+            assert!(c.residual < 1e-12, "{c:?}");
+        }
+        assert!(d < 1e-9, "relative difference {d:e}");
+    }
+}
+
+/// The two-link preset (upper dead band 0.0028 rad/s, τ = 0.15 s) under prts80: a plain
+/// simulation from rest, eight cycles long, ends on the period map's orbit.
+#[test]
+fn long_simulation_converges_to_the_nonlinear_orbit() {
+    for (delay, ptp) in [(0.15, 1.0f64), (0.0, 0.5)] {
+        let mut p = two_link();
+        p.delay = delay;
+        let stimulus = PrtsStimulus {
+            sequence: PrtsSequence::Prts80,
+            state_duration: 0.25,
+            peak_to_peak: ptp.to_radians(),
+        };
+        let orbit = chain_periodic_orbit(
+            &p,
+            &ChainPeriodicInput::Prts(stimulus.clone()),
+            DEFAULT_GRID_STEP,
+        )
+        .expect("orbit");
+        let c = orbit.convergence;
+        eprintln!("delay {delay}, {ptp} deg: {c:?}");
+        assert!(
+            c.events_per_cycle > 10,
+            "the hip's band switches on the orbit: {c:?}"
+        );
+        let input = Input::Prts {
+            sequence: stimulus.sequence,
+            state_duration: stimulus.state_duration,
+            peak_to_peak: stimulus.peak_to_peak,
+        };
+        let cycles = 8;
+        let dt = 0.01;
+        let per_cycle = (orbit.period / dt).round() as usize;
+        let steps = (cycles * per_cycle) as u64;
+        let run = ChainSimulation::new(&p, &input, vec![0.0; 7], 0.0, dt, steps).expect("run");
+        let rows: Vec<_> = run.collect();
+        let stride = (dt / orbit.h).round() as usize;
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for (i, row) in rows[rows.len() - 1 - per_cycle..].iter().enumerate() {
+            let x = &orbit.states[i * stride];
+            for k in 0..6 {
+                worst = worst.max((row.state[k] - x[k]).abs());
+                scale = scale.max(x[k].abs());
+            }
+        }
+        eprintln!(
+            "  simulation against orbit over the last cycle: {worst:e} (states up to {scale:e})"
+        );
+        assert!(worst < 1e-7 * scale, "{worst:e} against {scale:e}");
+    }
+}
