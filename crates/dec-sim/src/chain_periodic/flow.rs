@@ -53,15 +53,6 @@ pub(crate) enum Forcing {
 }
 
 impl Forcing {
-    /// The period, s (∞ for none).
-    pub fn period(&self) -> f64 {
-        match self {
-            Forcing::Zero => f64::INFINITY,
-            Forcing::Prts(p) => p.cycle(),
-            Forcing::Cosine { omega, .. } => std::f64::consts::TAU / omega,
-        }
-    }
-
     /// u(t), continued periodically before 0.
     pub fn u(&self, t: f64) -> f64 {
         match self {
@@ -386,6 +377,16 @@ impl Run {
         (x, dx, slope)
     }
 
+    /// The instants of the events in [end − reach, end], shifted by −end: the prior
+    /// events of a run that starts where this one ends.
+    pub fn events_before(&self, end: f64, reach: f64) -> Vec<f64> {
+        self.events
+            .iter()
+            .filter(|e| e.t >= end - reach && e.t <= end)
+            .map(|e| e.t - end)
+            .collect()
+    }
+
     fn add_break(&mut self, t: f64) {
         let at = self.breaks.partition_point(|&b| b < t);
         if self.breaks.get(at).is_some_and(|&b| (b - t).abs() <= 1e-13) {
@@ -430,6 +431,11 @@ impl Flow {
 
     pub fn dim(&self) -> usize {
         self.maps.dim
+    }
+
+    /// How far back a run reads: the history segment and the longest delay.
+    pub fn reach(&self) -> f64 {
+        (self.hist + STENCIL) as f64 * self.h + self.delays.last().copied().unwrap_or(0.0)
     }
 
     fn regime(&mut self, sides: &[i8]) -> &RegimeMaps {
@@ -572,8 +578,16 @@ impl Flow {
     }
 
     /// Runs `steps` grid steps from the history `start` (hist + 1 states, t_{−hist}..t_0)
-    /// with the optional tangent `dstart` (same layout).
-    pub fn run(&mut self, start: &[Vec<f64>], dstart: Option<&[Vec<f64>]>, steps: usize) -> Run {
+    /// with the optional tangent `dstart` (same layout). `prior_events` are the instants of
+    /// the state events before 0 (on a periodic orbit, the previous cycle's), breaks of the
+    /// history with their delayed copies.
+    pub fn run(
+        &mut self,
+        start: &[Vec<f64>],
+        dstart: Option<&[Vec<f64>]>,
+        steps: usize,
+        prior_events: &[f64],
+    ) -> Run {
         let dim = self.maps.dim;
         let h = self.h;
         let mut x: Vec<Vec<f64>> = Vec::with_capacity(self.hist + 1 + steps);
@@ -599,6 +613,12 @@ impl Flow {
             .iter()
             .map(|m| (m.support_rate, m.dead_band))
             .collect();
+        for &t in prior_events {
+            run.add_break(t);
+            for d in &self.delays {
+                run.add_break(t + d);
+            }
+        }
         let x_init = run.x[self.hist].clone();
         let mut sides: Vec<i8> = upper.iter().map(|&(r, th)| side(x_init[r], th)).collect();
         let delays = self.delays.clone();

@@ -207,13 +207,18 @@ impl Shooting {
         out
     }
 
-    /// P(y) and, with `v`, DP(y) v.
-    pub fn map(&mut self, y: &[f64], v: Option<&[f64]>) -> (Vec<f64>, Option<Vec<f64>>, flow::Run) {
+    /// P(y) and, with `v`, DP(y) v; `prior` the events before the start.
+    pub fn map(
+        &mut self,
+        y: &[f64],
+        v: Option<&[f64]>,
+        prior: &[f64],
+    ) -> (Vec<f64>, Option<Vec<f64>>, flow::Run) {
         let start = self.start(y);
         let dstart = v.map(|v| self.tangent_start(v));
         let run = self
             .flow
-            .run(&start, dstart.as_deref(), self.steps * self.periods);
+            .run(&start, dstart.as_deref(), self.steps * self.periods, prior);
         let p = self.window(&run.x);
         let dp = run.dx.as_ref().map(|d| self.window(d));
         (p, dp, run)
@@ -324,12 +329,16 @@ pub fn chain_periodic_orbit(
 ) -> Result<ChainOrbit, ChainPeriodicError> {
     let mut sh = shooting(params, input, grid_step)?;
     let p = sh.unknowns();
-    // One period map from rest as the first iterate.
-    let (mut y, _, _) = sh.map(&vec![0.0; p], None);
+    // One period map from rest as the first iterate; the history's breaks are the events
+    // of the cycle before (on the orbit, the same cycle's).
+    let (mut y, _, first) = sh.map(&vec![0.0; p], None, &[]);
+    let end = (sh.steps * sh.periods) as f64 * sh.flow.h;
+    let reach = sh.flow.reach();
+    let mut prior = first.events_before(end, reach);
     let mut gmres_iterations = 0;
     let mut residual = f64::INFINITY;
     for step in 0..=MAX_NEWTON_STEPS {
-        let (py, _, run) = sh.map(&y, None);
+        let (py, _, run) = sh.map(&y, None, &prior);
         let r: Vec<f64> = py.iter().zip(&y).map(|(a, b)| a - b).collect();
         residual = inf_norm(&r);
         if !residual.is_finite() {
@@ -364,7 +373,7 @@ pub fn chain_periodic_orbit(
         let mut count = 0;
         let mut op = |v: &[f64]| {
             count += 1;
-            let (_, dp, _) = sh.map(&y, Some(v));
+            let (_, dp, _) = sh.map(&y, Some(v), &prior);
             let dp = dp.unwrap_or_default();
             dp.iter().zip(v).map(|(a, b)| a - b).collect::<Vec<f64>>()
         };
@@ -373,6 +382,7 @@ pub fn chain_periodic_orbit(
         for (yi, d) in y.iter_mut().zip(&delta) {
             *yi += d;
         }
+        prior = run.events_before(end, reach);
     }
     Err(ChainPeriodicError::NotConverged {
         steps: MAX_NEWTON_STEPS,
