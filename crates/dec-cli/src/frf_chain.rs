@@ -1,12 +1,17 @@
-//! `dec frf --params chain.json`: the FRF of an N-link chain under a PRTS
-//! (`dec_sim::chain_frf::chain_prts_frf`), per segment and for the whole-body COM, refused
-//! when the chain's linear (`outside`) regime is not certified stable (no periodic steady
-//! state) or an upper dead band makes it nonlinear.
+//! `dec frf --params chain.json`: the FRF of an N-link chain under a PRTS, per segment and
+//! for the whole-body COM: in closed form (`dec_sim::chain_frf::chain_prts_frf`) when every
+//! upper dead band is 0, else from the periodic orbit of the period map
+//! (`dec_sim::chain_periodic::frf::chain_prts_frf_periodic`). Refused when the chain's
+//! linear (`outside`) regime is not certified stable (no periodic steady state), and for
+//! the nonlinear chain also when the `inside` regime is not (the upright is then unstable
+//! and the sway settles on a limit cycle, `dec limit-cycle`, not on an orbit of the tilt).
 
 use std::path::Path;
 
 use dec_model::chain::Regime;
 use dec_sim::chain_frf::{chain_prts_frf, ChainFrf, ChainFrfError};
+use dec_sim::chain_periodic::frf::{chain_prts_frf_periodic, ChainPeriodicFrfError};
+use dec_sim::chain_periodic::{ChainPeriodicError, DEFAULT_GRID_STEP};
 use dec_stability::chain::{decide_regime, RegimeVerdict};
 
 use crate::error::CliError;
@@ -23,14 +28,79 @@ pub(crate) fn model_route(
 ) -> Result<String, CliError> {
     let source = path.display().to_string();
     let chain = crate::chain_input::chain_from_text(path, text, delay)?;
-    // Only the linear (outside, c = 1) regime's certified verdict matters here.
-    let outside = decide_regime(&chain, Regime::Outside.compensation()).map_err(|e| {
-        if e.is_input_error() {
-            CliError::Input(format!("{source}: {e}"))
-        } else {
-            CliError::Failure(format!("stability analysis of {source}: {e}"))
-        }
-    })?;
+    require_periodic_steady_state(&chain, &source)?;
+    let frf = if is_nonlinear(&chain) {
+        chain_prts_frf_periodic(
+            &chain,
+            request.sequence,
+            request.state_duration,
+            &request.peak_to_peak,
+            request.max_frequency,
+            bins,
+            DEFAULT_GRID_STEP,
+        )
+        .map_err(|e| match e {
+            ChainPeriodicFrfError::Orbit {
+                source: ChainPeriodicError::NotConverged { .. },
+                ..
+            } => CliError::Failure(e.to_string()),
+            ChainPeriodicFrfError::Frf(ChainFrfError::Frf(dec_sim::frf::FrfError::Singular {
+                ..
+            })) => CliError::Failure(e.to_string()),
+            other => CliError::Input(format!("{source}: {other}")),
+        })?
+    } else {
+        chain_prts_frf(
+            &chain,
+            request.sequence,
+            request.state_duration,
+            &request.peak_to_peak,
+            request.max_frequency,
+            bins,
+        )
+        .map_err(|e| match e {
+            ChainFrfError::UpperDeadBand { .. } => CliError::Input(format!("{source}: {e}")),
+            ChainFrfError::Frf(dec_sim::frf::FrfError::Singular { .. }) => {
+                CliError::Failure(e.to_string())
+            }
+            other => CliError::Input(other.to_string()),
+        })?
+    };
+    if csv {
+        Ok(chain_csv(&frf))
+    } else {
+        crate::output::json_text(&frf, "the FRF")
+    }
+}
+
+/// Whether any upper dead band is not 0 (the chain is then nonlinear).
+pub(crate) fn is_nonlinear(chain: &dec_model::chain::Chain) -> bool {
+    chain
+        .params()
+        .joints
+        .iter()
+        .skip(1)
+        .any(|j| j.sensory.dead_band != 0.0)
+}
+
+/// Refuses (exit 2) a chain without a periodic steady state to compute: its linear
+/// (`outside`) regime not certified stable, or, with a non-zero upper dead band, its
+/// `inside` regime not (the upright is then unstable and the sway settles on a limit
+/// cycle, not on an orbit of the tilt).
+pub(crate) fn require_periodic_steady_state(
+    chain: &dec_model::chain::Chain,
+    source: &str,
+) -> Result<(), CliError> {
+    let decide = |regime: Regime| {
+        decide_regime(chain, regime.compensation()).map_err(|e| {
+            if e.is_input_error() {
+                CliError::Input(format!("{source}: {e}"))
+            } else {
+                CliError::Failure(format!("stability analysis of {source}: {e}"))
+            }
+        })
+    };
+    let outside = decide(Regime::Outside)?;
     if outside.verdict != RegimeVerdict::Stable {
         return Err(CliError::Input(format!(
             "{source}: the chain's linear regime is not certified stable ({}), so it has no \
@@ -38,26 +108,18 @@ pub(crate) fn model_route(
             outside.reason
         )));
     }
-    let frf = chain_prts_frf(
-        &chain,
-        request.sequence,
-        request.state_duration,
-        &request.peak_to_peak,
-        request.max_frequency,
-        bins,
-    )
-    .map_err(|e| match e {
-        ChainFrfError::UpperDeadBand { .. } => CliError::Input(format!("{source}: {e}")),
-        ChainFrfError::Frf(dec_sim::frf::FrfError::Singular { .. }) => {
-            CliError::Failure(e.to_string())
+    if is_nonlinear(chain) {
+        let inside = decide(Regime::Inside)?;
+        if inside.verdict != RegimeVerdict::Stable {
+            return Err(CliError::Input(format!(
+                "{source}: the chain's upright with every upper dead band closed is not \
+                 certified stable ({}), so its sway settles on a limit cycle (`dec \
+                 limit-cycle`), not on a periodic orbit of the tilt",
+                inside.reason
+            )));
         }
-        other => CliError::Input(other.to_string()),
-    })?;
-    if csv {
-        Ok(chain_csv(&frf))
-    } else {
-        crate::output::json_text(&frf, "the FRF")
     }
+    Ok(())
 }
 
 /// One row per amplitude × output × harmonic or bin.

@@ -23,6 +23,7 @@ mod frf_trials;
 mod group;
 mod input;
 mod likeness;
+mod limit_cycle;
 mod noise;
 mod output;
 mod plot;
@@ -65,6 +66,9 @@ enum Command {
     /// Support-tilt to body-sway gain against tilt amplitude (exact periodic orbit and
     /// describing function), as JSON or CSV, optionally plotted.
     Sweep(sweep::Args),
+    /// A chain's self-sustained sway oscillation with no input: period, sway per segment,
+    /// Floquet multipliers and stability, beside the describing-function prediction.
+    LimitCycle(limit_cycle::Args),
     /// Active gains that place the dominant pair of eigenvalues (natural frequency and damping, or two poles).
     Design(design::Args),
     /// Stability map over a K_p^a × K_d^a grid: verdicts, spectral abscissa, Lemma 1, boundary lines.
@@ -138,6 +142,7 @@ fn main() -> ExitCode {
         Command::Stability(args) => stability::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::LimitCycle(args) => limit_cycle::run(&args),
         Command::Design(args) => design::run(&args),
         Command::Region(args) => region::run(&args),
         Command::Robust(args) => robust::run(&args),

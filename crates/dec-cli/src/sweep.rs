@@ -107,7 +107,18 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         .validate()
         .map_err(|e| describe_error(e, args, frequency))?;
     }
-    let model = crate::delay_arg::apply(load_model(args.params.as_deref())?, args.delay)?;
+    // The file is read once (a FIFO cannot be read twice): a chain goes its own way.
+    let model = match &args.params {
+        Some(path) => {
+            let text = crate::input::read_text(path, "parameter")?;
+            if dec_model::chain::is_chain_document(&text) {
+                return run_chain(args, path, &text, frequency, &amplitudes);
+            }
+            crate::input::model_from_text(path, &text)?
+        }
+        None => load_model(None)?,
+    };
+    let model = crate::delay_arg::apply(model, args.delay)?;
     check_delayed_loop(&model, args)?;
     let points = compute(&model, frequency, &amplitudes, method).map_err(|e| match e {
         PeriodicError::Steps(_) | PeriodicError::Sim(_) => {
@@ -136,6 +147,80 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let Some((path, staged)) = staged {
         staged.commit(|e| plot::plot_write_error(path, e))?;
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `dec sweep --params chain.json`: the chain's sweep by the period map
+/// (`dec_sim::chain_periodic::sweep::chain_sweep`), JSON or CSV (one row per amplitude and
+/// output); `--method simulate` and `--plot` are refused for a chain.
+fn run_chain(
+    args: &Args,
+    path: &std::path::Path,
+    text: &str,
+    frequency: f64,
+    amplitudes: &[f64],
+) -> Result<ExitCode, CliError> {
+    use dec_sim::chain_periodic::sweep::{
+        chain_sweep, ChainSweepError, MAX_CHAIN_SWEEP_AMPLITUDES,
+    };
+    if args.method == Method::Simulate {
+        return Err(CliError::Input(
+            "--method simulate: not for a chain (its sweep is the period map's; `dec simulate` \
+             runs a chain)"
+                .into(),
+        ));
+    }
+    if args.plot.is_some() {
+        return Err(CliError::Input(
+            "--plot: not drawn for a chain yet (its JSON and CSV give every output)".into(),
+        ));
+    }
+    if amplitudes.len() > MAX_CHAIN_SWEEP_AMPLITUDES {
+        return Err(CliError::Input(format!(
+            "--amplitudes: at most {MAX_CHAIN_SWEEP_AMPLITUDES} for a chain, got {}",
+            amplitudes.len()
+        )));
+    }
+    let source = path.display().to_string();
+    let chain = crate::chain_input::chain_from_text(path, text, args.delay)?;
+    crate::frf_chain::require_periodic_steady_state(&chain, &source)?;
+    let sweep = chain_sweep(
+        chain.params(),
+        frequency,
+        amplitudes,
+        dec_sim::chain_periodic::DEFAULT_GRID_STEP,
+    )
+    .map_err(|e| match e {
+        ChainSweepError::Orbit {
+            source: dec_sim::chain_periodic::ChainPeriodicError::NotConverged { .. },
+            ..
+        } => CliError::Failure(e.to_string()),
+        other => CliError::Input(format!("{source}: {other}")),
+    })?;
+    let text = match args.format {
+        Format::Json => crate::output::json_text(&sweep, "the sweep")?,
+        Format::Csv => {
+            use crate::output::unsigned_zero;
+            let mut out = String::from(
+                "tilt_amplitude,speed_amplitude,output,gain,sway_peak_to_peak,fundamental_gain,fundamental_phase_deg\n",
+            );
+            for p in &sweep.points {
+                for (name, o) in &p.outputs.0 {
+                    out.push_str(&format!(
+                        "{:?},{:?},{name},{:?},{:?},{:?},{:?}\n",
+                        unsigned_zero(p.tilt_amplitude),
+                        unsigned_zero(p.speed_amplitude),
+                        unsigned_zero(o.gain),
+                        unsigned_zero(o.sway_peak_to_peak),
+                        unsigned_zero(o.fundamental_gain),
+                        unsigned_zero(o.fundamental_phase_deg)
+                    ));
+                }
+            }
+            out
+        }
+    };
+    print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }
 

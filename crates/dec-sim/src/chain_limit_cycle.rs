@@ -441,6 +441,7 @@ impl Autonomous {
         period: f64,
         v: Option<(&[f64], f64)>,
         prior: &[f64],
+        replay: Option<&[crate::chain_periodic::flow::Event]>,
     ) -> (Vec<f64>, Option<Vec<f64>>, Run) {
         let h = self.flow.h;
         let hist = self.flow.hist;
@@ -448,7 +449,9 @@ impl Autonomous {
         let steps = (period / h).ceil() as usize + crate::chain_periodic::flow::STENCIL;
         let start = self.history(y);
         let dstart = v.map(|(v, _)| self.history(v));
-        let run = self.flow.run(&start, dstart.as_deref(), steps, prior);
+        let run = self
+            .flow
+            .run(&start, dstart.as_deref(), steps, prior, replay);
         let mut p = Vec::with_capacity(self.unknowns());
         let mut dp = v.map(|_| Vec::with_capacity(self.unknowns()));
         for i in 0..=hist {
@@ -465,9 +468,15 @@ impl Autonomous {
     }
 
     /// The flow direction at the window (∂P/∂T).
-    fn slope(&mut self, y: &[f64], period: f64, prior: &[f64]) -> Vec<f64> {
+    fn slope(
+        &mut self,
+        y: &[f64],
+        period: f64,
+        prior: &[f64],
+        replay: &[crate::chain_periodic::flow::Event],
+    ) -> Vec<f64> {
         let zero = vec![0.0; y.len()];
-        let (_, dp, _) = self.map(y, period, Some((&zero, 1.0)), prior);
+        let (_, dp, _) = self.map(y, period, Some((&zero, 1.0)), prior, Some(replay));
         dp.unwrap_or_default()
     }
 }
@@ -541,7 +550,7 @@ pub fn chain_limit_cycle(
     let mut x0 = vec![0.0; dim];
     x0[angle(0)] = options.perturbation;
     let start = vec![x0; hist + 1];
-    let run = sh.flow.run(&start, None, settle_steps, &[]);
+    let run = sh.flow.run(&start, None, settle_steps, &[], None);
     let series: Vec<f64> = run.x[hist..].iter().map(|x| x[phase]).collect();
     if let Some(j) = run.x[hist..]
         .iter()
@@ -617,7 +626,7 @@ pub fn chain_limit_cycle(
     let mut residual = f64::INFINITY;
     let mut converged = None;
     for step in 0..=MAX_SHOOTING_STEPS {
-        let (py, _, run) = sh.map(&y, period, None, &prior);
+        let (py, _, run) = sh.map(&y, period, None, &prior, None);
         let mut r: Vec<f64> = py.iter().zip(&y).map(|(a, b)| a - b).collect();
         r.push(y[phase_at]);
         residual = inf_norm(&r);
@@ -636,7 +645,13 @@ pub fn chain_limit_cycle(
         let yc = y.clone();
         let mut op = |v: &[f64]| {
             count += 1;
-            let (_, dp, _) = sh.map(&yc, period, Some((&v[..p], v[p])), &prior);
+            let (_, dp, _) = sh.map(
+                &yc,
+                period,
+                Some((&v[..p], v[p])),
+                &prior,
+                Some(&run.events),
+            );
             let dp = dp.unwrap_or_default();
             let mut out: Vec<f64> = dp.iter().zip(&v[..p]).map(|(a, b)| a - b).collect();
             out.push(v[phase_at]);
@@ -659,16 +674,14 @@ pub fn chain_limit_cycle(
     };
     // Sway over one cycle, from the grid values.
     let cycle_steps = (period / h).floor() as usize;
-    let states = &run.x[hist..=hist + cycle_steps];
+    // Samples over [h, (M + 2) h], a whole cycle with its start (an extremum of φ_1, since
+    // φ′_1(0) = 0) inside.
+    let states = &run.x[hist + 1..=hist + cycle_steps + 2];
     let moments: Vec<f64> = mechanics::gravity_moments(params);
     let total: f64 = moments.iter().sum();
     let half_range = |f: &dyn Fn(&[f64]) -> f64| {
-        let (lo, hi) = states
-            .iter()
-            .map(|x| f(x))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, u), v| {
-                (l.min(v), u.max(v))
-            });
+        let series: Vec<f64> = states.iter().map(|x| f(x)).collect();
+        let (hi, lo) = crate::chain_periodic::extrema_of(&series, false);
         0.5 * (hi - lo)
     };
     let mut amplitudes: Vec<f64> = (0..n)
@@ -695,9 +708,10 @@ pub fn chain_limit_cycle(
         .filter(|e| e.t >= cycle_start && e.t < period)
         .count();
     // Floquet multipliers.
-    let w = sh.slope(&y, period, &prior);
+    let events = run.events.clone();
+    let w = sh.slope(&y, period, &prior, &events);
     let trivial_check = |sh: &mut Autonomous| {
-        let (_, dp, _) = sh.map(&y, period, Some((&w, 0.0)), &prior);
+        let (_, dp, _) = sh.map(&y, period, Some((&w, 0.0)), &prior, Some(&events));
         let dp = dp.unwrap_or_default();
         let diff: Vec<f64> = dp.iter().zip(&w).map(|(a, b)| a - b).collect();
         let nw = w.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -708,7 +722,7 @@ pub fn chain_limit_cycle(
         .map(|i| ((i as f64 + 1.0) * 12.9898).sin() * 43758.5453 % 1.0)
         .collect();
     let mut op = |v: &[f64]| {
-        let (_, dp, _) = sh.map(&y, period, Some((v, 0.0)), &prior);
+        let (_, dp, _) = sh.map(&y, period, Some((v, 0.0)), &prior, Some(&events));
         dp.unwrap_or_default()
     };
     let ritz = ritz_values(&mut op, &seed, FLOQUET_KRYLOV);

@@ -4,13 +4,16 @@
 //! event location) with the presets' non-zero upper dead bands.
 
 use dec_model::chain::{Chain, ChainParams};
+use dec_model::chain::{Joint, JointController, Segment};
+use dec_model::{GravityCompensation, Model, Params, Passive, Sensory};
 use dec_signal::binning::PRTS80_BINS;
 use dec_signal::prts::{PrtsSequence, PrtsStimulus};
 use dec_sim::chain_frf::{chain_prts_frf, ChainFrfMethod};
 use dec_sim::chain_periodic::frf::chain_prts_frf_periodic;
+use dec_sim::chain_periodic::sweep::chain_sweep;
 use dec_sim::chain_periodic::{chain_periodic_orbit, ChainPeriodicInput, DEFAULT_GRID_STEP};
 use dec_sim::chain_sim::ChainSimulation;
-use dec_sim::Input;
+use dec_sim::{sweep_point, Input, SweepMethod};
 
 fn two_link() -> ChainParams {
     ChainParams::from_json_str(include_str!("../../../params/two-link.json")).expect("preset")
@@ -129,5 +132,69 @@ fn long_simulation_converges_to_the_nonlinear_orbit() {
             "  simulation against orbit over the last cycle: {worst:e} (states up to {scale:e})"
         );
         assert!(worst < 1e-7 * scale, "{worst:e} against {scale:e}");
+    }
+}
+
+/// The adult body as a single link and as a one-segment chain (J_B = I_1 + m h²).
+fn pair() -> (Model, Chain) {
+    let (m, h, own) = (77.68, 1.0105, 12.07);
+    let text = include_str!("../../../params/adult.json");
+    let mut p = Params::from_json_str(text).expect("preset");
+    p.body.inertia = own + m * h * h;
+    let chain = ChainParams {
+        gravity: p.body.gravity,
+        delay: p.controller.delay,
+        segments: vec![Segment {
+            name: "body".into(),
+            mass: m,
+            length: 1.8,
+            com: h,
+            inertia: own,
+        }],
+        joints: vec![Joint {
+            name: "ankle".into(),
+            passive: Passive {
+                stiffness: p.passive.stiffness,
+                damping: p.passive.damping,
+            },
+            gravity_compensation: GravityCompensation {
+                gain: None,
+                fraction: Some(0.8),
+            },
+            sensory: Sensory {
+                leak_rate: p.sensory.leak_rate,
+                dead_band: p.sensory.dead_band,
+            },
+            controller: JointController {
+                kp: p.controller.kp,
+                kd: p.controller.kd,
+            },
+            delay: None,
+        }],
+    };
+    (
+        Model::new(p).expect("model"),
+        Chain::new(chain).expect("chain"),
+    )
+}
+
+/// One segment under A sin ωt: the chain sweep's gain is the single link's exact periodic
+/// gain (`dec_sim::sweep_point`, the delayed harmonic series of the reduced model, another
+/// model and code), inside and outside the dead band's reach, with the delay.
+#[test]
+fn one_segment_sweep_is_the_single_link() {
+    let (model, chain) = pair();
+    let omega = 2.0;
+    let amplitudes = [0.0005, 0.002, 0.02];
+    let sweep = chain_sweep(chain.params(), omega, &amplitudes, DEFAULT_GRID_STEP).expect("sweep");
+    for (point, &a) in sweep.points.iter().zip(&amplitudes) {
+        let single = sweep_point(&model, omega, a, SweepMethod::Periodic).expect("single link");
+        let ours = &point.outputs.0[0].1;
+        let d = (ours.gain - single.gain).abs() / single.gain;
+        eprintln!(
+            "A = {a}: chain {} single {} ({d:e}), {:?}",
+            ours.gain, single.gain, point.orbit
+        );
+        assert!(d < 1e-9, "{d:e}");
     }
 }

@@ -26,8 +26,6 @@
 
 use std::collections::HashMap;
 
-use nalgebra::DMatrix;
-
 use dec_model::dead_band;
 use dec_signal::prts::PrtsStimulus;
 
@@ -142,15 +140,55 @@ struct Maps {
     nodes: [Vec<f64>; NODES],
 }
 
+/// e^{A s} by scaling and squaring of the degree-16 Taylor polynomial (‖A s‖₁ scaled to at
+/// most 1/2: truncation below 1e-20 relative), on row-major slices.
 fn expm(a: &[f64], dim: usize, s: f64) -> Vec<f64> {
-    let e = (DMatrix::from_row_slice(dim, dim, a) * s).exp();
-    let mut out = vec![0.0; dim * dim];
-    for r in 0..dim {
-        for c in 0..dim {
-            out[r * dim + c] = e[(r, c)];
-        }
+    let norm = (0..dim)
+        .map(|c| (0..dim).map(|r| a[r * dim + c].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+        * s.abs();
+    let squarings = if norm > 0.5 {
+        (norm / 0.5).log2().ceil() as i32
+    } else {
+        0
+    };
+    let scale = s / 2f64.powi(squarings);
+    let m: Vec<f64> = a.iter().map(|v| v * scale).collect();
+    // Horner: I + M (I + M/2 (I + M/3 (...))).
+    let mut e = vec![0.0; dim * dim];
+    for i in 0..dim {
+        e[i * dim + i] = 1.0;
     }
-    out
+    let mut tmp = vec![0.0; dim * dim];
+    for k in (1..=16).rev() {
+        // e ← I + (M e) / k
+        for r in 0..dim {
+            for c in 0..dim {
+                let mut acc = 0.0;
+                for q in 0..dim {
+                    acc += m[r * dim + q] * e[q * dim + c];
+                }
+                tmp[r * dim + c] = acc / k as f64;
+            }
+        }
+        for i in 0..dim {
+            tmp[i * dim + i] += 1.0;
+        }
+        std::mem::swap(&mut e, &mut tmp);
+    }
+    for _ in 0..squarings {
+        for r in 0..dim {
+            for c in 0..dim {
+                let mut acc = 0.0;
+                for q in 0..dim {
+                    acc += e[r * dim + q] * e[q * dim + c];
+                }
+                tmp[r * dim + c] = acc;
+            }
+        }
+        std::mem::swap(&mut e, &mut tmp);
+    }
+    e
 }
 
 fn maps_of(a: &[f64], dim: usize, len: f64, nodes: &[f64; NODES], weights: &[f64; NODES]) -> Maps {
@@ -194,7 +232,8 @@ pub(crate) struct Flow {
     delays: Vec<f64>,
     nodes: [f64; NODES],
     weights: [f64; NODES],
-    regimes: HashMap<Vec<i8>, RegimeMaps>,
+    regimes: Vec<RegimeMaps>,
+    regime_index: HashMap<Vec<i8>, usize>,
 }
 
 /// A run's grid values (index j + hist is t_j = j h) with their tangents, the values at
@@ -334,8 +373,57 @@ impl Run {
         (nodes, w, dw)
     }
 
+    /// The uniform 6-point stencil around s when it lies within the grid read so far and
+    /// no break falls strictly inside it: its first index and weights.
+    fn uniform(&self, s: f64, newest: isize) -> Option<(isize, [f64; STENCIL])> {
+        let h = self.h;
+        let i0 = (s / h).floor() as isize - (STENCIL as isize / 2 - 1);
+        let i1 = i0 + STENCIL as isize - 1;
+        if i0 < -(self.hist as isize) || i1 > newest {
+            return None;
+        }
+        let (a, b) = (i0 as f64 * h, i1 as f64 * h);
+        let at = self.breaks.partition_point(|&t| t <= a + 1e-12 * h);
+        if self.breaks.get(at).is_some_and(|&t| t < b - 1e-12 * h) {
+            return None;
+        }
+        let x = s / h - i0 as f64;
+        let mut w = [0.0; STENCIL];
+        for (k, wk) in w.iter_mut().enumerate() {
+            let mut num = 1.0;
+            let mut den = 1.0;
+            for m in 0..STENCIL {
+                if m != k {
+                    num *= x - m as f64;
+                    den *= k as f64 - m as f64;
+                }
+            }
+            *wk = num / den;
+        }
+        Some((i0, w))
+    }
+
     /// X(s) (and δX(s)) by the stencil, reading no grid index after `newest`.
     pub fn read(&self, s: f64, newest: isize, out: &mut [f64], dout: Option<&mut [f64]>) {
+        if let Some((i0, w)) = self.uniform(s, newest) {
+            out.iter_mut().for_each(|o| *o = 0.0);
+            for (k, wk) in w.iter().enumerate() {
+                let v = &self.x[(i0 + k as isize + self.hist as isize) as usize];
+                for (o, x) in out.iter_mut().zip(v) {
+                    *o += wk * x;
+                }
+            }
+            if let (Some(d), Some(dx)) = (dout, self.dx.as_ref()) {
+                d.iter_mut().for_each(|o| *o = 0.0);
+                for (k, wk) in w.iter().enumerate() {
+                    let v = &dx[(i0 + k as isize + self.hist as isize) as usize];
+                    for (o, x) in d.iter_mut().zip(v) {
+                        *o += wk * x;
+                    }
+                }
+            }
+            return;
+        }
         let (nodes, w, _) = self.stencil(s, newest);
         out.iter_mut().for_each(|o| *o = 0.0);
         for (n, wk) in nodes.iter().zip(&w) {
@@ -425,7 +513,8 @@ impl Flow {
             delays,
             nodes,
             weights,
-            regimes: HashMap::new(),
+            regimes: Vec::new(),
+            regime_index: HashMap::new(),
         }
     }
 
@@ -438,14 +527,16 @@ impl Flow {
         (self.hist + STENCIL) as f64 * self.h + self.delays.last().copied().unwrap_or(0.0)
     }
 
-    fn regime(&mut self, sides: &[i8]) -> &RegimeMaps {
-        if !self.regimes.contains_key(sides) {
-            let (a, c) = self.maps.regime(sides);
-            let whole = maps_of(&a, self.maps.dim, self.h, &self.nodes, &self.weights);
-            self.regimes
-                .insert(sides.to_vec(), RegimeMaps { a, c, whole });
+    fn regime(&mut self, sides: &[i8]) -> usize {
+        if let Some(&i) = self.regime_index.get(sides) {
+            return i;
         }
-        &self.regimes[sides]
+        let (a, c) = self.maps.regime(sides);
+        let whole = maps_of(&a, self.maps.dim, self.h, &self.nodes, &self.weights);
+        self.regimes.push(RegimeMaps { a, c, whole });
+        self.regime_index
+            .insert(sides.to_vec(), self.regimes.len() - 1);
+        self.regimes.len() - 1
     }
 
     /// The forcing F (and, with a tangent, δF) at time t, reading the past off `run`
@@ -524,13 +615,13 @@ impl Flow {
         newest: isize,
     ) -> (Vec<f64>, Option<Vec<f64>>) {
         let dim = self.maps.dim;
-        let whole = (len - self.h).abs() <= 1e-12 * self.h;
-        let regime = self.regime(sides).clone();
-        let maps = if whole {
-            regime.whole.clone()
-        } else {
-            maps_of(&regime.a, dim, len, &self.nodes, &self.weights)
-        };
+        // A whole grid step is h by construction ((j + 1) h − j h rounds off it).
+        let whole = (len - self.h).abs() <= 1e-9 * self.h;
+        let index = self.regime(sides);
+        let partial =
+            (!whole).then(|| maps_of(&self.regimes[index].a, dim, len, &self.nodes, &self.weights));
+        let regime = &self.regimes[index];
+        let maps = partial.as_ref().unwrap_or(&regime.whole);
         let mut out = vec![0.0; dim];
         mat_vec_add(&maps.transition, xp, &mut out);
         let mut dout = dxp.map(|d| {
@@ -580,13 +671,16 @@ impl Flow {
     /// Runs `steps` grid steps from the history `start` (hist + 1 states, t_{−hist}..t_0)
     /// with the optional tangent `dstart` (same layout). `prior_events` are the instants of
     /// the state events before 0 (on a periodic orbit, the previous cycle's), breaks of the
-    /// history with their delayed copies.
+    /// history with their delayed copies. With `replay` (the events of a run from the
+    /// same start) the bands switch at those instants instead of being located again: a
+    /// tangent run along a known orbit.
     pub fn run(
         &mut self,
         start: &[Vec<f64>],
         dstart: Option<&[Vec<f64>]>,
         steps: usize,
         prior_events: &[f64],
+        replay: Option<&[Event]>,
     ) -> Run {
         let dim = self.maps.dim;
         let h = self.h;
@@ -623,6 +717,7 @@ impl Flow {
         let mut sides: Vec<i8> = upper.iter().map(|&(r, th)| side(x_init[r], th)).collect();
         let delays = self.delays.clone();
         let mut cuts = Vec::new();
+        let mut replayed = 0usize;
         for j in 0..steps as isize {
             let a = j as f64 * h;
             let b = (j + 1) as f64 * h;
@@ -633,6 +728,17 @@ impl Flow {
                     break;
                 }
                 cuts.push(t);
+            }
+            if let Some(rep) = replay {
+                for e in &rep[replayed..] {
+                    if e.t >= b - 1e-13 {
+                        break;
+                    }
+                    if e.t > a + 1e-13 {
+                        cuts.push(e.t);
+                    }
+                }
+                cuts.sort_by(f64::total_cmp);
             }
             cuts.push(b);
             let idx = j + self.hist as isize;
@@ -651,7 +757,7 @@ impl Flow {
                 let (xq, dxq) = self.piece(&sides, p, len, &xp, dxp.as_deref(), &run, j);
                 // The earliest band this piece crosses, if any.
                 let mut first: Option<(f64, usize, i8)> = None;
-                if stalls < 4 {
+                if replay.is_none() && stalls < 4 {
                     for (m, &(r, th)) in upper.iter().enumerate() {
                         if th == 0.0 || side(xq[r], th) == sides[m] {
                             continue;
@@ -689,7 +795,16 @@ impl Flow {
                 xp = xe;
                 dxp = dxe;
                 p = t_end;
-                if let Some((_, m, new_side)) = first {
+                let mut switches: Vec<(usize, i8)> =
+                    first.map(|(_, m, s)| (m, s)).into_iter().collect();
+                if let Some(rep) = replay {
+                    while replayed < rep.len() && rep[replayed].t <= p + 1e-13 {
+                        let e = rep[replayed];
+                        replayed += 1;
+                        switches.push((e.joint - 1, e.side));
+                    }
+                }
+                for (m, new_side) in switches {
                     sides[m] = new_side;
                     run.events.push(Event {
                         t: p,

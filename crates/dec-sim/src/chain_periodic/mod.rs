@@ -26,6 +26,7 @@
 pub(crate) mod flow;
 pub mod frf;
 pub(crate) mod krylov;
+pub mod sweep;
 
 use num_complex::Complex64;
 use serde::Serialize;
@@ -149,6 +150,45 @@ impl ChainOrbit {
     }
 }
 
+/// The maximum and minimum of a periodic sampled signal (`values[0]` = `values[last]`),
+/// each refined by the parabola through the extreme sample and its two neighbours (error
+/// O(h³) in the extremum's value instead of the samples' O(h²)).
+pub(crate) fn extrema(values: &[f64]) -> (f64, f64) {
+    extrema_of(values, true)
+}
+
+/// As [`extrema`], of samples that are not periodic (the end samples are not refined).
+pub(crate) fn extrema_of(values: &[f64], periodic: bool) -> (f64, f64) {
+    let m = if periodic {
+        values.len().saturating_sub(1).max(1)
+    } else {
+        values.len()
+    };
+    let at = |i: isize| values[i.rem_euclid(m as isize) as usize];
+    let refine = |i: usize| {
+        if !periodic && (i == 0 || i + 1 >= m) {
+            return values[i];
+        }
+        let (a, b, c) = (at(i as isize - 1), at(i as isize), at(i as isize + 1));
+        let den = a - 2.0 * b + c;
+        if den == 0.0 {
+            b
+        } else {
+            b - (c - a) * (c - a) / (8.0 * den)
+        }
+    };
+    let (mut imax, mut imin) = (0, 0);
+    for i in 0..m {
+        if values[i] > values[imax] {
+            imax = i;
+        }
+        if values[i] < values[imin] {
+            imin = i;
+        }
+    }
+    (refine(imax), refine(imin))
+}
+
 /// ∞-norm.
 fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
@@ -213,12 +253,17 @@ impl Shooting {
         y: &[f64],
         v: Option<&[f64]>,
         prior: &[f64],
+        replay: Option<&[flow::Event]>,
     ) -> (Vec<f64>, Option<Vec<f64>>, flow::Run) {
         let start = self.start(y);
         let dstart = v.map(|v| self.tangent_start(v));
-        let run = self
-            .flow
-            .run(&start, dstart.as_deref(), self.steps * self.periods, prior);
+        let run = self.flow.run(
+            &start,
+            dstart.as_deref(),
+            self.steps * self.periods,
+            prior,
+            replay,
+        );
         let p = self.window(&run.x);
         let dp = run.dx.as_ref().map(|d| self.window(d));
         (p, dp, run)
@@ -331,14 +376,14 @@ pub fn chain_periodic_orbit(
     let p = sh.unknowns();
     // One period map from rest as the first iterate; the history's breaks are the events
     // of the cycle before (on the orbit, the same cycle's).
-    let (mut y, _, first) = sh.map(&vec![0.0; p], None, &[]);
+    let (mut y, _, first) = sh.map(&vec![0.0; p], None, &[], None);
     let end = (sh.steps * sh.periods) as f64 * sh.flow.h;
     let reach = sh.flow.reach();
     let mut prior = first.events_before(end, reach);
     let mut gmres_iterations = 0;
     let mut residual = f64::INFINITY;
     for step in 0..=MAX_NEWTON_STEPS {
-        let (py, _, run) = sh.map(&y, None, &prior);
+        let (py, _, run) = sh.map(&y, None, &prior, None);
         let r: Vec<f64> = py.iter().zip(&y).map(|(a, b)| a - b).collect();
         residual = inf_norm(&r);
         if !residual.is_finite() {
@@ -373,7 +418,7 @@ pub fn chain_periodic_orbit(
         let mut count = 0;
         let mut op = |v: &[f64]| {
             count += 1;
-            let (_, dp, _) = sh.map(&y, Some(v), &prior);
+            let (_, dp, _) = sh.map(&y, Some(v), &prior, Some(&run.events));
             let dp = dp.unwrap_or_default();
             dp.iter().zip(v).map(|(a, b)| a - b).collect::<Vec<f64>>()
         };
