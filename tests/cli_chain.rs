@@ -123,6 +123,7 @@ fn bad_chains_are_refused_naming_the_field() {
         "-1",
     ]);
     assert!(err.contains("--delay: must be at least 0 s"), "{err}");
+    // `dec sweep` takes a chain (tests/cli_chain_periodic.rs) but not its plot yet.
     let err = bad(&[
         "sweep",
         "--params",
@@ -131,11 +132,10 @@ fn bad_chains_are_refused_naming_the_field() {
         "1",
         "--amplitudes",
         "0.01",
+        "--plot",
+        "/tmp/never-written.svg",
     ]);
-    assert!(
-        err.contains("a chain (a parameter file with `segments`)"),
-        "{err}"
-    );
+    assert!(err.contains("--plot"), "{err}");
     // `dec simulate` runs a chain from a scenario; the paper's conditions are the single
     // link's.
     let err = bad(&[
@@ -155,8 +155,9 @@ fn bad_chains_are_refused_naming_the_field() {
 /// link's FRF (`dec frf --params params/adult.json`, the reduced model's closed form, a
 /// different code path) at every bin of every amplitude, as its segment and as its COM; the
 /// two-link chain with its upper dead band at 0 reports `legs`, `trunk` and `com` with the
-/// COM between the segments' responses at low frequency; the preset (hip dead band
-/// 0.0028 rad/s) and `--plot` are refused with exit 2, naming the field.
+/// COM between the segments' responses at low frequency; `--plot` is refused with exit 2,
+/// naming the flag (the preset, hip dead band 0.0028 rad/s, goes by the period map:
+/// `tests/cli_chain_periodic.rs`).
 #[test]
 fn frf_of_a_chain() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -244,17 +245,6 @@ fn frf_of_a_chain() {
         lo <= gain("com") && gain("com") <= hi,
         "{lo} {} {hi}",
         gain("com")
-    );
-    let message = bad(&[
-        "frf",
-        "--params",
-        "params/two-link.json",
-        "--stimulus",
-        "prts:prts80:0.25",
-    ]);
-    assert!(
-        message.contains("joints[1].sensory.dead_band = 0.0028"),
-        "{message}"
     );
     let plot = dir.path().join("f.svg");
     let message = bad(&[

@@ -43,6 +43,10 @@ use crate::chain_sim::maps::ChainMaps;
 /// Arnoldi vectors for the Floquet multipliers.
 pub const FLOQUET_KRYLOV: usize = 60;
 
+/// Multipliers below this modulus are not reported (the monodromy operator of a damped
+/// delay system has a cluster of them near 0, which the Arnoldi process resolves poorly).
+pub const MIN_REPORTED_MULTIPLIER: f64 = 1e-3;
+
 /// Most Newton steps of the shooting.
 pub const MAX_SHOOTING_STEPS: usize = 30;
 
@@ -197,7 +201,8 @@ pub struct LimitCycle {
     /// Half the peak-to-peak of the rate each upper module senses (φ′_{k−1}), rad/s, by
     /// joint (from the second).
     pub sensed_rate_amplitude: Vec<f64>,
-    /// The leading Floquet multipliers by decreasing modulus.
+    /// The leading Floquet multipliers by decreasing modulus (at most 8, each of modulus at
+    /// least [`MIN_REPORTED_MULTIPLIER`], and the trivial one).
     pub floquet_multipliers: Vec<Multiplier>,
     /// ‖DP w − w‖/‖w‖ for the flow direction w (0 for an exact trivial multiplier).
     pub trivial_residual: f64,
@@ -738,6 +743,7 @@ pub fn chain_limit_cycle(
     let floquet_multipliers: Vec<Multiplier> = ritz
         .iter()
         .enumerate()
+        .filter(|(i, r)| Some(*i) == trivial_index || r.value.norm() >= MIN_REPORTED_MULTIPLIER)
         .take(8)
         .map(|(i, r)| Multiplier {
             re: r.value.re,
