@@ -18,7 +18,9 @@ fn two_link(delay: f64) -> ChainParams {
 #[test]
 fn simulation_from_a_small_lean_settles_on_the_reported_cycle() {
     let p = two_link(0.16);
+    let clock = std::time::Instant::now();
     let report = chain_limit_cycle(&p, &LimitCycleOptions::default()).expect("report");
+    eprintln!("limit cycle in {:?}", clock.elapsed());
     let cycle = report
         .cycle
         .clone()
