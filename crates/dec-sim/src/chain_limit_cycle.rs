@@ -376,7 +376,7 @@ pub fn describing_function(params: &ChainParams) -> DescribingFunction {
         let Some((g, x)) = loop_response(&maps, omega) else {
             continue;
         };
-        if !(g.re > 1.0) {
+        if g.re.is_nan() || g.re <= 1.0 {
             continue;
         }
         let gain = 1.0 / g.re;
@@ -535,7 +535,7 @@ pub fn chain_limit_cycle(
     }
     let h = options.grid_step.min(reach_min / 4.0);
     let settle_steps = (options.settle / h).ceil();
-    if !(settle_steps <= MAX_SETTLE_STEPS as f64) {
+    if settle_steps.is_nan() || settle_steps > MAX_SETTLE_STEPS as f64 {
         return Err(LimitCycleError::Option {
             field: "settle".into(),
             message: format!(
@@ -559,7 +559,7 @@ pub fn chain_limit_cycle(
     let series: Vec<f64> = run.x[hist..].iter().map(|x| x[phase]).collect();
     if let Some(j) = run.x[hist..]
         .iter()
-        .position(|x| x[..n].iter().any(|v| !(v.abs() < 1.0)))
+        .position(|x| x[..n].iter().any(|v| v.is_nan() || v.abs() >= 1.0))
     {
         report.no_cycle = Some(NoCycle::Grows {
             time: j as f64 * h,

@@ -96,12 +96,9 @@ fn long_simulation_converges_to_the_nonlinear_orbit() {
             state_duration: 0.25,
             peak_to_peak: ptp.to_radians(),
         };
-        let orbit = chain_periodic_orbit(
-            &p,
-            &ChainPeriodicInput::Prts(stimulus.clone()),
-            DEFAULT_GRID_STEP,
-        )
-        .expect("orbit");
+        let orbit =
+            chain_periodic_orbit(&p, &ChainPeriodicInput::Prts(stimulus), DEFAULT_GRID_STEP)
+                .expect("orbit");
         let c = orbit.convergence;
         eprintln!("delay {delay}, {ptp} deg: {c:?}");
         assert!(
@@ -123,9 +120,9 @@ fn long_simulation_converges_to_the_nonlinear_orbit() {
         let (mut worst, mut scale) = (0.0f64, 0.0f64);
         for (i, row) in rows[rows.len() - 1 - per_cycle..].iter().enumerate() {
             let x = &orbit.states[i * stride];
-            for k in 0..6 {
-                worst = worst.max((row.state[k] - x[k]).abs());
-                scale = scale.max(x[k].abs());
+            for (a, b) in row.state.iter().zip(x).take(6) {
+                worst = worst.max((a - b).abs());
+                scale = scale.max(b.abs());
             }
         }
         eprintln!(

@@ -10,8 +10,8 @@
 //!
 //! X(p + L) = e^{A_s L} X(p) + L Σ_i w_i e^{A_s L (1 − c_i)} F(p + c_i L),
 //!
-//! (4-point Gauss–Legendre), F = c_s + b_u u + b_ρ ρ_1(u) + Σ_d A_d X(t − τ_d)
-//! + Σ_k g_k ρ_k(φ′_{k−1}(t − τ_k)) + b1_u u(t − τ_1) + b1_ρ ρ_1(u(t − τ_1)), the delayed
+//! (4-point Gauss–Legendre), F = c_s + b_u u + b_ρ ρ_1(u) + Σ_d A_d X(t − τ_d) +
+//! Σ_k g_k ρ_k(φ′_{k−1}(t − τ_k)) + b1_u u(t − τ_1) + b1_ρ ρ_1(u(t − τ_1)), the delayed
 //! states read off the grid by 6-point Lagrange interpolation (order 6).
 //!
 //! **Tangent.** The same steps applied to δX with F replaced by its derivative,
@@ -361,9 +361,9 @@ impl Run {
                     continue;
                 }
                 let mut p = 1.0;
-                for q in 0..m {
+                for (q, tq) in ts.iter().enumerate() {
                     if q != k && q != l {
-                        p *= -ts[q];
+                        p *= -tq;
                     }
                 }
                 d += p;
@@ -541,7 +541,7 @@ impl Flow {
 
     /// The forcing F (and, with a tangent, δF) at time t, reading the past off `run`
     /// (grid indices ≤ `newest`; the tilt from the stimulus itself).
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
     fn forcing_at(
         &self,
         t: f64,

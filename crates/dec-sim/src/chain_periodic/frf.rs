@@ -54,20 +54,18 @@ pub fn chain_prts_frf_periodic(
         max_frequency_hz,
         bins,
         &mut |stimulus: &PrtsStimulus, _c, harmonics, frequencies| {
-            let orbit = match chain_periodic_orbit(
-                params,
-                &ChainPeriodicInput::Prts(stimulus.clone()),
-                grid_step,
-            ) {
-                Ok(o) => o,
-                Err(source) => {
-                    failure = Some(ChainPeriodicFrfError::Orbit {
-                        peak_to_peak: stimulus.peak_to_peak,
-                        source,
-                    });
-                    return Err(ChainFrfError::Frf(FrfError::Singular { frequency_hz: 0.0 }));
-                }
-            };
+            let orbit =
+                match chain_periodic_orbit(params, &ChainPeriodicInput::Prts(*stimulus), grid_step)
+                {
+                    Ok(o) => o,
+                    Err(source) => {
+                        failure = Some(ChainPeriodicFrfError::Orbit {
+                            peak_to_peak: stimulus.peak_to_peak,
+                            source,
+                        });
+                        return Err(ChainFrfError::Frf(FrfError::Singular { frequency_hz: 0.0 }));
+                    }
+                };
             let mut out = Vec::with_capacity(harmonics.len());
             for (&k, &f) in harmonics.iter().zip(frequencies) {
                 let a = stimulus.tilt_coefficient(k);

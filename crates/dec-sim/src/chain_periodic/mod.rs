@@ -306,14 +306,14 @@ pub(crate) fn shooting(
                 .map_err(|e| ChainPeriodicError::Input(e.to_string()))?;
             let per_state = (p.state_duration / h_max).ceil();
             let steps = per_state * p.sequence.len() as f64;
-            if !(steps <= MAX_PERIOD_STEPS as f64) {
+            if steps.is_nan() || steps > MAX_PERIOD_STEPS as f64 {
                 return Err(ChainPeriodicError::TooMuchWork {
                     steps,
                     limit: MAX_PERIOD_STEPS,
                 });
             }
             (
-                Forcing::Prts(p.clone()),
+                Forcing::Prts(*p),
                 steps as usize,
                 p.state_duration / per_state,
             )
@@ -327,7 +327,7 @@ pub(crate) fn shooting(
             }
             let period = std::f64::consts::TAU / omega;
             let steps = (period / h_max).ceil().max(16.0);
-            if !(steps <= MAX_PERIOD_STEPS as f64) {
+            if steps.is_nan() || steps > MAX_PERIOD_STEPS as f64 {
                 return Err(ChainPeriodicError::TooMuchWork {
                     steps,
                     limit: MAX_PERIOD_STEPS,
