@@ -62,7 +62,20 @@ def sweep(
     method: Literal["periodic", "simulate"] = "periodic",
     delay: Optional[float] = None,
 ) -> Dict[str, Any]:
-    """The tilt-to-sway gain against tilt amplitude, as ``dec sweep`` prints it."""
+    """The tilt-to-sway gain against tilt amplitude, as ``dec sweep`` prints it (a chain's
+    by its period map)."""
+
+def limit_cycle(
+    params: DocumentLike,
+    *,
+    delay: Optional[float] = None,
+    grid_step: float = 0.001,
+    perturbation: float = 0.001,
+    settle: float = 60.0,
+) -> Dict[str, Any]:
+    """A chain's self-sustained sway oscillation with no input, as ``dec limit-cycle``
+    reports it: period, sway per segment, Floquet multipliers, stability, and the
+    describing-function prediction."""
 
 def design(
     params: ParamsLike = None,

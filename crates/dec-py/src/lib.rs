@@ -15,6 +15,7 @@
 
 mod analysis;
 mod chain_analysis;
+mod chain_periodic;
 mod chain_simulation;
 mod compare;
 mod fitting;
@@ -52,6 +53,7 @@ fn dec_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::frequency_response, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(simulation::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(chain_periodic::limit_cycle, m)?)?;
     m.add_function(wrap_pyfunction!(signal::stimulus, m)?)?;
     m.add_function(wrap_pyfunction!(signal::frf, m)?)?;
     m.add_function(wrap_pyfunction!(signal::bode, m)?)?;

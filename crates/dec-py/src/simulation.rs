@@ -305,6 +305,13 @@ pub fn simulate<'py>(
 /// ``describing_function`` and ``sway_peak_to_peak`` (rad). ``delay`` (s) overrides
 /// ``controller.delay``: the periodic orbit of the delayed model (a harmonic series),
 /// refused (``ValueError``) when the delayed loop is not asymptotically stable.
+///
+/// A chain (``params`` a dict or path with ``segments``, docs/multilink.md) is swept by
+/// its period map as ``dec sweep --params chain.json``: the dict has ``frequency``,
+/// ``delays``, ``dead_bands``, ``threshold_amplitude``, ``method`` (``"period_map"``) and
+/// ``points``, each with ``tilt_amplitude``, ``speed_amplitude``, ``outputs`` (per segment
+/// and the COM: ``gain``, ``sway_peak_to_peak``, ``fundamental_gain``,
+/// ``fundamental_phase_deg``) and the ``orbit``'s convergence.
 #[pyfunction]
 #[pyo3(signature = (params=None, *, frequency, amplitudes, method="periodic", delay=None))]
 pub fn sweep<'py>(
@@ -338,7 +345,20 @@ pub fn sweep<'py>(
     // The library's limit for the method, before the model is even read.
     dec_sim::check_sweep_size(amplitudes.len(), method)
         .map_err(|e| PyValueError::new_err(format!("amplitudes: {e}")))?;
-    let (model, source) = input::model(params)?;
+    let (model, source) = match input::params_or_chain(params)? {
+        (input::ParamsOrChain::Chain(text), source) => {
+            if method != SweepMethod::Periodic {
+                return Err(PyValueError::new_err(
+                    "method: a chain's sweep is the period map's (\"periodic\")",
+                ));
+            }
+            return crate::chain_periodic::sweep(py, &text, &source, frequency, &amplitudes, delay);
+        }
+        (input::ParamsOrChain::Single(p), source) => (
+            dec_model::Model::new(p).map_err(|e| PyValueError::new_err(e.to_string()))?,
+            source,
+        ),
+    };
     let model = crate::signal::with_delay(model, delay)?;
     // Where the delay came from, as the CLI names `--delay T` or the parameter file.
     let delay_source = match delay {
