@@ -306,7 +306,7 @@ pub fn simulate<'py>(
 /// ``controller.delay``: the periodic orbit of the delayed model (a harmonic series),
 /// refused (``ValueError``) when the delayed loop is not asymptotically stable.
 ///
-/// A chain (``params`` a dict or path with ``segments``, docs/multilink.md) is swept by
+/// A chain (a parameter dict or file with segments, docs/multilink.md) is swept by
 /// its period map as ``dec sweep --params chain.json``: the dict has ``frequency``,
 /// ``delays``, ``dead_bands``, ``threshold_amplitude``, ``method`` (``"period_map"``) and
 /// ``points``, each with ``tilt_amplitude``, ``speed_amplitude``, ``outputs`` (per segment
