@@ -1,9 +1,7 @@
 //! The chain's analyses on the two-link preset (`params/two-link.json`, τ = 0.15 s): one
-//! stability report (`analyse_chain`, target under 50 ms) and a 40 × 40 chart over the
-//! hip's gains (`scan_chain_region`, two certified counts per cell; the 200 × 200 chart's
-//! target is under 5 s, and it is 25 times the cells of this one, so criterion's ten samples
-//! of it would take most of an hour: it is timed whole-process with `dec region` instead);
-//! figures in `docs/performance.md`.
+//! stability report (`analyse_chain`, target under 50 ms), a 40 × 40 chart over the hip's
+//! gains and the 200 × 200 charts over the hip's and the ankle's (`scan_chain_region`,
+//! target under 5 s); figures in `docs/performance.md`.
 
 use criterion::{criterion_main, Criterion};
 use dec_model::chain::Chain;
@@ -28,6 +26,16 @@ fn chart(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("chart_40x40_hip", |b| {
         b.iter(|| scan_chain_region(&chain, "hip", kp, kd).expect("chart"))
+    });
+    let kp = GridAxis::new("kp", -200.0, 0.0, 200).expect("valid axis");
+    let kd = GridAxis::new("kd", -100.0, 0.0, 200).expect("valid axis");
+    group.bench_function("chart_200x200_hip", |b| {
+        b.iter(|| scan_chain_region(&chain, "hip", kp, kd).expect("chart"))
+    });
+    let ankle = GridAxis::new("kp", -400.0, 0.0, 200).expect("valid axis");
+    let ankle_d = GridAxis::new("kd", -400.0, 0.0, 200).expect("valid axis");
+    group.bench_function("chart_200x200_ankle", |b| {
+        b.iter(|| scan_chain_region(&chain, "ankle", ankle, ankle_d).expect("chart"))
     });
     group.finish();
 }

@@ -1,13 +1,21 @@
 //! The stability chart of a chain over one module's gains (`dec region --params chain.json
 //! --joint NAME`): a K_p,k × K_d,k grid, every other module at the file's gains.
 //!
-//! Every cell is decided on its own, as `dec stability` decides the chain
-//! ([`super::analyse_chain`]): per regime (inside c = 0, outside c = 1) the structural modes
-//! are deflated exactly and the rest counted by the certified argument principle
-//! ([`crate::delay_system::certified_count`]); the two regime verdicts give the combined
-//! verdict of `docs/multilink.md` ([`super::combine`]). Floating point decides nothing: a
-//! cell whose count cannot be certified is `undecided`, with the reason listed. The chart
-//! reports no spectral abscissa (the collocation per cell would cost more than the count).
+//! Per regime (inside c = 0, outside c = 1) the structural modes are deflated exactly and
+//! the rest counted by the certified argument principle
+//! ([`crate::delay_system::certified_count`]), as `dec stability` decides the chain
+//! ([`super::analyse_chain`]); the two regime verdicts give the combined verdict of
+//! `docs/multilink.md` ([`super::combine`]). Floating point decides nothing: a cell whose
+//! count cannot be certified is `undecided`, with the reason listed. The chart reports no
+//! spectral abscissa (the collocation per cell would cost more than the count).
+//!
+//! **Counted once per component.** A module's gains enter the chain through one column, so
+//! a root crosses the imaginary axis only on the certified D-subdivision curves of
+//! `delay_system/crossing/`: the grid edges those curves may meet are blocked, the cells
+//! joined by the other edges form components with one count each, and one cell per
+//! component (the most interior; up to three tried) is counted. A component whose seeds are
+//! not certified, and a regime where the structure or a bound does not serve, is decided
+//! cell by cell (`regime_per_cell`, the reference the tests hold the fast route to).
 //!
 //! **Per cell without a rational build.** The chain's matrices are affine in one module's
 //! gains: A(K_p, K_d) = A(0, 0) + K_p (A(1, 0) − A(0, 0)) + K_d (A(0, 1) − A(0, 0)) exactly
@@ -26,8 +34,11 @@ use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 
 use super::{combine, decide, ChainReportError, ChainVerdict, RegimeDecision, RegimeVerdict};
+use crate::delay_system::crossing::{blocked_edges, components, Base, RankOne};
 use crate::delay_system::{AffineSystem, DelaySystem};
 use crate::region::{GridAxis, Rows};
+use dec_model::chain::DelayedSystem;
+use num_rational::BigRational;
 
 /// The largest chart: 250,000 cells (each costs two certified counts, about 1 ms).
 pub const MAX_CHAIN_CELLS: usize = 250_000;
@@ -190,8 +201,12 @@ struct Cell {
     reason: Option<String>,
 }
 
-/// One regime's matrices as exact affine functions of the module's gains, enclosed.
-struct AffineRegime(AffineSystem);
+/// One regime's matrices as exact affine functions of the module's gains, enclosed, with
+/// the three exact builds they come from.
+struct AffineRegime {
+    affine: AffineSystem,
+    exact: [DelayedSystem<BigRational>; 3],
+}
 
 impl AffineRegime {
     fn new(params: &ChainParams, k: usize, compensation: f64) -> Result<Self, ChainRegionError> {
@@ -206,34 +221,191 @@ impl AffineRegime {
         let (names, e00) = build(0.0, 0.0)?;
         let (_, e10) = build(1.0, 0.0)?;
         let (_, e01) = build(0.0, 1.0)?;
-        Ok(Self(AffineSystem::new(&e00, &[&e10, &e01], names)))
+        Ok(Self {
+            affine: AffineSystem::new(&e00, &[&e10, &e01], names),
+            exact: [e00, e10, e01],
+        })
     }
 
     /// The enclosed system at (kp, kd) ([`AffineSystem::at`]).
     fn at(&self, kp: f64, kd: f64) -> Option<DelaySystem> {
-        self.0.at(&[kp, kd])
+        self.affine.at(&[kp, kd])
     }
 
-    fn decide(&self, kp: f64, kd: f64) -> Option<RegimeDecision> {
-        let system = self.at(kp, kd)?;
-        let (deflated, modes) = system.deflate();
-        Some(decide(&deflated, &modes))
+    /// The cell's decision, as `dec stability` decides a regime; undecided when the
+    /// matrices are not finite.
+    fn decide(&self, kp: f64, kd: f64) -> RegimeDecision {
+        match self.at(kp, kd) {
+            Some(system) => {
+                let (deflated, modes) = system.deflate();
+                decide(&deflated, &modes)
+            }
+            None => RegimeDecision {
+                unstable_root_count: None,
+                verdict: RegimeVerdict::Undecided,
+                reason: "the matrices at these gains are not finite".into(),
+                pieces: 0,
+            },
+        }
+    }
+
+    /// A seed's decision when it may be shared across its component: certified directly
+    /// (no exact root at 0 of the deflated system, whose states are `keep`).
+    fn seed(&self, kp: f64, kd: f64, keep: &[usize]) -> Option<RegimeDecision> {
+        let (deflated, modes, kept) = self.at(kp, kd)?.deflate_keeping();
+        if kept != keep || deflated.zero_is_root() {
+            return None;
+        }
+        let decision = decide(&deflated, &modes);
+        decision.unstable_root_count.is_some().then_some(decision)
     }
 }
 
-fn cell(regimes: &[AffineRegime; 2], kp: f64, kd: f64) -> Cell {
-    let undecided = |reason: String| Cell {
-        verdict: ChainVerdict::Undecided,
-        inside: RegimeVerdict::Undecided,
-        outside: RegimeVerdict::Undecided,
-        inside_count: None,
-        outside_count: None,
-        reason: Some(reason),
+/// One regime's decisions over the chart: `cell[i]` indexes `decisions`.
+struct RegimeCells {
+    decisions: Vec<RegimeDecision>,
+    cell: Vec<usize>,
+}
+
+impl RegimeCells {
+    fn of(&self, i: usize) -> &RegimeDecision {
+        &self.decisions[self.cell[i]]
+    }
+}
+
+/// Every cell decided on its own.
+fn regime_per_cell(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> RegimeCells {
+    let cells = kp.count * kd.count;
+    let decisions: Vec<RegimeDecision> = (0..cells)
+        .into_par_iter()
+        .map(|i| regime.decide(kp.value(i % kp.count), kd.value(i / kp.count)))
+        .collect();
+    RegimeCells {
+        decisions,
+        cell: (0..cells).collect(),
+    }
+}
+
+/// Fractions of the chart where the crossing walk's base points sit (not on one line).
+const BASE_POINTS: [(f64, f64); 3] = [(0.5, 0.5), (0.21, 0.79), (0.83, 0.27)];
+
+/// The chart by the certified D-subdivision (`delay_system/crossing/`): the grid edges a
+/// root may cross the imaginary axis on are blocked, the cells joined by the others share
+/// their count, and one cell per component is counted. `None` when the structure or a
+/// bound does not serve (the caller then decides every cell).
+fn regime_by_crossings(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> Option<RegimeCells> {
+    let p: Vec<f64> = (0..kp.count).map(|i| kp.value(i)).collect();
+    let d: Vec<f64> = (0..kd.count).map(|j| kd.value(j)).collect();
+    let point = |(fx, fy): (f64, f64)| {
+        [
+            kp.min + fx * (kp.max - kp.min),
+            kd.min + fy * (kd.max - kd.min),
+        ]
     };
-    let (Some(inside), Some(outside)) = (regimes[0].decide(kp, kd), regimes[1].decide(kp, kd))
-    else {
-        return undecided("the matrices at these gains are not finite".into());
+    let (_, _, keep) = regime
+        .at(point(BASE_POINTS[0])[0], point(BASE_POINTS[0])[1])?
+        .deflate_keeping();
+    let [e00, e10, e01] = &regime.exact;
+    let rank = RankOne::of_exact(e00, e10, e01, &keep)?;
+    let bases = BASE_POINTS
+        .iter()
+        .map(|&f| {
+            let g = point(f);
+            let (deflated, _, kept) = regime.at(g[0], g[1])?.deflate_keeping();
+            if kept != keep {
+                return None;
+            }
+            Base::new(&deflated, g, &rank)
+        })
+        .collect::<Option<Vec<_>>>()?;
+    // Ω: every root on the axis of every cell has |ω| ≤ ‖A0‖ + Σ‖A_d‖ of its exact matrices,
+    // which the box's enclosure bounds.
+    let (boxed, _, kept) = regime
+        .affine
+        .over(&[[kp.min, kp.max], [kd.min, kd.max]])?
+        .deflate_keeping();
+    if kept != keep {
+        return None;
+    }
+    let (a0_norm, term_norms) = boxed.norm_bounds();
+    let omega_max = (a0_norm + term_norms.iter().sum::<f64>()) * (1.0 + 1e-9) + 1e-6;
+    if !omega_max.is_finite() {
+        return None;
+    }
+    let blocked = blocked_edges(&bases, omega_max, &p, &d).ok()?;
+    let label = components(&blocked);
+    let count = label.iter().max().map_or(0, |m| m + 1);
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); count];
+    for (cell, &l) in label.iter().enumerate() {
+        members[l].push(cell);
+    }
+    let (cols, rows) = (kp.count, kd.count);
+    let open_edges = |cell: usize| {
+        let (i, j) = (cell % cols, cell / cols);
+        let mut n = 0;
+        if i > 0 && !blocked.horizontal[j * (cols - 1) + i - 1] {
+            n += 1;
+        }
+        if i + 1 < cols && !blocked.horizontal[j * (cols - 1) + i] {
+            n += 1;
+        }
+        if j > 0 && !blocked.vertical[(j - 1) * cols + i] {
+            n += 1;
+        }
+        if j + 1 < rows && !blocked.vertical[j * cols + i] {
+            n += 1;
+        }
+        n
     };
+    // Per component: up to three seeds, the most interior first; failing those, every cell
+    // on its own.
+    let decided: Vec<Vec<(usize, RegimeDecision)>> = members
+        .par_iter()
+        .map(|cells| {
+            let mut order = cells.clone();
+            order.sort_by_key(|&c| std::cmp::Reverse(open_edges(c)));
+            for &seed in order.iter().take(3) {
+                let (x, y) = (kp.value(seed % cols), kd.value(seed / cols));
+                if let Some(mut decision) = regime.seed(x, y, &keep) {
+                    if cells.len() > 1 {
+                        decision.reason = format!(
+                            "{} (counted at K_p = {x}, K_d = {y}, joined to this cell by grid                              edges on which no root crosses the imaginary axis, certified)",
+                            decision.reason
+                        );
+                    }
+                    return vec![(usize::MAX, decision)];
+                }
+            }
+            cells
+                .iter()
+                .map(|&c| (c, regime.decide(kp.value(c % cols), kd.value(c / cols))))
+                .collect()
+        })
+        .collect();
+    let mut decisions = Vec::new();
+    let mut cell = vec![usize::MAX; cols * rows];
+    for (cells, results) in members.iter().zip(decided) {
+        for (c, decision) in results {
+            let index = decisions.len();
+            decisions.push(decision);
+            if c == usize::MAX {
+                for &m in cells {
+                    cell[m] = index;
+                }
+            } else {
+                cell[c] = index;
+            }
+        }
+    }
+    Some(RegimeCells { decisions, cell })
+}
+
+/// One regime over the chart: by crossings where it serves, else cell by cell.
+fn regime_cells(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> RegimeCells {
+    regime_by_crossings(regime, kp, kd).unwrap_or_else(|| regime_per_cell(regime, kp, kd))
+}
+
+fn cell(inside: &RegimeDecision, outside: &RegimeDecision) -> Cell {
     let (verdict, reason) = combine(
         (inside.verdict, &inside.reason),
         (outside.verdict, &outside.reason),
@@ -299,9 +471,12 @@ pub fn scan_chain_region(
         AffineRegime::new(params, k, Regime::Inside.compensation())?,
         AffineRegime::new(params, k, Regime::Outside.compensation())?,
     ];
+    let (inside, outside) = rayon::join(
+        || regime_cells(&regimes[0], &kp, &kd),
+        || regime_cells(&regimes[1], &kp, &kd),
+    );
     let results: Vec<Cell> = (0..cells)
-        .into_par_iter()
-        .map(|i| cell(&regimes, kp.value(i % kp.count), kd.value(i / kp.count)))
+        .map(|i| cell(inside.of(i), outside.of(i)))
         .collect();
     let mut summary = ChainRegionSummary::default();
     let mut out = ChainRegion {
@@ -352,6 +527,73 @@ mod tests {
     use super::*;
     use num_rational::BigRational;
     use num_traits::Signed;
+
+    /// The D-subdivision route against the cell-by-cell route, the independent reference:
+    /// every cell both decide has the same certified count in both regimes, the route
+    /// served (no fallback), and it counted far fewer cells than the chart has.
+    #[test]
+    fn crossings_agree_with_cell_by_cell_counts() {
+        let cases = [
+            (
+                ChainParams::two_link(),
+                "hip",
+                (-80.0, -20.0),
+                (-50.0, -5.0),
+            ),
+            (ChainParams::two_link(), "hip", (-200.0, 0.0), (-100.0, 0.0)),
+            (
+                ChainParams::two_link(),
+                "ankle",
+                (-400.0, 0.0),
+                (-400.0, 0.0),
+            ),
+            (
+                ChainParams::humanoid_robot(),
+                "ankle",
+                (-40.0, 0.0),
+                (-3.0, 0.0),
+            ),
+            (
+                ChainParams::humanoid_robot(),
+                "hip",
+                (-3.0, 0.0),
+                (-3.0, 0.0),
+            ),
+        ];
+        for (params, joint, (p0, p1), (d0, d1)) in cases {
+            let k = params.joint_index(joint).unwrap();
+            let kp = GridAxis::new("kp", p0, p1, 23).unwrap();
+            let kd = GridAxis::new("kd", d0, d1, 19).unwrap();
+            for c in [0.0, 1.0] {
+                let regime = AffineRegime::new(&params, k, c).unwrap();
+                let fast = regime_by_crossings(&regime, &kp, &kd)
+                    .unwrap_or_else(|| panic!("{joint} c {c}: the crossing route did not serve"));
+                let slow = regime_per_cell(&regime, &kp, &kd);
+                let mut compared = 0;
+                for i in 0..kp.count * kd.count {
+                    let (a, b) = (fast.of(i), slow.of(i));
+                    if let (Some(x), Some(y)) = (a.unstable_root_count, b.unstable_root_count) {
+                        assert_eq!(x, y, "{joint} c {c} cell {i}: {} vs {}", a.reason, b.reason);
+                        assert_eq!(a.verdict, b.verdict);
+                        compared += 1;
+                    }
+                }
+                assert!(
+                    compared >= kp.count * kd.count * 9 / 10,
+                    "{joint} c {c}: {compared}"
+                );
+                let counted = fast.decisions.len();
+                eprintln!(
+                    "{joint} c {c}: {counted} counts for {} cells",
+                    kp.count * kd.count
+                );
+                assert!(
+                    counted < kp.count * kd.count / 2,
+                    "{joint} c {c}: {counted}"
+                );
+            }
+        }
+    }
 
     /// The affine split reproduces the exact build at other gains, entry for entry in
     /// rationals, and the enclosure holds the exact entries.

@@ -178,7 +178,7 @@ pub(super) fn balanced(system: &DelaySystem) -> DelaySystem {
 
 /// The exponents [`balanced`] applies and the system they give (the candidate kept as
 /// built, not scaled again).
-fn choose(system: &DelaySystem) -> (Vec<i32>, DelaySystem) {
+pub(super) fn choose(system: &DelaySystem) -> (Vec<i32>, DelaySystem) {
     let e = balancing_exponents(system);
     if e.iter().all(|&k| k == 0) {
         return (e, system.clone());

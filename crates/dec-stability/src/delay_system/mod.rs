@@ -26,6 +26,7 @@
 //!   det(iωI − A0 − z A1) = 0 has |z| = 1 (module `margin`).
 
 mod balance;
+pub(crate) mod crossing;
 mod linalg;
 mod margin;
 mod roots;
@@ -538,6 +539,12 @@ impl DelaySystem {
     /// delayed diagonal is exactly zero gives det Δ = (λ − a0_ii) det Δ_minor (expansion
     /// along row i), Δ_minor without row and column i.
     pub fn deflate(&self) -> (Self, Vec<StructuralMode>) {
+        let (deflated, modes, _) = self.deflate_keeping();
+        (deflated, modes)
+    }
+
+    /// [`DelaySystem::deflate`] with the indices of the states kept, in order.
+    pub(crate) fn deflate_keeping(&self) -> (Self, Vec<StructuralMode>, Vec<usize>) {
         let mut keep: Vec<usize> = (0..self.dim).collect();
         let mut modes = Vec::new();
         loop {
@@ -561,7 +568,7 @@ impl DelaySystem {
                 _ => break,
             }
         }
-        (self.restricted(&keep), modes)
+        (self.restricted(&keep), modes, keep)
     }
 
     fn restricted(&self, keep: &[usize]) -> Self {
