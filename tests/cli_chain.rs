@@ -37,7 +37,10 @@ fn two_link_report() {
         "support_estimate[ankle]"
     );
     assert!(r["delay_margin"]["inside"]["delay"].as_f64().unwrap() > 0.15);
-    assert_eq!(r["global_stability"]["holds"], true);
+    // The dead zone's loop with its delayed torque path: Re(1 + G) dips below 0 near the
+    // inside regime's 6.4 rad/s pair, so the sufficient condition is not met.
+    assert_eq!(r["global_stability"]["holds"], false);
+    assert!(r["global_stability"]["margin"].as_f64().unwrap() < -1.0);
     insta::assert_json_snapshot!("chain_two_link", r);
 }
 

@@ -211,9 +211,14 @@ argument principle on the rectangle [0, R] x [-R, R], R > ||A0|| + sum ||A_d|| (
 Re >= 0 lies inside), each contour piece certified by a rigorous bound on the inverse of the \
 characteristic matrix (det cannot wind unseen); it decides the regime's verdict. Delay margin: \
 |mu| = 1 for the eigenvalues of K (i w I - A0)^-1 P, A1 = P K (floating point, reports). \
-Compensation range: certified counts at c = 0, 0.1, ..., 1, boundaries bisected. Global \
-stability (N = 2): the circle criterion for the dead zone (sector [0, 1]) round the inside loop, \
-sampled in frequency (a sufficient condition, reported).";
+Compensation range: for N = 2 certified over whole intervals (a root crosses the axis only \
+where the dead zone's loop g(iw) = 1/c, enclosed on every piece of the frequency axis; one \
+certified count per gap between such c), otherwise certified counts at c = 0, 0.1, ..., 1, \
+boundaries bisected. Global \
+stability (N = 2): the circle criterion for the dead zone (sector [0, 1]) round the inside loop \
+G = -r^T Delta_in^-1 (b_0 + e^(-lambda tau) b_1) (the dead zone's output enters the estimate and \
+the module's delayed torque), Re(1 + G) > 0 certified on every piece of the frequency axis and \
+bounded beyond it (a sufficient condition).";
 
 fn regime_name(regime: Regime) -> &'static str {
     match regime {
@@ -558,8 +563,9 @@ pub fn analyse_chain(chain: &Chain) -> Result<ChainReport, ChainReportError> {
     let range = compensation_range_of(&exact_inside, &exact_outside, names);
     let global = if p.len() == 2 {
         Some(circle_criterion_of(
+            &exact_inside,
+            &exact_outside,
             &system_inside,
-            p.len(),
             inside.verdict == RegimeVerdict::Stable,
         ))
     } else {

@@ -369,7 +369,8 @@ fn regime_by_crossings(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> O
                 if let Some(mut decision) = regime.seed(x, y, &keep) {
                     if cells.len() > 1 {
                         decision.reason = format!(
-                            "{} (counted at K_p = {x}, K_d = {y}, joined to this cell by grid                              edges on which no root crosses the imaginary axis, certified)",
+                            "{} (counted at K_p = {x}, K_d = {y}, joined to this cell by grid \
+                             edges on which no root crosses the imaginary axis, certified)",
                             decision.reason
                         );
                     }

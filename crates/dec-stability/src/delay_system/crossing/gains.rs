@@ -103,6 +103,86 @@ impl RankOne {
     }
 }
 
+impl RankOne {
+    /// The change of a one-coefficient family, E(1) − E(0) restricted to `keep`, when every
+    /// matrix it reaches is b_t rᵀ with one common row r (checked in rationals; r scaled so
+    /// that its first non-zero entry is 1): one part per matrix reached, each with r as its
+    /// first row and a zero second. `None` otherwise, or when nothing changes.
+    pub(crate) fn loop_parts(
+        e0: &DelayedSystem<BigRational>,
+        e1: &DelayedSystem<BigRational>,
+        keep: &[usize],
+    ) -> Option<Vec<Self>> {
+        let n_full = e0.dimension();
+        let m = keep.len();
+        if e1.delayed.len() != e0.delayed.len() {
+            return None;
+        }
+        let diff = |a: &[BigRational], b: &[BigRational]| -> Vec<BigRational> {
+            keep.iter()
+                .flat_map(|&r| keep.iter().map(move |&c| (r, c)))
+                .map(|(r, c)| &a[r * n_full + c] - &b[r * n_full + c])
+                .collect()
+        };
+        let mut changes: Vec<(Option<usize>, Vec<BigRational>)> = Vec::new();
+        let u0 = diff(e1.a0.entries(), e0.a0.entries());
+        if !u0.iter().all(Zero::is_zero) {
+            changes.push((None, u0));
+        }
+        for (d, t) in e0.delayed.iter().enumerate() {
+            if e1.delayed[d].delay != t.delay {
+                return None;
+            }
+            let u = diff(e1.delayed[d].a.entries(), t.a.entries());
+            if !u.iter().all(Zero::is_zero) {
+                changes.push((Some(d), u));
+            }
+        }
+        let (_, first) = changes.first()?;
+        let i0 = (0..m).find(|&i| (0..m).any(|j| !first[i * m + j].is_zero()))?;
+        let j0 = (0..m).find(|&j| !first[i0 * m + j].is_zero())?;
+        let pivot = first[i0 * m + j0].clone();
+        let r: Vec<BigRational> = (0..m).map(|j| &first[i0 * m + j] / &pivot).collect();
+        let (r_f, r_radius) = enclose(&r);
+        let mut parts = Vec::new();
+        for (term, u) in &changes {
+            let b: Vec<BigRational> = (0..m).map(|i| u[i * m + j0].clone()).collect();
+            for i in 0..m {
+                for j in 0..m {
+                    if u[i * m + j] != &b[i] * &r[j] {
+                        return None;
+                    }
+                }
+            }
+            let (b, b_radius) = enclose(&b);
+            parts.push(Self {
+                term: *term,
+                b,
+                b_radius,
+                r: [r_f.clone(), vec![0.0; m]],
+                r_radius: [r_radius.clone(), vec![0.0; m]],
+            });
+        }
+        Some(parts)
+    }
+
+    /// Upper bounds of ‖b‖∞ and ‖r‖₁ (the first row), values plus radii.
+    pub(crate) fn norms(&self) -> (f64, f64) {
+        let b = self
+            .b
+            .iter()
+            .zip(&self.b_radius)
+            .map(|(v, r)| up(v.abs() + r))
+            .fold(0.0, f64::max);
+        let r = self.r[0]
+            .iter()
+            .zip(&self.r_radius[0])
+            .map(|(v, r)| up(v.abs() + r))
+            .sum::<f64>();
+        (b, up(r * (1.0 + self.b.len() as f64 * EPS)))
+    }
+}
+
 /// One base point: the deflated system there (balanced: the bounds below are entry-wise,
 /// so a diagonal similarity changes them little, but it keeps the inverse accurate) and
 /// the rank-one vectors in its coordinates (D⁻¹Δ_bD has inverse D⁻¹Δ_b⁻¹D, so
@@ -194,6 +274,13 @@ impl Base {
             magnitude,
             delayed_magnitude,
         })
+    }
+
+    /// The disc of the first gain's g over [ω_m − h, ω_m + h] ([`Base::gains_over`]), and
+    /// the half-width the bound would accept here.
+    pub(crate) fn disc(&self, omega_m: f64, h: f64) -> Result<(Complex64, f64, f64), Option<f64>> {
+        let piece = self.gains_over(omega_m, h)?;
+        Ok((piece.g[0], piece.rho[0], piece.room))
     }
 
     /// Discs holding g_i(iω) = e^{−iωτ_g} rᵢᵀ Δ_b(iω)⁻¹ b for every ω = ω_m + δ,
