@@ -286,8 +286,14 @@ struct Server {
 
 impl Server {
     fn start() -> Self {
+        Self::start_with(&[])
+    }
+
+    /// `dec serve --port 0 ARGS`.
+    fn start_with(args: &[&str]) -> Self {
         let mut child = Command::new(DEC)
             .args(["serve", "--port", "0"])
+            .args(args)
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
@@ -312,7 +318,21 @@ impl Server {
 
     /// [`Server::request`] with extra header lines (each ending in `\r\n`).
     fn request_with(&self, method: &str, target: &str, body: &[u8], extra: &str) -> (u16, String) {
-        let mut stream = TcpStream::connect(("127.0.0.1", self.port)).expect("connects");
+        let (status, _, body) = request_on(self.port, method, target, body, extra);
+        (status, body)
+    }
+}
+
+/// One request to the server on `port`: the status, the head and the body.
+fn request_on(
+    port: u16,
+    method: &str,
+    target: &str,
+    body: &[u8],
+    extra: &str,
+) -> (u16, String, String) {
+    {
+        let mut stream = TcpStream::connect(("127.0.0.1", port)).expect("connects");
         stream
             .set_read_timeout(Some(Duration::from_secs(120)))
             .unwrap();
@@ -337,11 +357,8 @@ impl Server {
             .nth(1)
             .and_then(|s| s.parse().ok())
             .unwrap_or_else(|| panic!("no status line in {text:?}"));
-        let body = text
-            .split_once("\r\n\r\n")
-            .map_or("", |(_, b)| b)
-            .to_string();
-        (status, body)
+        let (head, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
+        (status, head.to_string(), body.to_string())
     }
 }
 
@@ -470,10 +487,19 @@ fn a_pages_waiting_request_is_superseded_by_its_newer_one() {
 }
 
 #[test]
-fn a_chain_file_or_a_taken_port_is_bad_input() {
+fn a_chain_with_a_reference_or_a_taken_port_is_bad_input() {
+    // The score is of a single link's FRF: a chain with --reference is refused.
     let chain = format!("{}/../../params/two-link.json", env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference.json");
+    std::fs::write(
+        &reference,
+        r#"{"frequencies_hz": [0.1], "mean": {"re": [1.0], "im": [0.0]}, "inverse_covariance": [[1, 0], [0, 1]]}"#,
+    )
+    .unwrap();
     let out = Command::new(DEC)
-        .args(["serve", "--port", "0", "--params", &chain])
+        .args(["serve", "--port", "0", "--params", &chain, "--reference"])
+        .arg(&reference)
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
@@ -481,7 +507,7 @@ fn a_chain_file_or_a_taken_port_is_bad_input() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
-        err.contains("two-link.json") && err.contains("chain"),
+        err.contains("--reference") && err.contains("chain"),
         "{err}"
     );
 
@@ -498,3 +524,6 @@ fn a_chain_file_or_a_taken_port_is_bad_input() {
         "{err}"
     );
 }
+
+#[path = "cli_serve_chain.rs"]
+mod chain;

@@ -7,6 +7,7 @@ use std::net::IpAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use dec_model::chain::is_chain_document;
 use dec_model::Params;
 use dec_signal::likeness::Reference;
 
@@ -16,8 +17,8 @@ use crate::input::{model_from_text, read_text};
 /// Arguments of `dec serve`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Parameter file (JSON, SI units) the page starts from; default: the embedded human
-    /// preset.
+    /// Parameter file (JSON, SI units) the page starts from, a single link or a chain
+    /// (`segments`: one gain pair per joint); default: the embedded human preset.
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// A normative reference (`dec likeness --reference`'s JSON) for the human-likeness
@@ -37,14 +38,6 @@ pub struct Args {
 
 /// Runs the server until the process is stopped.
 pub fn run(args: &Args) -> Result<ExitCode, CliError> {
-    let (params, source) = match &args.params {
-        Some(path) => {
-            let text = read_text(path, "parameter")?;
-            let model = model_from_text(path, &text)?;
-            (model.params().clone(), path.display().to_string())
-        }
-        None => (Params::human(), "the human preset".to_string()),
-    };
     let reference = match &args.reference {
         Some(path) => Some(
             Reference::from_json_str(&read_text(path, "reference")?)
@@ -52,7 +45,27 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         ),
         None => None,
     };
-    let explorer = dec_serve::Explorer::new(params, source, reference);
+    let explorer = match &args.params {
+        Some(path) => {
+            let text = read_text(path, "parameter")?;
+            let source = path.display().to_string();
+            if is_chain_document(&text) {
+                if reference.is_some() {
+                    return Err(CliError::Input(
+                        "--reference: the human-likeness score is of a single link's FRF; \
+                         a chain has one FRF per segment"
+                            .into(),
+                    ));
+                }
+                let chain = crate::chain_input::chain_from_text(path, &text, None)?;
+                dec_serve::Explorer::new_chain(chain.params().clone(), source)
+            } else {
+                let model = model_from_text(path, &text)?;
+                dec_serve::Explorer::new(model.params().clone(), source, reference)
+            }
+        }
+        None => dec_serve::Explorer::new(Params::human(), "the human preset", reference),
+    };
     let config = dec_serve::ServeConfig {
         bind: args.bind,
         port: args.port,

@@ -26,6 +26,7 @@
 //! # Ok::<(), dec_model::ParamsError>(())
 //! ```
 
+pub mod cancel;
 pub mod chain;
 pub mod components;
 mod error;

@@ -2,7 +2,7 @@
 // per view (aborted when a newer change comes), every number from the server's JSON.
 'use strict';
 
-const GROUPS = [
+let GROUPS = [
   ['Controller', ['kp', 'kd', 'delay']],
   ['Sensory and gravity compensation', ['dead_band', 'leak_rate', 'fraction']],
   ['Body', ['mass', 'com_height', 'inertia']],
@@ -13,6 +13,7 @@ const VIEWS = ['stability', 'chart', 'response', 'frf', 'score'];
 const CLIENT = 'page-' + Math.random().toString(36).slice(2, 12);
 
 let fields = {};          // name -> spec with default
+let chainMode = false;    // a chain file: one gain pair per joint (fields NAME.JOINT)
 let values = {};          // name -> current text (only fields the user or URL set)
 let referenceLoaded = false;
 const running = {};       // view -> AbortController
@@ -36,10 +37,13 @@ function markup(text) {
     .replace(/_([A-Za-z0-9]+)/g, '<sub>$1</sub>').replace(/\^([A-Za-z0-9]+)/g, '<sup>$1</sup>');
 }
 
+// An element id for a field name (a chain's `kd.hip` -> `kd-hip`).
+function idOf(name) { return name.replace(/[^A-Za-z0-9_-]/g, '-'); }
+
 // The slider's practical range (typed values may go to the field's whole range).
 function sliderRange(spec) {
   const d = Number(spec.default);
-  switch (spec.name) {
+  switch (spec.base || spec.name) {
     case 'kp': case 'kd': { const s = Math.max(Math.abs(d), 100); return [-2.5 * s, 0.5 * s]; }
     case 'delay': return [0, 0.4];
     case 'dead_band': return [0, Math.max(0.02, 3 * d)];
@@ -63,17 +67,17 @@ function queryString() {
 function control(spec) {
   const div = document.createElement('div');
   div.className = 'control';
-  div.id = 'control-' + spec.name;
+  div.id = 'control-' + idOf(spec.name);
   const label = document.createElement('label');
   label.innerHTML = markup(spec.label);
-  label.htmlFor = 'input-' + spec.name;
+  label.htmlFor = 'input-' + idOf(spec.name);
   div.appendChild(label);
   const row = document.createElement('div');
   row.className = 'row';
   const current = values[spec.name] !== undefined ? values[spec.name] : spec.default;
   if (spec.kind === 'choice') {
     const select = document.createElement('select');
-    select.id = 'input-' + spec.name;
+    select.id = 'input-' + idOf(spec.name);
     select.name = spec.name;
     for (const o of spec.options) {
       const opt = document.createElement('option');
@@ -86,7 +90,7 @@ function control(spec) {
   } else {
     const number = document.createElement('input');
     number.type = 'number';
-    number.id = 'input-' + spec.name;
+    number.id = 'input-' + idOf(spec.name);
     number.name = spec.name;
     number.step = 'any';
     number.value = current === null || current === undefined ? '' : current;
@@ -94,7 +98,7 @@ function control(spec) {
       const [lo, hi] = sliderRange(spec);
       const range = document.createElement('input');
       range.type = 'range';
-      range.id = 'slider-' + spec.name;
+      range.id = 'slider-' + idOf(spec.name);
       range.min = lo; range.max = hi; range.step = (hi - lo) / 400;
       range.value = number.value;
       range.addEventListener('input', () => {
@@ -178,7 +182,7 @@ async function fetchView(view, render, target, post) {
       message(el, body.error || ('HTTP ' + reply.status));
       if (reply.status === 400) {
         showError(body.error);
-        const c = document.getElementById('control-' + body.field);
+        const c = document.getElementById('control-' + idOf(body.field || ''));
         if (c) c.classList.add('bad');
       }
       return view === 'stability' ? false : undefined;
@@ -197,7 +201,36 @@ async function fetchView(view, render, target, post) {
   }
 }
 
+// A chain's report: the combined verdict, each regime's verdict and reason, the delay
+// margin and the rightmost roots of each regime.
+function renderChainStability(report) {
+  const v = document.getElementById('verdict');
+  v.textContent = report.verdict;
+  v.className = report.verdict;
+  document.getElementById('reason').textContent = report.verdict_reason;
+  const m = x => (x ? sig(x.delay) + ' s' : 'none');
+  document.getElementById('margin').textContent =
+    'inside ' + m(report.delay_margin.inside) + ', outside ' + m(report.delay_margin.outside);
+  const r = document.getElementById('regimes');
+  r.innerHTML = '';
+  for (const name of ['inside', 'outside']) {
+    const g = report.regimes[name];
+    const p = document.createElement('div');
+    p.id = 'regime-' + name;
+    p.className = 'reason';
+    p.innerHTML = '<strong>' + name + '</strong> (c = ' + g.compensation + '): <span class="regime-verdict">'
+      + g.verdict + '</span>, ' + (g.unstable_root_count === null ? 'count undecided' : g.unstable_root_count + ' unstable roots') + '. ';
+    p.appendChild(document.createTextNode(g.verdict_reason));
+    r.appendChild(p);
+  }
+  drawRoots([
+    { label: 'inside (c = 0)', colour: '#0072B2', shape: 'circle', roots: report.regimes.inside.rightmost_roots },
+    { label: 'outside (c = 1)', colour: '#E69F00', shape: 'square', roots: report.regimes.outside.rightmost_roots },
+  ], 'the rightmost roots of each regime at τ = ' + report.delays.map(sig).join(', ') + ' s');
+}
+
 function renderStability(report) {
+  if (report.regimes) return renderChainStability(report);
   const v = document.getElementById('verdict');
   v.textContent = report.verdict;
   v.className = report.verdict;
@@ -206,12 +239,16 @@ function renderStability(report) {
   document.getElementById('margin').textContent = d && d.margin
     ? sig(d.margin.delay) + ' s' : 'none' + (d ? ' (' + d.margin_note + ')' : '');
   const roots = d && d.rightmost_roots && d.rightmost_roots.length ? d.rightmost_roots : report.eigenvalues;
-  drawRoots(roots, d ? d.delay : 0);
+  const delay = d ? d.delay : 0;
+  drawRoots([{ label: '', colour: '#0072B2', shape: 'circle', roots }],
+    delay > 0 ? 'roots of q(λ) at τ = ' + sig(delay) + ' s' : 'eigenvalues of A (τ = 0)');
 }
 
-// The rightmost roots in the complex plane (Okabe-Ito blue markers, the imaginary axis black).
-function drawRoots(roots, delay) {
+// The rightmost roots in the complex plane (Okabe-Ito markers, one set per regime for a
+// chain; the imaginary axis black, dashed). `sets`: [{label, colour, shape, roots}].
+function drawRoots(sets, caption) {
   const W = 420, H = 300, L = 62, R = 14, T = 14, B = 46;
+  const roots = sets.flatMap(x => x.roots);
   const re = roots.map(r => r.re), im = roots.map(r => r.im);
   let x0 = Math.min(-1, ...re), x1 = Math.max(1, ...re);
   let y0 = Math.min(-1, ...im), y1 = Math.max(1, ...im);
@@ -233,7 +270,14 @@ function drawRoots(roots, delay) {
   for (const t of xt) s += `<line x1="${sx(t)}" x2="${sx(t)}" y1="${T}" y2="${H - B}" stroke="#DDDDDD"/><text x="${sx(t)}" y="${H - B + 15}" text-anchor="middle">${fmt(t, xs)}</text>`;
   for (const t of yt) s += `<line x1="${L}" x2="${W - R}" y1="${sy(t)}" y2="${sy(t)}" stroke="#DDDDDD"/><text x="${L - 5}" y="${sy(t) + 4}" text-anchor="end">${fmt(t, ys)}</text>`;
   if (x0 < 0 && x1 > 0) s += `<line x1="${sx(0)}" x2="${sx(0)}" y1="${T}" y2="${H - B}" stroke="#000" stroke-dasharray="5 3"/>`;
-  for (const r of roots) s += `<circle cx="${sx(r.re)}" cy="${sy(r.im)}" r="4.5" fill="#0072B2"><title>${sig(r.re)} ${r.im < 0 ? '−' : '+'} ${sig(Math.abs(r.im))}i</title></circle>`;
+  for (const set of sets) {
+    for (const r of set.roots) {
+      const title = `<title>${set.label ? set.label + ': ' : ''}${sig(r.re)} ${r.im < 0 ? '−' : '+'} ${sig(Math.abs(r.im))}i</title>`;
+      s += set.shape === 'square'
+        ? `<rect x="${sx(r.re) - 4}" y="${sy(r.im) - 4}" width="8" height="8" fill="none" stroke="${set.colour}" stroke-width="2">${title}</rect>`
+        : `<circle cx="${sx(r.re)}" cy="${sy(r.im)}" r="4.5" fill="${set.colour}">${title}</circle>`;
+    }
+  }
   s += `<text x="${(L + W - R) / 2}" y="${H - 8}" text-anchor="middle">Re λ (1/s)</text>`;
   s += `<text transform="translate(14 ${(T + H - B) / 2}) rotate(-90)" text-anchor="middle">Im λ (rad/s)</text>`;
   s += '</svg>';
@@ -241,12 +285,43 @@ function drawRoots(roots, delay) {
   el.innerHTML = s;
   const cap = document.createElement('p');
   cap.className = 'reason';
-  cap.textContent = (delay > 0 ? 'roots of q(λ) at τ = ' + sig(delay) + ' s' : 'eigenvalues of A (τ = 0)')
-    + '; dashed: the imaginary axis';
+  const legend = sets.filter(x => x.label).map(x => (x.shape === 'square' ? '□ ' : '● ') + x.label).join(', ');
+  cap.textContent = caption + (legend ? '; ' + legend : '') + '; dashed: the imaginary axis';
   el.appendChild(cap);
 }
 
 function renderSvg(view, el) { el.innerHTML = view.svg; }
+
+// A chain's FRF (dec frf --params chain.json's JSON): the gain of each segment's angle and
+// of the COM per unit tilt at the 1° peak-to-peak PRTS, drawn from the numbers.
+function renderChainFrf(frf, el) {
+  const amp = frf.amplitudes.find(a => Math.abs(a.peak_to_peak * 180 / Math.PI - 1) < 1e-9) || frf.amplitudes[0];
+  const colours = ['#0072B2', '#E69F00', '#009E73', '#CC79A7', '#56B4E9', '#D55E00'];
+  const outputs = Object.entries(amp.outputs);
+  const pts = outputs.map(([, o]) => o.bins.map(b => [b.frequency_hz, Math.hypot(b.re, b.im)]));
+  const all = pts.flat();
+  const W = 640, H = 300, L = 62, R = 170, T = 14, B = 46;
+  const lx0 = Math.log10(Math.min(...all.map(p => p[0]))), lx1 = Math.log10(Math.max(...all.map(p => p[0])));
+  const y1 = Math.max(...all.map(p => p[1])) * 1.08;
+  const sx = f => L + (Math.log10(f) - lx0) / (lx1 - lx0 || 1) * (W - L - R);
+  const sy = g => H - B - g / y1 * (H - T - B);
+  let s = `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${W} ${H}" font-size="12">`;
+  s += `<rect x="${L}" y="${T}" width="${W - L - R}" height="${H - T - B}" fill="#fff" stroke="#000"/>`;
+  for (let e = Math.ceil(lx0 - 1e-9); e <= lx1 + 1e-9; e++) s += `<text x="${sx(10 ** e)}" y="${H - B + 15}" text-anchor="middle">${10 ** e}</text><line x1="${sx(10 ** e)}" x2="${sx(10 ** e)}" y1="${T}" y2="${H - B}" stroke="#DDDDDD"/>`;
+  for (let i = 0; i <= 4; i++) { const g = y1 * i / 4; s += `<text x="${L - 5}" y="${sy(g) + 4}" text-anchor="end">${sig(Number(g.toPrecision(2)))}</text>`; }
+  outputs.forEach(([name], i) => {
+    const c = colours[i % colours.length];
+    s += `<polyline fill="none" stroke="${c}" stroke-width="2" points="${pts[i].map(p => sx(p[0]) + ',' + sy(p[1])).join(' ')}"/>`;
+    s += `<line x1="${W - R + 12}" x2="${W - R + 34}" y1="${T + 12 + 18 * i}" y2="${T + 12 + 18 * i}" stroke="${c}" stroke-width="2"/><text x="${W - R + 40}" y="${T + 16 + 18 * i}">${name}</text>`;
+  });
+  s += `<text x="${(L + W - R) / 2}" y="${H - 8}" text-anchor="middle">frequency (Hz)</text>`;
+  s += `<text transform="translate(14 ${(T + H - B) / 2}) rotate(-90)" text-anchor="middle">gain (rad/rad)</text></svg>`;
+  el.innerHTML = s;
+  const cap = document.createElement('p');
+  cap.className = 'reason';
+  cap.textContent = 'gain of each angle per unit tilt, PRTS ' + sig(amp.peak_to_peak * 180 / Math.PI) + '° peak-to-peak (bins of dec frf --params)';
+  el.appendChild(cap);
+}
 
 function renderScore(score, el) {
   el.innerHTML = '';
@@ -263,7 +338,7 @@ function renderScore(score, el) {
 function downloads() {
   const q = queryString();
   const suffix = q ? '?' + q : '';
-  for (const [id, file] of [['dl-params', 'params.json'], ['dl-csv', 'response.csv'], ['dl-chart', 'chart.svg'], ['dl-response', 'response.svg'], ['dl-frf', 'frf.svg']]) {
+  for (const [id, file] of [['dl-params', 'params.json'], ['dl-csv', 'response.csv'], ['dl-chart', 'chart.svg'], ['dl-response', 'response.svg'], ['dl-frf', chainMode ? 'frf.json' : 'frf.svg']]) {
     document.getElementById(id).href = '/download/' + file + suffix;
   }
 }
@@ -275,8 +350,9 @@ async function update() {
   fetchView('stability', renderStability, 'roots');
   fetchView('chart', renderSvg, 'chart');
   fetchView('response', renderSvg, 'response');
-  fetchView('frf', renderSvg, 'frf');
-  if (loadedReference) fetchView('score', renderScore, 'score', Object.assign({}, values, { reference: loadedReference }));
+  fetchView('frf', chainMode ? renderChainFrf : renderSvg, 'frf');
+  if (chainMode) fetchView('score', renderScore, 'score');
+  else if (loadedReference) fetchView('score', renderScore, 'score', Object.assign({}, values, { reference: loadedReference }));
   else if (referenceLoaded) fetchView('score', renderScore, 'score');
   else message(document.getElementById('score'), 'no reference loaded: load one here or start the explorer with --reference REF.json');
 }
@@ -285,6 +361,15 @@ async function start() {
   const reply = await fetch('/api/fields');
   const body = await reply.json();
   referenceLoaded = body.reference;
+  if (body.mode === 'chain') {
+    chainMode = true;
+    GROUPS = body.groups;
+    document.body.classList.add('chain');
+    document.getElementById('frf-title').textContent = 'FRF per segment';
+    document.getElementById('chart-title').textContent = 'Stability chart over one joint\'s gains at the current delay';
+    document.getElementById('reference-file').closest('label').hidden = true;
+    document.getElementById('dl-frf').textContent = 'FRF JSON';
+  }
   for (const f of body.fields) fields[f.name] = f;
   for (const [k, v] of new URLSearchParams(location.search)) if (fields[k]) values[k] = v;
   const form = document.getElementById('controls');

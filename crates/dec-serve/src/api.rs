@@ -24,13 +24,15 @@
 
 use serde::Serialize;
 
+use dec_model::cancel::Cancel;
+
 use crate::state::{InputError, State, FIELDS};
 use crate::views::{Explorer, ViewError};
 
 /// Largest request body, bytes.
 pub const MAX_BODY_BYTES: usize = 64 * 1024;
 
-const PAGE: &str = include_str!("../page/index.html");
+pub(crate) const PAGE: &str = include_str!("../page/index.html");
 const SCRIPT: &str = include_str!("../page/app.js");
 const STYLE: &str = include_str!("../page/style.css");
 
@@ -60,11 +62,11 @@ pub struct Reply {
     pub download: Option<&'static str>,
 }
 
-const JSON: &str = "application/json";
-const SVG: &str = "image/svg+xml";
+pub(crate) const JSON: &str = "application/json";
+pub(crate) const SVG: &str = "image/svg+xml";
 
 impl Reply {
-    fn ok(content_type: &'static str, body: impl Into<Vec<u8>>) -> Self {
+    pub(crate) fn ok(content_type: &'static str, body: impl Into<Vec<u8>>) -> Self {
         Self {
             status: 200,
             content_type,
@@ -73,7 +75,7 @@ impl Reply {
         }
     }
 
-    fn json(value: &impl Serialize) -> Self {
+    pub(crate) fn json(value: &impl Serialize) -> Self {
         match dec_model::json_text::pretty_json(value) {
             Ok(text) => Self::ok(JSON, text),
             Err(e) => Self::error(500, "reply", &format!("cannot serialise the reply: {e}")),
@@ -96,7 +98,7 @@ impl Reply {
         }
     }
 
-    fn download(mut self, name: &'static str) -> Self {
+    pub(crate) fn download(mut self, name: &'static str) -> Self {
         if self.status == 200 {
             self.download = Some(name);
         }
@@ -116,6 +118,7 @@ impl From<ViewError> for Reply {
             ViewError::Input(e) => e.into(),
             ViewError::Unprocessable(m) => Reply::error(422, "", &m),
             ViewError::Failure(m) => Reply::error(500, "", &m),
+            ViewError::Cancelled => Reply::error(409, "", &ViewError::Cancelled.to_string()),
         }
     }
 }
@@ -167,6 +170,17 @@ pub fn body_too_large() -> Reply {
 
 /// Answers one request.
 pub fn handle(explorer: &Explorer, request: &Request) -> Reply {
+    handle_with_cancel(explorer, request, &Cancel::never())
+}
+
+/// Answers one request; the long views (the chart, the response) stop when `cancel` is
+/// cancelled, with 409.
+pub fn handle_with_cancel(explorer: &Explorer, request: &Request, cancel: &Cancel) -> Reply {
+    if let Some(chain) = &explorer.chain {
+        if let Some(reply) = crate::chain_api::handle(explorer, chain, request, cancel) {
+            return reply;
+        }
+    }
     match request.path {
         "/" | "/index.html" => {
             if !matches!(request.method, "GET" | "HEAD") {
@@ -204,10 +218,10 @@ pub fn handle(explorer: &Explorer, request: &Request) -> Reply {
                     Err(e) => e.into(),
                 },
                 (false, "chart") => explorer
-                    .chart(&state)
+                    .chart_with_cancel(&state, cancel)
                     .map_or_else(Reply::from, |v| Reply::json(&v)),
                 (false, "response") => explorer
-                    .response(&state)
+                    .response_with_cancel(&state, cancel)
                     .map_or_else(Reply::from, |v| Reply::json(&v)),
                 (false, "frf") => explorer
                     .frf(&state)
@@ -291,7 +305,7 @@ impl DownloadIf for Reply {
     }
 }
 
-fn not_found(path: &str) -> Reply {
+pub(crate) fn not_found(path: &str) -> Reply {
     let shown: String = path.chars().take(80).collect();
     Reply::error(404, "path", &format!("{shown} is not served"))
 }
@@ -324,7 +338,7 @@ fn fields(explorer: &Explorer) -> Reply {
 }
 
 /// Text safe inside HTML.
-fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {

@@ -10,11 +10,17 @@
 //! routes.
 
 pub mod api;
+pub mod chain_api;
+pub mod chain_state;
+pub mod chain_views;
 pub mod server;
 pub mod state;
 pub mod views;
 
-pub use api::{handle, Reply, Request};
+pub use api::{handle, handle_with_cancel, Reply, Request};
+pub use chain_state::ChainState;
+pub use chain_views::ChainExplorer;
+pub use dec_model::cancel::{Cancel, Cancelled};
 pub use server::{serve, ServeConfig, ServeError};
 pub use state::{InputError, State};
 pub use views::{Explorer, ViewError};

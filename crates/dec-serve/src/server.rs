@@ -6,8 +6,12 @@
 //! any beyond get 429. A page sends `X-Dec-Client: ID` with its requests: a request still
 //! waiting when a newer one from the same client for the same route arrives is dropped
 //! with 409 (superseded), so moving a slider never queues stale work. A computation that
-//! has started runs to its end (each is bounded by the explorer's caps); the page aborts
-//! its fetch and ignores the stale answer.
+//! has started is stopped too: each request carries a [`Cancel`] token, which the newer
+//! request cancels (and so does a client that goes away before its answer); the chart's
+//! cells and the response's rows check it ([`crate::handle_with_cancel`]) and the request
+//! ends with 409. Every computing reply carries `X-Dec-Work: N`, the units of work done
+//! (chart cells or rows for a chain, rows of a delayed single-link chart, response rows),
+//! so a client can see how much of a superseded computation ran.
 
 use std::collections::HashMap;
 use std::net::{IpAddr, SocketAddr, TcpListener};
@@ -23,7 +27,9 @@ use axum::response::Response;
 use axum::Router;
 use tokio::sync::Semaphore;
 
-use crate::api::{body_too_large, handle, Reply, Request, MAX_BODY_BYTES};
+use dec_model::cancel::Cancel;
+
+use crate::api::{body_too_large, handle, handle_with_cancel, Reply, Request, MAX_BODY_BYTES};
 use crate::views::Explorer;
 
 /// Computations running at once.
@@ -63,28 +69,52 @@ struct Shared {
     slots: Semaphore,
     waiting: AtomicUsize,
     counter: AtomicU64,
-    latest: Mutex<HashMap<(String, String), u64>>,
+    latest: Mutex<HashMap<(String, String), (u64, Cancel)>>,
 }
 
 /// Most clients remembered for superseding (the map is cleared past this).
 const MAX_CLIENTS: usize = 1024;
 
 impl Shared {
-    /// Records `generation` as the newest request of `key`.
-    fn note(&self, key: &(String, String), generation: u64) {
+    /// Records `generation` (with its token) as the newest request of `key`, cancelling
+    /// the one it supersedes, waiting or running.
+    fn note(&self, key: &(String, String), generation: u64, cancel: &Cancel) {
         if let Ok(mut latest) = self.latest.lock() {
             if latest.len() >= MAX_CLIENTS && !latest.contains_key(key) {
                 latest.clear();
             }
-            latest.insert(key.clone(), generation);
+            if let Some((_, older)) = latest.insert(key.clone(), (generation, cancel.clone())) {
+                older.cancel();
+            }
         }
     }
 
     fn is_latest(&self, key: &(String, String), generation: u64) -> bool {
         self.latest
             .lock()
-            .map(|latest| latest.get(key).is_none_or(|g| *g == generation))
+            .map(|latest| latest.get(key).is_none_or(|(g, _)| *g == generation))
             .unwrap_or(true)
+    }
+
+    /// Forgets `key`'s entry if it is still `generation`'s (the request has ended).
+    fn forget(&self, key: &(String, String), generation: u64) {
+        if let Ok(mut latest) = self.latest.lock() {
+            if latest.get(key).is_some_and(|(g, _)| *g == generation) {
+                latest.remove(key);
+            }
+        }
+    }
+}
+
+/// Cancels its token when dropped armed: the request's future was dropped (the client
+/// went away) before the answer.
+struct CancelOnDrop(Option<Cancel>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        if let Some(cancel) = self.0.take() {
+            cancel.cancel();
+        }
     }
 }
 
@@ -158,8 +188,10 @@ async fn answer(
     }
     let key = client(&headers).map(|c| (c, path.clone()));
     let generation = shared.counter.fetch_add(1, Ordering::Relaxed);
+    let cancel = Cancel::new();
+    let mut guard = CancelOnDrop(Some(cancel.clone()));
     if let Some(key) = &key {
-        shared.note(key, generation);
+        shared.note(key, generation, &cancel);
     }
     if shared.waiting.fetch_add(1, Ordering::SeqCst) >= MAX_WAITING {
         shared.waiting.fetch_sub(1, Ordering::SeqCst);
@@ -180,6 +212,7 @@ async fn answer(
         }
     }
     let work = Arc::clone(&shared);
+    let token = cancel.clone();
     let result = tokio::task::spawn_blocking(move || {
         let start = Instant::now();
         let request = Request {
@@ -188,18 +221,26 @@ async fn answer(
             query: &query,
             body: &body,
         };
-        let reply = handle(&work.explorer, &request);
+        let reply = handle_with_cancel(&work.explorer, &request, &token);
         (reply, start.elapsed())
     })
     .await;
     drop(permit);
-    match result {
+    guard.0 = None;
+    if let Some(key) = &key {
+        shared.forget(key, generation);
+    }
+    let mut response = match result {
         Ok((reply, elapsed)) => to_response(reply, Some(elapsed)),
         Err(e) => to_response(
             Reply::error(500, "", &format!("the computation stopped: {e}")),
             None,
         ),
-    }
+    };
+    response
+        .headers_mut()
+        .insert("x-dec-work", HeaderValue::from(cancel.units_done()));
+    response
 }
 
 /// Binds `config`'s address (so a taken port is reported at once), calls `listening`

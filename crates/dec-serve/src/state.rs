@@ -287,7 +287,7 @@ impl State {
 }
 
 /// A field name as an error shows it: at most 40 characters, control characters escaped.
-fn shown_name(name: &str) -> String {
+pub(crate) fn shown_name(name: &str) -> String {
     if name.is_empty() {
         return "\"\"".to_string();
     }
@@ -299,7 +299,7 @@ fn shown_name(name: &str) -> String {
 }
 
 /// Checks `text` against `spec`.
-fn check(spec: &FieldSpec, text: &str) -> Result<Value, InputError> {
+pub(crate) fn check(spec: &FieldSpec, text: &str) -> Result<Value, InputError> {
     let err = |message: String| InputError::new(spec.name, message);
     let shown: String = text.chars().take(40).collect();
     match spec.kind {

@@ -22,7 +22,10 @@ use dec_stability::delay::{analyse_delayed, require_periodic_steady_state, Stead
 use dec_stability::{GridAxis, StabilityReport};
 use serde::Serialize;
 
+use crate::chain_views::ChainExplorer;
 use crate::state::{InputError, State};
+use dec_model::cancel::Cancel;
+use dec_model::chain::ChainParams;
 
 /// Most rows of a response (the step grows past 60 s so that this holds).
 pub const MAX_RESPONSE_ROWS: u64 = 6000;
@@ -46,6 +49,9 @@ pub enum ViewError {
     /// The computation failed (HTTP 500).
     #[error("{0}")]
     Failure(String),
+    /// A newer request superseded this one and its computation stopped (HTTP 409).
+    #[error("superseded by a newer request: the computation stopped")]
+    Cancelled,
 }
 
 /// What the explorer serves: the base parameter file and an optional reference.
@@ -57,6 +63,9 @@ pub struct Explorer {
     pub source: String,
     /// The normative reference of the score, when loaded.
     pub reference: Option<Reference>,
+    /// The chain, when the `--params` file is a chain (`segments`): the page then shows
+    /// one gain pair per joint ([`crate::chain_views`]) and `base` is unused.
+    pub chain: Option<ChainExplorer>,
 }
 
 /// The explorer's name of a parameter-file field.
@@ -235,6 +244,17 @@ impl Explorer {
             base,
             source: source.into(),
             reference,
+            chain: None,
+        }
+    }
+
+    /// The explorer of the chain `chain` (a `--params` file with `segments`).
+    pub fn new_chain(chain: ChainParams, source: impl Into<String>) -> Self {
+        Self {
+            base: Params::human(),
+            source: source.into(),
+            reference: None,
+            chain: Some(ChainExplorer { base: chain }),
         }
     }
 
@@ -320,6 +340,11 @@ impl Explorer {
         }
     }
 
+    /// The PRTS sequence of `state` (Peterka's 242 by default).
+    pub fn stimulus_sequence(&self, state: &State) -> PrtsSequence {
+        self.sequence(state)
+    }
+
     fn sequence(&self, state: &State) -> PrtsSequence {
         state
             .choice("sequence")
@@ -377,6 +402,15 @@ impl Explorer {
 
     /// The stability chart over (K_p^a, K_d^a) at `state`'s delay, its gains marked.
     pub fn chart(&self, state: &State) -> Result<ChartView, ViewError> {
+        self.chart_with_cancel(state, &Cancel::never())
+    }
+
+    /// [`Explorer::chart`], stopped by `cancel` between rows of the delayed chart.
+    pub fn chart_with_cancel(
+        &self,
+        state: &State,
+        cancel: &Cancel,
+    ) -> Result<ChartView, ViewError> {
         let model = self.model(state)?;
         let c = &model.params().controller;
         let gains = (c.kp, c.kd);
@@ -389,13 +423,16 @@ impl Explorer {
         let (kp, kd) = (grid("kp", axes.kp)?, grid("kd", axes.kd)?);
         let plot = |e: dec_plot::PlotError| ViewError::Failure(format!("chart figure: {e}"));
         if model.delay() > 0.0 {
-            let chart = dec_stability::delay::scan_delay_region(&model, kp, kd).map_err(|e| {
-                if e.is_input_error() {
-                    ViewError::Unprocessable(e.to_string())
-                } else {
-                    ViewError::Failure(format!("stability chart: {e}"))
-                }
-            })?;
+            let chart = dec_stability::delay::scan_delay_region_with_cancel(&model, kp, kd, cancel)
+                .map_err(|e| {
+                    if matches!(e, dec_stability::delay::DelayError::Cancelled(_)) {
+                        ViewError::Cancelled
+                    } else if e.is_input_error() {
+                        ViewError::Unprocessable(e.to_string())
+                    } else {
+                        ViewError::Failure(format!("stability chart: {e}"))
+                    }
+                })?;
             let marks = dec_plot::delay_chart::ChartMarks {
                 file_gains: gains,
                 gains_label: "the current gains",
@@ -439,6 +476,15 @@ impl Explorer {
 
     /// The response from rest to `state`'s stimulus over `t_end` (default 60 s).
     pub fn response(&self, state: &State) -> Result<ResponseView, ViewError> {
+        self.response_with_cancel(state, &Cancel::never())
+    }
+
+    /// [`Explorer::response`], stopped by `cancel` between rows.
+    pub fn response_with_cancel(
+        &self,
+        state: &State,
+        cancel: &Cancel,
+    ) -> Result<ResponseView, ViewError> {
         let model = self.model(state)?;
         let stimulus = self.stimulus(state);
         let t_end = state.number("t_end").unwrap_or(60.0);
@@ -458,8 +504,11 @@ impl Explorer {
             .simulation(&scenario.input, scenario.initial_state(), 0.0, steps)
             .map_err(unprocessable)?;
         let rows: Vec<[f64; 9]> = run
-            .map(|row| dec_sim::output_columns(&model, &row))
-            .collect();
+            .map(|row| {
+                cancel.check().map_err(|_| ViewError::Cancelled)?;
+                Ok(dec_sim::output_columns(&model, &row))
+            })
+            .collect::<Result<_, ViewError>>()?;
         for r in &rows {
             if let Some(i) = r.iter().position(|v| !v.is_finite()) {
                 return Err(ViewError::Unprocessable(format!(

@@ -34,8 +34,8 @@ pub use design::{
 pub use global::{circle_criterion, compensation_range, CircleCriterion, CompensationRange};
 use global::{circle_criterion_of, compensation_range_of};
 pub use region::{
-    scan_chain_region, ChainRegion, ChainRegionError, ChainRegionSummary, UndecidedCell,
-    MAX_CHAIN_CELLS,
+    scan_chain_region, scan_chain_region_with_cancel, ChainRegion, ChainRegionError,
+    ChainRegionSummary, UndecidedCell, MAX_CHAIN_CELLS,
 };
 
 /// The number of rightmost roots listed per regime.

@@ -20,6 +20,7 @@
 //! The layout is the single-link region's: the axes and their values, a summary, then
 //! per-cell arrays as rows (one row per K_d,k, one column per K_p,k).
 
+use dec_model::cancel::{Cancel, Cancelled};
 use dec_model::chain::{Chain, ChainError, ChainParams, Regime};
 use rayon::prelude::*;
 use serde::ser::SerializeStruct;
@@ -63,6 +64,9 @@ pub enum ChainRegionError {
     /// The report machinery failed.
     #[error(transparent)]
     Report(#[from] ChainReportError),
+    /// The caller's [`Cancel`] token stopped the chart ([`scan_chain_region_with_cancel`]).
+    #[error(transparent)]
+    Cancelled(#[from] Cancelled),
 }
 
 impl ChainRegionError {
@@ -70,6 +74,7 @@ impl ChainRegionError {
     pub fn is_input_error(&self) -> bool {
         match self {
             ChainRegionError::Report(e) => e.is_input_error(),
+            ChainRegionError::Cancelled(_) => false,
             _ => true,
         }
     }
@@ -269,6 +274,21 @@ pub fn scan_chain_region(
     kp: GridAxis,
     kd: GridAxis,
 ) -> Result<ChainRegion, ChainRegionError> {
+    scan_chain_region_with_cancel(chain, joint, kp, kd, &Cancel::never())
+}
+
+/// [`scan_chain_region`], stopped by `cancel`: each cell calls [`Cancel::check`] before it
+/// is decided (so `cancel.units_done()` counts the cells decided), and once the token is
+/// cancelled the cells not yet decided are skipped and the chart is
+/// [`ChainRegionError::Cancelled`]. With a token never cancelled the chart is
+/// [`scan_chain_region`]'s.
+pub fn scan_chain_region_with_cancel(
+    chain: &Chain,
+    joint: &str,
+    kp: GridAxis,
+    kd: GridAxis,
+    cancel: &Cancel,
+) -> Result<ChainRegion, ChainRegionError> {
     let params = chain.params();
     let joints: Vec<String> = params.joints.iter().map(|j| j.name.clone()).collect();
     let k = params
@@ -301,8 +321,15 @@ pub fn scan_chain_region(
     ];
     let results: Vec<Cell> = (0..cells)
         .into_par_iter()
-        .map(|i| cell(&regimes, kp.value(i % kp.count), kd.value(i / kp.count)))
-        .collect();
+        .map(|i| {
+            cancel.check()?;
+            Ok(cell(
+                &regimes,
+                kp.value(i % kp.count),
+                kd.value(i / kp.count),
+            ))
+        })
+        .collect::<Result<_, Cancelled>>()?;
     let mut summary = ChainRegionSummary::default();
     let mut out = ChainRegion {
         joint: joint.to_string(),
@@ -394,6 +421,33 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A token never cancelled gives the plain chart and counts every cell; a token
+    /// cancelled before the start decides no cell.
+    #[test]
+    fn cancel_token_counts_cells_and_stops_the_chart() {
+        let chain = Chain::two_link();
+        let axes = || {
+            (
+                GridAxis::new("kp", -80.0, -10.0, 5).unwrap(),
+                GridAxis::new("kd", -40.0, -5.0, 4).unwrap(),
+            )
+        };
+        let (kp, kd) = axes();
+        let plain = scan_chain_region(&chain, "hip", kp, kd).unwrap();
+        let token = Cancel::new();
+        let (kp, kd) = axes();
+        let with = scan_chain_region_with_cancel(&chain, "hip", kp, kd, &token).unwrap();
+        assert_eq!(with, plain);
+        assert_eq!(token.units_done(), 20);
+        let stopped = Cancel::new();
+        stopped.cancel();
+        let (kp, kd) = axes();
+        let e = scan_chain_region_with_cancel(&chain, "hip", kp, kd, &stopped).unwrap_err();
+        assert_eq!(e, ChainRegionError::Cancelled(Cancelled));
+        assert!(!e.is_input_error());
+        assert_eq!(stopped.units_done(), 0);
     }
 
     /// The matrices are affine in the dead-band gain c as well: the enclosure from c = 0

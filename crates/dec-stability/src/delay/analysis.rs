@@ -39,6 +39,10 @@ pub enum DelayError {
     /// A design request cannot be met.
     #[error("{0}")]
     Design(String),
+    /// The caller's cancellation token stopped the computation
+    /// ([`crate::delay::scan_delay_region_with_cancel`]).
+    #[error(transparent)]
+    Cancelled(#[from] dec_model::cancel::Cancelled),
 }
 
 impl DelayError {
@@ -47,7 +51,7 @@ impl DelayError {
         match self {
             DelayError::Stability(e) => e.is_input_error(),
             DelayError::NonFinite | DelayError::Design(_) => true,
-            DelayError::CollocationFailed => false,
+            DelayError::CollocationFailed | DelayError::Cancelled(_) => false,
         }
     }
 }

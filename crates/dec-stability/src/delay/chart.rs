@@ -455,6 +455,20 @@ pub fn scan_delay_region(
     kp: GridAxis,
     kd: GridAxis,
 ) -> Result<DelayChart, DelayError> {
+    scan_delay_region_with_cancel(model, kp, kd, &dec_model::cancel::Cancel::never())
+}
+
+/// [`scan_delay_region`], stopped by `cancel`: each row of K_d^a calls
+/// [`dec_model::cancel::Cancel::check`] before its cells are decided (so
+/// `cancel.units_done()` counts the rows done), and once the token is cancelled the rows
+/// not yet begun are skipped and the chart is [`DelayError::Cancelled`]. With a token never
+/// cancelled the chart is [`scan_delay_region`]'s.
+pub fn scan_delay_region_with_cancel(
+    model: &Model,
+    kp: GridAxis,
+    kd: GridAxis,
+    cancel: &dec_model::cancel::Cancel,
+) -> Result<DelayChart, DelayError> {
     check_grid(&kp, &kd)?;
     let base = QuasiPolynomial::of(model);
     if !base.is_finite() {
@@ -467,13 +481,14 @@ pub fn scan_delay_region(
     let rows: Vec<Vec<PointResult>> = (0..kd.count)
         .into_par_iter()
         .map(|r| {
+            cancel.check()?;
             let d = kd.value(r);
-            row(kp.count, leak, (&plant, &exact), |c| {
+            Ok(row(kp.count, leak, (&plant, &exact), |c| {
                 let p = kp.value(c);
                 (base.with_gains(p, d, kg), p, d)
-            })
+            }))
         })
-        .collect();
+        .collect::<Result<_, dec_model::cancel::Cancelled>>()?;
     let (summary, points) = assemble(rows);
     let extent_p = kp.min.abs().max(kp.max.abs());
     let extent_d = kd.min.abs().max(kd.max.abs());

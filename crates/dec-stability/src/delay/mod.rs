@@ -28,8 +28,9 @@ pub use analysis::{
 pub use certify::{CertifiedBranch, CertifiedDecision, DelayPlant, MAX_PRECISION_BITS};
 pub use chart::{
     abscissa_by_count, abscissa_continued, chart_verdict, delay_boundaries, delay_range_chart,
-    scan_delay_region, ChartPoints, ChartSummary, DelayBoundaries, DelayChart, DelayRangeChart,
-    ImaginaryRootPoint, ZeroRootLine, ABSCISSA_RELATIVE, MAX_BOUNDARY_SAMPLES, MAX_CHART_POINTS,
+    scan_delay_region, scan_delay_region_with_cancel, ChartPoints, ChartSummary, DelayBoundaries,
+    DelayChart, DelayRangeChart, ImaginaryRootPoint, ZeroRootLine, ABSCISSA_RELATIVE,
+    MAX_BOUNDARY_SAMPLES, MAX_CHART_POINTS,
 };
 pub use collocation::{
     default_nodes, generator_eigenvalues, rightmost_roots, system_generator_eigenvalues,

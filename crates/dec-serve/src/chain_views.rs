@@ -1,0 +1,412 @@
+//! A chain's views (`dec serve --params chain.json`), each the library call of the matching
+//! CLI command on the chain of the current [`ChainState`]:
+//!
+//! - stability: `dec_stability::chain::analyse_chain`, as `dec stability --params chain.json`
+//!   (the combined verdict, each regime's verdict, reason and rightmost roots, the delay
+//!   margin per regime);
+//! - chart: `dec_stability::chain::scan_chain_region_with_cancel` over one joint's gains,
+//!   drawn by `dec_plot::chain_chart`, as `dec region --params chain.json --joint NAME`;
+//! - response: `dec_sim::chain_sim` from rest (the nonlinear chain: every dead band, leak,
+//!   delay), drawn by `dec_plot::chain_sim`, as `dec simulate --params chain.json`;
+//! - FRF: `dec_sim::chain_frf::chain_prts_frf` after the outside regime's certified verdict
+//!   (`decide_regime`), as `dec frf --params chain.json`; refused, with the library's
+//!   reason, when an upper dead band is not 0 or the linear regime is not stable.
+
+use dec_model::cancel::Cancel;
+use dec_model::chain::{components::gravity_compensation, Chain, ChainError, ChainParams, Regime};
+use dec_sim::chain_frf::{chain_prts_frf, ChainFrf, ChainFrfError};
+use dec_sim::chain_sim::{chain_column_values, chain_columns, ChainScenario, ChainSimError};
+use dec_stability::chain::{
+    analyse_chain, decide_regime, scan_chain_region_with_cancel, ChainRegionError,
+    ChainRegionSummary, ChainReport, RegimeVerdict,
+};
+use dec_stability::GridAxis;
+use serde::Serialize;
+
+use crate::chain_state::ChainState;
+use crate::state::InputError;
+use crate::views::{
+    ChartAxes, Explorer, ViewError, FRF_AMPLITUDES_DEG, MAX_RESPONSE_ROWS, RESPONSE_DT,
+};
+
+/// Default chart points per axis for a chain: each cell is two certified counts (about
+/// 2 ms of one core on the two-link preset, docs/explorer.md), so 20 × 20 keeps an update
+/// near half a second on two cores.
+pub const DEFAULT_CHAIN_CHART_N: usize = 20;
+
+/// The base chain of a chain explorer.
+#[derive(Debug, Clone)]
+pub struct ChainExplorer {
+    /// The `--params` chain file.
+    pub base: ChainParams,
+}
+
+/// The chain chart view.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChainChartView {
+    /// The SVG document.
+    pub svg: String,
+    /// The joint whose gains the chart spans.
+    pub joint: String,
+    /// The axes.
+    pub axes: ChartAxes,
+    /// The marked (current) gains of that joint (K_p, K_d).
+    pub marker: (f64, f64),
+    /// τ_k of each module, s.
+    pub delays: Vec<f64>,
+    /// Cells of each combined verdict.
+    pub summary: ChainRegionSummary,
+}
+
+/// The chain response view.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChainResponseView {
+    /// The SVG document (each segment's angle, each joint's angle, the COM and the tilt).
+    pub svg: String,
+    /// The stimulus, in words.
+    pub stimulus: String,
+    /// Rows.
+    pub rows: usize,
+    /// The step, s.
+    pub dt: f64,
+    /// Largest |φ_k| per segment, rad.
+    pub max_angle: Vec<(String, f64)>,
+    /// The rows as CSV (`dec simulate --params chain.json`'s columns), for the download.
+    #[serde(skip)]
+    pub csv: String,
+}
+
+fn named(series: &[(String, Vec<f64>)]) -> Vec<dec_plot::chain_sim::NamedSeries<'_>> {
+    series
+        .iter()
+        .map(|(name, values)| dec_plot::chain_sim::NamedSeries { name, values })
+        .collect()
+}
+
+/// The explorer's name of a chain-file field: `joints[1].controller.kp` → `kp.hip`.
+fn explorer_field(path: &str, params: &ChainParams) -> String {
+    let Some(rest) = path.strip_prefix("joints[") else {
+        return if path == "delay" {
+            path.into()
+        } else {
+            "params".into()
+        };
+    };
+    let Some((k, rest)) = rest.split_once("].") else {
+        return "params".into();
+    };
+    let Some(joint) = k.parse::<usize>().ok().and_then(|k| params.joints.get(k)) else {
+        return "params".into();
+    };
+    let name = match rest {
+        "controller.kp" => "kp",
+        "controller.kd" => "kd",
+        "sensory.dead_band" => "dead_band",
+        "sensory.leak_rate" => "leak_rate",
+        "gravity_compensation.fraction" | "gravity_compensation" => "fraction",
+        "delay" => "delay",
+        _ => return "params".into(),
+    };
+    format!("{name}.{}", joint.name)
+}
+
+fn chain_error(e: &ChainError, params: &ChainParams) -> InputError {
+    let text = e.to_string();
+    let field = text
+        .split_once(": ")
+        .map_or_else(|| "params".to_string(), |(f, _)| explorer_field(f, params));
+    InputError::new(field, text)
+}
+
+impl ChainExplorer {
+    /// The joints' names.
+    pub fn joints(&self) -> Vec<String> {
+        self.base.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The gravity-compensation fraction of joint `k` in the base file (its `gain` as a
+    /// fraction when the file gives a gain).
+    pub fn base_fraction(&self, k: usize) -> f64 {
+        let gc = &self.base.joints[k].gravity_compensation;
+        if let Some(f) = gc.fraction {
+            return f;
+        }
+        let mut unit = self.base.clone();
+        unit.joints[k].gravity_compensation.gain = None;
+        unit.joints[k].gravity_compensation.fraction = Some(1.0);
+        let full = gravity_compensation(&unit, k);
+        if full == 0.0 {
+            0.0
+        } else {
+            gravity_compensation(&self.base, k) / full
+        }
+    }
+
+    /// The base value of field `name` of joint `k`.
+    pub fn joint_default(&self, name: &str, k: usize) -> Option<f64> {
+        let j = self.base.joints.get(k)?;
+        Some(match name {
+            "kp" => j.controller.kp,
+            "kd" => j.controller.kd,
+            "dead_band" => j.sensory.dead_band,
+            "leak_rate" => j.sensory.leak_rate,
+            "fraction" => self.base_fraction(k),
+            _ => return None,
+        })
+    }
+
+    /// The chart's joint: the state's, else the last (the upper) joint.
+    pub fn chart_joint(&self, state: &ChainState) -> usize {
+        state.joint.unwrap_or(self.base.len().saturating_sub(1))
+    }
+
+    /// The chain parameters of `state`: the base file with the fields it sets, validated.
+    pub fn params(&self, state: &ChainState) -> Result<ChainParams, InputError> {
+        let mut p = self.base.clone();
+        if let Some(delay) = state.common.number("delay") {
+            p = p
+                .with_delay(delay)
+                .map_err(|e| chain_error(&e, &self.base))?;
+        }
+        for (&(name, k), &v) in &state.joints {
+            let j = &mut p.joints[k];
+            match name {
+                "kp" => j.controller.kp = v,
+                "kd" => j.controller.kd = v,
+                "dead_band" => j.sensory.dead_band = v,
+                "leak_rate" => j.sensory.leak_rate = v,
+                "fraction" => {
+                    j.gravity_compensation.gain = None;
+                    j.gravity_compensation.fraction = Some(v);
+                }
+                _ => {}
+            }
+        }
+        p.validate().map_err(|e| chain_error(&e, &self.base))?;
+        Ok(p)
+    }
+
+    /// The chain of `state`.
+    pub fn chain(&self, state: &ChainState) -> Result<Chain, InputError> {
+        let p = self.params(state)?;
+        Chain::new(p).map_err(|e| chain_error(&e, &self.base))
+    }
+
+    /// `dec stability --params chain.json`'s report of `state`'s chain.
+    pub fn stability(&self, state: &ChainState) -> Result<ChainReport, ViewError> {
+        let chain = self.chain(state)?;
+        analyse_chain(&chain).map_err(|e| {
+            if e.is_input_error() {
+                ViewError::Unprocessable(e.to_string())
+            } else {
+                ViewError::Failure(format!("stability analysis: {e}"))
+            }
+        })
+    }
+
+    /// The chart's axes: the fields `kp_min` … `kd_max` and `chart_n`, else K_p from
+    /// −2 s_p to 0 and K_d from −2 s_d to 0, s the joint's base gain's magnitude (at
+    /// least 1), widened to hold the current gains.
+    pub fn chart_axes(
+        &self,
+        state: &ChainState,
+        k: usize,
+        gains: (f64, f64),
+    ) -> Result<ChartAxes, InputError> {
+        let s = &state.common;
+        let n = s
+            .number("chart_n")
+            .map_or(DEFAULT_CHAIN_CHART_N, |v| v as usize);
+        let c = &self.base.joints[k].controller;
+        let sp = c.kp.abs().max(1.0);
+        let sd = c.kd.abs().max(1.0);
+        let axis = |name: &str, lo: f64, hi: f64, value: f64| {
+            let (min_name, max_name) = (format!("{name}_min"), format!("{name}_max"));
+            let given = (s.number(&min_name), s.number(&max_name));
+            let (mut lo, mut hi) = (given.0.unwrap_or(lo), given.1.unwrap_or(hi));
+            if given.0.is_none() && value < lo {
+                lo = value - 0.1 * (hi - value).abs();
+            }
+            if given.1.is_none() && value > hi {
+                hi = value + 0.1 * (value - lo).abs();
+            }
+            if lo >= hi {
+                return Err(InputError::new(
+                    min_name,
+                    format!(
+                        "the chart's {name} axis runs from {lo} to {hi}: from must be below to"
+                    ),
+                ));
+            }
+            Ok((lo, hi, n))
+        };
+        Ok(ChartAxes {
+            kp: axis("kp", -2.0 * sp, 0.0, gains.0)?,
+            kd: axis("kd", -2.0 * sd, 0.0, gains.1)?,
+        })
+    }
+
+    /// The chart over the chart joint's gains, the current gains marked; stopped by
+    /// `cancel`.
+    pub fn chart(&self, state: &ChainState, cancel: &Cancel) -> Result<ChainChartView, ViewError> {
+        let chain = self.chain(state)?;
+        let k = self.chart_joint(state);
+        let joint = chain.params().joints[k].name.clone();
+        let c = &chain.params().joints[k].controller;
+        let gains = (c.kp, c.kd);
+        let axes = self.chart_axes(state, k, gains)?;
+        let grid = |name: &'static str, (lo, hi, n): (f64, f64, usize)| {
+            GridAxis::new(name, lo, hi, n).map_err(|e| {
+                ViewError::Input(InputError::new(format!("{name}_min"), e.to_string()))
+            })
+        };
+        let (kp, kd) = (grid("kp", axes.kp)?, grid("kd", axes.kd)?);
+        let chart =
+            scan_chain_region_with_cancel(&chain, &joint, kp, kd, cancel).map_err(|e| match e {
+                ChainRegionError::Cancelled(_) => ViewError::Cancelled,
+                ChainRegionError::Corner { .. } => {
+                    ViewError::Input(InputError::new("kp_min", e.to_string()))
+                }
+                e if e.is_input_error() => ViewError::Unprocessable(e.to_string()),
+                e => ViewError::Failure(format!("stability chart: {e}")),
+            })?;
+        let svg = dec_plot::chain_chart::render(&chart)
+            .map_err(|e| ViewError::Failure(format!("chart figure: {e}")))?;
+        Ok(ChainChartView {
+            svg,
+            joint,
+            axes,
+            marker: gains,
+            delays: chart.delays,
+            summary: chart.summary,
+        })
+    }
+
+    /// The response from rest to the stimulus (`explorer`'s rules: the same fields as
+    /// the single link's) over `t_end` (default 60 s); stopped by `cancel` between rows.
+    pub fn response(
+        &self,
+        explorer: &Explorer,
+        state: &ChainState,
+        cancel: &Cancel,
+    ) -> Result<ChainResponseView, ViewError> {
+        let params = self.params(state)?;
+        let stimulus = explorer.stimulus(&state.common);
+        let t_end = state.common.number("t_end").unwrap_or(60.0);
+        let dt = RESPONSE_DT.max(t_end / MAX_RESPONSE_ROWS as f64);
+        let scenario = ChainScenario {
+            x0: Default::default(),
+            input: stimulus.input(),
+            t_end,
+            dt,
+        };
+        let unprocessable = |e: ChainSimError| ViewError::Unprocessable(e.to_string());
+        let mut run = scenario
+            .simulation(&params, MAX_RESPONSE_ROWS)
+            .map_err(unprocessable)?;
+        let columns = chain_columns(&params).0;
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        while let Some(row) = run.next() {
+            cancel.check().map_err(|_| ViewError::Cancelled)?;
+            let values = chain_column_values(&run, &row);
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(ViewError::Unprocessable(format!(
+                    "{} is no longer finite at t = {} s: the chain is unstable",
+                    columns[i], values[0]
+                )));
+            }
+            rows.push(values);
+        }
+        let n = params.len();
+        let column = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
+        // The layout of `chain_columns`: t, u, φ_k, φ′_k, σ̂_k, α_FS, (θ_k, T_k), ψ_1.
+        let time = column(0);
+        let segments: Vec<(String, Vec<f64>)> = (0..n)
+            .map(|k| (params.segments[k].name.clone(), column(2 + k)))
+            .collect();
+        let joints: Vec<(String, Vec<f64>)> = (0..n)
+            .map(|k| (params.joints[k].name.clone(), column(3 + 3 * n + 2 * k)))
+            .collect();
+        let tilt = column(2 + 3 * n);
+        let com = column(columns.len() - 1);
+        let title = format!("Response from rest to a {}", stimulus.describe());
+        let svg = dec_plot::chain_sim::chain_simulation_svg(
+            &dec_plot::chain_sim::ChainSimulationSeries {
+                title: &title,
+                time: &time,
+                segments: &named(&segments),
+                joints: &named(&joints),
+                com: &com,
+                tilt: &tilt,
+            },
+        )
+        .map_err(|e| ViewError::Failure(format!("response figure: {e}")))?;
+        let mut csv = columns.join(",");
+        csv.push('\n');
+        let mut buffer = ryu::Buffer::new();
+        for r in &rows {
+            for (i, v) in r.iter().enumerate() {
+                if i > 0 {
+                    csv.push(',');
+                }
+                csv.push_str(buffer.format_finite(*v + 0.0));
+            }
+            csv.push('\n');
+        }
+        Ok(ChainResponseView {
+            svg,
+            stimulus: stimulus.describe(),
+            rows: rows.len(),
+            dt,
+            max_angle: segments
+                .iter()
+                .map(|(name, v)| (name.clone(), v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))))
+                .collect(),
+            csv,
+        })
+    }
+
+    /// The PRTS FRF per segment and of the COM at [`FRF_AMPLITUDES_DEG`], as
+    /// `dec frf --params chain.json`: refused (422, the library's reason) when the
+    /// linear regime is not certified stable or an upper dead band is not 0.
+    pub fn frf(&self, explorer: &Explorer, state: &ChainState) -> Result<ChainFrf, ViewError> {
+        let chain = self.chain(state)?;
+        let outside = decide_regime(&chain, Regime::Outside.compensation()).map_err(|e| {
+            if e.is_input_error() {
+                ViewError::Unprocessable(e.to_string())
+            } else {
+                ViewError::Failure(format!("stability analysis: {e}"))
+            }
+        })?;
+        if outside.verdict != RegimeVerdict::Stable {
+            return Err(ViewError::Unprocessable(format!(
+                "the chain's linear regime is not certified stable ({}), so it has no \
+                 periodic steady state to give an FRF",
+                outside.reason
+            )));
+        }
+        let request = dec_sim::frf_request::ModelFrfRequest {
+            sequence: explorer.stimulus_sequence(&state.common),
+            state_duration: state.common.number("state_duration").unwrap_or(0.25),
+            peak_to_peak: FRF_AMPLITUDES_DEG.iter().map(|d| d.to_radians()).collect(),
+            ..dec_sim::frf_request::ModelFrfRequest::default()
+        };
+        let bins = request
+            .check()
+            .map_err(|e| ViewError::Unprocessable(e.to_string()))?;
+        chain_prts_frf(
+            &chain,
+            request.sequence,
+            request.state_duration,
+            &request.peak_to_peak,
+            request.max_frequency,
+            &bins,
+        )
+        .map_err(|e| match e {
+            ChainFrfError::Frf(dec_sim::frf::FrfError::Singular { .. }) => {
+                ViewError::Failure(e.to_string())
+            }
+            other => ViewError::Unprocessable(other.to_string()),
+        })
+    }
+}

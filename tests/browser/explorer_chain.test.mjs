@@ -1,0 +1,144 @@
+// The explorer of a chain (`dec serve --params params/two-link.json`) in a real browser:
+// Debian's chromium driven headless by playwright-core. The expected verdict and margins
+// come from `dec stability --params params/two-link.json` run beside it.
+//
+//   DEC=target/debug/dec node --test tests/browser/explorer_chain.test.mjs
+//
+// SCREENSHOT_CHAIN=FILE keeps the screenshot (1400 × 1000) after the hip's K_d move
+// (default: a temporary file); docs/explorer/explorer-chain.png is made so. CHART_N sets
+// the chart's points per axis (default 10: the debug build decides a cell in ~10 ms).
+
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const DEC = resolve(process.env.DEC || join(here, '..', '..', 'target', 'debug', 'dec'));
+const TWO_LINK = resolve(here, '..', '..', 'params', 'two-link.json');
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+const CHART_N = process.env.CHART_N || '10';
+const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+let server, base, context, profile;
+
+function cli(...args) {
+  return JSON.parse(execFileSync(DEC, args, { encoding: 'utf8' }));
+}
+
+// Six significant digits, as the page prints the margins.
+function sig(v) {
+  const m = Math.floor(Math.log10(Math.abs(v)));
+  return v.toFixed(Math.max(0, 5 - m)).replace(/0+$/, '').replace(/\.$/, '');
+}
+
+before(async () => {
+  server = spawn(DEC, ['serve', '--params', TWO_LINK, '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  base = await new Promise((ok, fail) => {
+    let text = '';
+    server.stdout.on('data', d => {
+      text += d;
+      const m = text.match(/http:\/\/127\.0\.0\.1:\d+\//);
+      if (m) ok(m[0]);
+    });
+    server.on('exit', code => fail(new Error('dec serve exited with ' + code)));
+    setTimeout(() => fail(new Error('dec serve printed no address')), 20000);
+  });
+  profile = mkdtempSync(join(tmpdir(), 'dec-chromium-chain-'));
+  context = await chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM, headless: true, args: FLAGS,
+    viewport: { width: 1400, height: 1000 },
+  });
+  context.setDefaultTimeout(180000);
+});
+
+after(async () => {
+  if (context) await context.close();
+  if (server) server.kill();
+  if (profile) rmSync(profile, { recursive: true, force: true });
+});
+
+async function text(page, selector) {
+  return (await page.locator(selector).textContent()).trim();
+}
+
+async function setField(page, id, value) {
+  const input = page.locator('#input-' + id);
+  await input.fill(String(value));
+  await input.dispatchEvent('change');
+}
+
+async function marker(page) {
+  await page.waitForFunction(() => {
+    const c = document.getElementById('chart');
+    return c.querySelector('g.markers') && !c.classList.contains('pending');
+  });
+  return page.locator('#chart g.markers').first().innerHTML();
+}
+
+test('a chain shows one gain pair per joint and follows them as dec stability does', async () => {
+  const report = cli('stability', '--params', TWO_LINK);
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', e => errors.push(e.message));
+  await page.goto(base + '?joint=hip&chart_n=' + CHART_N);
+  // One K_p/K_d pair per joint, named by the joint; no single-link gain or body field.
+  for (const joint of report.joints) {
+    for (const f of ['kp', 'kd', 'dead_band', 'leak_rate', 'fraction']) await page.waitForSelector('#input-' + f + '-' + joint);
+  }
+  assert.equal(await page.locator('#input-kp').count(), 0);
+  assert.equal(await page.locator('#input-mass').count(), 0);
+  assert.match(await text(page, '#control-kd-hip label'), /K_?d.*hip/);
+  await page.waitForFunction(() => document.querySelector('#roots svg') && document.getElementById('regime-inside'));
+  assert.equal(await text(page, '#verdict'), report.verdict);
+  assert.equal(await text(page, '#reason'), report.verdict_reason);
+  assert.equal(await text(page, '#margin'),
+    'inside ' + sig(report.delay_margin.inside.delay) + ' s, outside ' + sig(report.delay_margin.outside.delay) + ' s');
+  for (const regime of ['inside', 'outside']) {
+    assert.equal(await text(page, '#regime-' + regime + ' .regime-verdict'), report.regimes[regime].verdict);
+    assert.ok((await text(page, '#regime-' + regime)).includes(report.regimes[regime].verdict_reason));
+  }
+  // Both regimes' rightmost roots are drawn.
+  const drawn = await page.locator('#roots svg circle, #roots svg rect[width="8"]').count();
+  assert.equal(drawn, report.regimes.inside.rightmost_roots.length + report.regimes.outside.rightmost_roots.length);
+  // The FRF of the preset (an upper dead band) is refused with the library's reason.
+  await page.waitForFunction(() => document.querySelector('#frf .message'));
+  assert.match(await text(page, '#frf'), /joints\[1\]\.sensory\.dead_band = 0\.0028/);
+  await page.waitForFunction(() => document.querySelector('#response svg'));
+
+  const before = await marker(page);
+  await setField(page, 'kd-hip', -30);
+  await page.waitForFunction(old => {
+    const g = document.querySelector('#chart g.markers');
+    return g && g.innerHTML !== old && !document.getElementById('chart').classList.contains('pending');
+  }, before);
+  assert.notEqual(await marker(page), before);
+  assert.match(page.url(), /kd\.hip=-30/);
+  // The verdict is dec stability's for the file with the hip's K_d moved.
+  const edited = JSON.parse(readFileSync(TWO_LINK, 'utf8'));
+  edited.joints[1].controller.kd = -30;
+  const file = join(profile, 'moved.json');
+  writeFileSync(file, JSON.stringify(edited));
+  const moved = cli('stability', '--params', file);
+  await page.waitForFunction(v => !document.querySelector('#roots.pending') && document.getElementById('verdict').textContent === v, moved.verdict);
+  assert.equal(await text(page, '#reason'), moved.verdict_reason);
+  await page.waitForFunction(() => document.getElementById('busy').hidden && !document.querySelector('.pending'));
+  const shot = process.env.SCREENSHOT_CHAIN || join(profile, 'explorer-chain.png');
+  await page.screenshot({ path: shot });
+  assert.ok(statSync(shot).size > 10000);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a bad per-joint value in the URL is shown in the page, naming the field', async () => {
+  const page = await context.newPage();
+  const reply = await page.goto(base + '?kp.hip=1e300');
+  assert.equal(reply.status(), 400);
+  await page.waitForFunction(() => /^kp\.hip: /.test(document.getElementById('error').textContent));
+  await page.close();
+});
