@@ -218,16 +218,24 @@ fn chain_fields_are_checked_naming_the_field() {
     }
 }
 
-/// A 200 × 200 chain chart (40,000 cells, minutes of CPU) superseded by a small one from
-/// the same page: the first ends with 409 having decided fewer cells than the chart has
-/// (the server's `X-Dec-Work` count), the second is answered.
+/// A 300 × 300 chart of the ankle (90,000 cells in two regimes: 180,000 units of work,
+/// seconds of CPU in a release build, minutes in a debug one) superseded by a small one
+/// from the same page: the first ends with 409 having done fewer units than the whole
+/// chart (the server's `X-Dec-Work` count), the second is answered.
 #[test]
 fn a_newer_request_stops_the_running_chain_chart() {
     let server = Server::start_with(&["--params", TWO_LINK]);
     let port = server.port;
     let client = "X-Dec-Client: cancel-test\r\n";
-    let slow =
-        std::thread::spawn(move || request_on(port, "GET", "/api/chart?chart_n=200", b"", client));
+    let slow = std::thread::spawn(move || {
+        request_on(
+            port,
+            "GET",
+            "/api/chart?joint=ankle&chart_n=300",
+            b"",
+            client,
+        )
+    });
     // Let the slow chart start (the result holds however long it ran).
     std::thread::sleep(Duration::from_millis(1500));
     let (status, _, body) = request_on(port, "GET", "/api/chart?chart_n=10", b"", client);
@@ -240,5 +248,5 @@ fn a_newer_request_stops_the_running_chain_chart() {
         .find_map(|l| l.strip_prefix("x-dec-work: "))
         .and_then(|v| v.trim().parse().ok())
         .unwrap_or_else(|| panic!("no x-dec-work in {head}"));
-    assert!(work < 40_000, "the cancelled chart decided {work} cells");
+    assert!(work < 180_000, "the cancelled chart did {work} units");
 }

@@ -71,6 +71,16 @@ impl Cancel {
         Ok(())
     }
 
+    /// [`Cancel::check`] for `n` units of work at once (a block of cells decided
+    /// together): `Err(Cancelled)` once the token is cancelled, else counts all `n`.
+    pub fn check_units(&self, n: u64) -> Result<(), Cancelled> {
+        if self.is_cancelled() {
+            return Err(Cancelled);
+        }
+        self.inner.done.fetch_add(n, Ordering::Relaxed);
+        Ok(())
+    }
+
     /// The units of work that passed [`Cancel::check`] so far.
     pub fn units_done(&self) -> u64 {
         self.inner.done.load(Ordering::Relaxed)
@@ -89,12 +99,14 @@ mod tests {
         for _ in 0..3 {
             b.check().unwrap();
         }
-        assert_eq!(a.units_done(), 3);
+        b.check_units(4).unwrap();
+        assert_eq!(a.units_done(), 7);
         assert!(!b.is_cancelled());
         a.cancel();
         assert!(b.is_cancelled());
         assert_eq!(b.check(), Err(Cancelled));
-        assert_eq!(a.units_done(), 3);
+        assert_eq!(b.check_units(5), Err(Cancelled));
+        assert_eq!(a.units_done(), 7);
         assert!(!Cancel::never().is_cancelled());
     }
 }

@@ -29,10 +29,10 @@ use crate::views::{
     ChartAxes, Explorer, ViewError, FRF_AMPLITUDES_DEG, MAX_RESPONSE_ROWS, RESPONSE_DT,
 };
 
-/// Default chart points per axis for a chain: each cell is two certified counts (about
-/// 2 ms of one core on the two-link preset, docs/explorer.md), so 20 × 20 keeps an update
-/// near half a second on two cores.
-pub const DEFAULT_CHAIN_CHART_N: usize = 20;
+/// Default chart points per axis for a chain: 50 × 50 keeps the chart near half a second
+/// on two busy cores for either joint of the two-link preset (the counts are shared over
+/// the components of the certified D-subdivision; docs/explorer.md gives the times).
+pub const DEFAULT_CHAIN_CHART_N: usize = 50;
 
 /// The base chain of a chain explorer.
 #[derive(Debug, Clone)]

@@ -23,8 +23,9 @@ fn single() -> Explorer {
     Explorer::new(Params::human(), "the human preset", None)
 }
 
-/// A 200 × 200 chain chart (40,000 cells) whose token is cancelled from another thread
-/// once 20 cells are decided: 409, and far fewer cells decided than the chart has.
+/// A 200 × 200 chain chart (40,000 cells, two regimes: 80,000 units of work) whose token
+/// is cancelled from another thread once 20 units are done: 409, and fewer units done than
+/// the whole chart's.
 #[test]
 fn a_cancelled_chain_chart_stops_early() {
     let explorer = chain();
@@ -48,7 +49,7 @@ fn a_cancelled_chain_chart_stops_early() {
     );
     assert!(String::from_utf8_lossy(&reply.body).contains("superseded"));
     let done = token.units_done();
-    assert!((20..40_000).contains(&done), "{done} cells decided");
+    assert!((20..80_000).contains(&done), "{done} units done");
 }
 
 /// A token cancelled before the call stops every long view at its first unit.
@@ -70,12 +71,12 @@ fn a_cancelled_token_stops_the_charts_and_responses() {
 }
 
 /// A token never cancelled gives `handle`'s reply and counts the work: rows of the
-/// delayed chart, cells of the chain chart, rows of a response.
+/// delayed chart, cells of the chain chart per regime, rows of a response.
 #[test]
 fn a_live_token_changes_nothing_and_counts_the_work() {
     let cases: [(Explorer, &str, &str, u64); 3] = [
         (single(), "/api/chart", "delay=0.15&chart_n=30", 30),
-        (chain(), "/api/chart", "chart_n=10", 100),
+        (chain(), "/api/chart", "chart_n=10", 200),
         (chain(), "/api/response", "t_end=1", 101),
     ];
     for (explorer, path, query, units) in cases {
