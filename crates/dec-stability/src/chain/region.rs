@@ -29,7 +29,6 @@
 //! per-cell arrays as rows (one row per K_d,k, one column per K_p,k).
 
 use dec_model::cancel::{Cancel, Cancelled};
-use dec_model::cancel::{Cancel, Cancelled};
 use dec_model::chain::{Chain, ChainError, ChainParams, Regime};
 use rayon::prelude::*;
 use serde::ser::SerializeStruct;
@@ -625,9 +624,9 @@ mod tests {
             let kd = GridAxis::new("kd", d0, d1, 19).unwrap();
             for c in [0.0, 1.0] {
                 let regime = AffineRegime::new(&params, k, c).unwrap();
-                let fast = regime_by_crossings(&regime, &kp, &kd)
+                let fast = regime_by_crossings(&regime, &kp, &kd, &Cancel::never())
                     .unwrap_or_else(|| panic!("{joint} c {c}: the crossing route did not serve"));
-                let slow = regime_per_cell(&regime, &kp, &kd);
+                let slow = regime_per_cell(&regime, &kp, &kd, &Cancel::never());
                 let mut compared = 0;
                 for i in 0..kp.count * kd.count {
                     let (a, b) = (fast.of(i), slow.of(i));
