@@ -204,6 +204,33 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         confirmations: args.confirmations,
         seed: args.seed,
     };
+    // The DEC's start file is read once (a FIFO cannot be read twice); a chain file goes
+    // its own way.
+    let mut params_text = None;
+    if let (Some(path), ModelArg::Dec, None) = (&args.params, args.model, &compare) {
+        let text = read_text(path, "parameter")?;
+        if dec_model::chain::is_chain_document(&text) {
+            for (flag, given) in [
+                ("--per-amplitude", args.per_amplitude.is_some()),
+                ("--plot", args.plot.is_some()),
+            ] {
+                if given {
+                    return Err(CliError::Input(format!(
+                        "{flag}: not for a chain (its fit is of the DEC modules' gains)"
+                    )));
+                }
+            }
+            return crate::fit_chain::run(crate::fit_chain::ChainFitArgs {
+                params: (path, &text),
+                frf: &args.frf,
+                free: args.free.as_deref(),
+                bounds: args.bounds.as_deref(),
+                search,
+                write_params: params_target.as_deref(),
+            });
+        }
+        params_text = Some(text);
+    }
     // The options are checked before the files are read: a typo costs no I/O.
     let dec_options = match (&compare, args.model) {
         (None, ModelArg::Dec) => {
@@ -249,7 +276,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     let Some((free, bounds)) = dec_options else {
         return Err(CliError::Failure("no model to fit".to_string()));
     };
-    let model = load_model(args.params.as_deref())?;
+    let model = match (&args.params, &params_text) {
+        (Some(path), Some(text)) => crate::input::model_from_text(path, text)?,
+        _ => load_model(args.params.as_deref())?,
+    };
     let free = free.unwrap_or_else(|| default_dec_free(model.params()));
     let mut options = search.options(free);
     options.bounds = bounds;
@@ -391,6 +421,11 @@ fn map_fit_error(e: &FitError, args: &Args) -> CliError {
         _ if e.is_bad_input() => CliError::Input(e.to_string()),
         _ => CliError::Failure(e.to_string()),
     }
+}
+
+/// Writes a parameter file's bytes to `target` atomically.
+pub(crate) fn write_params_file(target: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    write_file(target, "parameter file", bytes)
 }
 
 /// Writes a figure's bytes to `target` atomically.

@@ -189,7 +189,10 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     }
     let (text, svg) = match args.measured.as_slice() {
         [] => model_route(args)?,
-        [path] => measured(args, path)?,
+        [path] => match args.recording.sway_columns()? {
+            Some(sways) => crate::frf_outputs::measured_outputs(args, path, &sways)?,
+            None => measured(args, path)?,
+        },
         paths => crate::frf_trials::pooled(args, paths)?,
     };
     if let (Some(path), Some(_), Some(svg)) = (&args.plot, plot_target, svg) {

@@ -23,7 +23,9 @@ use crate::input::read_text;
 pub struct RecordingArgs {
     /// The recording's time, tilt and sway columns: header names or 1-based positions
     /// (`1,2,3` for a headerless file); an empty entry leaves a column out (`,tilt,sway`:
-    /// no time column, give --rate; `t,,sway`: the tilt from --tilt-file).
+    /// no time column, give --rate; `t,,sway`: the tilt from --tilt-file). More entries
+    /// name several sway columns (`t,tilt,legs,trunk`: a chain's segments), each reported
+    /// under `outputs.<name>` (delimited text, one recording).
     #[arg(long, value_name = "T,TILT,SWAY", default_value = "t,tilt,sway")]
     pub columns: String,
     /// The field delimiter (default: sniffed from the first rows).
@@ -157,12 +159,48 @@ impl RecordingArgs {
         })
     }
 
+    /// The sway columns of `--columns T,TILT,SWAY1,SWAY2,...` when it names more than one
+    /// (each non-empty); `None` for the three entries of one sway.
+    pub fn sway_columns(&self) -> Result<Option<Vec<String>>, CliError> {
+        let names: Vec<&str> = self.columns.split(',').map(str::trim).collect();
+        if names.len() <= 3 {
+            return Ok(None);
+        }
+        let sways = &names[2..];
+        if sways.len() > dec_signal::measured_outputs::MAX_OUTPUTS {
+            return Err(CliError::Input(format!(
+                "--columns '{}': {} sway columns; give at most {}",
+                self.columns,
+                sways.len(),
+                dec_signal::measured_outputs::MAX_OUTPUTS
+            )));
+        }
+        for (i, name) in sways.iter().enumerate() {
+            if name.is_empty() {
+                return Err(CliError::Input(format!(
+                    "--columns '{}': sway column {} is empty (with several sway columns each \
+                     is named)",
+                    self.columns,
+                    i + 1
+                )));
+            }
+            if sways[..i].contains(name) {
+                return Err(CliError::Input(format!(
+                    "--columns '{}': sway column '{name}' is named twice",
+                    self.columns
+                )));
+            }
+        }
+        Ok(Some(sways.iter().map(|s| s.to_string()).collect()))
+    }
+
     /// --columns as three entries (each may be empty).
     pub fn column_names(&self) -> Result<ColumnNames, CliError> {
         let names: Vec<&str> = self.columns.split(',').map(str::trim).collect();
-        let [time, tilt, sway] = names.as_slice() else {
+        let [time, tilt, sway, ..] = names.as_slice() else {
             return Err(CliError::Input(format!(
-                "--columns '{}': expected three entries T,TILT,SWAY (an entry may be empty)",
+                "--columns '{}': expected three entries T,TILT,SWAY (an entry may be empty), \
+                 or more for several sway columns (T,TILT,SWAY1,SWAY2)",
                 self.columns
             )));
         };
@@ -201,6 +239,7 @@ impl RecordingArgs {
     pub fn check(&self) -> Result<(), CliError> {
         self.read_options()?;
         self.column_names()?;
+        self.sway_columns()?;
         self.tilt_column_names()?;
         self.skip()?;
         self.c3d_sway()?;
@@ -286,42 +325,99 @@ impl RecordingArgs {
     /// the file it is about.
     pub fn read(&self, path: &Path, gaps: GapPolicy, units: Units) -> Result<Recording, CliError> {
         let file = path.display().to_string();
+        if self.sway_columns()?.is_some() {
+            return Err(CliError::Input(format!(
+                "--columns '{}': several sway columns are read by dec frf --measured of one \
+                 recording only",
+                self.columns
+            )));
+        }
         let c3d = is_c3d_path(path);
         self.check_format(c3d, &file)?;
         if c3d {
             return self.read_c3d(path, gaps, units);
         }
-        let options = self.read_options()?;
         let columns = self.column_names()?;
         let text = read_text(path, "recording")?;
-        match &self.tilt_file {
-            None => Recording::read(&text, &columns, &options, gaps).map_err(|e| match e {
+        let tilt = self.tilt_text()?;
+        self.parse_text(&text, tilt.as_ref(), &columns, &file, gaps)
+    }
+
+    /// Reads the recording at `path` once per sway column of `--columns T,TILT,A,B,...`
+    /// (delimited text only; the same time and tilt), each paired with its column's name.
+    pub fn read_sway_columns(
+        &self,
+        path: &Path,
+        gaps: GapPolicy,
+        sways: &[String],
+    ) -> Result<Vec<(String, Recording)>, CliError> {
+        let file = path.display().to_string();
+        if is_c3d_path(path) {
+            return Err(CliError::Input(format!(
+                "--columns '{}': several sway columns are read from delimited text; {file} is \
+                 a C3D file (give one sway)",
+                self.columns
+            )));
+        }
+        self.check_format(false, &file)?;
+        let base = self.column_names()?;
+        let text = read_text(path, "recording")?;
+        let tilt = self.tilt_text()?;
+        sways
+            .iter()
+            .map(|sway| {
+                let columns = ColumnNames {
+                    sway: sway.clone(),
+                    ..base.clone()
+                };
+                Ok((
+                    sway.clone(),
+                    self.parse_text(&text, tilt.as_ref(), &columns, &file, gaps)?,
+                ))
+            })
+            .collect()
+    }
+
+    /// The tilt file's text and name, if --tilt-file is given.
+    fn tilt_text(&self) -> Result<Option<(String, String)>, CliError> {
+        self.tilt_file
+            .as_ref()
+            .map(|p| Ok((read_text(p, "tilt")?, p.display().to_string())))
+            .transpose()
+    }
+
+    /// A delimited-text recording read with `columns` (and the tilt file's text and name).
+    fn parse_text(
+        &self,
+        text: &str,
+        tilt: Option<&(String, String)>,
+        columns: &ColumnNames,
+        file: &str,
+        gaps: GapPolicy,
+    ) -> Result<Recording, CliError> {
+        let options = self.read_options()?;
+        match tilt {
+            None => Recording::read(text, columns, &options, gaps).map_err(|e| match e {
                 SignalError::AbsentColumn { role: "tilt" } => CliError::Input(format!(
                     "{file}: {e}: give the tilt in a separate file with --tilt-file"
                 )),
                 other => CliError::Input(format!("{file}: {other}")),
             }),
-            Some(tilt_path) => {
-                let tilt_text = read_text(tilt_path, "tilt")?;
-                let tilt_file = tilt_path.display().to_string();
-                Recording::read_with_tilt_file(
-                    &text,
-                    &columns,
-                    &tilt_text,
-                    self.tilt_column_names()?,
-                    &options,
-                    gaps,
-                )
-                .map_err(|e| match e {
-                    SignalError::InTiltFile(inner) => {
-                        CliError::Input(format!("{tilt_file}: {inner}"))
-                    }
-                    SignalError::TiltTwice { .. } => {
-                        CliError::Input(format!("--columns '{}': {e}", self.columns))
-                    }
-                    other => CliError::Input(format!("{file}: {other}")),
-                })
-            }
+            Some((tilt_text, tilt_file)) => Recording::read_with_tilt_file(
+                text,
+                columns,
+                tilt_text,
+                self.tilt_column_names()?,
+                &options,
+                gaps,
+            )
+            .map_err(|e| match e {
+                SignalError::InTiltFile(inner) => CliError::Input(format!("{tilt_file}: {inner}")),
+                SignalError::TiltTwice { .. } => {
+                    CliError::Input(format!("--columns '{}': {e}", self.columns))
+                }
+                other => CliError::Input(format!("{file}: {other}")),
+            }),
         }
     }
 }

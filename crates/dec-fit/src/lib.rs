@@ -42,6 +42,7 @@
 
 pub mod block;
 pub mod bounds;
+pub mod chain;
 mod compare;
 mod cost;
 mod error;

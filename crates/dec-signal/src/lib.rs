@@ -18,6 +18,7 @@
 //! - [`stimulus_match`]: the recorded tilt against a PRTS (phase, start, correlation,
 //!   even-harmonic share) and the PRTS identified from it; [`measured_sync`] its use in
 //!   the measured FRF; [`measured_trials`]: several trials pooled over all their cycles;
+//!   [`measured_outputs`]: several sway columns of one recording (a chain's segments);
 //! - [`likeness`]: the human-likeness score (Mahalanobis distance from a normative group).
 //!
 //! ```
@@ -45,6 +46,7 @@ pub mod group_conditions;
 pub mod lab_format;
 pub mod likeness;
 pub mod measured;
+pub mod measured_outputs;
 pub mod measured_request;
 pub mod measured_sync;
 pub mod measured_trials;
