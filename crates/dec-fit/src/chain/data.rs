@@ -46,6 +46,10 @@ pub fn chain_output(name: &str, params: &ChainParams) -> Option<ChainOutput> {
         .map(ChainOutput::Segment)
 }
 
+/// One amplitude of a document: its index (`None` for the measured layout), the fields
+/// beside its bins, and its outputs.
+type Entry<'a> = (Option<usize>, Map<String, Value>, &'a Map<String, Value>);
+
 fn not_chain(file: &str, why: &str) -> FitError {
     FitError::NotFrf {
         path: format!("{file}: outputs"),
@@ -71,7 +75,7 @@ pub fn chain_dataset(
             .ok_or_else(|| not_chain(file, "expected a JSON object"))?;
         let stimulus = object.get("stimulus").cloned().unwrap_or(Value::Null);
         // (amplitude index or None for the measured layout, its object, its outputs)
-        let mut entries: Vec<(Option<usize>, Map<String, Value>, &Map<String, Value>)> = Vec::new();
+        let mut entries: Vec<Entry<'_>> = Vec::new();
         if let Some(amplitudes) = object.get("amplitudes") {
             let amplitudes = amplitudes
                 .as_array()

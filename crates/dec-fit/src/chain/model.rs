@@ -229,16 +229,7 @@ impl ChainFrf {
     }
 
     /// X(s) and the LU of Δ(s), or `None` where Δ is singular.
-    fn solve(
-        &self,
-        point: &ChainPoint,
-        speed: f64,
-        s: Complex64,
-    ) -> Option<(
-        nalgebra::LU<Complex64, nalgebra::Dyn, nalgebra::Dyn>,
-        DVector<Complex64>,
-        [Complex64; 3],
-    )> {
+    fn solve(&self, point: &ChainPoint, speed: f64, s: Complex64) -> Option<Solved> {
         let system = &point.system;
         let lu = system.characteristic(s).lu();
         let (b, w) = system.input(s, system.compensation(speed));
@@ -246,6 +237,13 @@ impl ChainFrf {
         Some((lu, x, w))
     }
 }
+
+/// The LU of Δ(s), X(s) and the input vector w(s) = (1, s, c s).
+type Solved = (
+    nalgebra::LU<Complex64, nalgebra::Dyn, nalgebra::Dyn>,
+    DVector<Complex64>,
+    [Complex64; 3],
+);
 
 const NAN: Complex64 = Complex64::new(f64::NAN, f64::NAN);
 
@@ -318,8 +316,8 @@ impl FrfModel for ChainFrf {
                             }
                             v += a * x[c];
                         }
-                        for j in 0..3 {
-                            v += (Complex64::new(d.b0[(r, j)], 0.0) + d.b1[(r, j)] * late) * w[j];
+                        for (j, wj) in w.iter().enumerate() {
+                            v += (Complex64::new(d.b0[(r, j)], 0.0) + d.b1[(r, j)] * late) * wj;
                         }
                         rhs[r] = v;
                     }
@@ -337,8 +335,8 @@ impl FrfModel for ChainFrf {
                         }
                     }
                     for r in 0..n {
-                        for j in 0..3 {
-                            rhs[r] -= s * late * system.b1[(r, j)] * w[j];
+                        for (j, wj) in w.iter().enumerate() {
+                            rhs[r] -= s * late * system.b1[(r, j)] * wj;
                         }
                     }
                     rhs
