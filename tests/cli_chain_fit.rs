@@ -248,3 +248,76 @@ fn bad_chain_fit_input_is_refused_naming_it() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("outputs"), "{}", stderr(&out));
 }
+
+/// The whole route: `dec simulate` of the hip-linear two-link chain under a 2° prts80 from
+/// rest (7 cycles at 500 Hz), `dec frf --measured --columns t,alpha_fs,phi_legs,phi_trunk`
+/// with 4 cycles dropped, then `dec fit`. The measured bins carry the sampling's aliasing,
+/// at most 1 − sinc²(π·49/10 000) = 7.9e-5 relative (the top harmonic); the gains come
+/// back within that (measured: 6e-6 at most, kd[ankle]). Their intervals describe the
+/// residuals' scatter, not this deterministic bias, so they are not asked to cover.
+#[test]
+fn a_simulated_chain_recording_returns_the_gains() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let truth = chain(dir.path(), "truth.json", 1.0);
+    let start = chain(dir.path(), "start.json", 1.25);
+    let scenario = dir.path().join("prts.json");
+    std::fs::write(
+        &scenario,
+        r#"{"x0": {"phi": [0, 0], "phi_dot": [0, 0], "support_estimate": [0, 0], "alpha_fs": 0},
+            "input": {"kind": "prts", "sequence": "prts80", "state_duration": 0.25,
+                      "peak_to_peak": 0.03490658503988659},
+            "t_end": 140, "dt": 0.002}"#,
+    )
+    .expect("write scenario");
+    let csv = dir.path().join("run.csv");
+    ok(&[
+        "simulate",
+        "--params",
+        s(&truth),
+        "--scenario",
+        s(&scenario),
+        "--out",
+        s(&csv),
+    ]);
+    let measured = dir.path().join("measured.json");
+    ok(&[
+        "frf",
+        "--measured",
+        s(&csv),
+        "--columns",
+        "t,alpha_fs,phi_legs,phi_trunk",
+        "--stimulus",
+        "prts:prts80:0.25",
+        "--skip-cycles",
+        "4",
+        "--out",
+        s(&measured),
+    ]);
+    let report: Value = serde_json::from_str(&ok(&[
+        "fit",
+        "--params",
+        s(&start),
+        "--frf",
+        s(&measured),
+        "--weight",
+        "none",
+        "--free",
+        "kp,kd",
+        "--starts",
+        "8",
+    ]))
+    .expect("report");
+    assert_eq!(report["identifiable"], true);
+    assert_eq!(
+        report["outputs"],
+        serde_json::json!(["phi_legs", "phi_trunk"])
+    );
+    for (p, (name, truth)) in report["parameters"].as_array().unwrap().iter().zip(TRUTH) {
+        assert_eq!(p["name"], name);
+        let value = p["value"].as_f64().unwrap();
+        assert!(
+            (value - truth).abs() <= 7.9e-5 * truth.abs(),
+            "{name}: {value} vs {truth}"
+        );
+    }
+}
