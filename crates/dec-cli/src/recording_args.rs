@@ -2,7 +2,8 @@
 //! columns, the text layout (`dec_signal::lab_format`), a separate tilt file, the sway of
 //! a C3D file (markers or the centre of pressure, `dec_signal::c3d`), and the analysis
 //! window (start, platform lag, skipped cycles). Parsing only; the reading is
-//! `Recording::read`, `Recording::read_with_tilt_file` and `dec_signal::c3d::read_c3d`.
+//! `Recording::read_stream` (a plain comma file, in blocks), else `Recording::read`,
+//! `Recording::read_with_tilt_file` and `dec_signal::c3d::read_c3d`.
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,33 @@ use dec_signal::SignalError;
 
 use crate::error::CliError;
 use crate::input::read_text;
+
+/// The recording at `path` read in blocks (`Recording::read_stream`), when it is a regular
+/// file in the plain comma layout; `None` otherwise, and for any error: the caller then
+/// reads the text whole (`read_text`, `Recording::read`), which gives the same recording
+/// or the error, with its message. The file type is looked at before opening, so a pipe
+/// is never opened (and its first bytes consumed) here.
+fn stream_recording(
+    path: &Path,
+    columns: &ColumnNames,
+    options: &ReadOptions,
+    gaps: GapPolicy,
+) -> Option<Recording> {
+    if !std::fs::metadata(path).ok()?.is_file() {
+        return None;
+    }
+    let mut file = dec_model::text_file::open_input(path).ok()?;
+    if !file.file().metadata().ok()?.is_file() {
+        return None;
+    }
+    Recording::read_stream(
+        &mut file,
+        dec_model::text_file::MAX_INPUT_BYTES,
+        columns,
+        options,
+        gaps,
+    )
+}
 
 /// How to read the recording.
 #[derive(Debug, clap::Args)]
@@ -293,6 +321,11 @@ impl RecordingArgs {
         }
         let options = self.read_options()?;
         let columns = self.column_names()?;
+        if self.tilt_file.is_none() {
+            if let Some(recording) = stream_recording(path, &columns, &options, gaps) {
+                return Ok(recording);
+            }
+        }
         let text = read_text(path, "recording")?;
         match &self.tilt_file {
             None => Recording::read(&text, &columns, &options, gaps).map_err(|e| match e {

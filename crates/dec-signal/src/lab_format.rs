@@ -4,8 +4,9 @@
 //! position, a column left out (an empty name), and the time unit (given, or from the
 //! header: `time[ms]`, `t (us)`).
 //!
-//! Plain comma-separated files with a header go through the line splitter of
-//! `csv_lines` (the 63 MB reader's fast path); `;` and tab files, quoted fields and
+//! The reading itself is in `lab_columns`: plain comma-separated files with a header go
+//! through the line splitter of `csv_lines` (the 63 MB reader's fast path, also read in
+//! blocks from a file by `recording_stream`); `;` and tab files, quoted fields and
 //! ragged rows through the `csv` crate; whitespace-separated files are split by hand,
 //! since the csv crate takes one delimiter byte and a run of blanks is not one.
 
@@ -32,7 +33,7 @@ pub enum Delimiter {
 
 impl Delimiter {
     /// The delimiter's byte for the csv crate (none for whitespace or auto).
-    fn byte(self) -> Option<u8> {
+    pub(crate) fn byte(self) -> Option<u8> {
         match self {
             Self::Comma => Some(b','),
             Self::Semicolon => Some(b';'),
@@ -269,7 +270,7 @@ pub struct Columns {
 
 /// The lines of `text` after the first `skip` (their byte offset), or an error if the
 /// text has fewer.
-fn after_skipped(text: &str, skip: usize) -> Result<usize, SignalError> {
+pub(crate) fn after_skipped(text: &str, skip: usize) -> Result<usize, SignalError> {
     let mut at = 0;
     for _ in 0..skip {
         match memchr::memchr(b'\n', &text.as_bytes()[at..]) {
@@ -286,7 +287,7 @@ fn after_skipped(text: &str, skip: usize) -> Result<usize, SignalError> {
 }
 
 /// Up to `count` lines that hold data or a header (not blank, not `#` comments).
-fn sample_lines(text: &str, count: usize) -> Vec<&str> {
+pub(crate) fn sample_lines(text: &str, count: usize) -> Vec<&str> {
     text.lines()
         .map(|l| l.strip_suffix('\r').unwrap_or(l))
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
@@ -378,7 +379,7 @@ pub(crate) fn split_unit(header: &str) -> (&str, Option<&str>) {
 /// The index of `reference` among the header's fields (`width` fields); a name matches
 /// exactly or, if no field matches exactly, without its unit suffix; a name found twice
 /// is refused.
-fn resolve(
+pub(crate) fn resolve(
     reference: &ColumnRef,
     header: Option<&[String]>,
     width: usize,
@@ -428,13 +429,13 @@ fn resolve(
 }
 
 /// Fields of a whitespace-separated line.
-fn whitespace_fields(line: &str) -> Vec<&str> {
+pub(crate) fn whitespace_fields(line: &str) -> Vec<&str> {
     line.split_ascii_whitespace().collect()
 }
 
 /// Whether every field of `fields` is a number (an empty field counts as one): the
 /// first row of a file whose columns are given by position is a header otherwise.
-fn all_numbers<'a>(fields: impl Iterator<Item = &'a str>, decimal: DecimalMark) -> bool {
+pub(crate) fn all_numbers<'a>(fields: impl Iterator<Item = &'a str>, decimal: DecimalMark) -> bool {
     fields
         .map(str::trim)
         .all(|f| f.is_empty() || parse_number(f, decimal, 0, "").is_ok())
@@ -442,7 +443,10 @@ fn all_numbers<'a>(fields: impl Iterator<Item = &'a str>, decimal: DecimalMark) 
 
 /// The time unit of the time column: the given one, the header's, or s; a given unit
 /// that contradicts the header's is refused.
-fn time_unit(given: Option<TimeUnit>, header_name: Option<&str>) -> Result<TimeUnit, SignalError> {
+pub(crate) fn time_unit(
+    given: Option<TimeUnit>,
+    header_name: Option<&str>,
+) -> Result<TimeUnit, SignalError> {
     let from_header = match header_name.map(split_unit) {
         Some((_, Some(unit))) => match TimeUnit::parse(unit) {
             Some(u) => Some(u),
@@ -466,331 +470,19 @@ fn time_unit(given: Option<TimeUnit>, header_name: Option<&str>) -> Result<TimeU
     }
 }
 
-/// The state of reading rows: the values so far and the checks of each row.
-struct Rows<'a> {
-    time_index: bool,
-    time_from_column: bool,
-    per_second: f64,
-    decimal: DecimalMark,
-    refuse_gaps: bool,
-    names: &'a [String],
-    time_name: &'a str,
-    present: Vec<bool>,
-    time: Vec<f64>,
-    values: Vec<Vec<f64>>,
-    lines: Vec<u64>,
-}
-
-impl Rows<'_> {
-    /// One data row: `time` the time field (if a time column is read), `fields` the
-    /// quantities' fields (any text for an absent one). Refuses a non-finite or
-    /// non-increasing time (when the time comes from its column), a field that is not a
-    /// number, an infinite value and, when gaps are refused, a missing one: in this order.
-    fn push(&mut self, line: u64, time: &str, fields: &[&str]) -> Result<(), SignalError> {
-        if self.time_index {
-            let raw = parse_number(time, self.decimal, line, self.time_name)?;
-            let t = raw / self.per_second;
-            if self.time_from_column {
-                crate::recording::check_row_time(self.time.last().copied(), line, t)?;
-            }
-            self.time.push(t);
-        }
-        let mut parsed = [f64::NAN; 3];
-        for (k, field) in fields.iter().enumerate() {
-            if self.present[k] {
-                parsed[k] = parse_number(field, self.decimal, line, &self.names[k])?;
-            }
-        }
-        for (k, &v) in parsed.iter().enumerate().take(fields.len()) {
-            if !self.present[k] {
-                continue;
-            }
-            if v.is_infinite() {
-                return Err(SignalError::BadNumber {
-                    line,
-                    column: self.names[k].clone(),
-                    text: v.to_string(),
-                });
-            }
-            if v.is_nan() && self.refuse_gaps {
-                return Err(SignalError::Gap {
-                    line,
-                    column: self.names[k].clone(),
-                });
-            }
-        }
-        for (k, &v) in parsed.iter().enumerate().take(fields.len()) {
-            if self.present[k] {
-                self.values[k].push(v);
-            }
-        }
-        self.lines.push(line);
-        Ok(())
-    }
-}
-
-/// Reads `time` and up to two `quantities` (columns by name, position or absent) from
-/// `text` under `options`. `refuse_gaps`: a missing value (empty or NaN) in a quantity is
-/// an error (else it is kept as NaN). Without a rate the time column must be present,
-/// finite and strictly increasing; with one, row i is at i / rate and a named time column
-/// is only compared with it (`roles` names the time and each quantity in messages; a step that differs by more than 0.1% is a warning in the
-/// layout). `plain_first`: try the line splitter first on plain comma files (the tests
-/// compare both routes).
-pub(crate) fn read_columns(
-    text: &str,
-    roles: &[&'static str],
-    time: &ColumnRef,
-    quantities: &[ColumnRef],
-    options: &ReadOptions,
-    refuse_gaps: bool,
-    plain_first: bool,
-) -> Result<Columns, SignalError> {
-    debug_assert!(quantities.len() <= 2 && roles.len() == quantities.len() + 1);
-    if let Some(rate) = options.rate {
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(SignalError::InvalidValue {
-                field: "rate".to_string(),
-                expected: "a positive finite number of Hz",
-                value: rate,
-            });
-        }
-    }
-    if options.rate.is_none() && *time == ColumnRef::Absent {
-        return Err(SignalError::NoTime);
-    }
-    let start = after_skipped(text, options.skip_lines)?;
-    let body = &text[start..];
-    let line_offset = options.skip_lines as u64;
-    let delimiter = match options.delimiter {
-        Delimiter::Auto => sniff_delimiter(body, options.decimal),
-        given => given,
-    };
-    if delimiter == Delimiter::Comma && options.decimal == DecimalMark::Comma {
-        return Err(SignalError::CommaTwice);
-    }
-    // The first data or header row, split: it decides the width and, when every column is
-    // given by position, whether it is a header.
-    let refs: Vec<&ColumnRef> = std::iter::once(time).chain(quantities).collect();
-    let by_name = refs.iter().any(|r| matches!(r, ColumnRef::Name(_)));
-    let first_line = sample_lines(body, 1).first().copied().unwrap_or("");
-    let first_fields: Vec<String> = match delimiter {
-        Delimiter::Whitespace => whitespace_fields(first_line)
-            .into_iter()
-            .map(str::to_string)
-            .collect(),
-        other => {
-            let mut reader = csv::ReaderBuilder::new()
-                .has_headers(false)
-                .delimiter(other.byte().unwrap_or(b','))
-                .trim(csv::Trim::All)
-                .comment(Some(b'#'))
-                .from_reader(body.as_bytes());
-            let mut record = csv::StringRecord::new();
-            match reader.read_record(&mut record) {
-                Ok(true) => record.iter().map(str::to_string).collect(),
-                Ok(false) => Vec::new(),
-                Err(e) => {
-                    return Err(SignalError::Csv {
-                        line: e.position().map_or(1, |p| p.line()) + line_offset,
-                        message: e.to_string(),
-                    })
-                }
-            }
-        }
-    };
-    let header = by_name
-        || !first_fields.is_empty()
-            && !all_numbers(first_fields.iter().map(String::as_str), options.decimal);
-    if first_fields.is_empty() && by_name {
-        return Err(SignalError::MissingColumn {
-            name: refs
-                .iter()
-                .find_map(|r| match r {
-                    ColumnRef::Name(n) => Some(n.clone()),
-                    _ => None,
-                })
-                .unwrap_or_default(),
-            available: String::new(),
-        });
-    }
-    let header_fields = header.then_some(first_fields.as_slice());
-    let width = first_fields.len();
-    let mut indices = Vec::with_capacity(refs.len());
-    for r in &refs {
-        indices.push(resolve(r, header_fields, width)?);
-    }
-    // The same column for two quantities.
-    for a in 0..indices.len() {
-        for b in a + 1..indices.len() {
-            if let (Some(x), Some(y)) = (indices[a], indices[b]) {
-                if x == y {
-                    let display = display_name(refs[a], header_fields, x);
-                    return Err(SignalError::DuplicateColumn {
-                        column: display,
-                        first: roles[a],
-                        second: roles[b],
-                    });
-                }
-            }
-        }
-    }
-    let names: Vec<String> = refs
-        .iter()
-        .zip(&indices)
-        .map(|(r, i)| match i {
-            Some(i) => display_name(r, header_fields, *i),
-            None => String::new(),
-        })
-        .collect();
-    let time_header = indices[0].and_then(|i| header_fields.map(|h| h[i].as_str()));
-    let unit = match indices[0] {
-        Some(_) => Some(time_unit(options.time_unit, time_header)?),
-        None => None,
-    };
-    let mut rows = Rows {
-        time_index: indices[0].is_some(),
-        time_from_column: options.rate.is_none(),
-        per_second: unit.unwrap_or_default().per_second(),
-        decimal: options.decimal,
-        refuse_gaps,
-        names: &names[1..],
-        time_name: &names[0],
-        present: indices[1..].iter().map(Option::is_some).collect(),
-        time: Vec::new(),
-        values: vec![Vec::new(); quantities.len()],
-        lines: Vec::new(),
-    };
-    let wanted_of = |k: usize| indices.get(k).copied().flatten().unwrap_or(0);
-    let mut done = false;
-    if plain_first
-        && delimiter == Delimiter::Comma
-        && options.decimal == DecimalMark::Point
-        && header
-    {
-        let header_record = csv::StringRecord::from(first_fields.clone());
-        let wanted = [wanted_of(0), wanted_of(1), wanted_of(2)];
-        // The line splitter takes three fields (the time and two quantities).
-        if quantities.len() <= 2 {
-            let n = quantities.len();
-            done = crate::csv_lines::read_plain(body, &header_record, wanted, |line, f| {
-                rows.push(line + line_offset, f[0], &f[1..1 + n])
-            })?;
-        }
-        if !done {
-            rows.time.clear();
-            rows.values.iter_mut().for_each(Vec::clear);
-            rows.lines.clear();
-        }
-    }
-    if !done {
-        match delimiter {
-            Delimiter::Whitespace => {
-                let mut skipped_header = !header;
-                for (number, raw) in body.lines().enumerate() {
-                    let line = raw.strip_suffix('\r').unwrap_or(raw);
-                    if line.trim().is_empty() || line.starts_with('#') {
-                        continue;
-                    }
-                    let file_line = number as u64 + 1 + line_offset;
-                    if !skipped_header {
-                        skipped_header = true;
-                        continue;
-                    }
-                    let fields = whitespace_fields(line);
-                    if fields.len() != width {
-                        return Err(SignalError::Csv {
-                            line: file_line,
-                            message: format!(
-                                "found a row with {} fields, but the first row has {width}",
-                                fields.len()
-                            ),
-                        });
-                    }
-                    let get = |k: usize| indices[k].map_or("", |i| fields[i]);
-                    let qs: Vec<&str> = (1..indices.len()).map(get).collect();
-                    rows.push(file_line, get(0), &qs)?;
-                }
-            }
-            other => {
-                let mut reader = csv::ReaderBuilder::new()
-                    .has_headers(header)
-                    .delimiter(other.byte().unwrap_or(b','))
-                    .trim(csv::Trim::All)
-                    .comment(Some(b'#'))
-                    .from_reader(body.as_bytes());
-                let csv_error = |e: csv::Error| SignalError::Csv {
-                    line: e.position().map_or(1, |p| p.line()) + line_offset,
-                    message: e.to_string(),
-                };
-                if header {
-                    reader.headers().map_err(csv_error)?;
-                }
-                let mut record = csv::StringRecord::new();
-                while reader.read_record(&mut record).map_err(csv_error)? {
-                    let line = record.position().map_or(0, |p| p.line()) + line_offset;
-                    let get = |k: usize| indices[k].map_or("", |i| record.get(i).unwrap_or(""));
-                    let qs: Vec<&str> = (1..indices.len()).map(get).collect();
-                    rows.push(line, get(0), &qs)?;
-                }
-            }
-        }
-    }
-    let n = rows.lines.len();
-    let mut layout = Layout {
-        delimiter,
-        decimal: options.decimal,
-        header,
-        skipped_lines: options.skip_lines,
-        time_unit: unit,
-        time_from: TimeSource::Column,
-        time_column_step: None,
-        warnings: Vec::new(),
-        c3d: None,
-    };
-    let time = match options.rate {
-        None => rows.time,
-        Some(rate) => {
-            layout.time_from = TimeSource::Rate;
-            if rows.time_index && n >= 2 {
-                let step = (rows.time[n - 1] - rows.time[0]) / (n - 1) as f64;
-                layout.time_column_step = Some(step);
-                let expected = 1.0 / rate;
-                if !(step.is_finite() && ((step - expected) / expected).abs() <= 1e-3) {
-                    layout.warnings.push(format!(
-                        "the time column '{}' steps {} s on average, not 1/rate = {} s; the rate is used",
-                        names[0],
-                        significant(step),
-                        significant(expected)
-                    ));
-                }
-            }
-            (0..n).map(|i| i as f64 / rate).collect()
-        }
-    };
-    let mut values = Vec::with_capacity(quantities.len());
-    let mut taken = rows.values.into_iter();
-    for k in 0..quantities.len() {
-        let column = taken.next().unwrap_or_default();
-        values.push(indices[k + 1].is_some().then_some(column));
-    }
-    Ok(Columns {
-        time,
-        values,
-        names: names[1..].to_vec(),
-        lines: rows.lines,
-        layout,
-    })
-}
-
 /// `value` to 6 significant digits, shortest form (a message's number: 0.02, not
 /// 0.019999999999999997).
-fn significant(value: f64) -> String {
+pub(crate) fn significant(value: f64) -> String {
     let rounded: f64 = format!("{value:.5e}").parse().unwrap_or(value);
     format!("{rounded}")
 }
 
 /// The name messages give a column: its header, else `column N`.
-fn display_name(reference: &ColumnRef, header: Option<&[String]>, index: usize) -> String {
+pub(crate) fn display_name(
+    reference: &ColumnRef,
+    header: Option<&[String]>,
+    index: usize,
+) -> String {
     match (reference, header) {
         (ColumnRef::Name(n), _) => n.clone(),
         (_, Some(h)) if !h[index].is_empty() => h[index].clone(),
@@ -801,6 +493,7 @@ fn display_name(reference: &ColumnRef, header: Option<&[String]>, index: usize) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lab_columns::read_columns;
 
     fn names(list: &[&str]) -> Result<Vec<ColumnRef>, SignalError> {
         list.iter().map(|t| ColumnRef::parse("column", t)).collect()

@@ -4,7 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, SignalError};
-use crate::lab_format::{read_columns, ColumnRef, Columns, Layout, ReadOptions};
+use crate::lab_columns::read_columns;
+use crate::lab_format::{ColumnRef, Columns, Layout, ReadOptions};
 
 /// Default tolerance on the sampling interval: 0.1% of the mean interval.
 pub const DEFAULT_JITTER_TOLERANCE: f64 = 1e-3;
@@ -91,7 +92,7 @@ impl Recording {
     /// the time, tilt and sway columns by header name or 1-based position (an empty time
     /// name with `options.rate`: row i at i / rate); `options` the delimiter, decimal
     /// mark, lines to skip, time unit and rate. What was found is in the result's
-    /// `layout`. The tilt and sway must both be read (see `lab_format::read_columns` for files
+    /// `layout`. The tilt and sway must both be read (see `lab_columns::read_columns` for files
     /// without one of them).
     pub fn read(
         text: &str,
@@ -133,7 +134,7 @@ impl Recording {
 
     /// The recording of columns read by [`read_columns`] (time, tilt, sway), its gaps
     /// filled.
-    fn from_columns(read: Columns) -> Result<Self, SignalError> {
+    pub(crate) fn from_columns(read: Columns) -> Result<Self, SignalError> {
         let mut values = read.values.into_iter();
         let (Some(Some(tilt)), Some(Some(sway))) = (values.next(), values.next()) else {
             return Err(SignalError::AbsentColumn { role: "tilt" });

@@ -192,11 +192,11 @@ pub fn match_prts(
     let reference = reference_cycle(sequence, state_duration, rate, n);
     let mut planner = FftPlanner::<f64>::new();
     let lag = best_lag(&mut planner, &x, &reference);
-    let aligned = |i: usize| reference[(i + n - lag) % n];
+    let aligned = aligned_reference(&reference, lag, x.len());
     let start = change_point(&x, n, &aligned);
     let cycles = (x.len() - start) / n;
     let used = start..start + cycles * n;
-    let correlation = pearson(&x[used.clone()], used.clone().map(aligned));
+    let correlation = pearson(&x[used.clone()], &aligned[used.clone()]);
     let even_harmonic_share =
         even_share(&mut planner, &x[used], n, sequence.len().min(n.div_ceil(2)));
     Ok(StimulusMatch {
@@ -240,8 +240,10 @@ fn reference_cycle(sequence: PrtsSequence, state_duration: f64, rate: f64, n: us
 fn best_lag(planner: &mut FftPlanner<f64>, x: &[f64], reference: &[f64]) -> usize {
     let n = reference.len();
     let mut folded = vec![Complex64::new(0.0, 0.0); n];
-    for (i, &v) in x.iter().enumerate() {
-        folded[i % n].re += v;
+    for chunk in x.chunks(n) {
+        for (f, &v) in folded.iter_mut().zip(chunk) {
+            f.re += v;
+        }
     }
     let mut r: Vec<Complex64> = reference.iter().map(|&v| Complex64::new(v, 0.0)).collect();
     let forward = planner.plan_fft_forward(n);
@@ -260,8 +262,25 @@ fn best_lag(planner: &mut FftPlanner<f64>, x: &[f64], reference: &[f64]) -> usiz
     best
 }
 
-/// The start: the earliest s (0 ≤ s ≤ len − n) of least SSE(s) (module docs, step 2).
-fn change_point(x: &[f64], n: usize, aligned: &dyn Fn(usize) -> f64) -> usize {
+/// The reference at every sample of a recording of `len` samples, aligned at `lag`:
+/// p_i = r_{(i − lag) mod n}, one pass with a wrapping index (no division a sample).
+fn aligned_reference(reference: &[f64], lag: usize, len: usize) -> Vec<f64> {
+    let n = reference.len();
+    let mut aligned = Vec::with_capacity(len);
+    let mut j = (n - lag) % n;
+    for _ in 0..len {
+        aligned.push(reference[j]);
+        j += 1;
+        if j == n {
+            j = 0;
+        }
+    }
+    aligned
+}
+
+/// The start: the earliest s (0 ≤ s ≤ len − n) of least SSE(s) (module docs, step 2),
+/// `aligned` the reference at every sample.
+fn change_point(x: &[f64], n: usize, aligned: &[f64]) -> usize {
     let len = x.len();
     let whole = len / n;
     let fit = len - whole.saturating_sub(1).max(1) * n..len;
@@ -269,18 +288,18 @@ fn change_point(x: &[f64], n: usize, aligned: &dyn Fn(usize) -> f64) -> usize {
     let (mut sx, mut sp) = (0.0, 0.0);
     for i in fit.clone() {
         sx += x[i];
-        sp += aligned(i);
+        sp += aligned[i];
     }
     let (mx, mp) = (sx / count, sp / count);
     let (mut sxp, mut spp) = (0.0, 0.0);
     for i in fit.clone() {
-        let p = aligned(i) - mp;
+        let p = aligned[i] - mp;
         sxp += (x[i] - mx) * p;
         spp += p * p;
     }
     let a = if spp > 0.0 { sxp / spp } else { 0.0 };
     let b = mx - a * mp;
-    let residual: Vec<f64> = (0..len).map(|i| x[i] - a * aligned(i) - b).collect();
+    let residual: Vec<f64> = (0..len).map(|i| x[i] - a * aligned[i] - b).collect();
     // Suffix sums of the residuals' squares: after[s] = Σ_{i ≥ s} e_i².
     let mut after = vec![0.0; len + 1];
     for i in (0..len).rev() {
@@ -292,7 +311,7 @@ fn change_point(x: &[f64], n: usize, aligned: &dyn Fn(usize) -> f64) -> usize {
     let (mut s1, mut s2) = (0.0, 0.0);
     let mut sse = Vec::with_capacity(last + 1);
     for s in 0..=last {
-        let level = a * aligned(s) + b;
+        let level = a * aligned[s] + b;
         let rest = (s2 - 2.0 * level * s1 + s as f64 * level * level).max(0.0);
         sse.push(rest + after[s]);
         s1 += x[s];
@@ -316,13 +335,12 @@ fn change_point(x: &[f64], n: usize, aligned: &dyn Fn(usize) -> f64) -> usize {
 }
 
 /// Pearson's correlation of `x` with `p` (0 when either is constant).
-fn pearson(x: &[f64], p: impl Iterator<Item = f64>) -> f64 {
-    let p: Vec<f64> = p.collect();
+fn pearson(x: &[f64], p: &[f64]) -> f64 {
     let count = x.len() as f64;
     let mx = x.iter().sum::<f64>() / count;
     let mp = p.iter().sum::<f64>() / count;
     let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for (&a, &b) in x.iter().zip(&p) {
+    for (&a, &b) in x.iter().zip(p) {
         sxy += (a - mx) * (b - mp);
         sxx += (a - mx) * (a - mx);
         syy += (b - mp) * (b - mp);
