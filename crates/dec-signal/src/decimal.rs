@@ -491,6 +491,35 @@ mod tests {
         assert!(parse(b"1.00000000000000011102230246251565").is_none());
     }
 
+    /// Every comma-separated field of the file named by `DEC_PARSE_FILE` (the 63 MB
+    /// recording of docs/performance.md: `DEC_PARSE_FILE=rec.csv cargo test -p dec-signal
+    /// --lib -- --ignored every_field`): the fast parser, wherever it answers, gives std's
+    /// bits, and answers nearly every field.
+    #[test]
+    #[ignore = "needs a recording file in DEC_PARSE_FILE"]
+    fn every_field_of_a_recording_file_equals_std() {
+        let Ok(path) = std::env::var("DEC_PARSE_FILE") else {
+            return;
+        };
+        let text = std::fs::read_to_string(&path).expect("a readable text file");
+        let (mut answered, mut fields) = (0usize, 0usize);
+        for line in text.lines().skip(1) {
+            for field in line.split(',') {
+                fields += 1;
+                if let Some(fast) = parse(field.as_bytes()) {
+                    answered += 1;
+                    assert_eq!(
+                        std_parse(field.as_bytes()).map(f64::to_bits),
+                        Some(fast.to_bits()),
+                        "{field:?}"
+                    );
+                }
+            }
+        }
+        eprintln!("{path}: {answered} of {fields} fields answered, all equal to std");
+        assert!(answered * 100 >= fields * 99, "{answered} of {fields}");
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(20_000))]
 
