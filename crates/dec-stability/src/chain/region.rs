@@ -28,6 +28,7 @@
 //! The layout is the single-link region's: the axes and their values, a summary, then
 //! per-cell arrays as rows (one row per K_d,k, one column per K_p,k).
 
+use dec_model::cancel::{Cancel, Cancelled};
 use dec_model::chain::{Chain, ChainError, ChainParams, Regime};
 use rayon::prelude::*;
 use serde::ser::SerializeStruct;
@@ -74,6 +75,9 @@ pub enum ChainRegionError {
     /// The report machinery failed.
     #[error(transparent)]
     Report(#[from] ChainReportError),
+    /// The caller's [`Cancel`] token stopped the chart ([`scan_chain_region_with_cancel`]).
+    #[error(transparent)]
+    Cancelled(#[from] Cancelled),
 }
 
 impl ChainRegionError {
@@ -81,6 +85,7 @@ impl ChainRegionError {
     pub fn is_input_error(&self) -> bool {
         match self {
             ChainRegionError::Report(e) => e.is_input_error(),
+            ChainRegionError::Cancelled(_) => false,
             _ => true,
         }
     }
@@ -273,16 +278,34 @@ impl RegimeCells {
     }
 }
 
-/// Every cell decided on its own.
-fn regime_per_cell(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> RegimeCells {
+/// Every cell decided on its own (each one unit of `cancel`; none once it is cancelled).
+fn regime_per_cell(
+    regime: &AffineRegime,
+    kp: &GridAxis,
+    kd: &GridAxis,
+    cancel: &Cancel,
+) -> RegimeCells {
     let cells = kp.count * kd.count;
     let decisions: Vec<RegimeDecision> = (0..cells)
         .into_par_iter()
-        .map(|i| regime.decide(kp.value(i % kp.count), kd.value(i / kp.count)))
+        .map(|i| match cancel.check() {
+            Ok(()) => regime.decide(kp.value(i % kp.count), kd.value(i / kp.count)),
+            Err(Cancelled) => cancelled_decision(),
+        })
         .collect();
     RegimeCells {
         decisions,
         cell: (0..cells).collect(),
+    }
+}
+
+/// The placeholder of a cell skipped after a cancellation (the chart is then refused).
+fn cancelled_decision() -> RegimeDecision {
+    RegimeDecision {
+        unstable_root_count: None,
+        verdict: RegimeVerdict::Undecided,
+        reason: "cancelled".into(),
+        pieces: 0,
     }
 }
 
@@ -293,7 +316,12 @@ const BASE_POINTS: [(f64, f64); 3] = [(0.5, 0.5), (0.21, 0.79), (0.83, 0.27)];
 /// root may cross the imaginary axis on are blocked, the cells joined by the others share
 /// their count, and one cell per component is counted. `None` when the structure or a
 /// bound does not serve (the caller then decides every cell).
-fn regime_by_crossings(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> Option<RegimeCells> {
+fn regime_by_crossings(
+    regime: &AffineRegime,
+    kp: &GridAxis,
+    kd: &GridAxis,
+    cancel: &Cancel,
+) -> Option<RegimeCells> {
     let p: Vec<f64> = (0..kp.count).map(|i| kp.value(i)).collect();
     let d: Vec<f64> = (0..kd.count).map(|j| kd.value(j)).collect();
     let point = |(fx, fy): (f64, f64)| {
@@ -362,6 +390,10 @@ fn regime_by_crossings(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> O
     let decided: Vec<Vec<(usize, RegimeDecision)>> = members
         .par_iter()
         .map(|cells| {
+            // The component's cells are its units of `cancel`, counted before its count.
+            if cancel.check_units(cells.len() as u64).is_err() {
+                return cells.iter().map(|&c| (c, cancelled_decision())).collect();
+            }
             let mut order = cells.clone();
             order.sort_by_key(|&c| std::cmp::Reverse(open_edges(c)));
             for &seed in order.iter().take(3) {
@@ -369,7 +401,8 @@ fn regime_by_crossings(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> O
                 if let Some(mut decision) = regime.seed(x, y, &keep) {
                     if cells.len() > 1 {
                         decision.reason = format!(
-                            "{} (counted at K_p = {x}, K_d = {y}, joined to this cell by grid                              edges on which no root crosses the imaginary axis, certified)",
+                            "{} (counted at K_p = {x}, K_d = {y}, joined to this cell by grid \
+                             edges on which no root crosses the imaginary axis, certified)",
                             decision.reason
                         );
                     }
@@ -400,9 +433,16 @@ fn regime_by_crossings(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> O
     Some(RegimeCells { decisions, cell })
 }
 
-/// One regime over the chart: by crossings where it serves, else cell by cell.
-fn regime_cells(regime: &AffineRegime, kp: &GridAxis, kd: &GridAxis) -> RegimeCells {
-    regime_by_crossings(regime, kp, kd).unwrap_or_else(|| regime_per_cell(regime, kp, kd))
+/// One regime over the chart: by crossings where it serves, else cell by cell. Each cell
+/// is one unit of `cancel` (a component's cells counted as its count starts).
+fn regime_cells(
+    regime: &AffineRegime,
+    kp: &GridAxis,
+    kd: &GridAxis,
+    cancel: &Cancel,
+) -> RegimeCells {
+    regime_by_crossings(regime, kp, kd, cancel)
+        .unwrap_or_else(|| regime_per_cell(regime, kp, kd, cancel))
 }
 
 fn cell(inside: &RegimeDecision, outside: &RegimeDecision) -> Cell {
@@ -441,6 +481,22 @@ pub fn scan_chain_region(
     kp: GridAxis,
     kd: GridAxis,
 ) -> Result<ChainRegion, ChainRegionError> {
+    scan_chain_region_with_cancel(chain, joint, kp, kd, &Cancel::never())
+}
+
+/// [`scan_chain_region`], stopped by `cancel`: a cell is one unit of work per regime,
+/// checked ([`Cancel::check_units`]) before its count starts (a component's cells together,
+/// before its shared count), so `cancel.units_done()` reaches 2 · cells for a whole chart;
+/// once the token is cancelled the counts not yet begun are skipped and the chart is
+/// [`ChainRegionError::Cancelled`]. With a token never cancelled the chart is
+/// [`scan_chain_region`]'s.
+pub fn scan_chain_region_with_cancel(
+    chain: &Chain,
+    joint: &str,
+    kp: GridAxis,
+    kd: GridAxis,
+    cancel: &Cancel,
+) -> Result<ChainRegion, ChainRegionError> {
     let params = chain.params();
     let joints: Vec<String> = params.joints.iter().map(|j| j.name.clone()).collect();
     let k = params
@@ -472,9 +528,12 @@ pub fn scan_chain_region(
         AffineRegime::new(params, k, Regime::Outside.compensation())?,
     ];
     let (inside, outside) = rayon::join(
-        || regime_cells(&regimes[0], &kp, &kd),
-        || regime_cells(&regimes[1], &kp, &kd),
+        || regime_cells(&regimes[0], &kp, &kd, cancel),
+        || regime_cells(&regimes[1], &kp, &kd, cancel),
     );
+    if cancel.is_cancelled() {
+        return Err(Cancelled.into());
+    }
     let results: Vec<Cell> = (0..cells)
         .map(|i| cell(inside.of(i), outside.of(i)))
         .collect();
@@ -566,9 +625,9 @@ mod tests {
             let kd = GridAxis::new("kd", d0, d1, 19).unwrap();
             for c in [0.0, 1.0] {
                 let regime = AffineRegime::new(&params, k, c).unwrap();
-                let fast = regime_by_crossings(&regime, &kp, &kd)
+                let fast = regime_by_crossings(&regime, &kp, &kd, &Cancel::never())
                     .unwrap_or_else(|| panic!("{joint} c {c}: the crossing route did not serve"));
-                let slow = regime_per_cell(&regime, &kp, &kd);
+                let slow = regime_per_cell(&regime, &kp, &kd, &Cancel::never());
                 let mut compared = 0;
                 for i in 0..kp.count * kd.count {
                     let (a, b) = (fast.of(i), slow.of(i));
@@ -636,6 +695,33 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A token never cancelled gives the plain chart and counts every cell; a token
+    /// cancelled before the start decides no cell.
+    #[test]
+    fn cancel_token_counts_cells_and_stops_the_chart() {
+        let chain = Chain::two_link();
+        let axes = || {
+            (
+                GridAxis::new("kp", -80.0, -10.0, 5).unwrap(),
+                GridAxis::new("kd", -40.0, -5.0, 4).unwrap(),
+            )
+        };
+        let (kp, kd) = axes();
+        let plain = scan_chain_region(&chain, "hip", kp, kd).unwrap();
+        let token = Cancel::new();
+        let (kp, kd) = axes();
+        let with = scan_chain_region_with_cancel(&chain, "hip", kp, kd, &token).unwrap();
+        assert_eq!(with, plain);
+        assert_eq!(token.units_done(), 2 * 20);
+        let stopped = Cancel::new();
+        stopped.cancel();
+        let (kp, kd) = axes();
+        let e = scan_chain_region_with_cancel(&chain, "hip", kp, kd, &stopped).unwrap_err();
+        assert_eq!(e, ChainRegionError::Cancelled(Cancelled));
+        assert!(!e.is_input_error());
+        assert_eq!(stopped.units_done(), 0);
     }
 
     /// The matrices are affine in the dead-band gain c as well: the enclosure from c = 0
