@@ -366,9 +366,13 @@ impl RecordingArgs {
             return self.read_c3d(path, gaps, units);
         }
         let columns = self.column_names()?;
+        // A plain file in blocks; anything else (and any error, with its message and in
+        // its order) by the whole-text route below.
         if self.tilt_file.is_none() {
-            if let Some(recording) = stream_recording(path, &columns, &options, gaps) {
-                return Ok(recording);
+            if let Ok(options) = self.read_options() {
+                if let Some(recording) = stream_recording(path, &columns, &options, gaps) {
+                    return Ok(recording);
+                }
             }
         }
         let text = read_text(path, "recording")?;
