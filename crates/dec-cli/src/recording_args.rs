@@ -2,7 +2,8 @@
 //! columns, the text layout (`dec_signal::lab_format`), a separate tilt file, the sway of
 //! a C3D file (markers or the centre of pressure, `dec_signal::c3d`), and the analysis
 //! window (start, platform lag, skipped cycles). Parsing only; the reading is
-//! `Recording::read`, `Recording::read_with_tilt_file` and `dec_signal::c3d::read_c3d`.
+//! `Recording::read_stream` (a plain comma file, in blocks), else `Recording::read`,
+//! `Recording::read_with_tilt_file` and `dec_signal::c3d::read_c3d`.
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,33 @@ use dec_signal::SignalError;
 
 use crate::error::CliError;
 use crate::input::read_text;
+
+/// The recording at `path` read in blocks (`Recording::read_stream`), when it is a regular
+/// file in the plain comma layout; `None` otherwise, and for any error: the caller then
+/// reads the text whole (`read_text`, `Recording::read`), which gives the same recording
+/// or the error, with its message. The file type is looked at before opening, so a pipe
+/// is never opened (and its first bytes consumed) here.
+fn stream_recording(
+    path: &Path,
+    columns: &ColumnNames,
+    options: &ReadOptions,
+    gaps: GapPolicy,
+) -> Option<Recording> {
+    if !std::fs::metadata(path).ok()?.is_file() {
+        return None;
+    }
+    let mut file = dec_model::text_file::open_input(path).ok()?;
+    if !file.file().metadata().ok()?.is_file() {
+        return None;
+    }
+    Recording::read_stream(
+        &mut file,
+        dec_model::text_file::MAX_INPUT_BYTES,
+        columns,
+        options,
+        gaps,
+    )
+}
 
 /// How to read the recording.
 #[derive(Debug, clap::Args)]
@@ -338,6 +366,15 @@ impl RecordingArgs {
             return self.read_c3d(path, gaps, units);
         }
         let columns = self.column_names()?;
+        // A plain file in blocks; anything else (and any error, with its message and in
+        // its order) by the whole-text route below.
+        if self.tilt_file.is_none() {
+            if let Ok(options) = self.read_options() {
+                if let Some(recording) = stream_recording(path, &columns, &options, gaps) {
+                    return Ok(recording);
+                }
+            }
+        }
         let text = read_text(path, "recording")?;
         let tilt = self.tilt_text()?;
         self.parse_text(&text, tilt.as_ref(), &columns, &file, gaps)
