@@ -37,7 +37,7 @@ pub struct ChainFitReport {
 }
 
 /// Fits the free parameters of `start` to `data` (the chain's FRF from the resolvent of
-/// its linear regime, module docs of [`super::model`]).
+/// its linear regime, module docs of `chain/model.rs`).
 pub fn fit_chain(
     data: &ChainDataset,
     start: &ChainParams,

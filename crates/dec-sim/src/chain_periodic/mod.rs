@@ -4,14 +4,14 @@
 //! The chain with non-zero upper dead bands is nonlinear (module k ≥ 2's band acts on the
 //! state φ′_{k−1}), so its periodic orbit is not a resolvent formula. With the delays the
 //! state at the start of a cycle is the history segment; discretised on the grid t_j = j h
-//! of [`flow`] it is the vector Y = (X(−H h), …, X(0)) without the platform tilt (which is
+//! of `flow.rs` it is the vector Y = (X(−H h), …, X(0)) without the platform tilt (which is
 //! the stimulus's own, φ_0 = ∫u). The period map P runs the grid flow over K cycles
 //! (K T ≥ H h, K = 1 unless a cycle is shorter than the history) and returns the history
 //! segment at the end; the orbit is its fixed point, P(Y) = Y, found by Newton's method
 //!
 //! (DP − I) δ = −(P(Y) − Y),  Y ← Y + δ,
 //!
-//! with the exact derivative DP of the discrete flow ([`flow`]: the tangent of each
+//! with the exact derivative DP of the discrete flow (`flow.rs`: the tangent of each
 //! exponential piece; the saltation matrix at each dead-band switch is the identity since
 //! the band is continuous), applied matrix-free and inverted by GMRES. The start is one
 //! period map from rest. Converged when ‖P(Y) − Y‖_∞ ≤ 1e-10 ‖Y‖_∞ + 1e-15; at most
