@@ -158,13 +158,8 @@ fn the_chain_chart_is_dec_region_and_the_response_dec_simulate() {
 #[test]
 fn the_chain_frf_is_dec_frf_or_its_reason() {
     let explorer = chain_explorer();
-    // The preset's hip has a dead band: the closed form is refused with dec frf's reason.
-    let out = Command::new(DEC)
-        .args(["frf", "--params", TWO_LINK])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    // The preset's hip has a dead band: the explorer draws the closed form only (the period
+    // map of `dec frf` takes seconds), and shows the closed form's reason.
     let reply = get(&explorer, "/api/frf", "");
     assert_eq!(reply.status, 422);
     let (_, message) = error_of(&String::from_utf8_lossy(&reply.body));
@@ -172,7 +167,6 @@ fn the_chain_frf_is_dec_frf_or_its_reason() {
         message.starts_with("joints[1].sensory.dead_band = 0.0028"),
         "{message}"
     );
-    assert!(stderr.contains(&message), "{stderr} vs {message}");
     // With the hip's dead band 0 it is dec frf's JSON for that file.
     let dir = tempfile::tempdir().unwrap();
     let file = chain_file(
