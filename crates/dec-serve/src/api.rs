@@ -382,14 +382,18 @@ pub fn summary(report: &dec_stability::StabilityReport) -> Summary {
 /// The page with the state's verdict and margin rendered in (so a page loaded as
 /// `/?delay=0.15` shows them before any script runs), or the error of a bad state.
 fn page(explorer: &Explorer, query: &str) -> Reply {
-    let (status, verdict, reason, margin, error) = match State::from_query(query)
+    let summary = State::from_query(query)
         .map_err(ViewError::from)
         .and_then(|state| explorer.stability(&state))
-    {
-        Ok(report) => {
-            let s = summary(&report);
-            (200, s.verdict, s.reason, s.margin, String::new())
-        }
+        .map(|report| summary(&report));
+    page_of(explorer, summary)
+}
+
+/// The page with a summary rendered in, or the error that stopped it (its status and
+/// message); the single link's page and the chain's share it.
+pub(crate) fn page_of(explorer: &Explorer, summary: Result<Summary, ViewError>) -> Reply {
+    let (status, verdict, reason, margin, error) = match summary {
+        Ok(s) => (200, s.verdict, s.reason, s.margin, String::new()),
         Err(e) => {
             let status = Reply::from(e.clone()).status;
             (status, "—".into(), String::new(), "—".into(), e.to_string())

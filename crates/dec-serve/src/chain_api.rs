@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use dec_model::cancel::Cancel;
 
-use crate::api::{body_too_large, escape, not_found, Reply, Request, MAX_BODY_BYTES, PAGE, SVG};
+use crate::api::{body_too_large, not_found, Reply, Request, MAX_BODY_BYTES, SVG};
 use crate::chain_state::{ChainState, COMMON_FIELDS, JOINT_FIELDS};
 use crate::chain_views::{ChainExplorer, DEFAULT_CHAIN_CHART_N};
 use crate::state::{field, FieldSpec};
@@ -281,31 +281,9 @@ pub fn chain_summary(report: &dec_stability::chain::ChainReport) -> crate::api::
 }
 
 fn page(explorer: &Explorer, chain: &ChainExplorer, query: &str) -> Reply {
-    let (status, verdict, reason, margin, error) =
-        match ChainState::from_query(query, &chain.joints())
-            .map_err(ViewError::from)
-            .and_then(|state| chain.stability(&state))
-        {
-            Ok(report) => {
-                let s = chain_summary(&report);
-                (200, s.verdict, s.reason, s.margin, String::new())
-            }
-            Err(e) => {
-                let status = Reply::from(e.clone()).status;
-                (status, "—".into(), String::new(), "—".into(), e.to_string())
-            }
-        };
-    let html = PAGE
-        .replace("{{verdict}}", &escape(&verdict))
-        .replace("{{verdict_class}}", &escape(&verdict))
-        .replace("{{reason}}", &escape(&reason))
-        .replace("{{margin}}", &escape(&margin))
-        .replace("{{error}}", &escape(&error))
-        .replace("{{source}}", &escape(&explorer.source));
-    Reply {
-        status,
-        content_type: "text/html; charset=utf-8",
-        body: html.into_bytes(),
-        download: None,
-    }
+    let summary = ChainState::from_query(query, &chain.joints())
+        .map_err(ViewError::from)
+        .and_then(|state| chain.stability(&state))
+        .map(|report| chain_summary(&report));
+    crate::api::page_of(explorer, summary)
 }
