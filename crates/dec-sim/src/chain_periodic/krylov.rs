@@ -89,11 +89,12 @@ pub(crate) fn gmres(
     (x, res / beta)
 }
 
-/// A Ritz value of the operator with its residual bound and eigenvector.
+/// A Ritz value of the operator with its residual bound and its Ritz vector V y (unit).
 #[derive(Debug, Clone)]
 pub(crate) struct Ritz {
     pub value: Complex64,
     pub residual: f64,
+    pub vector: Vec<Complex64>,
 }
 
 /// The Ritz values of `op` from an `m`-step Arnoldi process from `start`, by decreasing
@@ -104,7 +105,7 @@ pub(crate) fn ritz_values(
     m: usize,
 ) -> Vec<Ritz> {
     let mut never = |_: &DMatrix<f64>, _: usize| false;
-    let (_, hess, k) = arnoldi(op, start, m.min(start.len()), &mut never);
+    let (basis, hess, k) = arnoldi(op, start, m.min(start.len()), &mut never);
     let hk = hess.view((0, 0), (k, k)).into_owned();
     let tail = hess[(k, k - 1)];
     let values = hk.complex_eigenvalues();
@@ -128,9 +129,19 @@ pub(crate) fn ritz_values(
             } else {
                 f64::NAN
             };
+            let mut vector = vec![Complex64::new(0.0, 0.0); start.len()];
+            if ny > 0.0 && ny.is_finite() {
+                for (i, yi) in y.iter().enumerate() {
+                    let c = yi / ny;
+                    for (v, b) in vector.iter_mut().zip(&basis[i]) {
+                        *v += c * b;
+                    }
+                }
+            }
             Ritz {
                 value: mu,
                 residual,
+                vector,
             }
         })
         .collect();
