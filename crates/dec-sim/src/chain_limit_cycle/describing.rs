@@ -30,7 +30,9 @@
 //! bands' phasors, an exact solution for the widths θ′_k ∝ |v_k| (geometric mean that of
 //! the θ_k). The widths are then carried to the chain's own, θ_k(λ) = θ′_k^{1−λ} θ_k^λ for
 //! λ from 0 to 1 (steps halved on a failed Newton solve), each step's solution the next's
-//! start: a continuation to the chain's harmonic balance.
+//! start: a continuation to the chain's harmonic balance. A band whose amplitude ends
+//! within its width is closed on the cycle (N = 0, exact for a sinusoid: the dead zone's
+//! output is then 0), and its amplitude is the loop's linear response.
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -499,9 +501,11 @@ pub fn describing_function(params: &ChainParams) -> DescribingFunction {
                 continue;
             }
         };
-        if y.iter().zip(&theta).any(|(v, t)| v.norm() <= *t) {
+        // A band whose amplitude stays within its width is closed (N = 0, exact for a
+        // sinusoid); at least one must be open.
+        if y.iter().zip(&theta).all(|(v, t)| v.norm() <= *t) {
             failures.push(format!(
-                "from ω = {:.4} rad/s: a band closed on the way (its amplitude at its width)",
+                "from ω = {:.4} rad/s: every band closed on the way",
                 crossing.omega
             ));
             continue;
