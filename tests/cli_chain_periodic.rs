@@ -125,6 +125,42 @@ fn sweep_of_a_chain() {
     assert!(m.contains("--method"), "{m}");
 }
 
+/// The unstable cycle of a `locally_stable` chain (the preset with a softer hip, K_d = −10,
+/// at τ = 0.1 s): the small lean returns to the upright, and the shooting from the
+/// describing function's seed finds an unstable cycle (one multiplier outside the unit
+/// circle, the trivial one named), period within 3 % of the prediction.
+/// `crates/dec-sim/tests/chain_unstable_cycle.rs` checks it against bisected simulations.
+#[test]
+fn limit_cycle_finds_the_unstable_cycle_of_a_locally_stable_chain() {
+    let r = json(&[
+        "limit-cycle",
+        "--params",
+        "tests/fixtures/two-link-soft-hip.json",
+    ]);
+    assert!(r["cycle"].is_null());
+    assert_eq!(r["no_cycle"]["reason"], "decays");
+    let cycles = r["cycles"].as_array().unwrap();
+    assert_eq!(cycles.len(), 1, "{r}");
+    let c = &cycles[0];
+    assert_eq!(c["stability"], "unstable");
+    assert_eq!(c["unstable_multipliers"], 1);
+    assert_eq!(c["found_from"][0]["seed"], "describing_function");
+    let trivial = c["floquet_multipliers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["trivial"] == true)
+        .count();
+    assert_eq!(trivial, 1);
+    let period = c["period"].as_f64().unwrap();
+    let predicted = c["prediction"]["period"].as_f64().unwrap();
+    assert!(
+        (period - predicted).abs() < 0.03 * period,
+        "{period} {predicted}"
+    );
+    assert_eq!(r["seeds"][1]["cycle"], 0);
+}
+
 /// The documented example: the two-link preset at τ = 0.16 s (between the delay margins
 /// 0.1557 s of the `inside` regime and 0.1651 s of the `outside`, `dec stability`) sways on
 /// a stable limit cycle of about 1.07 s; the describing function predicts its period within
@@ -160,6 +196,9 @@ fn limit_cycle_of_the_two_link_preset() {
     let r = json(&["limit-cycle", "--params", "params/two-link.json"]);
     assert!(r["cycle"].is_null());
     assert_eq!(r["no_cycle"]["reason"], "decays");
+    // Both the settling run and the prediction's seed reach the one cycle.
+    assert_eq!(r["cycles"].as_array().unwrap().len(), 1);
+    assert_eq!(r["cycles"][0]["found_from"].as_array().unwrap().len(), 2);
     let m = bad(&["limit-cycle", "--params", "params/adult.json"]);
     assert!(m.contains("not a chain"), "{m}");
     let m = bad(&[
