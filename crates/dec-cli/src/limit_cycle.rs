@@ -1,7 +1,8 @@
 //! `dec limit-cycle --params chain.json [--delay T]`: the chain's self-sustained sway
-//! oscillation with no input (`dec_sim::chain_limit_cycle`): shooting on the autonomous
-//! flow, its period, sway per segment, Floquet multipliers and stability, with the
-//! describing-function prediction beside it; no cycle found is a typed reason in the
+//! oscillations with no input (`dec_sim::chain_limit_cycle`): shooting on the autonomous
+//! flow from a settling simulation and from every describing-function prediction, each
+//! cycle's period, sway per segment, Floquet multipliers and stability (stable or
+//! unstable), with its prediction beside it; no cycle found is a typed reason in the
 //! report (exit 0), never a made-up cycle.
 
 use std::path::PathBuf;
