@@ -73,9 +73,9 @@ def limit_cycle(
     perturbation: float = 0.001,
     settle: float = 60.0,
 ) -> Dict[str, Any]:
-    """A chain's self-sustained sway oscillation with no input, as ``dec limit-cycle``
-    reports it: period, sway per segment, Floquet multipliers, stability, and the
-    describing-function prediction."""
+    """A chain's self-sustained sway oscillations with no input, stable and unstable, as
+    ``dec limit-cycle`` reports them: per cycle its period, sway per segment, Floquet
+    multipliers and stability, with the describing-function prediction beside it."""
 
 def design(
     params: ParamsLike = None,

@@ -344,8 +344,8 @@ pub fn compare(
     let dec_transforms = check_options(
         data,
         &dec_options,
-        Parameter::name,
-        Parameter::default_bounds,
+        |p| p.name().to_string(),
+        |p| p.default_bounds(),
     )?;
     for &p in &dec_options.free {
         if p.get(&dec_start).is_none() {

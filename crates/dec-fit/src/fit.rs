@@ -137,7 +137,12 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
                 ),
             })?;
     }
-    let transforms = check_options(data, options, Parameter::name, Parameter::default_bounds)?;
+    let transforms = check_options(
+        data,
+        options,
+        |p| p.name().to_string(),
+        |p| p.default_bounds(),
+    )?;
     let base = Plant::from_params(&start);
     let problem = Problem::new(
         data,
@@ -162,11 +167,11 @@ pub fn fit(data: &Dataset, start: &Params, options: &FitOptions) -> Result<FitRe
 /// weighting, each parameter once, bounds only for free parameters and finite) and
 /// returns the bound transforms of the free parameters (`name` and `default_bounds` of
 /// the model's parameter type).
-pub(crate) fn check_options<P: Copy + PartialEq>(
+pub(crate) fn check_options<P: PartialEq>(
     data: &Dataset,
     options: &FitOptions<P>,
-    name: impl Fn(P) -> &'static str,
-    default_bounds: impl Fn(P) -> [f64; 2],
+    name: impl Fn(&P) -> String,
+    default_bounds: impl Fn(&P) -> [f64; 2],
 ) -> Result<Vec<Transform>, FitError> {
     if options.free.is_empty() {
         return Err(FitError::Options("no free parameter".to_string()));
@@ -199,7 +204,7 @@ pub(crate) fn check_options<P: Copy + PartialEq>(
     for (i, p) in options.free.iter().enumerate() {
         if options.free[..i].contains(p) {
             return Err(FitError::ParameterUnavailable {
-                name: name(*p).to_string(),
+                name: name(p),
                 why: "named twice".to_string(),
             });
         }
@@ -207,13 +212,13 @@ pub(crate) fn check_options<P: Copy + PartialEq>(
     for (i, (p, _)) in options.bounds.iter().enumerate() {
         if options.bounds[..i].iter().any(|(q, _)| q == p) {
             return Err(FitError::Bounds {
-                name: name(*p).to_string(),
+                name: name(p),
                 why: "given twice".to_string(),
             });
         }
         if !options.free.contains(p) {
             return Err(FitError::Bounds {
-                name: name(*p).to_string(),
+                name: name(p),
                 why: "the parameter is not free".to_string(),
             });
         }
@@ -221,19 +226,19 @@ pub(crate) fn check_options<P: Copy + PartialEq>(
     options
         .free
         .iter()
-        .map(|&p| {
+        .map(|p| {
             let [lower, upper] = options
                 .bounds
                 .iter()
                 .rev()
-                .find(|(q, _)| *q == p)
+                .find(|(q, _)| q == p)
                 .map(|b| b.1)
                 .unwrap_or_else(|| default_bounds(p));
             // The width must be finite too: the bound transform and the Latin hypercube
             // work with upper − lower (−1e308:1e308 overflows to infinity).
             if !(lower.is_finite() && upper.is_finite() && lower < upper && (upper - lower).is_finite()) {
                 return Err(FitError::Bounds {
-                    name: name(p).to_string(),
+                    name: name(p),
                     why: format!(
                         "[{lower}, {upper}] is not a finite range with lower < upper and a finite width"
                     ),

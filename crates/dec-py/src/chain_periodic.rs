@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use crate::number::{optional, Arg};
 
 /// The chain of a chain document's text, every delay replaced by `delay` when given.
-fn chain_params(text: &str, source: &str, delay: Option<f64>) -> PyResult<ChainParams> {
+pub(crate) fn chain_params(text: &str, source: &str, delay: Option<f64>) -> PyResult<ChainParams> {
     let mut params = ChainParams::from_json_str(text)
         .map_err(|e| PyValueError::new_err(format!("{source}: {e}")))?;
     if let Some(delay) = delay {
@@ -23,21 +23,29 @@ fn chain_params(text: &str, source: &str, delay: Option<f64>) -> PyResult<ChainP
     Ok(params)
 }
 
-/// A chain's self-sustained sway oscillation with no input, as ``dec limit-cycle``
-/// reports it (docs/multilink.md, "Limit cycles").
+/// A chain's self-sustained sway oscillations with no input, stable and unstable, as
+/// ``dec limit-cycle`` reports them (docs/multilink.md, "Limit cycles").
 ///
 /// ``params`` is a chain: a dict in the chain file's layout (with ``segments``) or a path.
 /// ``delay`` (s) replaces every module's delay; ``grid_step`` (s) bounds the shooting's
 /// grid step; ``perturbation`` (rad) is the legs' initial lean of the settling simulation
-/// and ``settle`` (s) its length.
+/// and ``settle`` (s) its length. The shooting starts from that simulation (which can only
+/// reach an attracting cycle) and from every describing-function prediction (which also
+/// reaches unstable ones).
 ///
 /// Returns the CLI's JSON as a dict: ``segments``, ``delays``, ``dead_bands``, ``cycle``
-/// (``None`` when none is found; else its ``period`` in s, ``frequency_hz``, ``sway`` per
-/// segment and the COM, ``sensed_rate_amplitude``, ``floquet_multipliers`` with the
-/// ``trivial`` one named, ``trivial_residual``, ``largest_nontrivial``, ``stable``,
-/// ``convergence`` and ``start``), ``no_cycle`` (the typed reason when there is no cycle),
-/// ``describing_function`` (its ``predictions``) and ``method``. Raises ``ValueError``
-/// for a parameter set that is not a chain or a bad option, naming it.
+/// (the cycle the small lean settles on, ``None`` when there is none; else its ``period``
+/// in s, ``frequency_hz``, ``sway`` per segment and the COM, ``sensed_rate_amplitude``,
+/// ``floquet_multipliers`` with the ``trivial`` one named, ``trivial_residual``,
+/// ``trivial_alignment``, ``largest_nontrivial``, ``unstable_multipliers``, ``stable``,
+/// ``stability``, ``convergence`` and ``start``), ``no_cycle`` (why the settling run gave
+/// none), ``cycles`` (every distinct cycle found, with the same fields, the seeds it was
+/// ``found_from`` and its describing-function ``prediction``), ``seeds`` (per seed the
+/// index of its ``cycle`` or its ``failure``), ``describing_function`` (its
+/// ``predictions``: ``omega``, ``period``, per upper joint the ``gain`` N(a) and the
+/// ``sensed_rate_amplitude``, the ``sway`` and the balance's ``residual``) and ``method``.
+/// Raises ``ValueError`` for a parameter set that is not a chain or a bad option, naming
+/// it.
 #[pyfunction]
 #[pyo3(signature = (params, *, delay=None, grid_step=DEFAULT_GRID_STEP, perturbation=dec_sim::chain_limit_cycle::DEFAULT_PERTURBATION, settle=dec_sim::chain_limit_cycle::DEFAULT_SETTLE), text_signature = "(params, *, delay=None, grid_step=0.001, perturbation=0.001, settle=60.0)")]
 pub fn limit_cycle<'py>(

@@ -75,6 +75,16 @@ pub(crate) fn bounds_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// reached the best cost or ``max_starts`` ran; ``"global_optimum"`` is ``"confirmed"`` or
 /// ``"not_confirmed"`` (then every interval carries ``"ci95_flag"``).
 ///
+/// A chain (``params`` a dict or file with ``segments``, docs/multilink.md §13) is fitted
+/// as ``dec fit --params chain.json --frf ...``: ``frf`` holds the FRFs of several
+/// outputs (what ``dec.frf`` of a chain or ``dec frf --measured --columns t,tilt,A,B``
+/// gives), ``free`` names ``kp[JOINT]``, ``kd[JOINT]``, ``fraction[JOINT]`` (``kp``,
+/// ``kd``, ``fraction`` alone: every joint) and ``delay`` (default ``"kp,kd"``), ``bounds``
+/// as for the DEC (``{"kp[hip]": (-80, 0)}``). The model is the chain's linear regime
+/// (every upper dead band set to 0). The dict is the CLI's report (the DEC fit's keys and
+/// ``outputs``, ``dead_bands_set_to_zero``, ``fitted_regime``, ``identifiable``) plus
+/// ``"params"``, the fitted chain file as a dict.
+///
 /// Returns the CLI's JSON as a dict: ``model``, ``parameters`` (per free parameter its
 /// estimate, standard error and 95% intervals), ``correlation``, ``cost``,
 /// ``global_optimum``, ``starts``, ``local_optima``, ``amplitudes`` (per-bin residuals) and
@@ -105,6 +115,24 @@ pub fn fit<'py>(
         None => None,
     };
     let per_amplitude = per_amplitude.filter(|p| !p.is_none());
+    // A chain's start values: the chain fit (`dec fit --params chain.json --frf ...`).
+    if let Some(obj) = params.filter(|p| !p.is_none() && !p.is_instance_of::<PyParams>()) {
+        let (text, from) = input::document(obj, "params", "parameter")?;
+        if dec_model::chain::is_chain_document(&text) {
+            if model != "dec" {
+                return Err(PyValueError::new_err(format!(
+                    "model {model:?}: a chain is fitted as the DEC's modules (model=\"dec\")"
+                )));
+            }
+            if per_amplitude.is_some() {
+                return Err(PyValueError::new_err(
+                    "per_amplitude: only with model=\"ic\" (a chain's parameters are shared by every amplitude)",
+                ));
+            }
+            let free = free.map(|f| names(f, "free")).transpose()?;
+            return crate::chain_frf::fit(py, &text, &from.name(), frf, free, bounds, search);
+        }
+    }
     match model {
         "dec" => {
             if per_amplitude.is_some() {

@@ -118,6 +118,14 @@ pub fn with_columns<'py>(value: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny
                 dict.set_item(key, columns(&points)?)?;
             }
         }
+        // A chain's FRF: each output's points under `outputs.NAME`.
+        if let Some(outputs) = dict.get_item("outputs")? {
+            if let Ok(outputs) = outputs.cast::<PyDict>() {
+                for (_, output) in outputs.iter() {
+                    with_columns(&output)?;
+                }
+            }
+        }
         for nested in ["amplitudes", "trials", "conditions"] {
             if let Some(items) = dict.get_item(nested)? {
                 if let Ok(list) = items.cast::<PyList>() {

@@ -15,6 +15,7 @@
 
 mod analysis;
 mod chain_analysis;
+mod chain_frf;
 mod chain_periodic;
 mod chain_simulation;
 mod compare;

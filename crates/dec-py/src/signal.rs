@@ -229,6 +229,15 @@ fn model_frf_error(e: ModelFrfRequestError) -> PyErr {
 /// or a list of ``(first, last)`` harmonic-index pairs; default the standard bins).
 /// ``delay`` (s) overrides ``controller.delay``.
 ///
+/// A chain (``params`` a dict or file with ``segments``, docs/multilink.md) gives the FRF
+/// of ``dec frf --params chain.json``: in closed form from the resolvent when every upper
+/// dead band is 0, else from the periodic orbit of the period map (``method``
+/// ``"period_map"``, with each amplitude's ``orbit``); per amplitude its ``outputs``, one
+/// per segment and ``com`` (the whole-body COM angle), each with its ``harmonics`` and
+/// ``bins`` as columns. ``delay`` replaces every module's delay. A chain whose linear
+/// regime (or, with an upper dead band, whose upright) is not certified stable is refused
+/// (``ValueError``); ``as_frame`` and ``allow_unstable`` are not for chains.
+///
 /// Measured route: ``measured`` is the path of a CSV recording (header; ``columns`` names
 /// the time, tilt and sway columns) or a dict of equal-length arrays ``{"t": ...,
 /// "tilt": ..., "sway": ...}`` (s, and rad or deg per ``units``), or a list of them:
@@ -362,8 +371,25 @@ pub fn frf<'py>(
             Some(Amplitudes::Many(list)) => request.peak_to_peak = list,
             None => {}
         }
-        request.check().map_err(model_frf_error)?;
-        let (model, source) = input::model(params)?;
+        let checked_bins = request.check().map_err(model_frf_error)?;
+        let (params, source) = match input::params_or_chain(params)? {
+            (input::ParamsOrChain::Chain(text), source) => {
+                if as_frame {
+                    return Err(PyValueError::new_err(
+                        "as_frame: a chain's FRF is returned as the dict only",
+                    ));
+                }
+                if allow_unstable {
+                    return Err(PyValueError::new_err(
+                        "allow_unstable: a chain without a periodic steady state has no FRF",
+                    ));
+                }
+                return crate::chain_frf::frf(py, &text, &source, delay, &request, &checked_bins);
+            }
+            (input::ParamsOrChain::Single(p), source) => (p, source),
+        };
+        let model =
+            dec_model::Model::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let model = with_delay(model, delay)?;
         let warning =
             steady_state_or_warning(py, &model, &delay_source(delay, &source), allow_unstable)?;

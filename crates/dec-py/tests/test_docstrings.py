@@ -4,6 +4,7 @@ exists in what the function returns."""
 
 import ast
 import inspect
+import json
 import pathlib
 import re
 
@@ -101,8 +102,16 @@ def recording():
     return {"t": stimulus["t"], "tilt": stimulus["tilt"], "sway": 0.8 * stimulus["tilt"]}
 
 
+def linear_chain():
+    chain = json.loads((ROOT.parents[1] / "params" / "two-link.json").read_text())
+    for joint in chain["joints"]:
+        joint["sensory"]["dead_band"] = 0.0
+    return chain
+
+
 def calls(tmp_path):
     model_frf = dec.frf(sequence="prts80", peak_to_peak=[0.01])
+    chain_frf = dec.frf(linear_chain(), sequence="prts80", peak_to_peak=[0.01])
     delayed_frf = dec.frf(sequence="prts80", peak_to_peak=[0.01], delay=0.05)
     bins = delayed_frf["amplitudes"][0]["bins"]
     reference = {
@@ -131,13 +140,15 @@ def calls(tmp_path):
         "robust": [dec.robust(uncertainty={"body": {"mass": [70, 90]}}),
                    dec.robust(uncertainty={"body": {"mass": [75, 80]}}, delay=0.05)],
         "stimulus": [dec.stimulus("prts", peak_to_peak=0.01, cycles=1)],
-        "frf": [model_frf,
+        "frf": [model_frf, chain_frf,
                 dec.frf(measured=recording(), sequence="prts80", state_duration=0.25),
                 dec.frf(measured=[recording(), recording()], sequence="auto")],
         "bode": [dec.bode()],
         "fit": [dec.fit(model_frf, free="kp", weight="none", starts=4, max_starts=16,
                         confirmations=2),
                 dec.fit(model_frf, model="ic", free="wp,kp", weight="none", starts=4,
+                        max_starts=16, confirmations=2),
+                dec.fit(chain_frf, linear_chain(), free="kp[hip]", weight="none", starts=4,
                         max_starts=16, confirmations=2)],
         "compare": [dec.compare(dec.frf(sequence="prts80", peak_to_peak=[0.01, 0.03]),
                                 weight="none", starts=4, max_starts=16, confirmations=2)],

@@ -8,11 +8,10 @@ use serde::Serialize;
 use super::data::ChainDataset;
 use super::model::ChainFrf;
 use super::parameter::ChainParameter;
-use crate::bounds::Transform;
-use crate::cost::{Problem, Weighting};
+use crate::cost::Problem;
 use crate::error::FitError;
 use crate::estimate::estimate;
-use crate::fit::{FitOptions, MAX_STARTS};
+use crate::fit::{check_options, FitOptions};
 use crate::report::FitReport;
 
 /// A chain fit's report: the single-link fit's report (parameters named `kp[ankle]`, …),
@@ -55,13 +54,7 @@ pub fn fit_chain(
             joint.sensory.dead_band = 0.0;
         }
     }
-    if options.free.is_empty() {
-        return Err(FitError::Options("no free parameter".to_string()));
-    }
-    for (i, p) in options.free.iter().enumerate() {
-        if options.free[..i].contains(p) {
-            return Err(bad(&p.label(), "named twice".to_string()));
-        }
+    for p in &options.free {
         if let ChainParameter::Kp { joint, .. }
         | ChainParameter::Kd { joint, .. }
         | ChainParameter::Fraction { joint, .. } = p
@@ -97,74 +90,20 @@ pub fn fit_chain(
     }
     let chain = Chain::new(base.clone())
         .map_err(|e| FitError::Options(format!("start parameters: {e}")))?;
-    if options.starts == 0 || options.starts > MAX_STARTS {
-        return Err(FitError::Options(format!(
-            "starts must be between 1 and {MAX_STARTS}, got {}",
-            options.starts
-        )));
-    }
-    if options.max_starts > MAX_STARTS {
-        return Err(FitError::Options(format!(
-            "max_starts must be at most {MAX_STARTS}, got {}",
-            options.max_starts
-        )));
-    }
-    if options.confirmations == 0 {
-        return Err(FitError::Options(
-            "confirmations must be at least 1".to_string(),
-        ));
-    }
-    if data.data.amplitudes.is_empty() || data.data.bin_count() == 0 {
-        return Err(FitError::Options("no FRF bins to fit".to_string()));
-    }
-    if options.weighting == Weighting::Coherence && !data.data.has_coherence() {
-        return Err(FitError::Options(
-            "coherence weighting needs a coherence in every bin (a measured FRF); use --weight none for model FRFs".to_string(),
-        ));
-    }
-    for (i, (p, _)) in options.bounds.iter().enumerate() {
-        if options.bounds[..i].iter().any(|(q, _)| q == p) {
+    // The checks every model shares (starts, confirmations, data, weighting, each
+    // parameter once, bounds only for free parameters and finite), then the chain's own.
+    let transforms = check_options(&data.data, options, ChainParameter::label, |p| {
+        p.default_bounds(&base)
+    })?;
+    for (p, t) in options.free.iter().zip(&transforms) {
+        if *p == ChainParameter::Delay && t.lower < 0.0 {
             return Err(FitError::Bounds {
                 name: p.label(),
-                why: "given twice".to_string(),
-            });
-        }
-        if !options.free.contains(p) {
-            return Err(FitError::Bounds {
-                name: p.label(),
-                why: "the parameter is not free".to_string(),
+                why: format!("a delay cannot be negative, got lower bound {}", t.lower),
             });
         }
     }
-    let bounds: Vec<[f64; 2]> = options
-        .free
-        .iter()
-        .map(|p| {
-            let [lower, upper] = options
-                .bounds
-                .iter()
-                .find(|(q, _)| q == p)
-                .map(|b| b.1)
-                .unwrap_or_else(|| p.default_bounds(&base));
-            if !(lower.is_finite() && upper.is_finite() && lower < upper && (upper - lower).is_finite()) {
-                return Err(FitError::Bounds {
-                    name: p.label(),
-                    why: format!("[{lower}, {upper}] is not a finite range with lower < upper and a finite width"),
-                });
-            }
-            if *p == ChainParameter::Delay && lower < 0.0 {
-                return Err(FitError::Bounds {
-                    name: p.label(),
-                    why: format!("a delay cannot be negative, got lower bound {lower}"),
-                });
-            }
-            Ok([lower, upper])
-        })
-        .collect::<Result<_, _>>()?;
-    let transforms = bounds
-        .iter()
-        .map(|&[lower, upper]| Transform { lower, upper })
-        .collect();
+    let bounds: Vec<[f64; 2]> = transforms.iter().map(|t| [t.lower, t.upper]).collect();
     let model = ChainFrf::new(
         chain.params().clone(),
         options.free.clone(),

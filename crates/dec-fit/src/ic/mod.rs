@@ -337,8 +337,8 @@ pub(crate) fn ic_problem<'a>(
     let transforms = check_options(
         data,
         options,
-        IcParameter::name,
-        IcParameter::default_bounds,
+        |p| p.name().to_string(),
+        |p| p.default_bounds(),
     )?;
     let model = IcFrf::new(start, data.amplitudes.len(), &options.free, per_amplitude);
     // One transform per entry of x: a per-amplitude parameter's bounds for every copy.
