@@ -8,11 +8,11 @@
 
 use std::path::Path;
 
-use dec_model::chain::Regime;
-use dec_sim::chain_frf::{chain_prts_frf, ChainFrf, ChainFrfError};
-use dec_sim::chain_periodic::frf::{chain_prts_frf_periodic, ChainPeriodicFrfError};
-use dec_sim::chain_periodic::{ChainPeriodicError, DEFAULT_GRID_STEP};
-use dec_stability::chain::{decide_regime, RegimeVerdict};
+use dec_model::cancel::Cancel;
+use dec_sim::chain_frf::{ChainFrf, ChainFrfError};
+use dec_sim::chain_periodic::frf::{chain_model_frf, ChainPeriodicFrfError};
+use dec_sim::chain_periodic::ChainPeriodicError;
+use dec_stability::chain::{require_chain_periodic_steady_state, ChainSteadyStateError};
 
 use crate::error::CliError;
 
@@ -29,43 +29,19 @@ pub(crate) fn model_route(
     let source = path.display().to_string();
     let chain = crate::chain_input::chain_from_text(path, text, delay)?;
     require_periodic_steady_state(&chain, &source)?;
-    let frf = if is_nonlinear(&chain) {
-        chain_prts_frf_periodic(
-            &chain,
-            request.sequence,
-            request.state_duration,
-            &request.peak_to_peak,
-            request.max_frequency,
-            bins,
-            DEFAULT_GRID_STEP,
-        )
-        .map_err(|e| match e {
-            ChainPeriodicFrfError::Orbit {
-                source: ChainPeriodicError::NotConverged { .. },
-                ..
-            } => CliError::Failure(e.to_string()),
-            ChainPeriodicFrfError::Frf(ChainFrfError::Frf(dec_sim::frf::FrfError::Singular {
-                ..
-            })) => CliError::Failure(e.to_string()),
-            other => CliError::Input(format!("{source}: {other}")),
-        })?
-    } else {
-        chain_prts_frf(
-            &chain,
-            request.sequence,
-            request.state_duration,
-            &request.peak_to_peak,
-            request.max_frequency,
-            bins,
-        )
-        .map_err(|e| match e {
-            ChainFrfError::UpperDeadBand { .. } => CliError::Input(format!("{source}: {e}")),
-            ChainFrfError::Frf(dec_sim::frf::FrfError::Singular { .. }) => {
-                CliError::Failure(e.to_string())
-            }
-            other => CliError::Input(other.to_string()),
-        })?
-    };
+    let nonlinear = chain.params().has_upper_dead_band();
+    let frf = chain_model_frf(&chain, request, bins, &Cancel::never()).map_err(|e| match e {
+        ChainPeriodicFrfError::Orbit {
+            source: ChainPeriodicError::NotConverged { .. },
+            ..
+        }
+        | ChainPeriodicFrfError::Frf(ChainFrfError::Frf(dec_sim::frf::FrfError::Singular {
+            ..
+        })) => CliError::Failure(e.to_string()),
+        // The closed form's request errors are the request's own, not the file's.
+        other if !nonlinear => CliError::Input(other.to_string()),
+        other => CliError::Input(format!("{source}: {other}")),
+    })?;
     if csv {
         Ok(chain_csv(&frf))
     } else {
@@ -73,53 +49,19 @@ pub(crate) fn model_route(
     }
 }
 
-/// Whether any upper dead band is not 0 (the chain is then nonlinear).
-pub(crate) fn is_nonlinear(chain: &dec_model::chain::Chain) -> bool {
-    chain
-        .params()
-        .joints
-        .iter()
-        .skip(1)
-        .any(|j| j.sensory.dead_band != 0.0)
-}
-
-/// Refuses (exit 2) a chain without a periodic steady state to compute: its linear
-/// (`outside`) regime not certified stable, or, with a non-zero upper dead band, its
-/// `inside` regime not (the upright is then unstable and the sway settles on a limit
-/// cycle, not on an orbit of the tilt).
+/// Refuses (exit 2) a chain without a periodic steady state to compute
+/// (`dec_stability::chain::require_chain_periodic_steady_state`: its linear regime not
+/// certified stable, or with a non-zero upper dead band its `inside` regime not).
 pub(crate) fn require_periodic_steady_state(
     chain: &dec_model::chain::Chain,
     source: &str,
 ) -> Result<(), CliError> {
-    let decide = |regime: Regime| {
-        decide_regime(chain, regime.compensation()).map_err(|e| {
-            if e.is_input_error() {
-                CliError::Input(format!("{source}: {e}"))
-            } else {
-                CliError::Failure(format!("stability analysis of {source}: {e}"))
-            }
-        })
-    };
-    let outside = decide(Regime::Outside)?;
-    if outside.verdict != RegimeVerdict::Stable {
-        return Err(CliError::Input(format!(
-            "{source}: the chain's linear regime is not certified stable ({}), so it has no \
-             periodic steady state to give an FRF",
-            outside.reason
-        )));
-    }
-    if is_nonlinear(chain) {
-        let inside = decide(Regime::Inside)?;
-        if inside.verdict != RegimeVerdict::Stable {
-            return Err(CliError::Input(format!(
-                "{source}: the chain's upright with every upper dead band closed is not \
-                 certified stable ({}), so its sway settles on a limit cycle (`dec \
-                 limit-cycle`), not on a periodic orbit of the tilt",
-                inside.reason
-            )));
+    require_chain_periodic_steady_state(chain).map_err(|e| match e {
+        ChainSteadyStateError::Analysis(e) if !e.is_input_error() => {
+            CliError::Failure(format!("stability analysis of {source}: {e}"))
         }
-    }
-    Ok(())
+        other => CliError::Input(format!("{source}: {other}")),
+    })
 }
 
 /// One row per amplitude × output × harmonic or bin.

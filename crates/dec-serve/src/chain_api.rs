@@ -9,7 +9,7 @@
 //! | `/api/stability` | `dec stability --params chain.json`'s JSON report |
 //! | `/api/chart` | `{svg, joint, axes, marker, delays, summary}` |
 //! | `/api/response` | `{svg, stimulus, rows, dt, max_angle}` |
-//! | `/api/frf` | `dec frf --params chain.json`'s JSON, or 422 with the library's reason |
+//! | `/api/frf` | `dec frf --params chain.json`'s JSON (closed form or period map), or 4xx with the reason |
 //! | `/api/score` | 422: the score is of the single link's FRF |
 //! | `/api/params` | the chain parameter file of the state |
 //! | `/download/params.json`, `response.csv`, `chart.svg`, `response.svg`, `frf.json` | files |
@@ -97,8 +97,8 @@ pub fn handle(
         (false, "stability") => json(chain.stability(&state)),
         (false, "chart") => json(chain.chart(&state, cancel)),
         (false, "response") => json(chain.response(explorer, &state, cancel)),
-        (false, "frf") => json(chain.frf(explorer, &state)),
-        (true, "frf.json") => json(chain.frf(explorer, &state)).download("frf.json"),
+        (false, "frf") => json(chain.frf(explorer, &state, cancel)),
+        (true, "frf.json") => json(chain.frf(explorer, &state, cancel)).download("frf.json"),
         (false, "score") => Reply::error(
             422,
             "",
@@ -182,6 +182,9 @@ fn fields(explorer: &Explorer, chain: &ChainExplorer) -> Reply {
                 .uniform_delay()
                 .then(|| serde_json::json!(chain.base.joint_delay(0))),
             "chart_n" => Some(serde_json::json!(DEFAULT_CHAIN_CHART_N)),
+            "frf_deg" => Some(serde_json::json!(crate::views::amplitudes_text(
+                chain.default_frf_deg(chain.base.has_upper_dead_band())
+            ))),
             _ => explorer.default_value(name),
         }
     };
@@ -227,6 +230,7 @@ fn fields(explorer: &Explorer, chain: &ChainExplorer) -> Reply {
             "sine_hz",
             "step_deg_s",
             "t_end",
+            "frf_deg",
         ]
         .iter()
         .map(|s| s.to_string())

@@ -29,6 +29,7 @@ pub const COMMON_FIELDS: &[&str] = &[
     "sine_hz",
     "step_deg_s",
     "t_end",
+    "frf_deg",
     "chart_n",
     "kp_min",
     "kp_max",

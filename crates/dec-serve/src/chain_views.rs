@@ -8,17 +8,20 @@
 //!   drawn by `dec_plot::chain_chart`, as `dec region --params chain.json --joint NAME`;
 //! - response: `dec_sim::chain_sim` from rest (the nonlinear chain: every dead band, leak,
 //!   delay), drawn by `dec_plot::chain_sim`, as `dec simulate --params chain.json`;
-//! - FRF: `dec_sim::chain_frf::chain_prts_frf` after the outside regime's certified verdict
-//!   (`decide_regime`), as `dec frf --params chain.json`; refused, with the library's
-//!   reason, when an upper dead band is not 0 or the linear regime is not stable.
+//! - FRF: `dec_sim::chain_periodic::frf::chain_model_frf` (the closed form when every
+//!   upper dead band is 0, the period map otherwise) after
+//!   `dec_stability::chain::require_chain_periodic_steady_state`, as `dec frf --params
+//!   chain.json`; the period map is stopped by a newer request and its work capped.
 
 use dec_model::cancel::Cancel;
-use dec_model::chain::{components::gravity_compensation, Chain, ChainError, ChainParams, Regime};
-use dec_sim::chain_frf::{chain_prts_frf, ChainFrf, ChainFrfError};
+use dec_model::chain::{components::gravity_compensation, Chain, ChainError, ChainParams};
+use dec_sim::chain_frf::{ChainFrf, ChainFrfError};
+use dec_sim::chain_periodic::frf::{chain_model_frf, ChainPeriodicFrfError};
+use dec_sim::chain_periodic::ChainPeriodicError;
 use dec_sim::chain_sim::{chain_column_values, chain_columns, ChainScenario, ChainSimError};
 use dec_stability::chain::{
-    analyse_chain, decide_regime, scan_chain_region_with_cancel, ChainRegionError,
-    ChainRegionSummary, ChainReport, RegimeVerdict,
+    analyse_chain, require_chain_periodic_steady_state, scan_chain_region_with_cancel,
+    ChainRegionError, ChainRegionSummary, ChainReport, ChainSteadyStateError,
 };
 use dec_stability::GridAxis;
 use serde::Serialize;
@@ -33,6 +36,16 @@ use crate::views::{
 /// on two busy cores for either joint of the two-link preset (the counts are shared over
 /// the components of the certified D-subdivision; docs/explorer.md gives the times).
 pub const DEFAULT_CHAIN_CHART_N: usize = 50;
+
+/// The chain FRF's default amplitude when the period map computes it (peak-to-peak,
+/// degrees): one, the PRTS amplitude the page's response defaults to.
+pub const CHAIN_PERIOD_MAP_AMPLITUDES_DEG: [f64; 1] = [1.0];
+
+/// The most stimulus cycles (s) the period map of one chain FRF request integrates per
+/// map: the cycle (sequence length × Δ) times the amplitudes. The default request,
+/// Peterka's 242-state PRTS at Δ = 0.25 s at one amplitude, is 60.5 s; docs/explorer.md
+/// gives the times.
+pub const MAX_PERIOD_MAP_CYCLE_SECONDS: f64 = 150.0;
 
 /// The base chain of a chain explorer.
 #[derive(Debug, Clone)]
@@ -366,46 +379,76 @@ impl ChainExplorer {
         })
     }
 
-    /// The PRTS FRF per segment and of the COM at [`FRF_AMPLITUDES_DEG`], as
-    /// `dec frf --params chain.json`: refused (422, the library's reason) when the
-    /// linear regime is not certified stable or an upper dead band is not 0.
-    pub fn frf(&self, explorer: &Explorer, state: &ChainState) -> Result<ChainFrf, ViewError> {
-        let chain = self.chain(state)?;
-        let outside = decide_regime(&chain, Regime::Outside.compensation()).map_err(|e| {
-            if e.is_input_error() {
-                ViewError::Unprocessable(e.to_string())
-            } else {
-                ViewError::Failure(format!("stability analysis: {e}"))
-            }
-        })?;
-        if outside.verdict != RegimeVerdict::Stable {
-            return Err(ViewError::Unprocessable(format!(
-                "the chain's linear regime is not certified stable ({}), so it has no \
-                 periodic steady state to give an FRF",
-                outside.reason
-            )));
+    /// The chain FRF's default amplitudes (peak-to-peak, degrees): `dec frf`'s five
+    /// ([`FRF_AMPLITUDES_DEG`]) when the closed form is exact (`nonlinear` false: a few
+    /// milliseconds), else [`CHAIN_PERIOD_MAP_AMPLITUDES_DEG`] (one amplitude: the period
+    /// map takes seconds per amplitude).
+    pub fn default_frf_deg(&self, nonlinear: bool) -> &'static [f64] {
+        if nonlinear {
+            &CHAIN_PERIOD_MAP_AMPLITUDES_DEG
+        } else {
+            &FRF_AMPLITUDES_DEG
         }
-        let request = dec_sim::frf_request::ModelFrfRequest {
-            sequence: explorer.stimulus_sequence(&state.common),
-            state_duration: state.common.number("state_duration").unwrap_or(0.25),
-            peak_to_peak: FRF_AMPLITUDES_DEG.iter().map(|d| d.to_radians()).collect(),
-            ..dec_sim::frf_request::ModelFrfRequest::default()
-        };
+    }
+
+    /// The PRTS FRF per segment and of the COM at the amplitudes of `frf_deg` (default
+    /// [`ChainExplorer::default_frf_deg`]), as `dec frf --params chain.json
+    /// --peak-to-peak LIST`: the same steady-state check
+    /// (`require_chain_periodic_steady_state`) and the same route
+    /// (`dec_sim::chain_periodic::frf::chain_model_frf`: the closed form when every upper
+    /// dead band is 0, the period map otherwise), stopped by `cancel`. Refused (400
+    /// naming the field) when the period map's work, the stimulus's cycle times the
+    /// amplitudes, is above [`MAX_PERIOD_MAP_CYCLE_SECONDS`]; 422 with the library's
+    /// reason when the chain has no periodic steady state.
+    pub fn frf(
+        &self,
+        explorer: &Explorer,
+        state: &ChainState,
+        cancel: &Cancel,
+    ) -> Result<ChainFrf, ViewError> {
+        let chain = self.chain(state)?;
+        let nonlinear = chain.params().has_upper_dead_band();
+        let request = explorer.frf_request(&state.common, self.default_frf_deg(nonlinear));
         let bins = request
             .check()
             .map_err(|e| ViewError::Unprocessable(e.to_string()))?;
-        chain_prts_frf(
-            &chain,
-            request.sequence,
-            request.state_duration,
-            &request.peak_to_peak,
-            request.max_frequency,
-            &bins,
-        )
-        .map_err(|e| match e {
-            ChainFrfError::Frf(dec_sim::frf::FrfError::Singular { .. }) => {
-                ViewError::Failure(e.to_string())
+        if nonlinear {
+            let cycle = request.sequence.len() as f64 * request.state_duration;
+            let amplitudes = request.peak_to_peak.len();
+            let work = cycle * amplitudes as f64;
+            if work > MAX_PERIOD_MAP_CYCLE_SECONDS {
+                let field = if state.common.list("frf_deg").is_some() && amplitudes > 1 {
+                    "frf_deg"
+                } else {
+                    "state_duration"
+                };
+                return Err(ViewError::Input(InputError::new(
+                    field,
+                    format!(
+                        "the period map of this chain (an upper dead band) would integrate \
+                         {amplitudes} amplitude(s) of a {cycle} s cycle ({work} s of cycles \
+                         per map), above the explorer's {MAX_PERIOD_MAP_CYCLE_SECONDS} s; \
+                         give fewer amplitudes or a shorter PRTS (`dec frf --params` \
+                         computes any)"
+                    ),
+                )));
             }
+        }
+        require_chain_periodic_steady_state(&chain).map_err(|e| match e {
+            ChainSteadyStateError::Analysis(e) if !e.is_input_error() => {
+                ViewError::Failure(format!("stability analysis: {e}"))
+            }
+            other => ViewError::Unprocessable(other.to_string()),
+        })?;
+        chain_model_frf(&chain, &request, &bins, cancel).map_err(|e| match e {
+            ChainPeriodicFrfError::Cancelled(_) => ViewError::Cancelled,
+            ChainPeriodicFrfError::Orbit {
+                source: ChainPeriodicError::NotConverged { .. },
+                ..
+            }
+            | ChainPeriodicFrfError::Frf(ChainFrfError::Frf(dec_sim::frf::FrfError::Singular {
+                ..
+            })) => ViewError::Failure(e.to_string()),
             other => ViewError::Unprocessable(other.to_string()),
         })
     }

@@ -17,6 +17,8 @@ use serde::Serialize;
 pub const MAX_QUERY_BYTES: usize = 4096;
 /// Most fields in one state.
 pub const MAX_FIELDS: usize = 64;
+/// Most numbers in a list field (the FRF's amplitudes: `dec frf`'s five defaults).
+pub const MAX_LIST_ITEMS: usize = 5;
 
 /// What a field holds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -37,6 +39,16 @@ pub enum FieldKind {
         min: u32,
         /// Largest value.
         max: u32,
+    },
+    /// A comma-separated list of 1 to `max_items` numbers, each above `min` and at most
+    /// `max` (`0.5,1,2`).
+    List {
+        /// Most numbers in the list.
+        max_items: usize,
+        /// Each number is above this.
+        min: f64,
+        /// Each number is at most this.
+        max: f64,
     },
     /// One of a list of names.
     Choice {
@@ -130,6 +142,16 @@ pub const FIELDS: &[FieldSpec] = &[
     ),
     number("t_end", "response duration", "s", 0.0, 300.0, true),
     FieldSpec {
+        name: "frf_deg",
+        label: "FRF tilt peak-to-peak amplitudes",
+        unit: "deg",
+        kind: FieldKind::List {
+            max_items: MAX_LIST_ITEMS,
+            min: 0.0,
+            max: 45.0,
+        },
+    },
+    FieldSpec {
         name: "chart_n",
         label: "chart points per axis",
         unit: "",
@@ -173,6 +195,13 @@ pub enum Value {
     Number(f64),
     /// One of the field's options.
     Choice(&'static str),
+    /// A list of numbers: the first `len` of `values`.
+    List {
+        /// The numbers (those past `len` are 0).
+        values: [f64; MAX_LIST_ITEMS],
+        /// How many there are.
+        len: usize,
+    },
 }
 
 /// The fields a request set, each checked against its [`FieldSpec`].
@@ -198,6 +227,14 @@ impl State {
         }
     }
 
+    /// The numbers list field `name` was set to, if it was.
+    pub fn list(&self, name: &str) -> Option<Vec<f64>> {
+        match self.values.get(name) {
+            Some(Value::List { values, len }) => Some(values[..*len].to_vec()),
+            _ => None,
+        }
+    }
+
     /// The fields set, with their values as text (for the page's URL).
     pub fn pairs(&self) -> Vec<(&'static str, String)> {
         self.values
@@ -206,6 +243,11 @@ impl State {
                 let text = match v {
                     Value::Number(x) => format!("{x}"),
                     Value::Choice(c) => (*c).to_string(),
+                    Value::List { values, len } => values[..*len]
+                        .iter()
+                        .map(|x| format!("{x}"))
+                        .collect::<Vec<_>>()
+                        .join(","),
                 };
                 (*k, text)
             })
@@ -333,6 +375,36 @@ pub(crate) fn check(spec: &FieldSpec, text: &str) -> Result<Value, InputError> {
                 return Err(err(format!("{v} is outside {min} to {max}")));
             }
             Ok(Value::Number(f64::from(v)))
+        }
+        FieldKind::List {
+            max_items,
+            min,
+            max,
+        } => {
+            let mut values = [0.0; MAX_LIST_ITEMS];
+            let mut len = 0;
+            for item in text.split(',') {
+                if len == max_items.min(MAX_LIST_ITEMS) {
+                    return Err(err(format!("more than {max_items} numbers")));
+                }
+                let item = item.trim();
+                let shown: String = item.chars().take(40).collect();
+                let v: f64 = item
+                    .parse()
+                    .map_err(|_| err(format!("`{shown}` is not a number")))?;
+                if !v.is_finite() {
+                    return Err(err(format!("must be finite numbers, got {shown}")));
+                }
+                if v <= min || v > max {
+                    return Err(err(format!(
+                        "{v} {} is outside the explorer's range (above {min} to {max} {})",
+                        spec.unit, spec.unit
+                    )));
+                }
+                values[len] = v + 0.0;
+                len += 1;
+            }
+            Ok(Value::List { values, len })
         }
         FieldKind::Choice { options } => options
             .iter()

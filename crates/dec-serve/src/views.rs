@@ -31,8 +31,16 @@ use dec_model::chain::ChainParams;
 pub const MAX_RESPONSE_ROWS: u64 = 6000;
 /// The response's step up to 60 s, s.
 pub const RESPONSE_DT: f64 = 0.01;
-/// The FRF's tilt amplitudes (peak-to-peak, degrees): `dec frf`'s defaults.
+/// The FRF's default tilt amplitudes (peak-to-peak, degrees): `dec frf`'s defaults.
 pub const FRF_AMPLITUDES_DEG: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];
+/// Amplitudes in degrees as the `frf_deg` field writes them (`0.5,1,2`).
+pub fn amplitudes_text(degrees: &[f64]) -> String {
+    degrees
+        .iter()
+        .map(|d| format!("{d}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
 /// Default chart points per axis.
 pub const DEFAULT_CHART_N: usize = 200;
 
@@ -282,6 +290,7 @@ impl Explorer {
             "sine_hz" => number(0.2),
             "step_deg_s" => number(1.0),
             "t_end" => number(60.0),
+            "frf_deg" => Some(serde_json::json!(amplitudes_text(&FRF_AMPLITUDES_DEG))),
             "chart_n" => number(DEFAULT_CHART_N as f64),
             _ => None,
         }
@@ -563,16 +572,26 @@ impl Explorer {
         }
     }
 
-    /// The PRTS (`state`'s sequence and Δ) FRF at [`FRF_AMPLITUDES_DEG`].
+    /// The `dec frf` request of `state`: its PRTS (sequence and Δ) at the amplitudes of
+    /// `frf_deg`, else at `default_deg` (peak-to-peak, degrees).
+    pub fn frf_request(&self, state: &State, default_deg: &[f64]) -> ModelFrfRequest {
+        let degrees = state
+            .list("frf_deg")
+            .unwrap_or_else(|| default_deg.to_vec());
+        ModelFrfRequest {
+            sequence: self.sequence(state),
+            state_duration: state.number("state_duration").unwrap_or(0.25),
+            peak_to_peak: degrees.iter().map(|d| d.to_radians()).collect(),
+            ..ModelFrfRequest::default()
+        }
+    }
+
+    /// The PRTS (`state`'s sequence and Δ) FRF at the amplitudes of `frf_deg`, by default
+    /// [`FRF_AMPLITUDES_DEG`].
     pub fn frf(&self, state: &State) -> Result<FrfView, ViewError> {
         let model = self.model(state)?;
         Self::require_steady(&model)?;
-        let request = ModelFrfRequest {
-            sequence: self.sequence(state),
-            state_duration: state.number("state_duration").unwrap_or(0.25),
-            peak_to_peak: FRF_AMPLITUDES_DEG.iter().map(|d| d.to_radians()).collect(),
-            ..ModelFrfRequest::default()
-        };
+        let request = self.frf_request(state, &FRF_AMPLITUDES_DEG);
         let frf =
             model_frf(&model, &request).map_err(|e| ViewError::Unprocessable(e.to_string()))?;
         let svg = dec_plot::model_frf::model_frf_svg(&frf)

@@ -159,6 +159,16 @@ impl ChainParams {
         Ok(params)
     }
 
+    /// Whether a joint above the first has a non-zero dead band: the chain is then
+    /// nonlinear (that band acts on the state φ′ of the segment below, docs/multilink.md),
+    /// and its forced response is no resolvent formula.
+    pub fn has_upper_dead_band(&self) -> bool {
+        self.joints
+            .iter()
+            .skip(1)
+            .any(|j| j.sensory.dead_band != 0.0)
+    }
+
     /// The index of the joint named `name`.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)

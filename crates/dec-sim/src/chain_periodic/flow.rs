@@ -26,6 +26,7 @@
 
 use std::collections::HashMap;
 
+use dec_model::cancel::Cancel;
 use dec_model::dead_band;
 use dec_signal::prts::PrtsStimulus;
 
@@ -234,7 +235,13 @@ pub(crate) struct Flow {
     weights: [f64; NODES],
     regimes: Vec<RegimeMaps>,
     regime_index: HashMap<Vec<i8>, usize>,
+    /// Stops a run early when cancelled (checked every [`CANCEL_STRIDE`] steps): the run
+    /// then ends where it stopped and its caller, which holds the same token, discards it.
+    pub cancel: Cancel,
 }
+
+/// Grid steps between two looks at [`Flow::cancel`] in a run.
+const CANCEL_STRIDE: usize = 256;
 
 /// A run's grid values (index j + hist is t_j = j h) with their tangents, the values at
 /// the cuts inside grid steps (knots) and the instants where the state has a corner or a
@@ -515,6 +522,7 @@ impl Flow {
             weights,
             regimes: Vec::new(),
             regime_index: HashMap::new(),
+            cancel: Cancel::never(),
         }
     }
 
@@ -719,6 +727,9 @@ impl Flow {
         let mut cuts = Vec::new();
         let mut replayed = 0usize;
         for j in 0..steps as isize {
+            if (j as usize).is_multiple_of(CANCEL_STRIDE) && self.cancel.is_cancelled() {
+                break;
+            }
             let a = j as f64 * h;
             let b = (j + 1) as f64 * h;
             cuts.clear();

@@ -32,6 +32,7 @@ use num_complex::Complex64;
 use serde::Serialize;
 use thiserror::Error;
 
+use dec_model::cancel::{Cancel, Cancelled};
 use dec_model::chain::{rate, ChainParams};
 use dec_signal::prts::PrtsStimulus;
 
@@ -68,6 +69,9 @@ pub enum ChainPeriodicError {
         /// The cap.
         limit: usize,
     },
+    /// The computation was stopped by its [`Cancel`] token.
+    #[error(transparent)]
+    Cancelled(#[from] Cancelled),
     /// Newton's method on the period map did not converge.
     #[error(
         "Newton's method on the period map did not converge: residual {residual:e} after \
@@ -372,11 +376,28 @@ pub fn chain_periodic_orbit(
     input: &ChainPeriodicInput,
     grid_step: f64,
 ) -> Result<ChainOrbit, ChainPeriodicError> {
+    chain_periodic_orbit_with_cancel(params, input, grid_step, &Cancel::never())
+}
+
+/// [`chain_periodic_orbit`] stopped by `cancel`: the token is checked after every period
+/// map (each map, plain or with its tangent, counts one unit of work) and every
+/// [`flow`]-internal stride of grid steps inside one, so a cancelled computation returns
+/// [`ChainPeriodicError::Cancelled`] within a fraction of one map. A GMRES iteration
+/// asked for after the cancellation gets the zero vector, which ends the Arnoldi process
+/// at once (breakdown); its step is discarded.
+pub fn chain_periodic_orbit_with_cancel(
+    params: &ChainParams,
+    input: &ChainPeriodicInput,
+    grid_step: f64,
+    cancel: &Cancel,
+) -> Result<ChainOrbit, ChainPeriodicError> {
     let mut sh = shooting(params, input, grid_step)?;
+    sh.flow.cancel = cancel.clone();
     let p = sh.unknowns();
     // One period map from rest as the first iterate; the history's breaks are the events
     // of the cycle before (on the orbit, the same cycle's).
     let (mut y, _, first) = sh.map(&vec![0.0; p], None, &[], None);
+    cancel.check()?;
     let end = (sh.steps * sh.periods) as f64 * sh.flow.h;
     let reach = sh.flow.reach();
     let mut prior = first.events_before(end, reach);
@@ -384,6 +405,7 @@ pub fn chain_periodic_orbit(
     let mut residual = f64::INFINITY;
     for step in 0..=MAX_NEWTON_STEPS {
         let (py, _, run) = sh.map(&y, None, &prior, None);
+        cancel.check()?;
         let r: Vec<f64> = py.iter().zip(&y).map(|(a, b)| a - b).collect();
         residual = inf_norm(&r);
         if !residual.is_finite() {
@@ -417,12 +439,18 @@ pub fn chain_periodic_orbit(
         let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
         let mut count = 0;
         let mut op = |v: &[f64]| {
+            if cancel.check().is_err() {
+                return vec![0.0; v.len()];
+            }
             count += 1;
             let (_, dp, _) = sh.map(&y, Some(v), &prior, Some(&run.events));
             let dp = dp.unwrap_or_default();
             dp.iter().zip(v).map(|(a, b)| a - b).collect::<Vec<f64>>()
         };
         let (delta, _) = krylov::gmres(&mut op, &rhs, 1e-13, MAX_GMRES_ITERATIONS);
+        if cancel.is_cancelled() {
+            return Err(Cancelled.into());
+        }
         gmres_iterations += count;
         for (yi, d) in y.iter_mut().zip(&delta) {
             *yi += d;

@@ -17,6 +17,7 @@
 mod design;
 mod global;
 mod region;
+mod steady_state;
 #[cfg(test)]
 mod tests;
 
@@ -37,6 +38,7 @@ pub use region::{
     scan_chain_region, scan_chain_region_with_cancel, ChainRegion, ChainRegionError,
     ChainRegionSummary, UndecidedCell, MAX_CHAIN_CELLS,
 };
+pub use steady_state::{require_chain_periodic_steady_state, ChainSteadyStateError};
 
 /// The number of rightmost roots listed per regime.
 pub const CHAIN_ROOTS: usize = 6;
