@@ -155,19 +155,45 @@ fn the_chain_chart_is_dec_region_and_the_response_dec_simulate() {
     assert_eq!(String::from_utf8(reply.body).unwrap(), expected);
 }
 
+/// `dec frf --params FILE ARGS`'s one-line error, without `error: FILE: `.
+fn cli_refusal(file: &str, args: &[&str]) -> String {
+    let out = Command::new(DEC)
+        .args(["frf", "--params", file])
+        .args(args)
+        .output()
+        .expect("dec runs");
+    assert_eq!(out.status.code(), Some(2), "dec frf {args:?}");
+    let text = String::from_utf8_lossy(&out.stderr);
+    text.trim_end()
+        .strip_prefix(&format!("error: {file}: "))
+        .unwrap_or_else(|| panic!("{text}"))
+        .to_string()
+}
+
 #[test]
 fn the_chain_frf_is_dec_frf_or_its_reason() {
     let explorer = chain_explorer();
-    // The preset's hip has a dead band: the explorer draws the closed form only (the period
-    // map of `dec frf` takes seconds), and shows the closed form's reason.
-    let reply = get(&explorer, "/api/frf", "");
-    assert_eq!(reply.status, 422);
-    let (_, message) = error_of(&String::from_utf8_lossy(&reply.body));
-    assert!(
-        message.starts_with("joints[1].sensory.dead_band = 0.0028"),
-        "{message}"
-    );
-    // With the hip's dead band 0 it is dec frf's JSON for that file.
+    // The preset's hip has a dead band: dec frf's period map, at the page's one default
+    // amplitude (1°). Prts80 at Δ = 0.05 s (a 4 s cycle) keeps a debug build at seconds.
+    let got = json(&get(
+        &explorer,
+        "/api/frf",
+        "sequence=prts80&state_duration=0.05",
+    ));
+    let expected = cli_json(&[
+        "frf",
+        "--params",
+        TWO_LINK,
+        "--stimulus",
+        "prts:prts80:0.05",
+        "--peak-to-peak",
+        "1deg",
+    ]);
+    assert_eq!(got, expected);
+    assert_eq!(got["method"], "period_map");
+    assert_eq!(got["amplitudes"].as_array().map(Vec::len), Some(1));
+    // With the hip's dead band 0 it is dec frf's closed form, at dec frf's five amplitudes
+    // by default or at those of `frf_deg`.
     let dir = tempfile::tempdir().unwrap();
     let file = chain_file(
         &dir,
@@ -176,10 +202,63 @@ fn the_chain_frf_is_dec_frf_or_its_reason() {
         None,
     );
     let expected = cli_json(&["frf", "--params", &file]);
+    assert_eq!(expected["method"], "closed_form");
     assert_eq!(
         json(&get(&explorer, "/api/frf", "dead_band.hip=0")),
         expected
     );
+    let expected = cli_json(&["frf", "--params", &file, "--peak-to-peak", "0.5deg,3deg"]);
+    assert_eq!(
+        json(&get(&explorer, "/api/frf", "dead_band.hip=0&frf_deg=0.5,3")),
+        expected
+    );
+    // No periodic steady state: dec frf's reason, as a 422. At τ = 0.16 s the upright
+    // (inside regime) is unstable, at 0.2 s the linear regime too.
+    for delay in ["0.16", "0.2"] {
+        let reply = get(&explorer, "/api/frf", &format!("delay={delay}"));
+        assert_eq!(reply.status, 422, "{delay}");
+        let (_, message) = error_of(&String::from_utf8_lossy(&reply.body));
+        assert_eq!(message, cli_refusal(TWO_LINK, &["--delay", delay]));
+    }
+    // The period map's work is capped: amplitudes times the 60.5 s cycle of the default
+    // PRTS, or a longer cycle, are refused naming the field (dec frf computes them).
+    for (query, field, needle) in [
+        (
+            "frf_deg=1,2,4",
+            "frf_deg",
+            "3 amplitude(s) of a 60.5 s cycle",
+        ),
+        ("state_duration=1", "state_duration", "of a 242 s cycle"),
+        ("frf_deg=1,2,3,4,5,6", "frf_deg", "more than 5 numbers"),
+        ("frf_deg=1,,2", "frf_deg", "`` is not a number"),
+        ("frf_deg=0", "frf_deg", "outside the explorer's range"),
+    ] {
+        let reply = get(&explorer, "/api/frf", query);
+        assert_eq!(reply.status, 400, "{query}");
+        let (f, message) = error_of(&String::from_utf8_lossy(&reply.body));
+        assert_eq!(f, field, "{query}: {message}");
+        assert!(message.contains(needle), "{query}: {message}");
+    }
+    // The period maps of one request are capped: 40 s of stimulus are 10 maps of the
+    // 4 s cycle, fewer than the 25 its orbit takes (the convergence record above).
+    let orbit = &got["amplitudes"][0]["orbit"];
+    let needed =
+        2 + orbit["newton_steps"].as_u64().unwrap() + orbit["gmres_iterations"].as_u64().unwrap();
+    assert!(needed > 10, "{orbit}");
+    let chain = explorer.chain.as_ref().unwrap();
+    let state =
+        dec_serve::ChainState::from_query("sequence=prts80&state_duration=0.05", &chain.joints())
+            .unwrap();
+    let token = dec_serve::Cancel::new();
+    let refused = chain
+        .frf_within(&explorer, &state, &token, 40.0)
+        .unwrap_err();
+    assert!(
+        matches!(&refused, dec_serve::ViewError::Unprocessable(m) if m.contains("cap of 10 period maps")),
+        "{refused}"
+    );
+    assert_eq!(token.units_done(), 10);
+    assert!(!token.is_cancelled());
     // The score is of a single link: a 422 that says so, not a blank.
     let reply = get(&explorer, "/api/score", "");
     assert_eq!(reply.status, 422);
@@ -243,4 +322,41 @@ fn a_newer_request_stops_the_running_chain_chart() {
         .and_then(|v| v.trim().parse().ok())
         .unwrap_or_else(|| panic!("no x-dec-work in {head}"));
     assert!(work < 180_000, "the cancelled chart did {work} units");
+}
+
+/// A period-map FRF of the preset at the page's default stimulus (Peterka's PRTS at
+/// Δ = 0.25 s: a 60.5 s cycle, 5 period maps of 60,500 grid steps, seconds each in a
+/// debug build) superseded by a newer FRF request of the same page (the closed form,
+/// instant): the first ends with 409 within a few seconds of the newer request, having
+/// run fewer of its period maps than its orbit takes (the server's `X-Dec-Work` count),
+/// and the second is answered.
+#[test]
+fn a_newer_request_stops_a_running_period_map_frf() {
+    let server = Server::start_with(&["--params", TWO_LINK]);
+    let port = server.port;
+    let client = "X-Dec-Client: frf-cancel-test\r\n";
+    let slow = std::thread::spawn(move || {
+        let reply = request_on(port, "GET", "/api/frf", b"", client);
+        (reply, std::time::Instant::now())
+    });
+    // Let the period map start (the result holds however far it got).
+    std::thread::sleep(Duration::from_millis(2000));
+    let newer = std::time::Instant::now();
+    let (status, _, body) = request_on(port, "GET", "/api/frf?dead_band.hip=0", b"", client);
+    assert_eq!(status, 200, "{body}");
+    assert!(body.contains("closed_form"));
+    let ((status, head, body), ended) = slow.join().unwrap();
+    assert_eq!(status, 409, "{body}");
+    assert!(body.contains("superseded"), "{body}");
+    let late = ended.saturating_duration_since(newer);
+    assert!(
+        late < Duration::from_secs(3),
+        "the FRF ended {late:?} after"
+    );
+    let work: u64 = head
+        .lines()
+        .find_map(|l| l.strip_prefix("x-dec-work: "))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no x-dec-work in {head}"));
+    assert!(work < 5, "the cancelled FRF ran {work} period maps");
 }

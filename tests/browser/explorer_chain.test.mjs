@@ -86,7 +86,8 @@ test('a chain shows one gain pair per joint and follows them as dec stability do
   const page = await context.newPage();
   const errors = [];
   page.on('pageerror', e => errors.push(e.message));
-  await page.goto(base + '?joint=hip&chart_n=' + CHART_N);
+  // Prts80 at Δ = 0.05 s (a 4 s cycle) keeps the period map of a debug build at seconds.
+  await page.goto(base + '?joint=hip&sequence=prts80&state_duration=0.05&chart_n=' + CHART_N);
   // One K_p/K_d pair per joint, named by the joint; no single-link gain or body field.
   for (const joint of report.joints) {
     for (const f of ['kp', 'kd', 'dead_band', 'leak_rate', 'fraction']) await page.waitForSelector('#input-' + f + '-' + joint);
@@ -106,9 +107,24 @@ test('a chain shows one gain pair per joint and follows them as dec stability do
   // Both regimes' rightmost roots are drawn.
   const drawn = await page.locator('#roots svg circle, #roots svg rect[width="8"]').count();
   assert.equal(drawn, report.regimes.inside.rightmost_roots.length + report.regimes.outside.rightmost_roots.length);
-  // The FRF of the preset (an upper dead band) is refused with the library's reason.
-  await page.waitForFunction(() => document.querySelector('#frf .message'));
-  assert.match(await text(page, '#frf'), /joints\[1\]\.sensory\.dead_band = 0\.0028/);
+  // The FRF of the preset (an upper dead band) is dec frf's period map at the page's one
+  // default amplitude, 1°: one line per output, one point per bin, named in the legend.
+  const frf = cli('frf', '--params', TWO_LINK, '--stimulus', 'prts:prts80:0.05', '--peak-to-peak', '1deg');
+  assert.equal(frf.method, 'period_map');
+  await page.waitForFunction(() => document.querySelector('#frf svg polyline') && !document.getElementById('frf').classList.contains('pending'));
+  assert.equal(await page.locator('#frf .message').count(), 0);
+  const outputs = Object.entries(frf.amplitudes[0].outputs);
+  const lines = page.locator('#frf svg polyline');
+  assert.equal(await lines.count(), outputs.length);
+  for (let i = 0; i < outputs.length; i++) {
+    const points = (await lines.nth(i).getAttribute('points')).trim().split(/\s+/);
+    assert.equal(points.length, outputs[i][1].bins.length);
+    assert.ok(points.every(p => p.split(',').every(v => Number.isFinite(Number(v)))));
+  }
+  const legend = await page.locator('#frf svg text').allTextContents();
+  for (const [name] of outputs) assert.ok(legend.includes(name), name);
+  const orbit = frf.amplitudes[0].orbit;
+  assert.ok((await text(page, '#frf')).includes('by the period map: ' + orbit.newton_steps + ' Newton step(s), ' + orbit.gmres_iterations + ' GMRES'));
   await page.waitForFunction(() => document.querySelector('#response svg'));
 
   const before = await marker(page);

@@ -7,7 +7,8 @@
 //! of the plain ones, which behave exactly as before (they pass [`Cancel::never`]).
 //!
 //! The token also counts the units that passed the check ([`Cancel::units_done`]), so a
-//! caller (or a test) can tell how much of a cancelled computation was done.
+//! caller (or a test) can tell how much of a cancelled computation was done, and may cap
+//! them ([`Cancel::limit_units`]): a check past the cap fails as a cancellation does.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -17,10 +18,21 @@ use std::sync::Arc;
 #[error("the computation was cancelled before it finished")]
 pub struct Cancelled;
 
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct Inner {
     stop: AtomicBool,
     done: AtomicU64,
+    limit: AtomicU64,
+}
+
+impl Default for Inner {
+    fn default() -> Self {
+        Self {
+            stop: AtomicBool::new(false),
+            done: AtomicU64::new(0),
+            limit: AtomicU64::new(u64::MAX),
+        }
+    }
 }
 
 /// A shared cancellation flag with a counter of the units of work done (module docs).
@@ -62,23 +74,39 @@ impl Cancel {
     }
 
     /// Called by a computation before each unit of work: `Err(Cancelled)` once the token is
-    /// cancelled, else `Ok(())`, counting the unit.
+    /// cancelled or its limit is reached ([`Cancel::limit_units`]), else `Ok(())`,
+    /// counting the unit.
     pub fn check(&self) -> Result<(), Cancelled> {
-        if self.is_cancelled() {
-            return Err(Cancelled);
-        }
-        self.inner.done.fetch_add(1, Ordering::Relaxed);
-        Ok(())
+        self.check_units(1)
     }
 
     /// [`Cancel::check`] for `n` units of work at once (a block of cells decided
-    /// together): `Err(Cancelled)` once the token is cancelled, else counts all `n`.
+    /// together): `Err(Cancelled)` once the token is cancelled or when the `n` units
+    /// would pass its limit, else counts all `n`.
     pub fn check_units(&self, n: u64) -> Result<(), Cancelled> {
         if self.is_cancelled() {
             return Err(Cancelled);
         }
+        let limit = self.inner.limit.load(Ordering::Relaxed);
+        let done = self.inner.done.load(Ordering::Relaxed);
+        if done.saturating_add(n) > limit {
+            return Err(Cancelled);
+        }
         self.inner.done.fetch_add(n, Ordering::Relaxed);
         Ok(())
+    }
+
+    /// Caps the work: once `limit` units in all have passed [`Cancel::check`], further
+    /// checks return `Err(Cancelled)` without the token being cancelled
+    /// ([`Cancel::is_exhausted`] tells the two apart). A server bounds a request so.
+    pub fn limit_units(&self, limit: u64) {
+        self.inner.limit.store(limit, Ordering::Relaxed);
+    }
+
+    /// Whether a check was refused by the limit of [`Cancel::limit_units`] (the next unit
+    /// would pass it).
+    pub fn is_exhausted(&self) -> bool {
+        self.inner.done.load(Ordering::Relaxed) >= self.inner.limit.load(Ordering::Relaxed)
     }
 
     /// The units of work that passed [`Cancel::check`] so far.
@@ -108,5 +136,20 @@ mod tests {
         assert_eq!(b.check_units(5), Err(Cancelled));
         assert_eq!(a.units_done(), 7);
         assert!(!Cancel::never().is_cancelled());
+    }
+
+    /// A limited token lets `limit` units pass, then refuses without being cancelled.
+    #[test]
+    fn a_limit_refuses_the_unit_past_it() {
+        let token = Cancel::new();
+        token.check_units(2).unwrap();
+        token.limit_units(5);
+        assert!(!token.is_exhausted());
+        assert_eq!(token.check_units(4), Err(Cancelled));
+        token.check_units(3).unwrap();
+        assert!(token.is_exhausted());
+        assert_eq!(token.check(), Err(Cancelled));
+        assert_eq!(token.units_done(), 5);
+        assert!(!token.is_cancelled());
     }
 }

@@ -6,7 +6,7 @@ let GROUPS = [
   ['Controller', ['kp', 'kd', 'delay']],
   ['Sensory and gravity compensation', ['dead_band', 'leak_rate', 'fraction']],
   ['Body', ['mass', 'com_height', 'inertia']],
-  ['Stimulus', ['stimulus', 'sequence', 'state_duration', 'ptp_deg', 'sine_deg', 'sine_hz', 'step_deg_s', 't_end']],
+  ['Stimulus', ['stimulus', 'sequence', 'state_duration', 'ptp_deg', 'sine_deg', 'sine_hz', 'step_deg_s', 't_end', 'frf_deg']],
   ['Chart', ['chart_n', 'kp_min', 'kp_max', 'kd_min', 'kd_max']],
 ];
 const VIEWS = ['stability', 'chart', 'response', 'frf', 'score'];
@@ -87,6 +87,20 @@ function control(spec) {
     select.value = current;
     select.addEventListener('change', () => set(spec.name, select.value));
     row.appendChild(select);
+  } else if (spec.kind === 'list') {
+    // A comma-separated list of numbers (the FRF's amplitudes), typed.
+    const text = document.createElement('input');
+    text.type = 'text';
+    text.id = 'input-' + idOf(spec.name);
+    text.name = spec.name;
+    text.size = 14;
+    text.value = current === null || current === undefined ? '' : current;
+    text.addEventListener('change', () => set(spec.name, text.value.replace(/\s+/g, '')));
+    row.appendChild(text);
+    const unit = document.createElement('span');
+    unit.className = 'unit';
+    unit.textContent = spec.unit + ' (at most ' + spec.max_items + ')';
+    row.appendChild(unit);
   } else {
     const number = document.createElement('input');
     number.type = 'number';
@@ -319,7 +333,12 @@ function renderChainFrf(frf, el) {
   el.innerHTML = s;
   const cap = document.createElement('p');
   cap.className = 'reason';
-  cap.textContent = 'gain of each angle per unit tilt, PRTS ' + sig(amp.peak_to_peak * 180 / Math.PI) + '° peak-to-peak (bins of dec frf --params)';
+  const orbit = amp.orbit
+    ? '; by the period map: ' + amp.orbit.newton_steps + ' Newton step(s), ' + amp.orbit.gmres_iterations
+      + ' GMRES iteration(s), residual ' + sig(amp.orbit.residual)
+    : '; in closed form';
+  cap.textContent = 'gain of each angle per unit tilt, PRTS ' + sig(amp.peak_to_peak * 180 / Math.PI)
+    + '° peak-to-peak (bins of dec frf --params' + orbit + '; ' + frf.amplitudes.length + ' amplitude(s) computed)';
   el.appendChild(cap);
 }
 

@@ -47,6 +47,14 @@ pub const CHAIN_PERIOD_MAP_AMPLITUDES_DEG: [f64; 1] = [1.0];
 /// gives the times.
 pub const MAX_PERIOD_MAP_CYCLE_SECONDS: f64 = 150.0;
 
+/// The most stimulus time (s) the period maps of one chain FRF request may integrate in
+/// all: the maps allowed are this over the cycle. An orbit takes one map from rest, one
+/// per Newton step and one per GMRES iteration: 5 for the two-link preset's default
+/// request (60.5 s cycle, 300 s of this cap), 25 at Prts80 with Δ = 0.05 s (4 s cycle);
+/// Newton's own caps (30 steps of 80 GMRES iterations) would allow some 2,400, minutes of a
+/// release build where this cap stops at about 25 s (docs/explorer.md).
+pub const MAX_PERIOD_MAP_SECONDS: f64 = 1500.0;
+
 /// The base chain of a chain explorer.
 #[derive(Debug, Clone)]
 pub struct ChainExplorer {
@@ -399,12 +407,26 @@ impl ChainExplorer {
     /// dead band is 0, the period map otherwise), stopped by `cancel`. Refused (400
     /// naming the field) when the period map's work, the stimulus's cycle times the
     /// amplitudes, is above [`MAX_PERIOD_MAP_CYCLE_SECONDS`]; 422 with the library's
-    /// reason when the chain has no periodic steady state.
+    /// reason when the chain has no periodic steady state, and when the period maps
+    /// would integrate more than [`MAX_PERIOD_MAP_SECONDS`] of stimulus (the token's
+    /// limit, [`Cancel::limit_units`]).
     pub fn frf(
         &self,
         explorer: &Explorer,
         state: &ChainState,
         cancel: &Cancel,
+    ) -> Result<ChainFrf, ViewError> {
+        self.frf_within(explorer, state, cancel, MAX_PERIOD_MAP_SECONDS)
+    }
+
+    /// [`ChainExplorer::frf`] with the period maps capped at `max_seconds` of stimulus in
+    /// all ([`MAX_PERIOD_MAP_SECONDS`] in the explorer): past the cap, 422 saying so.
+    pub fn frf_within(
+        &self,
+        explorer: &Explorer,
+        state: &ChainState,
+        cancel: &Cancel,
+        max_seconds: f64,
     ) -> Result<ChainFrf, ViewError> {
         let chain = self.chain(state)?;
         let nonlinear = chain.params().has_upper_dead_band();
@@ -434,6 +456,13 @@ impl ChainExplorer {
                 )));
             }
         }
+        let mut maps = None;
+        if nonlinear {
+            let cycle = request.sequence.len() as f64 * request.state_duration;
+            let allowed = (max_seconds / cycle).floor().max(1.0) as u64;
+            cancel.limit_units(cancel.units_done().saturating_add(allowed));
+            maps = Some(allowed);
+        }
         require_chain_periodic_steady_state(&chain).map_err(|e| match e {
             ChainSteadyStateError::Analysis(e) if !e.is_input_error() => {
                 ViewError::Failure(format!("stability analysis: {e}"))
@@ -441,6 +470,14 @@ impl ChainExplorer {
             other => ViewError::Unprocessable(other.to_string()),
         })?;
         chain_model_frf(&chain, &request, &bins, cancel).map_err(|e| match e {
+            ChainPeriodicFrfError::Cancelled(_) if !cancel.is_cancelled() => {
+                ViewError::Unprocessable(format!(
+                    "the period map did not reach the orbit within the explorer's cap of {} \
+                     period maps ({max_seconds} s of stimulus); `dec frf --params` computes \
+                     it without the cap",
+                    maps.unwrap_or(0)
+                ))
+            }
             ChainPeriodicFrfError::Cancelled(_) => ViewError::Cancelled,
             ChainPeriodicFrfError::Orbit {
                 source: ChainPeriodicError::NotConverged { .. },

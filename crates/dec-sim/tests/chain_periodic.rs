@@ -195,3 +195,97 @@ fn one_segment_sweep_is_the_single_link() {
         assert!(d < 1e-9, "{d:e}");
     }
 }
+
+/// `chain_model_frf`, the route of `dec frf --params chain.json` and the explorer, takes
+/// the closed form when every upper dead band is 0 and the period map otherwise (each the
+/// same numbers as its own function), and a cancelled token stops the period map.
+#[test]
+fn the_chain_frf_route_is_exact_and_cancellable() {
+    use dec_model::cancel::{Cancel, Cancelled};
+    use dec_sim::chain_periodic::frf::{chain_model_frf, ChainPeriodicFrfError};
+    use dec_sim::frf_request::ModelFrfRequest;
+
+    let request = ModelFrfRequest {
+        sequence: PrtsSequence::Prts80,
+        state_duration: 0.05,
+        peak_to_peak: vec![1f64.to_radians()],
+        ..ModelFrfRequest::default()
+    };
+    let bins = request.check().expect("a valid request");
+    let frf = |p: ChainParams, cancel: &Cancel| {
+        chain_model_frf(&Chain::new(p).expect("valid"), &request, &bins, cancel)
+    };
+    let closed = frf(linear(two_link()), &Cancel::never()).expect("closed form");
+    assert_eq!(closed.method, ChainFrfMethod::ClosedForm);
+    let direct = chain_prts_frf(
+        &Chain::new(linear(two_link())).expect("valid"),
+        request.sequence,
+        request.state_duration,
+        &request.peak_to_peak,
+        request.max_frequency,
+        &bins,
+    )
+    .expect("closed form");
+    assert_eq!(closed, direct);
+    let token = Cancel::new();
+    let periodic = frf(two_link(), &token).expect("period map");
+    assert_eq!(periodic.method, ChainFrfMethod::PeriodMap);
+    let direct = chain_prts_frf_periodic(
+        &Chain::new(two_link()).expect("valid"),
+        request.sequence,
+        request.state_duration,
+        &request.peak_to_peak,
+        request.max_frequency,
+        &bins,
+        DEFAULT_GRID_STEP,
+    )
+    .expect("period map");
+    assert_eq!(periodic, direct);
+    // Each period map counted one unit: the first, one per Newton step, one per GMRES
+    // iteration (the orbit's own record).
+    let orbit = periodic.amplitudes[0]
+        .orbit
+        .expect("the orbit's convergence");
+    assert_eq!(
+        token.units_done(),
+        (2 + orbit.newton_steps + orbit.gmres_iterations) as u64
+    );
+
+    // Cancelled before it starts: no map is run.
+    let cancelled = Cancel::new();
+    cancelled.cancel();
+    assert_eq!(
+        frf(two_link(), &cancelled),
+        Err(ChainPeriodicFrfError::Cancelled(Cancelled))
+    );
+    assert_eq!(cancelled.units_done(), 0);
+
+    // Cancelled while it runs: a 121 s cycle (Peterka's PRTS at Δ = 0.5 s, 121,000 grid
+    // steps a map, seconds each in a debug build) stops within a fraction of one map.
+    let long = ModelFrfRequest {
+        sequence: PrtsSequence::Peterka242,
+        state_duration: 0.5,
+        ..request.clone()
+    };
+    let long_bins = long.check().expect("a valid request");
+    let token = Cancel::new();
+    let stopper = {
+        let token = token.clone();
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(300));
+            token.cancel();
+            std::time::Instant::now()
+        })
+    };
+    let chain = Chain::new(two_link()).expect("valid");
+    let result = chain_model_frf(&chain, &long, &long_bins, &token);
+    let returned = std::time::Instant::now();
+    let cancelled_at = stopper.join().expect("the stopper");
+    assert_eq!(result, Err(ChainPeriodicFrfError::Cancelled(Cancelled)));
+    let late = returned.duration_since(cancelled_at);
+    assert!(
+        late.as_secs_f64() < 1.0,
+        "returned {late:?} after the cancel"
+    );
+    assert!(token.units_done() <= 1, "{} maps", token.units_done());
+}

@@ -108,9 +108,9 @@ pub fn chain_prts_frf_periodic_with_cancel(
                             source,
                         },
                     });
-                        return Err(ChainFrfError::Frf(FrfError::Singular { frequency_hz: 0.0 }));
-                    }
-                };
+                    return Err(ChainFrfError::Frf(FrfError::Singular { frequency_hz: 0.0 }));
+                }
+            };
             let mut out = Vec::with_capacity(harmonics.len());
             for (&k, &f) in harmonics.iter().zip(frequencies) {
                 let a = stimulus.tilt_coefficient(k);

@@ -380,9 +380,10 @@ pub fn chain_periodic_orbit(
 }
 
 /// [`chain_periodic_orbit`] stopped by `cancel`: the token is checked after every period
-/// map (each map, plain or with its tangent, counts one unit of work) and every
-/// [`flow`]-internal stride of grid steps inside one, so a cancelled computation returns
-/// [`ChainPeriodicError::Cancelled`] within a fraction of one map. A GMRES iteration
+/// map (each map, plain or with its tangent, counts one unit of work, so
+/// [`Cancel::limit_units`] caps the maps) and every stride of grid steps inside one, so a
+/// cancelled computation returns [`ChainPeriodicError::Cancelled`] within a fraction of
+/// one map. A GMRES iteration
 /// asked for after the cancellation gets the zero vector, which ends the Arnoldi process
 /// at once (breakdown); its step is discarded.
 pub fn chain_periodic_orbit_with_cancel(
@@ -438,8 +439,10 @@ pub fn chain_periodic_orbit_with_cancel(
         }
         let rhs: Vec<f64> = r.iter().map(|v| -v).collect();
         let mut count = 0;
+        let mut stopped = false;
         let mut op = |v: &[f64]| {
             if cancel.check().is_err() {
+                stopped = true;
                 return vec![0.0; v.len()];
             }
             count += 1;
@@ -448,7 +451,7 @@ pub fn chain_periodic_orbit_with_cancel(
             dp.iter().zip(v).map(|(a, b)| a - b).collect::<Vec<f64>>()
         };
         let (delta, _) = krylov::gmres(&mut op, &rhs, 1e-13, MAX_GMRES_ITERATIONS);
-        if cancel.is_cancelled() {
+        if stopped || cancel.is_cancelled() {
             return Err(Cancelled.into());
         }
         gmres_iterations += count;

@@ -100,6 +100,9 @@ mod tests {
         let mut linear_chain = preset.with_delay(0.16).expect("valid");
         linear_chain.joints[1].sensory.dead_band = 0.0;
         assert!(!linear_chain.has_upper_dead_band());
-        assert_eq!(require_chain_periodic_steady_state(&chain(linear_chain)), Ok(()));
+        assert_eq!(
+            require_chain_periodic_steady_state(&chain(linear_chain)),
+            Ok(())
+        );
     }
 }
