@@ -125,12 +125,23 @@ impl From<ViewError> for Reply {
 
 /// The state of a request: the query of a GET, the JSON body of a POST.
 pub fn request_state(request: &Request) -> Result<State, Reply> {
+    request_fields(request, State::from_query, State::from_json)
+}
+
+/// The fields of a request, single link or chain: a GET's query parsed by `query` (a body
+/// refused), a POST's JSON body by `json` (the query refused, the size capped, an empty
+/// body the default state); another method is a 405.
+pub(crate) fn request_fields<T: Default>(
+    request: &Request,
+    query: impl FnOnce(&str) -> Result<T, crate::state::InputError>,
+    json: impl FnOnce(&[u8]) -> Result<T, crate::state::InputError>,
+) -> Result<T, Reply> {
     match request.method {
         "GET" | "HEAD" => {
             if !request.body.is_empty() {
                 return Err(Reply::error(400, "body", "a GET request has no body"));
             }
-            Ok(State::from_query(request.query)?)
+            Ok(query(request.query)?)
         }
         "POST" => {
             if request.body.len() > MAX_BODY_BYTES {
@@ -144,9 +155,9 @@ pub fn request_state(request: &Request) -> Result<State, Reply> {
                 ));
             }
             if request.body.is_empty() {
-                return Ok(State::default());
+                return Ok(T::default());
             }
-            Ok(State::from_json(request.body)?)
+            Ok(json(request.body)?)
         }
         other => Err(Reply::error(
             405,

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use dec_model::cancel::Cancel;
 
-use crate::api::{body_too_large, not_found, Reply, Request, MAX_BODY_BYTES, SVG};
+use crate::api::{not_found, Reply, Request, SVG};
 use crate::chain_state::{ChainState, COMMON_FIELDS, JOINT_FIELDS};
 use crate::chain_views::{ChainExplorer, DEFAULT_CHAIN_CHART_N};
 use crate::state::{field, FieldSpec};
@@ -30,38 +30,11 @@ fn json<T: Serialize>(r: Result<T, ViewError>) -> Reply {
 
 fn state_of(chain: &ChainExplorer, request: &Request) -> Result<ChainState, Reply> {
     let joints = chain.joints();
-    match request.method {
-        "GET" | "HEAD" => {
-            if !request.body.is_empty() {
-                return Err(Reply::error(400, "body", "a GET request has no body"));
-            }
-            Ok(ChainState::from_query(request.query, &joints)?)
-        }
-        "POST" => {
-            if request.body.len() > MAX_BODY_BYTES {
-                return Err(body_too_large());
-            }
-            if !request.query.is_empty() {
-                return Err(Reply::error(
-                    400,
-                    "query",
-                    "a POST request gives its state in the body, not the query",
-                ));
-            }
-            if request.body.is_empty() {
-                return Ok(ChainState::default());
-            }
-            Ok(ChainState::from_json(request.body, &joints)?)
-        }
-        other => Err(Reply::error(
-            405,
-            "method",
-            &format!(
-                "{} is not served; use GET or POST",
-                other.chars().take(16).collect::<String>()
-            ),
-        )),
-    }
+    crate::api::request_fields(
+        request,
+        |query| ChainState::from_query(query, &joints),
+        |body| ChainState::from_json(body, &joints),
+    )
 }
 
 /// The reply of a chain explorer's request, `None` for the files every page shares.

@@ -23,13 +23,13 @@ use dec_stability::chain::{
     analyse_chain, require_chain_periodic_steady_state, scan_chain_region_with_cancel,
     ChainRegionError, ChainRegionSummary, ChainReport, ChainSteadyStateError,
 };
-use dec_stability::GridAxis;
 use serde::Serialize;
 
 use crate::chain_state::ChainState;
 use crate::state::InputError;
 use crate::views::{
-    ChartAxes, Explorer, ViewError, FRF_AMPLITUDES_DEG, MAX_RESPONSE_ROWS, RESPONSE_DT,
+    chart_axes_of, grid_axes, rows_csv, ChartAxes, Explorer, ViewError, FRF_AMPLITUDES_DEG,
+    MAX_RESPONSE_ROWS, RESPONSE_DT,
 };
 
 /// Default chart points per axis for a chain: 50 × 50 keeps the chart near half a second
@@ -234,37 +234,15 @@ impl ChainExplorer {
         k: usize,
         gains: (f64, f64),
     ) -> Result<ChartAxes, InputError> {
-        let s = &state.common;
-        let n = s
-            .number("chart_n")
-            .map_or(DEFAULT_CHAIN_CHART_N, |v| v as usize);
         let c = &self.base.joints[k].controller;
         let sp = c.kp.abs().max(1.0);
         let sd = c.kd.abs().max(1.0);
-        let axis = |name: &str, lo: f64, hi: f64, value: f64| {
-            let (min_name, max_name) = (format!("{name}_min"), format!("{name}_max"));
-            let given = (s.number(&min_name), s.number(&max_name));
-            let (mut lo, mut hi) = (given.0.unwrap_or(lo), given.1.unwrap_or(hi));
-            if given.0.is_none() && value < lo {
-                lo = value - 0.1 * (hi - value).abs();
-            }
-            if given.1.is_none() && value > hi {
-                hi = value + 0.1 * (value - lo).abs();
-            }
-            if lo >= hi {
-                return Err(InputError::new(
-                    min_name,
-                    format!(
-                        "the chart's {name} axis runs from {lo} to {hi}: from must be below to"
-                    ),
-                ));
-            }
-            Ok((lo, hi, n))
-        };
-        Ok(ChartAxes {
-            kp: axis("kp", -2.0 * sp, 0.0, gains.0)?,
-            kd: axis("kd", -2.0 * sd, 0.0, gains.1)?,
-        })
+        chart_axes_of(
+            &state.common,
+            DEFAULT_CHAIN_CHART_N,
+            ((-2.0 * sp, 0.0), (-2.0 * sd, 0.0)),
+            gains,
+        )
     }
 
     /// The chart over the chart joint's gains, the current gains marked; stopped by
@@ -276,12 +254,7 @@ impl ChainExplorer {
         let c = &chain.params().joints[k].controller;
         let gains = (c.kp, c.kd);
         let axes = self.chart_axes(state, k, gains)?;
-        let grid = |name: &'static str, (lo, hi, n): (f64, f64, usize)| {
-            GridAxis::new(name, lo, hi, n).map_err(|e| {
-                ViewError::Input(InputError::new(format!("{name}_min"), e.to_string()))
-            })
-        };
-        let (kp, kd) = (grid("kp", axes.kp)?, grid("kd", axes.kd)?);
+        let (kp, kd) = grid_axes(&axes)?;
         let chart =
             scan_chain_region_with_cancel(&chain, &joint, kp, kd, cancel).map_err(|e| match e {
                 ChainRegionError::Cancelled(_) => ViewError::Cancelled,
@@ -362,18 +335,7 @@ impl ChainExplorer {
             },
         )
         .map_err(|e| ViewError::Failure(format!("response figure: {e}")))?;
-        let mut csv = columns.join(",");
-        csv.push('\n');
-        let mut buffer = ryu::Buffer::new();
-        for r in &rows {
-            for (i, v) in r.iter().enumerate() {
-                if i > 0 {
-                    csv.push(',');
-                }
-                csv.push_str(buffer.format_finite(*v + 0.0));
-            }
-            csv.push('\n');
-        }
+        let csv = rows_csv(&columns.join(","), &rows);
         Ok(ChainResponseView {
             svg,
             stimulus: stimulus.describe(),

@@ -33,6 +33,72 @@ pub const MAX_RESPONSE_ROWS: u64 = 6000;
 pub const RESPONSE_DT: f64 = 0.01;
 /// The FRF's default tilt amplitudes (peak-to-peak, degrees): `dec frf`'s defaults.
 pub const FRF_AMPLITUDES_DEG: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];
+/// The chart's axes, single link or chain: the fields `kp_min` … `kd_max` and `chart_n`
+/// (default `default_n` points), else the `defaults` ((K_p from, to), (K_d from, to)),
+/// each widened by a tenth of its span past the current `gains` when they lie outside
+/// it; a 400 naming `NAME_min` when from is not below to.
+pub(crate) fn chart_axes_of(
+    state: &State,
+    default_n: usize,
+    defaults: ((f64, f64), (f64, f64)),
+    gains: (f64, f64),
+) -> Result<ChartAxes, InputError> {
+    let n = state.number("chart_n").map_or(default_n, |v| v as usize);
+    let axis = |name: &str,
+                (lo, hi): (f64, f64),
+                value: f64|
+     -> Result<(f64, f64, usize), InputError> {
+        let (min_name, max_name) = (format!("{name}_min"), format!("{name}_max"));
+        let given = (state.number(&min_name), state.number(&max_name));
+        let (mut lo, mut hi) = (given.0.unwrap_or(lo), given.1.unwrap_or(hi));
+        if given.0.is_none() && value < lo {
+            lo = value - 0.1 * (hi - value).abs();
+        }
+        if given.1.is_none() && value > hi {
+            hi = value + 0.1 * (value - lo).abs();
+        }
+        if lo >= hi {
+            return Err(InputError::new(
+                min_name,
+                format!("the chart's {name} axis runs from {lo} to {hi}: from must be below to"),
+            ));
+        }
+        Ok((lo, hi, n))
+    };
+    Ok(ChartAxes {
+        kp: axis("kp", defaults.0, gains.0)?,
+        kd: axis("kd", defaults.1, gains.1)?,
+    })
+}
+
+/// The chart's grid axes of `axes` (a 400 naming `NAME_min` when one is refused).
+pub(crate) fn grid_axes(axes: &ChartAxes) -> Result<(GridAxis, GridAxis), ViewError> {
+    let grid = |name: &'static str, (lo, hi, n): (f64, f64, usize)| {
+        GridAxis::new(name, lo, hi, n)
+            .map_err(|e| ViewError::Input(InputError::new(format!("{name}_min"), e.to_string())))
+    };
+    Ok((grid("kp", axes.kp)?, grid("kd", axes.kd)?))
+}
+
+/// A response's CSV, single link or chain: the `header` line, then each row's finite
+/// values as ryu writes them (shortest round trip, no negative zero), as `dec simulate`
+/// writes its rows.
+pub(crate) fn rows_csv<R: AsRef<[f64]>>(header: &str, rows: &[R]) -> String {
+    let mut csv = String::from(header);
+    csv.push('\n');
+    let mut buffer = ryu::Buffer::new();
+    for r in rows {
+        for (i, v) in r.as_ref().iter().enumerate() {
+            if i > 0 {
+                csv.push(',');
+            }
+            csv.push_str(buffer.format_finite(*v + 0.0));
+        }
+        csv.push('\n');
+    }
+    csv
+}
+
 /// Amplitudes in degrees as the `frf_deg` field writes them (`0.5,1,2`).
 pub fn amplitudes_text(degrees: &[f64]) -> String {
     degrees
@@ -377,36 +443,14 @@ impl Explorer {
     /// K_p^a from −2.5 s_p to 0 and K_d^a from −1.2 s_d to 0.1 s_d, s = the base gain's
     /// magnitude (at least 100), widened to hold the current gains.
     pub fn chart_axes(&self, state: &State, gains: (f64, f64)) -> Result<ChartAxes, InputError> {
-        let n = state
-            .number("chart_n")
-            .map_or(DEFAULT_CHART_N, |v| v as usize);
         let sp = self.base.controller.kp.abs().max(100.0);
         let sd = self.base.controller.kd.abs().max(100.0);
-        let axis =
-            |name: &str, lo: f64, hi: f64, value: f64| -> Result<(f64, f64, usize), InputError> {
-                let (min_name, max_name) = (format!("{name}_min"), format!("{name}_max"));
-                let given = (state.number(&min_name), state.number(&max_name));
-                let (mut lo, mut hi) = (given.0.unwrap_or(lo), given.1.unwrap_or(hi));
-                if given.0.is_none() && value < lo {
-                    lo = value - 0.1 * (hi - value).abs();
-                }
-                if given.1.is_none() && value > hi {
-                    hi = value + 0.1 * (value - lo).abs();
-                }
-                if lo >= hi {
-                    return Err(InputError::new(
-                        min_name,
-                        format!(
-                            "the chart's {name} axis runs from {lo} to {hi}: from must be below to"
-                        ),
-                    ));
-                }
-                Ok((lo, hi, n))
-            };
-        Ok(ChartAxes {
-            kp: axis("kp", -2.5 * sp, 0.0, gains.0)?,
-            kd: axis("kd", -1.2 * sd, 0.1 * sd, gains.1)?,
-        })
+        chart_axes_of(
+            state,
+            DEFAULT_CHART_N,
+            ((-2.5 * sp, 0.0), (-1.2 * sd, 0.1 * sd)),
+            gains,
+        )
     }
 
     /// The stability chart over (K_p^a, K_d^a) at `state`'s delay, its gains marked.
@@ -424,12 +468,7 @@ impl Explorer {
         let c = &model.params().controller;
         let gains = (c.kp, c.kd);
         let axes = self.chart_axes(state, gains)?;
-        let grid = |name: &'static str, (lo, hi, n): (f64, f64, usize)| {
-            GridAxis::new(name, lo, hi, n).map_err(|e| {
-                ViewError::Input(InputError::new(format!("{name}_min"), e.to_string()))
-            })
-        };
-        let (kp, kd) = (grid("kp", axes.kp)?, grid("kd", axes.kd)?);
+        let (kp, kd) = grid_axes(&axes)?;
         let plot = |e: dec_plot::PlotError| ViewError::Failure(format!("chart figure: {e}"));
         if model.delay() > 0.0 {
             let chart = dec_stability::delay::scan_delay_region_with_cancel(&model, kp, kd, cancel)
@@ -538,18 +577,7 @@ impl Explorer {
             tilt: &tilt,
         })
         .map_err(|e| ViewError::Failure(format!("response figure: {e}")))?;
-        let mut csv = dec_sim::OUTPUT_COLUMNS.join(",");
-        csv.push('\n');
-        let mut buffer = ryu::Buffer::new();
-        for r in &rows {
-            for (i, v) in r.iter().enumerate() {
-                if i > 0 {
-                    csv.push(',');
-                }
-                csv.push_str(buffer.format_finite(*v + 0.0));
-            }
-            csv.push('\n');
-        }
+        let csv = rows_csv(&dec_sim::OUTPUT_COLUMNS.join(","), &rows);
         Ok(ResponseView {
             svg,
             stimulus: stimulus.describe(),
