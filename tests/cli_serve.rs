@@ -181,6 +181,22 @@ fn the_response_csv_is_dec_simulate_and_the_frf_is_dec_frf() {
     let got = json(&get(&explorer, "/api/frf", "delay=0.05"));
     assert_eq!(got["frf"], expected);
     assert!(got["svg"].as_str().unwrap().starts_with("<svg"));
+    // `frf_deg` is `--peak-to-peak` in degrees.
+    let expected = cli_json(&[
+        "frf",
+        "--delay",
+        "0.05",
+        "--peak-to-peak",
+        "0.5deg,3deg",
+        "--stimulus",
+        "prts:prts80:0.15",
+    ]);
+    let got = json(&get(
+        &explorer,
+        "/api/frf",
+        "delay=0.05&frf_deg=0.5,3&sequence=prts80&state_duration=0.15",
+    ));
+    assert_eq!(got["frf"], expected);
 }
 
 #[test]

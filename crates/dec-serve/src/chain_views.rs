@@ -50,10 +50,11 @@ pub const MAX_PERIOD_MAP_CYCLE_SECONDS: f64 = 150.0;
 /// The most stimulus time (s) the period maps of one chain FRF request may integrate in
 /// all: the maps allowed are this over the cycle. An orbit takes one map from rest, one
 /// per Newton step and one per GMRES iteration: 5 for the two-link preset's default
-/// request (60.5 s cycle, 300 s of this cap), 25 at Prts80 with Δ = 0.05 s (4 s cycle);
-/// Newton's own caps (30 steps of 80 GMRES iterations) would allow some 2,400, minutes of a
-/// release build where this cap stops at about 25 s (docs/explorer.md).
-pub const MAX_PERIOD_MAP_SECONDS: f64 = 1500.0;
+/// request (60.5 s cycle), 29 for the humanoid robot's at Prts80 with Δ = 0.05 s;
+/// this allows 49 maps of the default cycle, where Newton's own caps (30 steps of 80
+/// GMRES iterations) would allow some 2,400, minutes of a release build
+/// (docs/explorer.md).
+pub const MAX_PERIOD_MAP_SECONDS: f64 = 3000.0;
 
 /// The base chain of a chain explorer.
 #[derive(Debug, Clone)]
