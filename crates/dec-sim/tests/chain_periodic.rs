@@ -197,8 +197,9 @@ fn one_segment_sweep_is_the_single_link() {
 }
 
 /// `chain_model_frf`, the route of `dec frf --params chain.json` and the explorer, takes
-/// the closed form when every upper dead band is 0 and the period map otherwise (each the
-/// same numbers as its own function), and a cancelled token stops the period map.
+/// the closed form when every upper dead band is 0 (the same numbers as `chain_prts_frf`)
+/// and the period map on the default grid otherwise, and a cancelled token stops the
+/// period map.
 #[test]
 fn the_chain_frf_route_is_exact_and_cancellable() {
     use dec_model::cancel::{Cancel, Cancelled};
@@ -227,25 +228,17 @@ fn the_chain_frf_route_is_exact_and_cancellable() {
     )
     .expect("closed form");
     assert_eq!(closed, direct);
+    // With the preset's hip dead band, the period map on the default grid (`dec frf
+    // --params` gives the same JSON, tests/cli_serve_chain.rs); each period map counted
+    // one unit: the first, one per Newton step, one per GMRES iteration (the orbit's own
+    // record).
     let token = Cancel::new();
     let periodic = frf(two_link(), &token).expect("period map");
     assert_eq!(periodic.method, ChainFrfMethod::PeriodMap);
-    let direct = chain_prts_frf_periodic(
-        &Chain::new(two_link()).expect("valid"),
-        request.sequence,
-        request.state_duration,
-        &request.peak_to_peak,
-        request.max_frequency,
-        &bins,
-        DEFAULT_GRID_STEP,
-    )
-    .expect("period map");
-    assert_eq!(periodic, direct);
-    // Each period map counted one unit: the first, one per Newton step, one per GMRES
-    // iteration (the orbit's own record).
     let orbit = periodic.amplitudes[0]
         .orbit
         .expect("the orbit's convergence");
+    assert!(orbit.grid_step <= DEFAULT_GRID_STEP && orbit.grid_step > 0.9 * DEFAULT_GRID_STEP);
     assert_eq!(
         token.units_done(),
         (2 + orbit.newton_steps + orbit.gmres_iterations) as u64
