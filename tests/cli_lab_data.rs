@@ -502,3 +502,94 @@ fn skipped_cycles() {
     let out = dec(&both);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `dec frf --measured` with the recording on stdin through a pipe (the whole-text route):
+/// exit status, stdout and stderr.
+fn through_pipe(text: &str, args: &[&str]) -> std::process::Output {
+    use std::io::Write;
+    let mut child = std::process::Command::new(support::dec_binary())
+        .args(args)
+        .current_dir(support::root())
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the dec binary runs");
+    let mut stdin = child.stdin.take().expect("stdin");
+    let bytes = text.as_bytes().to_vec();
+    let writer = std::thread::spawn(move || stdin.write_all(&bytes));
+    let out = child.wait_with_output().expect("dec ends");
+    writer.join().expect("writer").expect("written");
+    out
+}
+
+/// A recording long enough (over 8 MiB) to be read by two threads, each its half: the FRF
+/// is the closed form and the same bytes as the whole-text route's (the recording through
+/// a pipe); a time that steps back at the row after the cut between the halves is refused
+/// naming its line, as the whole-text reader refuses it.
+#[test]
+fn a_long_recording_read_by_two_threads_is_read_as_by_one() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cycles = 1000;
+    let samples = (RATE * CYCLE) as usize * cycles;
+    let mut text = String::from("t,tilt,sway\n");
+    let mut starts = Vec::with_capacity(samples);
+    for i in 0..samples {
+        starts.push(text.len());
+        let t = i as f64 / RATE;
+        let (a, b) = (tilt_at(t), GAIN * tilt_at(t - DELAY_SAMPLES / RATE));
+        text.push_str(&format!("{t:?},{a:?},{b:?}\n"));
+    }
+    assert!(text.len() > 9 << 20, "{} bytes", text.len());
+    let path = write(dir.path(), "long.csv", &text);
+    let args = |file: &str| {
+        vec![
+            "frf".to_string(),
+            "--measured".to_string(),
+            file.to_string(),
+            "--cycle".to_string(),
+            "4".to_string(),
+            "--max-frequency".to_string(),
+            "1".to_string(),
+        ]
+    };
+    let file_args = args(&path);
+    let file_args: Vec<&str> = file_args.iter().map(String::as_str).collect();
+    let (value, _) = run(&file_args);
+    check_closed_form(&value, "long.csv");
+    let pipe_args = args("/dev/stdin");
+    let pipe_args: Vec<&str> = pipe_args.iter().map(String::as_str).collect();
+    let piped = through_pipe(&text, &pipe_args);
+    assert_eq!(piped.status.code(), Some(0), "{}", stderr(&piped));
+    let by_file = stdout(&dec(&file_args));
+    assert_eq!(
+        stdout(&piped).replace("\"/dev/stdin\"", &format!("{path:?}")),
+        by_file
+    );
+
+    // The cut: the first line start at or after the middle of the body.
+    let body = "t,tilt,sway\n".len();
+    let middle = body + (text.len() - body) / 2;
+    let row = starts.partition_point(|&s| s < middle);
+    let mut back = text.clone();
+    let line_end = back[starts[row]..].find('\n').expect("a line") + starts[row];
+    back.replace_range(starts[row]..line_end, "0.0,0.0,0.0");
+    let path = write(dir.path(), "back.csv", &back);
+    // File line: the header is line 1, row i is line i + 2.
+    let line = format!("line {}", row + 2);
+    bad(
+        &[
+            "frf",
+            "--measured",
+            &path,
+            "--cycle",
+            "4",
+            "--max-frequency",
+            "1",
+        ],
+        &line,
+    );
+    let piped = through_pipe(&back, &pipe_args);
+    assert_eq!(piped.status.code(), Some(2));
+    assert!(stderr(&piped).contains(&line), "{}", stderr(&piped));
+}

@@ -2,7 +2,7 @@
 //! columns, the text layout (`dec_signal::lab_format`), a separate tilt file, the sway of
 //! a C3D file (markers or the centre of pressure, `dec_signal::c3d`), and the analysis
 //! window (start, platform lag, skipped cycles). Parsing only; the reading is
-//! `Recording::read_stream` (a plain comma file, in blocks), else `Recording::read`,
+//! `Recording::read_file_stream` (a plain comma file, in blocks), else `Recording::read`,
 //! `Recording::read_with_tilt_file` and `dec_signal::c3d::read_c3d`.
 
 use std::path::{Path, PathBuf};
@@ -19,7 +19,8 @@ use dec_signal::SignalError;
 use crate::error::CliError;
 use crate::input::read_text;
 
-/// The recording at `path` read in blocks (`Recording::read_stream`), when it is a regular
+/// The recording at `path` read in blocks (`Recording::read_file_stream`: a long file's
+/// two halves by two threads), when it is a regular
 /// file in the plain comma layout; `None` otherwise, and for any error: the caller then
 /// reads the text whole (`read_text`, `Recording::read`), which gives the same recording
 /// or the error, with its message. The file type is looked at before opening, so a pipe
@@ -33,12 +34,14 @@ fn stream_recording(
     if !std::fs::metadata(path).ok()?.is_file() {
         return None;
     }
-    let mut file = dec_model::text_file::open_input(path).ok()?;
-    if !file.file().metadata().ok()?.is_file() {
+    let file = dec_model::text_file::open_input(path).ok()?;
+    let metadata = file.file().metadata().ok()?;
+    if !metadata.is_file() {
         return None;
     }
-    Recording::read_stream(
-        &mut file,
+    Recording::read_file_stream(
+        file.file(),
+        metadata.len(),
         dec_model::text_file::MAX_INPUT_BYTES,
         columns,
         options,

@@ -95,7 +95,8 @@ fn simulated_recording() -> String {
 
 /// The recording reader on [`simulated_recording`]: the whole text in memory (the route of
 /// a pipe, the Python module and `--tilt-file`), the same read in blocks from a file
-/// (`dec frf --measured FILE`, the kernel's copy included), and the stimulus check of the
+/// (the kernel's copy included), the same by two threads (`dec frf --measured FILE`), and
+/// the stimulus check of the
 /// tilt read.
 fn reader(c: &mut Criterion) {
     let text = simulated_recording();
@@ -130,6 +131,26 @@ fn reader(c: &mut Criterion) {
             streamed
         })
     });
+    group.bench_function(
+        "Recording::read_file_stream, 63 MB file, two threads",
+        |b| {
+            b.iter(|| {
+                let source = std::fs::File::open(&path).expect("open");
+                let size = source.metadata().expect("metadata").len();
+                let streamed = Recording::read_file_stream(
+                    &source,
+                    size,
+                    u64::MAX,
+                    &columns,
+                    &options,
+                    GapPolicy::Refuse,
+                )
+                .expect("plain");
+                assert_eq!(streamed.time.len(), 363_001);
+                streamed
+            })
+        },
+    );
     group.bench_function("match_prts, 363 000 samples", |b| {
         b.iter(|| {
             match_prts(

@@ -103,6 +103,20 @@ impl Plain {
         ))
     }
 
+    /// The same splitter with its line count at 0: for a later part of the body read
+    /// apart, whose lines are numbered from 1 and shifted afterwards.
+    pub(crate) fn restarted(&self) -> Self {
+        Self {
+            line_number: 0,
+            ..self.clone()
+        }
+    }
+
+    /// The body line of the last line read (the header is line 1).
+    pub(crate) fn line_number(&self) -> u64 {
+        self.line_number
+    }
+
     /// Reads the data lines of `text`: whole lines, each ending in `\n` (the body's last
     /// may lack it). `Ok(false)` for a line the csv crate must read (blank, a comment,
     /// another number of fields than the header); errors of `row` as they come.

@@ -293,6 +293,43 @@ impl Rows<'_> {
         }
     }
 
+    /// The rows read.
+    pub(crate) fn len(&self) -> usize {
+        self.lines.len()
+    }
+
+    /// Room for `rows` more rows without growing.
+    pub(crate) fn reserve(&mut self, rows: usize) {
+        if self.time_index {
+            self.time.reserve(rows);
+        }
+        for (k, values) in self.values.iter_mut().enumerate().take(self.quantities) {
+            if self.present[k] {
+                values.reserve(rows);
+            }
+        }
+        self.lines.reserve(rows);
+    }
+
+    /// Appends the rows `later` read from a later part of the same text, whose line
+    /// numbers are `line_shift` short (they were counted from that part's start), with
+    /// the check [`Rows::push`] makes between a row and the one before it: the time of
+    /// `later`'s first row against this one's last.
+    pub(crate) fn append(&mut self, later: Rows<'_>, line_shift: u64) -> Result<(), SignalError> {
+        if let (Some(&t), Some(&line)) = (later.time.first(), later.lines.first()) {
+            if self.time_index && self.time_from_column {
+                crate::recording::check_row_time(self.time.last().copied(), line + line_shift, t)?;
+            }
+        }
+        self.time.extend_from_slice(&later.time);
+        for (values, more) in self.values.iter_mut().zip(&later.values) {
+            values.extend_from_slice(more);
+        }
+        self.lines
+            .extend(later.lines.iter().map(|&line| line + line_shift));
+        Ok(())
+    }
+
     /// Forgets the rows read (the text is read again by another route).
     pub(crate) fn clear(&mut self) {
         self.time.clear();

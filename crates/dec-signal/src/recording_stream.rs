@@ -14,8 +14,8 @@
 
 use std::io::Read;
 
-use crate::csv_lines::{is_plain_text, Plain};
-use crate::lab_columns::{Plan, SNIFFED_LINES};
+use crate::csv_lines::{is_plain_text, Field, Plain};
+use crate::lab_columns::{Plan, Rows, SNIFFED_LINES};
 use crate::lab_format::{after_skipped, sample_lines, ColumnRef, Columns, ReadOptions};
 use crate::recording::{ColumnNames, GapPolicy, Recording};
 
@@ -85,7 +85,19 @@ struct Blocks<'r, R: Read> {
     at_end: bool,
 }
 
-impl<R: Read> Blocks<'_, R> {
+impl<'r, R: Read> Blocks<'r, R> {
+    /// An empty block of `block` bytes (at least 1) over `source`.
+    fn new(source: &'r mut R, block: usize, limit: u64) -> Self {
+        Self {
+            source,
+            buffer: vec![0; block.max(1)],
+            filled: 0,
+            total: 0,
+            limit,
+            at_end: false,
+        }
+    }
+
     /// Reads until the block is full or the file ends; `None` on an error or past the
     /// limit.
     fn fill(&mut self) -> Option<()> {
@@ -126,6 +138,212 @@ impl<R: Read> Blocks<'_, R> {
     }
 }
 
+/// A source read by offset, from any thread: a file (`pread`), or bytes in memory.
+pub(crate) trait ReadAt: Sync {
+    /// Reads into `buf` from byte `offset`; `Ok(0)` at the end.
+    fn read_at(&self, buf: &mut [u8], offset: u64) -> std::io::Result<usize>;
+}
+
+#[cfg(unix)]
+impl ReadAt for std::fs::File {
+    fn read_at(&self, buf: &mut [u8], offset: u64) -> std::io::Result<usize> {
+        std::os::unix::fs::FileExt::read_at(self, buf, offset)
+    }
+}
+
+impl ReadAt for [u8] {
+    fn read_at(&self, buf: &mut [u8], offset: u64) -> std::io::Result<usize> {
+        let rest = usize::try_from(offset)
+            .ok()
+            .and_then(|at| self.get(at..))
+            .unwrap_or(&[]);
+        let n = buf.len().min(rest.len());
+        buf[..n].copy_from_slice(&rest[..n]);
+        Ok(n)
+    }
+}
+
+/// The bytes `[at, end)` of a [`ReadAt`] source as a [`Read`] stream.
+struct Span<'s, S: ReadAt + ?Sized> {
+    source: &'s S,
+    at: u64,
+    end: u64,
+}
+
+impl<S: ReadAt + ?Sized> Span<'_, S> {
+    /// Whether every byte of the span was read (a file cut short while it was read is
+    /// not).
+    fn complete(&self) -> bool {
+        self.at == self.end
+    }
+}
+
+impl<S: ReadAt + ?Sized> Read for Span<'_, S> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let left = usize::try_from(self.end - self.at).unwrap_or(usize::MAX);
+        let n = buf.len().min(left);
+        if n == 0 {
+            return Ok(0);
+        }
+        let got = self.source.read_at(&mut buf[..n], self.at)?;
+        self.at += got as u64;
+        Ok(got)
+    }
+}
+
+/// Bodies shorter than this are read by one thread: below it a second thread saves less
+/// than it costs.
+const SPLIT_MIN_BYTES: u64 = 8 << 20;
+
+/// The bytes looked at, from the middle of the body, for the line end where the second
+/// thread starts (longer lines: one thread).
+const SPLIT_PROBE_BYTES: usize = 64 << 10;
+
+impl Recording {
+    /// [`Recording::read_stream`] of the regular file `file` of `size` bytes, the body
+    /// read by two threads when it is long (each its half, cut at a line end, by
+    /// `pread`): the same recording, in about half the time on two cores. `None` in the
+    /// cases of [`Recording::read_stream`], and when the file is not `size` bytes long
+    /// while it is read.
+    #[cfg(unix)]
+    pub fn read_file_stream(
+        file: &std::fs::File,
+        size: u64,
+        limit: u64,
+        columns: &ColumnNames,
+        options: &ReadOptions,
+        gaps: GapPolicy,
+    ) -> Option<Self> {
+        read_at_with(
+            file,
+            size,
+            limit,
+            BLOCK,
+            SPLIT_MIN_BYTES,
+            columns,
+            options,
+            gaps,
+        )
+    }
+}
+
+/// [`Recording::read_file_stream`] of `source` with `block` bytes read at a time and a
+/// body split from `split_min` bytes.
+#[allow(clippy::too_many_arguments)]
+fn read_at_with<S: ReadAt + ?Sized>(
+    source: &S,
+    size: u64,
+    limit: u64,
+    block: usize,
+    split_min: u64,
+    columns: &ColumnNames,
+    options: &ReadOptions,
+    gaps: GapPolicy,
+) -> Option<Recording> {
+    let time = ColumnRef::parse("time", &columns.time).ok()?;
+    let tilt = ColumnRef::parse("tilt", &columns.tilt).ok()?;
+    let sway = ColumnRef::parse("sway", &columns.sway).ok()?;
+    if tilt == ColumnRef::Absent || sway == ColumnRef::Absent || size > limit {
+        return None;
+    }
+    let mut head = Span {
+        source,
+        at: 0,
+        end: size,
+    };
+    let mut blocks = Blocks::new(&mut head, block, limit);
+    let first = first_block(
+        &mut blocks,
+        &["time", "tilt", "sway"],
+        &time,
+        &[tilt, sway],
+        options,
+    )?;
+    let mut sink = Sink {
+        rows: first.plan.rows(options, gaps == GapPolicy::Refuse),
+        line_offset: first.plan.line_offset,
+    };
+    let mut plain = first.lines(&blocks, &mut sink)?;
+    let split = if blocks.at_end {
+        None
+    } else {
+        split_point(source, first.end as u64, size, split_min).filter(|&at| at >= blocks.total)
+    };
+    if let Some(at) = split {
+        // Rows as long as the first block's, for the whole body: the columns grow once.
+        let first_rows = sink.rows.len();
+        if first_rows > 0 {
+            let estimate = size as f64 / first.end as f64 * first_rows as f64;
+            sink.rows.reserve((estimate * 1.05) as usize + 16);
+        }
+        blocks.source.end = at;
+        let second = plain.restarted();
+        let (first_half, second_half) = std::thread::scope(|scope| {
+            let second_half = scope.spawn(|| {
+                let mut span = Span {
+                    source,
+                    at,
+                    end: size,
+                };
+                let mut blocks = Blocks::new(&mut span, block, limit);
+                let mut plain = second;
+                let mut sink = Sink {
+                    rows: first.plan.rows(options, gaps == GapPolicy::Refuse),
+                    line_offset: first.plan.line_offset,
+                };
+                read_body(&mut blocks, 0, &mut plain, &mut sink)?;
+                span.complete().then_some(sink.rows)
+            });
+            let first_half = read_body(&mut blocks, first.end, &mut plain, &mut sink);
+            (first_half, second_half.join().ok().flatten())
+        });
+        first_half?;
+        if !blocks.source.complete() {
+            return None;
+        }
+        sink.rows.append(second_half?, plain.line_number()).ok()?;
+    } else {
+        read_body(&mut blocks, first.end, &mut plain, &mut sink)?;
+        if !blocks.source.complete() {
+            return None;
+        }
+    }
+    Recording::from_columns(first.plan.columns(sink.rows, options)).ok()
+}
+
+/// Where the second thread starts: the first line start at or after the middle of the
+/// body `[body, size)`; `None` for a short body, a read error, or no line end near the
+/// middle.
+fn split_point<S: ReadAt + ?Sized>(
+    source: &S,
+    body: u64,
+    size: u64,
+    split_min: u64,
+) -> Option<u64> {
+    if size.saturating_sub(body) < split_min.max(2) {
+        return None;
+    }
+    let middle = body + (size - body) / 2;
+    let mut probe = vec![0; SPLIT_PROBE_BYTES];
+    let mut span = Span {
+        source,
+        at: middle - 1,
+        end: size,
+    };
+    let mut filled = 0;
+    while filled < probe.len() {
+        match span.read(&mut probe[filled..]) {
+            Ok(0) => break,
+            Ok(n) => filled += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(_) => return None,
+        }
+    }
+    let line_end = memchr::memchr(b'\n', &probe[..filled])?;
+    let at = middle - 1 + line_end as u64 + 1;
+    (at < size).then_some(at)
+}
+
 /// `lab_columns::read_columns` of the text `source` (module docs), or `None`; `block`
 /// bytes read at a time.
 #[allow(clippy::too_many_arguments)]
@@ -139,16 +357,36 @@ fn stream_columns<R: Read>(
     options: &ReadOptions,
     refuse_gaps: bool,
 ) -> Option<Columns> {
-    let mut blocks = Blocks {
-        source,
-        buffer: vec![0; block.max(1)],
-        filled: 0,
-        total: 0,
-        limit,
-        at_end: false,
+    let mut blocks = Blocks::new(source, block, limit);
+    let first = first_block(&mut blocks, roles, time, quantities, options)?;
+    let mut sink = Sink {
+        rows: first.plan.rows(options, refuse_gaps),
+        line_offset: first.plan.line_offset,
     };
-    // The first block: long enough for the plan.
-    let (skip_bom, first_end) = loop {
+    let mut plain = first.lines(&blocks, &mut sink)?;
+    read_body(&mut blocks, first.end, &mut plain, &mut sink)?;
+    Some(first.plan.columns(sink.rows, options))
+}
+
+/// The first block of a text: the plan made from it, and where its whole lines end.
+struct FirstBlock {
+    plan: Plan,
+    /// A leading byte-order mark's length (0 without one).
+    skip_bom: usize,
+    /// The end of the block's whole lines.
+    end: usize,
+}
+
+/// Reads the first block of `blocks`, long enough for the plan (doubling it up to
+/// [`MAX_PLAN_BYTES`]), and makes the plan; `None` when it is not plain.
+fn first_block<R: Read>(
+    blocks: &mut Blocks<'_, R>,
+    roles: &[&'static str],
+    time: &ColumnRef,
+    quantities: &[ColumnRef],
+    options: &ReadOptions,
+) -> Option<FirstBlock> {
+    let (skip_bom, end) = loop {
         blocks.fill()?;
         let skip_bom = if blocks.buffer[..blocks.filled].starts_with(BOM) {
             BOM.len()
@@ -167,25 +405,56 @@ fn stream_columns<R: Read>(
         let len = blocks.buffer.len();
         blocks.buffer.resize(2 * len, 0);
     };
-    let text = std::str::from_utf8(&blocks.buffer[skip_bom..first_end]).ok()?;
+    let text = std::str::from_utf8(&blocks.buffer[skip_bom..end]).ok()?;
     let plan = Plan::new(text, roles, time, quantities, options).ok()?;
-    if !plan.plain(options) {
-        return None;
+    plan.plain(options).then_some(FirstBlock {
+        plan,
+        skip_bom,
+        end,
+    })
+}
+
+impl FirstBlock {
+    /// Reads the header and the data lines of the first block into `sink`; the line
+    /// splitter for the lines after them.
+    fn lines<R: Read>(&self, blocks: &Blocks<'_, R>, sink: &mut Sink<'_>) -> Option<Plain> {
+        let text = std::str::from_utf8(&blocks.buffer[self.skip_bom..self.end]).ok()?;
+        let body = &text[self.plan.start..];
+        if !is_plain_text(body.as_bytes()) {
+            return None;
+        }
+        let (mut plain, header_end) =
+            Plain::new(body, &self.plan.first_fields, self.plan.wanted())?;
+        plain
+            .lines(&body[header_end..], &mut |line, f| sink.push(line, f))
+            .ok()?
+            .then_some(plain)
     }
-    let line_offset = plan.line_offset;
-    let mut rows = plan.rows(options, refuse_gaps);
-    let mut push = |line: u64, f: [crate::csv_lines::Field<'_>; 3]| {
-        rows.push(line + line_offset, f[0], [f[1], f[2]])
-    };
-    let body = &text[plan.start..];
-    if !is_plain_text(body.as_bytes()) {
-        return None;
+}
+
+/// The rows read so far, and the lines skipped before the body (added to each body line).
+struct Sink<'p> {
+    rows: Rows<'p>,
+    line_offset: u64,
+}
+
+impl Sink<'_> {
+    /// One data row at body line `line`.
+    #[inline]
+    fn push(&mut self, line: u64, f: [Field<'_>; 3]) -> Result<(), crate::SignalError> {
+        self.rows.push(line + self.line_offset, f[0], [f[1], f[2]])
     }
-    let (mut plain, header_end) = Plain::new(body, &plan.first_fields, plan.wanted())?;
-    if !plain.lines(&body[header_end..], &mut push).ok()? {
-        return None;
-    }
-    let mut used = first_end;
+}
+
+/// Reads the lines after `blocks.buffer[..used]` to the end of the source into `sink`;
+/// `None` when a line is not plain, a value is refused, or reading fails.
+fn read_body<R: Read>(
+    blocks: &mut Blocks<'_, R>,
+    mut used: usize,
+    plain: &mut Plain,
+    sink: &mut Sink<'_>,
+) -> Option<()> {
+    let mut push = |line: u64, f: [Field<'_>; 3]| sink.push(line, f);
     while !blocks.at_end {
         blocks.advance(used);
         blocks.fill()?;
@@ -199,7 +468,7 @@ fn stream_columns<R: Read>(
         }
         used = end;
     }
-    Some(plan.columns(rows, options))
+    Some(())
 }
 
 /// Whether `text` (whole lines from a file's start) holds the `skip` lines and the

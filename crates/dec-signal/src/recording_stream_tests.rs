@@ -69,6 +69,32 @@ fn agrees(text: &str, columns: &ColumnNames, options: &ReadOptions, gaps: GapPol
                 Some(a) => assert_eq!(a, got.is_some(), "{text:?} block {block} step {step}"),
             }
         }
+        // Read by offset, split in two at every size (`split_min` 0) and never.
+        let bytes = text.as_bytes();
+        for split_min in [0, u64::MAX] {
+            let got = read_at_with(
+                bytes,
+                bytes.len() as u64,
+                u64::MAX,
+                block,
+                split_min,
+                columns,
+                options,
+                gaps,
+            );
+            if let Some(recording) = &got {
+                assert_eq!(
+                    Ok(recording),
+                    reference.as_ref(),
+                    "{text:?} block {block} split {split_min}"
+                );
+            }
+            assert_eq!(
+                answered,
+                Some(got.is_some()),
+                "{text:?} block {block} split {split_min}"
+            );
+        }
     }
     answered.unwrap_or(false)
 }
@@ -285,6 +311,75 @@ fn the_plan_is_the_whole_texts() {
     };
     let limit = text.len() as u64;
     assert!(read_stream_with(&mut source, limit, 64, &cols, &d, GapPolicy::Refuse).is_some());
+}
+
+/// The split reader on a long text: the second half starts at a line start near the
+/// middle, its rows follow the first half's with their file lines, a time that steps back
+/// across the cut is refused as it is within a half, and a source shorter than its stated
+/// size (a file cut while it is read) is not answered.
+#[test]
+fn the_split_reader_joins_its_halves() {
+    let cols = ColumnNames::default();
+    let d = ReadOptions::default();
+    let mut text = String::from("t,tilt,sway\n");
+    for i in 0..3000 {
+        text.push_str(&format!("{},{},{}\n", 0.01 * i as f64, i, -(i as f64)));
+    }
+    let bytes = text.as_bytes();
+    let size = bytes.len() as u64;
+    let at = split_point(bytes, 12, size, 0).expect("a line end near the middle");
+    assert_eq!(bytes[at as usize - 1], b'\n');
+    assert!(
+        (at as i64 - (12 + (size as i64 - 12) / 2)).abs() < 40,
+        "{at}"
+    );
+    let reference = Recording::read(&text, &cols, &d, GapPolicy::Refuse).expect("plain");
+    for block in [64, 4096, BLOCK] {
+        let split = read_at_with(
+            bytes,
+            size,
+            u64::MAX,
+            block,
+            0,
+            &cols,
+            &d,
+            GapPolicy::Refuse,
+        );
+        assert_eq!(split.as_ref(), Some(&reference), "block {block}");
+    }
+    assert!(split_point(bytes, 12, size, size).is_none());
+    // A time that steps back at the row after the cut.
+    let cut = at as usize;
+    let mut back = text[..cut].to_string();
+    let next_line_end = cut + text[cut..].find('\n').expect("a line");
+    back.push_str("0,1,2");
+    back.push_str(&text[next_line_end..]);
+    let back_bytes = back.as_bytes();
+    assert_eq!(split_point(back_bytes, 12, back.len() as u64, 0), Some(at));
+    assert!(Recording::read(&back, &cols, &d, GapPolicy::Refuse).is_err());
+    let split = read_at_with(
+        back_bytes,
+        back.len() as u64,
+        u64::MAX,
+        4096,
+        0,
+        &cols,
+        &d,
+        GapPolicy::Refuse,
+    );
+    assert!(split.is_none());
+    // Cut short: stated one line longer than the bytes there are.
+    let short = read_at_with(
+        bytes,
+        size + 20,
+        u64::MAX,
+        4096,
+        0,
+        &cols,
+        &d,
+        GapPolicy::Refuse,
+    );
+    assert!(short.is_none());
 }
 
 /// A field of a random plain row.
