@@ -192,11 +192,11 @@ pub fn match_prts(
     let reference = reference_cycle(sequence, state_duration, rate, n);
     let mut planner = FftPlanner::<f64>::new();
     let lag = best_lag(&mut planner, &x, &reference);
-    let aligned = aligned_reference(&reference, lag, x.len());
+    let aligned = Aligned::new(&reference, lag);
     let start = change_point(&x, n, &aligned);
     let cycles = (x.len() - start) / n;
     let used = start..start + cycles * n;
-    let correlation = pearson(&x[used.clone()], &aligned[used.clone()]);
+    let correlation = pearson(&x[used.clone()], || aligned.from(used.start));
     let even_harmonic_share =
         even_share(&mut planner, &x[used], n, sequence.len().min(n.div_ceil(2)));
     Ok(StimulusMatch {
@@ -262,85 +262,134 @@ fn best_lag(planner: &mut FftPlanner<f64>, x: &[f64], reference: &[f64]) -> usiz
     best
 }
 
-/// The reference at every sample of a recording of `len` samples, aligned at `lag`:
-/// p_i = r_{(i − lag) mod n}, one pass with a wrapping index (no division a sample).
-fn aligned_reference(reference: &[f64], lag: usize, len: usize) -> Vec<f64> {
-    let n = reference.len();
-    let mut aligned = Vec::with_capacity(len);
-    let mut j = (n - lag) % n;
-    for _ in 0..len {
-        aligned.push(reference[j]);
-        j += 1;
-        if j == n {
-            j = 0;
+/// The reference at every sample of a recording, aligned at `lag`:
+/// p_i = r_{(i − lag) mod n}, read with a wrapping index (no division a sample, and never
+/// stored: the recording may have millions of samples).
+struct Aligned<'r> {
+    reference: &'r [f64],
+    /// The reference's index at sample 0, (n − lag) mod n.
+    first: usize,
+}
+
+impl<'r> Aligned<'r> {
+    fn new(reference: &'r [f64], lag: usize) -> Self {
+        let n = reference.len();
+        Self {
+            reference,
+            first: (n - lag % n) % n,
         }
     }
-    aligned
+
+    /// The reference's index at sample `i`.
+    fn index(&self, i: usize) -> usize {
+        (self.first + i % self.reference.len()) % self.reference.len()
+    }
+
+    /// p_i, p_{i+1}, … (endless).
+    fn from(&self, i: usize) -> impl Iterator<Item = f64> + 'r {
+        let reference = self.reference;
+        reference[self.index(i)..]
+            .iter()
+            .chain(reference.iter().cycle())
+            .copied()
+    }
+
+    /// p_i, p_{i−1}, …, p_0.
+    fn back_from(&self, i: usize) -> impl Iterator<Item = f64> + 'r {
+        let reference = self.reference;
+        let n = reference.len();
+        let mut j = self.index(i);
+        (0..=i).map(move |_| {
+            let p = reference[j];
+            j = if j == 0 { n - 1 } else { j - 1 };
+            p
+        })
+    }
 }
 
 /// The start: the earliest s (0 ≤ s ≤ len − n) of least SSE(s) (module docs, step 2),
-/// `aligned` the reference at every sample.
-fn change_point(x: &[f64], n: usize, aligned: &[f64]) -> usize {
+/// `aligned` the reference at every sample. SSE(s) is computed twice (the least, then
+/// the earliest near it) rather than stored.
+fn change_point(x: &[f64], n: usize, aligned: &Aligned<'_>) -> usize {
     let len = x.len();
     let whole = len / n;
     let fit = len - whole.saturating_sub(1).max(1) * n..len;
     let count = fit.len() as f64;
     let (mut sx, mut sp) = (0.0, 0.0);
-    for i in fit.clone() {
-        sx += x[i];
-        sp += aligned[i];
+    for (&xi, p) in x[fit.clone()].iter().zip(aligned.from(fit.start)) {
+        sx += xi;
+        sp += p;
     }
     let (mx, mp) = (sx / count, sp / count);
     let (mut sxp, mut spp) = (0.0, 0.0);
-    for i in fit.clone() {
-        let p = aligned[i] - mp;
-        sxp += (x[i] - mx) * p;
+    for (&xi, p) in x[fit.clone()].iter().zip(aligned.from(fit.start)) {
+        let p = p - mp;
+        sxp += (xi - mx) * p;
         spp += p * p;
     }
     let a = if spp > 0.0 { sxp / spp } else { 0.0 };
     let b = mx - a * mp;
-    let residual: Vec<f64> = (0..len).map(|i| x[i] - a * aligned[i] - b).collect();
+    let residual = |xi: f64, p: f64| xi - a * p - b;
     // Suffix sums of the residuals' squares: after[s] = Σ_{i ≥ s} e_i².
     let mut after = vec![0.0; len + 1];
-    for i in (0..len).rev() {
-        after[i] = after[i + 1] + residual[i] * residual[i];
+    for ((i, &xi), p) in x.iter().enumerate().rev().zip(aligned.back_from(len - 1)) {
+        let e = residual(xi, p);
+        after[i] = after[i + 1] + e * e;
     }
     let last = len - n;
     // Prefix sums of x and x²: the rest [0, s) at the level c_s = a p_s + b costs
     // Σ x² − 2 c_s Σ x + s c_s².
-    let (mut s1, mut s2) = (0.0, 0.0);
-    let mut sse = Vec::with_capacity(last + 1);
-    for s in 0..=last {
-        let level = a * aligned[s] + b;
-        let rest = (s2 - 2.0 * level * s1 + s as f64 * level * level).max(0.0);
-        sse.push(rest + after[s]);
-        s1 += x[s];
-        s2 += x[s] * x[s];
-    }
+    let after = &after;
+    let sse = || {
+        let (mut s1, mut s2) = (0.0, 0.0);
+        x[..=last]
+            .iter()
+            .zip(aligned.from(0))
+            .enumerate()
+            .map(move |(s, (&xs, p))| {
+                let level = a * p + b;
+                let rest = (s2 - 2.0 * level * s1 + s as f64 * level * level).max(0.0);
+                s1 += xs;
+                s2 += xs * xs;
+                rest + after[s]
+            })
+    };
     let (best, least) =
-        sse.iter().enumerate().fold(
+        sse().enumerate().fold(
             (0, f64::INFINITY),
-            |(bi, bv), (i, &v)| if v < bv { (i, v) } else { (bi, bv) },
+            |(bi, bv), (i, v)| {
+                if v < bv {
+                    (i, v)
+                } else {
+                    (bi, bv)
+                }
+            },
         );
     // The earliest start within START_TOLERANCE residual variances of the least (and
     // within rounding of it, noise-free): a stretch where rest and stimulus look alike
     // under the noise is given to the stimulus.
-    let fit_variance = fit.map(|i| residual[i] * residual[i]).sum::<f64>() / count;
+    let fit_variance = x[fit.clone()]
+        .iter()
+        .zip(aligned.from(fit.start))
+        .map(|(&xi, p)| residual(xi, p) * residual(xi, p))
+        .sum::<f64>()
+        / count;
     let power: f64 = x.iter().map(|v| v * v).sum();
     let tolerance = START_TOLERANCE * fit_variance + 1e-12 * power;
-    sse[..=best]
-        .iter()
-        .position(|&v| v <= least + tolerance)
+    sse()
+        .take(best + 1)
+        .position(|v| v <= least + tolerance)
         .unwrap_or(best)
 }
 
-/// Pearson's correlation of `x` with `p` (0 when either is constant).
-fn pearson(x: &[f64], p: &[f64]) -> f64 {
+/// Pearson's correlation of `x` with `p` (0 when either is constant); `p` gives the
+/// second series from its start (at least as long as `x`), read twice.
+fn pearson<I: Iterator<Item = f64>>(x: &[f64], p: impl Fn() -> I) -> f64 {
     let count = x.len() as f64;
     let mx = x.iter().sum::<f64>() / count;
-    let mp = p.iter().sum::<f64>() / count;
+    let mp = p().take(x.len()).sum::<f64>() / count;
     let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for (&a, &b) in x.iter().zip(p) {
+    for (&a, b) in x.iter().zip(p()) {
         sxy += (a - mx) * (b - mp);
         sxx += (a - mx) * (a - mx);
         syy += (b - mp) * (b - mp);
