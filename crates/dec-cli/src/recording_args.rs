@@ -19,36 +19,6 @@ use dec_signal::SignalError;
 use crate::error::CliError;
 use crate::input::read_text;
 
-/// The recording at `path` read in blocks (`Recording::read_file_stream`: a long file's
-/// two halves by two threads), when it is a regular
-/// file in the plain comma layout; `None` otherwise, and for any error: the caller then
-/// reads the text whole (`read_text`, `Recording::read`), which gives the same recording
-/// or the error, with its message. The file type is looked at before opening, so a pipe
-/// is never opened (and its first bytes consumed) here.
-fn stream_recording(
-    path: &Path,
-    columns: &ColumnNames,
-    options: &ReadOptions,
-    gaps: GapPolicy,
-) -> Option<Recording> {
-    if !std::fs::metadata(path).ok()?.is_file() {
-        return None;
-    }
-    let file = dec_model::text_file::open_input(path).ok()?;
-    let metadata = file.file().metadata().ok()?;
-    if !metadata.is_file() {
-        return None;
-    }
-    Recording::read_file_stream(
-        file.file(),
-        metadata.len(),
-        dec_model::text_file::MAX_INPUT_BYTES,
-        columns,
-        options,
-        gaps,
-    )
-}
-
 /// How to read the recording.
 #[derive(Debug, clap::Args)]
 pub struct RecordingArgs {
@@ -373,7 +343,13 @@ impl RecordingArgs {
         // its order) by the whole-text route below.
         if self.tilt_file.is_none() {
             if let Ok(options) = self.read_options() {
-                if let Some(recording) = stream_recording(path, &columns, &options, gaps) {
+                if let Some(recording) = Recording::read_regular_file(
+                    path,
+                    dec_model::text_file::MAX_INPUT_BYTES,
+                    &columns,
+                    &options,
+                    gaps,
+                ) {
                     return Ok(recording);
                 }
             }

@@ -661,13 +661,24 @@ fn recording(
             let recording = c3d_recording(&path, &columns, fill_gaps, layout, units)?;
             return Ok((recording, file));
         }
-        let text = input::read_text(&path, "recording")?;
         let names = ColumnNames {
             time: columns.0,
             tilt: columns.1,
             sway: columns.2,
         };
         let gaps = gap_policy(fill_gaps);
+        if layout.tilt_file.is_none() {
+            if let Some(recording) = Recording::read_regular_file(
+                &path,
+                dec_model::text_file::MAX_INPUT_BYTES,
+                &names,
+                &layout.options,
+                gaps,
+            ) {
+                return Ok((recording, file));
+            }
+        }
+        let text = input::read_text(&path, "recording")?;
         let recording = match &layout.tilt_file {
             None => Recording::read(&text, &names, &layout.options, gaps)
                 .map_err(|e| PyValueError::new_err(format!("{file}: {e}")))?,

@@ -225,6 +225,49 @@ impl Recording {
             gaps,
         )
     }
+
+    /// [`Recording::read_stream`] of `file` (one thread: no `pread` here).
+    #[cfg(not(unix))]
+    pub fn read_file_stream(
+        file: &std::fs::File,
+        size: u64,
+        limit: u64,
+        columns: &ColumnNames,
+        options: &ReadOptions,
+        gaps: GapPolicy,
+    ) -> Option<Self> {
+        let _ = size;
+        Self::read_stream(&mut &*file, limit, columns, options, gaps)
+    }
+
+    /// [`Recording::read_file_stream`] of the file at `path` when it is a regular file
+    /// (looked at before opening, and opened without blocking, so a pipe is never
+    /// opened and its first bytes never consumed here); `None` otherwise and in the cases
+    /// of [`Recording::read_file_stream`]: then read the text whole and call
+    /// [`Recording::read`], which gives the same recording or the error with its message.
+    /// What `dec frf --measured FILE` and the Python module's `dec.frf(measured=path)`
+    /// try first.
+    pub fn read_regular_file(
+        path: &std::path::Path,
+        limit: u64,
+        columns: &ColumnNames,
+        options: &ReadOptions,
+        gaps: GapPolicy,
+    ) -> Option<Self> {
+        if !std::fs::metadata(path).ok()?.is_file() {
+            return None;
+        }
+        let mut open = std::fs::OpenOptions::new();
+        open.read(true);
+        #[cfg(unix)]
+        std::os::unix::fs::OpenOptionsExt::custom_flags(&mut open, libc::O_NONBLOCK);
+        let file = open.open(path).ok()?;
+        let metadata = file.metadata().ok()?;
+        if !metadata.is_file() {
+            return None;
+        }
+        Self::read_file_stream(&file, metadata.len(), limit, columns, options, gaps)
+    }
 }
 
 /// [`Recording::read_file_stream`] of `source` with `block` bytes read at a time and a
