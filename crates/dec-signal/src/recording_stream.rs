@@ -202,10 +202,9 @@ const SPLIT_PROBE_BYTES: usize = 64 << 10;
 impl Recording {
     /// [`Recording::read_stream`] of the regular file `file` of `size` bytes, the body
     /// read by two threads when it is long (each its half, cut at a line end, by
-    /// `pread`): the same recording, in about half the time on two cores. `None` in the
-    /// cases of [`Recording::read_stream`], and when the file is not `size` bytes long
-    /// while it is read.
-    #[cfg(unix)]
+    /// `pread`; one thread where there is no `pread`): the same recording, in about half
+    /// the time on two cores. `None` in the cases of [`Recording::read_stream`], and when
+    /// the file is not `size` bytes long while it is read.
     pub fn read_file_stream(
         file: &std::fs::File,
         size: u64,
@@ -214,7 +213,8 @@ impl Recording {
         options: &ReadOptions,
         gaps: GapPolicy,
     ) -> Option<Self> {
-        read_at_with(
+        #[cfg(unix)]
+        return read_at_with(
             file,
             size,
             limit,
@@ -223,21 +223,12 @@ impl Recording {
             columns,
             options,
             gaps,
-        )
-    }
-
-    /// [`Recording::read_stream`] of `file` (one thread: no `pread` here).
-    #[cfg(not(unix))]
-    pub fn read_file_stream(
-        file: &std::fs::File,
-        size: u64,
-        limit: u64,
-        columns: &ColumnNames,
-        options: &ReadOptions,
-        gaps: GapPolicy,
-    ) -> Option<Self> {
-        let _ = size;
-        Self::read_stream(&mut &*file, limit, columns, options, gaps)
+        );
+        #[cfg(not(unix))]
+        {
+            let _ = size;
+            Self::read_stream(&mut &*file, limit, columns, options, gaps)
+        }
     }
 
     /// [`Recording::read_file_stream`] of the file at `path` when it is a regular file
