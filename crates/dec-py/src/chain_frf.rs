@@ -1,68 +1,25 @@
 //! The chain branches of `dec.frf` and `dec.fit` (docs/multilink.md §8, §10 and §13): the
-//! library calls of `dec frf --params chain.json` (the steady-state check by
-//! `dec_stability::chain::decide_regime`, then `dec_sim::chain_frf::chain_prts_frf` in closed
-//! form when every upper dead band is 0, else
-//! `dec_sim::chain_periodic::frf::chain_prts_frf_periodic`) and of `dec fit --params
-//! chain.json --frf ...` (`dec_fit::chain::chain_dataset`, then `fit_chain`).
+//! library calls of `dec frf --params chain.json`
+//! (`dec_stability::chain::require_chain_periodic_steady_state`, then
+//! `dec_sim::chain_periodic::frf::chain_model_frf`: the closed form when every upper dead
+//! band is 0, else the period map) and of `dec fit --params chain.json --frf ...`
+//! (`dec_fit::chain::chain_dataset`, then `fit_chain`).
 
 use dec_fit::chain::{chain_dataset, fit_chain, parse_chain_bounds, parse_chain_free};
 use dec_fit::{FitError, SearchSettings};
-use dec_model::chain::{Chain, Regime};
+use dec_model::cancel::Cancel;
+use dec_model::chain::Chain;
 use dec_signal::binning::Bin;
-use dec_sim::chain_frf::{chain_prts_frf, ChainFrfError};
-use dec_sim::chain_periodic::frf::{chain_prts_frf_periodic, ChainPeriodicFrfError};
-use dec_sim::chain_periodic::{ChainPeriodicError, DEFAULT_GRID_STEP};
+use dec_sim::chain_frf::ChainFrfError;
+use dec_sim::chain_periodic::frf::{chain_model_frf, ChainPeriodicFrfError};
+use dec_sim::chain_periodic::ChainPeriodicError;
 use dec_sim::frf_request::ModelFrfRequest;
-use dec_stability::chain::{decide_regime, RegimeVerdict};
+use dec_stability::chain::{require_chain_periodic_steady_state, ChainSteadyStateError};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::output::to_python;
-
-/// Whether any upper dead band is not 0 (the chain is then nonlinear).
-fn is_nonlinear(chain: &Chain) -> bool {
-    chain
-        .params()
-        .joints
-        .iter()
-        .skip(1)
-        .any(|j| j.sensory.dead_band != 0.0)
-}
-
-/// The CLI's refusal of a chain without a periodic steady state: its linear (`outside`)
-/// regime not certified stable, or, with an upper dead band, its `inside` regime not.
-fn require_periodic_steady_state(chain: &Chain, source: &str) -> PyResult<()> {
-    let decide = |regime: Regime| {
-        decide_regime(chain, regime.compensation()).map_err(|e| {
-            if e.is_input_error() {
-                PyValueError::new_err(format!("{source}: {e}"))
-            } else {
-                PyRuntimeError::new_err(format!("stability analysis of {source}: {e}"))
-            }
-        })
-    };
-    let outside = decide(Regime::Outside)?;
-    if outside.verdict != RegimeVerdict::Stable {
-        return Err(PyValueError::new_err(format!(
-            "{source}: the chain's linear regime is not certified stable ({}), so it has no \
-             periodic steady state to give an FRF",
-            outside.reason
-        )));
-    }
-    if is_nonlinear(chain) {
-        let inside = decide(Regime::Inside)?;
-        if inside.verdict != RegimeVerdict::Stable {
-            return Err(PyValueError::new_err(format!(
-                "{source}: the chain's upright with every upper dead band closed is not \
-                 certified stable ({}), so its sway settles on a limit cycle \
-                 (dec.limit_cycle), not on a periodic orbit of the tilt",
-                inside.reason
-            )));
-        }
-    }
-    Ok(())
-}
 
 /// `dec.frf` of a chain document's text (the request already checked, `bins` its bins).
 pub fn frf<'py>(
@@ -75,47 +32,27 @@ pub fn frf<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let params = crate::chain_periodic::chain_params(text, source, delay)?;
     let chain = Chain::new(params).map_err(|e| PyValueError::new_err(format!("{source}: {e}")))?;
-    py.detach(|| require_periodic_steady_state(&chain, source))?;
-    let frf = if is_nonlinear(&chain) {
-        py.detach(|| {
-            chain_prts_frf_periodic(
-                &chain,
-                request.sequence,
-                request.state_duration,
-                &request.peak_to_peak,
-                request.max_frequency,
-                bins,
-                DEFAULT_GRID_STEP,
-            )
-        })
+    py.detach(|| require_chain_periodic_steady_state(&chain))
+        .map_err(|e| match e {
+            ChainSteadyStateError::Analysis(e) if !e.is_input_error() => {
+                PyRuntimeError::new_err(format!("stability analysis of {source}: {e}"))
+            }
+            other => PyValueError::new_err(format!("{source}: {other}")),
+        })?;
+    let nonlinear = chain.params().has_upper_dead_band();
+    let frf = py
+        .detach(|| chain_model_frf(&chain, request, bins, &Cancel::never()))
         .map_err(|e| match e {
             ChainPeriodicFrfError::Orbit {
                 source: ChainPeriodicError::NotConverged { .. },
                 ..
-            } => PyRuntimeError::new_err(e.to_string()),
-            ChainPeriodicFrfError::Frf(ChainFrfError::Frf(dec_sim::frf::FrfError::Singular {
+            }
+            | ChainPeriodicFrfError::Frf(ChainFrfError::Frf(dec_sim::frf::FrfError::Singular {
                 ..
             })) => PyRuntimeError::new_err(e.to_string()),
+            other if !nonlinear => PyValueError::new_err(other.to_string()),
             other => PyValueError::new_err(format!("{source}: {other}")),
-        })?
-    } else {
-        py.detach(|| {
-            chain_prts_frf(
-                &chain,
-                request.sequence,
-                request.state_duration,
-                &request.peak_to_peak,
-                request.max_frequency,
-                bins,
-            )
-        })
-        .map_err(|e| match e {
-            ChainFrfError::Frf(dec_sim::frf::FrfError::Singular { .. }) => {
-                PyRuntimeError::new_err(e.to_string())
-            }
-            other => PyValueError::new_err(format!("{source}: {other}")),
-        })?
-    };
+        })?;
     crate::frames::with_columns(&to_python(py, &frf)?)
 }
 
