@@ -191,14 +191,14 @@ fn limit_cycle_of_the_two_link_preset() {
         .filter(|m| m["trivial"] == true)
         .collect();
     assert_eq!(trivial.len(), 1);
+    // Both the settling run and the prediction's seed reach the one cycle.
+    assert_eq!(r["cycles"].as_array().unwrap().len(), 1);
+    assert_eq!(r["cycles"][0]["found_from"].as_array().unwrap().len(), 2);
     round_json(&mut r, 6, 1e-9);
     insta::assert_json_snapshot!("limit_cycle_two_link_0_16", r);
     let r = json(&["limit-cycle", "--params", "params/two-link.json"]);
     assert!(r["cycle"].is_null());
     assert_eq!(r["no_cycle"]["reason"], "decays");
-    // Both the settling run and the prediction's seed reach the one cycle.
-    assert_eq!(r["cycles"].as_array().unwrap().len(), 1);
-    assert_eq!(r["cycles"][0]["found_from"].as_array().unwrap().len(), 2);
     let m = bad(&["limit-cycle", "--params", "params/adult.json"]);
     assert!(m.contains("not a chain"), "{m}");
     let m = bad(&[
