@@ -10,122 +10,128 @@ use std::collections::VecDeque;
 
 use crate::delayed::history::hermite_basis;
 
-/// One piece: component i is Σ_j coefficients[8 i + j] σ^j, σ = (t − start) / (end − start).
+/// One piece: the jets it interpolates, [X, X′, X″, X‴] at its start (right limits) and
+/// at its end (left limits), each of length dim. Component i of the interpolant is
+/// Σ_k J_k L^{k mod 4} β_k(σ) with σ = (t − start) / L, L = end − start, and β_k the
+/// unit-length Hermite basis ([`UnitBasis`]): the coefficients are linear in the jets, so
+/// values at fixed fractions are fixed weights on the jets and no coefficients are formed.
 #[derive(Debug, Clone)]
 pub(crate) struct Piece {
     pub start: f64,
     pub end: f64,
     /// Index of the regime (band sides) that held on the piece.
     pub regime: usize,
-    coefficients: Vec<f64>,
+    /// The start's four jets, then the end's (8 dim).
+    jets: Vec<f64>,
 }
 
 /// [X, X′, X″, X‴] at one instant, each of length dim, concatenated.
 pub(crate) type Jets = Vec<f64>;
 
+/// The degree-7 Hermite basis on [0, 1]: `coefficients[k]` are the σ-coefficients of the
+/// interpolant of the unit jet entry k (k < 4: the start's k-th derivative, k ≥ 4: the
+/// end's (k − 4)-th). On a piece of length L the basis of entry k is L^{k mod 4} times it.
+#[derive(Debug, Clone)]
+pub(crate) struct UnitBasis {
+    coefficients: [[f64; 8]; 8],
+}
+
+impl UnitBasis {
+    pub fn new() -> Self {
+        Self {
+            coefficients: hermite_basis(1.0),
+        }
+    }
+
+    /// The weights of the eight jet entries for the value (`derivative` 0) or the first or
+    /// second time derivative at fraction σ of a piece of length `len`.
+    pub fn weights(&self, sigma: f64, len: f64, derivative: usize) -> [f64; 8] {
+        let scale = [1.0, len, len * len, len * len * len];
+        let per_t = match derivative {
+            0 => 1.0,
+            1 => 1.0 / len,
+            _ => 1.0 / (len * len),
+        };
+        std::array::from_fn(|k| {
+            let c = &self.coefficients[k];
+            let (mut v, mut d1, mut d2) = (0.0, 0.0, 0.0);
+            for j in (0..8).rev() {
+                d2 = d2 * sigma + 2.0 * d1;
+                d1 = d1 * sigma + v;
+                v = v * sigma + c[j];
+            }
+            let b = match derivative {
+                0 => v,
+                1 => d1,
+                _ => d2,
+            };
+            b * per_t * scale[k % 4]
+        })
+    }
+}
+
 impl Piece {
-    /// The interpolant through `at_start` (right limits) and `at_end` (left limits).
+    /// The interpolant through `at_start` (right limits) and `at_end` (left limits), its
+    /// jets written into `buffer` (a dropped piece's, so that no allocation is made).
     pub fn new(
         start: f64,
         end: f64,
         regime: usize,
-        dim: usize,
         at_start: &[f64],
         at_end: &[f64],
-    ) -> Self {
-        let basis = hermite_basis(end - start);
-        Self::with_basis(
-            start,
-            end,
-            regime,
-            dim,
-            at_start,
-            at_end,
-            &basis,
-            Vec::new(),
-        )
-    }
-
-    /// [`Piece::new`] with the basis of its length precomputed, its coefficients written
-    /// into `buffer` (a dropped piece's, so that no allocation is made).
-    #[allow(clippy::too_many_arguments)]
-    pub fn with_basis(
-        start: f64,
-        end: f64,
-        regime: usize,
-        dim: usize,
-        at_start: &[f64],
-        at_end: &[f64],
-        basis: &[[f64; 8]; 8],
         buffer: Vec<f64>,
     ) -> Self {
-        let mut coefficients = buffer;
-        coefficients.clear();
-        coefficients.resize(8 * dim, 0.0);
-        for i in 0..dim {
-            let jets = [
-                at_start[i],
-                at_start[dim + i],
-                at_start[2 * dim + i],
-                at_start[3 * dim + i],
-                at_end[i],
-                at_end[dim + i],
-                at_end[2 * dim + i],
-                at_end[3 * dim + i],
-            ];
-            let out = &mut coefficients[8 * i..8 * i + 8];
-            for (k, row) in basis.iter().enumerate() {
-                let jk = jets[k];
-                if jk != 0.0 {
-                    for (o, b) in out.iter_mut().zip(row) {
-                        *o += jk * b;
-                    }
-                }
-            }
-        }
+        let mut jets = buffer;
+        jets.clear();
+        jets.extend_from_slice(at_start);
+        jets.extend_from_slice(at_end);
         Self {
             start,
             end,
             regime,
-            coefficients,
+            jets,
         }
     }
 
-    /// The value and first two derivatives of component `i` at `t`.
-    pub fn component_jet(&self, i: usize, t: f64) -> [f64; 3] {
-        let len = self.end - self.start;
-        let s = (t - self.start) / len;
-        let c = &self.coefficients[8 * i..8 * i + 8];
-        let (mut v, mut d1, mut d2) = (0.0, 0.0, 0.0);
-        for j in (0..8).rev() {
-            d2 = d2 * s + d1;
-            d1 = d1 * s + v;
-            v = v * s + c[j];
+    /// The jets, the start's four then the end's (8 dim).
+    pub fn jets(&self) -> &[f64] {
+        &self.jets
+    }
+
+    /// Σ_k weights[k] J_k, component by component, into `out` (dim).
+    pub fn combine_into(&self, weights: &[f64; 8], out: &mut [f64]) {
+        let dim = out.len();
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (k, &w) in weights.iter().enumerate() {
+            if w != 0.0 {
+                for (o, j) in out.iter_mut().zip(&self.jets[k * dim..(k + 1) * dim]) {
+                    *o += w * j;
+                }
+            }
         }
-        [v, d1 / len, 2.0 * d2 / (len * len)]
     }
 
     /// X(t) into `out`.
-    pub fn value_into(&self, t: f64, out: &mut [f64]) {
-        let s = (t - self.start) / (self.end - self.start);
-        for (i, o) in out.iter_mut().enumerate() {
-            let c = &self.coefficients[8 * i..8 * i + 8];
-            let mut v = 0.0;
-            for j in (0..8).rev() {
-                v = v * s + c[j];
-            }
-            *o = v;
-        }
+    pub fn value_into(&self, basis: &UnitBasis, t: f64, out: &mut [f64]) {
+        let len = self.end - self.start;
+        let w = basis.weights((t - self.start) / len, len, 0);
+        self.combine_into(&w, out);
     }
 
     /// X, X′, X″ at `t` into the three slices.
-    pub fn jets_into(&self, t: f64, value: &mut [f64], first: &mut [f64], second: &mut [f64]) {
-        for i in 0..value.len() {
-            let [v, d1, d2] = self.component_jet(i, t);
-            value[i] = v;
-            first[i] = d1;
-            second[i] = d2;
-        }
+    pub fn jets_into(
+        &self,
+        basis: &UnitBasis,
+        t: f64,
+        value: &mut [f64],
+        first: &mut [f64],
+        second: &mut [f64],
+    ) {
+        let len = self.end - self.start;
+        let sigma = (t - self.start) / len;
+        self.combine_into(&basis.weights(sigma, len, 0), value);
+        self.combine_into(&basis.weights(sigma, len, 1), first);
+        self.combine_into(&basis.weights(sigma, len, 2), second);
     }
 }
 
@@ -173,7 +179,7 @@ impl History {
         while self.pieces.len() > 1 && self.pieces[0].end < keep_from - 1e-9 * self.reach.max(1.0) {
             if let Some(old) = self.pieces.pop_front() {
                 if self.spare.len() < 4 {
-                    self.spare.push(old.coefficients);
+                    self.spare.push(old.jets);
                 }
             }
             self.dropped += 1;

@@ -24,10 +24,9 @@ use nalgebra::DMatrix;
 use dec_model::chain::ChainParams;
 use dec_model::dead_band;
 
-use super::history::{History, Jets, Past, Piece};
+use super::history::{History, Jets, Past, Piece, UnitBasis};
 use super::maps::{side, ChainMaps};
 use super::ChainSimError;
-use crate::delayed::history::hermite_basis;
 use crate::delayed::jet::{dead_band_jet, input_jet};
 use crate::input::Input;
 use crate::kinks::Kinks;
@@ -78,18 +77,63 @@ struct WholeStep {
     nodes: [Vec<f64>; NODES],
 }
 
+/// A whole substep of one regime with its delayed forcing prepared
+/// ([`ChainSimulation::fill_aligned`]) as one matrix on the step's data: X(p + h) = G k
+/// with k = (X(p), 1, then per node (u, ρ_1(u), u(· − τ_1), ρ_1(u(· − τ_1))), then per delay
+/// and node the delayed forcing's rows), G's columns e^{A h}, Σ_i N_i c_s, N_i b_u, N_i b_ρ,
+/// N_i b1_u, N_i b1_ρ and the delayed rows' columns of N_i (N_i = h w_i e^{A h (1 − c_i)}).
+#[derive(Debug, Clone)]
+struct FoldedStep {
+    /// dim × K, column-major.
+    columns: Vec<f64>,
+}
+
 #[derive(Debug, Clone)]
 struct RegimeMaps {
     sides: Vec<i8>,
     a: Vec<f64>,
-    /// `a` by its non-zero entries, for the jets.
-    a_sparse: Sparse,
+    /// `a` by columns, for the jets.
+    a_columns: Vec<f64>,
     c: Vec<f64>,
     whole: Option<WholeStep>,
+    /// `whole` folded with the regime's constant and the inputs' and delays' columns.
+    folded: Option<FoldedStep>,
     /// A^k, k = 0..=TAYLOR_DEGREE, row-major, for e^{A s} on pieces shorter than h (for
     /// the cached regimes).
     powers: Option<Vec<f64>>,
+    /// The largest entry of each of those powers ([`power_sizes`]).
+    power_sizes: Vec<f64>,
+    /// Per delay τ_d, the delayed forcing this regime gives when it held τ_d ago,
+    /// F_d = D X(t − τ_d) + e on the rows `ChainSimulation::delayed_rows[d]`.
+    delayed_forcing: Vec<DelayedForcing>,
 }
+
+/// F_d(t) = D X(t − τ_d) + e for one delay and the regime that held at t − τ_d:
+/// D = A_d + Σ_{k: τ_k = τ_d} |s_k| g_k e_{φ′_{k−1}}ᵀ and e = −Σ_{k: τ_k = τ_d} s_k θ_k g_k,
+/// restricted to the rows where any regime's D or e can be non-zero.
+#[derive(Debug, Clone)]
+struct DelayedForcing {
+    /// rows × dim, row-major.
+    d: Vec<f64>,
+    /// rows.
+    e: Vec<f64>,
+}
+
+/// Where the delayed forcing of [`ChainSimulation::forcing`] comes from.
+#[derive(Clone, Copy)]
+enum DelayedSource {
+    /// Read from the history at each call.
+    History,
+    /// Node i of the piece [`ChainSimulation::fill_aligned`] prepared.
+    Node(usize),
+    /// The end of that piece (value and two derivatives).
+    End,
+}
+
+/// Relative tolerance (in units of the times involved) for a past piece to be the current
+/// piece shifted by a delay: the breakpoints the delays carry make them coincide up to the
+/// rounding of t + τ − τ.
+const ALIGNED: f64 = 16.0 * f64::EPSILON;
 
 /// Taylor terms of e^{A s} on a piece (‖A s‖₁ ≤ ½ by the substep rule, up to the mixed
 /// regimes' norms: truncation below (1/2)²¹/21! ≈ 2e-26, and 1/21! ≈ 2e-20 at ‖A s‖₁ = 1).
@@ -118,16 +162,31 @@ fn powers_of(a: &[f64], dim: usize) -> Vec<f64> {
     out
 }
 
-/// e^{A s} · scale from the powers of A (row-major).
-fn taylor_exp(powers: &[f64], dim: usize, s: f64, scale: f64) -> Vec<f64> {
+/// The largest entry of each power of A (row-major powers, as [`powers_of`]).
+fn power_sizes(powers: &[f64], dim: usize) -> Vec<f64> {
+    powers
+        .chunks_exact(dim * dim)
+        .map(|p| p.iter().fold(0.0, |m: f64, v| m.max(v.abs())))
+        .collect()
+}
+
+/// e^{A s} · scale from the powers of A (row-major), the series stopped once a term's
+/// largest entry, and a bound on the rest (each later term at most half the one before:
+/// ‖A s‖₁ ≤ ½, or the bound is not used), is below 2⁻⁶⁴ |scale| (far below the rounding of
+/// the identity term).
+fn taylor_exp(powers: &[f64], sizes: &[f64], dim: usize, s: f64, scale: f64) -> Vec<f64> {
     let size = dim * dim;
     let mut out = vec![0.0; size];
     let mut coefficient = scale;
+    let negligible = scale.abs() * 2f64.powi(-64);
+    let halving = sizes
+        .get(1)
+        .is_some_and(|a| a * dim as f64 * s.abs() <= 0.5);
     for k in 0..=TAYLOR_DEGREE {
         if k > 0 {
             coefficient *= s / k as f64;
         }
-        if coefficient == 0.0 {
+        if coefficient == 0.0 || (halving && k > 1 && coefficient.abs() * sizes[k] < negligible) {
             break;
         }
         for (o, p) in out.iter_mut().zip(&powers[k * size..(k + 1) * size]) {
@@ -140,15 +199,16 @@ fn taylor_exp(powers: &[f64], dim: usize, s: f64, scale: f64) -> Vec<f64> {
 /// [`piece_maps`] from the powers of A.
 fn piece_maps_taylor(
     powers: &[f64],
+    sizes: &[f64],
     dim: usize,
     len: f64,
     nodes: &[f64; NODES],
     weights: &[f64; NODES],
 ) -> WholeStep {
     WholeStep {
-        transition: taylor_exp(powers, dim, len, 1.0),
+        transition: taylor_exp(powers, sizes, dim, len, 1.0),
         nodes: std::array::from_fn(|i| {
-            taylor_exp(powers, dim, len * (1.0 - nodes[i]), len * weights[i])
+            taylor_exp(powers, sizes, dim, len * (1.0 - nodes[i]), len * weights[i])
         }),
     }
 }
@@ -157,34 +217,90 @@ fn piece_maps_taylor(
 /// pick rates, only the φ′ rows of A_d are non-zero).
 #[derive(Debug, Clone)]
 struct Sparse {
-    rows: Vec<(usize, Vec<(usize, f64)>)>,
+    /// (row, end of its entries in `entries`) for the rows with any.
+    rows: Vec<(usize, usize)>,
+    /// (column, value), row after row, in column order.
+    entries: Vec<(usize, f64)>,
 }
 
 impl Sparse {
     fn of(m: &[f64], dim: usize) -> Self {
-        let rows = (0..dim)
-            .filter_map(|r| {
-                let entries: Vec<(usize, f64)> = (0..dim)
-                    .filter_map(|c| {
-                        let v = m[r * dim + c];
-                        (v != 0.0).then_some((c, v))
-                    })
-                    .collect();
-                (!entries.is_empty()).then_some((r, entries))
-            })
-            .collect();
-        Self { rows }
+        let mut rows = Vec::new();
+        let mut entries = Vec::new();
+        for r in 0..dim {
+            let before = entries.len();
+            entries.extend((0..dim).filter_map(|c| {
+                let v = m[r * dim + c];
+                (v != 0.0).then_some((c, v))
+            }));
+            if entries.len() > before {
+                rows.push((r, entries.len()));
+            }
+        }
+        Self { rows, entries }
     }
 
     /// out += M x, summing each row's entries in column order (as [`mat_vec_add`]).
     fn mul_add(&self, x: &[f64], out: &mut [f64]) {
-        for (r, entries) in &self.rows {
+        let mut start = 0;
+        for &(r, end) in &self.rows {
             let mut s = 0.0;
-            for &(c, v) in entries {
+            for &(c, v) in &self.entries[start..end] {
                 s += v * x[c];
             }
-            out[*r] += s;
+            out[r] += s;
+            start = end;
         }
+    }
+}
+
+/// out += M k for M stored by columns (out.len() rows, k.len() columns), the columns added
+/// in order. For 4, 7 and 10 rows (one to three links) the row count is a compile-time
+/// constant, so that each column is a few whole vector operations.
+fn add_columns(m: &[f64], k: &[f64], out: &mut [f64]) {
+    match out.len() {
+        4 => add_columns_fixed::<4>(m, k, out),
+        7 => add_columns_fixed::<7>(m, k, out),
+        10 => add_columns_fixed::<10>(m, k, out),
+        rows => {
+            for (column, &kj) in m.chunks_exact(rows).zip(k) {
+                for (o, c) in out.iter_mut().zip(column) {
+                    *o += kj * c;
+                }
+            }
+        }
+    }
+}
+
+fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
+    let mut sum: [f64; D] = std::array::from_fn(|r| out[r]);
+    for (column, &kj) in m.chunks_exact(D).zip(k) {
+        let column: &[f64; D] = column.try_into().expect("chunks of D");
+        for r in 0..D {
+            sum[r] += kj * column[r];
+        }
+    }
+    out[..D].copy_from_slice(&sum);
+}
+
+/// Σ_i a_i b_i in index order (a compile-time length for 4, 7 and 10).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    fn fixed<const D: usize>(a: &[f64], b: &[f64]) -> f64 {
+        let (a, b): (&[f64; D], &[f64; D]) = (
+            a.try_into().expect("length D"),
+            b[..D].try_into().expect("length D"),
+        );
+        let mut s = 0.0;
+        for i in 0..D {
+            s += a[i] * b[i];
+        }
+        s
+    }
+    match a.len() {
+        4 => fixed::<4>(a, b),
+        7 => fixed::<7>(a, b),
+        10 => fixed::<10>(a, b),
+        _ => a.iter().zip(b).map(|(x, y)| x * y).sum(),
     }
 }
 
@@ -252,7 +368,15 @@ pub struct ChainSimulation<'a> {
     h: f64,
     nodes: [f64; NODES],
     weights: [f64; NODES],
-    basis_h: [[f64; 8]; 8],
+    /// The unit Hermite basis for reads of the history at arbitrary instants.
+    unit: UnitBasis,
+    /// The unit basis's value weights at the quadrature nodes.
+    node_weights: [[f64; 8]; NODES],
+    /// Per delay, the rows of X′ its forcing can reach.
+    delayed_rows: Vec<Vec<usize>>,
+    /// The delayed forcing of the piece [`Self::fill_aligned`] prepared: per delay, its rows
+    /// at the four nodes, then the end's value and two derivatives (7 rows each).
+    aligned: std::cell::RefCell<Vec<f64>>,
     t_start: f64,
     steps: u64,
     done: u64,
@@ -284,6 +408,11 @@ pub struct ChainSimulation<'a> {
     harmonic: Option<crate::input::Harmonic>,
     /// (cos, sin) of ω c_i h for the sinusoid's whole substeps.
     node_rotation: [(f64, f64); NODES],
+    /// (t, sin, cos) of the sinusoid's phase at the last instants asked ([`Self::sin_cos`]).
+    trig_cache: std::cell::Cell<[(f64, f64, f64); 4]>,
+    trig_slot: std::cell::Cell<usize>,
+    /// The data vector k of [`FoldedStep`].
+    scratch_fold: std::cell::RefCell<Vec<f64>>,
     stalls: u32,
 }
 
@@ -392,7 +521,10 @@ impl<'a> ChainSimulation<'a> {
             h,
             nodes,
             weights,
-            basis_h: hermite_basis(h),
+            unit: UnitBasis::new(),
+            node_weights: [[0.0; 8]; NODES],
+            delayed_rows: Vec::new(),
+            aligned: std::cell::RefCell::new(Vec::new()),
             t_start,
             steps,
             done: 0,
@@ -412,12 +544,15 @@ impl<'a> ChainSimulation<'a> {
             events: 0,
             event_log: Vec::new(),
             scratch_past: std::cell::RefCell::new(vec![0.0; 3 * dim]),
-            scratch_jets: std::cell::RefCell::new(vec![0.0; 3 * dim]),
+            scratch_jets: std::cell::RefCell::new(vec![0.0; 8 * dim]),
             delayed_sparse,
             spare_x: Vec::new(),
             spare_jets: Vec::new(),
             harmonic: input.harmonic().filter(|hm| !hm.is_constant()),
             node_rotation: [(1.0, 0.0); NODES],
+            trig_cache: std::cell::Cell::new([(f64::NAN, 0.0, 1.0); 4]),
+            trig_slot: std::cell::Cell::new(0),
+            scratch_fold: std::cell::RefCell::new(Vec::new()),
             stalls: 0,
         };
         if let Some(hm) = run.harmonic {
@@ -426,6 +561,10 @@ impl<'a> ChainSimulation<'a> {
                 (c, s)
             });
         }
+        run.node_weights = std::array::from_fn(|i| run.unit.weights(run.nodes[i], 1.0, 0));
+        run.delayed_rows = run.delayed_rows_of();
+        let aligned_len: usize = run.delayed_rows.iter().map(|r| 7 * r.len()).sum();
+        run.aligned = std::cell::RefCell::new(vec![0.0; aligned_len]);
         run.regime = run.regime_of(sides);
         run.initial_regime = run.regime;
         run.carry(t_start, -1);
@@ -480,18 +619,184 @@ impl<'a> ChainSimulation<'a> {
         let whole = (self.regimes.len() < CACHED_REGIMES)
             .then(|| piece_maps(&a, self.maps.dim, self.h, &self.nodes, &self.weights));
         let powers = (self.regimes.len() < CACHED_REGIMES).then(|| powers_of(&a, self.maps.dim));
-        let a_sparse = Sparse::of(&a, self.maps.dim);
+        let dim = self.maps.dim;
+        let a_columns: Vec<f64> = (0..dim * dim)
+            .map(|i| a[(i % dim) * dim + i / dim])
+            .collect();
+        let delayed_forcing = self.delayed_forcing_of(&sides);
+        let folded = whole.as_ref().map(|w| self.folded_of(w, &c));
+        let power_sizes = powers
+            .as_ref()
+            .map_or_else(Vec::new, |p| power_sizes(p, self.maps.dim));
         self.regimes.push(RegimeMaps {
             sides: sides.clone(),
-            a_sparse,
+            a_columns,
             a,
             c,
             whole,
+            folded,
             powers,
+            power_sizes,
+            delayed_forcing,
         });
         let i = self.regimes.len() - 1;
         self.regime_index.insert(sides, i);
         i
+    }
+
+    /// The [`FoldedStep`] of a whole step's maps and the regime's constant forcing c_s.
+    fn folded_of(&self, whole: &WholeStep, c: &[f64]) -> FoldedStep {
+        let dim = self.maps.dim;
+        let mut columns = Vec::new();
+        let image = |m: &[f64], v: &[f64]| -> Vec<f64> {
+            (0..dim)
+                .map(|r| (0..dim).map(|j| m[r * dim + j] * v[j]).sum())
+                .collect()
+        };
+        for j in 0..dim {
+            columns.extend((0..dim).map(|r| whole.transition[r * dim + j]));
+        }
+        let mut constant = vec![0.0; dim];
+        for n in &whole.nodes {
+            for (o, v) in constant.iter_mut().zip(image(n, c)) {
+                *o += v;
+            }
+        }
+        columns.extend_from_slice(&constant);
+        let maps = &self.maps;
+        for n in &whole.nodes {
+            for b in [&maps.b_u, &maps.b_rho, &maps.b1_u, &maps.b1_rho] {
+                columns.extend(image(n, b));
+            }
+        }
+        for rows in &self.delayed_rows {
+            for n in &whole.nodes {
+                for &row in rows {
+                    columns.extend((0..dim).map(|r| n[r * dim + row]));
+                }
+            }
+        }
+        FoldedStep { columns }
+    }
+
+    /// Per delay, the rows of the delayed forcing any regime can reach (those of A_d and of
+    /// the torques g_k of the upper modules with that delay).
+    fn delayed_rows_of(&self) -> Vec<Vec<usize>> {
+        let dim = self.maps.dim;
+        self.maps
+            .delayed
+            .iter()
+            .map(|(delay, a)| {
+                (0..dim)
+                    .filter(|&r| {
+                        a[r * dim..(r + 1) * dim].iter().any(|v| *v != 0.0)
+                            || self
+                                .maps
+                                .upper
+                                .iter()
+                                .any(|m| m.delay == *delay && m.torque[r] != 0.0)
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// D and e of every delay for a regime that held τ_d ago (see [`DelayedForcing`]).
+    fn delayed_forcing_of(&self, sides: &[i8]) -> Vec<DelayedForcing> {
+        let dim = self.maps.dim;
+        self.maps
+            .delayed
+            .iter()
+            .zip(&self.delayed_rows)
+            .map(|((delay, a), rows)| {
+                let mut d = Vec::with_capacity(rows.len() * dim);
+                let mut e = Vec::with_capacity(rows.len());
+                for &r in rows {
+                    let mut row = a[r * dim..(r + 1) * dim].to_vec();
+                    let mut offset = 0.0;
+                    for (m, &s) in self.maps.upper.iter().zip(sides) {
+                        if m.delay != *delay {
+                            continue;
+                        }
+                        row[m.support_rate] += f64::from(s.abs()) * m.torque[r];
+                        offset -= f64::from(s) * m.dead_band * m.torque[r];
+                    }
+                    d.extend_from_slice(&row);
+                    e.push(offset);
+                }
+                DelayedForcing { d, e }
+            })
+            .collect()
+    }
+
+    /// Prepares the delayed forcing of the piece [p, q] at its quadrature nodes and its end
+    /// when, for every delay, [p − τ_d, q − τ_d] is one stored piece (or lies before the
+    /// run): then the delayed states at the nodes are fixed weights on that piece's jets,
+    /// and the end's are its end jets. Returns whether it could.
+    fn fill_aligned(&self, p: f64, q: f64) -> bool {
+        let dim = self.maps.dim;
+        let mut out = self.aligned.borrow_mut();
+        let mut offset = 0;
+        let mut z_buffer = self.scratch_jets.borrow_mut();
+        let z = &mut z_buffer[..];
+        for (di, ((delay, _), rows)) in self.maps.delayed.iter().zip(&self.delayed_rows).enumerate()
+        {
+            let r = rows.len();
+            let block = &mut out[offset..offset + 7 * r];
+            offset += 7 * r;
+            let (ps, pe) = (p - delay, q - delay);
+            let tol = ALIGNED * (q.abs() + delay);
+            if pe <= self.t_start + tol {
+                // Before the run: X = x0, constant, in the initial regime.
+                let f = &self.regimes[self.initial_regime].delayed_forcing[di];
+                for a in 0..r {
+                    let row = &f.d[a * dim..(a + 1) * dim];
+                    let v: f64 = row.iter().zip(&self.x0).map(|(d, x)| d * x).sum::<f64>() + f.e[a];
+                    for i in 0..5 {
+                        block[i * r + a] = v;
+                    }
+                    block[5 * r + a] = 0.0;
+                    block[6 * r + a] = 0.0;
+                }
+                continue;
+            }
+            let piece = match self.history.at(0.5 * (ps + pe)) {
+                Past::In(piece)
+                    if (piece.start - ps).abs() <= tol && (piece.end - pe).abs() <= tol =>
+                {
+                    piece
+                }
+                _ => return false,
+            };
+            let f = &self.regimes[piece.regime].delayed_forcing[di];
+            let jets = piece.jets();
+            // z[8 a + k] = (D J_k)_a.
+            for (a, row) in f.d.chunks_exact(dim).enumerate() {
+                let za = &mut z[8 * a..8 * a + 8];
+                for (k, jet) in jets.chunks_exact(dim).enumerate() {
+                    za[k] = dot(row, jet);
+                }
+            }
+            let len = piece.end - piece.start;
+            let scale = [1.0, len, len * len, len * len * len];
+            let weights: [[f64; 8]; NODES] = std::array::from_fn(|i| {
+                std::array::from_fn(|k| self.node_weights[i][k] * scale[k % 4])
+            });
+            for a in 0..r {
+                let za: &[f64; 8] = z[8 * a..8 * a + 8].try_into().expect("eight jets per row");
+                for (i, w) in weights.iter().enumerate() {
+                    let mut v = f.e[a];
+                    for k in 0..8 {
+                        v += w[k] * za[k];
+                    }
+                    block[i * r + a] = v;
+                }
+                block[4 * r + a] = za[4] + f.e[a];
+                block[5 * r + a] = za[5];
+                block[6 * r + a] = za[6];
+            }
+        }
+        true
     }
 
     /// Queues the breakpoints a kink of level `level` at `p` carries.
@@ -525,9 +830,46 @@ impl<'a> ChainSimulation<'a> {
         if reference < self.t_start {
             return ([0.0; 3], [0.0; 3]);
         }
-        let u = input_jet(self.input, t, reference);
-        let band = dead_band_jet(u, self.maps.first_dead_band, self.input.value(reference));
+        let (u, u_reference) = match self.harmonic {
+            Some(hm) => {
+                let (s, c) = self.sin_cos(t);
+                let (trig, slope) = if hm.sine { (s, c) } else { (c, -s) };
+                let (a, w) = (hm.amplitude, hm.omega);
+                let u = hm.offset + a * trig;
+                // The branch of ρ_1 that holds at `reference` (no kink lies between it and
+                // t) is the one of u(t) unless u(t) is at ±θ_1 (then t is the kink).
+                let theta = self.maps.first_dead_band;
+                let u_reference = if (u.abs() - theta).abs() > 1e-9 * (theta + u.abs()) {
+                    u
+                } else {
+                    let (s, c) = self.sin_cos(reference);
+                    hm.offset + a * if hm.sine { s } else { c }
+                };
+                ([u, a * w * slope, -a * w * w * trig], u_reference)
+            }
+            None => (
+                input_jet(self.input, t, reference),
+                self.input.value(reference),
+            ),
+        };
+        let band = dead_band_jet(u, self.maps.first_dead_band, u_reference);
         (u, band)
+    }
+
+    /// sin and cos of the sinusoid's phase ω t + φ, remembered for the last few instants
+    /// (a substep's end and its delayed instant are the next one's start).
+    fn sin_cos(&self, t: f64) -> (f64, f64) {
+        let mut cache = self.trig_cache.get();
+        if let Some(&(_, s, c)) = cache.iter().find(|e| e.0 == t) {
+            return (s, c);
+        }
+        let hm = self.harmonic.expect("sin_cos is only asked for a sinusoid");
+        let (s, c) = (hm.omega * t + hm.phase).sin_cos();
+        let slot = self.trig_slot.get();
+        cache[slot] = (t, s, c);
+        self.trig_slot.set((slot + 1) % cache.len());
+        self.trig_cache.set(cache);
+        (s, c)
     }
 
     /// F and, when `order` is 3, F′ and F″ at `t` (branches and history pieces by
@@ -542,6 +884,7 @@ impl<'a> ChainSimulation<'a> {
         order: usize,
         out: &mut [f64],
         given: Option<(f64, f64)>,
+        source: DelayedSource,
     ) {
         let dim = self.maps.dim;
         out.iter_mut().for_each(|v| *v = 0.0);
@@ -594,6 +937,26 @@ impl<'a> ChainSimulation<'a> {
         if maps.delays.is_empty() {
             return;
         }
+        if !matches!(source, DelayedSource::History) {
+            let aligned = self.aligned.borrow();
+            let mut offset = 0;
+            for rows in &self.delayed_rows {
+                let r = rows.len();
+                let block = &aligned[offset..offset + 7 * r];
+                offset += 7 * r;
+                for j in 0..order {
+                    let slot = match source {
+                        DelayedSource::Node(i) => i,
+                        _ => 4 + j,
+                    };
+                    let part = &mut *parts[j];
+                    for (a, &row) in rows.iter().enumerate() {
+                        part[row] += block[slot * r + a];
+                    }
+                }
+            }
+            return;
+        }
         let mut past_buffer = self.scratch_past.borrow_mut();
         let past = &mut past_buffer[..3 * dim];
         for ((delay, _), a) in maps.delayed.iter().zip(&self.delayed_sparse) {
@@ -619,6 +982,42 @@ impl<'a> ChainSimulation<'a> {
         }
     }
 
+    /// [`Self::forcing`] of order 3 at the end of the piece [`Self::fill_aligned`] prepared,
+    /// in one pass over the rows.
+    fn end_forcing(&self, t: f64, reference: f64, regime: usize, out: &mut [f64]) {
+        let dim = self.maps.dim;
+        let maps = &self.maps;
+        let (u, band) = self.input_jets(t, reference);
+        let (ud, band_d) = if maps.input_delay > 0.0 {
+            self.input_jets(t - maps.input_delay, reference - maps.input_delay)
+        } else {
+            ([0.0; 3], [0.0; 3])
+        };
+        let c = &self.regimes[regime].c;
+        for (j, part) in out.chunks_exact_mut(dim).enumerate() {
+            let constant = if j == 0 { 1.0 } else { 0.0 };
+            for r in 0..dim {
+                part[r] = constant * c[r]
+                    + u[j] * maps.b_u[r]
+                    + band[j] * maps.b_rho[r]
+                    + ud[j] * maps.b1_u[r]
+                    + band_d[j] * maps.b1_rho[r];
+            }
+        }
+        let aligned = self.aligned.borrow();
+        let mut offset = 0;
+        for rows in &self.delayed_rows {
+            let r = rows.len();
+            let block = &aligned[offset..offset + 7 * r];
+            offset += 7 * r;
+            for (j, part) in out.chunks_exact_mut(dim).enumerate() {
+                for (a, &row) in rows.iter().enumerate() {
+                    part[row] += block[(4 + j) * r + a];
+                }
+            }
+        }
+    }
+
     /// X (and X′, X″ if `order` is 3) at the past instant `t` (piece by `reference`) into
     /// `out`; returns the regime that held there.
     fn past_into(&self, t: f64, reference: f64, order: usize, out: &mut [f64]) -> usize {
@@ -631,11 +1030,11 @@ impl<'a> ChainSimulation<'a> {
             }
             Past::In(piece) => {
                 if order == 1 {
-                    piece.value_into(t, &mut out[..dim]);
+                    piece.value_into(&self.unit, t, &mut out[..dim]);
                 } else {
                     let (v, rest) = out.split_at_mut(dim);
                     let (d1, d2) = rest.split_at_mut(dim);
-                    piece.jets_into(t, v, d1, &mut d2[..dim]);
+                    piece.jets_into(&self.unit, t, v, d1, &mut d2[..dim]);
                 }
                 piece.regime
             }
@@ -645,45 +1044,77 @@ impl<'a> ChainSimulation<'a> {
     /// [X, X′, X″, X‴] at `t` for state `x` in `regime` (one-sided by `reference`).
     fn jets_at(&self, t: f64, x: &[f64], regime: usize, reference: f64) -> Jets {
         let mut jets = vec![0.0; 4 * self.maps.dim];
-        self.jets_into(t, x, regime, reference, &mut jets);
+        self.jets_into(t, x, regime, reference, &mut jets, DelayedSource::History);
         jets
     }
 
-    /// [`Self::jets_at`] into `jets` (4 dim).
-    fn jets_into(&self, t: f64, x: &[f64], regime: usize, reference: f64, jets: &mut [f64]) {
+    /// [`Self::jets_at`] into `jets` (4 dim), the delayed forcing from `source`.
+    fn jets_into(
+        &self,
+        t: f64,
+        x: &[f64],
+        regime: usize,
+        reference: f64,
+        jets: &mut [f64],
+        source: DelayedSource,
+    ) {
         let dim = self.maps.dim;
         let mut f_buffer = self.scratch_jets.borrow_mut();
         let f = &mut f_buffer[..3 * dim];
-        self.forcing(t, reference, regime, 3, f, None);
-        let a = &self.regimes[regime].a_sparse;
+        if matches!(source, DelayedSource::End) {
+            self.end_forcing(t, reference, regime, f);
+        } else {
+            self.forcing(t, reference, regime, 3, f, None, source);
+        }
+        let a = &self.regimes[regime].a_columns;
         jets[..dim].copy_from_slice(x);
         for j in 0..3 {
             let (lower, upper) = jets.split_at_mut((j + 1) * dim);
             let prev = &lower[j * dim..];
             let next = &mut upper[..dim];
             next.copy_from_slice(&f[j * dim..(j + 1) * dim]);
-            a.mul_add(prev, next);
+            add_columns(a, prev, next);
         }
     }
 
     /// X(p + len) from X(p) = `x` in `regime` (the piece's branches by its midpoint).
     fn propagate(&self, x: &[f64], p: f64, len: f64, regime: usize) -> Vec<f64> {
         let mut out = vec![0.0; self.maps.dim];
-        self.propagate_into(x, p, len, regime, &mut out);
+        self.propagate_into(x, p, len, regime, &mut out, false);
         out
     }
 
-    /// [`Self::propagate`] into `out` (dim).
-    fn propagate_into(&self, x: &[f64], p: f64, len: f64, regime: usize, out: &mut [f64]) {
+    /// [`Self::propagate`] into `out` (dim); `aligned`: the delayed forcing at the nodes is
+    /// the one [`Self::fill_aligned`] prepared for this piece.
+    fn propagate_into(
+        &self,
+        x: &[f64],
+        p: f64,
+        len: f64,
+        regime: usize,
+        out: &mut [f64],
+        aligned: bool,
+    ) {
         let dim = self.maps.dim;
         let maps_owned;
         let r = &self.regimes[regime];
         let whole = (len - self.h).abs() <= 1e-9 * self.h;
+        if let (true, true, Some(folded)) = (aligned, whole, &r.folded) {
+            self.folded_step(folded, x, p, len, out);
+            return;
+        }
         let step: &WholeStep = match &r.whole {
             Some(w) if whole => w,
             _ => {
                 maps_owned = match &r.powers {
-                    Some(powers) => piece_maps_taylor(powers, dim, len, &self.nodes, &self.weights),
+                    Some(powers) => piece_maps_taylor(
+                        powers,
+                        &r.power_sizes,
+                        dim,
+                        len,
+                        &self.nodes,
+                        &self.weights,
+                    ),
                     None => piece_maps(&r.a, dim, len, &self.nodes, &self.weights),
                 };
                 &maps_owned
@@ -697,9 +1128,67 @@ impl<'a> ChainSimulation<'a> {
         let given = self.node_inputs(p, len, whole);
         for i in 0..NODES {
             let at_node = given.map(|(now, then)| (now[i], then[i]));
-            self.forcing(p + self.nodes[i] * len, mid, regime, 1, f, at_node);
+            let source = if aligned {
+                DelayedSource::Node(i)
+            } else {
+                DelayedSource::History
+            };
+            self.forcing(p + self.nodes[i] * len, mid, regime, 1, f, at_node, source);
             mat_vec_add(&step.nodes[i], f, out);
         }
+    }
+
+    /// X(p + h) = G k for a whole aligned substep ([`FoldedStep`]).
+    fn folded_step(&self, folded: &FoldedStep, x: &[f64], p: f64, len: f64, out: &mut [f64]) {
+        let mut k_buffer = self.scratch_fold.borrow_mut();
+        let k = &mut *k_buffer;
+        k.clear();
+        let mut add = |v: f64, _: &mut [f64]| k.push(v);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for &v in x {
+            add(v, out);
+        }
+        add(1.0, out);
+        let mid = p + 0.5 * len;
+        let maps = &self.maps;
+        let delay = maps.input_delay;
+        let given = self.node_inputs(p, len, true);
+        for i in 0..NODES {
+            let t = p + self.nodes[i] * len;
+            let (now, then) = match given {
+                Some((now, then)) => (now[i], then[i]),
+                None => (
+                    self.input.value(t),
+                    if delay > 0.0 {
+                        self.input.value(t - delay)
+                    } else {
+                        0.0
+                    },
+                ),
+            };
+            let (now, then) = (
+                if mid < self.t_start { 0.0 } else { now },
+                if delay > 0.0 && mid - delay >= self.t_start {
+                    then
+                } else {
+                    0.0
+                },
+            );
+            add(now, out);
+            add(dead_band(now, maps.first_dead_band), out);
+            add(then, out);
+            add(dead_band(then, maps.first_dead_band), out);
+        }
+        let aligned = self.aligned.borrow();
+        let mut offset = 0;
+        for rows in &self.delayed_rows {
+            let r = rows.len();
+            for &v in &aligned[offset..offset + 4 * r] {
+                add(v, out);
+            }
+            offset += 7 * r;
+        }
+        add_columns(&folded.columns, k, out);
     }
 
     /// A sinusoid's values at the piece's nodes, now and τ_1 earlier, by rotating the phase
@@ -718,7 +1207,7 @@ impl<'a> ChainSimulation<'a> {
             &computed
         };
         let at = |t0: f64| -> [f64; NODES] {
-            let (s, c) = (hm.omega * t0 + hm.phase).sin_cos();
+            let (s, c) = self.sin_cos(t0);
             std::array::from_fn(|i| {
                 let (cr, sr) = rotation[i];
                 let trig = if hm.sine {
@@ -744,17 +1233,30 @@ impl<'a> ChainSimulation<'a> {
         if !self.jets_valid {
             let mut jets = std::mem::take(&mut self.jets);
             jets.resize(4 * self.maps.dim, 0.0);
-            self.jets_into(p, &self.x, self.regime, mid, &mut jets);
+            self.jets_into(
+                p,
+                &self.x,
+                self.regime,
+                mid,
+                &mut jets,
+                DelayedSource::History,
+            );
             self.jets = jets;
         }
         let len = q - p;
         let dim = self.maps.dim;
         let mut xq = std::mem::take(&mut self.spare_x);
         xq.resize(dim, 0.0);
-        self.propagate_into(&self.x, p, len, self.regime, &mut xq);
+        let aligned = self.fill_aligned(p, q);
+        self.propagate_into(&self.x, p, len, self.regime, &mut xq, aligned);
         let mut left = std::mem::take(&mut self.spare_jets);
         left.resize(4 * dim, 0.0);
-        self.jets_into(q, &xq, self.regime, mid, &mut left);
+        let source = if aligned {
+            DelayedSource::End
+        } else {
+            DelayedSource::History
+        };
+        self.jets_into(q, &xq, self.regime, mid, &mut left, source);
         if let Some((tau, level, new_side, module)) = self.find_event(p, q, &left) {
             let te = self.locate(p, q, tau, level, module);
             if te - p <= Self::tolerance(p) && self.stalls < MAX_STALLS {
@@ -811,22 +1313,8 @@ impl<'a> ChainSimulation<'a> {
         if self.maps.delays.is_empty() {
             return;
         }
-        let dim = self.maps.dim;
-        let piece = if ((q - p) - self.h).abs() <= 1e-9 * self.h {
-            let buffer = self.history.buffer();
-            Piece::with_basis(
-                p,
-                q,
-                self.regime,
-                dim,
-                &self.jets,
-                left,
-                &self.basis_h,
-                buffer,
-            )
-        } else {
-            Piece::new(p, q, self.regime, dim, &self.jets, left)
-        };
+        let buffer = self.history.buffer();
+        let piece = Piece::new(p, q, self.regime, &self.jets, left, buffer);
         self.history.push(piece);
     }
 
@@ -920,7 +1408,15 @@ impl<'a> ChainSimulation<'a> {
         let mut f = vec![0.0; dim];
         for _ in 0..8 {
             let xe = self.propagate(&self.x, p, te - p, self.regime);
-            self.forcing(te, 0.5 * (p + te), self.regime, 1, &mut f, None);
+            self.forcing(
+                te,
+                0.5 * (p + te),
+                self.regime,
+                1,
+                &mut f,
+                None,
+                DelayedSource::History,
+            );
             let row = &a[i * dim..(i + 1) * dim];
             let slope: f64 = row.iter().zip(&xe).map(|(a, b)| a * b).sum::<f64>() + f[i];
             let g = xe[i] - level;
