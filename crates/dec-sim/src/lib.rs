@@ -38,6 +38,7 @@ mod bode;
 mod bode_phase;
 pub mod chain_frf;
 pub mod chain_limit_cycle;
+pub mod chain_noise;
 pub mod chain_periodic;
 pub mod chain_sim;
 mod columns;

@@ -179,6 +179,30 @@ fn steps_of(seconds: f64, dt: f64) -> f64 {
 impl NoiseStudy {
     /// Checks the study and the model, naming the field at fault.
     pub fn validate(&self, params: &Params) -> Result<(), NoiseError> {
+        self.validate_settings()?;
+        let model = Model::new(params.clone()).map_err(|e| NoiseError::Params(e.to_string()))?;
+        if model.delay() > 0.0 {
+            DelayedNoisyPropagator::new(&model, self.dt)?;
+        }
+        // The deterministic part (input, x0, dt; the same checks with or without delay): step size, input and x0 over the whole run.
+        let total = steps_of(self.burn_in + self.duration, self.dt);
+        let mut undelayed = model.params().clone();
+        undelayed.controller.delay = 0.0;
+        let undelayed = Model::new(undelayed).map_err(|e| NoiseError::Params(e.to_string()))?;
+        let propagator = Propagator::new(&undelayed, self.dt)?;
+        Simulation::new(
+            &propagator,
+            &self.input,
+            Vector4::from(self.x0),
+            0.0,
+            total as u64,
+        )?;
+        Ok(())
+    }
+
+    /// The checks of [`Self::validate`] that need no model: the noise, runs, dt, duration,
+    /// burn-in, dead-band values and Welch settings (shared with the chain's study).
+    pub(crate) fn validate_settings(&self) -> Result<(), NoiseError> {
         self.noise.validate()?;
         if self.runs == 0 {
             return Err(NoiseError::NoRuns);
@@ -221,23 +245,6 @@ impl NoiseStudy {
                 s.max_frequency
             )));
         }
-        let model = Model::new(params.clone()).map_err(|e| NoiseError::Params(e.to_string()))?;
-        if model.delay() > 0.0 {
-            DelayedNoisyPropagator::new(&model, self.dt)?;
-        }
-        // The deterministic part (input, x0, dt; the same checks with or without delay): step size, input and x0 over the whole run.
-        let total = steps_of(self.burn_in + self.duration, self.dt);
-        let mut undelayed = model.params().clone();
-        undelayed.controller.delay = 0.0;
-        let undelayed = Model::new(undelayed).map_err(|e| NoiseError::Params(e.to_string()))?;
-        let propagator = Propagator::new(&undelayed, self.dt)?;
-        Simulation::new(
-            &propagator,
-            &self.input,
-            Vector4::from(self.x0),
-            0.0,
-            total as u64,
-        )?;
         Ok(())
     }
 
