@@ -193,3 +193,132 @@ fn feedback_delay_runs_and_one_below_the_step_is_refused() {
     assert!(out.is_empty());
     assert!(err.contains("controller.delay"), "{err}");
 }
+
+/// A two-link chain file: the chain's study, per segment and for the COM angle, the CSV one
+/// row per setting and output with the JSON's numbers, the library's report exactly (the
+/// command adds only I/O), and its refusals.
+#[test]
+fn chain_study_reports_every_segment_and_the_com() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("chain.json");
+    std::fs::write(
+        &path,
+        format!(r#"{{"input": {{"kind": "zero"}}, "dt": 0.002, "t_end": 4.0, "noise": {NOISE}}}"#),
+    )
+    .unwrap();
+    let path = path.to_str().unwrap();
+    let chain = support::root().join("params/two-link.json");
+    let chain = chain.to_str().unwrap();
+    let args = |extra: &[&str]| -> Vec<String> {
+        let mut a = vec![
+            "noise",
+            "--params",
+            chain,
+            "--scenario",
+            path,
+            "--runs",
+            "3",
+            "--psd-segment",
+            "1",
+            "--dead-band",
+            "0,0.0028",
+        ];
+        a.extend_from_slice(extra);
+        a.into_iter().map(String::from).collect()
+    };
+    let run_args = |a: Vec<String>| run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let (code, out, err) = run_args(args(&[]));
+    assert_eq!(code, Some(0), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let mut rounded = report.clone();
+    support::round_json(&mut rounded, 12, 1e-12);
+    insta::assert_snapshot!(
+        "noise_chain_two_link_json",
+        serde_json::to_string_pretty(&rounded).unwrap()
+    );
+    assert_eq!(report["delays"], serde_json::json!([0.15, 0.15]));
+    let results = report["results"].as_array().unwrap();
+    assert_eq!(results.len(), 2);
+    assert_eq!(
+        results[1]["dead_bands"],
+        serde_json::json!([0.0028, 0.0028])
+    );
+    let outputs = results[0]["outputs"].as_object().unwrap();
+    let mut keys: Vec<&String> = outputs.keys().collect();
+    keys.sort();
+    assert_eq!(keys, ["com", "legs", "trunk"]);
+    assert!(out.find("\"legs\"").unwrap() < out.find("\"trunk\"").unwrap());
+    assert!(out.find("\"trunk\"").unwrap() < out.find("\"com\"").unwrap());
+    // With delays there is no prediction (as for the single link).
+    assert!(outputs["legs"]["prediction"].is_null());
+
+    // The library's report of the same study, serialised: the same text.
+    let params = dec_model::chain::ChainParams::two_link();
+    let scenario = dec_sim::chain_sim::ChainScenario {
+        x0: Default::default(),
+        input: dec_sim::Input::Zero {},
+        t_end: 4.0,
+        dt: 0.002,
+    };
+    let noise: dec_sim::noise::NoiseSpec = serde_json::from_str(NOISE).unwrap();
+    let request = dec_sim::noise::NoiseRequest {
+        runs: 3,
+        dead_bands: Some(vec![0.0, 0.0028]),
+        spectrum: dec_sim::noise::Spectrum {
+            segment_duration: 1.0,
+            max_frequency: 5.0,
+        },
+        ..Default::default()
+    };
+    let library = request
+        .chain_study(&scenario, Some(&noise), &params)
+        .unwrap()
+        .run(&params)
+        .unwrap();
+    let mut text = serde_json::to_string_pretty(&library).unwrap();
+    text.push('\n');
+    assert_eq!(out, text);
+
+    let (code, csv, err) = run_args(args(&["--format", "csv"]));
+    assert_eq!(code, Some(0), "{err}");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with("dead_band_ankle,dead_band_hip,output,rms_sway,"));
+    assert_eq!(lines.len(), 1 + 2 * 3);
+    let row: Vec<&str> = lines[5].split(',').collect();
+    assert_eq!(&row[..3], ["0.0028", "0.0028", "trunk"]);
+    let rms: f64 = row[3].parse().unwrap();
+    let json_rms = results[1]["outputs"]["trunk"]["rms_sway"]["mean"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(rms, json_rms);
+
+    // Refusals: exit 2, one line naming what is wrong, nothing on stdout.
+    let bad = dir.path().join("bad.json");
+    for (text, needle) in [
+        (
+            r#"{"input": {"kind": "zero"}, "noise": {"vestibular": {"sd": -1, "correlation_time": 0.1}}}"#,
+            "noise.vestibular.sd",
+        ),
+        (r#"{"input": {"kind": "zero"}}"#, "\"noise\""),
+        (
+            r#"{"x0": {"phi": [0.1]}, "input": {"kind": "zero"}, "noise": {"seed": 1}}"#,
+            "x0.phi",
+        ),
+        (
+            r#"{"input": {"kind": "zero"}, "noise": {"vestibular": {"sd": 1, "correlation_tim": 0.1}}}"#,
+            "noise.vestibular",
+        ),
+    ] {
+        std::fs::write(&bad, text).unwrap();
+        let bad = bad.to_str().unwrap();
+        let (code, out, err) = run(&["noise", "--params", chain, "--scenario", bad, "--runs", "2"]);
+        assert_eq!(code, Some(2), "{text}: {err}");
+        assert!(out.is_empty());
+        assert!(err.contains(needle), "{text}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    }
+    let plot = dir.path().join("psd.svg");
+    let (code, _, err) = run_args(args(&["--plot", plot.to_str().unwrap()]));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--plot"), "{err}");
+}

@@ -27,6 +27,7 @@ mod input;
 mod likeness;
 mod limit_cycle;
 mod noise;
+mod noise_chain;
 mod output;
 mod plot;
 mod plot_nonlinearity;

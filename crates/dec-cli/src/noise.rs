@@ -29,7 +29,9 @@ pub enum Format {
 /// Arguments of `dec noise`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Parameter file (JSON, SI units); default: the embedded human preset.
+    /// Parameter file (JSON, SI units); default: the embedded human preset. A chain file
+    /// (with `segments`) runs the chain's study: noise on every module and joint, the
+    /// statistics per segment and for the COM angle.
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// Scenario file with a "noise" object: {"x0": [...], "input": {...}, "dt": s,
@@ -50,7 +52,8 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     burn_in: f64,
-    /// Dead-band values θ in rad/s, comma separated (default: the parameter file's).
+    /// Dead-band values θ in rad/s, comma separated (default: the parameter file's); for a
+    /// chain each value replaces every module's dead band.
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     dead_band: Option<String>,
     /// Seed (an integer; overrides the scenario's noise.seed).
@@ -125,16 +128,6 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         inputs.push(("--params", path));
     }
     crate::output::refuse_overwriting_inputs(&inputs, &outputs)?;
-    let out_target = match &args.out {
-        Some(path) => Some(crate::output::resolve_target(path, "--out")?),
-        None => None,
-    };
-    let plot_target = match &args.plot {
-        Some(path) => Some(crate::plot::check_plot_target(path)?),
-        None => None,
-    };
-    let model = load_model(args.params.as_deref())?;
-    let scenario = crate::simulate::load_scenario(&args.scenario, &outputs)?;
     let request = NoiseRequest {
         runs: args.runs,
         duration: args.duration,
@@ -152,6 +145,43 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         },
         max_steps: args.max_steps,
     };
+    let params_text = match &args.params {
+        Some(path) => Some(crate::input::read_text(path, "parameter")?),
+        None => None,
+    };
+    if let (Some(path), Some(text)) = (&args.params, &params_text) {
+        if dec_model::chain::is_chain_document(text) {
+            if args.plot.is_some() {
+                return Err(CliError::Input(
+                    "--plot draws the single link's PSDs; a chain's are in the JSON report \
+                     (outputs per segment and com)"
+                        .into(),
+                ));
+            }
+            return crate::noise_chain::run(&crate::noise_chain::ChainNoiseRequest {
+                params_path: path,
+                params_text: text,
+                scenario: &args.scenario,
+                request,
+                format: args.format,
+                out: args.out.as_deref(),
+                outputs: &outputs,
+            });
+        }
+    }
+    let out_target = match &args.out {
+        Some(path) => Some(crate::output::resolve_target(path, "--out")?),
+        None => None,
+    };
+    let plot_target = match &args.plot {
+        Some(path) => Some(crate::plot::check_plot_target(path)?),
+        None => None,
+    };
+    let model = match (&args.params, &params_text) {
+        (Some(path), Some(text)) => crate::input::model_from_text(path, text)?,
+        _ => load_model(None)?,
+    };
+    let scenario = crate::simulate::load_scenario(&args.scenario, &outputs)?;
     let study = request
         .study(&scenario, model.params())
         .map_err(|e| match e {
