@@ -262,7 +262,8 @@ def noise(
     max_steps: int = 2_000_000_000,
 ) -> Dict[str, Any]:
     """Sway statistics under noise per dead band θ (rad/s): Monte Carlo with 95%
-    intervals beside the prediction, as ``dec noise`` prints it."""
+    intervals beside the prediction, as ``dec noise`` prints it; for a chain (``params``
+    with ``segments``) per segment and for the COM angle under ``outputs``."""
 
 def reproduce(out_dir: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
     """Re-derives every claim of the paper and writes ``report.md``, ``report.json``,

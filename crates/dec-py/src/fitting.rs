@@ -280,6 +280,13 @@ pub(crate) fn fit_error(e: &FitError, source: &str) -> PyErr {
 /// scenario's; PSDs by Welch's method with segments of at most ``psd_segment`` s up to
 /// ``psd_max_frequency`` Hz. Studies of more than ``max_steps`` steps are refused.
 ///
+/// ``params`` may be a chain (a dict or file with ``segments``, as for ``dec noise
+/// --params chain.json``): every module's sensed rate carries its own vestibular noise and
+/// every joint torque its own motor noise, each ``dead_band`` value replaces every
+/// module's dead band, and each result holds the chain's ``dead_bands`` and
+/// ``describing_gains`` per module and its statistics under ``outputs``, one entry per
+/// segment name and ``com`` (the whole-body COM angle), each with the fields below.
+///
 /// Returns the CLI's JSON as a dict: per dead band ``rms_sway`` (rad),
 /// ``mean_abs_sway_velocity`` (rad/s), ``sway_path_per_second`` (rad/s),
 /// ``mean_square_sway`` (rad²), each with ``mean`` and 95% bounds, the PSD (rad²/Hz) and
@@ -304,13 +311,12 @@ pub fn noise<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (runs, max_steps) = (runs.get("runs")?, max_steps.get("max_steps")?);
     let seed = optional(seed, "seed")?;
-    let (model, _) = input::model(params)?;
+    let (params, params_name) = input::params_or_chain(params)?;
     let Some(scenario) = scenario.filter(|s| !s.is_none()) else {
         return Err(PyValueError::new_err(
             "scenario: required (a dict or a path with a \"noise\" object)",
         ));
     };
-    let (scenario, name) = input::scenario(scenario)?;
     let request = NoiseRequest {
         runs,
         duration,
@@ -324,6 +330,15 @@ pub fn noise<'py>(
         },
         max_steps,
     };
+    let params = match params {
+        input::ParamsOrChain::Single(p) => p,
+        input::ParamsOrChain::Chain(text) => {
+            return chain_noise(py, &text, &params_name, scenario, &request);
+        }
+    };
+    let model =
+        dec_model::Model::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let (scenario, name) = input::scenario(scenario)?;
     let study = request
         .study(&scenario, model.params())
         .map_err(|e| match e {
@@ -332,6 +347,44 @@ pub fn noise<'py>(
         })?;
     let report = py
         .detach(|| study.run(model.params()))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    crate::frames::numeric_arrays(&to_python(py, &report)?)
+}
+
+/// [`noise`] for a chain (a document with `segments`): `dec noise --params chain.json`.
+fn chain_noise<'py>(
+    py: Python<'py>,
+    text: &str,
+    params_name: &str,
+    scenario: &Bound<'py, PyAny>,
+    request: &NoiseRequest,
+) -> PyResult<Bound<'py, PyAny>> {
+    let params = dec_model::chain::ChainParams::from_json_str(text)
+        .map_err(|e| PyValueError::new_err(format!("{params_name}: {e}")))?;
+    let (text, source) = input::document(scenario, "scenario", "scenario")?;
+    let name = source.name();
+    let base = match &source {
+        input::Source::File(path) => path
+            .parent()
+            .map(std::path::Path::to_path_buf)
+            .unwrap_or_default(),
+        input::Source::Object(_) => std::path::PathBuf::from("."),
+    };
+    let document = dec_sim::chain_noise::parse_chain_noise_scenario_document(&text, &base)
+        .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+    let noise = document.noise;
+    let scenario = document
+        .scenario
+        .into_scenario()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let study = request
+        .chain_study(&scenario, noise.as_ref(), &params)
+        .map_err(|e| match e {
+            NoiseRequestError::TooManySteps { .. } => PyValueError::new_err(e.to_string()),
+            other => PyValueError::new_err(format!("{name}: {other}")),
+        })?;
+    let report = py
+        .detach(|| study.run(&params))
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     crate::frames::numeric_arrays(&to_python(py, &report)?)
 }
