@@ -4,11 +4,13 @@
 //! chain's component equations (`dec_model::chain::components`, evaluated at unit states,
 //! not the system builder the route uses).
 
+mod support;
+
 use dec_model::chain::components::{
     module_signals, state_derivative_delayed, ChainState, DeadBands,
 };
-use dec_model::chain::{Chain, ChainParams, Joint, JointController, Segment};
-use dec_model::{GravityCompensation, Model, Params, Passive, Sensory};
+use dec_model::chain::{Chain, ChainParams};
+use dec_model::Model;
 use dec_signal::binning::PRTS80_BINS;
 use dec_signal::prts::{PrtsSequence, PrtsStimulus};
 use dec_sim::chain_frf::{chain_prts_frf, ChainFrfError, COM_OUTPUT};
@@ -19,47 +21,11 @@ fn amplitudes() -> Vec<f64> {
     [0.5f64, 1.0, 4.0].iter().map(|d| d.to_radians()).collect()
 }
 
-/// The adult body as a single link and as a one-segment chain (J_B = I_1 + m h²).
+/// The adult body as a single link and as a one-segment chain (J_B = I_1 + m h²), at the
+/// adult preset's delay.
 fn pair() -> (Model, Chain) {
-    let (m, h, own) = (77.68, 1.0105, 12.07);
-    let text = include_str!("../../../params/adult.json");
-    let mut p = Params::from_json_str(text).expect("preset");
-    p.body.inertia = own + m * h * h;
-    let chain = ChainParams {
-        gravity: p.body.gravity,
-        delay: p.controller.delay,
-        segments: vec![Segment {
-            name: "body".into(),
-            mass: m,
-            length: 1.8,
-            com: h,
-            inertia: own,
-        }],
-        joints: vec![Joint {
-            name: "ankle".into(),
-            passive: Passive {
-                stiffness: p.passive.stiffness,
-                damping: p.passive.damping,
-            },
-            gravity_compensation: GravityCompensation {
-                gain: None,
-                fraction: Some(0.8),
-            },
-            sensory: Sensory {
-                leak_rate: p.sensory.leak_rate,
-                dead_band: p.sensory.dead_band,
-            },
-            controller: JointController {
-                kp: p.controller.kp,
-                kd: p.controller.kd,
-            },
-            delay: None,
-        }],
-    };
-    (
-        Model::new(p).expect("model"),
-        Chain::new(chain).expect("chain"),
-    )
+    let (model, chain) = support::one_segment_pair(support::adult_delay());
+    (model, Chain::new(chain).expect("chain"))
 }
 
 /// One segment: the chain's body angle and COM FRFs are the single link's α_BS FRF

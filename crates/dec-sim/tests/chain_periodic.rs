@@ -3,9 +3,10 @@
 //! then linear), and a long plain simulation (`chain_sim`, its own integrator, history and
 //! event location) with the presets' non-zero upper dead bands.
 
+mod support;
+
 use dec_model::chain::{Chain, ChainParams};
-use dec_model::chain::{Joint, JointController, Segment};
-use dec_model::{GravityCompensation, Model, Params, Passive, Sensory};
+use dec_model::Model;
 use dec_signal::binning::PRTS80_BINS;
 use dec_signal::prts::{PrtsSequence, PrtsStimulus};
 use dec_sim::chain_frf::{chain_prts_frf, ChainFrfMethod};
@@ -132,47 +133,11 @@ fn long_simulation_converges_to_the_nonlinear_orbit() {
     }
 }
 
-/// The adult body as a single link and as a one-segment chain (J_B = I_1 + m h²).
+/// The adult body as a single link and as a one-segment chain (J_B = I_1 + m h²), at the
+/// adult preset's delay.
 fn pair() -> (Model, Chain) {
-    let (m, h, own) = (77.68, 1.0105, 12.07);
-    let text = include_str!("../../../params/adult.json");
-    let mut p = Params::from_json_str(text).expect("preset");
-    p.body.inertia = own + m * h * h;
-    let chain = ChainParams {
-        gravity: p.body.gravity,
-        delay: p.controller.delay,
-        segments: vec![Segment {
-            name: "body".into(),
-            mass: m,
-            length: 1.8,
-            com: h,
-            inertia: own,
-        }],
-        joints: vec![Joint {
-            name: "ankle".into(),
-            passive: Passive {
-                stiffness: p.passive.stiffness,
-                damping: p.passive.damping,
-            },
-            gravity_compensation: GravityCompensation {
-                gain: None,
-                fraction: Some(0.8),
-            },
-            sensory: Sensory {
-                leak_rate: p.sensory.leak_rate,
-                dead_band: p.sensory.dead_band,
-            },
-            controller: JointController {
-                kp: p.controller.kp,
-                kd: p.controller.kd,
-            },
-            delay: None,
-        }],
-    };
-    (
-        Model::new(p).expect("model"),
-        Chain::new(chain).expect("chain"),
-    )
+    let (model, chain) = support::one_segment_pair(support::adult_delay());
+    (model, Chain::new(chain).expect("chain"))
 }
 
 /// One segment under A sin ωt: the chain sweep's gain is the single link's exact periodic

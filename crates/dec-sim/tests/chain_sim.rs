@@ -7,9 +7,11 @@
 //!   on the step length) and at every breakpoint the delays carry, the delayed states read
 //!   from the reference's own cubic Hermite history (the method of steps on a fine mesh).
 
+mod support;
+
 use dec_model::chain::components::{state_derivative_delayed, ChainState, DeadBands};
-use dec_model::chain::{ChainParams, Joint, JointController, Segment};
-use dec_model::{GravityCompensation, Model, Params, Passive, Sensory};
+use dec_model::chain::ChainParams;
+use dec_model::Model;
 use dec_sim::chain_sim::{chain_scenario_from_json_str, ChainSimulation};
 use dec_sim::{Input, ModelPropagator};
 use nalgebra::Vector4;
@@ -17,42 +19,7 @@ use proptest::prelude::*;
 
 /// The adult body as a single link and as a one-segment chain (J_B = I_1 + m h²).
 fn pair(delay: f64) -> (Model, ChainParams) {
-    let (m, h, own) = (77.68, 1.0105, 12.07);
-    let mut p = Params::from_json_str(include_str!("../../../params/adult.json")).expect("preset");
-    p.body.inertia = own + m * h * h;
-    p.controller.delay = delay;
-    let chain = ChainParams {
-        gravity: p.body.gravity,
-        delay,
-        segments: vec![Segment {
-            name: "body".into(),
-            mass: m,
-            length: 1.8,
-            com: h,
-            inertia: own,
-        }],
-        joints: vec![Joint {
-            name: "ankle".into(),
-            passive: Passive {
-                stiffness: p.passive.stiffness,
-                damping: p.passive.damping,
-            },
-            gravity_compensation: GravityCompensation {
-                gain: None,
-                fraction: Some(0.8),
-            },
-            sensory: Sensory {
-                leak_rate: p.sensory.leak_rate,
-                dead_band: p.sensory.dead_band,
-            },
-            controller: JointController {
-                kp: p.controller.kp,
-                kd: p.controller.kd,
-            },
-            delay: None,
-        }],
-    };
-    (Model::new(p).expect("model"), chain)
+    support::one_segment_pair(delay)
 }
 
 /// N = 1: every row equals the single link's (σ̂ = α̂_BS − α_BF = α̂_BS − α_BS + α_FS).

@@ -51,6 +51,14 @@ pub fn one_segment_pair(delay: f64) -> (Model, ChainParams) {
     (Model::new(p).expect("model"), chain)
 }
 
+/// The adult preset's feedback delay (`controller.delay`), s.
+pub fn adult_delay() -> f64 {
+    Params::from_json_str(include_str!("../../../../params/adult.json"))
+        .expect("preset")
+        .controller
+        .delay
+}
+
 /// The two-link preset (`params/two-link.json`).
 pub fn two_link() -> ChainParams {
     ChainParams::from_json_str(include_str!("../../../../params/two-link.json")).expect("preset")
