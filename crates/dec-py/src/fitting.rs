@@ -336,8 +336,7 @@ pub fn noise<'py>(
             return chain_noise(py, &text, &params_name, scenario, &request);
         }
     };
-    let model =
-        dec_model::Model::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let model = dec_model::Model::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let (scenario, name) = input::scenario(scenario)?;
     let study = request
         .study(&scenario, model.params())

@@ -139,8 +139,8 @@ pub(crate) fn stationary(
             return Ok((p, gains, system));
         }
         let mut change: f64 = 0.0;
-        for k in 1..n {
-            let a = step.upper[k - 1].support_rate;
+        for (k, m) in step.upper.iter().enumerate().map(|(i, m)| (i + 1, m)) {
+            let a = m.support_rate;
             let mut variance = p[(a, a)];
             if let Some(v) = system.vestibular {
                 let i = v + k;

@@ -876,6 +876,7 @@ impl<'a> ChainSimulation<'a> {
     /// `reference`), for `regime`, into `out` (3 slices of dim).
     ///
     /// `given`: u(t) and u(t − τ_1) when the caller has them (order 1 only).
+    #[allow(clippy::too_many_arguments)]
     fn forcing(
         &self,
         t: f64,
@@ -904,7 +905,7 @@ impl<'a> ChainSimulation<'a> {
             self.input_jets(t, reference)
         };
         let maps = &self.maps;
-        let parts: [&mut [f64]; 3] = if order == 1 {
+        let mut parts: [&mut [f64]; 3] = if order == 1 {
             [f0, &mut [], &mut []]
         } else {
             let (f1, f2) = rest.split_at_mut(dim);
@@ -944,12 +945,11 @@ impl<'a> ChainSimulation<'a> {
                 let r = rows.len();
                 let block = &aligned[offset..offset + 7 * r];
                 offset += 7 * r;
-                for j in 0..order {
+                for (j, part) in parts.iter_mut().enumerate().take(order) {
                     let slot = match source {
                         DelayedSource::Node(i) => i,
                         _ => 4 + j,
                     };
-                    let part = &mut *parts[j];
                     for (a, &row) in rows.iter().enumerate() {
                         part[row] += block[slot * r + a];
                     }
