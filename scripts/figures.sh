@@ -77,6 +77,9 @@ fig region --params params/two-link.json --joint hip --kp -80:-20:61 --kd -50:-5
 # docs/multilink.md, "Simulation": the two-link chain's nonlinear run from a leaning stance
 fig simulate --params params/two-link.json --scenario examples/scenarios/two-link-lean.json --plot docs/figures/chain_simulation.png
 
+# docs/multilink.md, "Figures of the chain's FRFs": the two-link preset's FRF by the period map
+fig frf --params params/two-link.json --stimulus prts:prts80:0.25 --peak-to-peak 1deg,4deg --plot docs/figures/chain_frf.png
+
 # docs/noise.md, "The 200 × 600 s check at θ = 0" (the figure from 40 of its runs)
 fig noise --scenario docs/noise/quiet.json --runs 40 --duration 600 --dead-band 0,0.0028 --plot docs/noise/quiet-psd.svg
 

@@ -126,7 +126,8 @@ fn bad_chains_are_refused_naming_the_field() {
         "-1",
     ]);
     assert!(err.contains("--delay: must be at least 0 s"), "{err}");
-    // `dec sweep` takes a chain (tests/cli_chain_periodic.rs) but not its plot yet.
+    // `dec sweep` takes a chain and draws it (tests/cli_chain_periodic.rs), but a plot
+    // with an extension it cannot write is refused before any work.
     let err = bad(&[
         "sweep",
         "--params",
@@ -136,7 +137,7 @@ fn bad_chains_are_refused_naming_the_field() {
         "--amplitudes",
         "0.01",
         "--plot",
-        "/tmp/never-written.svg",
+        "/tmp/never-written.txt",
     ]);
     assert!(err.contains("--plot"), "{err}");
     // `dec simulate` runs a chain from a scenario; the paper's conditions are the single
@@ -158,9 +159,10 @@ fn bad_chains_are_refused_naming_the_field() {
 /// link's FRF (`dec frf --params params/adult.json`, the reduced model's closed form, a
 /// different code path) at every bin of every amplitude, as its segment and as its COM; the
 /// two-link chain with its upper dead band at 0 reports `legs`, `trunk` and `com` with the
-/// COM between the segments' responses at low frequency; `--plot` is refused with exit 2,
-/// naming the flag (the preset, hip dead band 0.0028 rad/s, goes by the period map:
-/// `tests/cli_chain_periodic.rs`).
+/// COM between the segments' responses at low frequency; `--plot` draws the publication
+/// FRF figure with one column per amplitude and one curve per output, marked at every
+/// harmonic (snapshot), and leaves stdout as without it (the preset, hip dead band
+/// 0.0028 rad/s, goes by the period map: `tests/cli_chain_periodic.rs`).
 #[test]
 fn frf_of_a_chain() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -250,12 +252,38 @@ fn frf_of_a_chain() {
         gain("com")
     );
     let plot = dir.path().join("f.svg");
-    let message = bad(&[
-        "frf",
+    let mut args = common.to_vec();
+    args.extend([
         "--params",
         two_file.to_str().expect("utf-8"),
         "--plot",
         plot.to_str().expect("utf-8"),
     ]);
-    assert!(message.contains("--plot"), "{message}");
+    let out = dec(&args);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", stderr(&out));
+    assert_eq!(
+        serde_json::from_str::<serde_json::Value>(&stdout(&out)).expect("json"),
+        r
+    );
+    let svg = std::fs::read_to_string(&plot).expect("the figure");
+    for text in [
+        "legs φ",
+        "trunk φ",
+        "whole-body COM ψ",
+        "1° peak to peak",
+        "4° peak to peak",
+        "(Hz)",
+        "(deg)",
+        "closed form (linear chain)",
+    ] {
+        assert!(svg.contains(text), "{text}");
+    }
+    // Every harmonic of the legs (vermillion squares) in the gain and phase panels of both
+    // columns, and the legend's swatch.
+    let harmonics = r["amplitudes"][0]["outputs"]["legs"]["harmonics"]
+        .as_array()
+        .expect("harmonics")
+        .len();
+    assert_eq!(svg.matches("fill=\"#D55E00\"/>").count(), 4 * harmonics + 1);
+    insta::assert_snapshot!("chain_frf_two_link_linear_figure", svg);
 }

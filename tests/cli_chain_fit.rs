@@ -224,7 +224,7 @@ fn bad_chain_fit_input_is_refused_naming_it() {
     for (extra, needle) in [
         (vec!["--free", "kp[knee]"], "--free"),
         (vec!["--free", "kp", "--bounds", "kd=-1:0"], "--bounds"),
-        (vec!["--plot", "x.svg"], "--plot"),
+        (vec!["--plot", "x.txt"], "--plot"),
     ] {
         let mut args = vec![
             "fit",
@@ -305,6 +305,8 @@ fn a_simulated_chain_recording_returns_the_gains() {
         "kp,kd",
         "--starts",
         "8",
+        "--plot",
+        s(&dir.path().join("fit.svg")),
     ]))
     .expect("report");
     assert_eq!(report["identifiable"], true);
@@ -312,6 +314,19 @@ fn a_simulated_chain_recording_returns_the_gains() {
         report["outputs"],
         serde_json::json!(["phi_legs", "phi_trunk"])
     );
+    // The figure: both outputs measured (black, with the output's marker) and fitted (in
+    // its colour), with the measured coherence.
+    let svg = std::fs::read_to_string(dir.path().join("fit.svg")).expect("the figure");
+    for text in [
+        "legs φ",
+        "trunk φ",
+        ", measured, 95% interval",
+        ", fit",
+        "coherence γ",
+        "chain fit (SI units): kp[ankle] = ",
+    ] {
+        assert!(svg.contains(text), "{text}");
+    }
     for (p, (name, truth)) in report["parameters"].as_array().unwrap().iter().zip(TRUTH) {
         assert_eq!(p["name"], name);
         let value = p["value"].as_f64().unwrap();

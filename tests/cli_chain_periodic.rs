@@ -66,10 +66,13 @@ fn frf_of_the_nonlinear_preset_by_the_period_map() {
     assert!(message.contains("limit-cycle"), "{message}");
 }
 
-/// `dec sweep --params chain.json`: per amplitude each output's gain and fundamental; the
-/// simulate method and the plot are refused for a chain, naming the flag.
+/// `dec sweep --params chain.json`: per amplitude each output's gain and fundamental, and
+/// with `--plot` its figure (every output marked at each amplitude); the simulate method is
+/// refused for a chain, naming the flag.
 #[test]
 fn sweep_of_a_chain() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let plot = dir.path().join("sweep.svg");
     let r = json(&[
         "sweep",
         "--params",
@@ -78,7 +81,22 @@ fn sweep_of_a_chain() {
         "6",
         "--amplitudes",
         "0.001,0.01",
+        "--plot",
+        plot.to_str().expect("utf-8"),
     ]);
+    let svg = std::fs::read_to_string(&plot).expect("the figure");
+    for text in [
+        "legs φ",
+        "trunk φ",
+        "whole-body COM ψ",
+        "ω = 6 rad/s",
+        "(rad)",
+        "(deg)",
+    ] {
+        assert!(svg.contains(text), "{text}");
+    }
+    // The legs' squares at both amplitudes in the gain and phase panels, and the swatch.
+    assert_eq!(svg.matches("fill=\"#D55E00\"/>").count(), 5);
     assert_eq!(r["method"], "period_map");
     let points = r["points"].as_array().expect("points");
     assert_eq!(points.len(), 2);

@@ -17,7 +17,7 @@ const REGENERATE: &str =
     "regenerate with `cargo run --release -p dec-cli -- reproduce --out docs/reproduction`";
 
 /// Every file `dec reproduce` writes.
-const FILES: [&str; 16] = [
+const FILES: [&str; 17] = [
     "parameters.md",
     "report.json",
     "report.md",
@@ -30,6 +30,7 @@ const FILES: [&str; 16] = [
     "gain.svg",
     "gain.csv",
     "prts-gain.svg",
+    "chain-coordination.svg",
     "counterexample.svg",
     "counterexample-scenario.json",
     "no-dead-band.json",
@@ -38,7 +39,7 @@ const FILES: [&str; 16] = [
 
 /// The verdict each claim must get, keyed by its stable key. "holds_under_reading" stands
 /// for any `holds under reading X`.
-const EXPECTED: [(&str, &str); 26] = [
+const EXPECTED: [(&str, &str); 32] = [
     // The fraction reading of K_G satisfies Lemma 1; the literal 0.8 N·m/rad violates (ineq3).
     ("designed_gains_lemma1", "holds_under_reading"),
     // The last row of A is zero.
@@ -79,6 +80,21 @@ const EXPECTED: [(&str, &str); 26] = [
     ("prts_gain_falls_with_amplitude", "fails"),
     // At the paper's dead band the quiet-stance sway is 18 % lower (prediction and Monte Carlo).
     ("dead_band_cuts_vestibular_noise", "holds"),
+    // The two-link preset's trunk turns to anti-phase with the legs at about 0.17-0.19 Hz,
+    // not about 1 Hz: the bins at 0.3 and 0.4 Hz are anti-phase at every amplitude.
+    ("two_link_hip_ankle_coordination", "fails"),
+    // Its gains rise from 4 to 8 deg in some bins (legs at 0.3 Hz, trunk at 0.05 and 0.3 Hz)
+    // and the legs' from 2 to 4 deg at 0.15 Hz.
+    ("two_link_gains_fall_with_amplitude", "fails"),
+    // Margins 0.1557 s (inside) < 0.1651 s (outside); at 0.16 s `locally_unstable` with a
+    // stable 1.069 s cycle.
+    ("two_link_locally_unstable_band", "holds"),
+    // The humanoid robot is in phase below about 1.2-1.3 Hz and anti-phase above, but at
+    // 8 deg the 1.75 Hz bin is back in phase (−62°).
+    ("humanoid_robot_hip_ankle_coordination", "fails"),
+    ("humanoid_robot_gains_fall_with_amplitude", "holds"),
+    // Margins 0.0238 s < 0.0307 s; at 0.027 s a stable 0.113 s cycle.
+    ("humanoid_robot_locally_unstable_band", "holds"),
 ];
 
 fn reproduce_into(dir: &Path) -> String {

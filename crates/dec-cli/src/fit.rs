@@ -210,15 +210,11 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
     if let (Some(path), ModelArg::Dec, None) = (&args.params, args.model, &compare) {
         let text = read_text(path, "parameter")?;
         if dec_model::chain::is_chain_document(&text) {
-            for (flag, given) in [
-                ("--per-amplitude", args.per_amplitude.is_some()),
-                ("--plot", args.plot.is_some()),
-            ] {
-                if given {
-                    return Err(CliError::Input(format!(
-                        "{flag}: not for a chain (its fit is of the DEC modules' gains)"
-                    )));
-                }
+            if args.per_amplitude.is_some() {
+                return Err(CliError::Input(
+                    "--per-amplitude: not for a chain (its fit is of the DEC modules' gains)"
+                        .to_string(),
+                ));
             }
             return crate::fit_chain::run(crate::fit_chain::ChainFitArgs {
                 params: (path, &text),
@@ -227,6 +223,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
                 bounds: args.bounds.as_deref(),
                 search,
                 write_params: params_target.as_deref(),
+                plot: plot_target.as_deref().zip(args.plot.as_deref()),
             });
         }
         params_text = Some(text);
@@ -466,7 +463,9 @@ pub(crate) fn fit_caption<N: dec_fit::ParameterName>(
 }
 
 /// A fit's model values per amplitude and bin.
-fn model_bins(fitted: &[dec_fit::AmplitudeResidual]) -> Vec<Vec<num_complex::Complex64>> {
+pub(crate) fn model_bins(
+    fitted: &[dec_fit::AmplitudeResidual],
+) -> Vec<Vec<num_complex::Complex64>> {
     fitted
         .iter()
         .map(|a| {

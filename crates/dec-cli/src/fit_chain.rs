@@ -6,7 +6,10 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use dec_fit::chain::{chain_dataset, fit_chain, parse_chain_bounds, parse_chain_free};
+use dec_fit::chain::{
+    chain_dataset, fit_chain, parse_chain_bounds, parse_chain_free, ChainDataset, ChainFitReport,
+    ChainOutput,
+};
 use dec_fit::{FitError, SearchSettings};
 
 use crate::error::CliError;
@@ -26,6 +29,8 @@ pub(crate) struct ChainFitArgs<'a> {
     pub search: SearchSettings,
     /// --write-params, resolved.
     pub write_params: Option<&'a Path>,
+    /// --plot: where it lands (resolved) and the name given (its extension sets the format).
+    pub plot: Option<(&'a Path, &'a Path)>,
 }
 
 /// Runs the chain fit.
@@ -56,6 +61,10 @@ pub(crate) fn run(args: ChainFitArgs<'_>) -> Result<ExitCode, CliError> {
         _ => CliError::Failure(e.to_string()),
     })?;
     let out = crate::fit::pretty(&report)?;
+    if let Some((target, named)) = args.plot {
+        let svg = plot(&data, &report)?;
+        crate::fit::write_plot(target, &crate::plot::encode_for(named, &svg)?)?;
+    }
     if let Some(target) = args.write_params {
         let text = crate::fit::pretty(&report.fit.fitted_params)?;
         crate::fit::write_params_file(target, text.as_bytes())?;
@@ -68,4 +77,48 @@ pub(crate) fn run(args: ChainFitArgs<'_>) -> Result<ExitCode, CliError> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The fit's figure: the dataset's entries (one per amplitude and output) gathered into
+/// one column per amplitude (in the order first met), each output's measured bins with the
+/// fitted model at them.
+fn plot(data: &ChainDataset, report: &ChainFitReport) -> Result<String, CliError> {
+    use dec_plot::chain_frf::{chain_fit_svg, FitAmplitude, FitOutput};
+    let curves = crate::fit::curves(
+        &data.data,
+        &[crate::fit::model_bins(&report.fit.amplitudes)],
+    );
+    let segments = report.fit.fitted_params.segments.len();
+    let mut columns: Vec<FitAmplitude> = Vec::new();
+    for ((curve, output), entry) in curves
+        .into_iter()
+        .zip(&data.outputs)
+        .zip(&data.data.amplitudes)
+    {
+        let (name, index) = match output {
+            ChainOutput::Segment(i) => (report.fit.fitted_params.segments[*i].name.clone(), *i),
+            ChainOutput::Com => (dec_sim::chain_frf::COM_OUTPUT.to_string(), segments),
+        };
+        let fit_output = FitOutput {
+            name,
+            index,
+            points: curve.points,
+        };
+        let same = |p: f64| (p - entry.peak_to_peak).abs() <= 1e-9 * entry.peak_to_peak.abs();
+        match columns.iter_mut().find(|c| same(c.peak_to_peak)) {
+            Some(column) => column.outputs.push(fit_output),
+            None => columns.push(FitAmplitude {
+                peak_to_peak: entry.peak_to_peak,
+                outputs: vec![fit_output],
+            }),
+        }
+    }
+    Ok(chain_fit_svg(
+        &columns,
+        Some(crate::fit::fit_caption(
+            "chain",
+            &report.fit.parameters,
+            report.fit.cost,
+        )),
+    )?)
 }

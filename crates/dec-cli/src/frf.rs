@@ -293,16 +293,14 @@ fn model_route(args: &Args) -> Result<(String, Option<String>), CliError> {
         Some(path) => {
             let text = crate::input::read_text(path, "parameter")?;
             if dec_model::chain::is_chain_document(&text) {
-                if args.plot.is_some() {
-                    return Err(CliError::Input(
-                        "--plot: not drawn for a chain yet (its JSON and CSV give every output)"
-                            .to_string(),
-                    ));
-                }
                 let csv = matches!(args.format, Format::Csv);
-                let text =
+                let (text, frf) =
                     crate::frf_chain::model_route(path, &text, args.delay, csv, &request, &bins)?;
-                return Ok((text, None));
+                let svg = match args.plot {
+                    Some(_) => Some(dec_plot::chain_frf::chain_frf_svg(&frf, &file_name(path))?),
+                    None => None,
+                };
+                return Ok((text, svg));
             }
             crate::input::model_from_text(path, &text)?
         }
@@ -518,6 +516,7 @@ pub(crate) fn measured_plot(
                     .iter()
                     .map(|p| (p.frequency_hz, num_complex::Complex64::new(p.re, p.im)))
                     .collect(),
+                style: None,
             });
         }
         title = format!("Measured FRF from support tilt to body sway and the DEC model, {name}");
@@ -534,6 +533,7 @@ pub(crate) fn measured_plot(
             title,
             caption,
             columns: vec![column],
+            gain_label: None,
         },
     )?)
 }

@@ -16,8 +16,9 @@ use dec_stability::chain::{decide_regime, RegimeVerdict};
 
 use crate::error::CliError;
 
-/// The chain's FRF as JSON (or CSV with `csv`), for `frf::run`: the chain file's text read
-/// from `path`, `--delay`, and the checked request with its bins.
+/// The chain's FRF as JSON (or CSV with `csv`) and the FRF itself (for `--plot`), for
+/// `frf::run`: the chain file's text read from `path`, `--delay`, and the checked request
+/// with its bins.
 pub(crate) fn model_route(
     path: &Path,
     text: &str,
@@ -25,7 +26,7 @@ pub(crate) fn model_route(
     csv: bool,
     request: &dec_sim::frf_request::ModelFrfRequest,
     bins: &[dec_signal::binning::Bin],
-) -> Result<String, CliError> {
+) -> Result<(String, ChainFrf), CliError> {
     let source = path.display().to_string();
     let chain = crate::chain_input::chain_from_text(path, text, delay)?;
     require_periodic_steady_state(&chain, &source)?;
@@ -66,11 +67,12 @@ pub(crate) fn model_route(
             other => CliError::Input(other.to_string()),
         })?
     };
-    if csv {
-        Ok(chain_csv(&frf))
+    let text = if csv {
+        chain_csv(&frf)
     } else {
-        crate::output::json_text(&frf, "the FRF")
-    }
+        crate::output::json_text(&frf, "the FRF")?
+    };
+    Ok((text, frf))
 }
 
 /// Whether any upper dead band is not 0 (the chain is then nonlinear).

@@ -257,6 +257,7 @@ fn plot(group: &GroupConditions) -> Result<String, CliError> {
             group.options.draws, group.options.seed
         )),
         columns,
+        gain_label: None,
     };
     Ok(frf_figure_svg(&figure)?)
 }

@@ -152,7 +152,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
 
 /// `dec sweep --params chain.json`: the chain's sweep by the period map
 /// (`dec_sim::chain_periodic::sweep::chain_sweep`), JSON or CSV (one row per amplitude and
-/// output); `--method simulate` and `--plot` are refused for a chain.
+/// output), and its figure with `--plot` (`dec_plot::chain_frf::chain_sweep_svg`);
+/// `--method simulate` is refused for a chain.
 fn run_chain(
     args: &Args,
     path: &std::path::Path,
@@ -168,11 +169,6 @@ fn run_chain(
             "--method simulate: not for a chain (its sweep is the period map's; `dec simulate` \
              runs a chain)"
                 .into(),
-        ));
-    }
-    if args.plot.is_some() {
-        return Err(CliError::Input(
-            "--plot: not drawn for a chain yet (its JSON and CSV give every output)".into(),
         ));
     }
     if amplitudes.len() > MAX_CHAIN_SWEEP_AMPLITUDES {
@@ -220,7 +216,18 @@ fn run_chain(
             out
         }
     };
+    // The plot is written (to its temporary file) before stdout and renamed after it.
+    let staged = match &args.plot {
+        Some(plot_path) => {
+            let svg = dec_plot::chain_frf::chain_sweep_svg(&sweep, &crate::frf::file_name(path))?;
+            Some((plot_path, plot::stage_svg(plot_path, &svg)?))
+        }
+        None => None,
+    };
     print_stdout(&text)?;
+    if let Some((plot_path, staged)) = staged {
+        staged.commit(|e| plot::plot_write_error(plot_path, e))?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -36,6 +36,23 @@ pub struct FitPoint {
     pub models: Vec<Complex64>,
 }
 
+/// A bin's measured FRF as the figure draws it: gain, phase, the 95% bars (the phase's
+/// symmetric about it) and the coherence.
+pub fn measured_point(p: &FitPoint) -> MeasuredPoint {
+    let phase = p.measured.arg().to_degrees();
+    MeasuredPoint {
+        frequency_hz: p.frequency_hz,
+        gain: p.measured.norm(),
+        phase_deg: phase,
+        gain_ci95: p.gain_bounds,
+        phase_ci95_deg: p
+            .phase_half_width_deg
+            .filter(|h| h.is_finite() && *h > 0.0)
+            .map(|h| [phase - h, phase + h]),
+        coherence: p.coherence,
+    }
+}
+
 /// The fit figure: one column per amplitude with the measured bins and every fitted
 /// model (`models`: their legend labels, one per entry of [`FitPoint::models`]) at the
 /// same bins, under `caption` (the fitted values).
@@ -52,24 +69,7 @@ pub fn fit_svg(
                 crate::frf_figure::sig3(c.peak_to_peak_deg)
             )),
             measured_label: "measured".into(),
-            measured: c
-                .points
-                .iter()
-                .map(|p| {
-                    let phase = p.measured.arg().to_degrees();
-                    MeasuredPoint {
-                        frequency_hz: p.frequency_hz,
-                        gain: p.measured.norm(),
-                        phase_deg: phase,
-                        gain_ci95: p.gain_bounds,
-                        phase_ci95_deg: p
-                            .phase_half_width_deg
-                            .filter(|h| h.is_finite() && *h > 0.0)
-                            .map(|h| [phase - h, phase + h]),
-                        coherence: p.coherence,
-                    }
-                })
-                .collect(),
+            measured: c.points.iter().map(measured_point).collect(),
             models: models
                 .iter()
                 .enumerate()
@@ -80,6 +80,7 @@ pub fn fit_svg(
                         .iter()
                         .filter_map(|p| Some((p.frequency_hz, *p.models.get(k)?)))
                         .collect(),
+                    style: None,
                 })
                 .collect(),
             ..FrfColumn::default()
@@ -90,5 +91,6 @@ pub fn fit_svg(
         title: format!("Measured FRF and the fitted model ({names}), per tilt amplitude"),
         caption,
         columns,
+        gain_label: None,
     })
 }

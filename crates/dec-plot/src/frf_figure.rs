@@ -42,6 +42,26 @@ pub struct ModelCurve {
     pub label: String,
     /// (Hz, H) in increasing frequency.
     pub points: Vec<(f64, Complex64)>,
+    /// Its stroke and marker as given (one curve per segment of a chain); `None`: the
+    /// column's model styles in order (the DEC blue and solid, then vermillion dashed and
+    /// orange dash-dot), marked at the bins when they are few.
+    pub style: Option<LineStyle>,
+}
+
+/// A further set of measured points in a column (one per measured output of a chain:
+/// the legs, the trunk), drawn as the column's `measured` are (black, with their bars and
+/// coherence) but with its own marker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredSeries {
+    /// Legend text ("legs, measured").
+    pub label: String,
+    /// The marker of its points (the column's `measured` are discs).
+    pub marker: Marker,
+    /// The bins, in increasing frequency.
+    pub points: Vec<MeasuredPoint>,
+    /// The column's models (indices into `models`) that describe the same output: each
+    /// bin is paired with their phase at its frequency when the phase branch is chosen.
+    pub models: Vec<usize>,
 }
 
 /// One column of the figure: one stimulus amplitude.
@@ -70,6 +90,8 @@ pub struct FrfColumn {
     pub coherence_band: Vec<(f64, [f64; 2])>,
     /// The subjects' coherences, each (Hz, γ²) per bin, drawn faint.
     pub subject_coherence: Vec<Vec<(f64, f64)>>,
+    /// Further measured outputs (a chain's segments), each with its own marker.
+    pub more_measured: Vec<MeasuredSeries>,
 }
 
 /// The whole figure.
@@ -81,6 +103,8 @@ pub struct FrfFigure {
     pub caption: Option<String>,
     /// The columns, one per amplitude.
     pub columns: Vec<FrfColumn>,
+    /// The gain axis's label; `None`: "gain |α_BS / α_FS|" (body sway over support tilt).
+    pub gain_label: Option<String>,
 }
 
 /// What one column plots as phase, degrees on the figure's branch (NaN where a curve
@@ -95,11 +119,30 @@ pub struct ColumnPhases {
     pub models: Vec<Vec<(f64, f64)>>,
     /// Per subject, (Hz, phase) of each bin.
     pub subjects: Vec<Vec<(f64, f64)>>,
+    /// Per further measured series, its points and bars as `measured` and `bars`.
+    pub more_measured: Vec<SeriesPhases>,
+}
+
+/// A measured series' plotted phases: (Hz, phase) per point and (Hz, low, high) per bar.
+pub type SeriesPhases = (Vec<(f64, f64)>, Vec<(f64, f64, f64)>);
+
+/// The (measured phase, model phase) pairs of `points` against `model` at the same bins.
+fn phase_pairs(points: &[MeasuredPoint], model: &ModelCurve, pairs: &mut Vec<(f64, f64)>) {
+    for p in points {
+        if let Some((_, h)) = model
+            .points
+            .iter()
+            .find(|(f, _)| (f - p.frequency_hz).abs() <= 1e-9 * p.frequency_hz)
+        {
+            pairs.push((p.phase_deg, phase(*h)));
+        }
+    }
 }
 
 /// The branch of `figure` and each column's plotted phases: every phase of the figure
 /// (measured, band, subjects, models) goes into [`choose_branch`], each measured bin
-/// paired with every model's phase at the same frequency, and is wrapped into its result.
+/// paired with every model's phase at the same frequency (a further measured series with
+/// its own models only), and is wrapped into its result.
 pub fn plotted_phases(figure: &FrfFigure) -> (PhaseBranch, Vec<ColumnPhases>) {
     let mut curves: Vec<Vec<f64>> = Vec::new();
     let mut pairs = Vec::new();
@@ -110,14 +153,12 @@ pub fn plotted_phases(figure: &FrfFigure) -> (PhaseBranch, Vec<ColumnPhases>) {
         }
         for m in &column.models {
             curves.push(m.points.iter().map(|(_, h)| phase(*h)).collect());
-            for p in &column.measured {
-                if let Some((_, h)) = m
-                    .points
-                    .iter()
-                    .find(|(f, _)| (f - p.frequency_hz).abs() <= 1e-9 * p.frequency_hz)
-                {
-                    pairs.push((p.phase_deg, phase(*h)));
-                }
+            phase_pairs(&column.measured, m, &mut pairs);
+        }
+        for series in &column.more_measured {
+            curves.push(series.points.iter().map(|p| p.phase_deg).collect());
+            for m in series.models.iter().filter_map(|&k| column.models.get(k)) {
+                phase_pairs(&series.points, m, &mut pairs);
             }
         }
     }
@@ -127,41 +168,49 @@ pub fn plotted_phases(figure: &FrfFigure) -> (PhaseBranch, Vec<ColumnPhases>) {
         .columns
         .iter()
         .map(|c| {
-            let measured: Vec<(f64, f64)> = c
-                .measured
-                .iter()
-                .map(|p| (p.frequency_hz, branch.wrap(p.phase_deg)))
-                .collect();
-            let bars = c
-                .measured
-                .iter()
-                .filter_map(|p| {
-                    let [lo, hi] = p.phase_ci95_deg?;
-                    let centre = branch.wrap(p.phase_deg);
-                    let shift = centre - p.phase_deg;
-                    let (lo, hi) = (
-                        (lo + shift).max(branch.lower_deg),
-                        (hi + shift).min(branch.upper_deg()),
-                    );
-                    (lo.is_finite() && hi.is_finite() && hi > lo).then_some((
-                        p.frequency_hz,
-                        lo,
-                        hi,
-                    ))
-                })
-                .collect();
             let complex = |points: &[(f64, Complex64)]| {
                 line(points.iter().map(|(f, h)| (*f, phase(*h))).collect())
             };
             ColumnPhases {
-                measured,
-                bars,
+                measured: wrapped(branch, &c.measured),
+                bars: wrapped_bars(branch, &c.measured),
                 models: c.models.iter().map(|m| complex(&m.points)).collect(),
                 subjects: c.subjects.iter().map(|s| complex(s)).collect(),
+                more_measured: c
+                    .more_measured
+                    .iter()
+                    .map(|s| (wrapped(branch, &s.points), wrapped_bars(branch, &s.points)))
+                    .collect(),
             }
         })
         .collect();
     (branch, columns)
+}
+
+/// (Hz, phase) of each point, on `branch`.
+fn wrapped(branch: PhaseBranch, points: &[MeasuredPoint]) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .map(|p| (p.frequency_hz, branch.wrap(p.phase_deg)))
+        .collect()
+}
+
+/// (Hz, low, high) of each point's phase interval, moved with its point onto `branch`
+/// and cut to it.
+fn wrapped_bars(branch: PhaseBranch, points: &[MeasuredPoint]) -> Vec<(f64, f64, f64)> {
+    points
+        .iter()
+        .filter_map(|p| {
+            let [lo, hi] = p.phase_ci95_deg?;
+            let centre = branch.wrap(p.phase_deg);
+            let shift = centre - p.phase_deg;
+            let (lo, hi) = (
+                (lo + shift).max(branch.lower_deg),
+                (hi + shift).min(branch.upper_deg()),
+            );
+            (lo.is_finite() && hi.is_finite() && hi > lo).then_some((p.frequency_hz, lo, hi))
+        })
+        .collect()
 }
 
 fn phase(h: Complex64) -> f64 {
@@ -209,7 +258,13 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
     if columns.is_empty() {
         return Err(PlotError("cannot plot: no amplitude to draw".into()));
     }
-    let points = || columns.iter().flat_map(|c| c.measured.iter());
+    let points = || {
+        columns.iter().flat_map(|c| {
+            c.measured
+                .iter()
+                .chain(c.more_measured.iter().flat_map(|s| s.points.iter()))
+        })
+    };
     let model_points = || {
         columns.iter().flat_map(|c| {
             c.models
@@ -266,6 +321,12 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
             .chain(c.bars.iter().flat_map(|b| [b.1, b.2]))
             .chain(c.models.iter().flatten().map(|p| p.1))
             .chain(c.subjects.iter().flatten().map(|p| p.1))
+            .chain(c.more_measured.iter().flat_map(|(points, bars)| {
+                points
+                    .iter()
+                    .map(|p| p.1)
+                    .chain(bars.iter().flat_map(|b| [b.1, b.2]))
+            }))
     });
     // The bands' phase ends, moved with their points onto the branch.
     let band_values = columns.iter().flat_map(|c| {
@@ -289,7 +350,11 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
     let any_open = points().any(|p| p.gain_ci95.is_some_and(|[lo, _]| open(lo)));
 
     let frequency = || Axis::log("frequency f", "Hz", f_range.0, f_range.1).plain();
-    let gain_axis = || Axis::log("gain |α_{BS} / α_{FS}|", "", g_range.0, g_range.1).plain();
+    let gain_label = figure
+        .gain_label
+        .as_deref()
+        .unwrap_or("gain |α_{BS} / α_{FS}|");
+    let gain_axis = || Axis::log(gain_label, "", g_range.0, g_range.1).plain();
     let phase_axis = || Axis::linear("phase", "deg", p_lo, p_hi);
     let coherence_axis = || Axis::linear("coherence γ^2", "", 0.0, 1.05);
     // The branch is stated on the caption's first line (the rotated phase label has no room).
@@ -358,33 +423,10 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
             }
         }
         // Measured bars behind the markers.
-        let (mut closed, mut arrows) = (Vec::new(), Vec::new());
-        for p in column.measured.iter().filter(|p| positive(p.gain)) {
-            if let Some([lo, hi]) = p.gain_ci95 {
-                if !(hi.is_finite() && hi > lo) {
-                    continue;
-                }
-                if open(lo) {
-                    arrows.push((p.frequency_hz, hi));
-                } else {
-                    closed.push((p.frequency_hz, lo, hi));
-                }
-            }
+        push_bars(&mut gain, &mut phase, &column.measured, &phases.bars, &open);
+        for (series, (_, bars)) in column.more_measured.iter().zip(&phases.more_measured) {
+            push_bars(&mut gain, &mut phase, &series.points, bars, &open);
         }
-        gain.push(Item::ErrorBars {
-            bars: closed,
-            colour: BLACK,
-        });
-        if !arrows.is_empty() {
-            gain.push(Item::OpenBars {
-                bars: arrows,
-                colour: BLACK,
-            });
-        }
-        phase.push(Item::ErrorBars {
-            bars: phases.bars.clone(),
-            colour: BLACK,
-        });
         let measured_gain: Vec<(f64, f64)> = column
             .measured
             .iter()
@@ -421,11 +463,14 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
             });
         }
         for (k, model) in column.models.iter().enumerate() {
-            let mut style = MODEL_STYLES[k % MODEL_STYLES.len()];
-            // A model known only at the bins is marked there: the segments only join them.
-            if model.points.len() <= crate::bode::MARKED_UP_TO {
-                style.marker = Some(MODEL_MARKERS[k % MODEL_MARKERS.len()]);
-            }
+            let style = model.style.unwrap_or_else(|| {
+                let mut style = MODEL_STYLES[k % MODEL_STYLES.len()];
+                // A model known only at the bins is marked there: the segments only join them.
+                if model.points.len() <= crate::bode::MARKED_UP_TO {
+                    style.marker = Some(MODEL_MARKERS[k % MODEL_MARKERS.len()]);
+                }
+                style
+            });
             gain.push(Item::Line {
                 label: Some(model.label.clone()),
                 points: model.points.iter().map(|(f, h)| (*f, h.norm())).collect(),
@@ -437,15 +482,40 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
                 style,
             });
         }
-        let markers = |label: Option<String>, points: Vec<(f64, f64)>| Item::Markers {
-            label,
-            points,
-            marker: Marker::Circle,
-            colour: BLACK,
-            size: 6.0,
-        };
-        gain.push(markers(Some(label), measured_gain));
-        phase.push(markers(None, phases.measured.clone()));
+        let markers =
+            |label: Option<String>, points: Vec<(f64, f64)>, marker: Marker| Item::Markers {
+                label,
+                points,
+                marker,
+                colour: BLACK,
+                size: 6.0,
+            };
+        if !column.measured.is_empty() {
+            gain.push(markers(Some(label), measured_gain, Marker::Circle));
+            phase.push(markers(None, phases.measured.clone(), Marker::Circle));
+        }
+        for (series, (points, _)) in column.more_measured.iter().zip(&phases.more_measured) {
+            let with_intervals = series
+                .points
+                .iter()
+                .any(|p| p.gain_ci95.is_some() || p.phase_ci95_deg.is_some());
+            let label = if with_intervals {
+                format!("{}, 95% interval", series.label)
+            } else {
+                series.label.clone()
+            };
+            gain.push(markers(
+                Some(label),
+                series
+                    .points
+                    .iter()
+                    .filter(|p| positive(p.gain))
+                    .map(|p| (p.frequency_hz, p.gain))
+                    .collect(),
+                series.marker,
+            ));
+            phase.push(markers(None, points.clone(), series.marker));
+        }
         let mut gain_panel = Panel::new(frequency(), gain_axis(), gain);
         gain_panel.heading = column.heading.clone();
         gain_panel.weight = 1.3;
@@ -479,7 +549,18 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
                 style: LineStyle::solid(BLACK).width(1.5),
             });
         }
-        items.push(markers(None, coherence));
+        items.push(markers(None, coherence, Marker::Circle));
+        for series in &column.more_measured {
+            items.push(markers(
+                None,
+                series
+                    .points
+                    .iter()
+                    .filter_map(|p| Some((p.frequency_hz, p.coherence.filter(|c| c.is_finite())?)))
+                    .collect(),
+                series.marker,
+            ));
+        }
         let mut panel = Panel::new(frequency(), coherence_axis(), items);
         panel.weight = 0.6;
         coherence_row.push(panel);
@@ -498,6 +579,47 @@ pub fn frf_figure_svg(figure: &FrfFigure) -> Result<String, PlotError> {
     out.share_y = true;
     out.legend = LegendPosition::Below;
     Ok(out.to_svg()?)
+}
+
+/// The 95% bars of `points` (their phase bars `phase_bars` on the branch) behind the
+/// markers: a gain interval the log axis cannot show below (`open`) as an arrow.
+fn push_bars(
+    gain: &mut Vec<Item>,
+    phase: &mut Vec<Item>,
+    points: &[MeasuredPoint],
+    phase_bars: &[(f64, f64, f64)],
+    open: &dyn Fn(f64) -> bool,
+) {
+    if points.is_empty() {
+        return;
+    }
+    let (mut closed, mut arrows) = (Vec::new(), Vec::new());
+    for p in points.iter().filter(|p| positive(p.gain)) {
+        if let Some([lo, hi]) = p.gain_ci95 {
+            if !(hi.is_finite() && hi > lo) {
+                continue;
+            }
+            if open(lo) {
+                arrows.push((p.frequency_hz, hi));
+            } else {
+                closed.push((p.frequency_hz, lo, hi));
+            }
+        }
+    }
+    gain.push(Item::ErrorBars {
+        bars: closed,
+        colour: BLACK,
+    });
+    if !arrows.is_empty() {
+        gain.push(Item::OpenBars {
+            bars: arrows,
+            colour: BLACK,
+        });
+    }
+    phase.push(Item::ErrorBars {
+        bars: phase_bars.to_vec(),
+        colour: BLACK,
+    });
 }
 
 /// A band between the lows and highs of `points` (Hz, low, high), in translucent black.

@@ -46,10 +46,12 @@ proptest::proptest! {
                 .enumerate()
                 .map(|(k, &p)| (f(k), Complex64::from_polar(0.3, (p + misfit[k]).to_radians())))
                 .collect(),
+            style: None,
         };
         let figure = FrfFigure {
             title: "t".into(),
             caption: None,
+            gain_label: None,
             columns: vec![FrfColumn {
                 measured,
                 models: vec![model],
@@ -97,12 +99,14 @@ fn measured_and_model_share_the_branch() {
     let figure = FrfFigure {
         title: "t".into(),
         caption: None,
+        gain_label: None,
         columns: vec![FrfColumn {
             measured_label: "measured".into(),
             measured,
             models: vec![ModelCurve {
                 label: "model".into(),
                 points: model,
+                style: None,
             }],
             ..FrfColumn::default()
         }],

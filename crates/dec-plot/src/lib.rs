@@ -17,6 +17,7 @@
 
 pub mod bode;
 pub mod chain_chart;
+pub mod chain_frf;
 pub mod chain_sim;
 pub mod common;
 pub mod delay_chart;

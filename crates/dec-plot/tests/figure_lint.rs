@@ -391,6 +391,7 @@ fn the_group_figure_passes_the_lint() {
         title: "Group FRF".into(),
         caption: Some("six subjects".into()),
         columns: vec![column],
+        gain_label: None,
     })
     .expect("drawn");
     assert_clean("group", &svg);

@@ -36,6 +36,8 @@ pub struct FigureData<'a> {
     pub sweep: &'a Sweep,
     /// The counterexample model and its free response.
     pub counterexample: (&'a Model, &'a Run),
+    /// The chain presets' computations.
+    pub chain: &'a crate::chain::ChainRuns,
 }
 
 /// Writes every figure into `sink` and returns them in report order.
@@ -200,6 +202,23 @@ pub fn write_all(
                 opening_peak_to_peak: prts.opening_peak_to_peak,
             },
         )?,
+    )?;
+
+    add(
+        "chain-coordination.svg",
+        format!(
+            "Hip-ankle coordination (claims two_link_hip_ankle_coordination and \
+             humanoid_robot_hip_ankle_coordination): the trunk's phase relative to the legs, \
+             arg(H_trunk / H_legs), at the standard bins of prts80 (Δ = 0.25 s) for the \
+             two-link and humanoid-robot presets at {} deg peak to peak, with the claim's \
+             criterion (in phase below {} Hz, anti-phase above {} Hz).",
+            crate::chain::AMPLITUDES_DEG
+                .map(|d| d.to_string())
+                .join(", "),
+            sig(crate::chain::IN_PHASE_BELOW_HZ),
+            sig(crate::chain::ANTI_PHASE_ABOVE_HZ)
+        ),
+        crate::chain::coordination_svg(data.chain)?,
     )?;
 
     let (counter_model, counter_run) = data.counterexample;

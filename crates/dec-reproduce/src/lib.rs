@@ -12,6 +12,7 @@
 //! The claims are [`CLAIM_GROUPS`], a list of functions from the shared [`Context`] (the
 //! runs and sweeps several claims and figures read) to their claims, in report order.
 
+mod chain;
 mod claim;
 mod conditions;
 mod counterexample;
@@ -48,6 +49,8 @@ pub struct Context {
     pub sweep: Sweep,
     /// The Lemma 1 counterexample model and its free response.
     pub counterexample: (Model, Run),
+    /// The two-link chain's FRF, stability report and limit cycle.
+    pub chain: chain::ChainRuns,
 }
 
 impl Context {
@@ -57,11 +60,13 @@ impl Context {
         let conditions = conditions::condition_runs(&model)?;
         let sweep = gain::figure_sweep(&model)?;
         let counterexample = counterexample::free_response()?;
+        let chain = chain::ChainRuns::new()?;
         Ok(Self {
             model,
             conditions,
             sweep,
             counterexample,
+            chain,
         })
     }
 }
@@ -93,6 +98,7 @@ pub const CLAIM_GROUPS: &[ClaimGroup] = &[
         Ok(vec![posturography::claim(&c.model)?])
     }),
     ("noise", |_| Ok(vec![noise::claim()?])),
+    ("chain", |c| chain::claims(&c.chain)),
 ];
 
 /// What a reproduction gave: the numbered claims with their verdicts, the figures and
@@ -132,6 +138,7 @@ pub fn run(sink: &mut dyn FileSink) -> Result<Summary, ReproduceError> {
             conditions: &context.conditions,
             sweep: &context.sweep,
             counterexample: (&context.counterexample.0, &context.counterexample.1),
+            chain: &context.chain,
         },
     )?;
     let mut files = report::write_all(sink, &claims, &figures)?;
