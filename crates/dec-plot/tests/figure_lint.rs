@@ -31,7 +31,7 @@ fn every_reproduce_figure_passes_the_lint() {
         );
         checked += 1;
     }
-    assert_eq!(checked, 10, "the ten figures of dec reproduce");
+    assert_eq!(checked, 11, "the eleven figures of dec reproduce");
 }
 
 #[test]
