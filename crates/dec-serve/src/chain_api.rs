@@ -9,7 +9,7 @@
 //! | `/api/stability` | `dec stability --params chain.json`'s JSON report |
 //! | `/api/chart` | `{svg, joint, axes, marker, delays, summary}` |
 //! | `/api/response` | `{svg, stimulus, rows, dt, max_angle}` |
-//! | `/api/frf` | `dec frf --params chain.json`'s JSON, or 422 with the library's reason |
+//! | `/api/frf` | `dec frf --params chain.json`'s JSON (closed form or period map), or 4xx with the reason |
 //! | `/api/score` | 422: the score is of the single link's FRF |
 //! | `/api/params` | the chain parameter file of the state |
 //! | `/download/params.json`, `response.csv`, `chart.svg`, `response.svg`, `frf.json` | files |
@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use dec_model::cancel::Cancel;
 
-use crate::api::{body_too_large, not_found, Reply, Request, MAX_BODY_BYTES, SVG};
+use crate::api::{not_found, Reply, Request, SVG};
 use crate::chain_state::{ChainState, COMMON_FIELDS, JOINT_FIELDS};
 use crate::chain_views::{ChainExplorer, DEFAULT_CHAIN_CHART_N};
 use crate::state::{field, FieldSpec};
@@ -30,38 +30,11 @@ fn json<T: Serialize>(r: Result<T, ViewError>) -> Reply {
 
 fn state_of(chain: &ChainExplorer, request: &Request) -> Result<ChainState, Reply> {
     let joints = chain.joints();
-    match request.method {
-        "GET" | "HEAD" => {
-            if !request.body.is_empty() {
-                return Err(Reply::error(400, "body", "a GET request has no body"));
-            }
-            Ok(ChainState::from_query(request.query, &joints)?)
-        }
-        "POST" => {
-            if request.body.len() > MAX_BODY_BYTES {
-                return Err(body_too_large());
-            }
-            if !request.query.is_empty() {
-                return Err(Reply::error(
-                    400,
-                    "query",
-                    "a POST request gives its state in the body, not the query",
-                ));
-            }
-            if request.body.is_empty() {
-                return Ok(ChainState::default());
-            }
-            Ok(ChainState::from_json(request.body, &joints)?)
-        }
-        other => Err(Reply::error(
-            405,
-            "method",
-            &format!(
-                "{} is not served; use GET or POST",
-                other.chars().take(16).collect::<String>()
-            ),
-        )),
-    }
+    crate::api::request_fields(
+        request,
+        |query| ChainState::from_query(query, &joints),
+        |body| ChainState::from_json(body, &joints),
+    )
 }
 
 /// The reply of a chain explorer's request, `None` for the files every page shares.
@@ -97,8 +70,8 @@ pub fn handle(
         (false, "stability") => json(chain.stability(&state)),
         (false, "chart") => json(chain.chart(&state, cancel)),
         (false, "response") => json(chain.response(explorer, &state, cancel)),
-        (false, "frf") => json(chain.frf(explorer, &state)),
-        (true, "frf.json") => json(chain.frf(explorer, &state)).download("frf.json"),
+        (false, "frf") => json(chain.frf(explorer, &state, cancel)),
+        (true, "frf.json") => json(chain.frf(explorer, &state, cancel)).download("frf.json"),
         (false, "score") => Reply::error(
             422,
             "",
@@ -182,6 +155,9 @@ fn fields(explorer: &Explorer, chain: &ChainExplorer) -> Reply {
                 .uniform_delay()
                 .then(|| serde_json::json!(chain.base.joint_delay(0))),
             "chart_n" => Some(serde_json::json!(DEFAULT_CHAIN_CHART_N)),
+            "frf_deg" => Some(serde_json::json!(crate::views::amplitudes_text(
+                chain.default_frf_deg(chain.base.has_upper_dead_band())
+            ))),
             _ => explorer.default_value(name),
         }
     };
@@ -227,6 +203,7 @@ fn fields(explorer: &Explorer, chain: &ChainExplorer) -> Reply {
             "sine_hz",
             "step_deg_s",
             "t_end",
+            "frf_deg",
         ]
         .iter()
         .map(|s| s.to_string())
