@@ -31,7 +31,7 @@ fn every_reproduce_figure_passes_the_lint() {
         );
         checked += 1;
     }
-    assert_eq!(checked, 10, "the ten figures of dec reproduce");
+    assert_eq!(checked, 11, "the eleven figures of dec reproduce");
 }
 
 #[test]
@@ -391,6 +391,7 @@ fn the_group_figure_passes_the_lint() {
         title: "Group FRF".into(),
         caption: Some("six subjects".into()),
         columns: vec![column],
+        gain_label: None,
     })
     .expect("drawn");
     assert_clean("group", &svg);
