@@ -35,7 +35,7 @@
 //! circle (Floquet's theorem for delay equations: Hale & Verduyn Lunel, *Introduction to
 //! Functional Differential Equations*, 1993, §8.2).
 //!
-//! **Describing function**: [`describing`] (the harmonic balance over every upper band).
+//! **Describing function**: `describing.rs` (the harmonic balance over every upper band).
 
 mod describing;
 mod shooting;
