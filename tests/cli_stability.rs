@@ -525,7 +525,8 @@ fn region_and_robust_agree_with_stability() {
 /// No warning contradicts the verdict or its reason: scanned over every fixture and
 /// preset. A stable verdict never meets a warning claiming an eigenvalue with positive
 /// real part, a defective eigenvalue or instability; an unstable one never meets a
-/// claim of stability.
+/// claim of stability. A chain's mixed verdict (`locally_stable`, `locally_unstable`)
+/// gives the regimes in the order of the verdict.
 #[test]
 fn warnings_never_contradict_the_verdict() {
     let mut paths: Vec<String> = std::fs::read_dir(support::root().join("tests/fixtures"))
@@ -568,6 +569,13 @@ pub fn assert_consistent(r: &serde_json::Value, what: &str) {
             || t.contains("Lyapunov stable")
             || t.contains("is stable")
     };
+    // A chain's mixed verdict names both regimes, one stable and one not: its reason
+    // must say which is which, the inside one (small sway) as the verdict says.
+    if let Some(inside) = verdict.strip_prefix("locally_") {
+        let expected = format!("the inside regime is {inside} and the outside one ");
+        assert!(reason.starts_with(&expected), "{what}: reason {reason}");
+        return;
+    }
     if verdict == "unstable" {
         assert!(claims_unstable(reason), "{what}: reason {reason}");
         for w in &warnings {
