@@ -47,6 +47,15 @@ impl Recording {
     }
 }
 
+/// The time, tilt and sway columns a stream reads, or `None` when a name is not one or
+/// the tilt or the sway is absent (the whole-text reader then says so).
+fn recording_columns(columns: &ColumnNames) -> Option<(ColumnRef, [ColumnRef; 2])> {
+    let time = ColumnRef::parse("time", &columns.time).ok()?;
+    let tilt = ColumnRef::parse("tilt", &columns.tilt).ok()?;
+    let sway = ColumnRef::parse("sway", &columns.sway).ok()?;
+    (tilt != ColumnRef::Absent && sway != ColumnRef::Absent).then_some((time, [tilt, sway]))
+}
+
 /// [`Recording::read_stream`] with `block` bytes read at a time.
 fn read_stream_with<R: Read>(
     source: &mut R,
@@ -56,12 +65,7 @@ fn read_stream_with<R: Read>(
     options: &ReadOptions,
     gaps: GapPolicy,
 ) -> Option<Recording> {
-    let time = ColumnRef::parse("time", &columns.time).ok()?;
-    let tilt = ColumnRef::parse("tilt", &columns.tilt).ok()?;
-    let sway = ColumnRef::parse("sway", &columns.sway).ok()?;
-    if tilt == ColumnRef::Absent || sway == ColumnRef::Absent {
-        return None;
-    }
+    let (time, [tilt, sway]) = recording_columns(columns)?;
     let read = stream_columns(
         source,
         limit,
@@ -274,10 +278,8 @@ fn read_at_with<S: ReadAt + ?Sized>(
     options: &ReadOptions,
     gaps: GapPolicy,
 ) -> Option<Recording> {
-    let time = ColumnRef::parse("time", &columns.time).ok()?;
-    let tilt = ColumnRef::parse("tilt", &columns.tilt).ok()?;
-    let sway = ColumnRef::parse("sway", &columns.sway).ok()?;
-    if tilt == ColumnRef::Absent || sway == ColumnRef::Absent || size > limit {
+    let (time, [tilt, sway]) = recording_columns(columns)?;
+    if size > limit {
         return None;
     }
     let mut head = Span {
@@ -293,10 +295,7 @@ fn read_at_with<S: ReadAt + ?Sized>(
         &[tilt, sway],
         options,
     )?;
-    let mut sink = Sink {
-        rows: first.plan.rows(options, gaps == GapPolicy::Refuse),
-        line_offset: first.plan.line_offset,
-    };
+    let mut sink = first.sink(options, gaps == GapPolicy::Refuse);
     let mut plain = first.lines(&blocks, &mut sink)?;
     let split = if blocks.at_end {
         None
@@ -321,10 +320,7 @@ fn read_at_with<S: ReadAt + ?Sized>(
                 };
                 let mut blocks = Blocks::new(&mut span, block, limit);
                 let mut plain = second;
-                let mut sink = Sink {
-                    rows: first.plan.rows(options, gaps == GapPolicy::Refuse),
-                    line_offset: first.plan.line_offset,
-                };
+                let mut sink = first.sink(options, gaps == GapPolicy::Refuse);
                 read_body(&mut blocks, 0, &mut plain, &mut sink)?;
                 span.complete().then_some(sink.rows)
             });
@@ -332,15 +328,12 @@ fn read_at_with<S: ReadAt + ?Sized>(
             (first_half, second_half.join().ok().flatten())
         });
         first_half?;
-        if !blocks.source.complete() {
-            return None;
-        }
         sink.rows.append(second_half?, plain.line_number()).ok()?;
     } else {
         read_body(&mut blocks, first.end, &mut plain, &mut sink)?;
-        if !blocks.source.complete() {
-            return None;
-        }
+    }
+    if !blocks.source.complete() {
+        return None;
     }
     Recording::from_columns(first.plan.columns(sink.rows, options)).ok()
 }
@@ -393,10 +386,7 @@ fn stream_columns<R: Read>(
 ) -> Option<Columns> {
     let mut blocks = Blocks::new(source, block, limit);
     let first = first_block(&mut blocks, roles, time, quantities, options)?;
-    let mut sink = Sink {
-        rows: first.plan.rows(options, refuse_gaps),
-        line_offset: first.plan.line_offset,
-    };
+    let mut sink = first.sink(options, refuse_gaps);
     let mut plain = first.lines(&blocks, &mut sink)?;
     read_body(&mut blocks, first.end, &mut plain, &mut sink)?;
     Some(first.plan.columns(sink.rows, options))
@@ -449,6 +439,14 @@ fn first_block<R: Read>(
 }
 
 impl FirstBlock {
+    /// No rows yet, under this block's plan.
+    fn sink(&self, options: &ReadOptions, refuse_gaps: bool) -> Sink<'_> {
+        Sink {
+            rows: self.plan.rows(options, refuse_gaps),
+            line_offset: self.plan.line_offset,
+        }
+    }
+
     /// Reads the header and the data lines of the first block into `sink`; the line
     /// splitter for the lines after them.
     fn lines<R: Read>(&self, blocks: &Blocks<'_, R>, sink: &mut Sink<'_>) -> Option<Plain> {
