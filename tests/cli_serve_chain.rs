@@ -291,10 +291,11 @@ fn chain_fields_are_checked_naming_the_field() {
     }
 }
 
-/// A 300 × 300 chart of the ankle (90,000 cells in two regimes: 180,000 units of work,
-/// seconds of CPU in a release build, minutes in a debug one) superseded by a small one
-/// from the same page: the first ends with 409 having done fewer units than the whole
-/// chart (the server's `X-Dec-Work` count), the second is answered.
+/// A 300 × 300 chart of the ankle over gains of ±10⁵ (90,000 cells in two regimes:
+/// 180,000 units of work, about 6 s in a debug build here; the preset's own range takes
+/// under 2 s, which a faster machine could finish before the newer request) superseded by
+/// a small one from the same page: the first ends with 409 having done fewer units than
+/// the whole chart (the server's `X-Dec-Work` count), the second is answered.
 #[test]
 fn a_newer_request_stops_the_running_chain_chart() {
     let server = Server::start_with(&["--params", TWO_LINK]);
@@ -304,13 +305,13 @@ fn a_newer_request_stops_the_running_chain_chart() {
         request_on(
             port,
             "GET",
-            "/api/chart?joint=ankle&chart_n=300",
+            "/api/chart?joint=ankle&chart_n=300&kp_min=-1e5&kp_max=1e5&kd_min=-1e5&kd_max=1e5",
             b"",
             client,
         )
     });
     // Let the slow chart start (the result holds however long it ran).
-    std::thread::sleep(Duration::from_millis(1500));
+    std::thread::sleep(Duration::from_millis(500));
     let (status, _, body) = request_on(port, "GET", "/api/chart?chart_n=10", b"", client);
     assert_eq!(status, 200, "{body}");
     let (status, head, body) = slow.join().unwrap();
@@ -325,8 +326,9 @@ fn a_newer_request_stops_the_running_chain_chart() {
 }
 
 /// A period-map FRF of the preset at the page's default stimulus (Peterka's PRTS at
-/// Δ = 0.25 s: a 60.5 s cycle, 5 period maps of 60,500 grid steps, seconds each in a
-/// debug build) superseded by a newer FRF request of the same page (the closed form,
+/// Δ = 0.25 s: a 60.5 s cycle) at two amplitudes (11 period maps of 60,500 grid steps,
+/// about 5 s in a debug build here, so that a faster machine cannot finish it before the
+/// newer request) superseded by a newer FRF request of the same page (the closed form,
 /// instant): the first ends with 409 within a few seconds of the newer request, having
 /// run fewer of its period maps than its orbit takes (the server's `X-Dec-Work` count),
 /// and the second is answered.
@@ -336,11 +338,12 @@ fn a_newer_request_stops_a_running_period_map_frf() {
     let port = server.port;
     let client = "X-Dec-Client: frf-cancel-test\r\n";
     let slow = std::thread::spawn(move || {
-        let reply = request_on(port, "GET", "/api/frf", b"", client);
+        let reply = request_on(port, "GET", "/api/frf?frf_deg=1,2", b"", client);
         (reply, std::time::Instant::now())
     });
-    // Let the period map start (the result holds however far it got).
-    std::thread::sleep(Duration::from_millis(2000));
+    // Let the period map start (the result holds however far it got, and a request
+    // superseded before it started is answered 409 as well).
+    std::thread::sleep(Duration::from_millis(500));
     let newer = std::time::Instant::now();
     let (status, _, body) = request_on(port, "GET", "/api/frf?dead_band.hip=0", b"", client);
     assert_eq!(status, 200, "{body}");
@@ -358,5 +361,5 @@ fn a_newer_request_stops_a_running_period_map_frf() {
         .find_map(|l| l.strip_prefix("x-dec-work: "))
         .and_then(|v| v.trim().parse().ok())
         .unwrap_or_else(|| panic!("no x-dec-work in {head}"));
-    assert!(work < 5, "the cancelled FRF ran {work} period maps");
+    assert!(work < 11, "the cancelled FRF ran {work} period maps");
 }
