@@ -57,6 +57,9 @@ const MAX_DIM: usize = 3 * dec_model::chain::MAX_SEGMENTS + 1;
 /// Band switches at one instant before a piece is taken without event detection.
 const MAX_STALLS: u32 = 4;
 
+/// Rotations of the sinusoid's phase between direct evaluations ([`ChainSimulation::sin_cos`]).
+const RESYNC: u32 = 16;
+
 /// ‖A‖₁ h at most this (Gauss–Legendre's order holds, the exponentials are accurate).
 const SCALED_SUBSTEP: f64 = 0.5;
 
@@ -98,11 +101,9 @@ struct RegimeMaps {
     whole: Option<WholeStep>,
     /// `whole` folded with the regime's constant and the inputs' and delays' columns.
     folded: Option<FoldedStep>,
-    /// A^k, k = 0..=TAYLOR_DEGREE, row-major, for e^{A s} on pieces shorter than h (for
-    /// the cached regimes).
-    powers: Option<Vec<f64>>,
-    /// The largest entry of each of those powers ([`power_sizes`]).
-    power_sizes: Vec<f64>,
+    /// The largest entry of each power A^k, k = 0..=TAYLOR_DEGREE ([`power_sizes`]), for
+    /// the Taylor series of pieces shorter than h (for the cached regimes).
+    power_sizes: Option<Vec<f64>>,
     /// Per delay τ_d, the delayed forcing this regime gives when it held τ_d ago,
     /// F_d = D X(t − τ_d) + e on the rows `ChainSimulation::delayed_rows[d]`.
     delayed_forcing: Vec<DelayedForcing>,
@@ -170,47 +171,26 @@ fn power_sizes(powers: &[f64], dim: usize) -> Vec<f64> {
         .collect()
 }
 
-/// e^{A s} · scale from the powers of A (row-major), the series stopped once a term's
-/// largest entry, and a bound on the rest (each later term at most half the one before:
-/// ‖A s‖₁ ≤ ½, or the bound is not used), is below 2⁻⁶⁴ |scale| (far below the rounding of
-/// the identity term).
-fn taylor_exp(powers: &[f64], sizes: &[f64], dim: usize, s: f64, scale: f64) -> Vec<f64> {
-    let size = dim * dim;
-    let mut out = vec![0.0; size];
-    let mut coefficient = scale;
-    let negligible = scale.abs() * 2f64.powi(-64);
+/// How many Taylor terms of e^{A s} are kept: the series stops once a term's coefficient
+/// times the largest entry of its power of A, with a bound on the rest (each later term at
+/// most half the one before: ‖A s‖₁ ≤ ½, or the bound is not used and every term up to
+/// [`TAYLOR_DEGREE`] is kept), is below 2⁻⁶⁴ (far below the rounding of the identity term).
+/// The same count serves e^{A s (1 − c_i)}, whose terms are smaller.
+fn taylor_terms(sizes: &[f64], dim: usize, s: f64) -> usize {
+    let negligible = 2f64.powi(-64);
     let halving = sizes
         .get(1)
         .is_some_and(|a| a * dim as f64 * s.abs() <= 0.5);
+    let mut coefficient = 1.0;
     for k in 0..=TAYLOR_DEGREE {
         if k > 0 {
             coefficient *= s / k as f64;
         }
         if coefficient == 0.0 || (halving && k > 1 && coefficient.abs() * sizes[k] < negligible) {
-            break;
-        }
-        for (o, p) in out.iter_mut().zip(&powers[k * size..(k + 1) * size]) {
-            *o += coefficient * p;
+            return k;
         }
     }
-    out
-}
-
-/// [`piece_maps`] from the powers of A.
-fn piece_maps_taylor(
-    powers: &[f64],
-    sizes: &[f64],
-    dim: usize,
-    len: f64,
-    nodes: &[f64; NODES],
-    weights: &[f64; NODES],
-) -> WholeStep {
-    WholeStep {
-        transition: taylor_exp(powers, sizes, dim, len, 1.0),
-        nodes: std::array::from_fn(|i| {
-            taylor_exp(powers, sizes, dim, len * (1.0 - nodes[i]), len * weights[i])
-        }),
-    }
+    TAYLOR_DEGREE + 1
 }
 
 /// A matrix by its non-zero entries, row by row (A_s and A_d are mostly zeros: the φ rows
@@ -273,14 +253,99 @@ fn add_columns(m: &[f64], k: &[f64], out: &mut [f64]) {
 }
 
 fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
-    let mut sum: [f64; D] = std::array::from_fn(|r| out[r]);
-    for (column, &kj) in m.chunks_exact(D).zip(k) {
-        let column: &[f64; D] = column.try_into().expect("chunks of D");
+    let out: &mut [f64; D] = (&mut out[..D]).try_into().expect("D rows");
+    let mut sum = *out;
+    let (columns, _) = m.as_chunks::<D>();
+    for (column, &kj) in columns.iter().zip(k) {
         for r in 0..D {
             sum[r] += kj * column[r];
         }
     }
-    out[..D].copy_from_slice(&sum);
+    *out = sum;
+}
+
+/// The delayed forcing of an aligned piece from its past piece ([`ChainSimulation::fill_aligned`]):
+/// z_{a,k} = (D J_k)_a for the past piece's eight jets J_k (length `len`), then into `block`
+/// (7 r: the four nodes, then the end's value and two derivatives) the rows
+/// e_a + Σ_k w_{i,k} L^{k mod 4} z_{a,k} and z_{a,4} + e_a, z_{a,5}, z_{a,6}; `D` entries a
+/// state, so that every sum is unrolled.
+fn aligned_block<const D: usize>(
+    d: &[f64],
+    e: &[f64],
+    jets: &[f64],
+    node_weights: &[[f64; 8]; NODES],
+    len: f64,
+    block: &mut [f64],
+) {
+    let r = e.len();
+    let (rows, _) = d.as_chunks::<D>();
+    let (jets, _) = jets.as_chunks::<D>();
+    let jets: &[[f64; D]; 8] = jets.try_into().expect("eight jets");
+    let scale = [1.0, len, len * len, len * len * len];
+    // By jet, then node (the same products as by node, then jet).
+    let weights: [[f64; NODES]; 8] =
+        std::array::from_fn(|k| std::array::from_fn(|i| node_weights[i][k] * scale[k % 4]));
+    for (a, (row, &ea)) in rows.iter().zip(e).enumerate() {
+        let z: [f64; 8] = std::array::from_fn(|k| {
+            let mut s = 0.0;
+            for i in 0..D {
+                s += row[i] * jets[k][i];
+            }
+            s
+        });
+        let mut v = [ea; NODES];
+        for k in 0..8 {
+            for i in 0..NODES {
+                v[i] += weights[k][i] * z[k];
+            }
+        }
+        for (i, vi) in v.iter().enumerate() {
+            block[i * r + a] = *vi;
+        }
+        block[4 * r + a] = z[4] + ea;
+        block[5 * r + a] = z[5];
+        block[6 * r + a] = z[6];
+    }
+}
+
+/// [`aligned_block`] for any state size (`z`: scratch of 8 r).
+fn aligned_block_any(
+    d: &[f64],
+    e: &[f64],
+    jets: &[f64],
+    node_weights: &[[f64; 8]; NODES],
+    len: f64,
+    block: &mut [f64],
+    z: &mut [f64],
+) {
+    let r = e.len();
+    if r == 0 {
+        return;
+    }
+    let dim = d.len() / r;
+    // z[8 a + k] = (D J_k)_a.
+    for (a, row) in d.chunks_exact(dim).enumerate() {
+        let za = &mut z[8 * a..8 * a + 8];
+        for (k, jet) in jets.chunks_exact(dim).enumerate() {
+            za[k] = dot(row, jet);
+        }
+    }
+    let scale = [1.0, len, len * len, len * len * len];
+    let weights: [[f64; 8]; NODES] =
+        std::array::from_fn(|i| std::array::from_fn(|k| node_weights[i][k] * scale[k % 4]));
+    for a in 0..r {
+        let za: &[f64; 8] = z[8 * a..8 * a + 8].try_into().expect("eight jets per row");
+        for (i, w) in weights.iter().enumerate() {
+            let mut v = e[a];
+            for k in 0..8 {
+                v += w[k] * za[k];
+            }
+            block[i * r + a] = v;
+        }
+        block[4 * r + a] = za[4] + e[a];
+        block[5 * r + a] = za[5];
+        block[6 * r + a] = za[6];
+    }
 }
 
 /// Σ_i a_i b_i in index order (a compile-time length for 4, 7 and 10).
@@ -408,8 +473,11 @@ pub struct ChainSimulation<'a> {
     harmonic: Option<crate::input::Harmonic>,
     /// (cos, sin) of ω c_i h for the sinusoid's whole substeps.
     node_rotation: [(f64, f64); NODES],
-    /// (t, sin, cos) of the sinusoid's phase at the last instants asked ([`Self::sin_cos`]).
-    trig_cache: std::cell::Cell<[(f64, f64, f64); 4]>,
+    /// (cos, sin) of ω h, for advancing the phase a whole substep by rotation.
+    step_rotation: (f64, f64),
+    /// (t, sin, cos, rotations since the last direct evaluation) of the sinusoid's phase at
+    /// the last instants asked ([`Self::sin_cos`]).
+    trig_cache: [std::cell::Cell<(f64, f64, f64, u32)>; 4],
     trig_slot: std::cell::Cell<usize>,
     /// The data vector k of [`FoldedStep`].
     scratch_fold: std::cell::RefCell<Vec<f64>>,
@@ -550,12 +618,15 @@ impl<'a> ChainSimulation<'a> {
             spare_jets: Vec::new(),
             harmonic: input.harmonic().filter(|hm| !hm.is_constant()),
             node_rotation: [(1.0, 0.0); NODES],
-            trig_cache: std::cell::Cell::new([(f64::NAN, 0.0, 1.0); 4]),
+            step_rotation: (1.0, 0.0),
+            trig_cache: std::array::from_fn(|_| std::cell::Cell::new((f64::NAN, 0.0, 1.0, 0))),
             trig_slot: std::cell::Cell::new(0),
             scratch_fold: std::cell::RefCell::new(Vec::new()),
             stalls: 0,
         };
         if let Some(hm) = run.harmonic {
+            let (s, c) = (hm.omega * run.h).sin_cos();
+            run.step_rotation = (c, s);
             run.node_rotation = std::array::from_fn(|i| {
                 let (s, c) = (hm.omega * run.nodes[i] * run.h).sin_cos();
                 (c, s)
@@ -618,16 +689,14 @@ impl<'a> ChainSimulation<'a> {
         let (a, c) = self.maps.regime(&sides);
         let whole = (self.regimes.len() < CACHED_REGIMES)
             .then(|| piece_maps(&a, self.maps.dim, self.h, &self.nodes, &self.weights));
-        let powers = (self.regimes.len() < CACHED_REGIMES).then(|| powers_of(&a, self.maps.dim));
+        let power_sizes = (self.regimes.len() < CACHED_REGIMES)
+            .then(|| power_sizes(&powers_of(&a, self.maps.dim), self.maps.dim));
         let dim = self.maps.dim;
         let a_columns: Vec<f64> = (0..dim * dim)
             .map(|i| a[(i % dim) * dim + i / dim])
             .collect();
         let delayed_forcing = self.delayed_forcing_of(&sides);
         let folded = whole.as_ref().map(|w| self.folded_of(w, &c));
-        let power_sizes = powers
-            .as_ref()
-            .map_or_else(Vec::new, |p| power_sizes(p, self.maps.dim));
         self.regimes.push(RegimeMaps {
             sides: sides.clone(),
             a_columns,
@@ -635,7 +704,6 @@ impl<'a> ChainSimulation<'a> {
             c,
             whole,
             folded,
-            powers,
             power_sizes,
             delayed_forcing,
         });
@@ -770,30 +838,12 @@ impl<'a> ChainSimulation<'a> {
             };
             let f = &self.regimes[piece.regime].delayed_forcing[di];
             let jets = piece.jets();
-            // z[8 a + k] = (D J_k)_a.
-            for (a, row) in f.d.chunks_exact(dim).enumerate() {
-                let za = &mut z[8 * a..8 * a + 8];
-                for (k, jet) in jets.chunks_exact(dim).enumerate() {
-                    za[k] = dot(row, jet);
-                }
-            }
             let len = piece.end - piece.start;
-            let scale = [1.0, len, len * len, len * len * len];
-            let weights: [[f64; 8]; NODES] = std::array::from_fn(|i| {
-                std::array::from_fn(|k| self.node_weights[i][k] * scale[k % 4])
-            });
-            for a in 0..r {
-                let za: &[f64; 8] = z[8 * a..8 * a + 8].try_into().expect("eight jets per row");
-                for (i, w) in weights.iter().enumerate() {
-                    let mut v = f.e[a];
-                    for k in 0..8 {
-                        v += w[k] * za[k];
-                    }
-                    block[i * r + a] = v;
-                }
-                block[4 * r + a] = za[4] + f.e[a];
-                block[5 * r + a] = za[5];
-                block[6 * r + a] = za[6];
+            match dim {
+                4 => aligned_block::<4>(&f.d, &f.e, jets, &self.node_weights, len, block),
+                7 => aligned_block::<7>(&f.d, &f.e, jets, &self.node_weights, len, block),
+                10 => aligned_block::<10>(&f.d, &f.e, jets, &self.node_weights, len, block),
+                _ => aligned_block_any(&f.d, &f.e, jets, &self.node_weights, len, block, z),
             }
         }
         true
@@ -857,18 +907,38 @@ impl<'a> ChainSimulation<'a> {
     }
 
     /// sin and cos of the sinusoid's phase ω t + φ, remembered for the last few instants
-    /// (a substep's end and its delayed instant are the next one's start).
+    /// (a substep's end and its delayed instant are the next one's start). An instant a
+    /// whole substep after a remembered one (to 1e-9 h) is reached by rotating that one's
+    /// phase by ω h and then by the small remainder ε = ω (t − t₀ − h) (sin ε = ε and
+    /// cos ε = 1 to ε²/2 ≤ 1e-16 ε); after [`RESYNC`] rotations the phase is evaluated
+    /// directly again, so the rotations' rounding (an ulp each) stays below the rounding
+    /// of ω t + φ itself (ω t ulp(1) at the run's times).
     fn sin_cos(&self, t: f64) -> (f64, f64) {
-        let mut cache = self.trig_cache.get();
-        if let Some(&(_, s, c)) = cache.iter().find(|e| e.0 == t) {
+        let cache = &self.trig_cache;
+        if let Some((_, s, c, _)) = cache.iter().map(|e| e.get()).find(|e| e.0 == t) {
             return (s, c);
         }
         let hm = self.harmonic.expect("sin_cos is only asked for a sinusoid");
-        let (s, c) = (hm.omega * t + hm.phase).sin_cos();
+        let h = self.h;
+        let from = cache
+            .iter()
+            .map(|e| e.get())
+            .find(|e| e.3 < RESYNC && ((t - e.0) - h).abs() <= 1e-9 * h);
+        let (s, c, age) = match from {
+            Some((t0, s0, c0, age)) => {
+                let (cr, sr) = self.step_rotation;
+                let (s1, c1) = (s0 * cr + c0 * sr, c0 * cr - s0 * sr);
+                let eps = hm.omega * ((t - t0) - h);
+                (s1 + eps * c1, c1 - eps * s1, age + 1)
+            }
+            None => {
+                let (s, c) = (hm.omega * t + hm.phase).sin_cos();
+                (s, c, 0)
+            }
+        };
         let slot = self.trig_slot.get();
-        cache[slot] = (t, s, c);
+        cache[slot].set((t, s, c, age));
         self.trig_slot.set((slot + 1) % cache.len());
-        self.trig_cache.set(cache);
         (s, c)
     }
 
@@ -1059,6 +1129,14 @@ impl<'a> ChainSimulation<'a> {
         source: DelayedSource,
     ) {
         let dim = self.maps.dim;
+        if matches!(source, DelayedSource::End) {
+            match dim {
+                4 => return self.end_jets_fixed::<4>(t, x, regime, reference, jets),
+                7 => return self.end_jets_fixed::<7>(t, x, regime, reference, jets),
+                10 => return self.end_jets_fixed::<10>(t, x, regime, reference, jets),
+                _ => {}
+            }
+        }
         let mut f_buffer = self.scratch_jets.borrow_mut();
         let f = &mut f_buffer[..3 * dim];
         if matches!(source, DelayedSource::End) {
@@ -1074,6 +1152,66 @@ impl<'a> ChainSimulation<'a> {
             let next = &mut upper[..dim];
             next.copy_from_slice(&f[j * dim..(j + 1) * dim]);
             add_columns(a, prev, next);
+        }
+    }
+
+    /// [`Self::jets_into`] at the end of the piece [`Self::fill_aligned`] prepared
+    /// ([`Self::end_forcing`], then X⁽ʲ⁺¹⁾ = A_s X⁽ʲ⁾ + F⁽ʲ⁾) for a state of `D` entries, the
+    /// same sums in the same order on arrays of compile-time length.
+    fn end_jets_fixed<const D: usize>(
+        &self,
+        t: f64,
+        x: &[f64],
+        regime: usize,
+        reference: f64,
+        jets: &mut [f64],
+    ) {
+        let maps = &self.maps;
+        let (u, band) = self.input_jets(t, reference);
+        let (ud, band_d) = if maps.input_delay > 0.0 {
+            self.input_jets(t - maps.input_delay, reference - maps.input_delay)
+        } else {
+            ([0.0; 3], [0.0; 3])
+        };
+        let fixed = |v: &[f64]| -> [f64; D] { v[..D].try_into().expect("D entries") };
+        let r = &self.regimes[regime];
+        let (c, b_u, b_rho, b1_u, b1_rho) = (
+            fixed(&r.c),
+            fixed(&maps.b_u),
+            fixed(&maps.b_rho),
+            fixed(&maps.b1_u),
+            fixed(&maps.b1_rho),
+        );
+        let (a, _) = r.a_columns.as_chunks::<D>();
+        let aligned = self.aligned.borrow();
+        let mut prev = fixed(x);
+        let (out, _) = jets.as_chunks_mut::<D>();
+        out[0] = prev;
+        for j in 0..3 {
+            let constant = if j == 0 { 1.0 } else { 0.0 };
+            let mut next: [f64; D] = std::array::from_fn(|i| {
+                constant * c[i]
+                    + u[j] * b_u[i]
+                    + band[j] * b_rho[i]
+                    + ud[j] * b1_u[i]
+                    + band_d[j] * b1_rho[i]
+            });
+            let mut offset = 0;
+            for rows in &self.delayed_rows {
+                let n = rows.len();
+                let block = &aligned[offset + (4 + j) * n..offset + (5 + j) * n];
+                for (&row, &v) in rows.iter().zip(block) {
+                    next[row] += v;
+                }
+                offset += 7 * n;
+            }
+            for (column, &xc) in a.iter().zip(&prev) {
+                for i in 0..D {
+                    next[i] += xc * column[i];
+                }
+            }
+            out[j + 1] = next;
+            prev = next;
         }
     }
 
@@ -1103,20 +1241,14 @@ impl<'a> ChainSimulation<'a> {
             self.folded_step(folded, x, p, len, out);
             return;
         }
-        let step: &WholeStep = match &r.whole {
-            Some(w) if whole => w,
+        let step: &WholeStep = match (&r.whole, &r.power_sizes) {
+            (Some(w), _) if whole => w,
+            (_, Some(sizes)) => {
+                self.propagate_series(x, p, len, regime, sizes, out, aligned);
+                return;
+            }
             _ => {
-                maps_owned = match &r.powers {
-                    Some(powers) => piece_maps_taylor(
-                        powers,
-                        &r.power_sizes,
-                        dim,
-                        len,
-                        &self.nodes,
-                        &self.weights,
-                    ),
-                    None => piece_maps(&r.a, dim, len, &self.nodes, &self.weights),
-                };
+                maps_owned = piece_maps(&r.a, dim, len, &self.nodes, &self.weights);
                 &maps_owned
             }
         };
@@ -1138,22 +1270,87 @@ impl<'a> ChainSimulation<'a> {
         }
     }
 
+    /// [`Self::propagate_into`] on a piece of a cached regime shorter than a substep, with
+    /// the transition and the node maps summed as one Taylor series:
+    /// e^{A L} x + Σ_i L w_i e^{A L (1 − c_i)} F_i = Σ_k (L^k / k!) A^k v_k with
+    /// v_k = x + Σ_i L w_i (1 − c_i)^k F_i, by Horner's rule
+    /// (w_K = v_K, w_{k−1} = v_{k−1} + (L / k) A w_k), K + 1 the terms [`taylor_terms`]
+    /// keeps: K products A w instead of the five maps' matrices.
+    #[allow(clippy::too_many_arguments)]
+    fn propagate_series(
+        &self,
+        x: &[f64],
+        p: f64,
+        len: f64,
+        regime: usize,
+        sizes: &[f64],
+        out: &mut [f64],
+        aligned: bool,
+    ) {
+        let dim = self.maps.dim;
+        let mid = p + 0.5 * len;
+        let mut f_buffer = [[0.0; MAX_DIM]; NODES];
+        let given = self.node_inputs(p, len, false);
+        for (i, f) in f_buffer.iter_mut().enumerate() {
+            let at_node = given.map(|(now, then)| (now[i], then[i]));
+            let source = if aligned {
+                DelayedSource::Node(i)
+            } else {
+                DelayedSource::History
+            };
+            self.forcing(
+                p + self.nodes[i] * len,
+                mid,
+                regime,
+                1,
+                &mut f[..dim],
+                at_node,
+                source,
+            );
+        }
+        let terms = taylor_terms(sizes, dim, len);
+        // scales[k][i] = L w_i (1 − c_i)^k.
+        let mut scales = [[0.0; NODES]; TAYLOR_DEGREE + 1];
+        scales[0] = std::array::from_fn(|i| len * self.weights[i]);
+        for k in 1..terms {
+            scales[k] = std::array::from_fn(|i| scales[k - 1][i] * (1.0 - self.nodes[i]));
+        }
+        let a = &self.regimes[regime].a_columns;
+        let mut w = [0.0; MAX_DIM];
+        let mut scaled = [0.0; MAX_DIM];
+        for k in (0..terms).rev() {
+            let mut v = [0.0; MAX_DIM];
+            v[..dim].copy_from_slice(x);
+            for (f, &s) in f_buffer.iter().zip(&scales[k]) {
+                axpy(s, &f[..dim], &mut v[..dim]);
+            }
+            if k + 1 < terms {
+                let step = len / (k + 1) as f64;
+                for (o, wi) in scaled[..dim].iter_mut().zip(&w[..dim]) {
+                    *o = step * wi;
+                }
+                add_columns(a, &scaled[..dim], &mut v[..dim]);
+            }
+            w = v;
+        }
+        out.copy_from_slice(&w[..dim]);
+    }
+
     /// X(p + h) = G k for a whole aligned substep ([`FoldedStep`]).
     fn folded_step(&self, folded: &FoldedStep, x: &[f64], p: f64, len: f64, out: &mut [f64]) {
         let mut k_buffer = self.scratch_fold.borrow_mut();
         let k = &mut *k_buffer;
-        k.clear();
-        let mut add = |v: f64, _: &mut [f64]| k.push(v);
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for &v in x {
-            add(v, out);
-        }
-        add(1.0, out);
+        let dim = x.len();
+        k.resize(folded.columns.len() / dim, 0.0);
+        k[..dim].copy_from_slice(x);
+        k[dim] = 1.0;
         let mid = p + 0.5 * len;
         let maps = &self.maps;
         let delay = maps.input_delay;
         let given = self.node_inputs(p, len, true);
-        for i in 0..NODES {
+        let theta = maps.first_dead_band;
+        let (inputs, rest) = k[dim + 1..].split_at_mut(4 * NODES);
+        for (i, slot) in inputs.chunks_exact_mut(4).enumerate() {
             let t = p + self.nodes[i] * len;
             let (now, then) = match given {
                 Some((now, then)) => (now[i], then[i]),
@@ -1174,20 +1371,17 @@ impl<'a> ChainSimulation<'a> {
                     0.0
                 },
             );
-            add(now, out);
-            add(dead_band(now, maps.first_dead_band), out);
-            add(then, out);
-            add(dead_band(then, maps.first_dead_band), out);
+            slot.copy_from_slice(&[now, dead_band(now, theta), then, dead_band(then, theta)]);
         }
         let aligned = self.aligned.borrow();
-        let mut offset = 0;
+        let (mut offset, mut at) = (0, 0);
         for rows in &self.delayed_rows {
             let r = rows.len();
-            for &v in &aligned[offset..offset + 4 * r] {
-                add(v, out);
-            }
+            rest[at..at + 4 * r].copy_from_slice(&aligned[offset..offset + 4 * r]);
+            at += 4 * r;
             offset += 7 * r;
         }
+        out.iter_mut().for_each(|v| *v = 0.0);
         add_columns(&folded.columns, k, out);
     }
 
