@@ -252,7 +252,50 @@ fn add_columns(m: &[f64], k: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Whether the processor has AVX, whose 4-wide vectors the fixed-size kernels use when it
+/// does. Only the vector width changes: Rust never contracts a product and a sum into a
+/// fused multiply-add, so every sum is rounded exactly as with SSE2 and the results are the
+/// same bits.
+fn avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Runs `$body` (an expression) compiled for AVX when the processor has it ([`avx`]).
+macro_rules! with_avx {
+    ($body:expr) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx")]
+            fn wide<R>(f: impl FnOnce() -> R) -> R {
+                f()
+            }
+            if avx() {
+                // SAFETY: the processor has AVX (checked just before).
+                unsafe { wide(|| $body) }
+            } else {
+                $body
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $body
+        }
+    }};
+}
+
 fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
+    with_avx!(add_columns_body::<D>(m, k, out))
+}
+
+#[inline(always)]
+fn add_columns_body<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
     let out: &mut [f64; D] = (&mut out[..D]).try_into().expect("D rows");
     let mut sum = *out;
     let (columns, _) = m.as_chunks::<D>();
@@ -270,6 +313,25 @@ fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
 /// e_a + Σ_k w_{i,k} L^{k mod 4} z_{a,k} and z_{a,4} + e_a, z_{a,5}, z_{a,6}; `D` entries a
 /// state, so that every sum is unrolled.
 fn aligned_block<const D: usize>(
+    d: &[f64],
+    e: &[f64],
+    jets: &[f64],
+    node_weights: &[[f64; 8]; NODES],
+    len: f64,
+    block: &mut [f64],
+) {
+    with_avx!(aligned_block_body::<D>(
+        d,
+        e,
+        jets,
+        node_weights,
+        len,
+        block
+    ))
+}
+
+#[inline(always)]
+fn aligned_block_body<const D: usize>(
     d: &[f64],
     e: &[f64],
     jets: &[f64],
@@ -327,7 +389,7 @@ fn aligned_block_any(
     for (a, row) in d.chunks_exact(dim).enumerate() {
         let za = &mut z[8 * a..8 * a + 8];
         for (k, jet) in jets.chunks_exact(dim).enumerate() {
-            za[k] = dot(row, jet);
+            za[k] = row.iter().zip(jet).fold(0.0, |s, (a, b)| s + a * b);
         }
     }
     let scale = [1.0, len, len * len, len * len * len];
@@ -345,27 +407,6 @@ fn aligned_block_any(
         block[4 * r + a] = za[4] + e[a];
         block[5 * r + a] = za[5];
         block[6 * r + a] = za[6];
-    }
-}
-
-/// Σ_i a_i b_i in index order (a compile-time length for 4, 7 and 10).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    fn fixed<const D: usize>(a: &[f64], b: &[f64]) -> f64 {
-        let (a, b): (&[f64; D], &[f64; D]) = (
-            a.try_into().expect("length D"),
-            b[..D].try_into().expect("length D"),
-        );
-        let mut s = 0.0;
-        for i in 0..D {
-            s += a[i] * b[i];
-        }
-        s
-    }
-    match a.len() {
-        4 => fixed::<4>(a, b),
-        7 => fixed::<7>(a, b),
-        10 => fixed::<10>(a, b),
-        _ => a.iter().zip(b).map(|(x, y)| x * y).sum(),
     }
 }
 
@@ -1166,6 +1207,18 @@ impl<'a> ChainSimulation<'a> {
         reference: f64,
         jets: &mut [f64],
     ) {
+        with_avx!(self.end_jets_body::<D>(t, x, regime, reference, jets))
+    }
+
+    #[inline(always)]
+    fn end_jets_body<const D: usize>(
+        &self,
+        t: f64,
+        x: &[f64],
+        regime: usize,
+        reference: f64,
+        jets: &mut [f64],
+    ) {
         let maps = &self.maps;
         let (u, band) = self.input_jets(t, reference);
         let (ud, band_d) = if maps.input_delay > 0.0 {
@@ -1541,6 +1594,20 @@ impl<'a> ChainSimulation<'a> {
                 1 => v < theta,
                 _ => v > -theta,
             };
+            // The samples lie in c₀ ± Σ_{k≥1} |c_k| (σ ∈ [0, 1]), widened by far more than
+            // the rounding of their evaluation: when that range and the end value stay on
+            // the band's side, no sample leaves it and none is evaluated.
+            let spread: f64 = poly[1..].iter().map(|c| c.abs()).sum();
+            let margin = 1e-12 * (poly[0].abs() + spread);
+            let (low, high) = (poly[0] - spread - margin, poly[0] + spread + margin);
+            let stays = match s {
+                0 => high <= theta && low >= -theta,
+                1 => low >= theta,
+                _ => high <= -theta,
+            };
+            if stays && !outside(left[i]) {
+                continue;
+            }
             let mut prev = 0.0;
             for j in 1..=8 {
                 let sigma = f64::from(j) / 8.0;
