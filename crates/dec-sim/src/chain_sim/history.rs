@@ -21,7 +21,8 @@ pub(crate) struct Piece {
     pub end: f64,
     /// Index of the regime (band sides) that held on the piece.
     pub regime: usize,
-    /// The start's four jets, then the end's (8 dim).
+    /// By component: component i's eight jet entries at 8 i..8 i + 8, the start's
+    /// X, X′, X″, X‴ then the end's (8 dim).
     jets: Vec<f64>,
 }
 
@@ -81,10 +82,22 @@ impl Piece {
         at_end: &[f64],
         buffer: Vec<f64>,
     ) -> Self {
+        let dim = at_start.len() / 4;
         let mut jets = buffer;
-        jets.clear();
-        jets.extend_from_slice(at_start);
-        jets.extend_from_slice(at_end);
+        jets.resize(8 * dim, 0.0);
+        match dim {
+            4 => by_component::<4>(at_start, at_end, &mut jets),
+            7 => by_component::<7>(at_start, at_end, &mut jets),
+            10 => by_component::<10>(at_start, at_end, &mut jets),
+            _ => {
+                for (i, entries) in jets.chunks_exact_mut(8).enumerate() {
+                    for k in 0..4 {
+                        entries[k] = at_start[k * dim + i];
+                        entries[4 + k] = at_end[k * dim + i];
+                    }
+                }
+            }
+        }
         Self {
             start,
             end,
@@ -93,21 +106,23 @@ impl Piece {
         }
     }
 
-    /// The jets, the start's four then the end's (8 dim).
+    /// The jets by component: component i's start X, X′, X″, X‴ and end X, X′, X″, X‴ at
+    /// 8 i..8 i + 8 (8 dim).
     pub fn jets(&self) -> &[f64] {
         &self.jets
     }
 
-    /// Σ_k weights[k] J_k, component by component, into `out` (dim).
+    /// Σ_k weights[k] J_k, component by component (the terms with a non-zero weight, in
+    /// order of k), into `out` (dim).
     pub fn combine_into(&self, weights: &[f64; 8], out: &mut [f64]) {
-        let dim = out.len();
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for (k, &w) in weights.iter().enumerate() {
-            if w != 0.0 {
-                for (o, j) in out.iter_mut().zip(&self.jets[k * dim..(k + 1) * dim]) {
-                    *o += w * j;
+        for (o, entries) in out.iter_mut().zip(self.jets.chunks_exact(8)) {
+            let mut s = 0.0;
+            for (&w, &j) in weights.iter().zip(entries) {
+                if w != 0.0 {
+                    s += w * j;
                 }
             }
+            *o = s;
         }
     }
 
@@ -132,6 +147,25 @@ impl Piece {
         self.combine_into(&basis.weights(sigma, len, 0), value);
         self.combine_into(&basis.weights(sigma, len, 1), first);
         self.combine_into(&basis.weights(sigma, len, 2), second);
+    }
+}
+
+/// [`Piece::new`]'s reordering of the jets [X, X′, X″, X‴] at both ends (by derivative,
+/// then component) into the piece's by-component layout, for `D` components.
+fn by_component<const D: usize>(at_start: &[f64], at_end: &[f64], jets: &mut [f64]) {
+    let (start, _) = at_start.as_chunks::<D>();
+    let (end, _) = at_end.as_chunks::<D>();
+    let (start, end): (&[[f64; D]; 4], &[[f64; D]; 4]) = (
+        start.try_into().expect("four jets"),
+        end.try_into().expect("four jets"),
+    );
+    let (out, _) = jets.as_chunks_mut::<8>();
+    let out: &mut [[f64; 8]; D] = out.try_into().expect("D components");
+    for i in 0..D {
+        for k in 0..4 {
+            out[i][k] = start[k][i];
+            out[i][4 + k] = end[k][i];
+        }
     }
 }
 

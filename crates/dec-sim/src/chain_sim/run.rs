@@ -129,7 +129,13 @@ enum DelayedSource {
     Node(usize),
     /// The end of that piece (value and two derivatives).
     End,
+    /// The start of that piece (value and two derivatives, right limits).
+    Start,
 }
+
+/// Numbers per delayed row in [`ChainSimulation::fill_aligned`]'s block: the four nodes,
+/// the end's value and two derivatives, the start's value and two derivatives.
+const BLOCK: usize = 10;
 
 /// Relative tolerance (in units of the times involved) for a past piece to be the current
 /// piece shifted by a delay: the breakpoints the delays carry make them coincide up to the
@@ -308,30 +314,12 @@ fn add_columns_body<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
 }
 
 /// The delayed forcing of an aligned piece from its past piece ([`ChainSimulation::fill_aligned`]):
-/// z_{a,k} = (D J_k)_a for the past piece's eight jets J_k (length `len`), then into `block`
-/// (7 r: the four nodes, then the end's value and two derivatives) the rows
-/// e_a + Σ_k w_{i,k} L^{k mod 4} z_{a,k} and z_{a,4} + e_a, z_{a,5}, z_{a,6}; `D` entries a
-/// state, so that every sum is unrolled.
+/// z_{a,k} = (D J_k)_a for the past piece's eight jets J_k (by component, [`Piece::jets`];
+/// length `len`), then into `block`
+/// ([`BLOCK`] r: the four nodes, the end's value and two derivatives, the start's) the rows
+/// e_a + Σ_k w_{i,k} L^{k mod 4} z_{a,k}, then z_{a,4} + e_a, z_{a,5}, z_{a,6}, then
+/// z_{a,0} + e_a, z_{a,1}, z_{a,2}; `D` entries a state, so that every sum is unrolled.
 fn aligned_block<const D: usize>(
-    d: &[f64],
-    e: &[f64],
-    jets: &[f64],
-    node_weights: &[[f64; 8]; NODES],
-    len: f64,
-    block: &mut [f64],
-) {
-    with_avx!(aligned_block_body::<D>(
-        d,
-        e,
-        jets,
-        node_weights,
-        len,
-        block
-    ))
-}
-
-#[inline(always)]
-fn aligned_block_body<const D: usize>(
     d: &[f64],
     e: &[f64],
     jets: &[f64],
@@ -341,33 +329,49 @@ fn aligned_block_body<const D: usize>(
 ) {
     let r = e.len();
     let (rows, _) = d.as_chunks::<D>();
-    let (jets, _) = jets.as_chunks::<D>();
-    let jets: &[[f64; D]; 8] = jets.try_into().expect("eight jets");
+    let (jets, _) = jets.as_chunks::<8>();
+    let jets: &[[f64; 8]; D] = jets.try_into().expect("eight jets a component");
     let scale = [1.0, len, len * len, len * len * len];
     // By jet, then node (the same products as by node, then jet).
     let weights: [[f64; NODES]; 8] =
         std::array::from_fn(|k| std::array::from_fn(|i| node_weights[i][k] * scale[k % 4]));
+    // Row by row (a handful): vectorised within a row, over the jets and the nodes.
     for (a, (row, &ea)) in rows.iter().zip(e).enumerate() {
-        let z: [f64; 8] = std::array::from_fn(|k| {
-            let mut s = 0.0;
-            for i in 0..D {
-                s += row[i] * jets[k][i];
-            }
-            s
-        });
-        let mut v = [ea; NODES];
-        for k in 0..8 {
-            for i in 0..NODES {
-                v[i] += weights[k][i] * z[k];
-            }
-        }
+        let (v, z) = with_avx!(aligned_row::<D>(row, ea, jets, &weights));
         for (i, vi) in v.iter().enumerate() {
             block[i * r + a] = *vi;
         }
         block[4 * r + a] = z[4] + ea;
         block[5 * r + a] = z[5];
         block[6 * r + a] = z[6];
+        block[7 * r + a] = z[0] + ea;
+        block[8 * r + a] = z[1];
+        block[9 * r + a] = z[2];
     }
+}
+
+/// One row of [`aligned_block`]: z_k = Σ_i row_i J_{k,i} (in order of i) and the node
+/// values e + Σ_k w_{k,i} z_k (in order of k).
+#[inline(always)]
+fn aligned_row<const D: usize>(
+    row: &[f64; D],
+    ea: f64,
+    jets: &[[f64; 8]; D],
+    weights: &[[f64; NODES]; 8],
+) -> ([f64; NODES], [f64; 8]) {
+    let mut z = [0.0; 8];
+    for i in 0..D {
+        for k in 0..8 {
+            z[k] += row[i] * jets[i][k];
+        }
+    }
+    let mut v = [ea; NODES];
+    for k in 0..8 {
+        for i in 0..NODES {
+            v[i] += weights[k][i] * z[k];
+        }
+    }
+    (v, z)
 }
 
 /// [`aligned_block`] for any state size (`z`: scratch of 8 r).
@@ -388,8 +392,11 @@ fn aligned_block_any(
     // z[8 a + k] = (D J_k)_a.
     for (a, row) in d.chunks_exact(dim).enumerate() {
         let za = &mut z[8 * a..8 * a + 8];
-        for (k, jet) in jets.chunks_exact(dim).enumerate() {
-            za[k] = row.iter().zip(jet).fold(0.0, |s, (a, b)| s + a * b);
+        za.iter_mut().for_each(|v| *v = 0.0);
+        for (&di, entries) in row.iter().zip(jets.chunks_exact(8)) {
+            for k in 0..8 {
+                za[k] += di * entries[k];
+            }
         }
     }
     let scale = [1.0, len, len * len, len * len * len];
@@ -407,6 +414,9 @@ fn aligned_block_any(
         block[4 * r + a] = za[4] + e[a];
         block[5 * r + a] = za[5];
         block[6 * r + a] = za[6];
+        block[7 * r + a] = za[0] + e[a];
+        block[8 * r + a] = za[1];
+        block[9 * r + a] = za[2];
     }
 }
 
@@ -481,7 +491,8 @@ pub struct ChainSimulation<'a> {
     /// Per delay, the rows of X′ its forcing can reach.
     delayed_rows: Vec<Vec<usize>>,
     /// The delayed forcing of the piece [`Self::fill_aligned`] prepared: per delay, its rows
-    /// at the four nodes, then the end's value and two derivatives (7 rows each).
+    /// at the four nodes, then the end's value and two derivatives, then the start's
+    /// ([`BLOCK`] rows each).
     aligned: std::cell::RefCell<Vec<f64>>,
     t_start: f64,
     steps: u64,
@@ -675,7 +686,7 @@ impl<'a> ChainSimulation<'a> {
         }
         run.node_weights = std::array::from_fn(|i| run.unit.weights(run.nodes[i], 1.0, 0));
         run.delayed_rows = run.delayed_rows_of();
-        let aligned_len: usize = run.delayed_rows.iter().map(|r| 7 * r.len()).sum();
+        let aligned_len: usize = run.delayed_rows.iter().map(|r| BLOCK * r.len()).sum();
         run.aligned = std::cell::RefCell::new(vec![0.0; aligned_len]);
         run.regime = run.regime_of(sides);
         run.initial_regime = run.regime;
@@ -841,7 +852,7 @@ impl<'a> ChainSimulation<'a> {
     /// Prepares the delayed forcing of the piece [p, q] at its quadrature nodes and its end
     /// when, for every delay, [p − τ_d, q − τ_d] is one stored piece (or lies before the
     /// run): then the delayed states at the nodes are fixed weights on that piece's jets,
-    /// and the end's are its end jets. Returns whether it could.
+    /// and the end's and the start's are its end and start jets. Returns whether it could.
     fn fill_aligned(&self, p: f64, q: f64) -> bool {
         let dim = self.maps.dim;
         let mut out = self.aligned.borrow_mut();
@@ -851,8 +862,8 @@ impl<'a> ChainSimulation<'a> {
         for (di, ((delay, _), rows)) in self.maps.delayed.iter().zip(&self.delayed_rows).enumerate()
         {
             let r = rows.len();
-            let block = &mut out[offset..offset + 7 * r];
-            offset += 7 * r;
+            let block = &mut out[offset..offset + BLOCK * r];
+            offset += BLOCK * r;
             let (ps, pe) = (p - delay, q - delay);
             let tol = ALIGNED * (q.abs() + delay);
             if pe <= self.t_start + tol {
@@ -866,6 +877,9 @@ impl<'a> ChainSimulation<'a> {
                     }
                     block[5 * r + a] = 0.0;
                     block[6 * r + a] = 0.0;
+                    block[7 * r + a] = v;
+                    block[8 * r + a] = 0.0;
+                    block[9 * r + a] = 0.0;
                 }
                 continue;
             }
@@ -1054,11 +1068,12 @@ impl<'a> ChainSimulation<'a> {
             let mut offset = 0;
             for rows in &self.delayed_rows {
                 let r = rows.len();
-                let block = &aligned[offset..offset + 7 * r];
-                offset += 7 * r;
+                let block = &aligned[offset..offset + BLOCK * r];
+                offset += BLOCK * r;
                 for (j, part) in parts.iter_mut().enumerate().take(order) {
                     let slot = match source {
                         DelayedSource::Node(i) => i,
+                        DelayedSource::Start => 7 + j,
                         _ => 4 + j,
                     };
                     for (a, &row) in rows.iter().enumerate() {
@@ -1119,8 +1134,8 @@ impl<'a> ChainSimulation<'a> {
         let mut offset = 0;
         for rows in &self.delayed_rows {
             let r = rows.len();
-            let block = &aligned[offset..offset + 7 * r];
-            offset += 7 * r;
+            let block = &aligned[offset..offset + BLOCK * r];
+            offset += BLOCK * r;
             for (j, part) in out.chunks_exact_mut(dim).enumerate() {
                 for (a, &row) in rows.iter().enumerate() {
                     part[row] += block[(4 + j) * r + a];
@@ -1236,6 +1251,7 @@ impl<'a> ChainSimulation<'a> {
             fixed(&maps.b1_rho),
         );
         let (a, _) = r.a_columns.as_chunks::<D>();
+        let a: &[[f64; D]; D] = a.try_into().expect("D columns");
         let aligned = self.aligned.borrow();
         let mut prev = fixed(x);
         let (out, _) = jets.as_chunks_mut::<D>();
@@ -1256,11 +1272,11 @@ impl<'a> ChainSimulation<'a> {
                 for (&row, &v) in rows.iter().zip(block) {
                     next[row] += v;
                 }
-                offset += 7 * n;
+                offset += BLOCK * n;
             }
-            for (column, &xc) in a.iter().zip(&prev) {
+            for c in 0..D {
                 for i in 0..D {
-                    next[i] += xc * column[i];
+                    next[i] += prev[c] * a[c][i];
                 }
             }
             out[j + 1] = next;
@@ -1432,7 +1448,7 @@ impl<'a> ChainSimulation<'a> {
             let r = rows.len();
             rest[at..at + 4 * r].copy_from_slice(&aligned[offset..offset + 4 * r]);
             at += 4 * r;
-            offset += 7 * r;
+            offset += BLOCK * r;
         }
         out.iter_mut().for_each(|v| *v = 0.0);
         add_columns(&folded.columns, k, out);
@@ -1477,24 +1493,22 @@ impl<'a> ChainSimulation<'a> {
     fn piece(&mut self, q: f64) {
         let p = self.t;
         let mid = 0.5 * (p + q);
+        let aligned = self.fill_aligned(p, q);
         if !self.jets_valid {
             let mut jets = std::mem::take(&mut self.jets);
             jets.resize(4 * self.maps.dim, 0.0);
-            self.jets_into(
-                p,
-                &self.x,
-                self.regime,
-                mid,
-                &mut jets,
-                DelayedSource::History,
-            );
+            let source = if aligned {
+                DelayedSource::Start
+            } else {
+                DelayedSource::History
+            };
+            self.jets_into(p, &self.x, self.regime, mid, &mut jets, source);
             self.jets = jets;
         }
         let len = q - p;
         let dim = self.maps.dim;
         let mut xq = std::mem::take(&mut self.spare_x);
         xq.resize(dim, 0.0);
-        let aligned = self.fill_aligned(p, q);
         self.propagate_into(&self.x, p, len, self.regime, &mut xq, aligned);
         let mut left = std::mem::take(&mut self.spare_jets);
         left.resize(4 * dim, 0.0);
