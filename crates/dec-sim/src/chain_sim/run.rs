@@ -188,15 +188,15 @@ fn taylor_terms(sizes: &[f64], dim: usize, s: f64) -> usize {
         .get(1)
         .is_some_and(|a| a * dim as f64 * s.abs() <= 0.5);
     let mut coefficient = 1.0;
-    for k in 0..=TAYLOR_DEGREE {
+    for (k, &size) in sizes.iter().enumerate().take(TAYLOR_DEGREE + 1) {
         if k > 0 {
             coefficient *= s / k as f64;
         }
-        if coefficient == 0.0 || (halving && k > 1 && coefficient.abs() * sizes[k] < negligible) {
+        if coefficient == 0.0 || (halving && k > 1 && coefficient.abs() * size < negligible) {
             return k;
         }
     }
-    TAYLOR_DEGREE + 1
+    sizes.len().min(TAYLOR_DEGREE + 1)
 }
 
 /// A matrix by its non-zero entries, row by row (A_s and A_d are mostly zeros: the φ rows
