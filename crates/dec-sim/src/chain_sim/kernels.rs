@@ -1,0 +1,306 @@
+//! The chain run's numerical kernels (`run.rs`): the Taylor term count and the powers'
+//! sizes for pieces shorter than a substep, sparse and column-major matrix products, and the
+//! aligned delayed forcing of a piece from its past piece, the hot ones for a state of
+//! compile-time size (4, 7 or 10: one to three links) and compiled for AVX when the
+//! processor has it ([`avx`]).
+
+use crate::quadrature::NODES;
+
+/// Taylor terms of e^{A s} on a piece (‖A s‖₁ ≤ ½ by the substep rule, up to the mixed
+/// regimes' norms: truncation below (1/2)²¹/21! ≈ 2e-26, and 1/21! ≈ 2e-20 at ‖A s‖₁ = 1).
+pub(super) const TAYLOR_DEGREE: usize = 20;
+
+pub(super) fn powers_of(a: &[f64], dim: usize) -> Vec<f64> {
+    let size = dim * dim;
+    let mut out = vec![0.0; (TAYLOR_DEGREE + 1) * size];
+    for i in 0..dim {
+        out[i * dim + i] = 1.0;
+    }
+    for k in 1..=TAYLOR_DEGREE {
+        let (done, rest) = out.split_at_mut(k * size);
+        let prev = &done[(k - 1) * size..];
+        let next = &mut rest[..size];
+        for r in 0..dim {
+            for c in 0..dim {
+                let mut v = 0.0;
+                for j in 0..dim {
+                    v += prev[r * dim + j] * a[j * dim + c];
+                }
+                next[r * dim + c] = v;
+            }
+        }
+    }
+    out
+}
+
+/// The largest entry of each power of A (row-major powers, as [`powers_of`]).
+pub(super) fn power_sizes(powers: &[f64], dim: usize) -> Vec<f64> {
+    powers
+        .chunks_exact(dim * dim)
+        .map(|p| p.iter().fold(0.0, |m: f64, v| m.max(v.abs())))
+        .collect()
+}
+
+/// How many Taylor terms of e^{A s} are kept: the series stops once a term's coefficient
+/// times the largest entry of its power of A, with a bound on the rest (each later term at
+/// most half the one before: ‖A s‖₁ ≤ ½, or the bound is not used and every term up to
+/// [`TAYLOR_DEGREE`] is kept), is below 2⁻⁶⁴ (far below the rounding of the identity term).
+/// The same count serves e^{A s (1 − c_i)}, whose terms are smaller.
+pub(super) fn taylor_terms(sizes: &[f64], dim: usize, s: f64) -> usize {
+    let negligible = 2f64.powi(-64);
+    let halving = sizes
+        .get(1)
+        .is_some_and(|a| a * dim as f64 * s.abs() <= 0.5);
+    let mut coefficient = 1.0;
+    for (k, &size) in sizes.iter().enumerate().take(TAYLOR_DEGREE + 1) {
+        if k > 0 {
+            coefficient *= s / k as f64;
+        }
+        if coefficient == 0.0 || (halving && k > 1 && coefficient.abs() * size < negligible) {
+            return k;
+        }
+    }
+    sizes.len().min(TAYLOR_DEGREE + 1)
+}
+
+/// A matrix by its non-zero entries, row by row (A_s and A_d are mostly zeros: the φ rows
+/// pick rates, only the φ′ rows of A_d are non-zero).
+#[derive(Debug, Clone)]
+pub(super) struct Sparse {
+    /// (row, end of its entries in `entries`) for the rows with any.
+    rows: Vec<(usize, usize)>,
+    /// (column, value), row after row, in column order.
+    entries: Vec<(usize, f64)>,
+}
+
+impl Sparse {
+    pub(super) fn of(m: &[f64], dim: usize) -> Self {
+        let mut rows = Vec::new();
+        let mut entries = Vec::new();
+        for r in 0..dim {
+            let before = entries.len();
+            entries.extend((0..dim).filter_map(|c| {
+                let v = m[r * dim + c];
+                (v != 0.0).then_some((c, v))
+            }));
+            if entries.len() > before {
+                rows.push((r, entries.len()));
+            }
+        }
+        Self { rows, entries }
+    }
+
+    /// out += M x, summing each row's entries in column order (as [`mat_vec_add`]).
+    pub(super) fn mul_add(&self, x: &[f64], out: &mut [f64]) {
+        let mut start = 0;
+        for &(r, end) in &self.rows {
+            let mut s = 0.0;
+            for &(c, v) in &self.entries[start..end] {
+                s += v * x[c];
+            }
+            out[r] += s;
+            start = end;
+        }
+    }
+}
+
+/// out += M k for M stored by columns (out.len() rows, k.len() columns), the columns added
+/// in order. For 4, 7 and 10 rows (one to three links) the row count is a compile-time
+/// constant, so that each column is a few whole vector operations.
+pub(super) fn add_columns(m: &[f64], k: &[f64], out: &mut [f64]) {
+    match out.len() {
+        4 => add_columns_fixed::<4>(m, k, out),
+        7 => add_columns_fixed::<7>(m, k, out),
+        10 => add_columns_fixed::<10>(m, k, out),
+        rows => {
+            for (column, &kj) in m.chunks_exact(rows).zip(k) {
+                for (o, c) in out.iter_mut().zip(column) {
+                    *o += kj * c;
+                }
+            }
+        }
+    }
+}
+
+/// Whether the processor has AVX, whose 4-wide vectors the fixed-size kernels use when it
+/// does. Only the vector width changes: Rust never contracts a product and a sum into a
+/// fused multiply-add, so every sum is rounded exactly as with SSE2 and the results are the
+/// same bits.
+pub(super) fn avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Runs `$body` (an expression) compiled for AVX when the processor has it ([`avx`]).
+macro_rules! with_avx {
+    ($body:expr) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx")]
+            fn wide<R>(f: impl FnOnce() -> R) -> R {
+                f()
+            }
+            if $crate::chain_sim::kernels::avx() {
+                // SAFETY: the processor has AVX (checked just before).
+                unsafe { wide(|| $body) }
+            } else {
+                $body
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $body
+        }
+    }};
+}
+pub(super) use with_avx;
+
+fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
+    with_avx!(add_columns_body::<D>(m, k, out))
+}
+
+#[inline(always)]
+fn add_columns_body<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
+    let out: &mut [f64; D] = (&mut out[..D]).try_into().expect("D rows");
+    let mut sum = *out;
+    let (columns, _) = m.as_chunks::<D>();
+    for (column, &kj) in columns.iter().zip(k) {
+        for r in 0..D {
+            sum[r] += kj * column[r];
+        }
+    }
+    *out = sum;
+}
+
+/// The delayed forcing of an aligned piece from its past piece ([`ChainSimulation::fill_aligned`]):
+/// z_{a,k} = (D J_k)_a for the past piece's eight jets J_k (by component, [`Piece::jets`];
+/// length `len`), then into `block`
+/// ([`BLOCK`] r: the four nodes, the end's value and two derivatives, the start's) the rows
+/// e_a + Σ_k w_{i,k} L^{k mod 4} z_{a,k}, then z_{a,4} + e_a, z_{a,5}, z_{a,6}, then
+/// z_{a,0} + e_a, z_{a,1}, z_{a,2}; `D` entries a state, so that every sum is unrolled.
+pub(super) fn aligned_block<const D: usize>(
+    d: &[f64],
+    e: &[f64],
+    jets: &[f64],
+    node_weights: &[[f64; 8]; NODES],
+    len: f64,
+    block: &mut [f64],
+) {
+    let r = e.len();
+    let (rows, _) = d.as_chunks::<D>();
+    let (jets, _) = jets.as_chunks::<8>();
+    let jets: &[[f64; 8]; D] = jets.try_into().expect("eight jets a component");
+    let scale = [1.0, len, len * len, len * len * len];
+    // By jet, then node (the same products as by node, then jet).
+    let weights: [[f64; NODES]; 8] =
+        std::array::from_fn(|k| std::array::from_fn(|i| node_weights[i][k] * scale[k % 4]));
+    // Row by row (a handful): vectorised within a row, over the jets and the nodes.
+    for (a, (row, &ea)) in rows.iter().zip(e).enumerate() {
+        let (v, z) = with_avx!(aligned_row::<D>(row, ea, jets, &weights));
+        for (i, vi) in v.iter().enumerate() {
+            block[i * r + a] = *vi;
+        }
+        block[4 * r + a] = z[4] + ea;
+        block[5 * r + a] = z[5];
+        block[6 * r + a] = z[6];
+        block[7 * r + a] = z[0] + ea;
+        block[8 * r + a] = z[1];
+        block[9 * r + a] = z[2];
+    }
+}
+
+/// One row of [`aligned_block`]: z_k = Σ_i row_i J_{k,i} (in order of i) and the node
+/// values e + Σ_k w_{k,i} z_k (in order of k).
+#[inline(always)]
+fn aligned_row<const D: usize>(
+    row: &[f64; D],
+    ea: f64,
+    jets: &[[f64; 8]; D],
+    weights: &[[f64; NODES]; 8],
+) -> ([f64; NODES], [f64; 8]) {
+    let mut z = [0.0; 8];
+    for i in 0..D {
+        for k in 0..8 {
+            z[k] += row[i] * jets[i][k];
+        }
+    }
+    let mut v = [ea; NODES];
+    for k in 0..8 {
+        for i in 0..NODES {
+            v[i] += weights[k][i] * z[k];
+        }
+    }
+    (v, z)
+}
+
+/// [`aligned_block`] for any state size (`z`: scratch of 8 r).
+pub(super) fn aligned_block_any(
+    d: &[f64],
+    e: &[f64],
+    jets: &[f64],
+    node_weights: &[[f64; 8]; NODES],
+    len: f64,
+    block: &mut [f64],
+    z: &mut [f64],
+) {
+    let r = e.len();
+    if r == 0 {
+        return;
+    }
+    let dim = d.len() / r;
+    // z[8 a + k] = (D J_k)_a.
+    for (a, row) in d.chunks_exact(dim).enumerate() {
+        let za = &mut z[8 * a..8 * a + 8];
+        za.iter_mut().for_each(|v| *v = 0.0);
+        for (&di, entries) in row.iter().zip(jets.chunks_exact(8)) {
+            for k in 0..8 {
+                za[k] += di * entries[k];
+            }
+        }
+    }
+    let scale = [1.0, len, len * len, len * len * len];
+    let weights: [[f64; 8]; NODES] =
+        std::array::from_fn(|i| std::array::from_fn(|k| node_weights[i][k] * scale[k % 4]));
+    for a in 0..r {
+        let za: &[f64; 8] = z[8 * a..8 * a + 8].try_into().expect("eight jets per row");
+        for (i, w) in weights.iter().enumerate() {
+            let mut v = e[a];
+            for k in 0..8 {
+                v += w[k] * za[k];
+            }
+            block[i * r + a] = v;
+        }
+        block[4 * r + a] = za[4] + e[a];
+        block[5 * r + a] = za[5];
+        block[6 * r + a] = za[6];
+        block[7 * r + a] = za[0] + e[a];
+        block[8 * r + a] = za[1];
+        block[9 * r + a] = za[2];
+    }
+}
+
+pub(super) fn mat_vec_add(m: &[f64], x: &[f64], out: &mut [f64]) {
+    let dim = x.len();
+    for (r, o) in out.iter_mut().enumerate() {
+        let row = &m[r * dim..(r + 1) * dim];
+        let mut s = 0.0;
+        for (a, b) in row.iter().zip(x) {
+            s += a * b;
+        }
+        *o += s;
+    }
+}
+
+pub(super) fn axpy(a: f64, x: &[f64], out: &mut [f64]) {
+    if a != 0.0 {
+        for (o, v) in out.iter_mut().zip(x) {
+            *o += a * v;
+        }
+    }
+}
