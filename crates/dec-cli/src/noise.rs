@@ -10,7 +10,7 @@ use clap::ValueEnum;
 use dec_sim::noise::{NoiseReport, NoiseRequest, NoiseRequestError, Spectrum};
 
 use crate::error::CliError;
-use crate::input::{load_model, print_stdout};
+use crate::input::load_model;
 
 /// Default `--max-steps`: 2·10⁹ steps in all (about 3 minutes on two cores).
 pub use dec_sim::noise::DEFAULT_MAX_STEPS;
@@ -197,15 +197,8 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         Format::Json => json(&report)?,
         Format::Csv => csv(&report),
     };
-    match &out_target {
-        None => print_stdout(&text)?,
-        Some(target) => crate::output::write_atomically(
-            target,
-            |file| std::io::Write::write_all(file, text.as_bytes()),
-            |e| e,
-        )
-        .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", target.display())))?,
-    }
+    let out = args.out.as_deref().zip(out_target.as_deref());
+    crate::output::write_text_or_print(out, &text)?;
     if let Some(target) = &plot_target {
         let svg = dec_plot::psd::psd_svg(&report)?;
         crate::plot::write_svg(target, &svg)?;
@@ -220,33 +213,63 @@ fn json(report: &NoiseReport) -> Result<String, CliError> {
     Ok(text)
 }
 
+/// The CSV columns of one output's sway statistics, each mean with its 95% interval
+/// (the single link's and each chain output's rows share them).
+macro_rules! sway_columns {
+    () => {
+        "rms_sway,rms_sway_low,rms_sway_high,mean_abs_sway_velocity,mean_abs_sway_velocity_low,mean_abs_sway_velocity_high,sway_path_per_second,sway_path_per_second_low,sway_path_per_second_high,mean_square_sway,mean_square_sway_se"
+    };
+}
+
+/// The columns of [`sway_fields`].
+pub const SWAY_COLUMNS: &str = sway_columns!();
+
 /// The CSV header of `--format csv`.
-pub const CSV_HEADER: &str = "dead_band,rms_sway,rms_sway_low,rms_sway_high,mean_abs_sway_velocity,mean_abs_sway_velocity_low,mean_abs_sway_velocity_high,sway_path_per_second,sway_path_per_second_low,sway_path_per_second_high,mean_square_sway,mean_square_sway_se,predicted_rms_sway,predicted_mean_abs_sway_velocity,describing_gain";
+pub const CSV_HEADER: &str = concat!(
+    "dead_band,",
+    sway_columns!(),
+    ",predicted_rms_sway,predicted_mean_abs_sway_velocity,describing_gain"
+);
+
+/// A number as the CSV writes it (shortest round trip).
+pub(crate) fn number(v: f64) -> String {
+    ryu::Buffer::new().format(v).to_string()
+}
+
+/// An optional number: empty when absent.
+pub(crate) fn optional(v: Option<f64>) -> String {
+    v.map(number).unwrap_or_default()
+}
+
+/// The fields of [`SWAY_COLUMNS`] for one output.
+pub(crate) fn sway_fields(s: &dec_sim::noise::SwayEstimates) -> [String; 11] {
+    [
+        number(s.rms_sway.mean),
+        optional(s.rms_sway.low),
+        optional(s.rms_sway.high),
+        number(s.mean_abs_sway_velocity.mean),
+        optional(s.mean_abs_sway_velocity.low),
+        optional(s.mean_abs_sway_velocity.high),
+        number(s.sway_path_per_second.mean),
+        optional(s.sway_path_per_second.low),
+        optional(s.sway_path_per_second.high),
+        number(s.mean_square_sway.mean),
+        optional(s.mean_square_sway.standard_error),
+    ]
+}
 
 fn csv(report: &NoiseReport) -> String {
-    let num = |v: f64| ryu::Buffer::new().format(v).to_string();
-    let opt = |v: Option<f64>| v.map(num).unwrap_or_default();
     let mut text = String::from(CSV_HEADER);
     text.push('\n');
     for r in &report.results {
         let p = r.prediction.as_ref();
-        let row = [
-            num(r.dead_band),
-            num(r.rms_sway.mean),
-            opt(r.rms_sway.low),
-            opt(r.rms_sway.high),
-            num(r.mean_abs_sway_velocity.mean),
-            opt(r.mean_abs_sway_velocity.low),
-            opt(r.mean_abs_sway_velocity.high),
-            num(r.sway_path_per_second.mean),
-            opt(r.sway_path_per_second.low),
-            opt(r.sway_path_per_second.high),
-            num(r.mean_square_sway.mean),
-            opt(r.mean_square_sway.standard_error),
-            opt(p.map(|p| p.rms_sway)),
-            opt(p.map(|p| p.mean_abs_sway_velocity)),
-            opt(p.map(|p| p.describing_gain)),
-        ];
+        let mut row = vec![number(r.dead_band)];
+        row.extend(sway_fields(&r.sway));
+        row.extend([
+            optional(p.map(|p| p.rms_sway)),
+            optional(p.map(|p| p.mean_abs_sway_velocity)),
+            optional(p.map(|p| p.describing_gain)),
+        ]);
         text.push_str(&row.join(","));
         text.push('\n');
     }

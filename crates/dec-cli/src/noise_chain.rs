@@ -10,7 +10,6 @@ use dec_sim::chain_noise::{parse_chain_noise_scenario_document, ChainNoiseReport
 use dec_sim::noise::{NoiseRequest, NoiseRequestError};
 
 use crate::error::CliError;
-use crate::input::print_stdout;
 use crate::noise::Format;
 
 /// What `dec noise` passes on for a chain.
@@ -66,55 +65,37 @@ pub fn run(request: &ChainNoiseRequest<'_>) -> Result<ExitCode, CliError> {
         }
         Format::Csv => csv(&report, chain.params()),
     };
-    match &out_target {
-        None => print_stdout(&text)?,
-        Some(target) => crate::output::write_atomically(
-            target,
-            |file| std::io::Write::write_all(file, text.as_bytes()),
-            |e| e,
-        )
-        .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", target.display())))?,
-    }
+    let out = request.out.zip(out_target.as_deref());
+    crate::output::write_text_or_print(out, &text)?;
     Ok(ExitCode::SUCCESS)
 }
 
 /// One row per setting and output: each joint's dead band, the output's name, then the
 /// single link's scalar columns.
 fn csv(report: &ChainNoiseReport, params: &dec_model::chain::ChainParams) -> String {
-    let num = |v: f64| ryu::Buffer::new().format(v).to_string();
-    let opt = |v: Option<f64>| v.map(num).unwrap_or_default();
+    use crate::noise::{number, optional, sway_fields, SWAY_COLUMNS};
     let mut header: Vec<String> = params
         .joints
         .iter()
         .map(|j| format!("dead_band_{}", j.name))
         .collect();
     header.push("output".into());
-    header.extend(
-        "rms_sway,rms_sway_low,rms_sway_high,mean_abs_sway_velocity,mean_abs_sway_velocity_low,mean_abs_sway_velocity_high,sway_path_per_second,sway_path_per_second_low,sway_path_per_second_high,mean_square_sway,mean_square_sway_se,predicted_rms_sway,predicted_mean_abs_sway_velocity"
-            .split(',')
-            .map(String::from),
-    );
+    header.extend(SWAY_COLUMNS.split(',').map(String::from));
+    header.extend([
+        "predicted_rms_sway".into(),
+        "predicted_mean_abs_sway_velocity".into(),
+    ]);
     let mut text = header.join(",");
     text.push('\n');
     for setting in &report.results {
         for (name, r) in &setting.outputs.0 {
             let p = r.prediction.as_ref();
-            let mut row: Vec<String> = setting.dead_bands.iter().map(|&v| num(v)).collect();
+            let mut row: Vec<String> = setting.dead_bands.iter().map(|&v| number(v)).collect();
             row.push(name.clone());
+            row.extend(sway_fields(&r.sway));
             row.extend([
-                num(r.rms_sway.mean),
-                opt(r.rms_sway.low),
-                opt(r.rms_sway.high),
-                num(r.mean_abs_sway_velocity.mean),
-                opt(r.mean_abs_sway_velocity.low),
-                opt(r.mean_abs_sway_velocity.high),
-                num(r.sway_path_per_second.mean),
-                opt(r.sway_path_per_second.low),
-                opt(r.sway_path_per_second.high),
-                num(r.mean_square_sway.mean),
-                opt(r.mean_square_sway.standard_error),
-                opt(p.map(|p| p.rms_sway)),
-                opt(p.map(|p| p.mean_abs_sway_velocity)),
+                optional(p.map(|p| p.rms_sway)),
+                optional(p.map(|p| p.mean_abs_sway_velocity)),
             ]);
             text.push_str(&row.join(","));
             text.push('\n');

@@ -28,12 +28,13 @@ pub fn psd_svg(report: &NoiseReport) -> Result<String, PlotError> {
     }
     let f_range = log_range(f.iter().copied(), 1.0).ok_or_else(unusable)?;
     let values = report.results.iter().flat_map(|r| {
-        r.psd
+        r.sway
+            .psd
             .mean
             .iter()
             .chain(r.predicted_psd.iter().flatten())
-            .chain(r.psd.low.iter().flatten())
-            .chain(r.psd.high.iter().flatten())
+            .chain(r.sway.psd.low.iter().flatten())
+            .chain(r.sway.psd.high.iter().flatten())
             .copied()
     });
     let y_range = log_range(values, 1.5).ok_or_else(unusable)?;
@@ -50,7 +51,7 @@ pub fn psd_svg(report: &NoiseReport) -> Result<String, PlotError> {
     for (i, r) in report.results.iter().enumerate() {
         let colour = family(i, n);
         let theta = crate::reproduce::sig(r.dead_band);
-        if let (Some(low), Some(high)) = (&r.psd.low, &r.psd.high) {
+        if let (Some(low), Some(high)) = (&r.sway.psd.low, &r.sway.psd.high) {
             let mut polygon = pairs(high);
             // A lower end at or below zero (few runs, wide interval) is drawn at the axis.
             let floored: Vec<f64> = low.iter().map(|v| v.max(y_range.0)).collect();
@@ -72,7 +73,7 @@ pub fn psd_svg(report: &NoiseReport) -> Result<String, PlotError> {
                 "θ = {theta} rad/s: Monte Carlo mean of {} runs",
                 report.runs
             )),
-            points: pairs(&r.psd.mean),
+            points: pairs(&r.sway.psd.mean),
             style: LineStyle::solid(colour),
         });
         if let Some(predicted) = &r.predicted_psd {

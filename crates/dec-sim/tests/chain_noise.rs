@@ -62,20 +62,20 @@ fn close(a: f64, b: f64, what: &str) {
 
 fn same_statistics(chain: &OutputStatistics, single: &DeadBandStatistics, what: &str) {
     let pairs = [
-        (&chain.mean_sway, &single.mean_sway, "mean"),
+        (&chain.sway.mean_sway, &single.sway.mean_sway, "mean"),
         (
-            &chain.mean_square_sway,
-            &single.mean_square_sway,
+            &chain.sway.mean_square_sway,
+            &single.sway.mean_square_sway,
             "mean square",
         ),
         (
-            &chain.mean_abs_sway_velocity,
-            &single.mean_abs_sway_velocity,
+            &chain.sway.mean_abs_sway_velocity,
+            &single.sway.mean_abs_sway_velocity,
             "mean |rate|",
         ),
         (
-            &chain.sway_path_per_second,
-            &single.sway_path_per_second,
+            &chain.sway.sway_path_per_second,
+            &single.sway.sway_path_per_second,
             "path",
         ),
     ];
@@ -87,8 +87,15 @@ fn same_statistics(chain: &OutputStatistics, single: &DeadBandStatistics, what: 
             &format!("{what} {name} se"),
         );
     }
-    assert_eq!(chain.psd.mean.len(), single.psd.mean.len());
-    for (j, (c, s)) in chain.psd.mean.iter().zip(&single.psd.mean).enumerate() {
+    assert_eq!(chain.sway.psd.mean.len(), single.sway.psd.mean.len());
+    for (j, (c, s)) in chain
+        .sway
+        .psd
+        .mean
+        .iter()
+        .zip(&single.sway.psd.mean)
+        .enumerate()
+    {
         close(*c, *s, &format!("{what} psd[{j}]"));
     }
     match (&chain.prediction, &single.prediction) {
@@ -209,12 +216,12 @@ fn linear_chain_monte_carlo_matches_the_prediction() {
         let prediction = stats.prediction.as_ref().expect("a prediction");
         for (estimate, predicted, what) in [
             (
-                &stats.mean_square_sway,
+                &stats.sway.mean_square_sway,
                 prediction.mean_square_sway,
                 "mean square",
             ),
             (
-                &stats.mean_abs_sway_velocity,
+                &stats.sway.mean_abs_sway_velocity,
                 prediction.mean_abs_sway_velocity,
                 "mean |rate|",
             ),

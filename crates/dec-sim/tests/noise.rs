@@ -377,18 +377,18 @@ fn monte_carlo_matches_lyapunov_at_zero_dead_band() {
     let report = study.run(&Params::human()).unwrap();
     let r = &report.results[0];
     let prediction = r.prediction.as_ref().unwrap();
-    let ms = r.mean_square_sway;
+    let ms = r.sway.mean_square_sway;
     let se = ms.standard_error.unwrap();
     eprintln!(
         "mean square {} ± {se} vs {}",
         ms.mean, prediction.mean_square_sway
     );
     assert!((ms.mean - prediction.mean_square_sway).abs() < 3.0 * se);
-    let v = r.mean_abs_sway_velocity;
+    let v = r.sway.mean_abs_sway_velocity;
     let se_v = v.standard_error.unwrap();
     assert!((v.mean - prediction.mean_abs_sway_velocity).abs() < 3.0 * se_v);
     // The mean sway is zero in expectation.
-    let mean = r.mean_sway;
+    let mean = r.sway.mean_sway;
     assert!(mean.mean.abs() < 3.0 * mean.standard_error.unwrap());
 }
 
@@ -411,8 +411,8 @@ fn deterministic_across_thread_counts_and_seed_sensitive() {
     other.noise.seed = 8;
     let three = on(2, &other);
     assert_ne!(
-        one.results[0].mean_square_sway.mean,
-        three.results[0].mean_square_sway.mean
+        one.results[0].sway.mean_square_sway.mean,
+        three.results[0].sway.mean_square_sway.mean
     );
 }
 

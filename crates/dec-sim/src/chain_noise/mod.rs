@@ -40,8 +40,8 @@ use crate::noise::error::NoiseError;
 use crate::noise::predict::PredictionMethod;
 use crate::noise::psd::{Welch, WelchPlan};
 use crate::noise::request::{NoiseRequest, NoiseRequestError};
-use crate::noise::stats::{Estimate, SwayAccumulator};
-use crate::noise::study::{PsdEstimate, RunStatistics, Spectrum};
+use crate::noise::stats::SwayAccumulator;
+use crate::noise::study::{RunStatistics, Spectrum, SwayEstimates};
 use crate::noise::{NoiseSpec, OuTransition};
 use crate::scenario_file::ScenarioDocumentError;
 use crate::SimError;
@@ -94,18 +94,9 @@ pub struct ChainOutputPrediction {
 /// The statistics of one output (a segment's angle φ_k or the COM angle) at one setting.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OutputStatistics {
-    /// Mean, rad.
-    pub mean_sway: Estimate,
-    /// E(y²), rad².
-    pub mean_square_sway: Estimate,
-    /// √E(y²), rad.
-    pub rms_sway: Estimate,
-    /// E|y′|, rad/s.
-    pub mean_abs_sway_velocity: Estimate,
-    /// Path per second, rad/s.
-    pub sway_path_per_second: Estimate,
-    /// Welch PSD.
-    pub psd: PsdEstimate,
+    /// The sway statistics of the output y (`mean_sway`, …, `psd` in the JSON).
+    #[serde(flatten)]
+    pub sway: SwayEstimates,
     /// The Lyapunov prediction (quiet stance, no delay only).
     pub prediction: Option<ChainOutputPrediction>,
     /// The prediction's PSD at the study's frequencies, rad²/Hz.
@@ -214,12 +205,7 @@ impl NoiseRequest {
         noise: Option<&NoiseSpec>,
         params: &ChainParams,
     ) -> Result<ChainNoiseStudy, NoiseRequestError> {
-        let Some(mut noise) = noise.cloned() else {
-            return Err(NoiseRequestError::NoNoise);
-        };
-        if let Some(seed) = self.seed {
-            noise.seed = seed;
-        }
+        let noise = self.seeded(noise)?;
         let study = ChainNoiseStudy {
             x0: scenario.x0.clone(),
             input: scenario.input.clone(),
@@ -232,13 +218,7 @@ impl NoiseRequest {
             spectrum: self.spectrum,
         };
         study.validate(params).map_err(NoiseRequestError::Study)?;
-        let steps = study.total_steps();
-        if steps > self.max_steps as f64 {
-            return Err(NoiseRequestError::TooManySteps {
-                steps,
-                limit: self.max_steps,
-            });
-        }
+        self.check_steps(study.total_steps())?;
         Ok(study)
     }
 }
@@ -276,6 +256,22 @@ impl ChainNoiseStudy {
         p
     }
 
+    /// The single link's study with this one's run settings and `dead_bands`: its checks
+    /// of the settings and its Welch plan serve the chain's as they are.
+    fn single_link(&self, dead_bands: Vec<f64>) -> crate::noise::NoiseStudy {
+        crate::noise::NoiseStudy {
+            x0: [0.0; 4],
+            input: self.input.clone(),
+            noise: self.noise.clone(),
+            runs: self.runs,
+            duration: self.duration,
+            burn_in: self.burn_in,
+            dt: self.dt,
+            dead_bands,
+            spectrum: self.spectrum,
+        }
+    }
+
     fn settings(&self) -> Vec<Option<f64>> {
         match &self.dead_bands {
             None => vec![None],
@@ -288,17 +284,7 @@ impl ChainNoiseStudy {
         params
             .validate()
             .map_err(|e| NoiseError::Params(e.to_string()))?;
-        let single = crate::noise::NoiseStudy {
-            x0: [0.0; 4],
-            input: self.input.clone(),
-            noise: self.noise.clone(),
-            runs: self.runs,
-            duration: self.duration,
-            burn_in: self.burn_in,
-            dt: self.dt,
-            dead_bands: self.dead_bands.clone().unwrap_or_else(|| vec![0.0]),
-            spectrum: self.spectrum,
-        };
+        let single = self.single_link(self.dead_bands.clone().unwrap_or_else(|| vec![0.0]));
         single.validate_settings()?;
         single.welch_plan()?;
         self.input.validate()?;
@@ -347,17 +333,7 @@ impl ChainNoiseStudy {
     /// for quiet stance without delay, the predictions.
     pub fn run(&self, params: &ChainParams) -> Result<ChainNoiseReport, NoiseError> {
         self.validate(params)?;
-        let single = crate::noise::NoiseStudy {
-            x0: [0.0; 4],
-            input: self.input.clone(),
-            noise: self.noise.clone(),
-            runs: self.runs,
-            duration: self.duration,
-            burn_in: self.burn_in,
-            dt: self.dt,
-            dead_bands: vec![0.0],
-            spectrum: self.spectrum,
-        };
+        let single = self.single_link(vec![0.0]);
         let welch = single.welch_plan()?;
         let frequencies = welch.frequencies();
         let n = params.len();
@@ -418,10 +394,6 @@ impl ChainNoiseStudy {
                 .enumerate()
                 .map(|(i, name)| {
                     let per_run: Vec<&RunStatistics> = runs.iter().map(|r| &r[i]).collect();
-                    let column = |f: fn(&RunStatistics) -> f64| -> Vec<f64> {
-                        per_run.iter().map(|r| f(r)).collect()
-                    };
-                    let mean_square_sway = Estimate::over_runs(&column(|r| r.mean_square_sway));
                     // The output as c·y over (φ, φ′, σ̂): a segment's angle or the COM's.
                     let weights: Vec<f64> = if i < n {
                         (0..n).map(|k| if k == i { 1.0 } else { 0.0 }).collect()
@@ -462,16 +434,7 @@ impl ChainNoiseStudy {
                     (
                         name.clone(),
                         OutputStatistics {
-                            mean_sway: Estimate::over_runs(&column(|r| r.mean_sway)),
-                            mean_square_sway,
-                            rms_sway: mean_square_sway.map_monotone(f64::sqrt),
-                            mean_abs_sway_velocity: Estimate::over_runs(&column(|r| {
-                                r.mean_abs_sway_velocity
-                            })),
-                            sway_path_per_second: Estimate::over_runs(&column(|r| {
-                                r.sway_path_per_second
-                            })),
-                            psd: psd_over_runs(&per_run, frequencies.len()),
+                            sway: SwayEstimates::over_runs(&per_run, frequencies.len()),
                             prediction,
                             predicted_psd,
                         },
@@ -497,22 +460,6 @@ impl ChainNoiseStudy {
             results,
         })
     }
-}
-
-fn psd_over_runs(runs: &[&RunStatistics], bins: usize) -> PsdEstimate {
-    let per_bin: Vec<Estimate> = (0..bins)
-        .map(|j| {
-            let values: Vec<f64> = runs
-                .iter()
-                .map(|r| r.psd.get(j).copied().unwrap_or(f64::NAN))
-                .collect();
-            Estimate::over_runs(&values)
-        })
-        .collect();
-    let mean = per_bin.iter().map(|e| e.mean).collect();
-    let low = per_bin.iter().map(|e| e.low).collect::<Option<Vec<_>>>();
-    let high = per_bin.iter().map(|e| e.high).collect::<Option<Vec<_>>>();
-    PsdEstimate { mean, low, high }
 }
 
 impl RunContext<'_> {
@@ -617,30 +564,13 @@ impl RunContext<'_> {
         let duration = self.record_steps as f64 * dt;
         let mut stats = Vec::with_capacity(outputs);
         for (accumulator, welch) in accumulators.into_iter().zip(welches) {
-            let (mean_sway, mean_square_sway, mean_abs_sway_velocity, sway_path_per_second) =
-                accumulator.finish(duration);
-            let s = RunStatistics {
-                mean_sway,
-                mean_square_sway,
-                mean_abs_sway_velocity,
-                sway_path_per_second,
-                psd: welch.finish(),
-            };
-            let finite = [
-                mean_square_sway,
-                mean_abs_sway_velocity,
-                sway_path_per_second,
-            ]
-            .iter()
-            .chain(&s.psd)
-            .all(|v| v.is_finite());
-            if !finite {
-                return Err(NoiseError::NonFinite {
-                    run,
-                    dead_band: self.dead_band,
-                });
-            }
-            stats.push(s);
+            stats.push(RunStatistics::from_accumulators(
+                accumulator,
+                welch,
+                duration,
+                run,
+                self.dead_band,
+            )?);
         }
         Ok(stats)
     }

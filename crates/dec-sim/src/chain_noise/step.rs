@@ -27,10 +27,9 @@ use nalgebra::DMatrix;
 use dec_model::chain::{mechanics, rate, ChainParams, Dense};
 
 use crate::chain_sim::maps::ChainMaps;
-use crate::delayed::MAX_HISTORY_STEPS;
 use crate::error::SimError;
+use crate::noise::delayed::{check_scaled_step, delay_in_steps};
 use crate::noise::error::NoiseError;
-use crate::propagator::MAX_SCALED_STEP;
 
 /// One upper module of the noisy chain.
 #[derive(Debug, Clone)]
@@ -148,36 +147,10 @@ impl ChainNoisyStep {
         }
         let maps = ChainMaps::new(params);
         let dim = maps.dim;
-        let scaled = one_norm(&maps.base, dim) * dt;
-        if scaled.is_nan() || scaled > MAX_SCALED_STEP {
-            return Err(SimError::StepTooLarge {
-                dt,
-                scaled,
-                limit: MAX_SCALED_STEP,
-            }
-            .into());
-        }
+        check_scaled_step(one_norm(&maps.base, dim) * dt, dt)?;
         let mut delays = Vec::with_capacity(maps.delayed.len());
         for (delay, a) in &maps.delayed {
-            let ratio = delay / dt;
-            let rounded = ratio.round();
-            let ratio = if (ratio - rounded).abs() <= 1e-9 * ratio.max(1.0) {
-                rounded
-            } else {
-                ratio
-            };
-            if ratio.is_nan() || ratio < 1.0 {
-                return Err(NoiseError::DelayBelowStep { delay: *delay, dt });
-            }
-            if ratio + 2.0 > MAX_HISTORY_STEPS as f64 {
-                return Err(SimError::HistoryTooLong {
-                    delay: *delay,
-                    substep: dt,
-                    steps: ratio + 2.0,
-                    limit: MAX_HISTORY_STEPS,
-                }
-                .into());
-            }
+            let ratio = delay_in_steps(*delay, dt)?;
             let whole = ratio.floor();
             delays.push(NoisyDelay {
                 a: a.clone(),

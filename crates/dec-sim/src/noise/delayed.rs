@@ -55,6 +55,45 @@ fn one_norm(a: &Matrix4<f64>) -> f64 {
     a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max)
 }
 
+/// Refuses a grid step `dt` whose ‖A‖₁ dt (`scaled`) is above [`MAX_SCALED_STEP`] or NaN.
+pub(crate) fn check_scaled_step(scaled: f64, dt: f64) -> Result<(), NoiseError> {
+    if scaled.is_nan() || scaled > MAX_SCALED_STEP {
+        return Err(SimError::StepTooLarge {
+            dt,
+            scaled,
+            limit: MAX_SCALED_STEP,
+        }
+        .into());
+    }
+    Ok(())
+}
+
+/// τ / dt, a whole number when within rounding of one; refused below one step
+/// ([`NoiseError::DelayBelowStep`]) or past a history of [`MAX_HISTORY_STEPS`] points.
+pub(crate) fn delay_in_steps(delay: f64, dt: f64) -> Result<f64, NoiseError> {
+    let ratio = delay / dt;
+    // τ within rounding of a whole number of steps counts as one.
+    let rounded = ratio.round();
+    let ratio = if (ratio - rounded).abs() <= 1e-9 * ratio.max(1.0) {
+        rounded
+    } else {
+        ratio
+    };
+    if ratio.is_nan() || ratio < 1.0 {
+        return Err(NoiseError::DelayBelowStep { delay, dt });
+    }
+    if ratio + 2.0 > MAX_HISTORY_STEPS as f64 {
+        return Err(SimError::HistoryTooLong {
+            delay,
+            substep: dt,
+            steps: ratio + 2.0,
+            limit: MAX_HISTORY_STEPS,
+        }
+        .into());
+    }
+    Ok(ratio)
+}
+
 impl DelayedNoisyPropagator {
     /// e^{A0 h}, the hold matrices and the history layout for grid step `dt` (s).
     ///
@@ -65,39 +104,9 @@ impl DelayedNoisyPropagator {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::StepSize(dt).into());
         }
-        let scaled = one_norm(&model.a_matrix()) * dt;
-        if scaled.is_nan() || scaled > MAX_SCALED_STEP {
-            return Err(SimError::StepTooLarge {
-                dt,
-                scaled,
-                limit: MAX_SCALED_STEP,
-            }
-            .into());
-        }
+        check_scaled_step(one_norm(&model.a_matrix()) * dt, dt)?;
         let form = model.delayed_form();
-        let ratio = form.delay / dt;
-        // τ within rounding of a whole number of steps counts as one.
-        let rounded = ratio.round();
-        let ratio = if (ratio - rounded).abs() <= 1e-9 * ratio.max(1.0) {
-            rounded
-        } else {
-            ratio
-        };
-        if ratio.is_nan() || ratio < 1.0 {
-            return Err(NoiseError::DelayBelowStep {
-                delay: form.delay,
-                dt,
-            });
-        }
-        if ratio + 2.0 > MAX_HISTORY_STEPS as f64 {
-            return Err(SimError::HistoryTooLong {
-                delay: form.delay,
-                substep: dt,
-                steps: ratio + 2.0,
-                limit: MAX_HISTORY_STEPS,
-            }
-            .into());
-        }
+        let ratio = delay_in_steps(form.delay, dt)?;
         let whole = ratio.floor();
         let (transition, gamma, gamma1) = hold_integrals(&form.a0, dt);
         let j = model.params().body.inertia;

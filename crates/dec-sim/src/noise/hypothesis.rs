@@ -147,8 +147,8 @@ pub fn noise_hypothesis(params: &Params) -> Result<NoiseHypothesis, NoiseError> 
             dead_band,
             describing_gain: prediction.describing_gain,
             predicted_rms_sway_quiet: prediction.rms_sway,
-            rms_sway_quiet: quiet.results[i].rms_sway,
-            rms_sway_tilt: tilt.results[i].rms_sway,
+            rms_sway_quiet: quiet.results[i].sway.rms_sway,
+            rms_sway_tilt: tilt.results[i].sway.rms_sway,
             sweep_gain: sweep.gain,
         });
     }

@@ -44,6 +44,7 @@ pub use stats::{student_t_975, Estimate};
 pub use step::{hold_integrals, NoisyPropagator};
 pub use study::{
     DeadBandStatistics, NoiseReport, NoiseStudy, PsdEstimate, RunStatistics, Spectrum,
+    SwayEstimates,
 };
 pub use trajectory::{
     merge_noise, NoiseOverrides, NoisyRow, NoisyTrajectory, OverrideError, OverrideField,

@@ -81,12 +81,7 @@ impl NoiseRequest {
         scenario: &Scenario,
         params: &Params,
     ) -> Result<NoiseStudy, NoiseRequestError> {
-        let Some(mut noise) = scenario.noise.clone() else {
-            return Err(NoiseRequestError::NoNoise);
-        };
-        if let Some(seed) = self.seed {
-            noise.seed = seed;
-        }
+        let noise = self.seeded(scenario.noise.as_ref())?;
         let study = NoiseStudy {
             x0: scenario.x0,
             input: scenario.input.clone(),
@@ -103,14 +98,33 @@ impl NoiseRequest {
         };
         study.validate(params).map_err(NoiseRequestError::Study)?;
         study.welch_plan().map_err(NoiseRequestError::Study)?;
-        let steps = study.total_steps();
+        self.check_steps(study.total_steps())?;
+        Ok(study)
+    }
+
+    /// The scenario's `noise` object with the request's seed, if given; none is refused.
+    pub(crate) fn seeded(
+        &self,
+        noise: Option<&crate::noise::NoiseSpec>,
+    ) -> Result<crate::noise::NoiseSpec, NoiseRequestError> {
+        let Some(mut noise) = noise.cloned() else {
+            return Err(NoiseRequestError::NoNoise);
+        };
+        if let Some(seed) = self.seed {
+            noise.seed = seed;
+        }
+        Ok(noise)
+    }
+
+    /// Refuses a study of more than `max_steps` grid steps in all.
+    pub(crate) fn check_steps(&self, steps: f64) -> Result<(), NoiseRequestError> {
         if steps > self.max_steps as f64 {
             return Err(NoiseRequestError::TooManySteps {
                 steps,
                 limit: self.max_steps,
             });
         }
-        Ok(study)
+        Ok(())
     }
 }
 

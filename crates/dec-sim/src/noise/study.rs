@@ -96,6 +96,41 @@ pub struct RunStatistics {
     pub psd: Vec<f64>,
 }
 
+impl RunStatistics {
+    /// The statistics of run `run` from its accumulators over `duration` seconds; a
+    /// non-finite one (the run diverged) is refused naming the run and `dead_band`.
+    pub(crate) fn from_accumulators(
+        accumulator: SwayAccumulator,
+        welch: Welch,
+        duration: f64,
+        run: u64,
+        dead_band: f64,
+    ) -> Result<Self, NoiseError> {
+        let (mean_sway, mean_square_sway, mean_abs_sway_velocity, sway_path_per_second) =
+            accumulator.finish(duration);
+        let stats = Self {
+            mean_sway,
+            mean_square_sway,
+            mean_abs_sway_velocity,
+            sway_path_per_second,
+            psd: welch.finish(),
+        };
+        let finite = [
+            mean_square_sway,
+            mean_abs_sway_velocity,
+            sway_path_per_second,
+        ]
+        .iter()
+        .chain(&stats.psd)
+        .all(|v| v.is_finite());
+        if finite {
+            Ok(stats)
+        } else {
+            Err(NoiseError::NonFinite { run, dead_band })
+        }
+    }
+}
+
 /// A PSD over runs: mean and 95% interval per frequency (rad²/Hz).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PsdEstimate {
@@ -107,23 +142,63 @@ pub struct PsdEstimate {
     pub high: Option<Vec<f64>>,
 }
 
+/// The sway statistics of one output over the runs, each mean with its 95% interval
+/// (Student's t over runs): what posturography reports of a sway angle y.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SwayEstimates {
+    /// Mean of y, rad (0 in expectation for quiet stance).
+    pub mean_sway: Estimate,
+    /// E(y²), rad².
+    pub mean_square_sway: Estimate,
+    /// √E(y²) (the interval is the square root of the mean square's), rad.
+    pub rms_sway: Estimate,
+    /// E|y′|, rad/s.
+    pub mean_abs_sway_velocity: Estimate,
+    /// Sway path per second, rad/s.
+    pub sway_path_per_second: Estimate,
+    /// Welch PSD of y.
+    pub psd: PsdEstimate,
+}
+
+impl SwayEstimates {
+    /// The estimates over `runs` (one output's statistics per run, in run order), the PSD
+    /// at its first `bins` frequencies.
+    pub(crate) fn over_runs(runs: &[&RunStatistics], bins: usize) -> Self {
+        let column =
+            |f: fn(&RunStatistics) -> f64| -> Vec<f64> { runs.iter().map(|r| f(r)).collect() };
+        let mean_square_sway = Estimate::over_runs(&column(|r| r.mean_square_sway));
+        let per_bin: Vec<Estimate> = (0..bins)
+            .map(|j| {
+                let values: Vec<f64> = runs
+                    .iter()
+                    .map(|r| r.psd.get(j).copied().unwrap_or(f64::NAN))
+                    .collect();
+                Estimate::over_runs(&values)
+            })
+            .collect();
+        Self {
+            mean_sway: Estimate::over_runs(&column(|r| r.mean_sway)),
+            mean_square_sway,
+            rms_sway: mean_square_sway.map_monotone(f64::sqrt),
+            mean_abs_sway_velocity: Estimate::over_runs(&column(|r| r.mean_abs_sway_velocity)),
+            sway_path_per_second: Estimate::over_runs(&column(|r| r.sway_path_per_second)),
+            psd: PsdEstimate {
+                mean: per_bin.iter().map(|e| e.mean).collect(),
+                low: per_bin.iter().map(|e| e.low).collect(),
+                high: per_bin.iter().map(|e| e.high).collect(),
+            },
+        }
+    }
+}
+
 /// The statistics for one dead-band value.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DeadBandStatistics {
     /// θ, rad/s.
     pub dead_band: f64,
-    /// Mean of α_BS, rad (0 in expectation for quiet stance).
-    pub mean_sway: Estimate,
-    /// E(α_BS²), rad².
-    pub mean_square_sway: Estimate,
-    /// √E(α_BS²) (the interval is the square root of the mean square's), rad.
-    pub rms_sway: Estimate,
-    /// E|α̇_BS|, rad/s.
-    pub mean_abs_sway_velocity: Estimate,
-    /// Sway path per second, rad/s.
-    pub sway_path_per_second: Estimate,
-    /// Welch PSD of α_BS.
-    pub psd: PsdEstimate,
+    /// The sway statistics of α_BS (`mean_sway`, …, `psd` in the JSON).
+    #[serde(flatten)]
+    pub sway: SwayEstimates,
     /// Lyapunov prediction (exact at θ = 0, statistical linearisation for θ > 0); only for
     /// quiet stance (u = 0, x0 = 0).
     pub prediction: Option<StationaryPrediction>,
@@ -361,10 +436,8 @@ impl NoiseStudy {
                 .into_par_iter()
                 .map(|run| context.simulate(run))
                 .collect::<Result<_, _>>()?;
-            let column =
-                |f: fn(&RunStatistics) -> f64| -> Vec<f64> { runs.iter().map(f).collect() };
-            let mean_square_sway = Estimate::over_runs(&column(|r| r.mean_square_sway));
-            let psd = psd_over_runs(&runs, frequencies.len());
+            let runs: Vec<&RunStatistics> = runs.iter().collect();
+            let sway = SwayEstimates::over_runs(&runs, frequencies.len());
             let (prediction, predicted_psd) =
                 if self.is_quiet_stance() && params.controller.delay == 0.0 {
                     let mut p = params.clone();
@@ -383,12 +456,7 @@ impl NoiseStudy {
                 };
             results.push(DeadBandStatistics {
                 dead_band,
-                mean_sway: Estimate::over_runs(&column(|r| r.mean_sway)),
-                mean_square_sway,
-                rms_sway: mean_square_sway.map_monotone(f64::sqrt),
-                mean_abs_sway_velocity: Estimate::over_runs(&column(|r| r.mean_abs_sway_velocity)),
-                sway_path_per_second: Estimate::over_runs(&column(|r| r.sway_path_per_second)),
-                psd,
+                sway,
                 prediction,
                 predicted_psd,
             });
@@ -406,22 +474,6 @@ impl NoiseStudy {
             results,
         })
     }
-}
-
-fn psd_over_runs(runs: &[RunStatistics], bins: usize) -> PsdEstimate {
-    let per_bin: Vec<Estimate> = (0..bins)
-        .map(|j| {
-            let values: Vec<f64> = runs
-                .iter()
-                .map(|r| r.psd.get(j).copied().unwrap_or(f64::NAN))
-                .collect();
-            Estimate::over_runs(&values)
-        })
-        .collect();
-    let mean = per_bin.iter().map(|e| e.mean).collect();
-    let low = per_bin.iter().map(|e| e.low).collect::<Option<Vec<_>>>();
-    let high = per_bin.iter().map(|e| e.high).collect::<Option<Vec<_>>>();
-    PsdEstimate { mean, low, high }
 }
 
 impl RunContext<'_> {
@@ -521,30 +573,12 @@ impl RunContext<'_> {
         let dt = self.study.dt;
         accumulator.push(x[0], x[1]);
         welch.push(x[0]);
-        let (mean_sway, mean_square_sway, mean_abs_sway_velocity, sway_path_per_second) =
-            accumulator.finish(self.record_steps as f64 * dt);
-        let stats = RunStatistics {
-            mean_sway,
-            mean_square_sway,
-            mean_abs_sway_velocity,
-            sway_path_per_second,
-            psd: welch.finish(),
-        };
-        let finite = [
-            mean_square_sway,
-            mean_abs_sway_velocity,
-            sway_path_per_second,
-        ]
-        .iter()
-        .chain(&stats.psd)
-        .all(|v| v.is_finite());
-        if finite {
-            Ok(stats)
-        } else {
-            Err(NoiseError::NonFinite {
-                run,
-                dead_band: self.dead_band,
-            })
-        }
+        RunStatistics::from_accumulators(
+            accumulator,
+            welch,
+            self.record_steps as f64 * dt,
+            run,
+            self.dead_band,
+        )
     }
 }
