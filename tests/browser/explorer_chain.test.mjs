@@ -114,12 +114,31 @@ test('a chain shows one gain pair per joint and follows them as dec stability do
   await page.waitForFunction(() => document.querySelector('#frf svg polyline') && !document.getElementById('frf').classList.contains('pending'));
   assert.equal(await page.locator('#frf .message').count(), 0);
   const outputs = Object.entries(frf.amplitudes[0].outputs);
-  const lines = page.locator('#frf svg polyline');
-  assert.equal(await lines.count(), outputs.length);
+  // One gain line and one phase line per output, one point per bin.
+  for (const panel of ['gain', 'phase']) {
+    const lines = page.locator('#frf svg polyline.' + panel);
+    assert.equal(await lines.count(), outputs.length, panel);
+    for (let i = 0; i < outputs.length; i++) {
+      const points = (await lines.nth(i).getAttribute('points')).trim().split(/\s+/);
+      assert.equal(points.length, outputs[i][1].bins.length, panel);
+      assert.ok(points.every(p => p.split(',').every(v => Number.isFinite(Number(v)))));
+    }
+  }
+  // The phase is unwrapped: neighbouring bins of an output differ by less than 180°, and
+  // each line's first bin is on the principal branch (the drawn y of −180°…180° is
+  // not checked in pixels: the page's own phases are compared with dec frf's).
+  const drawnPhases = await page.evaluate(() => window.lastChainPhases);
+  assert.equal(drawnPhases.length, outputs.length);
   for (let i = 0; i < outputs.length; i++) {
-    const points = (await lines.nth(i).getAttribute('points')).trim().split(/\s+/);
-    assert.equal(points.length, outputs[i][1].bins.length);
-    assert.ok(points.every(p => p.split(',').every(v => Number.isFinite(Number(v)))));
+    const bins = outputs[i][1].bins;
+    const drawn = drawnPhases[i];
+    assert.ok(drawn[0] > -180 && drawn[0] <= 180, String(drawn[0]));
+    for (let k = 0; k < bins.length; k++) {
+      const cli = Math.atan2(bins[k].im, bins[k].re) * 180 / Math.PI;
+      const turns = (drawn[k] - cli) / 360;
+      assert.ok(Math.abs(turns - Math.round(turns)) < 1e-9, `${outputs[i][0]} bin ${k}: ${drawn[k]} vs ${cli}`);
+      if (k > 0) assert.ok(Math.abs(drawn[k] - drawn[k - 1]) <= 180, `${outputs[i][0]} jumps at bin ${k}`);
+    }
   }
   const legend = await page.locator('#frf svg text').allTextContents();
   for (const [name] of outputs) assert.ok(legend.includes(name), name);

@@ -69,8 +69,8 @@ enum Command {
     /// Support-tilt to body-sway gain against tilt amplitude (exact periodic orbit and
     /// describing function), as JSON or CSV, optionally plotted.
     Sweep(sweep::Args),
-    /// A chain's self-sustained sway oscillation with no input: period, sway per segment,
-    /// Floquet multipliers and stability, beside the describing-function prediction.
+    /// A chain's self-sustained sway oscillations with no input: each cycle's period, sway
+    /// per segment, Floquet multipliers and stability, beside the describing-function predictions.
     LimitCycle(limit_cycle::Args),
     /// Active gains that place the dominant pair of eigenvalues (natural frequency and damping, or two poles).
     Design(design::Args),

@@ -306,30 +306,60 @@ function drawRoots(sets, caption) {
 
 function renderSvg(view, el) { el.innerHTML = view.svg; }
 
-// A chain's FRF (dec frf --params chain.json's JSON): the gain of each segment's angle and
-// of the COM per unit tilt at the 1° peak-to-peak PRTS, drawn from the numbers.
+// A chain's FRF (dec frf --params chain.json's JSON) at the 1° peak-to-peak PRTS, drawn
+// from the numbers as the field draws an FRF: the gain of each segment's angle and of the
+// COM per unit tilt (log-log) above its phase (degrees, linear) on a shared frequency axis.
+// Each output's phase is unwrapped along frequency and put on the branch where its lowest
+// frequency lies in (−180°, 180°].
 function renderChainFrf(frf, el) {
   const amp = frf.amplitudes.find(a => Math.abs(a.peak_to_peak * 180 / Math.PI - 1) < 1e-9) || frf.amplitudes[0];
   const colours = ['#0072B2', '#E69F00', '#009E73', '#CC79A7', '#56B4E9', '#D55E00'];
   const outputs = Object.entries(amp.outputs);
-  const pts = outputs.map(([, o]) => o.bins.map(b => [b.frequency_hz, Math.hypot(b.re, b.im)]));
-  const all = pts.flat();
-  const W = 640, H = 300, L = 62, R = 170, T = 14, B = 46;
+  const gains = outputs.map(([, o]) => o.bins.map(b => [b.frequency_hz, Math.hypot(b.re, b.im)]));
+  const phases = outputs.map(([, o]) => {
+    const out = [];
+    let last = null;
+    for (const b of o.bins) {
+      let deg = Math.atan2(b.im, b.re) * 180 / Math.PI;
+      if (last !== null) deg += 360 * Math.round((last - deg) / 360);
+      out.push([b.frequency_hz, deg]);
+      last = deg;
+    }
+    const shift = out.length ? 360 * Math.round(-out[0][1] / 360) : 0;
+    return out.map(([f, d]) => [f, d + shift]);
+  });
+  // The drawn phases, for the browser test to compare with dec frf's numbers.
+  window.lastChainPhases = phases.map(line => line.map(p => p[1]));
+  const all = gains.flat().filter(p => p[1] > 0);
+  const W = 640, H = 460, L = 62, R = 170, T = 14, B = 46, GAP = 20;
+  const panel = (H - T - B - GAP) / 2;
+  const gTop = T, gBottom = T + panel, pTop = gBottom + GAP, pBottom = H - B;
   const lx0 = Math.log10(Math.min(...all.map(p => p[0]))), lx1 = Math.log10(Math.max(...all.map(p => p[0])));
-  const y1 = Math.max(...all.map(p => p[1])) * 1.08;
+  const lg0 = Math.floor(Math.log10(Math.min(...all.map(p => p[1])))), lg1 = Math.ceil(Math.log10(Math.max(...all.map(p => p[1]))));
+  const degs = phases.flat().map(p => p[1]);
+  const d0 = 90 * Math.floor(Math.min(...degs) / 90), d1 = 90 * Math.ceil(Math.max(...degs) / 90);
   const sx = f => L + (Math.log10(f) - lx0) / (lx1 - lx0 || 1) * (W - L - R);
-  const sy = g => H - B - g / y1 * (H - T - B);
+  const sg = g => gBottom - (Math.log10(g) - lg0) / (lg1 - lg0 || 1) * panel;
+  const sp = d => pBottom - (d - d0) / (d1 - d0 || 1) * panel;
   let s = `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${W} ${H}" font-size="12">`;
-  s += `<rect x="${L}" y="${T}" width="${W - L - R}" height="${H - T - B}" fill="#fff" stroke="#000"/>`;
-  for (let e = Math.ceil(lx0 - 1e-9); e <= lx1 + 1e-9; e++) s += `<text x="${sx(10 ** e)}" y="${H - B + 15}" text-anchor="middle">${10 ** e}</text><line x1="${sx(10 ** e)}" x2="${sx(10 ** e)}" y1="${T}" y2="${H - B}" stroke="#DDDDDD"/>`;
-  for (let i = 0; i <= 4; i++) { const g = y1 * i / 4; s += `<text x="${L - 5}" y="${sy(g) + 4}" text-anchor="end">${sig(Number(g.toPrecision(2)))}</text>`; }
+  for (const [top, bottom] of [[gTop, gBottom], [pTop, pBottom]]) {
+    s += `<rect x="${L}" y="${top}" width="${W - L - R}" height="${bottom - top}" fill="#fff" stroke="#000"/>`;
+    for (let e = Math.ceil(lx0 - 1e-9); e <= lx1 + 1e-9; e++) s += `<line x1="${sx(10 ** e)}" x2="${sx(10 ** e)}" y1="${top}" y2="${bottom}" stroke="#DDDDDD"/>`;
+  }
+  for (let e = Math.ceil(lx0 - 1e-9); e <= lx1 + 1e-9; e++) s += `<text x="${sx(10 ** e)}" y="${H - B + 15}" text-anchor="middle">${sig(10 ** e)}</text>`;
+  for (let e = lg0; e <= lg1; e++) s += `<line x1="${L}" x2="${W - R}" y1="${sg(10 ** e)}" y2="${sg(10 ** e)}" stroke="#DDDDDD"/><text x="${L - 5}" y="${sg(10 ** e) + 4}" text-anchor="end">${sig(10 ** e)}</text>`;
+  const step = (d1 - d0) > 360 ? 180 : 90;
+  for (let d = Math.ceil(d0 / step) * step; d <= d1; d += step) s += `<line x1="${L}" x2="${W - R}" y1="${sp(d)}" y2="${sp(d)}" stroke="#DDDDDD"/><text x="${L - 5}" y="${sp(d) + 4}" text-anchor="end">${d}</text>`;
   outputs.forEach(([name], i) => {
     const c = colours[i % colours.length];
-    s += `<polyline fill="none" stroke="${c}" stroke-width="2" points="${pts[i].map(p => sx(p[0]) + ',' + sy(p[1])).join(' ')}"/>`;
-    s += `<line x1="${W - R + 12}" x2="${W - R + 34}" y1="${T + 12 + 18 * i}" y2="${T + 12 + 18 * i}" stroke="${c}" stroke-width="2"/><text x="${W - R + 40}" y="${T + 16 + 18 * i}">${name}</text>`;
+    const dash = i % 2 ? ' stroke-dasharray="6 3"' : '';
+    s += `<polyline class="gain" fill="none" stroke="${c}" stroke-width="2"${dash} points="${gains[i].filter(p => p[1] > 0).map(p => sx(p[0]) + ',' + sg(p[1])).join(' ')}"/>`;
+    s += `<polyline class="phase" fill="none" stroke="${c}" stroke-width="2"${dash} points="${phases[i].map(p => sx(p[0]) + ',' + sp(p[1])).join(' ')}"/>`;
+    s += `<line x1="${W - R + 12}" x2="${W - R + 34}" y1="${T + 12 + 18 * i}" y2="${T + 12 + 18 * i}" stroke="${c}" stroke-width="2"${dash}/><text x="${W - R + 40}" y="${T + 16 + 18 * i}">${name}</text>`;
   });
   s += `<text x="${(L + W - R) / 2}" y="${H - 8}" text-anchor="middle">frequency (Hz)</text>`;
-  s += `<text transform="translate(14 ${(T + H - B) / 2}) rotate(-90)" text-anchor="middle">gain (rad/rad)</text></svg>`;
+  s += `<text transform="translate(14 ${(gTop + gBottom) / 2}) rotate(-90)" text-anchor="middle">gain (rad/rad)</text>`;
+  s += `<text transform="translate(14 ${(pTop + pBottom) / 2}) rotate(-90)" text-anchor="middle">phase (deg)</text></svg>`;
   el.innerHTML = s;
   const cap = document.createElement('p');
   cap.className = 'reason';
@@ -337,7 +367,7 @@ function renderChainFrf(frf, el) {
     ? '; by the period map: ' + amp.orbit.newton_steps + ' Newton step(s), ' + amp.orbit.gmres_iterations
       + ' GMRES iteration(s), residual ' + sig(amp.orbit.residual)
     : '; in closed form';
-  cap.textContent = 'gain of each angle per unit tilt, PRTS ' + sig(amp.peak_to_peak * 180 / Math.PI)
+  cap.textContent = 'gain and phase of each angle per unit tilt, PRTS ' + sig(amp.peak_to_peak * 180 / Math.PI)
     + '° peak-to-peak (bins of dec frf --params' + orbit + '; ' + frf.amplitudes.length + ' amplitude(s) computed)';
   el.appendChild(cap);
 }
