@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use dec_stability::chain::{ChainRegionOptions, MAX_CHAIN_REGION_PIECES};
 use dec_stability::{scan_region, GridAxis, RegionError, RegionScan};
 use rayon::prelude::*;
 
@@ -59,6 +60,16 @@ pub struct Args {
     /// vary (the other modules at the file's gains).
     #[arg(long, value_name = "NAME")]
     joint: Option<String>,
+    /// With a chain file: stop each cell's count once it proves a root in the right
+    /// half-plane (the verdict `unstable` needs no more); such a count is a lower bound,
+    /// marked in `*_count_is_lower_bound` (docs/multilink.md §6).
+    #[arg(long)]
+    verdict_only: bool,
+    /// With a chain file: the most certified pieces the chart's counts may take in all
+    /// (default and largest 100000000); a count past its even share leaves its cells
+    /// `undecided`, the reason naming the cap.
+    #[arg(long, value_name = "N")]
+    max_pieces: Option<u64>,
 }
 
 /// Parses `MIN:MAX:N` for the axis named `axis` (`kp` or `kd`).
@@ -175,11 +186,26 @@ fn run_chain(
         )));
     };
     let kp = parse_axis("kp", args.kp.as_deref().unwrap_or_default())?;
+    let max_pieces = match args.max_pieces {
+        None => MAX_CHAIN_REGION_PIECES,
+        Some(n) if (1..=MAX_CHAIN_REGION_PIECES).contains(&n) => n,
+        Some(n) => {
+            return Err(CliError::Input(format!(
+                "--max-pieces: {n} is outside 1..={MAX_CHAIN_REGION_PIECES}"
+            )))
+        }
+    };
+    let options = ChainRegionOptions {
+        verdict_only: args.verdict_only,
+        max_pieces: Some(max_pieces),
+        ..ChainRegionOptions::default()
+    };
     crate::region_chain::run(
         &chain,
         path,
         joint,
         (kp, kd),
+        &options,
         args.format,
         args.plot.as_deref(),
     )
@@ -215,12 +241,17 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         }
         None => load_model(None)?,
     };
-    if args.joint.is_some() {
-        return Err(CliError::Input(
-            "--joint: applies to a chain file only (a parameter file with `segments`, \
-             docs/multilink.md)"
-                .to_string(),
-        ));
+    for (given, flag) in [
+        (args.joint.is_some(), "--joint"),
+        (args.verdict_only, "--verdict-only"),
+        (args.max_pieces.is_some(), "--max-pieces"),
+    ] {
+        if given {
+            return Err(CliError::Input(format!(
+                "{flag}: applies to a chain file only (a parameter file with `segments`, \
+                 docs/multilink.md)"
+            )));
+        }
     }
     if let Some(range) = &args.delay_range {
         let delay = parse_axis("delay-range", range)?;

@@ -6,8 +6,11 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
+use dec_model::cancel::Cancel;
 use dec_model::chain::Chain;
-use dec_stability::chain::{scan_chain_region, ChainRegion, ChainRegionError};
+use dec_stability::chain::{
+    scan_chain_region_with, ChainRegion, ChainRegionError, ChainRegionOptions,
+};
 use dec_stability::GridAxis;
 
 use crate::error::CliError;
@@ -25,7 +28,8 @@ fn error(e: ChainRegionError, source: &str) -> CliError {
 
 /// The CSV: one row per cell, `kp,kd,verdict,inside_verdict,outside_verdict,
 /// inside_unstable_root_count,outside_unstable_root_count` (a count that is not certified
-/// is an empty field), rows of K_d outer, K_p inner as in the JSON.
+/// is an empty field; a lower bound of `--verdict-only` is written `>=N`), rows of K_d
+/// outer, K_p inner as in the JSON.
 fn csv(chart: &ChainRegion, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
         out,
@@ -34,7 +38,15 @@ fn csv(chart: &ChainRegion, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     let mut buffer = ryu::Buffer::new();
     let width = chart.kp.count;
-    let count = |c: Option<u64>| c.map_or(String::new(), |n| n.to_string());
+    let count = |c: Option<u64>, lower: bool| {
+        c.map_or(String::new(), |n| {
+            if lower {
+                format!(">={n}")
+            } else {
+                n.to_string()
+            }
+        })
+    };
     for (i, verdict) in chart.verdict.iter().enumerate() {
         let kp = buffer.format(chart.kp.value(i % width) + 0.0).to_string();
         let kd = buffer.format(chart.kd.value(i / width) + 0.0).to_string();
@@ -44,8 +56,14 @@ fn csv(chart: &ChainRegion, out: &mut dyn Write) -> std::io::Result<()> {
             verdict.as_str(),
             chart.inside_verdict[i].as_str(),
             chart.outside_verdict[i].as_str(),
-            count(chart.inside_unstable_root_count[i]),
-            count(chart.outside_unstable_root_count[i]),
+            count(
+                chart.inside_unstable_root_count[i],
+                chart.inside_count_is_lower_bound[i]
+            ),
+            count(
+                chart.outside_unstable_root_count[i],
+                chart.outside_count_is_lower_bound[i]
+            ),
         )?;
     }
     Ok(())
@@ -57,11 +75,13 @@ pub fn run(
     source: &Path,
     joint: &str,
     (kp, kd): (GridAxis, GridAxis),
+    options: &ChainRegionOptions,
     format: Format,
     plot: Option<&Path>,
 ) -> Result<ExitCode, CliError> {
     let source = source.display().to_string();
-    let chart = scan_chain_region(chain, joint, kp, kd).map_err(|e| error(e, &source))?;
+    let chart = scan_chain_region_with(chain, joint, kp, kd, options, &Cancel::never())
+        .map_err(|e| error(e, &source))?;
     if let Some(path) = plot {
         crate::plot::write_svg(path, &dec_plot::chain_chart::render(&chart)?)?;
     }

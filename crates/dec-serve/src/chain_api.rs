@@ -7,7 +7,7 @@
 //! | `GET /` | the page, the chain's combined verdict and delay margins already in it |
 //! | `/api/fields` | `mode: "chain"`, the joints, the fields (per joint `NAME.JOINT`) and their groups |
 //! | `/api/stability` | `dec stability --params chain.json`'s JSON report |
-//! | `/api/chart` | `{svg, joint, axes, marker, delays, summary}` |
+//! | `/api/chart` | `{svg, joint, axes, marker, delays, summary, counting, message}` |
 //! | `/api/response` | `{svg, stimulus, rows, dt, max_angle}` |
 //! | `/api/frf` | `dec frf --params chain.json`'s JSON (closed form or period map), or 4xx with the reason |
 //! | `/api/score` | 422: the score is of the single link's FRF |

@@ -20,9 +20,11 @@ use dec_sim::chain_periodic::frf::{chain_model_frf, ChainPeriodicFrfError};
 use dec_sim::chain_periodic::ChainPeriodicError;
 use dec_sim::chain_sim::{chain_column_values, chain_columns, ChainScenario, ChainSimError};
 use dec_stability::chain::{
-    analyse_chain, require_chain_periodic_steady_state, scan_chain_region_with_cancel,
-    ChainRegionError, ChainRegionSummary, ChainReport, ChainSteadyStateError,
+    analyse_chain, require_chain_periodic_steady_state, scan_chain_region_with,
+    ChainRegionCounting, ChainRegionError, ChainRegionOptions, ChainRegionSummary, ChainReport,
+    ChainSteadyStateError,
 };
+use dec_stability::delay_system::MAX_PIECES;
 use serde::Serialize;
 
 use crate::chain_state::ChainState;
@@ -36,6 +38,14 @@ use crate::views::{
 /// on two busy cores for either joint of the two-link preset (the counts are shared over
 /// the components of the certified D-subdivision; docs/explorer.md gives the times).
 pub const DEFAULT_CHAIN_CHART_N: usize = 50;
+
+/// The most certified pieces (contour pieces of the root counts and pieces of the
+/// D-subdivision's frequency walk) one chain chart may take: a few seconds of a release
+/// build on two busy cores (docs/performance.md gives the figures). Each cell's count is
+/// verdict-only (it stops at the first certified root) and draws an even share fixed
+/// before the counts start; a count past its share leaves its cells `undecided`, and the
+/// view's `message` says so. `dec region --params` has no such cap by default.
+pub const MAX_CHAIN_CHART_PIECES: u64 = 2_000_000;
 
 /// The chain FRF's default amplitude when the period map computes it (peak-to-peak,
 /// degrees): one, the PRTS amplitude the page's response defaults to.
@@ -78,6 +88,10 @@ pub struct ChainChartView {
     pub delays: Vec<f64>,
     /// Cells of each combined verdict.
     pub summary: ChainRegionSummary,
+    /// What the counts cost, under which caps ([`MAX_CHAIN_CHART_PIECES`]).
+    pub counting: ChainRegionCounting,
+    /// When the cap left cells undecided: how many, and what to do (`null` otherwise).
+    pub message: Option<String>,
 }
 
 /// The chain response view.
@@ -247,8 +261,19 @@ impl ChainExplorer {
     }
 
     /// The chart over the chart joint's gains, the current gains marked; stopped by
-    /// `cancel`.
+    /// `cancel`, its counts verdict-only and capped at [`MAX_CHAIN_CHART_PIECES`].
     pub fn chart(&self, state: &ChainState, cancel: &Cancel) -> Result<ChainChartView, ViewError> {
+        self.chart_within(state, cancel, MAX_CHAIN_CHART_PIECES)
+    }
+
+    /// [`ChainExplorer::chart`] with its counts capped at `max_pieces` certified pieces in
+    /// all: cells whose count spent its share are `undecided`, and `message` says how many.
+    pub fn chart_within(
+        &self,
+        state: &ChainState,
+        cancel: &Cancel,
+        max_pieces: u64,
+    ) -> Result<ChainChartView, ViewError> {
         let chain = self.chain(state)?;
         let k = self.chart_joint(state);
         let joint = chain.params().joints[k].name.clone();
@@ -256,15 +281,32 @@ impl ChainExplorer {
         let gains = (c.kp, c.kd);
         let axes = self.chart_axes(state, k, gains)?;
         let (kp, kd) = grid_axes(&axes)?;
-        let chart =
-            scan_chain_region_with_cancel(&chain, &joint, kp, kd, cancel).map_err(|e| match e {
+        let options = ChainRegionOptions {
+            verdict_only: true,
+            max_pieces_per_count: MAX_PIECES,
+            max_pieces: Some(max_pieces),
+        };
+        let chart = scan_chain_region_with(&chain, &joint, kp, kd, &options, cancel).map_err(
+            |e| match e {
                 ChainRegionError::Cancelled(_) => ViewError::Cancelled,
                 ChainRegionError::Corner { .. } => {
                     ViewError::Input(InputError::new("kp_min", e.to_string()))
                 }
                 e if e.is_input_error() => ViewError::Unprocessable(e.to_string()),
                 e => ViewError::Failure(format!("stability chart: {e}")),
-            })?;
+            },
+        )?;
+        let message = (chart.counting.capped_counts > 0).then(|| {
+            format!(
+                "{} of {} cells are undecided: {} count(s) stopped at their share of the \
+                 explorer's cap of {max_pieces} certified pieces per chart (every count is \
+                 verdict-only); ask for fewer cells or a smaller gain range, or run `dec region \
+                 --params` without the cap",
+                chart.summary.undecided_points,
+                chart.verdict.len(),
+                chart.counting.capped_counts
+            )
+        });
         let svg = dec_plot::chain_chart::render(&chart)
             .map_err(|e| ViewError::Failure(format!("chart figure: {e}")))?;
         Ok(ChainChartView {
@@ -274,6 +316,8 @@ impl ChainExplorer {
             marker: gains,
             delays: chart.delays,
             summary: chart.summary,
+            counting: chart.counting,
+            message,
         })
     }
 
@@ -349,6 +393,14 @@ impl ChainExplorer {
             csv,
         })
     }
+
+    /// The most certified pieces (contour pieces of the root counts and pieces of the
+    /// D-subdivision's frequency walk) one chain chart may take: a few seconds of a release
+    /// build on two busy cores (docs/performance.md gives the figures). Each cell's count is
+    /// verdict-only (it stops at the first certified root) and draws an even share fixed
+    /// before the counts start; a count past its share leaves its cells `undecided`, and the
+    /// view's `message` says so. `dec region --params` has no such cap by default.
+    pub const MAX_CHAIN_CHART_PIECES: u64 = 2_000_000;
 
     /// The chain FRF's default amplitudes (peak-to-peak, degrees): `dec frf`'s five
     /// ([`FRF_AMPLITUDES_DEG`]) when the closed form is exact (`nonlinear` false: a few

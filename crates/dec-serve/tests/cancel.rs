@@ -88,3 +88,51 @@ fn a_live_token_changes_nothing_and_counts_the_work() {
         assert_eq!(token.units_done(), units, "{path}?{query}");
     }
 }
+
+/// The chain chart's counts are capped: at gains where every cell has hundreds of roots in
+/// the right half-plane, a chart under a small cap takes no more pieces than the cap,
+/// leaves the cells whose share ran out `undecided` with a message naming the cap, and
+/// every cell it decides is `unstable` as the uncapped counts say (the full count of one
+/// cell, through `dec stability`'s decision, below).
+#[test]
+fn the_chain_chart_is_capped_and_says_so() {
+    let explorer = chain();
+    let chain = explorer.chain.as_ref().unwrap();
+    let query = "joint=hip&chart_n=6&kp_min=-1e5&kp_max=-5e4&kd_min=-1e4&kd_max=-5e3";
+    let state = dec_serve::ChainState::from_query(query, &chain.joints()).unwrap();
+    let token = Cancel::new();
+    let cap = 40_000;
+    let view = chain.chart_within(&state, &token, cap).unwrap();
+    assert!(view.counting.pieces <= cap, "{:?}", view.counting);
+    assert!(view.counting.options.verdict_only);
+    assert_eq!(view.counting.options.max_pieces, Some(cap));
+    let s = view.summary;
+    assert_eq!(
+        s.stable_points + s.locally_stable_points + s.locally_unstable_points,
+        0
+    );
+    assert!(s.undecided_points > 0, "{s:?}");
+    assert!(view.counting.capped_counts > 0);
+    let message = view.message.expect("a message");
+    assert!(
+        message.contains(&format!("cap of {cap} certified pieces")),
+        "{message}"
+    );
+    // The same cell counted in full by `dec stability`'s route is unstable in both regimes.
+    let mut p = ChainParams::two_link();
+    p.joints[1].controller.kp = -1e5;
+    p.joints[1].controller.kd = -1e4;
+    let cell = dec_model::chain::Chain::new(p).unwrap();
+    for c in [0.0, 1.0] {
+        let d = dec_stability::chain::decide_regime(&cell, c).unwrap();
+        assert_eq!(d.verdict, dec_stability::chain::RegimeVerdict::Unstable);
+        assert!(d.unstable_root_count.unwrap() > 100, "{d:?}");
+        assert!(!d.count_is_lower_bound);
+    }
+    // Under the explorer's own cap the preset's default chart is whole.
+    let state = dec_serve::ChainState::from_query("chart_n=8", &chain.joints()).unwrap();
+    let view = chain.chart(&state, &Cancel::new()).unwrap();
+    assert!(view.message.is_none());
+    assert_eq!(view.counting.capped_counts, 0);
+    assert_eq!(view.summary.undecided_points, 0);
+}

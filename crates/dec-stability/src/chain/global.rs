@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::ChainReportError;
 use crate::delay_system::crossing::{Base, RankOne};
-use crate::delay_system::{certified_count, AffineSystem, DelaySystem};
+use crate::delay_system::{certified_verdict_count, AffineSystem, CountLimits, DelaySystem};
 
 /// The c ∈ [0, 1] (every upper module alike) for which the chain's linear loop is stable.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -40,7 +40,10 @@ fn stable_at(affine: &AffineSystem, c: f64) -> Option<bool> {
     if modes.iter().any(|m| m.value >= 0.0) {
         return Some(false);
     }
-    certified_count(&deflated).ok().map(|n| n.unstable == 0)
+    // Only the verdict is needed: a verdict-only count stops at the first certified root.
+    certified_verdict_count(&deflated, CountLimits::default())
+        .ok()
+        .map(|n| n.unstable == 0)
 }
 
 /// The compensation range: certified counts at c = 0, 0.1, …, 1, each change of verdict
@@ -226,13 +229,16 @@ pub struct CircleCriterion {
     /// and Re(1 + G(iω)) > 0 is proved for every ω ≥ 0.
     pub holds: bool,
     /// min Re(1 + G(iω)) over the walk's piece midpoints and 4001 frequencies (0, and
-    /// 10⁻⁴ to 10⁴ rad/s logarithmically): floating point, a report.
+    /// 10⁻⁴ to 10⁴ rad/s logarithmically): floating point, a report. When the inside loop
+    /// is not certified stable the walk is not made (the criterion cannot apply) and the
+    /// minimum is over the 4001 frequencies only.
     pub margin: f64,
     /// The frequency of that minimum, rad/s.
     pub frequency: f64,
     /// A certified lower bound of Re(1 + G(iω)) over every ω ≥ 0, when `holds`.
     pub certified_lower_bound: Option<f64>,
-    /// The pieces of the frequency axis walked.
+    /// The pieces of the frequency axis walked (0 when the inside loop is not certified
+    /// stable: no walk).
     pub pieces: usize,
     /// What it means.
     pub note: String,
@@ -326,7 +332,13 @@ pub(super) fn circle_criterion_of(
         out.note = "the dead zone does not enter the loop through one row: not evaluated".into();
         return out;
     };
-    let end = dz.tail + 2.0 * dz.gain + 1.0;
+    // Without a stable inside loop the criterion does not apply whatever the walk finds:
+    // the certified walk is not made (`pieces` 0), only the floating-point margin below.
+    let end = if inside_stable {
+        dz.tail + 2.0 * dz.gain + 1.0
+    } else {
+        0.0
+    };
     let (mut at, mut step) = (0.0f64, end / 1024.0);
     let mut lower = f64::INFINITY;
     let mut failure: Option<String> = None;
@@ -401,8 +413,8 @@ pub(super) fn circle_criterion_of(
         ));
     }
     // Beyond the walk |G| ≤ gain/(ω − tail) ≤ ½.
-    let proved = failure.is_none();
-    out.holds = inside_stable && proved;
+    let proved = inside_stable && failure.is_none();
+    out.holds = proved;
     if proved {
         out.certified_lower_bound = Some(lower.min(0.5));
     }

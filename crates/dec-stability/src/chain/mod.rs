@@ -14,6 +14,8 @@
 //! damped, a limit cycle is to be expected), `unstable` (neither), and `undecided` when a
 //! regime's count cannot be certified or a regime is on the boundary.
 
+#[cfg(test)]
+mod budget_tests;
 mod design;
 mod global;
 mod region;
@@ -25,8 +27,9 @@ use dec_model::chain::{Chain, ChainError, Regime};
 use serde::Serialize;
 
 use crate::delay_system::{
-    certified_count, certified_count_indented, default_system_nodes, delay_margin, rightmost_roots,
-    CertifiedCount, DelaySystem, StructuralMode, SystemError, SystemMargin,
+    certified_count, certified_count_indented_within, certified_count_within,
+    certified_verdict_count, default_system_nodes, delay_margin, rightmost_roots, CertifiedCount,
+    CountFailure, CountLimits, DelaySystem, StructuralMode, SystemError, SystemMargin,
 };
 pub use design::{
     bounds_from_texts, design_fastest, float_decay, ChainDesign, ChainDesignError, DesignBounds,
@@ -35,8 +38,9 @@ pub use design::{
 pub use global::{circle_criterion, compensation_range, CircleCriterion, CompensationRange};
 use global::{circle_criterion_of, compensation_range_of};
 pub use region::{
-    scan_chain_region, scan_chain_region_with_cancel, ChainRegion, ChainRegionError,
-    ChainRegionSummary, UndecidedCell, MAX_CHAIN_CELLS,
+    scan_chain_region, scan_chain_region_with, scan_chain_region_with_cancel, ChainRegion,
+    ChainRegionCounting, ChainRegionError, ChainRegionOptions, ChainRegionSummary, UndecidedCell,
+    MAX_CHAIN_CELLS, MAX_CHAIN_REGION_PIECES,
 };
 pub use steady_state::{require_chain_periodic_steady_state, ChainSteadyStateError};
 
@@ -301,8 +305,15 @@ fn regime_of(
 /// A regime's certified decision without its roots: the count and the verdict.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RegimeDecision {
-    /// Roots in the open right half-plane, certified (`None` when undecided).
+    /// Roots in the open right half-plane, certified (`None` when undecided); a lower bound
+    /// when `count_is_lower_bound`.
     pub unstable_root_count: Option<u64>,
+    /// Whether `unstable_root_count` is a certified lower bound only (a verdict-only count,
+    /// [`DecideOptions::verdict_only`], stopped once it proved a root).
+    pub count_is_lower_bound: bool,
+    /// Whether the count stopped at its cap (per-count or shared allowance): the verdict is
+    /// then `undecided`, the reason naming the cap.
+    pub capped: bool,
     /// The verdict.
     pub verdict: RegimeVerdict,
     /// Why, in one sentence.
@@ -311,56 +322,102 @@ pub struct RegimeDecision {
     pub pieces: usize,
 }
 
+/// How [`decide_with`] counts.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DecideOptions<'a> {
+    /// Stop at a certified lower bound once a root of the right half-plane is proved
+    /// ([`certified_verdict_count`]; a positive structural mode alone proves one): the
+    /// verdict `unstable` needs no more, and the count is then marked a lower bound.
+    pub verdict_only: bool,
+    /// The count's caps (past them the regime is undecided, the reason naming the cap).
+    pub limits: CountLimits<'a>,
+}
+
 /// The verdict of a deflated regime with its structural modes: the certified count of the
 /// deflated system plus the structural modes with positive value decide; a structural mode
 /// at 0 with no root in the right half-plane is the boundary; an exact root at 0 or an
 /// uncertified count is undecided.
 pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecision {
+    decide_with(deflated, modes, DecideOptions::default())
+}
+
+/// [`decide`] with `options`: a verdict-only count, and caps on the count's pieces.
+pub fn decide_with(
+    deflated: &DelaySystem,
+    modes: &[StructuralMode],
+    options: DecideOptions<'_>,
+) -> RegimeDecision {
     let positive_modes = modes.iter().filter(|m| m.value > 0.0).count() as u64;
+    if options.verdict_only && positive_modes > 0 {
+        return RegimeDecision {
+            unstable_root_count: Some(positive_modes),
+            count_is_lower_bound: true,
+            capped: false,
+            verdict: RegimeVerdict::Unstable,
+            reason: format!(
+                "at least {positive_modes} root(s) in the right half-plane: structural mode(s) \
+                 -c_L,k > 0 (exact; the other roots not counted, the verdict needs no more)"
+            ),
+            pieces: 0,
+        };
+    }
+    let counted = if options.verdict_only {
+        certified_verdict_count(deflated, options.limits)
+    } else {
+        certified_count_within(deflated, options.limits)
+    };
+    let capped =
+        |e: &CountFailure| matches!(e, CountFailure::Budget { .. } | CountFailure::Shared { .. });
     // A certified count walks the imaginary axis down to 0 and proves det Δ ≠ 0 on it, so the
     // exact test of a zero root (rational elimination) is needed only to explain a failure.
-    let (count, verdict, reason, pieces) = match certified_count(deflated) {
-        Err(_) if deflated.zero_is_root() => match certified_count_indented(deflated) {
-            Ok(c) if c.unstable + positive_modes > 0 => {
-                let total = c.unstable + positive_modes;
-                (
-                    Some(total),
-                    RegimeVerdict::Unstable,
-                    format!(
+    let mut was_capped = false;
+    let (count, verdict, reason, pieces) = match counted {
+        Err(e) if !capped(&e) && deflated.zero_is_root() => {
+            match certified_count_indented_within(deflated, options.limits) {
+                Ok(c) if c.unstable + positive_modes > 0 => {
+                    let total = c.unstable + positive_modes;
+                    (
+                        Some(total),
+                        RegimeVerdict::Unstable,
+                        format!(
                         "{total} root(s) in the right half-plane (certified argument principle \
                          on {} contour pieces, indented round the exact root at lambda = 0)",
                         c.pieces
                     ),
-                    c.pieces,
-                )
-            }
-            Ok(c) => (
-                Some(0),
-                RegimeVerdict::Boundary,
-                format!(
-                    "lambda = 0 is an exact, simple root (det(A0 + sum A_d) = 0) and no root \
+                        c.pieces,
+                    )
+                }
+                Ok(c) => (
+                    Some(0),
+                    RegimeVerdict::Boundary,
+                    format!(
+                        "lambda = 0 is an exact, simple root (det(A0 + sum A_d) = 0) and no root \
                      lies in the right half-plane (certified argument principle on {} contour \
                      pieces, indented round 0)",
-                    c.pieces
+                        c.pieces
+                    ),
+                    c.pieces,
                 ),
-                c.pieces,
-            ),
-            Err(why) => (
-                None,
-                RegimeVerdict::Undecided,
-                format!(
+                Err(why) => (
+                    {
+                        was_capped = capped(&why);
+                        None
+                    },
+                    RegimeVerdict::Undecided,
+                    format!(
                     "lambda = 0 is an exact root (det(A0 + sum A_d) = 0) and the count round it \
                      is not certified: {why}"
                 ),
-                0,
-            ),
-        },
-        Ok(c) => {
-            let d = decision_of_count(&c, modes);
-            (d.unstable_root_count, d.verdict, d.reason, d.pieces)
+                    0,
+                ),
+            }
         }
+        Ok(c) => return decision_of_count(&c, modes),
         Err(why) => (
-            None,
+            {
+                was_capped = capped(&why);
+                None
+            },
             RegimeVerdict::Undecided,
             format!("the unstable root count is not certified: {why}"),
             0,
@@ -368,6 +425,8 @@ pub fn decide(deflated: &DelaySystem, modes: &[StructuralMode]) -> RegimeDecisio
     };
     RegimeDecision {
         unstable_root_count: count,
+        count_is_lower_bound: false,
+        capped: was_capped,
         verdict,
         reason,
         pieces,
@@ -381,7 +440,17 @@ pub(crate) fn decision_of_count(c: &CertifiedCount, modes: &[StructuralMode]) ->
     let zero_modes = modes.iter().filter(|m| m.value == 0.0).count();
     let positive_modes = modes.iter().filter(|m| m.value > 0.0).count() as u64;
     let total = c.unstable + positive_modes;
-    let (verdict, reason) = if total > 0 {
+    let (verdict, reason) = if total > 0 && c.lower_bound {
+        (
+            RegimeVerdict::Unstable,
+            format!(
+                "at least {total} root(s) in the right half-plane (certified argument \
+                 principle on {} contour pieces of a rectangle [0, R] x [-Y, Y] with Y < R, \
+                 R = {:.6e}; the count stopped there, the verdict needs no more)",
+                c.pieces, c.half_width
+            ),
+        )
+    } else if total > 0 {
         (
             RegimeVerdict::Unstable,
             format!(
@@ -411,6 +480,8 @@ pub(crate) fn decision_of_count(c: &CertifiedCount, modes: &[StructuralMode]) ->
     };
     RegimeDecision {
         unstable_root_count: Some(total),
+        count_is_lower_bound: c.lower_bound,
+        capped: false,
         verdict,
         reason,
         pieces: c.pieces,

@@ -34,9 +34,12 @@ use rayon::prelude::*;
 use serde::ser::SerializeStruct;
 use serde::{Serialize, Serializer};
 
-use super::{combine, decide, ChainReportError, ChainVerdict, RegimeDecision, RegimeVerdict};
+use super::{
+    combine, decide_with, ChainReportError, ChainVerdict, DecideOptions, RegimeDecision,
+    RegimeVerdict,
+};
 use crate::delay_system::crossing::{blocked_edges, components, Base, RankOne};
-use crate::delay_system::{AffineSystem, DelaySystem};
+use crate::delay_system::{AffineSystem, CountLimits, DelaySystem, PieceBudget, MAX_PIECES};
 use crate::region::{GridAxis, Rows};
 use dec_model::chain::DelayedSystem;
 use num_rational::BigRational;
@@ -106,6 +109,56 @@ pub struct ChainRegionSummary {
     pub undecided_points: usize,
 }
 
+/// The most certified pieces `dec region --params chain.json` lets a chart take (its
+/// default `--max-pieces`): minutes of a release build at worst (docs/performance.md).
+pub const MAX_CHAIN_REGION_PIECES: u64 = 100_000_000;
+
+/// How the chart counts, and its cost caps.
+///
+/// Each regime gets half of `max_pieces`. Within a regime the D-subdivision's walk may take
+/// half of it (each walk piece counted as six); what is left is shared evenly, before any count starts, among the counts the
+/// regime needs (one per component, or one per cell when the chart is decided cell by
+/// cell), each count also capped at `max_pieces_per_count`. So every count's allowance, and
+/// with it the whole chart, is fixed by the request alone (not by the threads' timing),
+/// and a count past its allowance leaves its cells `undecided`, the reason naming the cap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ChainRegionOptions {
+    /// Stop each count once it proves a root of the right half-plane (the verdict
+    /// `unstable` needs no more): the count is then a certified lower bound, marked in
+    /// `*_count_is_lower_bound`.
+    pub verdict_only: bool,
+    /// Certified pieces one count may take ([`MAX_PIECES`] by default).
+    pub max_pieces_per_count: usize,
+    /// Certified pieces (contour pieces, and pieces of the D-subdivision's frequency walk
+    /// counted six each, their cost) the whole chart may take (`None`: no cap beyond the
+    /// per-count one).
+    pub max_pieces: Option<u64>,
+}
+
+impl Default for ChainRegionOptions {
+    fn default() -> Self {
+        Self {
+            verdict_only: false,
+            max_pieces_per_count: MAX_PIECES,
+            max_pieces: None,
+        }
+    }
+}
+
+/// What the chart's counts cost, and under which caps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ChainRegionCounting {
+    /// The options the chart was made with.
+    #[serde(flatten)]
+    pub options: ChainRegionOptions,
+    /// Certified pieces taken in all (both regimes: contour pieces of every count, decided
+    /// or not, and six per piece of the D-subdivision's walks).
+    pub pieces: u64,
+    /// Cells whose verdict is undecided because a count spent its allowance (per-count cap
+    /// or share of `max_pieces`), per regime summed.
+    pub capped_counts: usize,
+}
+
 /// A cell the certified counts did not decide, and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UndecidedCell {
@@ -145,6 +198,13 @@ pub struct ChainRegion {
     pub inside_unstable_root_count: Vec<Option<u64>>,
     /// The outside regime's certified unstable count.
     pub outside_unstable_root_count: Vec<Option<u64>>,
+    /// Whether the inside count is a certified lower bound only (a verdict-only chart,
+    /// [`ChainRegionOptions::verdict_only`]).
+    pub inside_count_is_lower_bound: Vec<bool>,
+    /// Whether the outside count is a lower bound only.
+    pub outside_count_is_lower_bound: Vec<bool>,
+    /// The counts' cost and caps.
+    pub counting: ChainRegionCounting,
     /// The undecided cells with their reasons, in cell order.
     pub undecided: Vec<UndecidedCell>,
 }
@@ -157,7 +217,7 @@ impl Serialize for ChainRegion {
             kd: f64,
         }
         let width = self.kp.count;
-        let mut st = s.serialize_struct("ChainRegion", 15)?;
+        let mut st = s.serialize_struct("ChainRegion", 18)?;
         st.serialize_field("joint", &self.joint)?;
         st.serialize_field("joints", &self.joints)?;
         st.serialize_field("delays", &self.delays)?;
@@ -184,6 +244,15 @@ impl Serialize for ChainRegion {
             "outside_unstable_root_count",
             &Rows(&self.outside_unstable_root_count, width),
         )?;
+        st.serialize_field(
+            "inside_count_is_lower_bound",
+            &Rows(&self.inside_count_is_lower_bound, width),
+        )?;
+        st.serialize_field(
+            "outside_count_is_lower_bound",
+            &Rows(&self.outside_count_is_lower_bound, width),
+        )?;
+        st.serialize_field("counting", &self.counting)?;
         st.serialize_field("undecided", &self.undecided)?;
         st.end()
     }
@@ -203,6 +272,8 @@ struct Cell {
     outside: RegimeVerdict,
     inside_count: Option<u64>,
     outside_count: Option<u64>,
+    inside_lower: bool,
+    outside_lower: bool,
     reason: Option<String>,
 }
 
@@ -239,14 +310,16 @@ impl AffineRegime {
 
     /// The cell's decision, as `dec stability` decides a regime; undecided when the
     /// matrices are not finite.
-    fn decide(&self, kp: f64, kd: f64) -> RegimeDecision {
+    fn decide(&self, kp: f64, kd: f64, options: DecideOptions<'_>) -> RegimeDecision {
         match self.at(kp, kd) {
             Some(system) => {
                 let (deflated, modes) = system.deflate();
-                decide(&deflated, &modes)
+                decide_with(&deflated, &modes, options)
             }
             None => RegimeDecision {
                 unstable_root_count: None,
+                count_is_lower_bound: false,
+                capped: false,
                 verdict: RegimeVerdict::Undecided,
                 reason: "the matrices at these gains are not finite".into(),
                 pieces: 0,
@@ -255,14 +328,27 @@ impl AffineRegime {
     }
 
     /// A seed's decision when it may be shared across its component: certified directly
-    /// (no exact root at 0 of the deflated system, whose states are `keep`).
-    fn seed(&self, kp: f64, kd: f64, keep: &[usize]) -> Option<RegimeDecision> {
+    /// (no exact root at 0 of the deflated system, whose states are `keep`). `Err` with
+    /// the capped decision when the count spent its allowance (no other seed is tried).
+    fn seed(
+        &self,
+        kp: f64,
+        kd: f64,
+        keep: &[usize],
+        options: DecideOptions<'_>,
+    ) -> Option<Result<RegimeDecision, RegimeDecision>> {
         let (deflated, modes, kept) = self.at(kp, kd)?.deflate_keeping();
         if kept != keep || deflated.zero_is_root() {
             return None;
         }
-        let decision = decide(&deflated, &modes);
-        decision.unstable_root_count.is_some().then_some(decision)
+        let decision = decide_with(&deflated, &modes, options);
+        if decision.unstable_root_count.is_some() {
+            Some(Ok(decision))
+        } else if decision.capped {
+            Some(Err(decision))
+        } else {
+            None
+        }
     }
 }
 
@@ -270,6 +356,8 @@ impl AffineRegime {
 struct RegimeCells {
     decisions: Vec<RegimeDecision>,
     cell: Vec<usize>,
+    /// Certified pieces taken (counts and the crossing walk).
+    pieces: u64,
 }
 
 impl RegimeCells {
@@ -278,24 +366,83 @@ impl RegimeCells {
     }
 }
 
-/// Every cell decided on its own (each one unit of `cancel`; none once it is cancelled).
+/// One regime's share of the chart's caps ([`ChainRegionOptions`]).
+#[derive(Debug, Clone, Copy)]
+struct Plan {
+    verdict_only: bool,
+    per_count: usize,
+    /// The regime's pieces in all.
+    allowance: u64,
+}
+
+impl Plan {
+    /// The options of one count allowed `share` pieces, drawn from `budget`.
+    fn options<'a>(&self, budget: &'a PieceBudget) -> DecideOptions<'a> {
+        DecideOptions {
+            verdict_only: self.verdict_only,
+            limits: CountLimits {
+                max_pieces: self.per_count,
+                shared: Some(budget),
+            },
+        }
+    }
+}
+
+/// The fewest pieces a count is given: a share below it (a cap spread over too many
+/// counts) is not attempted, and its cells are `undecided` at once, the reason saying so
+/// (a certified count of the presets' regimes takes 100-600 pieces).
+const MIN_SHARE: u64 = 64;
+
+/// The decision of a count whose share of `max_pieces` (the chart's cap, `None` for the
+/// regime's allowance) is below [`MIN_SHARE`].
+fn unattempted(share: u64, counts: usize) -> RegimeDecision {
+    RegimeDecision {
+        unstable_root_count: None,
+        count_is_lower_bound: false,
+        capped: true,
+        verdict: RegimeVerdict::Undecided,
+        reason: format!(
+            "not counted: the chart's cap of certified pieces, shared among {counts} counts, \
+             leaves {share} per count, fewer than the {MIN_SHARE} a count is given at the \
+             least (a smaller grid or gain range, or a larger --max-pieces, decides it)"
+        ),
+        pieces: 0,
+    }
+}
+
+/// Every cell decided on its own (each one unit of `cancel`; none once it is cancelled),
+/// each count allowed an even share of `allowance`.
 fn regime_per_cell(
     regime: &AffineRegime,
     kp: &GridAxis,
     kd: &GridAxis,
     cancel: &Cancel,
+    plan: &Plan,
+    allowance: u64,
 ) -> RegimeCells {
     let cells = kp.count * kd.count;
-    let decisions: Vec<RegimeDecision> = (0..cells)
+    let share = allowance / cells.max(1) as u64;
+    let results: Vec<(RegimeDecision, u64)> = (0..cells)
         .into_par_iter()
         .map(|i| match cancel.check() {
-            Ok(()) => regime.decide(kp.value(i % kp.count), kd.value(i / kp.count)),
-            Err(Cancelled) => cancelled_decision(),
+            Ok(()) if share < MIN_SHARE => (unattempted(share, cells), 0),
+            Ok(()) => {
+                let budget = PieceBudget::new(share);
+                let d = regime.decide(
+                    kp.value(i % kp.count),
+                    kd.value(i / kp.count),
+                    plan.options(&budget),
+                );
+                (d, budget.spent())
+            }
+            Err(Cancelled) => (cancelled_decision(), 0),
         })
         .collect();
+    let pieces = results.iter().map(|r| r.1).sum();
     RegimeCells {
-        decisions,
+        decisions: results.into_iter().map(|r| r.0).collect(),
         cell: (0..cells).collect(),
+        pieces,
     }
 }
 
@@ -303,25 +450,33 @@ fn regime_per_cell(
 fn cancelled_decision() -> RegimeDecision {
     RegimeDecision {
         unstable_root_count: None,
+        count_is_lower_bound: false,
+        capped: false,
         verdict: RegimeVerdict::Undecided,
         reason: "cancelled".into(),
         pieces: 0,
     }
 }
 
+/// A piece of the D-subdivision's frequency walk (three bases' enclosures of g_p, g_d and
+/// the grid edges they may meet) costs about six contour pieces (15 µs against 2.5 µs of a
+/// release build, docs/performance.md): the caps count it as six.
+const WALK_PIECE_WEIGHT: u64 = 6;
+
 /// Fractions of the chart where the crossing walk's base points sit (not on one line).
 const BASE_POINTS: [(f64, f64); 3] = [(0.5, 0.5), (0.21, 0.79), (0.83, 0.27)];
 
 /// The chart by the certified D-subdivision (`delay_system/crossing/`): the grid edges a
 /// root may cross the imaginary axis on are blocked, the cells joined by the others share
-/// their count, and one cell per component is counted. `None` when the structure or a
-/// bound does not serve (the caller then decides every cell).
+/// their count, and one cell per component is counted. `Err` with the pieces walked when
+/// the structure or a bound does not serve (the caller then decides every cell).
 fn regime_by_crossings(
     regime: &AffineRegime,
     kp: &GridAxis,
     kd: &GridAxis,
     cancel: &Cancel,
-) -> Option<RegimeCells> {
+    plan: &Plan,
+) -> Result<RegimeCells, u64> {
     let p: Vec<f64> = (0..kp.count).map(|i| kp.value(i)).collect();
     let d: Vec<f64> = (0..kd.count).map(|j| kd.value(j)).collect();
     let point = |(fx, fy): (f64, f64)| {
@@ -331,10 +486,11 @@ fn regime_by_crossings(
         ]
     };
     let (_, _, keep) = regime
-        .at(point(BASE_POINTS[0])[0], point(BASE_POINTS[0])[1])?
+        .at(point(BASE_POINTS[0])[0], point(BASE_POINTS[0])[1])
+        .ok_or(0u64)?
         .deflate_keeping();
     let [e00, e10, e01] = &regime.exact;
-    let rank = RankOne::of_exact(e00, e10, e01, &keep)?;
+    let rank = RankOne::of_exact(e00, e10, e01, &keep).ok_or(0u64)?;
     let bases = BASE_POINTS
         .iter()
         .map(|&f| {
@@ -345,22 +501,29 @@ fn regime_by_crossings(
             }
             Base::new(&deflated, g, &rank)
         })
-        .collect::<Option<Vec<_>>>()?;
+        .collect::<Option<Vec<_>>>()
+        .ok_or(0u64)?;
     // Ω: every root on the axis of every cell has |ω| ≤ ‖A0‖ + Σ‖A_d‖ of its exact matrices,
     // which the box's enclosure bounds.
     let (boxed, _, kept) = regime
         .affine
-        .over(&[[kp.min, kp.max], [kd.min, kd.max]])?
+        .over(&[[kp.min, kp.max], [kd.min, kd.max]])
+        .ok_or(0u64)?
         .deflate_keeping();
     if kept != keep {
-        return None;
+        return Err(0);
     }
     let (a0_norm, term_norms) = boxed.norm_bounds();
     let omega_max = (a0_norm + term_norms.iter().sum::<f64>()) * (1.0 + 1e-9) + 1e-6;
     if !omega_max.is_finite() {
-        return None;
+        return Err(0);
     }
-    let blocked = blocked_edges(&bases, omega_max, &p, &d).ok()?;
+    // The walk may take half the regime's allowance, each of its pieces counted as
+    // [`WALK_PIECE_WEIGHT`] contour pieces.
+    let walk_cap = usize::try_from(plan.allowance / 2 / WALK_PIECE_WEIGHT).unwrap_or(usize::MAX);
+    let blocked = blocked_edges(&bases, omega_max, &p, &d, walk_cap)
+        .map_err(|e| (e.pieces() as u64).saturating_mul(WALK_PIECE_WEIGHT))?;
+    let walked = (blocked.pieces as u64).saturating_mul(WALK_PIECE_WEIGHT);
     let label = components(&blocked);
     let count = label.iter().max().map_or(0, |m| m + 1);
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); count];
@@ -385,39 +548,69 @@ fn regime_by_crossings(
         }
         n
     };
+    // Each component's allowance, fixed before any count: an even share of what the walk
+    // left. Its seeds, and failing them its cells, draw on it one after another.
+    let share = plan.allowance.saturating_sub(walked) / count.max(1) as u64;
     // Per component: up to three seeds, the most interior first; failing those, every cell
     // on its own.
-    let decided: Vec<Vec<(usize, RegimeDecision)>> = members
+    let decided: Vec<(Vec<(usize, RegimeDecision)>, u64)> = members
         .par_iter()
         .map(|cells| {
             // The component's cells are its units of `cancel`, counted before its count.
             if cancel.check_units(cells.len() as u64).is_err() {
-                return cells.iter().map(|&c| (c, cancelled_decision())).collect();
+                return (
+                    cells.iter().map(|&c| (c, cancelled_decision())).collect(),
+                    0,
+                );
             }
+            if share < MIN_SHARE {
+                return (vec![(usize::MAX, unattempted(share, count))], 0);
+            }
+            let budget = PieceBudget::new(share);
             let mut order = cells.clone();
             order.sort_by_key(|&c| std::cmp::Reverse(open_edges(c)));
             for &seed in order.iter().take(3) {
                 let (x, y) = (kp.value(seed % cols), kd.value(seed / cols));
-                if let Some(mut decision) = regime.seed(x, y, &keep) {
-                    if cells.len() > 1 {
-                        decision.reason = format!(
-                            "{} (counted at K_p = {x}, K_d = {y}, joined to this cell by grid \
-                             edges on which no root crosses the imaginary axis, certified)",
-                            decision.reason
-                        );
+                match regime.seed(x, y, &keep, plan.options(&budget)) {
+                    Some(Ok(mut decision)) => {
+                        if cells.len() > 1 {
+                            decision.reason = format!(
+                                "{} (counted at K_p = {x}, K_d = {y}, joined to this cell by \
+                                 grid edges on which no root crosses the imaginary axis, \
+                                 certified)",
+                                decision.reason
+                            );
+                        }
+                        return (vec![(usize::MAX, decision)], budget.spent());
                     }
-                    return vec![(usize::MAX, decision)];
+                    // The allowance is spent: the whole component is undecided for it.
+                    Some(Err(decision)) => {
+                        return (vec![(usize::MAX, decision)], budget.spent());
+                    }
+                    None => {}
                 }
             }
-            cells
+            let out = cells
                 .iter()
-                .map(|&c| (c, regime.decide(kp.value(c % cols), kd.value(c / cols))))
-                .collect()
+                .map(|&c| {
+                    (
+                        c,
+                        regime.decide(
+                            kp.value(c % cols),
+                            kd.value(c / cols),
+                            plan.options(&budget),
+                        ),
+                    )
+                })
+                .collect();
+            (out, budget.spent())
         })
         .collect();
     let mut decisions = Vec::new();
     let mut cell = vec![usize::MAX; cols * rows];
-    for (cells, results) in members.iter().zip(decided) {
+    let mut pieces = walked;
+    for (cells, (results, spent)) in members.iter().zip(decided) {
+        pieces += spent;
         for (c, decision) in results {
             let index = decisions.len();
             decisions.push(decision);
@@ -430,19 +623,38 @@ fn regime_by_crossings(
             }
         }
     }
-    Some(RegimeCells { decisions, cell })
+    Ok(RegimeCells {
+        decisions,
+        cell,
+        pieces,
+    })
 }
 
-/// One regime over the chart: by crossings where it serves, else cell by cell. Each cell
-/// is one unit of `cancel` (a component's cells counted as its count starts).
+/// One regime over the chart: by crossings where it serves, else cell by cell (with what
+/// the crossing walk left of the allowance). Each cell is one unit of `cancel` (a
+/// component's cells counted as its count starts).
 fn regime_cells(
     regime: &AffineRegime,
     kp: &GridAxis,
     kd: &GridAxis,
     cancel: &Cancel,
+    plan: &Plan,
 ) -> RegimeCells {
-    regime_by_crossings(regime, kp, kd, cancel)
-        .unwrap_or_else(|| regime_per_cell(regime, kp, kd, cancel))
+    match regime_by_crossings(regime, kp, kd, cancel, plan) {
+        Ok(cells) => cells,
+        Err(walked) => {
+            let mut cells = regime_per_cell(
+                regime,
+                kp,
+                kd,
+                cancel,
+                plan,
+                plan.allowance.saturating_sub(walked),
+            );
+            cells.pieces += walked;
+            cells
+        }
+    }
 }
 
 fn cell(inside: &RegimeDecision, outside: &RegimeDecision) -> Cell {
@@ -456,6 +668,8 @@ fn cell(inside: &RegimeDecision, outside: &RegimeDecision) -> Cell {
         outside: outside.verdict,
         inside_count: inside.unstable_root_count,
         outside_count: outside.unstable_root_count,
+        inside_lower: inside.count_is_lower_bound,
+        outside_lower: outside.count_is_lower_bound,
         reason: (verdict == ChainVerdict::Undecided).then_some(reason),
     }
 }
@@ -497,6 +711,19 @@ pub fn scan_chain_region_with_cancel(
     kd: GridAxis,
     cancel: &Cancel,
 ) -> Result<ChainRegion, ChainRegionError> {
+    scan_chain_region_with(chain, joint, kp, kd, &ChainRegionOptions::default(), cancel)
+}
+
+/// [`scan_chain_region_with_cancel`] under `options`: verdict-only counts and cost caps
+/// ([`ChainRegionOptions`]); `counting` reports the pieces taken.
+pub fn scan_chain_region_with(
+    chain: &Chain,
+    joint: &str,
+    kp: GridAxis,
+    kd: GridAxis,
+    options: &ChainRegionOptions,
+    cancel: &Cancel,
+) -> Result<ChainRegion, ChainRegionError> {
     let params = chain.params();
     let joints: Vec<String> = params.joints.iter().map(|j| j.name.clone()).collect();
     let k = params
@@ -527,13 +754,25 @@ pub fn scan_chain_region_with_cancel(
         AffineRegime::new(params, k, Regime::Inside.compensation())?,
         AffineRegime::new(params, k, Regime::Outside.compensation())?,
     ];
+    let plan = Plan {
+        verdict_only: options.verdict_only,
+        per_count: options.max_pieces_per_count,
+        allowance: options.max_pieces.map_or(u64::MAX, |m| m / 2),
+    };
     let (inside, outside) = rayon::join(
-        || regime_cells(&regimes[0], &kp, &kd, cancel),
-        || regime_cells(&regimes[1], &kp, &kd, cancel),
+        || regime_cells(&regimes[0], &kp, &kd, cancel, &plan),
+        || regime_cells(&regimes[1], &kp, &kd, cancel, &plan),
     );
     if cancel.is_cancelled() {
         return Err(Cancelled.into());
     }
+    let capped_counts = inside.decisions.iter().filter(|d| d.capped).count()
+        + outside.decisions.iter().filter(|d| d.capped).count();
+    let counting = ChainRegionCounting {
+        options: *options,
+        pieces: inside.pieces.saturating_add(outside.pieces),
+        capped_counts,
+    };
     let results: Vec<Cell> = (0..cells)
         .map(|i| cell(inside.of(i), outside.of(i)))
         .collect();
@@ -554,6 +793,9 @@ pub fn scan_chain_region_with_cancel(
         outside_verdict: Vec::with_capacity(cells),
         inside_unstable_root_count: Vec::with_capacity(cells),
         outside_unstable_root_count: Vec::with_capacity(cells),
+        inside_count_is_lower_bound: Vec::with_capacity(cells),
+        outside_count_is_lower_bound: Vec::with_capacity(cells),
+        counting,
         undecided: Vec::new(),
     };
     for (i, c) in results.into_iter().enumerate() {
@@ -569,6 +811,8 @@ pub fn scan_chain_region_with_cancel(
         out.outside_verdict.push(c.outside);
         out.inside_unstable_root_count.push(c.inside_count);
         out.outside_unstable_root_count.push(c.outside_count);
+        out.inside_count_is_lower_bound.push(c.inside_lower);
+        out.outside_count_is_lower_bound.push(c.outside_lower);
         if let Some(reason) = c.reason {
             out.undecided.push(UndecidedCell {
                 kp: out.kp.value(i % out.kp.count),
@@ -625,9 +869,14 @@ mod tests {
             let kd = GridAxis::new("kd", d0, d1, 19).unwrap();
             for c in [0.0, 1.0] {
                 let regime = AffineRegime::new(&params, k, c).unwrap();
-                let fast = regime_by_crossings(&regime, &kp, &kd, &Cancel::never())
-                    .unwrap_or_else(|| panic!("{joint} c {c}: the crossing route did not serve"));
-                let slow = regime_per_cell(&regime, &kp, &kd, &Cancel::never());
+                let plan = Plan {
+                    verdict_only: false,
+                    per_count: MAX_PIECES,
+                    allowance: u64::MAX,
+                };
+                let fast = regime_by_crossings(&regime, &kp, &kd, &Cancel::never(), &plan)
+                    .unwrap_or_else(|_| panic!("{joint} c {c}: the crossing route did not serve"));
+                let slow = regime_per_cell(&regime, &kp, &kd, &Cancel::never(), &plan, u64::MAX);
                 let mut compared = 0;
                 for i in 0..kp.count * kd.count {
                     let (a, b) = (fast.of(i), slow.of(i));

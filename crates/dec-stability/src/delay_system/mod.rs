@@ -41,7 +41,9 @@ use serde::Serialize;
 pub use margin::{delay_margin, SystemMargin, MARGIN_HORIZON};
 pub use roots::{default_system_nodes, refine_root, rightmost_roots, SystemRoot};
 pub use winding::{
-    certified_count, certified_count_indented, CertifiedCount, CountFailure, MAX_PIECES,
+    certified_count, certified_count_indented, certified_count_indented_within,
+    certified_count_within, certified_verdict_count, CertifiedCount, CountFailure, CountLimits,
+    PieceBudget, MAX_PIECES,
 };
 
 /// One delayed term A_d x(t − τ_d).

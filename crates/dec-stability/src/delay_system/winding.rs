@@ -49,6 +49,8 @@
 //! ‖Δ⁻¹‖ grows without bound and the piece cannot be accepted: the count then fails and says
 //! where, never guesses.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use num_complex::Complex64;
 use serde::Serialize;
 
@@ -62,12 +64,93 @@ pub const MAX_PIECES: usize = 2_000_000;
 /// A certified count.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CertifiedCount {
-    /// Roots of det Δ with Re λ > 0, with multiplicity.
+    /// Roots of det Δ with Re λ > 0, with multiplicity (when `lower_bound`, the roots of a
+    /// part of the right half-plane: at least this many).
     pub unstable: u64,
     /// R: the contour is the rectangle [0, R] × [−R, R].
     pub half_width: f64,
     /// The number of certified pieces.
     pub pieces: usize,
+    /// Whether `unstable` is a certified lower bound only ([`certified_verdict_count`]
+    /// stopped at the rectangle [0, R] × [−Y, Y], Y < R, once it held a root).
+    pub lower_bound: bool,
+}
+
+/// A shared allowance of certified contour pieces, drawn on piece by piece by every count
+/// given it (a chart's or a request's counts): past its limit a count fails with
+/// [`CountFailure::Shared`].
+#[derive(Debug)]
+pub struct PieceBudget {
+    limit: u64,
+    spent: AtomicU64,
+}
+
+impl PieceBudget {
+    /// An allowance of `limit` pieces.
+    pub fn new(limit: u64) -> Self {
+        Self {
+            limit,
+            spent: AtomicU64::new(0),
+        }
+    }
+
+    /// The allowance.
+    pub fn limit(&self) -> u64 {
+        self.limit
+    }
+
+    /// The pieces taken so far (at most the limit).
+    pub fn spent(&self) -> u64 {
+        self.spent.load(Ordering::Relaxed).min(self.limit)
+    }
+
+    /// What is left.
+    pub fn remaining(&self) -> u64 {
+        self.limit - self.spent()
+    }
+
+    /// Whether a piece was refused.
+    pub fn is_exhausted(&self) -> bool {
+        self.spent.load(Ordering::Relaxed) >= self.limit
+    }
+
+    /// Takes `n` pieces: `false` (taking none) when fewer are left.
+    pub fn take(&self, n: u64) -> bool {
+        let mut now = self.spent.load(Ordering::Relaxed);
+        loop {
+            if now.saturating_add(n) > self.limit {
+                return false;
+            }
+            match self.spent.compare_exchange_weak(
+                now,
+                now + n,
+                Ordering::Relaxed,
+                Ordering::Relaxed,
+            ) {
+                Ok(_) => return true,
+                Err(actual) => now = actual,
+            }
+        }
+    }
+}
+
+/// The caps of one count: at most `max_pieces` of its own, and when `shared` is given each
+/// piece also drawn from that allowance. [`CountLimits::default`] is [`MAX_PIECES`] alone.
+#[derive(Debug, Clone, Copy)]
+pub struct CountLimits<'a> {
+    /// Pieces this count may certify.
+    pub max_pieces: usize,
+    /// An allowance shared with other counts.
+    pub shared: Option<&'a PieceBudget>,
+}
+
+impl Default for CountLimits<'_> {
+    fn default() -> Self {
+        Self {
+            max_pieces: MAX_PIECES,
+            shared: None,
+        }
+    }
 }
 
 /// Why a count could not be certified.
@@ -79,10 +162,15 @@ pub enum CountFailure {
         /// rad/s.
         frequency: f64,
     },
-    /// The piece budget was spent.
+    /// The piece budget of this count was spent.
     Budget {
         /// The pieces certified.
         pieces: usize,
+    },
+    /// The allowance shared with other counts ([`PieceBudget`]) was spent.
+    Shared {
+        /// The shared allowance, pieces.
+        limit: u64,
     },
     /// The matrices are too large for the bounds (overflow), or a far side could not be
     /// certified.
@@ -100,6 +188,11 @@ impl std::fmt::Display for CountFailure {
             CountFailure::Budget { pieces } => write!(
                 f,
                 "the argument principle spent its budget of {pieces} certified contour pieces"
+            ),
+            CountFailure::Shared { limit } => write!(
+                f,
+                "the budget of {limit} certified contour pieces allotted to this count (its \
+                 share of the chart's or the request's cap) was spent"
             ),
             CountFailure::OutOfRange => write!(f, "the matrices are out of the certifiable range"),
         }
@@ -302,12 +395,103 @@ fn contour_bounds(system: &DelaySystem) -> Result<(Bounds, f64), CountFailure> {
 /// system D⁻¹(·)D (`balance.rs`: an exact diagonal similarity of powers of two, so the same
 /// det Δ, with smaller norms and so fewer pieces; `half_width` is the balanced contour's).
 pub fn certified_count(system: &DelaySystem) -> Result<CertifiedCount, CountFailure> {
-    certified_count_unbalanced(&balanced(system))
+    certified_count_within(system, CountLimits::default())
+}
+
+/// [`certified_count`] within `limits` (past them [`CountFailure::Budget`] or
+/// [`CountFailure::Shared`], never a count).
+pub fn certified_count_within(
+    system: &DelaySystem,
+    limits: CountLimits<'_>,
+) -> Result<CertifiedCount, CountFailure> {
+    full_count(&balanced(system), limits)
+}
+
+/// Fractions Y/R of the partial rectangles [0, R] × [−Y, Y] that
+/// [`certified_verdict_count`] walks before the whole one.
+const PARTIAL_HEIGHTS: [f64; 2] = [1.0 / 256.0, 1.0 / 16.0];
+
+/// Below this R the whole rectangle is walked at once (its walk is short).
+const PARTIAL_FROM: f64 = 256.0;
+
+/// A certified count sufficient for a verdict: either the exact count of
+/// [`certified_count`] (`lower_bound` false), or, when a root is found first, a certified
+/// lower bound (`lower_bound` true, `unstable` ≥ 1).
+///
+/// The roots of the open right half-plane with |Im λ| < Y are those inside the rectangle
+/// [0, R] × [−Y, Y]: its boundary is walked as the whole rectangle's is (module docs; the
+/// upper half R → R + iY → iY → 0, det Δ real at both ends), the side Im λ = Y now
+/// crossing the region where roots may lie, every piece certified alike. A winding k ≥ 1
+/// proves k roots there, so at least k in the right half-plane: the system is unstable
+/// whatever the rest of the rectangle holds. At large gains the delayed system has roots of
+/// large real part at small |Im λ| and a root count (the whole walk) in the hundreds or
+/// thousands; the partial walk costs a few pieces per root it encloses plus the far
+/// sides. When R < 256 or no partial rectangle holds a root (or one cannot be certified)
+/// the whole rectangle decides, as [`certified_count`]. `limits` bound all the walks
+/// together.
+pub fn certified_verdict_count(
+    system: &DelaySystem,
+    limits: CountLimits<'_>,
+) -> Result<CertifiedCount, CountFailure> {
+    let system = &balanced(system);
+    let (bounds, r) = contour_bounds(system)?;
+    let mut spent = 0usize;
+    if r >= PARTIAL_FROM {
+        for fraction in PARTIAL_HEIGHTS {
+            let y = r * fraction;
+            let corners = [
+                Complex64::new(r, 0.0),
+                Complex64::new(r, y),
+                Complex64::new(0.0, y),
+                Complex64::new(0.0, 0.0),
+            ];
+            match turns(system, &bounds, &corners, spent, limits) {
+                Ok((k, pieces)) => {
+                    spent += pieces;
+                    if k > 0 {
+                        return Ok(CertifiedCount {
+                            unstable: k,
+                            half_width: r,
+                            pieces: spent,
+                            lower_bound: true,
+                        });
+                    }
+                }
+                // A budget spent is the answer; another failure (a root near the partial
+                // side) leaves the whole rectangle to decide.
+                Err(e @ (CountFailure::Budget { .. } | CountFailure::Shared { .. })) => {
+                    return Err(e)
+                }
+                Err(_) => {}
+            }
+        }
+    }
+    let corners = [
+        Complex64::new(r, 0.0),
+        Complex64::new(r, r),
+        Complex64::new(0.0, r),
+        Complex64::new(0.0, 0.0),
+    ];
+    let (unstable, pieces) = turns(system, &bounds, &corners, spent, limits)?;
+    Ok(CertifiedCount {
+        unstable,
+        half_width: r,
+        pieces: pieces + spent,
+        lower_bound: false,
+    })
 }
 
 /// [`certified_count`] on `system` as given (the tests compare the two walks).
+#[cfg(test)]
 pub(crate) fn certified_count_unbalanced(
     system: &DelaySystem,
+) -> Result<CertifiedCount, CountFailure> {
+    full_count(system, CountLimits::default())
+}
+
+fn full_count(
+    system: &DelaySystem,
+    limits: CountLimits<'_>,
 ) -> Result<CertifiedCount, CountFailure> {
     let (bounds, r) = contour_bounds(system)?;
     // The upper half of the contour: (R, 0) → (R, R) → (0, R) → (0, 0). The matrices are
@@ -318,11 +502,12 @@ pub(crate) fn certified_count_unbalanced(
         Complex64::new(0.0, r),
         Complex64::new(0.0, 0.0),
     ];
-    let (unstable, pieces) = turns(system, &bounds, &corners, 0)?;
+    let (unstable, pieces) = turns(system, &bounds, &corners, 0, limits)?;
     Ok(CertifiedCount {
         unstable,
         half_width: r,
         pieces,
+        lower_bound: false,
     })
 }
 
@@ -341,7 +526,17 @@ const INDENT_SIZES: [f64; 4] = [1e-3, 1e-5, 1e-7, 1e-9];
 /// Every piece is certified as in the module docs (left of the axis |e^{−λτ}| = e^{−τ Re λ}
 /// enters the bounds).
 pub fn certified_count_indented(system: &DelaySystem) -> Result<CertifiedCount, CountFailure> {
+    certified_count_indented_within(system, CountLimits::default())
+}
+
+/// [`certified_count_indented`] within `limits` (every square tried and the contour
+/// together).
+pub fn certified_count_indented_within(
+    system: &DelaySystem,
+    limits: CountLimits<'_>,
+) -> Result<CertifiedCount, CountFailure> {
     let system = &balanced(system);
+    let mut tried = 0usize;
     let (bounds, big) = contour_bounds(system)?;
     let mut last = CountFailure::OutOfRange;
     for size in INDENT_SIZES {
@@ -352,7 +547,7 @@ pub fn certified_count_indented(system: &DelaySystem) -> Result<CertifiedCount, 
             Complex64::new(-r, r),
             Complex64::new(-r, 0.0),
         ];
-        match turns(system, &bounds, &square, 0) {
+        match turns(system, &bounds, &square, tried, limits) {
             Ok((1, square_pieces)) => {
                 let corners = [
                     Complex64::new(big, 0.0),
@@ -362,14 +557,20 @@ pub fn certified_count_indented(system: &DelaySystem) -> Result<CertifiedCount, 
                     Complex64::new(r, r),
                     Complex64::new(r, 0.0),
                 ];
-                let (unstable, pieces) = turns(system, &bounds, &corners, square_pieces)?;
+                let spent = tried + square_pieces;
+                let (unstable, pieces) = turns(system, &bounds, &corners, spent, limits)?;
                 return Ok(CertifiedCount {
                     unstable,
                     half_width: big,
                     pieces: pieces + square_pieces,
+                    lower_bound: false,
                 });
             }
-            Ok(_) => last = CountFailure::OutOfRange,
+            Ok((_, square_pieces)) => {
+                tried += square_pieces;
+                last = CountFailure::OutOfRange;
+            }
+            Err(e @ (CountFailure::Budget { .. } | CountFailure::Shared { .. })) => return Err(e),
             Err(e) => last = e,
         }
     }
@@ -378,12 +579,14 @@ pub fn certified_count_indented(system: &DelaySystem) -> Result<CertifiedCount, 
 
 /// The number of half-turns of det Δ along the axis-parallel path through `corners`, which
 /// starts and ends on the real axis (det Δ real there): the roots enclosed by the path and
-/// its mirror image. `spent` pieces count against [`MAX_PIECES`].
+/// its mirror image. `spent` pieces count against `limits.max_pieces`; each piece is also
+/// taken from `limits.shared`.
 fn turns(
     system: &DelaySystem,
     bounds: &Bounds,
     corners: &[Complex64],
     spent: usize,
+    limits: CountLimits<'_>,
 ) -> Result<(u64, usize), CountFailure> {
     let mut pieces = spent;
     let mut first: Option<Complex64> = None;
@@ -412,8 +615,15 @@ fn turns(
         let mut at = 0.0f64;
         let mut step = length / 16.0;
         while at < length {
-            if pieces >= MAX_PIECES {
+            if pieces >= limits.max_pieces {
                 return Err(CountFailure::Budget { pieces });
+            }
+            if let Some(shared) = limits.shared {
+                if !shared.take(1) {
+                    return Err(CountFailure::Shared {
+                        limit: shared.limit(),
+                    });
+                }
             }
             let a = coordinate(at);
             let b = coordinate(at + step);

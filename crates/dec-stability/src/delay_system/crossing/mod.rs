@@ -68,9 +68,20 @@ pub(crate) struct Blocked {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum CrossingFailure {
     /// No base point's Δ_b could be bounded near iω (each singular there within rounding).
-    Singular { frequency: f64 },
-    /// [`MAX_CROSSING_PIECES`] spent.
-    Budget,
+    Singular { frequency: f64, pieces: usize },
+    /// The walk's cap (at most [`MAX_CROSSING_PIECES`]) spent.
+    Budget { pieces: usize },
+}
+
+impl CrossingFailure {
+    /// The pieces walked before the failure.
+    pub(crate) fn pieces(&self) -> usize {
+        match self {
+            CrossingFailure::Singular { pieces, .. } | CrossingFailure::Budget { pieces } => {
+                *pieces
+            }
+        }
+    }
 }
 
 /// The grid's cell offsets from one base, as intervals holding the exact differences.
@@ -223,13 +234,16 @@ fn thin(g: [Complex64; 2], rho: [f64; 2], off: &Offsets, step: [f64; 2], from_ze
 }
 
 /// The blocked edges of the grid `p` × `d` (cell gains, ascending) for the family `bases`
-/// share (module docs), walking 0 ≤ ω ≤ `omega_max`.
+/// share (module docs), walking 0 ≤ ω ≤ `omega_max` in at most `max_pieces` pieces (and
+/// never more than [`MAX_CROSSING_PIECES`]).
 pub(crate) fn blocked_edges(
     bases: &[Base],
     omega_max: f64,
     p: &[f64],
     d: &[f64],
+    max_pieces: usize,
 ) -> Result<Blocked, CrossingFailure> {
+    let max_pieces = max_pieces.min(MAX_CROSSING_PIECES);
     let (cols, rows) = (p.len(), d.len());
     let mut blocked = Blocked {
         cols,
@@ -253,8 +267,10 @@ pub(crate) fn blocked_edges(
     let mut at = 0.0f64;
     let mut step = omega_max / 1024.0;
     while at < omega_max {
-        if blocked.pieces >= MAX_CROSSING_PIECES {
-            return Err(CrossingFailure::Budget);
+        if blocked.pieces >= max_pieces {
+            return Err(CrossingFailure::Budget {
+                pieces: blocked.pieces,
+            });
         }
         let end = (at + step).min(omega_max);
         let omega_m = 0.5 * (at + end);
@@ -279,7 +295,10 @@ pub(crate) fn blocked_edges(
                 0.5 * step
             };
             if shorter <= tiny {
-                return Err(CrossingFailure::Singular { frequency: omega_m });
+                return Err(CrossingFailure::Singular {
+                    frequency: omega_m,
+                    pieces: blocked.pieces,
+                });
             }
             step = shorter;
             continue;
