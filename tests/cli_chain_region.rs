@@ -285,6 +285,127 @@ fn chart_refusals_name_the_flag() {
         "-1:0:2",
     ]);
     assert!(err.starts_with("error: --delay-range"), "{err}");
+    for (flags, needle) in [
+        (
+            &["--max-pieces", "0"][..],
+            "--max-pieces: 0 is outside 1..=100000000",
+        ),
+        (
+            &["--max-pieces", "100000001"][..],
+            "--max-pieces: 100000001 is outside",
+        ),
+    ] {
+        let mut args = vec![
+            "region",
+            "--params",
+            "params/two-link.json",
+            "--joint",
+            "hip",
+            "--kp=-1:0:2",
+            "--kd=-1:0:2",
+        ];
+        args.extend_from_slice(flags);
+        let err = bad(&args);
+        assert!(err.contains(needle), "{err}");
+    }
+    for flag in [&["--verdict-only"][..], &["--max-pieces", "1000"][..]] {
+        let mut args = vec![
+            "region",
+            "--params",
+            "params/adult.json",
+            "--kp=-1:0:2",
+            "--kd=-1:0:2",
+        ];
+        args.extend_from_slice(flag);
+        let err = bad(&args);
+        assert!(
+            err.contains(&format!("{}: applies to a chain file only", flag[0])),
+            "{err}"
+        );
+    }
+}
+
+/// `--verdict-only` keeps every verdict of the full chart and marks its lower bounds (each
+/// at most the full count); `--max-pieces` leaves cells undecided naming the cap, never a
+/// verdict the full chart contradicts, its pieces within the cap. The CSV writes a lower
+/// bound as `>=N`.
+#[test]
+fn verdict_only_and_capped_charts_keep_the_full_verdicts() {
+    let base = [
+        "region",
+        "--params",
+        "params/two-link.json",
+        "--joint",
+        "hip",
+        "--kp=-3e4:0:3",
+        "--kd=-3e3:0:2",
+    ];
+    let full = json(&base);
+    let mut quick_args = base.to_vec();
+    quick_args.push("--verdict-only");
+    let quick = json(&quick_args);
+    assert_eq!(quick["verdict"], full["verdict"]);
+    assert_eq!(quick["counting"]["verdict_only"], true);
+    let mut marked = 0;
+    for regime in ["inside", "outside"] {
+        let q = quick[format!("{regime}_unstable_root_count")]
+            .as_array()
+            .unwrap();
+        let f = full[format!("{regime}_unstable_root_count")]
+            .as_array()
+            .unwrap();
+        let lower = quick[format!("{regime}_count_is_lower_bound")]
+            .as_array()
+            .unwrap();
+        for ((qr, fr), lr) in q.iter().zip(f).zip(lower) {
+            for ((qc, fc), lc) in qr
+                .as_array()
+                .unwrap()
+                .iter()
+                .zip(fr.as_array().unwrap())
+                .zip(lr.as_array().unwrap())
+            {
+                let (qc, fc) = (qc.as_u64().unwrap(), fc.as_u64().unwrap());
+                if lc.as_bool().unwrap() {
+                    marked += 1;
+                    assert!(qc >= 1 && qc <= fc, "{qc} vs {fc}");
+                } else {
+                    assert_eq!(qc, fc);
+                }
+            }
+        }
+    }
+    assert!(marked > 0);
+    let mut csv_args = quick_args.clone();
+    csv_args.extend(["--format", "csv"]);
+    let out = dec(&csv_args);
+    assert!(stdout(&out).contains(",>="), "{}", stdout(&out));
+    let mut capped_args = quick_args.clone();
+    capped_args.extend(["--max-pieces", "3000"]);
+    let capped = json(&capped_args);
+    assert!(capped["counting"]["pieces"].as_u64().unwrap() <= 3000);
+    assert!(capped["summary"]["undecided_points"].as_u64().unwrap() > 0);
+    let cells = capped["verdict"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().clone());
+    let truth = full["verdict"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().clone());
+    for (c, t) in cells.zip(truth) {
+        assert!(c == "undecided" || c == t, "{c} vs {t}");
+    }
+    for cell in capped["undecided"].as_array().unwrap() {
+        let reason = cell["reason"].as_str().unwrap();
+        assert!(
+            reason.contains("certified contour pieces allotted")
+                || reason.contains("the chart's cap of certified pieces"),
+            "{reason}"
+        );
+    }
 }
 
 /// The design of the two-link preset at its delay: certified stable by `dec stability` of

@@ -98,7 +98,7 @@ fn a_live_token_changes_nothing_and_counts_the_work() {
 fn the_chain_chart_is_capped_and_says_so() {
     let explorer = chain();
     let chain = explorer.chain.as_ref().unwrap();
-    let query = "joint=hip&chart_n=6&kp_min=-1e5&kp_max=-5e4&kd_min=-1e4&kd_max=-5e3";
+    let query = "joint=hip&chart_n=10&kp_min=-1e5&kp_max=-5e4&kd_min=-1e4&kd_max=-5e3";
     let state = dec_serve::ChainState::from_query(query, &chain.joints()).unwrap();
     let token = Cancel::new();
     let cap = 40_000;
@@ -130,7 +130,7 @@ fn the_chain_chart_is_capped_and_says_so() {
         assert!(!d.count_is_lower_bound);
     }
     // Under the explorer's own cap the preset's default chart is whole.
-    let state = dec_serve::ChainState::from_query("chart_n=8", &chain.joints()).unwrap();
+    let state = dec_serve::ChainState::from_query("chart_n=10", &chain.joints()).unwrap();
     let view = chain.chart(&state, &Cancel::new()).unwrap();
     assert!(view.message.is_none());
     assert_eq!(view.counting.capped_counts, 0);

@@ -445,9 +445,8 @@ pub fn certified_verdict_count(
                 Complex64::new(0.0, y),
                 Complex64::new(0.0, 0.0),
             ];
-            match turns(system, &bounds, &corners, spent, limits) {
-                Ok((k, pieces)) => {
-                    spent += pieces;
+            match turns(system, &bounds, &corners, &mut spent, limits) {
+                Ok((k, _)) => {
                     if k > 0 {
                         return Ok(CertifiedCount {
                             unstable: k,
@@ -472,11 +471,11 @@ pub fn certified_verdict_count(
         Complex64::new(0.0, r),
         Complex64::new(0.0, 0.0),
     ];
-    let (unstable, pieces) = turns(system, &bounds, &corners, spent, limits)?;
+    let (unstable, _) = turns(system, &bounds, &corners, &mut spent, limits)?;
     Ok(CertifiedCount {
         unstable,
         half_width: r,
-        pieces: pieces + spent,
+        pieces: spent,
         lower_bound: false,
     })
 }
@@ -502,7 +501,7 @@ fn full_count(
         Complex64::new(0.0, r),
         Complex64::new(0.0, 0.0),
     ];
-    let (unstable, pieces) = turns(system, &bounds, &corners, 0, limits)?;
+    let (unstable, pieces) = turns(system, &bounds, &corners, &mut 0, limits)?;
     Ok(CertifiedCount {
         unstable,
         half_width: r,
@@ -547,7 +546,7 @@ pub fn certified_count_indented_within(
             Complex64::new(-r, r),
             Complex64::new(-r, 0.0),
         ];
-        match turns(system, &bounds, &square, tried, limits) {
+        match turns(system, &bounds, &square, &mut tried, limits) {
             Ok((1, square_pieces)) => {
                 let corners = [
                     Complex64::new(big, 0.0),
@@ -557,8 +556,7 @@ pub fn certified_count_indented_within(
                     Complex64::new(r, r),
                     Complex64::new(r, 0.0),
                 ];
-                let spent = tried + square_pieces;
-                let (unstable, pieces) = turns(system, &bounds, &corners, spent, limits)?;
+                let (unstable, pieces) = turns(system, &bounds, &corners, &mut tried, limits)?;
                 return Ok(CertifiedCount {
                     unstable,
                     half_width: big,
@@ -566,10 +564,7 @@ pub fn certified_count_indented_within(
                     lower_bound: false,
                 });
             }
-            Ok((_, square_pieces)) => {
-                tried += square_pieces;
-                last = CountFailure::OutOfRange;
-            }
+            Ok(_) => last = CountFailure::OutOfRange,
             Err(e @ (CountFailure::Budget { .. } | CountFailure::Shared { .. })) => return Err(e),
             Err(e) => last = e,
         }
@@ -579,16 +574,18 @@ pub fn certified_count_indented_within(
 
 /// The number of half-turns of det Δ along the axis-parallel path through `corners`, which
 /// starts and ends on the real axis (det Δ real there): the roots enclosed by the path and
-/// its mirror image. `spent` pieces count against `limits.max_pieces`; each piece is also
-/// taken from `limits.shared`.
+/// its mirror image. `spent` (the pieces of the count so far, this walk's added to it,
+/// failed or not) counts against `limits.max_pieces`; each piece is also taken from
+/// `limits.shared`. Returns the half-turns and this walk's pieces.
 fn turns(
     system: &DelaySystem,
     bounds: &Bounds,
     corners: &[Complex64],
-    spent: usize,
+    spent: &mut usize,
     limits: CountLimits<'_>,
 ) -> Result<(u64, usize), CountFailure> {
-    let mut pieces = spent;
+    let first_piece = *spent;
+    let pieces = spent;
     let mut first: Option<Complex64> = None;
     let mut previous: Option<Complex64> = None;
     let mut total = 0.0f64;
@@ -615,8 +612,8 @@ fn turns(
         let mut at = 0.0f64;
         let mut step = length / 16.0;
         while at < length {
-            if pieces >= limits.max_pieces {
-                return Err(CountFailure::Budget { pieces });
+            if *pieces >= limits.max_pieces {
+                return Err(CountFailure::Budget { pieces: *pieces });
             }
             if let Some(shared) = limits.shared {
                 if !shared.take(1) {
@@ -643,7 +640,7 @@ fn turns(
             let min_re = a.re.min(b.re);
             match certify_piece(system, bounds, zm, h, min_re) {
                 Ok((det, room)) => {
-                    pieces += 1;
+                    *pieces += 1;
                     if let Some(p) = previous {
                         total += (det / p).arg();
                     } else {
@@ -687,5 +684,5 @@ fn turns(
     if turns < 0.0 || !turns.is_finite() {
         return Err(CountFailure::OutOfRange);
     }
-    Ok((turns as u64, pieces - spent))
+    Ok((turns as u64, *pieces - first_piece))
 }
