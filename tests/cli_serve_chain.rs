@@ -291,11 +291,12 @@ fn chain_fields_are_checked_naming_the_field() {
     }
 }
 
-/// A 300 × 300 chart of the ankle over gains of ±10⁵ (90,000 cells in two regimes:
-/// 180,000 units of work, about 6 s in a debug build here; the preset's own range takes
-/// under 2 s, which a faster machine could finish before the newer request) superseded by
-/// a small one from the same page: the first ends with 409 having done fewer units than
-/// the whole chart (the server's `X-Dec-Work` count), the second is answered.
+/// A 60 × 60 chart of the hip over gains of ±10⁵ (3,600 cells in two regimes: 7,200
+/// units of work whose counts spend the explorer's whole cap of certified pieces, about
+/// 6 s in a debug build here; charts of the preset's own range end within 2 s, which a
+/// faster machine could finish before the newer request) superseded by a small one from
+/// the same page: the first ends with 409 having done fewer units than the whole chart
+/// (the server's `X-Dec-Work` count), the second is answered.
 #[test]
 fn a_newer_request_stops_the_running_chain_chart() {
     let server = Server::start_with(&["--params", TWO_LINK]);
@@ -305,7 +306,7 @@ fn a_newer_request_stops_the_running_chain_chart() {
         request_on(
             port,
             "GET",
-            "/api/chart?joint=ankle&chart_n=300&kp_min=-1e5&kp_max=1e5&kd_min=-1e5&kd_max=1e5",
+            "/api/chart?joint=hip&chart_n=60&kp_min=-1e5&kp_max=1e5&kd_min=-1e5&kd_max=1e5",
             b"",
             client,
         )
@@ -322,7 +323,7 @@ fn a_newer_request_stops_the_running_chain_chart() {
         .find_map(|l| l.strip_prefix("x-dec-work: "))
         .and_then(|v| v.trim().parse().ok())
         .unwrap_or_else(|| panic!("no x-dec-work in {head}"));
-    assert!(work < 180_000, "the cancelled chart did {work} units");
+    assert!(work < 7_200, "the cancelled chart did {work} units");
 }
 
 /// A period-map FRF of the preset at the page's default stimulus (Peterka's PRTS at
