@@ -16,6 +16,7 @@ use crate::report::{
 };
 use crate::search::{search, GlobalOptimum, SearchResult, SearchRule};
 use crate::uncertainty::{uncertainty, Uncertainty};
+use crate::verdict;
 
 /// The estimate after [`refine`]: the problem the intervals profile, x̂, its residuals,
 /// the uncertainty and whether the GLS step ran.
@@ -93,7 +94,6 @@ pub(crate) fn estimate<M: FrfModel, P>(
     let names = problem.names();
     let (best_index, best_z, iterations) = (best.index, best.z.clone(), best.iterations);
     let (local_optima, distinct_optima) = found.local_optima(problem);
-    let confirmed = found.global_optimum == GlobalOptimum::Confirmed;
     let (gls_problem, x, r, unc, gls) = refine(problem, &best_z, &options.settings)?;
     // The stated cost F at the reported values (the GLS cost is r's norm).
     let cost = {
@@ -108,7 +108,7 @@ pub(crate) fn estimate<M: FrfModel, P>(
         settings: options.settings,
     };
     let transforms = problem.transforms();
-    let parameters: Vec<FittedParameter<M::Name>> = names
+    let mut parameters: Vec<FittedParameter<M::Name>> = names
         .iter()
         .enumerate()
         .map(|(i, name)| {
@@ -157,7 +157,7 @@ pub(crate) fn estimate<M: FrfModel, P>(
                 standard_error: se,
                 ci95: ci.map(|c| c.ends),
                 open_at: ci.and_then(|c| c.open_at),
-                ci95_flag: (!confirmed).then(|| NOT_CONFIRMED_FLAG.to_string()),
+                ci95_flag: None,
                 at_bound: at_bound.map(str::to_string),
             }
         })
@@ -195,12 +195,46 @@ pub(crate) fn estimate<M: FrfModel, P>(
             names.len()
         ));
     }
-    if !confirmed {
-        warnings.push(format!(
-            "global optimum not confirmed: {} of {} starts reached the best cost ({} needed); a lower optimum may exist and the intervals assume there is none",
+    // The verdict (crate::verdict): enough starts, the same point, no flat direction, a
+    // cost at the data's noise.
+    let mut reasons = Vec::new();
+    if found.global_optimum != GlobalOptimum::Confirmed {
+        reasons.push(format!(
+            "{} of {} starts reached the best cost ({} needed); a lower optimum may exist",
             found.converged_starts, found.count, options.confirmations
         ));
     }
+    if unc.flat {
+        reasons.push(
+            "a flat direction: the data do not determine every combination of the free parameters"
+                .to_string(),
+        );
+    } else {
+        let intervals: Vec<Option<[f64; 2]>> = parameters.iter().map(|p| p.ci95).collect();
+        if let Some(why) = verdict::disagreement(
+            problem,
+            &found.finite,
+            best,
+            &verdict::half_widths(&intervals),
+        ) {
+            reasons.push(why);
+        }
+    }
+    if let Some(why) = verdict::misfit(problem, &x, cost, names.len()) {
+        reasons.push(why);
+    }
+    let global_optimum = if reasons.is_empty() {
+        GlobalOptimum::Confirmed
+    } else {
+        warnings.push(format!(
+            "global optimum not confirmed: {}; the intervals assume a confirmed optimum",
+            reasons.join("; ")
+        ));
+        for p in &mut parameters {
+            p.ci95_flag = Some(NOT_CONFIRMED_FLAG.to_string());
+        }
+        GlobalOptimum::NotConfirmed
+    };
     let amplitudes = residuals(problem, &x, options);
     let report = FitReport {
         model: model_name.to_string(),
@@ -214,7 +248,8 @@ pub(crate) fn estimate<M: FrfModel, P>(
         t_quantile: unc.t_quantile,
         weakest_direction: unc.weakest,
         flat_direction: unc.flat,
-        global_optimum: found.global_optimum,
+        global_optimum,
+        not_confirmed_reasons: reasons,
         starts: StartSummary {
             count: found.count,
             batches: found.batches,

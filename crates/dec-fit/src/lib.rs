@@ -62,6 +62,7 @@ pub mod search;
 mod stimulus;
 pub mod synthetic;
 pub mod uncertainty;
+pub mod verdict;
 
 pub use compare::{
     compare, default_dec_free, parse_models, CompareModel, CompareOptions, CompareText,

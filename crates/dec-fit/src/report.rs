@@ -40,9 +40,14 @@ pub struct FitReport<N = Parameter, P = Params> {
     /// Whether that combination is not determined at all (no intervals then).
     pub flat_direction: bool,
     /// "confirmed" when at least `starts.required` starts reached the best cost,
-    /// "not_confirmed" when the start budget was spent first (every interval is then
-    /// flagged).
+    /// they agree in every parameter within its interval, no direction is flat and the
+    /// cost is at the data's noise (`crate::verdict`); otherwise "not_confirmed" (every
+    /// interval is then flagged, the reasons in `not_confirmed_reasons`).
     pub global_optimum: GlobalOptimum,
+    /// Why the optimum is not confirmed (empty when it is; `crate::verdict`): too few
+    /// starts reached the best cost, the starts that did disagree beyond the intervals, a
+    /// flat direction, or a best cost far above the data's noise.
+    pub not_confirmed_reasons: Vec<String>,
     /// The multi-start.
     pub starts: StartSummary,
     /// The distinct local optima the starts found (cost, how many starts, parameters in
@@ -138,6 +143,7 @@ impl<N, P> FitReport<N, P> {
             weakest_direction: self.weakest_direction,
             flat_direction: self.flat_direction,
             global_optimum: self.global_optimum,
+            not_confirmed_reasons: self.not_confirmed_reasons,
             starts: self.starts,
             local_optima: self.local_optima,
             amplitudes: self.amplitudes,

@@ -95,8 +95,10 @@ pub fn ic_model_frf(
     )
 }
 
-/// A model FRF file from `response(v, ω)`, with `compensation(v)` stated per amplitude.
-fn binned_frf(
+/// A model FRF file (noise-free, no coherence) from any `response(v, ω)` (v the PRTS
+/// speed, `None` where undefined), with `compensation(v)` stated per amplitude: what
+/// [`model_frf`] does for the DEC, for another model (the chain's outputs in its tests).
+pub fn binned_frf(
     shape: &PrtsShape,
     peak_to_peaks: &[f64],
     response: &dyn Fn(f64, f64) -> Option<Complex64>,
@@ -223,7 +225,8 @@ pub fn ic_noisy_frf(
     )
 }
 
-fn noisy(
+/// [`noisy_frf`] of any `response(v, ω)` (v the PRTS speed).
+pub fn noisy(
     shape: &PrtsShape,
     peak_to_peaks: &[f64],
     response: &dyn Fn(f64, f64) -> Option<Complex64>,

@@ -28,8 +28,9 @@ pub struct ChainFitReport {
     /// is of the linear chain: every upper dead band 0).
     pub dead_bands_set_to_zero: Vec<String>,
     /// False when the data do not determine some combination of the free parameters (a
-    /// flat direction: no intervals are given) or the fitted chain's linear regime is not
-    /// certified stable; the values are then not an answer.
+    /// flat direction, named in the warnings) or the fitted chain's linear regime is not
+    /// certified stable; the values are then not an answer: the optimum is not
+    /// confirmed and no standard error or interval is given.
     pub identifiable: bool,
     /// The certified verdict of the fitted chain's linear (`outside`) regime.
     pub fitted_regime: String,
@@ -136,10 +137,27 @@ pub fn fit_chain(
     let mut report = report.with_fitted(fitted);
     if !stable {
         report.warnings.push(format!(
-            "the fitted chain's linear regime is not certified stable ({verdict}): it has no periodic steady state, so its FRF does not describe the data"
+            "the fitted chain's linear regime is not certified stable ({verdict}): it has no periodic steady state, so its FRF does not describe the data; no intervals"
+        ));
+        report.not_confirmed_reasons.push(format!(
+            "the fitted chain's linear regime is not certified stable ({verdict})"
         ));
     }
     let identifiable = !report.flat_direction && stable;
+    if !identifiable {
+        // No confident values: not confirmed, no standard errors, intervals or
+        // correlations (the flat combination is named in the warnings).
+        report.global_optimum = crate::search::GlobalOptimum::NotConfirmed;
+        for p in &mut report.parameters {
+            p.standard_error = None;
+            p.ci95 = None;
+            p.open_at = None;
+            p.ci95_flag = Some(crate::fit::NOT_CONFIRMED_FLAG.to_string());
+        }
+        for row in &mut report.correlation {
+            row.iter_mut().for_each(|c| *c = None);
+        }
+    }
     Ok(ChainFitReport {
         outputs: data.names.clone(),
         dead_bands_set_to_zero: zeroed,

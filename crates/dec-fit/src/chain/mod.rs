@@ -12,6 +12,8 @@ mod parameter;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_fit;
 
 pub use data::{chain_dataset, chain_output, ChainDataset};
 pub use fit::{fit_chain, ChainFitReport};

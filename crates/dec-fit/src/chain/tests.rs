@@ -93,8 +93,11 @@ fn one_segment_is_the_single_links_closed_form_with_its_derivatives() {
     }
 }
 
+/// A structural check (it tests that the analytic derivative and the FRF are consistent, not
+/// that the FRF is right; `one_segment_is_the_single_links_closed_form_with_its_derivatives`
+/// and the CLI tests against dec-sim's resolvent check the FRF itself).
 #[test]
-fn two_link_derivatives_match_central_differences() {
+fn structural_check_two_link_derivatives_match_central_differences() {
     for delay in [0.0, 0.15] {
         let params = two_link(delay);
         let outputs = vec![

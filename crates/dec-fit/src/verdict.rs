@@ -1,0 +1,169 @@
+//! What "confirmed" means: the verdict on a fit's optimum after the search, the
+//! refinement and the intervals.
+//!
+//! The search ([`crate::search`]) stops when `k` starts reached the best cost; that alone
+//! is not an answer. A fit's optimum is **confirmed** only when all of these hold:
+//!
+//! 1. **Enough starts reached it**: at least `k` starts ended within
+//!    [`same_cost_threshold`] of the best cost.
+//! 2. **They reached the same point**: every one of those starts lies, in every free
+//!    parameter, within the larger of that parameter's 95% interval (half its width) and
+//!    the resolution of the cost agreement itself, √(ΔF [(JᵀJ)⁻¹]_ii), with ΔF the cost
+//!    tolerance of rule 1 and J the Jacobian of the plain cost at the best start (a start
+//!    that agrees in cost to ΔF can be that far away along parameter i and no farther, in
+//!    the quadratic approximation). Starts that agree in cost but not in parameters lie on
+//!    a valley or on distinct minima of equal cost: the data do not pick one.
+//! 3. **The data determine every combination**: no flat direction
+//!    ([`crate::uncertainty::FLAT_RATIO`]).
+//! 4. **The optimum fits the data**: its cost is at the data's noise level. When every
+//!    bin states its coherence and every amplitude its cycles (the measured route), the
+//!    expected cost of the true model is E[F] = (1 − p/n) Σ_a tr Σ₀,a / N_a, Σ₀ the
+//!    residuals' covariance from the data alone ([`Problem::data_structure`], per cycle)
+//!    and N_a the amplitude's cycles; F is far above it when F > E[F](1 + 5√(2/(n − p)))
+//!    (F/E[F] is about χ²_{n−p}/(n − p), whose standard deviation is √(2/(n − p)): five
+//!    of them). A file without coherence (the model route, `dec frf --params`) states no
+//!    noise: its bins are exact, and the fit describes them only when its RMS relative
+//!    error per bin, √(F/bins) with W = 1, is at most [`EXACT_RELATIVE_ERROR`].
+//!
+//! Otherwise the optimum is "not confirmed", every interval is flagged and the report
+//! gives the reasons.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::cost::Problem;
+use crate::frf_model::{FrfModel, ParameterName};
+
+use crate::search::{same_cost_threshold, StartOutcome};
+use crate::uncertainty::uncertainty;
+
+/// The RMS relative error per bin below which a model describes data that state no noise
+/// (rounding and the solvers' tolerances of model FRFs are far below it).
+pub const EXACT_RELATIVE_ERROR: f64 = 1e-6;
+
+/// How many standard deviations of χ²_ν/ν above 1 count as "far above the noise".
+pub const MISFIT_DEVIATIONS: f64 = 5.0;
+
+/// Rule 2: `None` when the starts within the best cost agree, otherwise the reason,
+/// naming the parameter they disagree on most. `half_widths[i]`: half of parameter i's
+/// 95% interval (`None` where there is none).
+pub(crate) fn disagreement<M: FrfModel>(
+    problem: &Problem<'_, M>,
+    finite: &[StartOutcome],
+    best: &StartOutcome,
+    half_widths: &[Option<f64>],
+) -> Option<String> {
+    let n = problem.residual_count();
+    let names = problem.names();
+    let best_x = problem.physical(&best.z);
+    let tolerance_cost = same_cost_threshold(best.cost, n) - best.cost;
+    let mut r = DVector::zeros(n);
+    let mut jac = DMatrix::zeros(n, names.len());
+    let resolution: Vec<Option<f64>> = if problem.evaluate(&best_x, &mut r, Some(&mut jac)) {
+        uncertainty(&jac, &r, None, &names)
+            .unscaled_variances
+            .iter()
+            .map(|u| u.map(|u| (tolerance_cost * u).sqrt()))
+            .collect()
+    } else {
+        vec![None; names.len()]
+    };
+    let threshold = same_cost_threshold(best.cost, n);
+    let group: Vec<Vec<f64>> = finite
+        .iter()
+        .filter(|o| o.cost <= threshold)
+        .map(|o| problem.physical(&o.z))
+        .collect();
+    // (ratio of the spread to the tolerance, parameter, lowest, highest)
+    let mut worst: Option<(f64, usize, f64, f64)> = None;
+    for i in 0..names.len() {
+        let tolerance = match (half_widths[i], resolution[i]) {
+            (Some(h), Some(r)) => h.max(r),
+            (Some(v), None) | (None, Some(v)) => v,
+            (None, None) => 0.0,
+        };
+        let lo = group.iter().map(|x| x[i]).fold(best_x[i], f64::min);
+        let hi = group.iter().map(|x| x[i]).fold(best_x[i], f64::max);
+        let spread = (hi - best_x[i]).max(best_x[i] - lo);
+        // A spread of rounding (10⁻¹² of the value) is agreement even without a tolerance.
+        let rounding = 1e-12 * best_x[i].abs().max(1e-300);
+        if spread > tolerance.max(rounding) {
+            let ratio = if tolerance > 0.0 {
+                spread / tolerance
+            } else {
+                f64::INFINITY
+            };
+            if worst.is_none_or(|w| ratio > w.0) {
+                worst = Some((ratio, i, lo, hi));
+            }
+        }
+    }
+    worst.map(|(_, i, lo, hi)| {
+        format!(
+            "the {} starts that reached the best cost disagree: {} from {lo:.6} to {hi:.6}, beyond its 95% interval (the cost does not pick one value)",
+            group.len(),
+            names[i].label()
+        )
+    })
+}
+
+/// Rule 4: `None` when the cost `cost` (the plain cost F at the reported values `x`, `p`
+/// free parameters) is at the data's noise level, otherwise the reason.
+pub(crate) fn misfit<M: FrfModel>(
+    problem: &Problem<'_, M>,
+    x: &[f64],
+    cost: f64,
+    p: usize,
+) -> Option<String> {
+    let data = problem.data();
+    let n = problem.residual_count();
+    let stated = data
+        .amplitudes
+        .iter()
+        .all(|a| a.cycles.is_some_and(|c| c > 0) && a.bins.iter().all(|b| b.coherence.is_some()));
+    if stated {
+        let structure = problem.data_structure();
+        let per_cycle: f64 = structure
+            .blocks
+            .iter()
+            .zip(&data.amplitudes)
+            .map(|(block, a)| block.trace() / a.cycles.unwrap_or(1).max(1) as f64)
+            .sum();
+        let dof = n.saturating_sub(p).max(1) as f64;
+        let expected = per_cycle * dof / n.max(1) as f64;
+        let allowed = expected * (1.0 + MISFIT_DEVIATIONS * (2.0 / dof).sqrt()) + 1e-24 * n as f64;
+        (cost > allowed).then(|| {
+            format!(
+                "the best cost {cost:.4e} is far above the data's noise (the coherence and cycles give an expected cost of {expected:.4e}; at most {allowed:.4e} is noise): the model does not describe the data"
+            )
+        })
+    } else {
+        // Exact data: the RMS relative error per bin, with every bin's weight 1.
+        let models = problem.model_bins(x);
+        let (sum, count) = data
+            .amplitudes
+            .iter()
+            .zip(&models)
+            .flat_map(|(a, m)| a.bins.iter().zip(m))
+            .fold((0.0, 0usize), |(s, c), (bin, h)| {
+                (
+                    s + (bin.measured - h).norm_sqr() / bin.measured.norm_sqr(),
+                    c + 1,
+                )
+            });
+        let rms = (sum / count.max(1) as f64).sqrt();
+        let rms = if rms.is_nan() { f64::INFINITY } else { rms };
+        (rms > EXACT_RELATIVE_ERROR).then(|| {
+            format!(
+                "the data state no noise (no coherence in their bins) and the fitted model misses them by an RMS relative error of {rms:.3e} per bin (at most {EXACT_RELATIVE_ERROR:e} describes exact data): the model does not describe the data"
+            )
+        })
+    }
+}
+
+/// Half the width of each interval (`None` where there is none).
+pub(crate) fn half_widths(intervals: &[Option<[f64; 2]>]) -> Vec<Option<f64>> {
+    intervals
+        .iter()
+        .map(|c| c.map(|[lo, hi]| 0.5 * (hi - lo)))
+        .collect()
+}
