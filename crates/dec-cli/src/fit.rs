@@ -297,7 +297,7 @@ pub fn run(args: &Args) -> Result<ExitCode, CliError> {
         write_file(target, "parameter file", text.as_bytes())?;
     }
     print_stdout(&out)?;
-    warn_unconfirmed(&report.global_optimum, &report.starts);
+    warn_unconfirmed(&report.global_optimum, &report.not_confirmed_reasons);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -383,7 +383,7 @@ fn run_ic(
         write_file(target, "parameter file", pretty(fitted)?.as_bytes())?;
     }
     print_stdout(&out)?;
-    warn_unconfirmed(&report.global_optimum, &report.starts);
+    warn_unconfirmed(&report.global_optimum, &report.not_confirmed_reasons);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -396,11 +396,11 @@ pub(crate) fn pretty<T: serde::Serialize>(value: &T) -> Result<String, CliError>
 }
 
 /// A result, not a failure: exit 0, and one line so that a script sees it.
-fn warn_unconfirmed(verdict: &dec_fit::GlobalOptimum, starts: &dec_fit::StartSummary) {
+pub(crate) fn warn_unconfirmed(verdict: &dec_fit::GlobalOptimum, reasons: &[String]) {
     if *verdict == dec_fit::GlobalOptimum::NotConfirmed {
         eprintln!(
-            "warning: global optimum not confirmed ({} of {} starts reached the best cost, {} needed); the intervals are flagged",
-            starts.converged_starts, starts.count, starts.required
+            "warning: global optimum not confirmed ({}); the intervals are flagged",
+            reasons.join("; ")
         );
     }
 }

@@ -70,6 +70,10 @@ pub(crate) fn run(args: ChainFitArgs<'_>) -> Result<ExitCode, CliError> {
         crate::fit::write_params_file(target, text.as_bytes())?;
     }
     print_stdout(&out)?;
+    crate::fit::warn_unconfirmed(
+        &report.fit.global_optimum,
+        &report.fit.not_confirmed_reasons,
+    );
     if !report.identifiable {
         eprintln!(
             "warning: the fit is not identifiable (flat direction: {}; fitted linear regime: {}): the values are not an answer",
