@@ -72,8 +72,10 @@ pub(crate) fn bounds_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// replaces default bounds (``"kp=-3000:0"`` or ``{"kp": (-3000, 0)}``). ``weight`` is
 /// ``"coherence"`` (γ²/(1 − γ²)) or ``"none"``. The search draws Latin-hypercube batches
 /// seeded by ``seed`` (the first of ``starts`` points) until ``confirmations`` starts
-/// reached the best cost or ``max_starts`` ran; ``"global_optimum"`` is ``"confirmed"`` or
-/// ``"not_confirmed"`` (then every interval carries ``"ci95_flag"``).
+/// reached the best cost or ``max_starts`` ran; ``"global_optimum"`` is ``"confirmed"``
+/// (enough starts reached the best cost, they agree within the intervals, no direction is
+/// flat, and the cost is at the data's noise: docs/fitting.md) or ``"not_confirmed"``
+/// (then every interval carries ``"ci95_flag"`` and ``"not_confirmed_reasons"`` says why).
 ///
 /// A chain (``params`` a dict or file with ``segments``, docs/multilink.md §13) is fitted
 /// as ``dec fit --params chain.json --frf ...``: ``frf`` holds the FRFs of several
@@ -87,7 +89,8 @@ pub(crate) fn bounds_text(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 ///
 /// Returns the CLI's JSON as a dict: ``model``, ``parameters`` (per free parameter its
 /// estimate, standard error and 95% intervals), ``correlation``, ``cost``,
-/// ``global_optimum``, ``starts``, ``local_optima``, ``amplitudes`` (per-bin residuals) and
+/// ``global_optimum``, ``not_confirmed_reasons``, ``starts``, ``local_optima``,
+/// ``amplitudes`` (per-bin residuals) and
 /// ``warnings``, plus ``"params"``: the fitted parameters (what ``--write-params``
 /// writes): a ``dec.Params`` for the DEC; for ``"ic"`` the parameter file as a dict, or a
 /// list of them, one per amplitude, with ``per_amplitude``.
