@@ -167,3 +167,86 @@ pub(crate) fn half_widths(intervals: &[Option<[f64; 2]>]) -> Vec<Option<f64>> {
         .map(|c| c.map(|[lo, hi]| 0.5 * (hi - lo)))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bounds::Transform;
+    use crate::cost::Weighting;
+    use crate::frf_data::Dataset;
+    use crate::model_frf::Plant;
+    use crate::parameter::Parameter;
+    use crate::stimulus::{PrtsSequence, PrtsShape};
+    use crate::synthetic;
+    use dec_model::Params;
+
+    fn data() -> Dataset {
+        let shape = PrtsShape {
+            sequence: PrtsSequence::Prts80,
+            state_duration: 0.25,
+        };
+        let file =
+            synthetic::model_frf(&Params::human(), &shape, &[2f64.to_radians()]).expect("FRF");
+        Dataset::from_files(&[("exact".to_string(), file)]).expect("dataset")
+    }
+
+    fn outcome(problem: &Problem<'_>, x: &[f64], cost: f64, index: usize) -> StartOutcome {
+        let z = problem
+            .transforms()
+            .iter()
+            .zip(x)
+            .map(|(t, &v)| t.to_unbounded(v));
+        StartOutcome {
+            index,
+            z: DVector::from_iterator(x.len(), z),
+            cost,
+            iterations: 1,
+        }
+    }
+
+    /// Rule 2 on hand-made starts: equal costs at the same point agree; equal costs far
+    /// apart in K_d (beyond its interval and the cost's resolution) disagree, and the
+    /// reason names K_d. Rule 4 on exact data: the truth fits, a K_p 10 % off does not.
+    #[test]
+    fn starts_equal_in_cost_but_apart_disagree_and_a_misfit_is_named() {
+        let data = data();
+        let truth = Params::human();
+        let free = vec![Parameter::Kp, Parameter::Kd];
+        let transforms = vec![
+            Transform {
+                lower: -3000.0,
+                upper: 0.0,
+            },
+            Transform {
+                lower: -1000.0,
+                upper: 0.0,
+            },
+        ];
+        let problem = Problem::new(
+            &data,
+            Plant::from_params(&truth),
+            free,
+            transforms,
+            Weighting::None,
+        );
+        let x = [truth.controller.kp, truth.controller.kd];
+        let best = outcome(&problem, &x, 1e-20, 0);
+        let same = outcome(&problem, &x, 1e-20, 1);
+        let widths = [Some(1e-3), Some(1e-3)];
+        assert_eq!(
+            disagreement(&problem, &[best.clone(), same], &best, &widths),
+            None
+        );
+        let apart = outcome(&problem, &[x[0], x[1] * 0.9], 1e-20, 2);
+        let why =
+            disagreement(&problem, &[best.clone(), apart], &best, &widths).expect("disagreement");
+        assert!(why.contains("kd") && why.contains("disagree"), "{why}");
+
+        assert_eq!(misfit(&problem, &x, 0.0, 2), None);
+        let off = [x[0] * 1.1, x[1]];
+        let mut r = DVector::zeros(problem.residual_count());
+        problem.evaluate(&off, &mut r, None);
+        let why = misfit(&problem, &off, r.norm_squared(), 2).expect("a misfit");
+        assert!(why.contains("does not describe the data"), "{why}");
+    }
+}
