@@ -7,7 +7,8 @@
 //!
 //! (4-point Gauss–Legendre, order 8; F the forcing of [`super::maps`], the delayed part
 //! read from the Hermite history), e^{A_s h} and the node matrices cached per regime for
-//! whole substeps. A state event (σ′_k = φ′_{k−1} reaching ±θ_k) is bracketed on the
+//! whole substeps; a shorter piece sums the transition and the node maps as one Taylor
+//! series by Horner's rule (`propagate_series`). A state event (σ′_k = φ′_{k−1} reaching ±θ_k) is bracketed on the
 //! piece's degree-7 Hermite interpolant of φ′_{k−1}, sampled at eight points, then located
 //! by Newton's method on the propagated solution itself until the correction is below
 //! 1e-13 s; the piece is cut there and the regime switched.
@@ -25,6 +26,10 @@ use dec_model::chain::ChainParams;
 use dec_model::dead_band;
 
 use super::history::{History, Jets, Past, Piece, UnitBasis};
+use super::kernels::{
+    add_columns, aligned_block, aligned_block_any, axpy, mat_vec_add, power_sizes, powers_of,
+    taylor_terms, with_avx, Sparse, TAYLOR_DEGREE,
+};
 use super::maps::{side, ChainMaps};
 use super::ChainSimError;
 use crate::delayed::jet::{dead_band_jet, input_jet};
@@ -56,6 +61,9 @@ const MAX_DIM: usize = 3 * dec_model::chain::MAX_SEGMENTS + 1;
 
 /// Band switches at one instant before a piece is taken without event detection.
 const MAX_STALLS: u32 = 4;
+
+/// Rotations of the sinusoid's phase between direct evaluations ([`ChainSimulation::sin_cos`]).
+const RESYNC: u32 = 16;
 
 /// ‖A‖₁ h at most this (Gauss–Legendre's order holds, the exponentials are accurate).
 const SCALED_SUBSTEP: f64 = 0.5;
@@ -98,11 +106,9 @@ struct RegimeMaps {
     whole: Option<WholeStep>,
     /// `whole` folded with the regime's constant and the inputs' and delays' columns.
     folded: Option<FoldedStep>,
-    /// A^k, k = 0..=TAYLOR_DEGREE, row-major, for e^{A s} on pieces shorter than h (for
-    /// the cached regimes).
-    powers: Option<Vec<f64>>,
-    /// The largest entry of each of those powers ([`power_sizes`]).
-    power_sizes: Vec<f64>,
+    /// The largest entry of each power A^k, k = 0..=TAYLOR_DEGREE ([`power_sizes`]), for
+    /// the Taylor series of pieces shorter than h (for the cached regimes).
+    power_sizes: Option<Vec<f64>>,
     /// Per delay τ_d, the delayed forcing this regime gives when it held τ_d ago,
     /// F_d = D X(t − τ_d) + e on the rows `ChainSimulation::delayed_rows[d]`.
     delayed_forcing: Vec<DelayedForcing>,
@@ -128,201 +134,18 @@ enum DelayedSource {
     Node(usize),
     /// The end of that piece (value and two derivatives).
     End,
+    /// The start of that piece (value and two derivatives, right limits).
+    Start,
 }
+
+/// Numbers per delayed row in [`ChainSimulation::fill_aligned`]'s block: the four nodes,
+/// the end's value and two derivatives, the start's value and two derivatives.
+const BLOCK: usize = 10;
 
 /// Relative tolerance (in units of the times involved) for a past piece to be the current
 /// piece shifted by a delay: the breakpoints the delays carry make them coincide up to the
 /// rounding of t + τ − τ.
 const ALIGNED: f64 = 16.0 * f64::EPSILON;
-
-/// Taylor terms of e^{A s} on a piece (‖A s‖₁ ≤ ½ by the substep rule, up to the mixed
-/// regimes' norms: truncation below (1/2)²¹/21! ≈ 2e-26, and 1/21! ≈ 2e-20 at ‖A s‖₁ = 1).
-const TAYLOR_DEGREE: usize = 20;
-
-fn powers_of(a: &[f64], dim: usize) -> Vec<f64> {
-    let size = dim * dim;
-    let mut out = vec![0.0; (TAYLOR_DEGREE + 1) * size];
-    for i in 0..dim {
-        out[i * dim + i] = 1.0;
-    }
-    for k in 1..=TAYLOR_DEGREE {
-        let (done, rest) = out.split_at_mut(k * size);
-        let prev = &done[(k - 1) * size..];
-        let next = &mut rest[..size];
-        for r in 0..dim {
-            for c in 0..dim {
-                let mut v = 0.0;
-                for j in 0..dim {
-                    v += prev[r * dim + j] * a[j * dim + c];
-                }
-                next[r * dim + c] = v;
-            }
-        }
-    }
-    out
-}
-
-/// The largest entry of each power of A (row-major powers, as [`powers_of`]).
-fn power_sizes(powers: &[f64], dim: usize) -> Vec<f64> {
-    powers
-        .chunks_exact(dim * dim)
-        .map(|p| p.iter().fold(0.0, |m: f64, v| m.max(v.abs())))
-        .collect()
-}
-
-/// e^{A s} · scale from the powers of A (row-major), the series stopped once a term's
-/// largest entry, and a bound on the rest (each later term at most half the one before:
-/// ‖A s‖₁ ≤ ½, or the bound is not used), is below 2⁻⁶⁴ |scale| (far below the rounding of
-/// the identity term).
-fn taylor_exp(powers: &[f64], sizes: &[f64], dim: usize, s: f64, scale: f64) -> Vec<f64> {
-    let size = dim * dim;
-    let mut out = vec![0.0; size];
-    let mut coefficient = scale;
-    let negligible = scale.abs() * 2f64.powi(-64);
-    let halving = sizes
-        .get(1)
-        .is_some_and(|a| a * dim as f64 * s.abs() <= 0.5);
-    for k in 0..=TAYLOR_DEGREE {
-        if k > 0 {
-            coefficient *= s / k as f64;
-        }
-        if coefficient == 0.0 || (halving && k > 1 && coefficient.abs() * sizes[k] < negligible) {
-            break;
-        }
-        for (o, p) in out.iter_mut().zip(&powers[k * size..(k + 1) * size]) {
-            *o += coefficient * p;
-        }
-    }
-    out
-}
-
-/// [`piece_maps`] from the powers of A.
-fn piece_maps_taylor(
-    powers: &[f64],
-    sizes: &[f64],
-    dim: usize,
-    len: f64,
-    nodes: &[f64; NODES],
-    weights: &[f64; NODES],
-) -> WholeStep {
-    WholeStep {
-        transition: taylor_exp(powers, sizes, dim, len, 1.0),
-        nodes: std::array::from_fn(|i| {
-            taylor_exp(powers, sizes, dim, len * (1.0 - nodes[i]), len * weights[i])
-        }),
-    }
-}
-
-/// A matrix by its non-zero entries, row by row (A_s and A_d are mostly zeros: the φ rows
-/// pick rates, only the φ′ rows of A_d are non-zero).
-#[derive(Debug, Clone)]
-struct Sparse {
-    /// (row, end of its entries in `entries`) for the rows with any.
-    rows: Vec<(usize, usize)>,
-    /// (column, value), row after row, in column order.
-    entries: Vec<(usize, f64)>,
-}
-
-impl Sparse {
-    fn of(m: &[f64], dim: usize) -> Self {
-        let mut rows = Vec::new();
-        let mut entries = Vec::new();
-        for r in 0..dim {
-            let before = entries.len();
-            entries.extend((0..dim).filter_map(|c| {
-                let v = m[r * dim + c];
-                (v != 0.0).then_some((c, v))
-            }));
-            if entries.len() > before {
-                rows.push((r, entries.len()));
-            }
-        }
-        Self { rows, entries }
-    }
-
-    /// out += M x, summing each row's entries in column order (as [`mat_vec_add`]).
-    fn mul_add(&self, x: &[f64], out: &mut [f64]) {
-        let mut start = 0;
-        for &(r, end) in &self.rows {
-            let mut s = 0.0;
-            for &(c, v) in &self.entries[start..end] {
-                s += v * x[c];
-            }
-            out[r] += s;
-            start = end;
-        }
-    }
-}
-
-/// out += M k for M stored by columns (out.len() rows, k.len() columns), the columns added
-/// in order. For 4, 7 and 10 rows (one to three links) the row count is a compile-time
-/// constant, so that each column is a few whole vector operations.
-fn add_columns(m: &[f64], k: &[f64], out: &mut [f64]) {
-    match out.len() {
-        4 => add_columns_fixed::<4>(m, k, out),
-        7 => add_columns_fixed::<7>(m, k, out),
-        10 => add_columns_fixed::<10>(m, k, out),
-        rows => {
-            for (column, &kj) in m.chunks_exact(rows).zip(k) {
-                for (o, c) in out.iter_mut().zip(column) {
-                    *o += kj * c;
-                }
-            }
-        }
-    }
-}
-
-fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
-    let mut sum: [f64; D] = std::array::from_fn(|r| out[r]);
-    for (column, &kj) in m.chunks_exact(D).zip(k) {
-        let column: &[f64; D] = column.try_into().expect("chunks of D");
-        for r in 0..D {
-            sum[r] += kj * column[r];
-        }
-    }
-    out[..D].copy_from_slice(&sum);
-}
-
-/// Σ_i a_i b_i in index order (a compile-time length for 4, 7 and 10).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    fn fixed<const D: usize>(a: &[f64], b: &[f64]) -> f64 {
-        let (a, b): (&[f64; D], &[f64; D]) = (
-            a.try_into().expect("length D"),
-            b[..D].try_into().expect("length D"),
-        );
-        let mut s = 0.0;
-        for i in 0..D {
-            s += a[i] * b[i];
-        }
-        s
-    }
-    match a.len() {
-        4 => fixed::<4>(a, b),
-        7 => fixed::<7>(a, b),
-        10 => fixed::<10>(a, b),
-        _ => a.iter().zip(b).map(|(x, y)| x * y).sum(),
-    }
-}
-
-fn mat_vec_add(m: &[f64], x: &[f64], out: &mut [f64]) {
-    let dim = x.len();
-    for (r, o) in out.iter_mut().enumerate() {
-        let row = &m[r * dim..(r + 1) * dim];
-        let mut s = 0.0;
-        for (a, b) in row.iter().zip(x) {
-            s += a * b;
-        }
-        *o += s;
-    }
-}
-
-fn axpy(a: f64, x: &[f64], out: &mut [f64]) {
-    if a != 0.0 {
-        for (o, v) in out.iter_mut().zip(x) {
-            *o += a * v;
-        }
-    }
-}
 
 /// e^{A s} row-major (nalgebra's scaling and squaring).
 fn expm(a: &[f64], dim: usize, s: f64) -> Vec<f64> {
@@ -375,7 +198,8 @@ pub struct ChainSimulation<'a> {
     /// Per delay, the rows of X′ its forcing can reach.
     delayed_rows: Vec<Vec<usize>>,
     /// The delayed forcing of the piece [`Self::fill_aligned`] prepared: per delay, its rows
-    /// at the four nodes, then the end's value and two derivatives (7 rows each).
+    /// at the four nodes, then the end's value and two derivatives, then the start's
+    /// ([`BLOCK`] rows each).
     aligned: std::cell::RefCell<Vec<f64>>,
     t_start: f64,
     steps: u64,
@@ -408,8 +232,11 @@ pub struct ChainSimulation<'a> {
     harmonic: Option<crate::input::Harmonic>,
     /// (cos, sin) of ω c_i h for the sinusoid's whole substeps.
     node_rotation: [(f64, f64); NODES],
-    /// (t, sin, cos) of the sinusoid's phase at the last instants asked ([`Self::sin_cos`]).
-    trig_cache: std::cell::Cell<[(f64, f64, f64); 4]>,
+    /// (cos, sin) of ω h, for advancing the phase a whole substep by rotation.
+    step_rotation: (f64, f64),
+    /// (t, sin, cos, rotations since the last direct evaluation) of the sinusoid's phase at
+    /// the last instants asked ([`Self::sin_cos`]).
+    trig_cache: [std::cell::Cell<(f64, f64, f64, u32)>; 4],
     trig_slot: std::cell::Cell<usize>,
     /// The data vector k of [`FoldedStep`].
     scratch_fold: std::cell::RefCell<Vec<f64>>,
@@ -550,12 +377,15 @@ impl<'a> ChainSimulation<'a> {
             spare_jets: Vec::new(),
             harmonic: input.harmonic().filter(|hm| !hm.is_constant()),
             node_rotation: [(1.0, 0.0); NODES],
-            trig_cache: std::cell::Cell::new([(f64::NAN, 0.0, 1.0); 4]),
+            step_rotation: (1.0, 0.0),
+            trig_cache: std::array::from_fn(|_| std::cell::Cell::new((f64::NAN, 0.0, 1.0, 0))),
             trig_slot: std::cell::Cell::new(0),
             scratch_fold: std::cell::RefCell::new(Vec::new()),
             stalls: 0,
         };
         if let Some(hm) = run.harmonic {
+            let (s, c) = (hm.omega * run.h).sin_cos();
+            run.step_rotation = (c, s);
             run.node_rotation = std::array::from_fn(|i| {
                 let (s, c) = (hm.omega * run.nodes[i] * run.h).sin_cos();
                 (c, s)
@@ -563,7 +393,7 @@ impl<'a> ChainSimulation<'a> {
         }
         run.node_weights = std::array::from_fn(|i| run.unit.weights(run.nodes[i], 1.0, 0));
         run.delayed_rows = run.delayed_rows_of();
-        let aligned_len: usize = run.delayed_rows.iter().map(|r| 7 * r.len()).sum();
+        let aligned_len: usize = run.delayed_rows.iter().map(|r| BLOCK * r.len()).sum();
         run.aligned = std::cell::RefCell::new(vec![0.0; aligned_len]);
         run.regime = run.regime_of(sides);
         run.initial_regime = run.regime;
@@ -618,16 +448,14 @@ impl<'a> ChainSimulation<'a> {
         let (a, c) = self.maps.regime(&sides);
         let whole = (self.regimes.len() < CACHED_REGIMES)
             .then(|| piece_maps(&a, self.maps.dim, self.h, &self.nodes, &self.weights));
-        let powers = (self.regimes.len() < CACHED_REGIMES).then(|| powers_of(&a, self.maps.dim));
+        let power_sizes = (self.regimes.len() < CACHED_REGIMES)
+            .then(|| power_sizes(&powers_of(&a, self.maps.dim), self.maps.dim));
         let dim = self.maps.dim;
         let a_columns: Vec<f64> = (0..dim * dim)
             .map(|i| a[(i % dim) * dim + i / dim])
             .collect();
         let delayed_forcing = self.delayed_forcing_of(&sides);
         let folded = whole.as_ref().map(|w| self.folded_of(w, &c));
-        let power_sizes = powers
-            .as_ref()
-            .map_or_else(Vec::new, |p| power_sizes(p, self.maps.dim));
         self.regimes.push(RegimeMaps {
             sides: sides.clone(),
             a_columns,
@@ -635,7 +463,6 @@ impl<'a> ChainSimulation<'a> {
             c,
             whole,
             folded,
-            powers,
             power_sizes,
             delayed_forcing,
         });
@@ -732,7 +559,7 @@ impl<'a> ChainSimulation<'a> {
     /// Prepares the delayed forcing of the piece [p, q] at its quadrature nodes and its end
     /// when, for every delay, [p − τ_d, q − τ_d] is one stored piece (or lies before the
     /// run): then the delayed states at the nodes are fixed weights on that piece's jets,
-    /// and the end's are its end jets. Returns whether it could.
+    /// and the end's and the start's are its end and start jets. Returns whether it could.
     fn fill_aligned(&self, p: f64, q: f64) -> bool {
         let dim = self.maps.dim;
         let mut out = self.aligned.borrow_mut();
@@ -742,8 +569,8 @@ impl<'a> ChainSimulation<'a> {
         for (di, ((delay, _), rows)) in self.maps.delayed.iter().zip(&self.delayed_rows).enumerate()
         {
             let r = rows.len();
-            let block = &mut out[offset..offset + 7 * r];
-            offset += 7 * r;
+            let block = &mut out[offset..offset + BLOCK * r];
+            offset += BLOCK * r;
             let (ps, pe) = (p - delay, q - delay);
             let tol = ALIGNED * (q.abs() + delay);
             if pe <= self.t_start + tol {
@@ -757,6 +584,9 @@ impl<'a> ChainSimulation<'a> {
                     }
                     block[5 * r + a] = 0.0;
                     block[6 * r + a] = 0.0;
+                    block[7 * r + a] = v;
+                    block[8 * r + a] = 0.0;
+                    block[9 * r + a] = 0.0;
                 }
                 continue;
             }
@@ -770,30 +600,12 @@ impl<'a> ChainSimulation<'a> {
             };
             let f = &self.regimes[piece.regime].delayed_forcing[di];
             let jets = piece.jets();
-            // z[8 a + k] = (D J_k)_a.
-            for (a, row) in f.d.chunks_exact(dim).enumerate() {
-                let za = &mut z[8 * a..8 * a + 8];
-                for (k, jet) in jets.chunks_exact(dim).enumerate() {
-                    za[k] = dot(row, jet);
-                }
-            }
             let len = piece.end - piece.start;
-            let scale = [1.0, len, len * len, len * len * len];
-            let weights: [[f64; 8]; NODES] = std::array::from_fn(|i| {
-                std::array::from_fn(|k| self.node_weights[i][k] * scale[k % 4])
-            });
-            for a in 0..r {
-                let za: &[f64; 8] = z[8 * a..8 * a + 8].try_into().expect("eight jets per row");
-                for (i, w) in weights.iter().enumerate() {
-                    let mut v = f.e[a];
-                    for k in 0..8 {
-                        v += w[k] * za[k];
-                    }
-                    block[i * r + a] = v;
-                }
-                block[4 * r + a] = za[4] + f.e[a];
-                block[5 * r + a] = za[5];
-                block[6 * r + a] = za[6];
+            match dim {
+                4 => aligned_block::<4>(&f.d, &f.e, jets, &self.node_weights, len, block),
+                7 => aligned_block::<7>(&f.d, &f.e, jets, &self.node_weights, len, block),
+                10 => aligned_block::<10>(&f.d, &f.e, jets, &self.node_weights, len, block),
+                _ => aligned_block_any(&f.d, &f.e, jets, &self.node_weights, len, block, z),
             }
         }
         true
@@ -857,18 +669,38 @@ impl<'a> ChainSimulation<'a> {
     }
 
     /// sin and cos of the sinusoid's phase ω t + φ, remembered for the last few instants
-    /// (a substep's end and its delayed instant are the next one's start).
+    /// (a substep's end and its delayed instant are the next one's start). An instant a
+    /// whole substep after a remembered one (to 1e-9 h) is reached by rotating that one's
+    /// phase by ω h and then by the small remainder ε = ω (t − t₀ − h) (sin ε = ε and
+    /// cos ε = 1 to ε²/2 ≤ 1e-16 ε); after [`RESYNC`] rotations the phase is evaluated
+    /// directly again, so the rotations' rounding (an ulp each) stays below the rounding
+    /// of ω t + φ itself (ω t ulp(1) at the run's times).
     fn sin_cos(&self, t: f64) -> (f64, f64) {
-        let mut cache = self.trig_cache.get();
-        if let Some(&(_, s, c)) = cache.iter().find(|e| e.0 == t) {
+        let cache = &self.trig_cache;
+        if let Some((_, s, c, _)) = cache.iter().map(|e| e.get()).find(|e| e.0 == t) {
             return (s, c);
         }
         let hm = self.harmonic.expect("sin_cos is only asked for a sinusoid");
-        let (s, c) = (hm.omega * t + hm.phase).sin_cos();
+        let h = self.h;
+        let from = cache
+            .iter()
+            .map(|e| e.get())
+            .find(|e| e.3 < RESYNC && ((t - e.0) - h).abs() <= 1e-9 * h);
+        let (s, c, age) = match from {
+            Some((t0, s0, c0, age)) => {
+                let (cr, sr) = self.step_rotation;
+                let (s1, c1) = (s0 * cr + c0 * sr, c0 * cr - s0 * sr);
+                let eps = hm.omega * ((t - t0) - h);
+                (s1 + eps * c1, c1 - eps * s1, age + 1)
+            }
+            None => {
+                let (s, c) = (hm.omega * t + hm.phase).sin_cos();
+                (s, c, 0)
+            }
+        };
         let slot = self.trig_slot.get();
-        cache[slot] = (t, s, c);
+        cache[slot].set((t, s, c, age));
         self.trig_slot.set((slot + 1) % cache.len());
-        self.trig_cache.set(cache);
         (s, c)
     }
 
@@ -943,11 +775,12 @@ impl<'a> ChainSimulation<'a> {
             let mut offset = 0;
             for rows in &self.delayed_rows {
                 let r = rows.len();
-                let block = &aligned[offset..offset + 7 * r];
-                offset += 7 * r;
+                let block = &aligned[offset..offset + BLOCK * r];
+                offset += BLOCK * r;
                 for (j, part) in parts.iter_mut().enumerate().take(order) {
                     let slot = match source {
                         DelayedSource::Node(i) => i,
+                        DelayedSource::Start => 7 + j,
                         _ => 4 + j,
                     };
                     for (a, &row) in rows.iter().enumerate() {
@@ -1008,8 +841,8 @@ impl<'a> ChainSimulation<'a> {
         let mut offset = 0;
         for rows in &self.delayed_rows {
             let r = rows.len();
-            let block = &aligned[offset..offset + 7 * r];
-            offset += 7 * r;
+            let block = &aligned[offset..offset + BLOCK * r];
+            offset += BLOCK * r;
             for (j, part) in out.chunks_exact_mut(dim).enumerate() {
                 for (a, &row) in rows.iter().enumerate() {
                     part[row] += block[(4 + j) * r + a];
@@ -1059,6 +892,14 @@ impl<'a> ChainSimulation<'a> {
         source: DelayedSource,
     ) {
         let dim = self.maps.dim;
+        if matches!(source, DelayedSource::End) {
+            match dim {
+                4 => return self.end_jets_fixed::<4>(t, x, regime, reference, jets),
+                7 => return self.end_jets_fixed::<7>(t, x, regime, reference, jets),
+                10 => return self.end_jets_fixed::<10>(t, x, regime, reference, jets),
+                _ => {}
+            }
+        }
         let mut f_buffer = self.scratch_jets.borrow_mut();
         let f = &mut f_buffer[..3 * dim];
         if matches!(source, DelayedSource::End) {
@@ -1074,6 +915,79 @@ impl<'a> ChainSimulation<'a> {
             let next = &mut upper[..dim];
             next.copy_from_slice(&f[j * dim..(j + 1) * dim]);
             add_columns(a, prev, next);
+        }
+    }
+
+    /// [`Self::jets_into`] at the end of the piece [`Self::fill_aligned`] prepared
+    /// ([`Self::end_forcing`], then X⁽ʲ⁺¹⁾ = A_s X⁽ʲ⁾ + F⁽ʲ⁾) for a state of `D` entries, the
+    /// same sums in the same order on arrays of compile-time length.
+    fn end_jets_fixed<const D: usize>(
+        &self,
+        t: f64,
+        x: &[f64],
+        regime: usize,
+        reference: f64,
+        jets: &mut [f64],
+    ) {
+        with_avx!(self.end_jets_body::<D>(t, x, regime, reference, jets))
+    }
+
+    #[inline(always)]
+    fn end_jets_body<const D: usize>(
+        &self,
+        t: f64,
+        x: &[f64],
+        regime: usize,
+        reference: f64,
+        jets: &mut [f64],
+    ) {
+        let maps = &self.maps;
+        let (u, band) = self.input_jets(t, reference);
+        let (ud, band_d) = if maps.input_delay > 0.0 {
+            self.input_jets(t - maps.input_delay, reference - maps.input_delay)
+        } else {
+            ([0.0; 3], [0.0; 3])
+        };
+        let fixed = |v: &[f64]| -> [f64; D] { v[..D].try_into().expect("D entries") };
+        let r = &self.regimes[regime];
+        let (c, b_u, b_rho, b1_u, b1_rho) = (
+            fixed(&r.c),
+            fixed(&maps.b_u),
+            fixed(&maps.b_rho),
+            fixed(&maps.b1_u),
+            fixed(&maps.b1_rho),
+        );
+        let (a, _) = r.a_columns.as_chunks::<D>();
+        let a: &[[f64; D]; D] = a.try_into().expect("D columns");
+        let aligned = self.aligned.borrow();
+        let mut prev = fixed(x);
+        let (out, _) = jets.as_chunks_mut::<D>();
+        out[0] = prev;
+        for j in 0..3 {
+            let constant = if j == 0 { 1.0 } else { 0.0 };
+            let mut next: [f64; D] = std::array::from_fn(|i| {
+                constant * c[i]
+                    + u[j] * b_u[i]
+                    + band[j] * b_rho[i]
+                    + ud[j] * b1_u[i]
+                    + band_d[j] * b1_rho[i]
+            });
+            let mut offset = 0;
+            for rows in &self.delayed_rows {
+                let n = rows.len();
+                let block = &aligned[offset + (4 + j) * n..offset + (5 + j) * n];
+                for (&row, &v) in rows.iter().zip(block) {
+                    next[row] += v;
+                }
+                offset += BLOCK * n;
+            }
+            for c in 0..D {
+                for i in 0..D {
+                    next[i] += prev[c] * a[c][i];
+                }
+            }
+            out[j + 1] = next;
+            prev = next;
         }
     }
 
@@ -1103,20 +1017,14 @@ impl<'a> ChainSimulation<'a> {
             self.folded_step(folded, x, p, len, out);
             return;
         }
-        let step: &WholeStep = match &r.whole {
-            Some(w) if whole => w,
+        let step: &WholeStep = match (&r.whole, &r.power_sizes) {
+            (Some(w), _) if whole => w,
+            (_, Some(sizes)) => {
+                self.propagate_series(x, p, len, regime, sizes, out, aligned);
+                return;
+            }
             _ => {
-                maps_owned = match &r.powers {
-                    Some(powers) => piece_maps_taylor(
-                        powers,
-                        &r.power_sizes,
-                        dim,
-                        len,
-                        &self.nodes,
-                        &self.weights,
-                    ),
-                    None => piece_maps(&r.a, dim, len, &self.nodes, &self.weights),
-                };
+                maps_owned = piece_maps(&r.a, dim, len, &self.nodes, &self.weights);
                 &maps_owned
             }
         };
@@ -1138,22 +1046,87 @@ impl<'a> ChainSimulation<'a> {
         }
     }
 
+    /// [`Self::propagate_into`] on a piece of a cached regime shorter than a substep, with
+    /// the transition and the node maps summed as one Taylor series:
+    /// e^{A L} x + Σ_i L w_i e^{A L (1 − c_i)} F_i = Σ_k (L^k / k!) A^k v_k with
+    /// v_k = x + Σ_i L w_i (1 − c_i)^k F_i, by Horner's rule
+    /// (w_K = v_K, w_{k−1} = v_{k−1} + (L / k) A w_k), K + 1 the terms [`taylor_terms`]
+    /// keeps: K products A w instead of the five maps' matrices.
+    #[allow(clippy::too_many_arguments)]
+    fn propagate_series(
+        &self,
+        x: &[f64],
+        p: f64,
+        len: f64,
+        regime: usize,
+        sizes: &[f64],
+        out: &mut [f64],
+        aligned: bool,
+    ) {
+        let dim = self.maps.dim;
+        let mid = p + 0.5 * len;
+        let mut f_buffer = [[0.0; MAX_DIM]; NODES];
+        let given = self.node_inputs(p, len, false);
+        for (i, f) in f_buffer.iter_mut().enumerate() {
+            let at_node = given.map(|(now, then)| (now[i], then[i]));
+            let source = if aligned {
+                DelayedSource::Node(i)
+            } else {
+                DelayedSource::History
+            };
+            self.forcing(
+                p + self.nodes[i] * len,
+                mid,
+                regime,
+                1,
+                &mut f[..dim],
+                at_node,
+                source,
+            );
+        }
+        let terms = taylor_terms(sizes, dim, len);
+        // scales[k][i] = L w_i (1 − c_i)^k.
+        let mut scales = [[0.0; NODES]; TAYLOR_DEGREE + 1];
+        scales[0] = std::array::from_fn(|i| len * self.weights[i]);
+        for k in 1..terms {
+            scales[k] = std::array::from_fn(|i| scales[k - 1][i] * (1.0 - self.nodes[i]));
+        }
+        let a = &self.regimes[regime].a_columns;
+        let mut w = [0.0; MAX_DIM];
+        let mut scaled = [0.0; MAX_DIM];
+        for k in (0..terms).rev() {
+            let mut v = [0.0; MAX_DIM];
+            v[..dim].copy_from_slice(x);
+            for (f, &s) in f_buffer.iter().zip(&scales[k]) {
+                axpy(s, &f[..dim], &mut v[..dim]);
+            }
+            if k + 1 < terms {
+                let step = len / (k + 1) as f64;
+                for (o, wi) in scaled[..dim].iter_mut().zip(&w[..dim]) {
+                    *o = step * wi;
+                }
+                add_columns(a, &scaled[..dim], &mut v[..dim]);
+            }
+            w = v;
+        }
+        out.copy_from_slice(&w[..dim]);
+    }
+
     /// X(p + h) = G k for a whole aligned substep ([`FoldedStep`]).
     fn folded_step(&self, folded: &FoldedStep, x: &[f64], p: f64, len: f64, out: &mut [f64]) {
         let mut k_buffer = self.scratch_fold.borrow_mut();
         let k = &mut *k_buffer;
-        k.clear();
-        let mut add = |v: f64, _: &mut [f64]| k.push(v);
-        out.iter_mut().for_each(|v| *v = 0.0);
-        for &v in x {
-            add(v, out);
-        }
-        add(1.0, out);
+        let dim = x.len();
+        k.resize(folded.columns.len() / dim, 0.0);
+        k[..dim].copy_from_slice(x);
+        k[dim] = 1.0;
         let mid = p + 0.5 * len;
         let maps = &self.maps;
         let delay = maps.input_delay;
         let given = self.node_inputs(p, len, true);
-        for i in 0..NODES {
+        let theta = maps.first_dead_band;
+        let (inputs, rest) = k[dim + 1..].split_at_mut(4 * NODES);
+        for (i, slot) in inputs.chunks_exact_mut(4).enumerate() {
             let t = p + self.nodes[i] * len;
             let (now, then) = match given {
                 Some((now, then)) => (now[i], then[i]),
@@ -1174,20 +1147,17 @@ impl<'a> ChainSimulation<'a> {
                     0.0
                 },
             );
-            add(now, out);
-            add(dead_band(now, maps.first_dead_band), out);
-            add(then, out);
-            add(dead_band(then, maps.first_dead_band), out);
+            slot.copy_from_slice(&[now, dead_band(now, theta), then, dead_band(then, theta)]);
         }
         let aligned = self.aligned.borrow();
-        let mut offset = 0;
+        let (mut offset, mut at) = (0, 0);
         for rows in &self.delayed_rows {
             let r = rows.len();
-            for &v in &aligned[offset..offset + 4 * r] {
-                add(v, out);
-            }
-            offset += 7 * r;
+            rest[at..at + 4 * r].copy_from_slice(&aligned[offset..offset + 4 * r]);
+            at += 4 * r;
+            offset += BLOCK * r;
         }
+        out.iter_mut().for_each(|v| *v = 0.0);
         add_columns(&folded.columns, k, out);
     }
 
@@ -1230,24 +1200,22 @@ impl<'a> ChainSimulation<'a> {
     fn piece(&mut self, q: f64) {
         let p = self.t;
         let mid = 0.5 * (p + q);
+        let aligned = self.fill_aligned(p, q);
         if !self.jets_valid {
             let mut jets = std::mem::take(&mut self.jets);
             jets.resize(4 * self.maps.dim, 0.0);
-            self.jets_into(
-                p,
-                &self.x,
-                self.regime,
-                mid,
-                &mut jets,
-                DelayedSource::History,
-            );
+            let source = if aligned {
+                DelayedSource::Start
+            } else {
+                DelayedSource::History
+            };
+            self.jets_into(p, &self.x, self.regime, mid, &mut jets, source);
             self.jets = jets;
         }
         let len = q - p;
         let dim = self.maps.dim;
         let mut xq = std::mem::take(&mut self.spare_x);
         xq.resize(dim, 0.0);
-        let aligned = self.fill_aligned(p, q);
         self.propagate_into(&self.x, p, len, self.regime, &mut xq, aligned);
         let mut left = std::mem::take(&mut self.spare_jets);
         left.resize(4 * dim, 0.0);
@@ -1347,6 +1315,20 @@ impl<'a> ChainSimulation<'a> {
                 1 => v < theta,
                 _ => v > -theta,
             };
+            // The samples lie in c₀ ± Σ_{k≥1} |c_k| (σ ∈ [0, 1]), widened by far more than
+            // the rounding of their evaluation: when that range and the end value stay on
+            // the band's side, no sample leaves it and none is evaluated.
+            let spread: f64 = poly[1..].iter().map(|c| c.abs()).sum();
+            let margin = 1e-12 * (poly[0].abs() + spread);
+            let (low, high) = (poly[0] - spread - margin, poly[0] + spread + margin);
+            let stays = match s {
+                0 => high <= theta && low >= -theta,
+                1 => low >= theta,
+                _ => high <= -theta,
+            };
+            if stays && !outside(left[i]) {
+                continue;
+            }
             let mut prev = 0.0;
             for j in 1..=8 {
                 let sigma = f64::from(j) / 8.0;
