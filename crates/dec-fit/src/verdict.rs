@@ -17,10 +17,10 @@
 //!    ([`crate::uncertainty::FLAT_RATIO`]).
 //! 4. **The optimum fits the data**: its cost is at the data's noise level. When every
 //!    bin states its coherence and every amplitude its cycles (the measured route), the
-//!    expected cost of the true model is E[F] = (1 − p/n) Σ_a tr Σ₀,a / N_a, Σ₀ the
+//!    expected cost of the true model is E(F) = (1 − p/n) Σ_a tr Σ₀,a / N_a, Σ₀ the
 //!    residuals' covariance from the data alone ([`Problem::data_structure`], per cycle)
-//!    and N_a the amplitude's cycles; F is far above it when F > E[F](1 + 5√(2/(n − p)))
-//!    (F/E[F] is about χ²_{n−p}/(n − p), whose standard deviation is √(2/(n − p)): five
+//!    and N_a the amplitude's cycles; F is far above it when F > E(F)(1 + 5√(2/(n − p)))
+//!    (F/E(F) is about χ²_{n−p}/(n − p), whose standard deviation is √(2/(n − p)): five
 //!    of them). A file without coherence (the model route, `dec frf --params`) states no
 //!    noise: its bins are exact, and the fit describes them only when its RMS relative
 //!    error per bin, √(F/bins) with W = 1, is at most [`EXACT_RELATIVE_ERROR`].
