@@ -342,14 +342,23 @@ function renderChainFrf(frf, el) {
   const sg = g => gBottom - (Math.log10(g) - lg0) / (lg1 - lg0 || 1) * panel;
   const sp = d => pBottom - (d - d0) / (d1 - d0 || 1) * panel;
   let s = `<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 ${W} ${H}" font-size="12">`;
+  // Plain frequency ticks at 1, 2 and 5 of each decade (0.05, 0.1, 0.2, 0.5, 1, 2 Hz).
+  const fTicks = [];
+  for (let e = Math.floor(lx0) - 1; e <= Math.ceil(lx1); e++) {
+    for (const m of [1, 2, 5]) {
+      const f = Number((m * 10 ** e).toPrecision(1));
+      const lf = Math.log10(f);
+      if (lf >= lx0 - 1e-9 && lf <= lx1 + 1e-9) fTicks.push(f);
+    }
+  }
   for (const [top, bottom] of [[gTop, gBottom], [pTop, pBottom]]) {
     s += `<rect x="${L}" y="${top}" width="${W - L - R}" height="${bottom - top}" fill="#fff" stroke="#000"/>`;
-    for (let e = Math.ceil(lx0 - 1e-9); e <= lx1 + 1e-9; e++) s += `<line x1="${sx(10 ** e)}" x2="${sx(10 ** e)}" y1="${top}" y2="${bottom}" stroke="#DDDDDD"/>`;
+    for (const f of fTicks) s += `<line x1="${sx(f)}" x2="${sx(f)}" y1="${top}" y2="${bottom}" stroke="#DDDDDD"/>`;
   }
-  for (let e = Math.ceil(lx0 - 1e-9); e <= lx1 + 1e-9; e++) s += `<text x="${sx(10 ** e)}" y="${H - B + 15}" text-anchor="middle">${sig(10 ** e)}</text>`;
+  for (const f of fTicks) s += `<text x="${sx(f)}" y="${H - B + 15}" text-anchor="middle">${sig(f)}</text>`;
   for (let e = lg0; e <= lg1; e++) s += `<line x1="${L}" x2="${W - R}" y1="${sg(10 ** e)}" y2="${sg(10 ** e)}" stroke="#DDDDDD"/><text x="${L - 5}" y="${sg(10 ** e) + 4}" text-anchor="end">${sig(10 ** e)}</text>`;
   const step = (d1 - d0) > 360 ? 180 : 90;
-  for (let d = Math.ceil(d0 / step) * step; d <= d1; d += step) s += `<line x1="${L}" x2="${W - R}" y1="${sp(d)}" y2="${sp(d)}" stroke="#DDDDDD"/><text x="${L - 5}" y="${sp(d) + 4}" text-anchor="end">${d}</text>`;
+  for (let d = Math.ceil(d0 / step) * step; d <= d1; d += step) s += `<line x1="${L}" x2="${W - R}" y1="${sp(d)}" y2="${sp(d)}" stroke="#DDDDDD"/><text x="${L - 5}" y="${sp(d) + 4}" text-anchor="end">${String(d).replace('-', '−')}</text>`;
   outputs.forEach(([name], i) => {
     const c = colours[i % colours.length];
     const dash = i % 2 ? ' stroke-dasharray="6 3"' : '';
