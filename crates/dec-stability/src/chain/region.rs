@@ -131,7 +131,8 @@ pub struct ChainRegionOptions {
     pub max_pieces_per_count: usize,
     /// Certified pieces (contour pieces, and pieces of the D-subdivision's frequency walk
     /// counted six each, their cost) the whole chart may take (`None`: no cap beyond the
-    /// per-count one).
+    /// per-count one; by default [`MAX_CHAIN_REGION_PIECES`], `dec region`'s and
+    /// `dec.region`'s).
     pub max_pieces: Option<u64>,
 }
 
@@ -140,7 +141,7 @@ impl Default for ChainRegionOptions {
         Self {
             verdict_only: false,
             max_pieces_per_count: MAX_PIECES,
-            max_pieces: None,
+            max_pieces: Some(MAX_CHAIN_REGION_PIECES),
         }
     }
 }
