@@ -3,7 +3,7 @@
 //! same files under the same noise model, ranked by an information criterion, with the
 //! likelihood-ratio test where the models nest.
 //!
-//! Each model is searched as by [`crate::fit`] (the same Latin-hypercube batches, seed
+//! Each model is searched as by [`crate::fit()`] (the same Latin-hypercube batches, seed
 //! and confirmation rule, on its plain cost F), then its optimum is re-minimised under
 //! one shared noise model: the residuals whitened by Σ₀ of the data alone
 //! ([`Problem::data_structure`]: the bins' overlap, their harmonics' stimulus power and
@@ -13,6 +13,15 @@
 //! model's spread across a bin; that would make the costs of different models
 //! incomparable.) If that Σ₀ is not positive definite every model is scored by its plain
 //! cost F instead, which the report says.
+//!
+//! Each model's optimum is judged by the fits' verdict ([`crate::verdict`]): enough starts
+//! reached the best cost, those starts agree in every parameter within half its 95%
+//! interval, no flat direction, and the plain cost F at the optimum is at the data's
+//! noise. The intervals are the linearised ones at the comparison's optimum,
+//! x̂_i ± t_{0.975, n−p} s √[(JᵀJ)⁻¹]_ii of the whitened residuals (the sandwich form on
+//! the plain cost when Σ₀ is not positive definite): a comparison does not profile. A
+//! model whose optimum is not confirmed carries the reasons, and the report's warnings
+//! say that the ranking includes it.
 //!
 //! Nesting: `ic` is `ic-reweighting` with the per-amplitude weights equal, so their
 //! likelihood-ratio test has (amplitudes − 1) × (reweighted parameters) degrees of
@@ -39,6 +48,8 @@ use crate::lm::{minimise, LmSettings};
 use crate::model_frf::Plant;
 use crate::parameter::Parameter;
 use crate::search::GlobalOptimum;
+use crate::uncertainty::uncertainty;
+use crate::verdict;
 
 /// A model of a comparison.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -259,9 +270,11 @@ pub struct ModelScore {
     pub delta: f64,
     /// The Akaike weight exp(−delta/2)/Σ exp(−delta/2).
     pub akaike_weight: f64,
-    /// The search's verdict on the plain cost.
+    /// The verdict of [`crate::verdict`] on this model's optimum.
     pub global_optimum: GlobalOptimum,
-    /// Starts that reached the best cost, and starts run.
+    /// Why the optimum is not confirmed (empty when it is).
+    pub not_confirmed_reasons: Vec<String>,
+    /// Starts that reached the best cost.
     pub converged_starts: usize,
     /// Starts run.
     pub starts: usize,
@@ -271,7 +284,7 @@ pub struct ModelScore {
     /// figure of `dec fit --compare --plot`; not in the report's JSON).
     #[serde(skip)]
     pub model_bins: Vec<Vec<Complex64>>,
-    /// Starts moved inside their bounds, an unconfirmed optimum.
+    /// Starts moved inside their bounds, an unconfirmed optimum (with its reasons).
     pub warnings: Vec<String>,
 }
 
@@ -316,6 +329,7 @@ struct Scored {
     values: Vec<NamedValue>,
     model_bins: Vec<Vec<Complex64>>,
     global_optimum: GlobalOptimum,
+    not_confirmed_reasons: Vec<String>,
     converged_starts: usize,
     starts: usize,
     warnings: Vec<String>,
@@ -454,13 +468,14 @@ pub fn compare(
             });
         }
     }
-    if scored
-        .iter()
-        .any(|s| s.global_optimum == GlobalOptimum::NotConfirmed)
-    {
-        warnings.push(
-            "a model's global optimum is not confirmed: its cost may be above its best, and the ranking with it".to_string(),
-        );
+    for (s, model) in scored.iter().zip(&options.models) {
+        if s.global_optimum == GlobalOptimum::NotConfirmed {
+            warnings.push(format!(
+                "the ranking includes {}, whose global optimum is not confirmed: {}",
+                model.name(),
+                s.not_confirmed_reasons.join("; ")
+            ));
+        }
     }
     let models = scored
         .into_iter()
@@ -479,6 +494,7 @@ pub fn compare(
                 delta: values[i] - best_value,
                 akaike_weight: (-(values[i] - best_value) / 2.0).exp() / total,
                 global_optimum: s.global_optimum,
+                not_confirmed_reasons: s.not_confirmed_reasons,
                 converged_starts: s.converged_starts,
                 starts: s.starts,
                 values: s.values,
@@ -521,7 +537,7 @@ pub fn default_dec_free(start: &Params) -> Vec<Parameter> {
 }
 
 /// The global search of `problem`, then its optimum re-minimised under `shared` (the
-/// whitening of the shared Σ₀; `None`: the plain cost).
+/// whitening of the shared Σ₀; `None`: the plain cost), and the verdict on it.
 fn score<M: FrfModel, P>(
     problem: &Problem<'_, M>,
     options: &FitOptions<P>,
@@ -533,24 +549,52 @@ fn score<M: FrfModel, P>(
     let best = &found.finite[found.best];
     let whitened = shared.and_then(|s| problem.whitened(s));
     let target = whitened.as_ref().unwrap_or(problem);
+    let not_finite =
+        || FitError::Numerical("the model FRF is not finite at the optimum".to_string());
     let outcome = minimise(target, best.z.clone(), &options.settings)
         .filter(|o| o.cost.is_finite())
-        .ok_or_else(|| {
-            FitError::Numerical("the model FRF is not finite at the optimum".to_string())
-        })?;
+        .ok_or_else(not_finite)?;
     let x = target.physical(&outcome.z);
+    let names = problem.names();
     let mut r = DVector::zeros(target.residual_count());
-    target.evaluate(&x, &mut r, None);
-    if found.global_optimum == GlobalOptimum::NotConfirmed {
+    let mut jac = nalgebra::DMatrix::zeros(target.residual_count(), names.len());
+    if !target.evaluate(&x, &mut r, Some(&mut jac)) {
+        return Err(not_finite());
+    }
+    let cost = r.norm_squared();
+    // The verdict's evidence: the plain cost F at x̂ and the linearised intervals there
+    // (whitened: s²(JᵀJ)⁻¹; plain: the sandwich with the model's Σ₀, as a fit does).
+    let plain_cost = if whitened.is_some() {
+        let mut e = DVector::zeros(problem.residual_count());
+        problem.evaluate(&x, &mut e, None);
+        e.norm_squared()
+    } else {
+        cost
+    };
+    let structure = whitened.is_none().then(|| problem.residual_structure(&x));
+    let unc = uncertainty(&jac, &r, structure.as_ref(), &names);
+    let half_widths: Vec<Option<f64>> = unc
+        .standard_errors
+        .iter()
+        .map(|se| se.zip(unc.t_quantile).map(|(se, t)| t * se))
+        .collect();
+    let optimum = verdict::Optimum {
+        x: &x,
+        cost: plain_cost,
+        flat: unc.flat,
+        half_widths: &half_widths,
+    };
+    let reasons = verdict::reasons(problem, &found, options.confirmations, &optimum);
+    let global_optimum = verdict::verdict(&reasons);
+    if global_optimum == GlobalOptimum::NotConfirmed {
         warnings.push(format!(
-            "global optimum not confirmed: {} of {} starts reached the best cost ({} needed)",
-            found.converged_starts, found.count, options.confirmations
+            "global optimum not confirmed: {}",
+            reasons.join("; ")
         ));
     }
     Ok(Scored {
-        cost: r.norm_squared(),
-        values: problem
-            .names()
+        cost,
+        values: names
             .iter()
             .zip(&x)
             .map(|(name, &value)| NamedValue {
@@ -559,7 +603,8 @@ fn score<M: FrfModel, P>(
             })
             .collect(),
         model_bins: problem.model_bins(&x),
-        global_optimum: found.global_optimum,
+        global_optimum,
+        not_confirmed_reasons: reasons,
         converged_starts: found.converged_starts,
         starts: found.count,
         warnings,

@@ -197,35 +197,16 @@ pub(crate) fn estimate<M: FrfModel, P>(
     }
     // The verdict (crate::verdict): enough starts, the same point, no flat direction, a
     // cost at the data's noise.
-    let mut reasons = Vec::new();
-    if found.global_optimum != GlobalOptimum::Confirmed {
-        reasons.push(format!(
-            "{} of {} starts reached the best cost ({} needed); a lower optimum may exist",
-            found.converged_starts, found.count, options.confirmations
-        ));
-    }
-    if unc.flat {
-        reasons.push(
-            "a flat direction: the data do not determine every combination of the free parameters"
-                .to_string(),
-        );
-    } else {
-        let intervals: Vec<Option<[f64; 2]>> = parameters.iter().map(|p| p.ci95).collect();
-        if let Some(why) = verdict::disagreement(
-            problem,
-            &found.finite,
-            best,
-            &verdict::half_widths(&intervals),
-        ) {
-            reasons.push(why);
-        }
-    }
-    if let Some(why) = verdict::misfit(problem, &x, cost, names.len()) {
-        reasons.push(why);
-    }
-    let global_optimum = if reasons.is_empty() {
-        GlobalOptimum::Confirmed
-    } else {
+    let intervals: Vec<Option<[f64; 2]>> = parameters.iter().map(|p| p.ci95).collect();
+    let optimum = verdict::Optimum {
+        x: &x,
+        cost,
+        flat: unc.flat,
+        half_widths: &verdict::half_widths(&intervals),
+    };
+    let reasons = verdict::reasons(problem, &found, options.confirmations, &optimum);
+    let global_optimum = verdict::verdict(&reasons);
+    if global_optimum == GlobalOptimum::NotConfirmed {
         warnings.push(format!(
             "global optimum not confirmed: {}; the intervals assume a confirmed optimum",
             reasons.join("; ")
@@ -233,8 +214,7 @@ pub(crate) fn estimate<M: FrfModel, P>(
         for p in &mut parameters {
             p.ci95_flag = Some(NOT_CONFIRMED_FLAG.to_string());
         }
-        GlobalOptimum::NotConfirmed
-    };
+    }
     let amplitudes = residuals(problem, &x, options);
     let report = FitReport {
         model: model_name.to_string(),

@@ -13,6 +13,14 @@
 //! whole Latin hypercubes with their own ChaCha8 stream, run in parallel, and the stop
 //! rule is checked only between batches, so the result does not depend on the number of
 //! threads.
+//!
+//! Agreeing starts are not enough when their common minimum is far above the data's noise
+//! (rule 4 of [`crate::verdict`]): such a minimum is either the model failing to describe
+//! the data or a local minimum that several starts share, and only more starts can tell.
+//! The search then does not stop: it draws the remaining batches of the budget and stops
+//! early only once `confirmations` starts agree on a (lower) minimum at the noise. The
+//! budget is the cap in every case; the extra starts are counted in
+//! [`SearchResult::past_misfit`].
 
 use nalgebra::DVector;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -24,6 +32,7 @@ use crate::bounds::Transform;
 use crate::cost::Problem;
 use crate::frf_model::FrfModel;
 use crate::lm::{minimise, LmSettings};
+use crate::verdict::misfit;
 
 /// Two optima are the same when their costs differ by at most this, relative (plus an
 /// absolute 10⁻¹⁴ per residual, so that noise-free fits at a cost of rounding agree).
@@ -82,6 +91,10 @@ pub struct SearchResult {
     pub converged_starts: usize,
     /// The verdict.
     pub global_optimum: GlobalOptimum,
+    /// Starts run after `confirmations` starts first agreed on a minimum far above the
+    /// data's noise (rule 4 of [`crate::verdict`]; 0 when the search stopped at its first
+    /// agreement or none came).
+    pub past_misfit: usize,
 }
 
 /// How the search runs.
@@ -120,6 +133,8 @@ pub fn search<M: FrfModel>(
     let mut finite: Vec<StartOutcome> = Vec::new();
     let mut count = 0;
     let mut batches = 0;
+    // Starts run when k starts first agreed on a minimum above the noise.
+    let mut agreed_above_noise: Option<usize> = None;
     loop {
         let size = batch_size(rule, batches, count);
         if size == 0 {
@@ -157,8 +172,13 @@ pub fn search<M: FrfModel>(
         count += size;
         batches += 1;
         if let Some(best) = best_index(&finite) {
-            if reached(&finite, finite[best].cost, n) >= rule.confirmations {
-                break;
+            let best = &finite[best];
+            if reached(&finite, best.cost, n) >= rule.confirmations {
+                let x = problem.physical(&best.z);
+                if misfit(problem, &x, best.cost, problem.free_count()).is_none() {
+                    break;
+                }
+                agreed_above_noise.get_or_insert(count);
             }
         }
     }
@@ -175,6 +195,7 @@ pub fn search<M: FrfModel>(
         batches,
         best,
         converged_starts,
+        past_misfit: agreed_above_noise.map_or(0, |at| count - at),
     }
 }
 
@@ -269,4 +290,80 @@ pub fn hypercube(
             )
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cost::Weighting;
+    use crate::frf_data::Dataset;
+    use crate::model_frf::Plant;
+    use crate::parameter::Parameter;
+    use crate::stimulus::{PrtsSequence, PrtsShape};
+    use crate::synthetic;
+    use dec_model::Params;
+
+    /// The model FRF of the human preset at 2 deg (exact bins: any misfit is above its
+    /// noise), fitted with K_p^a alone free from a plant whose K_d^a is `kd_factor` times
+    /// the truth's; the search from the truth's K_p^a with 8 starts a batch, k = 4 and a
+    /// budget of 40.
+    fn run(kd_factor: f64) -> SearchResult {
+        let shape = PrtsShape {
+            sequence: PrtsSequence::Prts80,
+            state_duration: 0.25,
+        };
+        let truth = Params::human();
+        let file = synthetic::model_frf(&truth, &shape, &[2f64.to_radians()]).expect("FRF");
+        let data = Dataset::from_files(&[("exact".to_string(), file)]).expect("dataset");
+        let mut plant = truth.clone();
+        plant.controller.kd *= kd_factor;
+        let problem = Problem::new(
+            &data,
+            Plant::from_params(&plant),
+            vec![Parameter::Kp],
+            vec![Transform {
+                lower: -3000.0,
+                upper: 0.0,
+            }],
+            Weighting::None,
+        );
+        let rule = SearchRule {
+            first: 8,
+            budget: 40,
+            confirmations: 4,
+            seed: 7,
+        };
+        search(
+            &problem,
+            &[truth.controller.kp],
+            &rule,
+            &LmSettings::default(),
+        )
+    }
+
+    /// With the right K_d^a the starts agree on the exact fit after the first batch and
+    /// the search stops there. With K_d^a 30 % off every start agrees on a minimum far
+    /// above the (zero) noise: the search does not stop at that agreement but spends the
+    /// budget (batches of 8, 8, 16 and the last 8), and counts the starts past it.
+    #[test]
+    fn agreement_above_the_noise_does_not_stop_the_search() {
+        let exact = run(1.0);
+        assert_eq!((exact.count, exact.batches, exact.past_misfit), (8, 1, 0));
+        assert!(exact.converged_starts >= 4);
+        assert!(exact.finite[exact.best].cost < 1e-20);
+
+        let off = run(0.7);
+        assert!(off.finite[off.best].cost > 1e-6);
+        assert_eq!((off.count, off.batches, off.past_misfit), (40, 4, 32));
+        // The verdict of the search itself stays that of the starts: they agree.
+        assert_eq!(off.global_optimum, GlobalOptimum::Confirmed);
+        assert!(off.converged_starts >= 4);
+        // The best is the lowest cost of every start run, extra batches included.
+        let lowest = off
+            .finite
+            .iter()
+            .map(|o| o.cost)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(off.finite[off.best].cost, lowest);
+    }
 }

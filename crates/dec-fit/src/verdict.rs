@@ -26,15 +26,80 @@
 //!    error per bin, √(F/bins) with W = 1, is at most [`EXACT_RELATIVE_ERROR`].
 //!
 //! Otherwise the optimum is "not confirmed", every interval is flagged and the report
-//! gives the reasons.
+//! gives the reasons. One function applies the four rules; the fits ([`crate::fit()`],
+//! [`crate::ic::fit_ic`], [`crate::chain::fit_chain`]) and the model comparison
+//! ([`crate::compare()`], each model's optimum under the shared noise model, with its
+//! linearised intervals there) all call it: a comparison judges each model's optimum by
+//! the same rules as a fit of that model.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::cost::Problem;
 use crate::frf_model::{FrfModel, ParameterName};
 
-use crate::search::{same_cost_threshold, StartOutcome};
+use crate::search::{same_cost_threshold, GlobalOptimum, SearchResult, StartOutcome};
 use crate::uncertainty::uncertainty;
+
+/// What the verdict weighs besides the search: the reported optimum and its uncertainty.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Optimum<'a> {
+    /// The reported values x̂ (physical units, in the problem's order).
+    pub x: &'a [f64],
+    /// The plain cost F at `x`.
+    pub cost: f64,
+    /// Whether the uncertainty at `x` has a flat direction.
+    pub flat: bool,
+    /// Half the width of each free parameter's 95% interval at `x` (`None` where there
+    /// is none).
+    pub half_widths: &'a [Option<f64>],
+}
+
+/// The four rules of the module documentation on the search `found` (which needed
+/// `confirmations` starts) and the reported optimum `optimum` of `problem` (the plain
+/// cost): the reasons the optimum is not confirmed, in the rules' order (empty: it is
+/// confirmed). Rule 2 is not judged along a flat direction (rule 3 already fails).
+pub(crate) fn reasons<M: FrfModel>(
+    problem: &Problem<'_, M>,
+    found: &SearchResult,
+    confirmations: usize,
+    optimum: &Optimum<'_>,
+) -> Vec<String> {
+    let mut reasons = Vec::new();
+    if found.global_optimum != GlobalOptimum::Confirmed {
+        reasons.push(format!(
+            "{} of {} starts reached the best cost ({} needed); a lower optimum may exist",
+            found.converged_starts, found.count, confirmations
+        ));
+    }
+    if optimum.flat {
+        reasons.push(
+            "a flat direction: the data do not determine every combination of the free parameters"
+                .to_string(),
+        );
+    } else if let Some(best) = found.finite.get(found.best) {
+        if let Some(why) = disagreement(problem, &found.finite, best, optimum.half_widths) {
+            reasons.push(why);
+        }
+    }
+    if let Some(why) = misfit(problem, optimum.x, optimum.cost, problem.free_count()) {
+        reasons.push(match found.past_misfit {
+            0 => why,
+            more => format!(
+                "{why} (after {confirmations} starts agreed on a minimum above the noise, {more} more starts found none at the noise)"
+            ),
+        });
+    }
+    reasons
+}
+
+/// The verdict of [`reasons`]: confirmed when there is none.
+pub(crate) fn verdict(reasons: &[String]) -> GlobalOptimum {
+    if reasons.is_empty() {
+        GlobalOptimum::Confirmed
+    } else {
+        GlobalOptimum::NotConfirmed
+    }
+}
 
 /// The RMS relative error per bin below which a model describes data that state no noise
 /// (rounding and the solvers' tolerances of model FRFs are far below it).

@@ -244,6 +244,44 @@ fn on_dec_data_the_comparison_prefers_the_dec_and_reweighting_closes_part_of_the
     );
     // 110 residuals for at most 12 parameters: AICc ranks.
     assert_eq!(report.criterion, dec_fit::Criterion::Aicc);
+    // The DEC describes its own data: confirmed. Both independent-channel models end far
+    // above the noise the coherence and cycles state (their plain cost is many times the
+    // expected one): their optima are not an answer however many starts reached them,
+    // each says why, and the ranking's warnings name them.
+    assert_eq!(
+        dec.global_optimum,
+        GlobalOptimum::Confirmed,
+        "{:?}",
+        dec.not_confirmed_reasons
+    );
+    for (score, name) in [(plain, "ic"), (reweighting, "ic-reweighting")] {
+        assert_eq!(score.global_optimum, GlobalOptimum::NotConfirmed, "{name}");
+        assert!(
+            score
+                .not_confirmed_reasons
+                .iter()
+                .any(|r| r.contains("far above the data's noise")
+                    && r.contains("does not describe the data")),
+            "{name}: {:?}",
+            score.not_confirmed_reasons
+        );
+        assert!(
+            score
+                .warnings
+                .iter()
+                .any(|w| w.starts_with("global optimum not confirmed: ")
+                    && w.contains("does not describe the data")),
+            "{name}: {:?}",
+            score.warnings
+        );
+        let warning =
+            format!("the ranking includes {name}, whose global optimum is not confirmed: ");
+        assert!(
+            report.warnings.iter().any(|w| w.starts_with(&warning)),
+            "{:?}",
+            report.warnings
+        );
+    }
 }
 
 #[test]
@@ -264,6 +302,112 @@ fn on_ic_data_the_comparison_prefers_the_ic() {
     assert_eq!(report.best, CompareModel::Ic, "{:?}", ranks(&report));
     let dec_score = &report.models[0];
     assert!(dec_score.rank > 1 && dec_score.cost > report.models[1].cost);
+    // The generating model's optimum is confirmed.
+    let ic_score = &report.models[1];
+    assert_eq!(
+        ic_score.global_optimum,
+        GlobalOptimum::Confirmed,
+        "{:?}",
+        ic_score.not_confirmed_reasons
+    );
+    assert!(ic_score.not_confirmed_reasons.is_empty());
+}
+
+/// Noise-free FRFs of the independent-channel model (no coherence: exact bins): the
+/// comparison confirms `ic` (its fit matches every bin to rounding) and does not confirm
+/// the DEC, which misses them by far more than 10⁻⁶ RMS relative error; each model's
+/// JSON carries its reasons.
+#[test]
+fn on_exact_ic_data_the_comparison_confirms_the_ic_and_not_the_dec() {
+    let t = truth();
+    let data = dataset(frf_file(&[1.0, 2.0, 4.0], &|_, w| block_diagram(&t, w)));
+    let mut dec = Params::human();
+    let b = t.body;
+    dec.body.mass = b.mass;
+    dec.body.com_height = b.com_height;
+    dec.body.inertia = b.inertia;
+    dec.body.gravity = b.gravity;
+    let mut options = CompareOptions::new(vec![CompareModel::Dec, CompareModel::Ic]);
+    options.search.weighting = Weighting::None;
+    let report = compare(&data, &dec, &IcParams::peterka(), &options).expect("comparison");
+    println!("exact IC data: {:?}", ranks(&report));
+    let [dec_score, ic_score] = [&report.models[0], &report.models[1]];
+    assert_eq!(
+        ic_score.global_optimum,
+        GlobalOptimum::Confirmed,
+        "{:?}",
+        ic_score.not_confirmed_reasons
+    );
+    assert!(ic_score.not_confirmed_reasons.is_empty());
+    for (v, q) in ic_score.values.iter().zip(IcParameter::ALL) {
+        let want = t.plant().get(q);
+        assert!(
+            (v.value - want).abs() <= 1e-6 * want.abs(),
+            "{}: {} vs {want}",
+            v.name,
+            v.value
+        );
+    }
+    assert_eq!(dec_score.global_optimum, GlobalOptimum::NotConfirmed);
+    assert!(
+        dec_score
+            .not_confirmed_reasons
+            .iter()
+            .any(|r| r.contains("RMS relative error") && r.contains("does not describe the data")),
+        "{:?}",
+        dec_score.not_confirmed_reasons
+    );
+    let json = serde_json::to_value(&report).expect("json");
+    assert_eq!(
+        json["models"][1]["not_confirmed_reasons"],
+        serde_json::json!([])
+    );
+    assert_eq!(
+        json["models"][0]["not_confirmed_reasons"],
+        serde_json::to_value(&dec_score.not_confirmed_reasons).expect("json")
+    );
+}
+
+/// Noise-free FRFs of the DEC (the model route, exact bins): the comparison of the DEC
+/// alone confirms it, at the generating values.
+#[test]
+fn on_exact_dec_data_the_comparison_confirms_the_dec() {
+    let t = dec_truth();
+    let amplitudes: Vec<f64> = [1.0f64, 2.0, 4.0].iter().map(|d| d.to_radians()).collect();
+    let data = dataset(synthetic::model_frf(&t, &SHAPE, &amplitudes).expect("FRF"));
+    let mut options = CompareOptions::new(vec![CompareModel::Dec]);
+    options.search.weighting = Weighting::None;
+    options.dec_free = Some(vec![
+        dec_fit::Parameter::Kp,
+        dec_fit::Parameter::Kd,
+        dec_fit::Parameter::Delay,
+        dec_fit::Parameter::LeakRate,
+    ]);
+    let report =
+        compare(&data, &Params::human(), &IcParams::peterka(), &options).expect("comparison");
+    let score = &report.models[0];
+    assert_eq!(
+        score.global_optimum,
+        GlobalOptimum::Confirmed,
+        "{:?}",
+        score.not_confirmed_reasons
+    );
+    assert!(score.not_confirmed_reasons.is_empty() && score.warnings.is_empty());
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
+    let want = [
+        t.controller.kp,
+        t.controller.kd,
+        t.controller.delay,
+        t.sensory.leak_rate,
+    ];
+    for (v, w) in score.values.iter().zip(want) {
+        assert!(
+            (v.value - w).abs() <= 1e-6 * w.abs(),
+            "{}: {} vs {w}",
+            v.name,
+            v.value
+        );
+    }
 }
 
 /// The preset's closed loop has no root in the right half-plane: the argument principle

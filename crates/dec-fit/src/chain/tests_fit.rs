@@ -249,3 +249,36 @@ fn noisy_data_with_known_truth() {
     assert!(confirmed >= seeds / 2, "confirmed {confirmed} of {seeds}");
     assert!(4 * covered >= 3 * total, "covered {covered} of {total}");
 }
+
+/// Seed 2 of [`noisy_data_with_known_truth`]: its first two batches (64 starts) agree on a
+/// local minimum of cost about 126 whose chain is unstable, against an expected cost of
+/// about 2.4 (the search once stopped there and the fit was not confirmed). The search
+/// goes on past an agreement above the noise, finds the minimum at the noise in the next
+/// batch and confirms it, within 5 standard errors of the generating gains.
+#[test]
+fn an_agreement_far_above_the_noise_is_searched_past() {
+    let truth = truth();
+    let report = run(
+        &noisy(&truth, 2),
+        &start(0.75, 0.8),
+        "kp,kd",
+        Weighting::Coherence,
+    );
+    assert_eq!(
+        report.fit.global_optimum,
+        GlobalOptimum::Confirmed,
+        "{:?}",
+        report.fit.not_confirmed_reasons
+    );
+    assert!(report.fit.starts.count > 64, "{}", report.fit.starts.count);
+    assert!(report.fit.cost < 2.4, "{}", report.fit.cost);
+    for (p, t) in report.fit.parameters.iter().zip(gains(&truth)) {
+        let se = p.standard_error.expect("a standard error");
+        assert!(
+            (p.value - t).abs() <= 5.0 * se,
+            "{}: {} vs {t}",
+            p.name.label(),
+            p.value
+        );
+    }
+}
