@@ -326,8 +326,101 @@ fn comparison_report_snapshot() {
         .collect();
     // ic ⊂ ic-reweighting: the general model's cost is at most the restricted one's.
     assert!(costs[2] <= costs[1] * (1.0 + 1e-9), "{costs:?}");
+    // stderr's one warning line names exactly the models whose optimum is not confirmed.
+    unconfirmed_line_matches(&report, &stderr(&out));
     round_json(&mut report, 8, 1e-12);
     insta::assert_json_snapshot!("fit_compare_ic_data", report);
+}
+
+/// The models of `report` whose optimum is not confirmed are those stderr's one
+/// `warning: global optimum not confirmed for` line names, each with its reasons (no line
+/// when there is none); a confirmed model has no reasons.
+fn unconfirmed_line_matches(report: &Value, err: &str) {
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("warning: global optimum not confirmed for "))
+        .collect();
+    let mut unconfirmed = Vec::new();
+    for m in report["models"].as_array().expect("models") {
+        let reasons = m["not_confirmed_reasons"].as_array().expect("reasons");
+        if m["global_optimum"] == "not_confirmed" {
+            assert!(!reasons.is_empty(), "{m}");
+            let joined: Vec<&str> = reasons.iter().map(|r| r.as_str().expect("text")).collect();
+            unconfirmed.push(format!(
+                "{} ({})",
+                m["model"].as_str().expect("name"),
+                joined.join("; ")
+            ));
+        } else {
+            assert_eq!(m["global_optimum"], "confirmed");
+            assert!(reasons.is_empty(), "{m}");
+        }
+    }
+    if unconfirmed.is_empty() {
+        assert!(lines.is_empty(), "{err}");
+    } else {
+        assert_eq!(
+            lines,
+            [format!(
+                "warning: global optimum not confirmed for {}; the ranking uses their costs as found",
+                unconfirmed.join(", ")
+            )],
+            "{err}"
+        );
+    }
+}
+
+/// Noise-free IC data (no coherence: exact bins): `ic` matches them and is confirmed; the
+/// DEC cannot (its RMS relative error per bin is far above 10⁻⁶), so its optimum is not
+/// confirmed whatever the starts say, the JSON gives the reason, and stderr names it.
+#[test]
+fn comparison_names_a_model_that_does_not_describe_the_data() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = synthetic::ic_model_frf(&truth(), &SHAPE, &degrees(&[1.0, 4.0])).expect("FRF");
+    let frf = write(
+        dir.path(),
+        "ic.json",
+        &serde_json::to_string(&file).expect("json"),
+    );
+    let out = dec(&[
+        "fit",
+        "--frf",
+        s(&frf),
+        "--weight",
+        "none",
+        "--compare",
+        "dec,ic",
+        "--free-dec",
+        "kp,kd",
+        "--free-ic",
+        "wp,kp,kd,delay",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let mut report: Value = serde_json::from_str(&stdout(&out)).expect("JSON");
+    assert_eq!(report["best"], "ic");
+    let [dec_score, ic_score] = [&report["models"][0], &report["models"][1]];
+    assert_eq!(dec_score["global_optimum"], "not_confirmed");
+    let reasons = dec_score["not_confirmed_reasons"].to_string();
+    assert!(
+        reasons.contains("RMS relative error") && reasons.contains("does not describe the data"),
+        "{reasons}"
+    );
+    assert_eq!(ic_score["global_optimum"], "confirmed");
+    assert!(report["warnings"]
+        .as_array()
+        .expect("warnings")
+        .iter()
+        .any(|w| w.as_str().is_some_and(
+            |w| w.starts_with("the ranking includes dec, whose global optimum is not confirmed: ")
+        )));
+    let err = stderr(&out);
+    assert!(
+        err.contains("warning: global optimum not confirmed for dec ("),
+        "{err}"
+    );
+    unconfirmed_line_matches(&report, &err);
+    round_json(&mut report, 8, 1e-12);
+    insta::assert_json_snapshot!("fit_compare_not_confirmed", report);
 }
 
 /// `--compare`'s per-model flags: the free sets (`--free-dec`, `--free-ic`), what

@@ -51,19 +51,33 @@ pub(crate) fn run(
         crate::fit::write_plot(target, &crate::plot::encode_for(named, &svg)?)?;
     }
     print_stdout(&out)?;
-    let unconfirmed: Vec<&str> = report
+    if let Some(line) = unconfirmed_warning(&report) {
+        eprintln!("{line}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The one `warning:` line naming every model whose optimum is not confirmed, each with
+/// its reasons (`None` when every optimum is confirmed).
+fn unconfirmed_warning(report: &ComparisonReport) -> Option<String> {
+    let unconfirmed: Vec<String> = report
         .models
         .iter()
         .filter(|m| m.global_optimum == dec_fit::GlobalOptimum::NotConfirmed)
-        .map(|m| m.model.name())
+        .map(|m| {
+            format!(
+                "{} ({})",
+                m.model.name(),
+                m.not_confirmed_reasons.join("; ")
+            )
+        })
         .collect();
-    if !unconfirmed.is_empty() {
-        eprintln!(
-            "warning: global optimum not confirmed for {}; the ranking assumes their best costs",
+    (!unconfirmed.is_empty()).then(|| {
+        format!(
+            "warning: global optimum not confirmed for {}; the ranking uses their costs as found",
             unconfirmed.join(", ")
-        );
-    }
-    Ok(ExitCode::SUCCESS)
+        )
+    })
 }
 
 /// A compared model's name in the caption.

@@ -85,7 +85,7 @@ pub(crate) fn reasons<M: FrfModel>(
         reasons.push(match found.past_misfit {
             0 => why,
             more => format!(
-                "{why} (after {confirmations} starts agreed on a minimum above the noise, {more} more starts found none at the noise)"
+                "{why} (the search went on past its starts' agreement above the noise: {more} more starts found no minimum at the noise)"
             ),
         });
     }
