@@ -245,7 +245,8 @@ def compare(
 ) -> Dict[str, Any]:
     """The DEC, ``ic`` and ``ic-reweighting`` (default all three) fitted to the same
     FRFs under one noise model and ranked by AIC/AICc/BIC with the likelihood-ratio test
-    where they nest, as ``dec fit --compare`` prints it."""
+    where they nest, as ``dec fit --compare`` prints it; each model's ``global_optimum``
+    is judged as ``dec.fit``'s, with its ``not_confirmed_reasons``."""
 
 def noise(
     params: ParamsLike = None,

@@ -17,9 +17,12 @@
 //! Agreeing starts are not enough when their common minimum is far above the data's noise
 //! (rule 4 of [`crate::verdict`]): such a minimum is either the model failing to describe
 //! the data or a local minimum that several starts share, and only more starts can tell.
-//! The search then does not stop: it draws the remaining batches of the budget and stops
-//! early only once `confirmations` starts agree on a (lower) minimum at the noise. The
-//! budget is the cap in every case; the extra starts are counted in
+//! The search then goes on: it draws further batches while they find lower minima, and
+//! stops once `confirmations` starts agree on a minimum at the noise, once a batch drawn
+//! after such an agreement finds nothing lower than the agreed best (so at least one more
+//! batch, about as many starts again as before), or at the budget, which stays the cap.
+//! A model that does not describe the data thus costs one batch more, not the budget,
+//! unless the batches keep finding lower minima. The extra starts are counted in
 //! [`SearchResult::past_misfit`].
 
 use nalgebra::DVector;
@@ -93,7 +96,8 @@ pub struct SearchResult {
     pub global_optimum: GlobalOptimum,
     /// Starts run after `confirmations` starts first agreed on a minimum far above the
     /// data's noise (rule 4 of [`crate::verdict`]; 0 when the search stopped at its first
-    /// agreement or none came).
+    /// agreement or none came): the batches drawn while they found lower minima, and the
+    /// one that found none.
     pub past_misfit: usize,
 }
 
@@ -135,6 +139,8 @@ pub fn search<M: FrfModel>(
     let mut batches = 0;
     // Starts run when k starts first agreed on a minimum above the noise.
     let mut agreed_above_noise: Option<usize> = None;
+    // The best cost before the batch.
+    let mut lowest = f64::INFINITY;
     loop {
         let size = batch_size(rule, batches, count);
         if size == 0 {
@@ -173,12 +179,20 @@ pub fn search<M: FrfModel>(
         batches += 1;
         if let Some(best) = best_index(&finite) {
             let best = &finite[best];
+            let lowered = lowest > same_cost_threshold(best.cost, n);
+            lowest = best.cost;
             if reached(&finite, best.cost, n) >= rule.confirmations {
                 let x = problem.physical(&best.z);
                 if misfit(problem, &x, best.cost, problem.free_count()).is_none() {
                     break;
                 }
-                agreed_above_noise.get_or_insert(count);
+                // An agreement above the noise: at least one more batch, and more while
+                // the batches find lower minima.
+                match agreed_above_noise {
+                    None => agreed_above_noise = Some(count),
+                    Some(_) if !lowered => break,
+                    Some(_) => {}
+                }
             }
         }
     }
@@ -342,9 +356,10 @@ mod tests {
     }
 
     /// With the right K_d^a the starts agree on the exact fit after the first batch and
-    /// the search stops there. With K_d^a 30 % off every start agrees on a minimum far
-    /// above the (zero) noise: the search does not stop at that agreement but spends the
-    /// budget (batches of 8, 8, 16 and the last 8), and counts the starts past it.
+    /// the search stops there. With K_d^a 30 % off every start agrees on one minimum far
+    /// above the (zero) noise: the search does not stop at that agreement but draws the
+    /// next batch of 8, which finds nothing lower, and stops (16 starts, 8 past the
+    /// agreement, not the budget of 40).
     #[test]
     fn agreement_above_the_noise_does_not_stop_the_search() {
         let exact = run(1.0);
@@ -354,7 +369,7 @@ mod tests {
 
         let off = run(0.7);
         assert!(off.finite[off.best].cost > 1e-6);
-        assert_eq!((off.count, off.batches, off.past_misfit), (40, 4, 32));
+        assert_eq!((off.count, off.batches, off.past_misfit), (16, 2, 8));
         // The verdict of the search itself stays that of the starts: they agree.
         assert_eq!(off.global_optimum, GlobalOptimum::Confirmed);
         assert!(off.converged_starts >= 4);

@@ -196,7 +196,7 @@ pub(crate) fn misfit<M: FrfModel>(
         let dof = n.saturating_sub(p).max(1) as f64;
         let expected = per_cycle * dof / n.max(1) as f64;
         let allowed = expected * (1.0 + MISFIT_DEVIATIONS * (2.0 / dof).sqrt()) + 1e-24 * n as f64;
-        (cost > allowed).then(|| {
+        (cost.is_nan() || cost > allowed).then(|| {
             format!(
                 "the best cost {cost:.4e} is far above the data's noise (the coherence and cycles give an expected cost of {expected:.4e}; at most {allowed:.4e} is noise): the model does not describe the data"
             )

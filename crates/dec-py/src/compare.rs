@@ -25,7 +25,11 @@ use crate::params::PyParams;
 /// start values and the fixed body. ``weight``, ``starts``, ``max_starts``,
 /// ``confirmations`` and ``seed`` are ``dec.fit``'s, the same for every model. Each model's
 /// optimum is re-minimised under the covariance of the data alone (one noise model for
-/// all), and AIC, AICc and BIC count the free parameters plus the noise scale.
+/// all), and AIC, AICc and BIC count the free parameters plus the noise scale. Each
+/// model's optimum is judged as ``dec.fit`` judges a fit's (enough starts at the best
+/// cost, those starts agreeing within the intervals, no flat direction, a cost at the
+/// data's noise); a model that fails is ``"not_confirmed"`` with its reasons, and the
+/// report's ``warnings`` say the ranking includes it.
 /// ``free_dec`` and ``free_ic`` replace the models' free parameters, ``reweight`` what
 /// ``ic-reweighting`` fits per amplitude (default ``["wp"]``; each must be free), and
 /// ``bounds_dec`` and ``bounds_ic`` their bounds (as ``dec.fit``'s ``free`` and
@@ -35,8 +39,9 @@ use crate::params::PyParams;
 /// Returns the CLI's JSON as a dict: ``residual_count``, ``noise_model``, ``criterion``
 /// (``"aicc"`` when the residuals are few per parameter, else ``"aic"``), ``models`` (per
 /// model ``model``, ``cost``, ``parameters``, ``log_likelihood``, ``aic``, ``aicc``,
-/// ``bic``, ``rank``, ``delta``, ``akaike_weight``, ``global_optimum``, ``converged_starts``,
-/// ``starts``, ``values``, ``warnings``), ``likelihood_ratio_tests`` (``restricted``,
+/// ``bic``, ``rank``, ``delta``, ``akaike_weight``, ``global_optimum``,
+/// ``not_confirmed_reasons`` (empty when confirmed), ``converged_starts``, ``starts``,
+/// ``values``, ``warnings``), ``likelihood_ratio_tests`` (``restricted``,
 /// ``general``, ``statistic``, ``degrees_of_freedom``, ``p_value``), ``best`` and
 /// ``warnings``. Raises ``ValueError`` naming the argument at fault.
 #[pyfunction]

@@ -102,6 +102,14 @@ def test_compare_is_the_clis_and_prefers_the_ic_on_ic_data(tmp_path, cli):
     assert ours["best"] == "ic"
     assert [m["model"] for m in ours["models"]] == ["dec", "ic"]
     assert ours["models"][1]["parameters"] == 7
+    # Exact IC bins: the IC matches them and is confirmed; the DEC cannot, and says why.
+    dec_score, ic_score = ours["models"]
+    assert ic_score["global_optimum"] == "confirmed"
+    assert ic_score["not_confirmed_reasons"] == []
+    assert dec_score["global_optimum"] == "not_confirmed"
+    assert any("does not describe the data" in r for r in dec_score["not_confirmed_reasons"])
+    assert any(w.startswith("the ranking includes dec, whose global optimum is not confirmed")
+               for w in ours["warnings"])
 
 
 def test_compare_per_model_settings_are_the_clis(tmp_path, cli):

@@ -28,205 +28,27 @@
 //! freedom. The DEC and the independent-channel model do not nest (neither is a special
 //! case of the other), so only the criteria compare them.
 
+mod options;
+mod score;
+
 use dec_model::{Model, Params};
-use nalgebra::DVector;
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::block::BlockDiagonal;
 use crate::cost::Problem;
 use crate::error::FitError;
-use crate::estimate::{global_search, start_inside};
-use crate::fit::{check_options, FitOptions, SearchSettings};
+use crate::fit::check_options;
 use crate::frf_data::Dataset;
-use crate::frf_model::{FrfModel, ParameterName};
 use crate::ic::{ic_problem, IcParameter, IcParams};
 use crate::information::{
     aic, aicc, bic, chi_square_survival, likelihood_ratio, minus_two_log_likelihood, AICC_RATIO,
 };
-use crate::lm::{minimise, LmSettings};
 use crate::model_frf::Plant;
 use crate::parameter::Parameter;
 use crate::search::GlobalOptimum;
-use crate::uncertainty::uncertainty;
-use crate::verdict;
 
-/// A model of a comparison.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum CompareModel {
-    /// The DEC.
-    #[serde(rename = "dec")]
-    Dec,
-    /// The independent-channel model, one W_p for every amplitude.
-    #[serde(rename = "ic")]
-    Ic,
-    /// The independent-channel model with a W_p per amplitude.
-    #[serde(rename = "ic-reweighting")]
-    IcReweighting,
-}
-
-impl CompareModel {
-    /// Every model, in report order.
-    pub const ALL: [CompareModel; 3] = [
-        CompareModel::Dec,
-        CompareModel::Ic,
-        CompareModel::IcReweighting,
-    ];
-
-    /// The name of `--compare`.
-    pub fn name(self) -> &'static str {
-        match self {
-            CompareModel::Dec => "dec",
-            CompareModel::Ic => "ic",
-            CompareModel::IcReweighting => "ic-reweighting",
-        }
-    }
-}
-
-/// Parses a `--compare` list such as `dec,ic,ic-reweighting` (each once).
-pub fn parse_models(text: &str) -> Result<Vec<CompareModel>, FitError> {
-    let mut models = Vec::new();
-    for name in text.split(',').map(str::trim) {
-        let model = CompareModel::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                FitError::Options(format!(
-                    "unknown model '{name}' (known: dec,ic,ic-reweighting)"
-                ))
-            })?;
-        if models.contains(&model) {
-            return Err(FitError::Options(format!("model '{name}' named twice")));
-        }
-        models.push(model);
-    }
-    Ok(models)
-}
-
-/// How a comparison runs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CompareOptions {
-    /// The models, in report order.
-    pub models: Vec<CompareModel>,
-    /// The DEC's free parameters (`None`: kp, kd, delay, dead_band, leak_rate and the
-    /// gravity compensation in the start file's form, fraction or gain).
-    pub dec_free: Option<Vec<Parameter>>,
-    /// The independent-channel model's free parameters (default all of
-    /// [`IcParameter::ALL`]).
-    pub ic_free: Vec<IcParameter>,
-    /// The parameters `ic-reweighting` fits per amplitude (default W_p).
-    pub reweighted: Vec<IcParameter>,
-    /// Bounds replacing the DEC's defaults.
-    pub dec_bounds: Vec<(Parameter, [f64; 2])>,
-    /// Bounds replacing the independent-channel model's defaults.
-    pub ic_bounds: Vec<(IcParameter, [f64; 2])>,
-    /// The multi-start search, the same for every model.
-    pub search: SearchSettings,
-    /// Levenberg-Marquardt stopping rules.
-    pub settings: LmSettings,
-}
-
-impl CompareOptions {
-    /// The defaults of [`crate::FitOptions::new`] for `models`.
-    pub fn new(models: Vec<CompareModel>) -> Self {
-        Self::with_search(models, SearchSettings::default())
-    }
-
-    /// The default parameters and bounds of each model, with the search `search`.
-    pub fn with_search(models: Vec<CompareModel>, search: SearchSettings) -> Self {
-        Self {
-            models,
-            dec_free: None,
-            ic_free: IcParameter::ALL.to_vec(),
-            reweighted: vec![IcParameter::Wp],
-            dec_bounds: Vec::new(),
-            ic_bounds: Vec::new(),
-            search,
-            settings: LmSettings::default(),
-        }
-    }
-
-    fn fit_options<P>(&self, free: Vec<P>, bounds: Vec<(P, [f64; 2])>) -> FitOptions<P> {
-        let mut options = self.search.options(free);
-        options.bounds = bounds;
-        options.settings = self.settings;
-        options
-    }
-}
-
-/// The per-model settings of a comparison as text, in the syntax of `dec fit`'s `--free`
-/// and `--bounds` (each `None` keeps the default).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct CompareTexts<'a> {
-    /// The DEC's free parameters.
-    pub free_dec: Option<&'a str>,
-    /// The independent-channel models' free parameters.
-    pub free_ic: Option<&'a str>,
-    /// What `ic-reweighting` fits per amplitude.
-    pub reweight: Option<&'a str>,
-    /// The DEC's bounds.
-    pub bounds_dec: Option<&'a str>,
-    /// The independent-channel models' bounds.
-    pub bounds_ic: Option<&'a str>,
-}
-
-/// Which of [`CompareTexts`] is at fault.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CompareText {
-    /// `free_dec`.
-    FreeDec,
-    /// `free_ic`.
-    FreeIc,
-    /// `reweight`.
-    Reweight,
-    /// `bounds_dec`.
-    BoundsDec,
-    /// `bounds_ic`.
-    BoundsIc,
-}
-
-impl CompareOptions {
-    /// The options for `models` with the per-model settings `texts` parsed (the search
-    /// settings are the defaults): a refusal names the text at fault. What
-    /// `ic-reweighting` fits per amplitude must be free.
-    pub fn from_texts(
-        models: Vec<CompareModel>,
-        texts: &CompareTexts,
-    ) -> Result<Self, (CompareText, FitError)> {
-        use crate::ic::{parse_ic_bounds, parse_ic_free};
-        use crate::{parse_bounds, parse_free};
-        let mut options = CompareOptions::new(models);
-        if let Some(text) = texts.free_dec {
-            options.dec_free = Some(parse_free(text).map_err(|e| (CompareText::FreeDec, e))?);
-        }
-        if let Some(text) = texts.free_ic {
-            options.ic_free = parse_ic_free(text).map_err(|e| (CompareText::FreeIc, e))?;
-        }
-        if let Some(text) = texts.reweight {
-            options.reweighted = parse_ic_free(text).map_err(|e| (CompareText::Reweight, e))?;
-        }
-        if let Some(p) = options
-            .reweighted
-            .iter()
-            .find(|p| !options.ic_free.contains(p))
-        {
-            return Err((
-                CompareText::Reweight,
-                FitError::Options(format!(
-                    "'{}' is not free (the independent-channel models' free parameters)",
-                    p.name()
-                )),
-            ));
-        }
-        if let Some(text) = texts.bounds_dec {
-            options.dec_bounds = parse_bounds(text).map_err(|e| (CompareText::BoundsDec, e))?;
-        }
-        if let Some(text) = texts.bounds_ic {
-            options.ic_bounds = parse_ic_bounds(text).map_err(|e| (CompareText::BoundsIc, e))?;
-        }
-        Ok(options)
-    }
-}
+pub use options::{parse_models, CompareModel, CompareOptions, CompareText, CompareTexts};
+use score::score;
 
 /// Which criterion ranks the models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -321,18 +143,6 @@ pub struct ComparisonReport {
     pub best: CompareModel,
     /// Anything that limits the comparison.
     pub warnings: Vec<String>,
-}
-
-/// A model's optimum under the shared noise model, before ranking.
-struct Scored {
-    cost: f64,
-    values: Vec<NamedValue>,
-    model_bins: Vec<Vec<Complex64>>,
-    global_optimum: GlobalOptimum,
-    not_confirmed_reasons: Vec<String>,
-    converged_starts: usize,
-    starts: usize,
-    warnings: Vec<String>,
 }
 
 /// Fits `options.models` to `data` (the DEC from `dec_start`, the independent-channel
@@ -534,79 +344,4 @@ pub fn default_dec_free(start: &Params) -> Vec<Parameter> {
         Parameter::LeakRate,
         gravity,
     ]
-}
-
-/// The global search of `problem`, then its optimum re-minimised under `shared` (the
-/// whitening of the shared Σ₀; `None`: the plain cost), and the verdict on it.
-fn score<M: FrfModel, P>(
-    problem: &Problem<'_, M>,
-    options: &FitOptions<P>,
-    shared: Option<&BlockDiagonal>,
-) -> Result<Scored, FitError> {
-    let mut warnings = Vec::new();
-    let start_x = start_inside(problem, &mut warnings);
-    let (found, _) = global_search(problem, &start_x, options)?;
-    let best = &found.finite[found.best];
-    let whitened = shared.and_then(|s| problem.whitened(s));
-    let target = whitened.as_ref().unwrap_or(problem);
-    let not_finite =
-        || FitError::Numerical("the model FRF is not finite at the optimum".to_string());
-    let outcome = minimise(target, best.z.clone(), &options.settings)
-        .filter(|o| o.cost.is_finite())
-        .ok_or_else(not_finite)?;
-    let x = target.physical(&outcome.z);
-    let names = problem.names();
-    let mut r = DVector::zeros(target.residual_count());
-    let mut jac = nalgebra::DMatrix::zeros(target.residual_count(), names.len());
-    if !target.evaluate(&x, &mut r, Some(&mut jac)) {
-        return Err(not_finite());
-    }
-    let cost = r.norm_squared();
-    // The verdict's evidence: the plain cost F at x̂ and the linearised intervals there
-    // (whitened: s²(JᵀJ)⁻¹; plain: the sandwich with the model's Σ₀, as a fit does).
-    let plain_cost = if whitened.is_some() {
-        let mut e = DVector::zeros(problem.residual_count());
-        problem.evaluate(&x, &mut e, None);
-        e.norm_squared()
-    } else {
-        cost
-    };
-    let structure = whitened.is_none().then(|| problem.residual_structure(&x));
-    let unc = uncertainty(&jac, &r, structure.as_ref(), &names);
-    let half_widths: Vec<Option<f64>> = unc
-        .standard_errors
-        .iter()
-        .map(|se| se.zip(unc.t_quantile).map(|(se, t)| t * se))
-        .collect();
-    let optimum = verdict::Optimum {
-        x: &x,
-        cost: plain_cost,
-        flat: unc.flat,
-        half_widths: &half_widths,
-    };
-    let reasons = verdict::reasons(problem, &found, options.confirmations, &optimum);
-    let global_optimum = verdict::verdict(&reasons);
-    if global_optimum == GlobalOptimum::NotConfirmed {
-        warnings.push(format!(
-            "global optimum not confirmed: {}",
-            reasons.join("; ")
-        ));
-    }
-    Ok(Scored {
-        cost,
-        values: names
-            .iter()
-            .zip(&x)
-            .map(|(name, &value)| NamedValue {
-                name: name.label(),
-                value,
-            })
-            .collect(),
-        model_bins: problem.model_bins(&x),
-        global_optimum,
-        not_confirmed_reasons: reasons,
-        converged_starts: found.converged_starts,
-        starts: found.count,
-        warnings,
-    })
 }
