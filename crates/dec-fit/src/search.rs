@@ -17,12 +17,13 @@
 //! Agreeing starts are not enough when their common minimum is far above the data's noise
 //! (rule 4 of [`crate::verdict`]): such a minimum is either the model failing to describe
 //! the data or a local minimum that several starts share, and only more starts can tell.
-//! The search then goes on: it draws further batches while they find lower minima, and
-//! stops once `confirmations` starts agree on a minimum at the noise, once a batch drawn
-//! after such an agreement finds nothing lower than the agreed best (so at least one more
-//! batch, about as many starts again as before), or at the budget, which stays the cap.
-//! A model that does not describe the data thus costs one batch more, not the budget,
-//! unless the batches keep finding lower minima. The extra starts are counted in
+//! The search then goes on for one more batch (about as many starts again as it has run)
+//! and, if that batch found a lower minimum that fewer than `confirmations` starts reached,
+//! until k starts agree again; it stops at the first agreement at the noise, at the
+//! second agreement above it, or at the budget, which stays the cap. A model that does
+//! not describe the data so costs about twice the starts, not the whole budget (spending
+//! the budget on every misfit made each noisy file without coherence, which rule 4 can
+//! never confirm, search to the end). The extra starts are counted in
 //! [`SearchResult::past_misfit`].
 
 use nalgebra::DVector;
@@ -96,8 +97,7 @@ pub struct SearchResult {
     pub global_optimum: GlobalOptimum,
     /// Starts run after `confirmations` starts first agreed on a minimum far above the
     /// data's noise (rule 4 of [`crate::verdict`]; 0 when the search stopped at its first
-    /// agreement or none came): the batches drawn while they found lower minima, and the
-    /// one that found none.
+    /// agreement or none came).
     pub past_misfit: usize,
 }
 
@@ -139,8 +139,6 @@ pub fn search<M: FrfModel>(
     let mut batches = 0;
     // Starts run when k starts first agreed on a minimum above the noise.
     let mut agreed_above_noise: Option<usize> = None;
-    // The best cost before the batch.
-    let mut lowest = f64::INFINITY;
     loop {
         let size = batch_size(rule, batches, count);
         if size == 0 {
@@ -179,20 +177,17 @@ pub fn search<M: FrfModel>(
         batches += 1;
         if let Some(best) = best_index(&finite) {
             let best = &finite[best];
-            let lowered = lowest > same_cost_threshold(best.cost, n);
-            lowest = best.cost;
             if reached(&finite, best.cost, n) >= rule.confirmations {
                 let x = problem.physical(&best.z);
                 if misfit(problem, &x, best.cost, problem.free_count()).is_none() {
                     break;
                 }
-                // An agreement above the noise: at least one more batch, and more while
-                // the batches find lower minima.
-                match agreed_above_noise {
-                    None => agreed_above_noise = Some(count),
-                    Some(_) if !lowered => break,
-                    Some(_) => {}
+                // The first agreement above the noise buys one more batch (and the
+                // batches until k starts agree again); the next one stops the search.
+                if agreed_above_noise.is_some() {
+                    break;
                 }
+                agreed_above_noise = Some(count);
             }
         }
     }
@@ -358,7 +353,7 @@ mod tests {
     /// With the right K_d^a the starts agree on the exact fit after the first batch and
     /// the search stops there. With K_d^a 30 % off every start agrees on one minimum far
     /// above the (zero) noise: the search does not stop at that agreement but draws the
-    /// next batch of 8, which finds nothing lower, and stops (16 starts, 8 past the
+    /// next batch of 8, whose starts agree again, and stops (16 starts, 8 past the first
     /// agreement, not the budget of 40).
     #[test]
     fn agreement_above_the_noise_does_not_stop_the_search() {
