@@ -102,14 +102,20 @@ def test_compare_is_the_clis_and_prefers_the_ic_on_ic_data(tmp_path, cli):
     assert ours["best"] == "ic"
     assert [m["model"] for m in ours["models"]] == ["dec", "ic"]
     assert ours["models"][1]["parameters"] == 7
-    # Exact IC bins: the IC matches them and is confirmed; the DEC cannot, and says why.
+    # Exact IC bins: the DEC cannot match them, and says so; the IC does (its cost is
+    # rounding), so with 256 starts its only possible reason is the start budget.
     dec_score, ic_score = ours["models"]
-    assert ic_score["global_optimum"] == "confirmed"
-    assert ic_score["not_confirmed_reasons"] == []
     assert dec_score["global_optimum"] == "not_confirmed"
     assert any("does not describe the data" in r for r in dec_score["not_confirmed_reasons"])
     assert any(w.startswith("the ranking includes dec, whose global optimum is not confirmed")
                for w in ours["warnings"])
+    assert ic_score["cost"] < 1e-20
+    assert all(r.endswith("a lower optimum may exist") for r in ic_score["not_confirmed_reasons"])
+    # With the default budget the IC's optimum is confirmed, without reasons.
+    alone = dec.compare(str(path), models="ic", weight="none")
+    assert alone["models"][0]["global_optimum"] == "confirmed"
+    assert alone["models"][0]["not_confirmed_reasons"] == []
+    assert alone["warnings"] == []
 
 
 def test_compare_per_model_settings_are_the_clis(tmp_path, cli):
