@@ -21,11 +21,15 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(0.15);
+    let repeats: usize = std::env::args()
+        .nth(2)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(10);
     let params = ChainParams::two_link()
         .with_delay(delay)
         .expect("the preset takes any non-negative delay");
     let mut last = Vec::new();
-    for _ in 0..10 {
+    for _ in 0..repeats {
         let mut run = ChainSimulation::new(&params, &input, x0.clone(), 0.0, 0.001, 20_000)
             .expect("the benchmark's run is valid");
         last = run.run_to_end().state;

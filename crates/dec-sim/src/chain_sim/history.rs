@@ -6,8 +6,6 @@
 //! |X⁽⁸⁾| L⁸ / (8! · 4⁴) on a piece of length L (as the single link's history,
 //! `crate::delayed::history`). Before the run the subject stood still: X = X(t_start).
 
-use std::collections::VecDeque;
-
 use crate::delayed::history::hermite_basis;
 
 /// One piece: the jets it interpolates, [X, X′, X″, X‴] at its start (right limits) and
@@ -15,18 +13,19 @@ use crate::delayed::history::hermite_basis;
 /// Σ_k J_k L^{k mod 4} β_k(σ) with σ = (t − start) / L, L = end − start, and β_k the
 /// unit-length Hermite basis ([`UnitBasis`]): the coefficients are linear in the jets, so
 /// values at fixed fractions are fixed weights on the jets and no coefficients are formed.
-#[derive(Debug, Clone)]
-pub(crate) struct Piece {
+/// A view into the [`History`]'s storage.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Piece<'a> {
     pub start: f64,
     pub end: f64,
     /// Index of the regime (band sides) that held on the piece.
     pub regime: usize,
     /// By component: component i's eight jet entries at 8 i..8 i + 8, the start's
     /// X, X′, X″, X‴ then the end's (8 dim).
-    jets: Vec<f64>,
+    jets: &'a [f64],
 }
 
-/// [X, X′, X″, X‴] at one instant, each of length dim, concatenated.
+/// [X_i, X′_i, X″_i, X‴_i] at one instant, component after component (4 dim).
 pub(crate) type Jets = Vec<f64>;
 
 /// The degree-7 Hermite basis on [0, 1]: `coefficients[k]` are the σ-coefficients of the
@@ -71,45 +70,11 @@ impl UnitBasis {
     }
 }
 
-impl Piece {
-    /// The interpolant through `at_start` (right limits) and `at_end` (left limits), its
-    /// jets written into `buffer` (a dropped piece's, so that no allocation is made).
-    pub fn new(
-        start: f64,
-        end: f64,
-        regime: usize,
-        at_start: &[f64],
-        at_end: &[f64],
-        buffer: Vec<f64>,
-    ) -> Self {
-        let dim = at_start.len() / 4;
-        let mut jets = buffer;
-        jets.resize(8 * dim, 0.0);
-        match dim {
-            4 => by_component::<4>(at_start, at_end, &mut jets),
-            7 => by_component::<7>(at_start, at_end, &mut jets),
-            10 => by_component::<10>(at_start, at_end, &mut jets),
-            _ => {
-                for (i, entries) in jets.chunks_exact_mut(8).enumerate() {
-                    for k in 0..4 {
-                        entries[k] = at_start[k * dim + i];
-                        entries[4 + k] = at_end[k * dim + i];
-                    }
-                }
-            }
-        }
-        Self {
-            start,
-            end,
-            regime,
-            jets,
-        }
-    }
-
+impl Piece<'_> {
     /// The jets by component: component i's start X, X′, X″, X‴ and end X, X′, X″, X‴ at
     /// 8 i..8 i + 8 (8 dim).
     pub fn jets(&self) -> &[f64] {
-        &self.jets
+        self.jets
     }
 
     /// Σ_k weights[k] J_k, component by component (the terms with a non-zero weight, in
@@ -150,35 +115,37 @@ impl Piece {
     }
 }
 
-/// [`Piece::new`]'s reordering of the jets [X, X′, X″, X‴] at both ends (by derivative,
-/// then component) into the piece's by-component layout, for `D` components.
-fn by_component<const D: usize>(at_start: &[f64], at_end: &[f64], jets: &mut [f64]) {
-    let (start, _) = at_start.as_chunks::<D>();
-    let (end, _) = at_end.as_chunks::<D>();
-    let (start, end): (&[[f64; D]; 4], &[[f64; D]; 4]) = (
-        start.try_into().expect("four jets"),
-        end.try_into().expect("four jets"),
-    );
-    let (out, _) = jets.as_chunks_mut::<8>();
-    let out: &mut [[f64; 8]; D] = out.try_into().expect("D components");
-    for i in 0..D {
-        for k in 0..4 {
-            out[i][k] = start[k][i];
-            out[i][4 + k] = end[k][i];
-        }
+/// The jets at both ends ([`Jets`], by component) into a piece's layout (`jets`: 8 dim):
+/// per component its four start entries, then its four end entries.
+fn store_by_component(at_start: &[f64], at_end: &[f64], jets: &mut [f64]) {
+    for ((out, start), end) in jets
+        .chunks_exact_mut(8)
+        .zip(at_start.chunks_exact(4))
+        .zip(at_end.chunks_exact(4))
+    {
+        out[..4].copy_from_slice(start);
+        out[4..].copy_from_slice(end);
     }
 }
 
-/// The pieces of the last τ_max, oldest first.
+/// The pieces of the last τ_max, oldest first, in a ring of slots (a power of two) that
+/// doubles when full:
+/// a push writes one slot's times and jets in place, and dropping the oldest moves nothing.
 #[derive(Debug, Clone)]
 pub(crate) struct History {
-    pieces: VecDeque<Piece>,
+    /// Per slot: start, end, regime.
+    meta: Vec<(f64, f64, usize)>,
+    /// Per slot, 8 dim jets by component.
+    jets: Vec<f64>,
+    /// 8 dim.
+    stride: usize,
+    /// The slot of the oldest piece, and how many pieces are held.
+    head: usize,
+    len: usize,
     /// How far back a delayed term reaches, s.
     reach: f64,
     /// The run's start: earlier instants are [`Past::Before`].
     run_start: f64,
-    /// Coefficient buffers of dropped pieces, for reuse.
-    spare: Vec<Vec<f64>>,
     /// Pieces dropped from the front so far (absolute index = local + dropped).
     dropped: usize,
     /// The absolute index of the piece the last lookup found (delayed instants advance
@@ -191,62 +158,114 @@ pub(crate) enum Past<'a> {
     /// Before the run: X = X(t_start), u = 0.
     Before,
     /// In a stored piece.
-    In(&'a Piece),
+    In(Piece<'a>),
 }
 
 impl History {
-    pub fn new(reach: f64, run_start: f64) -> Self {
+    /// An empty history of a `dim`-state run.
+    pub fn new(dim: usize, reach: f64, run_start: f64) -> Self {
         Self {
-            pieces: VecDeque::new(),
+            meta: Vec::new(),
+            jets: Vec::new(),
+            stride: 8 * dim,
+            head: 0,
+            len: 0,
             reach,
             run_start,
-            spare: Vec::new(),
             dropped: 0,
             hint: std::cell::Cell::new(0),
         }
     }
 
-    /// Appends a piece and drops the ones no delayed term can reach any more.
-    pub fn push(&mut self, piece: Piece) {
-        let keep_from = piece.end - self.reach;
-        self.pieces.push_back(piece);
-        while self.pieces.len() > 1 && self.pieces[0].end < keep_from - 1e-9 * self.reach.max(1.0) {
-            if let Some(old) = self.pieces.pop_front() {
-                if self.spare.len() < 4 {
-                    self.spare.push(old.jets);
-                }
-            }
-            self.dropped += 1;
+    /// The slot of the `local`-th piece (the capacity is a power of two).
+    fn slot(&self, local: usize) -> usize {
+        (self.head + local) & (self.meta.len().wrapping_sub(1))
+    }
+
+    fn end_of(&self, local: usize) -> f64 {
+        self.meta[self.slot(local)].1
+    }
+
+    fn piece(&self, local: usize) -> Piece<'_> {
+        let slot = self.slot(local);
+        let (start, end, regime) = self.meta[slot];
+        Piece {
+            start,
+            end,
+            regime,
+            jets: &self.jets[slot * self.stride..(slot + 1) * self.stride],
         }
     }
 
-    /// A dropped piece's coefficient buffer, or a new one.
-    pub fn buffer(&mut self) -> Vec<f64> {
-        self.spare.pop().unwrap_or_default()
+    /// Doubles the ring, the pieces re-laid oldest first from slot 0.
+    fn grow(&mut self) {
+        let capacity = (2 * self.meta.len()).max(16);
+        let mut meta = Vec::with_capacity(capacity);
+        let mut jets = Vec::with_capacity(capacity * self.stride);
+        for local in 0..self.len {
+            let slot = self.slot(local);
+            meta.push(self.meta[slot]);
+            jets.extend_from_slice(&self.jets[slot * self.stride..(slot + 1) * self.stride]);
+        }
+        meta.resize(capacity, (0.0, 0.0, 0));
+        jets.resize(capacity * self.stride, 0.0);
+        self.meta = meta;
+        self.jets = jets;
+        self.head = 0;
+    }
+
+    /// Appends the piece [start, end] of `regime` through the jets `at_start` (right
+    /// limits) and `at_end` (left limits), each [`Jets`], and drops
+    /// the pieces no delayed term can reach any more.
+    pub fn push(&mut self, start: f64, end: f64, regime: usize, at_start: &[f64], at_end: &[f64]) {
+        if self.len == self.meta.len() {
+            self.grow();
+        }
+        let slot = self.slot(self.len);
+        self.meta[slot] = (start, end, regime);
+        let stride = self.stride;
+        store_by_component(
+            at_start,
+            at_end,
+            &mut self.jets[slot * stride..(slot + 1) * stride],
+        );
+        self.len += 1;
+        let keep_from = end - self.reach - 1e-9 * self.reach.max(1.0);
+        while self.len > 1 && self.meta[self.head].1 < keep_from {
+            self.head = self.slot(1);
+            self.len -= 1;
+            self.dropped += 1;
+        }
     }
 
     /// The piece that holds `reference` (a time strictly inside the wanted piece, or at its
     /// end: the left limit), or [`Past::Before`] for a time before the first piece.
     pub fn at(&self, reference: f64) -> Past<'_> {
-        match self.pieces.front() {
-            None => Past::Before,
-            Some(_) if reference < self.run_start => Past::Before,
-            Some(_) => {
-                // The first piece whose end is not before `reference` (as a partition
-                // point), tried at the hint and the two after it before a binary search.
-                let n = self.pieces.len();
-                let holds = |i: usize| {
-                    self.pieces[i].end >= reference
-                        && (i == 0 || self.pieces[i - 1].end < reference)
-                };
-                let start = self.hint.get().saturating_sub(self.dropped);
-                let i = (start..(start + 3).min(n))
-                    .find(|&i| holds(i))
-                    .unwrap_or_else(|| self.pieces.partition_point(|p| p.end < reference))
-                    .min(n - 1);
-                self.hint.set(i + self.dropped);
-                Past::In(&self.pieces[i])
-            }
+        if self.len == 0 || reference < self.run_start {
+            return Past::Before;
         }
+        // The first piece whose end is not before `reference` (as a partition point),
+        // tried at the hint and the two after it before a binary search.
+        let n = self.len;
+        let holds =
+            |i: usize| self.end_of(i) >= reference && (i == 0 || self.end_of(i - 1) < reference);
+        let start = self.hint.get().saturating_sub(self.dropped);
+        let i = (start..(start + 3).min(n))
+            .find(|&i| holds(i))
+            .unwrap_or_else(|| {
+                let (mut lo, mut hi) = (0, n);
+                while lo < hi {
+                    let mid = lo + (hi - lo) / 2;
+                    if self.end_of(mid) < reference {
+                        lo = mid + 1;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                lo
+            })
+            .min(n - 1);
+        self.hint.set(i + self.dropped);
+        Past::In(self.piece(i))
     }
 }

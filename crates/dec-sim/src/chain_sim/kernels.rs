@@ -1,7 +1,7 @@
 //! The chain run's numerical kernels (`run.rs`): the Taylor term count and the powers'
 //! sizes for pieces shorter than a substep, sparse and column-major matrix products, and the
 //! aligned delayed forcing of a piece from its past piece, the hot ones for a state of
-//! compile-time size (4, 7 or 10: one to three links) and compiled for AVX when the
+//! compile-time size (4, 7 or 10: one to three links) and compiled for AVX2 when the
 //! processor has it ([`avx`]).
 
 use crate::quadrature::NODES;
@@ -122,14 +122,14 @@ pub(super) fn add_columns(m: &[f64], k: &[f64], out: &mut [f64]) {
     }
 }
 
-/// Whether the processor has AVX, whose 4-wide vectors the fixed-size kernels use when it
-/// does. Only the vector width changes: Rust never contracts a product and a sum into a
-/// fused multiply-add, so every sum is rounded exactly as with SSE2 and the results are the
-/// same bits.
+/// Whether the processor has AVX2, whose 4-wide vectors (and broadcasts from a register)
+/// the fixed-size kernels use when it does. Only the vector width changes: Rust never
+/// contracts a product and a sum into a fused multiply-add, so every sum is rounded exactly
+/// as with SSE2 and the results are the same bits.
 pub(super) fn avx() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx")
+        std::arch::is_x86_feature_detected!("avx2")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -137,12 +137,12 @@ pub(super) fn avx() -> bool {
     }
 }
 
-/// Runs `$body` (an expression) compiled for AVX when the processor has it ([`avx`]).
+/// Runs `$body` (an expression) compiled for AVX2 when the processor has it ([`avx`]).
 macro_rules! with_avx {
     ($body:expr) => {{
         #[cfg(target_arch = "x86_64")]
         {
-            #[target_feature(enable = "avx")]
+            #[target_feature(enable = "avx2")]
             fn wide<R>(f: impl FnOnce() -> R) -> R {
                 f()
             }
@@ -161,6 +161,61 @@ macro_rules! with_avx {
 }
 pub(super) use with_avx;
 
+/// The row stride of the padded column-major matrices of [`add_padded_columns`]: the state's
+/// size rounded up to whole 4-wide vectors for the sizes with fixed kernels (4, 7, 10 → 4,
+/// 8, 12), the size itself otherwise.
+pub(super) const fn padded(dim: usize) -> usize {
+    match dim {
+        7 => 8,
+        10 => 12,
+        _ => dim,
+    }
+}
+
+/// `m` (columns of `rows` entries) re-laid with columns of [`padded`]`(rows)` entries, the
+/// padding zeros.
+pub(super) fn pad_columns(m: &[f64], rows: usize) -> Vec<f64> {
+    let stride = padded(rows);
+    let mut out = Vec::with_capacity(m.len() / rows.max(1) * stride);
+    for column in m.chunks_exact(rows) {
+        out.extend_from_slice(column);
+        out.extend(std::iter::repeat_n(0.0, stride - rows));
+    }
+    out
+}
+
+/// out = M k for M stored by padded columns ([`padded`]`(out.len())` entries each, the
+/// padding zeros), the columns added in order: for the fixed sizes each column is whole
+/// 4-wide vectors, and the padding's lanes stay exactly zero, so the rows' sums are the
+/// unpadded ones.
+pub(super) fn padded_columns_product(m: &[f64], k: &[f64], out: &mut [f64]) {
+    match out.len() {
+        4 => with_avx!(padded_columns_body::<4, 4>(m, k, out)),
+        7 => with_avx!(padded_columns_body::<7, 8>(m, k, out)),
+        10 => with_avx!(padded_columns_body::<10, 12>(m, k, out)),
+        rows => {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            for (column, &kj) in m.chunks_exact(rows).zip(k) {
+                for (o, c) in out.iter_mut().zip(column) {
+                    *o += kj * c;
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn padded_columns_body<const D: usize, const P: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
+    let mut sum = [0.0; P];
+    let (columns, _) = m.as_chunks::<P>();
+    for (column, &kj) in columns.iter().zip(k) {
+        for r in 0..P {
+            sum[r] += kj * column[r];
+        }
+    }
+    out[..D].copy_from_slice(&sum[..D]);
+}
+
 fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
     with_avx!(add_columns_body::<D>(m, k, out))
 }
@@ -178,65 +233,88 @@ fn add_columns_body<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
     *out = sum;
 }
 
-/// The delayed forcing of an aligned piece from its past piece ([`ChainSimulation::fill_aligned`]):
-/// z_{a,k} = (D J_k)_a for the past piece's eight jets J_k (by component, [`Piece::jets`];
-/// length `len`), then into `block`
-/// ([`BLOCK`] r: the four nodes, the end's value and two derivatives, the start's) the rows
-/// e_a + Σ_k w_{i,k} L^{k mod 4} z_{a,k}, then z_{a,4} + e_a, z_{a,5}, z_{a,6}, then
-/// z_{a,0} + e_a, z_{a,1}, z_{a,2}; `D` entries a state, so that every sum is unrolled.
+/// Numbers per delayed row in an aligned block ([`aligned_block`]): the row at the four
+/// nodes, the end's value and two derivatives, the start's value and two derivatives.
+pub(super) const BLOCK: usize = 10;
+
+/// The node weights of the unit Hermite basis (`node_weights[i][k]`, value at node i of
+/// the unit jet entry k) scaled to a piece of length L: `[k][i]` = w_{i,k} L^{k mod 4}.
+pub(super) fn scaled_node_weights(node_weights: &[[f64; 8]; NODES], len: f64) -> [[f64; NODES]; 8] {
+    let scale = [1.0, len, len * len, len * len * len];
+    std::array::from_fn(|k| std::array::from_fn(|i| node_weights[i][k] * scale[k % 4]))
+}
+
+/// The delayed forcing of an aligned piece from its past piece
+/// (`ChainSimulation::fill_aligned`): z_{a,k} = (D J_k)_a for the past piece's eight jets
+/// J_k (by component, `Piece::jets`), then into `block` ([`BLOCK`] numbers per row a)
+/// e_a + Σ_k W_{k,i} z_{a,k} for the four nodes i (W: [`scaled_node_weights`] for the past
+/// piece's length), then z_{a,4} + e_a, z_{a,5}, z_{a,6}, then z_{a,0} + e_a, z_{a,1},
+/// z_{a,2}; `D` entries a state, so that every sum is unrolled.
 pub(super) fn aligned_block<const D: usize>(
     d: &[f64],
     e: &[f64],
     jets: &[f64],
-    node_weights: &[[f64; 8]; NODES],
-    len: f64,
+    weights: &[[f64; NODES]; 8],
     block: &mut [f64],
 ) {
-    let r = e.len();
     let (rows, _) = d.as_chunks::<D>();
     let (jets, _) = jets.as_chunks::<8>();
     let jets: &[[f64; 8]; D] = jets.try_into().expect("eight jets a component");
-    let scale = [1.0, len, len * len, len * len * len];
-    // By jet, then node (the same products as by node, then jet).
-    let weights: [[f64; NODES]; 8] =
-        std::array::from_fn(|k| std::array::from_fn(|i| node_weights[i][k] * scale[k % 4]));
-    // Row by row (a handful): vectorised within a row, over the jets and the nodes.
-    for (a, (row, &ea)) in rows.iter().zip(e).enumerate() {
-        let (v, z) = with_avx!(aligned_row::<D>(row, ea, jets, &weights));
-        for (i, vi) in v.iter().enumerate() {
-            block[i * r + a] = *vi;
-        }
-        block[4 * r + a] = z[4] + ea;
-        block[5 * r + a] = z[5];
-        block[6 * r + a] = z[6];
-        block[7 * r + a] = z[0] + ea;
-        block[8 * r + a] = z[1];
-        block[9 * r + a] = z[2];
+    let (out, _) = block.as_chunks_mut::<BLOCK>();
+    // Row by row (a handful), each vectorised within the row over the jets and the nodes:
+    // a loop over the rows inside one vector function lets LLVM vectorise across rows,
+    // whose shuffles and set-up cost more than the work.
+    for ((row, &ea), out) in rows.iter().zip(e).zip(out) {
+        *out = with_avx!(aligned_row::<D>(row, ea, jets, weights));
     }
 }
 
-/// One row of [`aligned_block`]: z_k = Σ_i row_i J_{k,i} (in order of i) and the node
-/// values e + Σ_k w_{k,i} z_k (in order of k).
+/// One row of [`aligned_block`]: z_k = Σ_i row_i J_{i,k} (in order of i), then the node
+/// values e + Σ_k W_{k,i} z_k (in order of k), each as whole 4-wide vectors (the start's
+/// jets, the end's, the nodes).
 #[inline(always)]
 fn aligned_row<const D: usize>(
     row: &[f64; D],
     ea: f64,
     jets: &[[f64; 8]; D],
     weights: &[[f64; NODES]; 8],
-) -> ([f64; NODES], [f64; 8]) {
-    let mut z = [0.0; 8];
-    for i in 0..D {
-        for k in 0..8 {
-            z[k] += row[i] * jets[i][k];
-        }
+) -> [f64; BLOCK] {
+    let (mut start, mut end) = ([0.0; 4], [0.0; 4]);
+    for (&ri, j) in row.iter().zip(jets) {
+        let (s, e) = j.split_at(4);
+        start = mul_add4(start, ri, s);
+        end = mul_add4(end, ri, e);
     }
+    let z = [
+        start[0], start[1], start[2], start[3], end[0], end[1], end[2], end[3],
+    ];
     let mut v = [ea; NODES];
-    for k in 0..8 {
-        for i in 0..NODES {
-            v[i] += weights[k][i] * z[k];
-        }
+    for (&zk, w) in z.iter().zip(weights) {
+        v = mul_add4(v, zk, w);
     }
-    (v, z)
+    [
+        v[0],
+        v[1],
+        v[2],
+        v[3],
+        z[4] + ea,
+        z[5],
+        z[6],
+        z[0] + ea,
+        z[1],
+        z[2],
+    ]
+}
+
+/// acc + a b, lane by lane (a product then a sum, each rounded).
+#[inline(always)]
+fn mul_add4(acc: [f64; 4], a: f64, b: &[f64]) -> [f64; 4] {
+    [
+        acc[0] + a * b[0],
+        acc[1] + a * b[1],
+        acc[2] + a * b[2],
+        acc[3] + a * b[3],
+    ]
 }
 
 /// [`aligned_block`] for any state size (`z`: scratch of 8 r).
@@ -244,8 +322,7 @@ pub(super) fn aligned_block_any(
     d: &[f64],
     e: &[f64],
     jets: &[f64],
-    node_weights: &[[f64; 8]; NODES],
-    len: f64,
+    weights: &[[f64; NODES]; 8],
     block: &mut [f64],
     z: &mut [f64],
 ) {
@@ -264,24 +341,21 @@ pub(super) fn aligned_block_any(
             }
         }
     }
-    let scale = [1.0, len, len * len, len * len * len];
-    let weights: [[f64; 8]; NODES] =
-        std::array::from_fn(|i| std::array::from_fn(|k| node_weights[i][k] * scale[k % 4]));
-    for a in 0..r {
+    for (a, out) in block.chunks_exact_mut(BLOCK).enumerate().take(r) {
         let za: &[f64; 8] = z[8 * a..8 * a + 8].try_into().expect("eight jets per row");
-        for (i, w) in weights.iter().enumerate() {
+        for i in 0..NODES {
             let mut v = e[a];
             for k in 0..8 {
-                v += w[k] * za[k];
+                v += weights[k][i] * za[k];
             }
-            block[i * r + a] = v;
+            out[i] = v;
         }
-        block[4 * r + a] = za[4] + e[a];
-        block[5 * r + a] = za[5];
-        block[6 * r + a] = za[6];
-        block[7 * r + a] = za[0] + e[a];
-        block[8 * r + a] = za[1];
-        block[9 * r + a] = za[2];
+        out[4] = za[4] + e[a];
+        out[5] = za[5];
+        out[6] = za[6];
+        out[7] = za[0] + e[a];
+        out[8] = za[1];
+        out[9] = za[2];
     }
 }
 

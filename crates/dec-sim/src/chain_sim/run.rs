@@ -25,10 +25,11 @@ use nalgebra::DMatrix;
 use dec_model::chain::ChainParams;
 use dec_model::dead_band;
 
-use super::history::{History, Jets, Past, Piece, UnitBasis};
+use super::history::{History, Jets, Past, UnitBasis};
 use super::kernels::{
-    add_columns, aligned_block, aligned_block_any, axpy, mat_vec_add, power_sizes, powers_of,
-    taylor_terms, with_avx, Sparse, TAYLOR_DEGREE,
+    add_columns, aligned_block, aligned_block_any, axpy, mat_vec_add, pad_columns, padded,
+    padded_columns_product, power_sizes, powers_of, scaled_node_weights, taylor_terms, with_avx,
+    Sparse, BLOCK, TAYLOR_DEGREE,
 };
 use super::maps::{side, ChainMaps};
 use super::ChainSimError;
@@ -87,12 +88,13 @@ struct WholeStep {
 
 /// A whole substep of one regime with its delayed forcing prepared
 /// ([`ChainSimulation::fill_aligned`]) as one matrix on the step's data: X(p + h) = G k
-/// with k = (X(p), 1, then per node (u, ρ_1(u), u(· − τ_1), ρ_1(u(· − τ_1))), then per delay
-/// and node the delayed forcing's rows), G's columns e^{A h}, Σ_i N_i c_s, N_i b_u, N_i b_ρ,
-/// N_i b1_u, N_i b1_ρ and the delayed rows' columns of N_i (N_i = h w_i e^{A h (1 − c_i)}).
+/// with k = (X(p), 1, then per node (u, ρ_1(u), u(· − τ_1), ρ_1(u(· − τ_1))), then per delay,
+/// delayed row and node the delayed forcing's row), G's columns e^{A h}, Σ_i N_i c_s,
+/// N_i b_u, N_i b_ρ, N_i b1_u, N_i b1_ρ and the delayed rows' columns of N_i
+/// (N_i = h w_i e^{A h (1 − c_i)}).
 #[derive(Debug, Clone)]
 struct FoldedStep {
-    /// dim × K, column-major.
+    /// dim × K, column-major, each column padded to [`padded`]`(dim)` entries.
     columns: Vec<f64>,
 }
 
@@ -102,6 +104,9 @@ struct RegimeMaps {
     a: Vec<f64>,
     /// `a` by columns, for the jets.
     a_columns: Vec<f64>,
+    /// `a_columns` with each column padded to [`padded`]`(dim)` entries, and `c` padded.
+    a_padded: Vec<f64>,
+    c_padded: Vec<f64>,
     c: Vec<f64>,
     whole: Option<WholeStep>,
     /// `whole` folded with the regime's constant and the inputs' and delays' columns.
@@ -138,9 +143,14 @@ enum DelayedSource {
     Start,
 }
 
-/// Numbers per delayed row in [`ChainSimulation::fill_aligned`]'s block: the four nodes,
-/// the end's value and two derivatives, the start's value and two derivatives.
-const BLOCK: usize = 10;
+/// Which instants a sinusoid's phase is asked at ([`ChainSimulation::sin_cos`]): the
+/// present (the run's t) or τ_1 back (module 1's delayed input). Each advances by whole
+/// substeps between its asks, so each remembers its last instant.
+#[derive(Clone, Copy)]
+enum Line {
+    Now = 0,
+    Delayed = 1,
+}
 
 /// Relative tolerance (in units of the times involved) for a past piece to be the current
 /// piece shifted by a delay: the breakpoints the delays carry make them coincide up to the
@@ -197,9 +207,14 @@ pub struct ChainSimulation<'a> {
     node_weights: [[f64; 8]; NODES],
     /// Per delay, the rows of X′ its forcing can reach.
     delayed_rows: Vec<Vec<usize>>,
-    /// The delayed forcing of the piece [`Self::fill_aligned`] prepared: per delay, its rows
-    /// at the four nodes, then the end's value and two derivatives, then the start's
-    /// ([`BLOCK`] rows each).
+    /// `delayed_rows` concatenated (the rows of [`Self::aligned`]'s blocks).
+    delayed_rows_flat: Vec<usize>,
+    /// The substep h, and [`scaled_node_weights`] for it.
+    whole_len: f64,
+    whole_weights: [[f64; NODES]; 8],
+    /// The delayed forcing of the piece [`Self::fill_aligned`] prepared: per delay and
+    /// delayed row, [`BLOCK`] numbers: the row at the four nodes, then the end's value and
+    /// two derivatives, then the start's.
     aligned: std::cell::RefCell<Vec<f64>>,
     t_start: f64,
     steps: u64,
@@ -235,9 +250,10 @@ pub struct ChainSimulation<'a> {
     /// (cos, sin) of ω h, for advancing the phase a whole substep by rotation.
     step_rotation: (f64, f64),
     /// (t, sin, cos, rotations since the last direct evaluation) of the sinusoid's phase at
-    /// the last instants asked ([`Self::sin_cos`]).
-    trig_cache: [std::cell::Cell<(f64, f64, f64, u32)>; 4],
-    trig_slot: std::cell::Cell<usize>,
+    /// the last instant asked on each [`Line`] ([`Self::sin_cos`]).
+    trig_cache: [std::cell::Cell<(f64, f64, f64, u32)>; 2],
+    /// b_u, b_ρ, b1_u, b1_ρ, each padded to [`padded`]`(dim)` entries, for the end's jets.
+    inputs_padded: Vec<f64>,
     /// The data vector k of [`FoldedStep`].
     scratch_fold: std::cell::RefCell<Vec<f64>>,
     stalls: u32,
@@ -351,6 +367,9 @@ impl<'a> ChainSimulation<'a> {
             unit: UnitBasis::new(),
             node_weights: [[0.0; 8]; NODES],
             delayed_rows: Vec::new(),
+            delayed_rows_flat: Vec::new(),
+            whole_len: h,
+            whole_weights: [[0.0; NODES]; 8],
             aligned: std::cell::RefCell::new(Vec::new()),
             t_start,
             steps,
@@ -365,7 +384,7 @@ impl<'a> ChainSimulation<'a> {
             regime_index: HashMap::new(),
             jets: vec![0.0; 4 * dim],
             jets_valid: false,
-            history: History::new(reach, t_start),
+            history: History::new(dim, reach, t_start),
             breakpoints: Vec::new(),
             next_kink,
             events: 0,
@@ -379,10 +398,19 @@ impl<'a> ChainSimulation<'a> {
             node_rotation: [(1.0, 0.0); NODES],
             step_rotation: (1.0, 0.0),
             trig_cache: std::array::from_fn(|_| std::cell::Cell::new((f64::NAN, 0.0, 1.0, 0))),
-            trig_slot: std::cell::Cell::new(0),
             scratch_fold: std::cell::RefCell::new(Vec::new()),
+            inputs_padded: Vec::new(),
             stalls: 0,
         };
+        run.inputs_padded = [
+            &run.maps.b_u,
+            &run.maps.b_rho,
+            &run.maps.b1_u,
+            &run.maps.b1_rho,
+        ]
+        .into_iter()
+        .flat_map(|b| pad_columns(b, dim))
+        .collect();
         if let Some(hm) = run.harmonic {
             let (s, c) = (hm.omega * run.h).sin_cos();
             run.step_rotation = (c, s);
@@ -393,6 +421,8 @@ impl<'a> ChainSimulation<'a> {
         }
         run.node_weights = std::array::from_fn(|i| run.unit.weights(run.nodes[i], 1.0, 0));
         run.delayed_rows = run.delayed_rows_of();
+        run.delayed_rows_flat = run.delayed_rows.concat();
+        run.whole_weights = scaled_node_weights(&run.node_weights, h);
         let aligned_len: usize = run.delayed_rows.iter().map(|r| BLOCK * r.len()).sum();
         run.aligned = std::cell::RefCell::new(vec![0.0; aligned_len]);
         run.regime = run.regime_of(sides);
@@ -458,6 +488,8 @@ impl<'a> ChainSimulation<'a> {
         let folded = whole.as_ref().map(|w| self.folded_of(w, &c));
         self.regimes.push(RegimeMaps {
             sides: sides.clone(),
+            a_padded: pad_columns(&a_columns, dim),
+            c_padded: pad_columns(&c, dim),
             a_columns,
             a,
             c,
@@ -496,14 +528,14 @@ impl<'a> ChainSimulation<'a> {
                 columns.extend(image(n, b));
             }
         }
-        for rows in &self.delayed_rows {
+        for &row in &self.delayed_rows_flat {
             for n in &whole.nodes {
-                for &row in rows {
-                    columns.extend((0..dim).map(|r| n[r * dim + row]));
-                }
+                columns.extend((0..dim).map(|r| n[r * dim + row]));
             }
         }
-        FoldedStep { columns }
+        FoldedStep {
+            columns: pad_columns(&columns, dim),
+        }
     }
 
     /// Per delay, the rows of the delayed forcing any regime can reach (those of A_d and of
@@ -579,14 +611,8 @@ impl<'a> ChainSimulation<'a> {
                 for a in 0..r {
                     let row = &f.d[a * dim..(a + 1) * dim];
                     let v: f64 = row.iter().zip(&self.x0).map(|(d, x)| d * x).sum::<f64>() + f.e[a];
-                    for i in 0..5 {
-                        block[i * r + a] = v;
-                    }
-                    block[5 * r + a] = 0.0;
-                    block[6 * r + a] = 0.0;
-                    block[7 * r + a] = v;
-                    block[8 * r + a] = 0.0;
-                    block[9 * r + a] = 0.0;
+                    block[a * BLOCK..(a + 1) * BLOCK]
+                        .copy_from_slice(&[v, v, v, v, v, 0.0, 0.0, v, 0.0, 0.0]);
                 }
                 continue;
             }
@@ -601,11 +627,20 @@ impl<'a> ChainSimulation<'a> {
             let f = &self.regimes[piece.regime].delayed_forcing[di];
             let jets = piece.jets();
             let len = piece.end - piece.start;
+            let computed;
+            // A past whole substep (to 1e-9 h, as the folded step takes a piece) reads
+            // with the substep's weights.
+            let weights = if (len - self.whole_len).abs() <= 1e-9 * self.whole_len {
+                &self.whole_weights
+            } else {
+                computed = scaled_node_weights(&self.node_weights, len);
+                &computed
+            };
             match dim {
-                4 => aligned_block::<4>(&f.d, &f.e, jets, &self.node_weights, len, block),
-                7 => aligned_block::<7>(&f.d, &f.e, jets, &self.node_weights, len, block),
-                10 => aligned_block::<10>(&f.d, &f.e, jets, &self.node_weights, len, block),
-                _ => aligned_block_any(&f.d, &f.e, jets, &self.node_weights, len, block, z),
+                4 => aligned_block::<4>(&f.d, &f.e, jets, weights, block),
+                7 => aligned_block::<7>(&f.d, &f.e, jets, weights, block),
+                10 => aligned_block::<10>(&f.d, &f.e, jets, weights, block),
+                _ => aligned_block_any(&f.d, &f.e, jets, weights, block, z),
             }
         }
         true
@@ -637,14 +672,14 @@ impl<'a> ChainSimulation<'a> {
     }
 
     /// The input's jets [u, u̇, ü] and ρ_1's at `t` on the branch holding at `reference`
-    /// (zero before the run).
-    fn input_jets(&self, t: f64, reference: f64) -> ([f64; 3], [f64; 3]) {
+    /// (zero before the run); `line`: whether `t` is the present or τ_1 back ([`Line`]).
+    fn input_jets(&self, t: f64, reference: f64, line: Line) -> ([f64; 3], [f64; 3]) {
         if reference < self.t_start {
             return ([0.0; 3], [0.0; 3]);
         }
         let (u, u_reference) = match self.harmonic {
             Some(hm) => {
-                let (s, c) = self.sin_cos(t);
+                let (s, c) = self.sin_cos(t, line);
                 let (trig, slope) = if hm.sine { (s, c) } else { (c, -s) };
                 let (a, w) = (hm.amplitude, hm.omega);
                 let u = hm.offset + a * trig;
@@ -654,7 +689,7 @@ impl<'a> ChainSimulation<'a> {
                 let u_reference = if (u.abs() - theta).abs() > 1e-9 * (theta + u.abs()) {
                     u
                 } else {
-                    let (s, c) = self.sin_cos(reference);
+                    let (s, c) = (hm.omega * reference + hm.phase).sin_cos();
                     hm.offset + a * if hm.sine { s } else { c }
                 };
                 ([u, a * w * slope, -a * w * w * trig], u_reference)
@@ -668,39 +703,31 @@ impl<'a> ChainSimulation<'a> {
         (u, band)
     }
 
-    /// sin and cos of the sinusoid's phase ω t + φ, remembered for the last few instants
-    /// (a substep's end and its delayed instant are the next one's start). An instant a
-    /// whole substep after a remembered one (to 1e-9 h) is reached by rotating that one's
-    /// phase by ω h and then by the small remainder ε = ω (t − t₀ − h) (sin ε = ε and
-    /// cos ε = 1 to ε²/2 ≤ 1e-16 ε); after [`RESYNC`] rotations the phase is evaluated
-    /// directly again, so the rotations' rounding (an ulp each) stays below the rounding
-    /// of ω t + φ itself (ω t ulp(1) at the run's times).
-    fn sin_cos(&self, t: f64) -> (f64, f64) {
-        let cache = &self.trig_cache;
-        if let Some((_, s, c, _)) = cache.iter().map(|e| e.get()).find(|e| e.0 == t) {
-            return (s, c);
+    /// sin and cos of the sinusoid's phase ω t + φ on `line`, which remembers the last
+    /// instant asked (a substep's end is the next one's start). An instant a whole substep
+    /// after the remembered one (to 1e-9 h) is reached by rotating that one's phase by ω h
+    /// and then by the small remainder ε = ω (t − t₀ − h) (sin ε = ε and cos ε = 1 to
+    /// ε²/2 ≤ 1e-16 ε); after [`RESYNC`] rotations the phase is evaluated directly again, so
+    /// the rotations' rounding (an ulp each) stays below the rounding of ω t + φ itself
+    /// (ω t ulp(1) at the run's times).
+    fn sin_cos(&self, t: f64, line: Line) -> (f64, f64) {
+        let slot = &self.trig_cache[line as usize];
+        let (t0, s0, c0, age) = slot.get();
+        if t0 == t {
+            return (s0, c0);
         }
         let hm = self.harmonic.expect("sin_cos is only asked for a sinusoid");
         let h = self.h;
-        let from = cache
-            .iter()
-            .map(|e| e.get())
-            .find(|e| e.3 < RESYNC && ((t - e.0) - h).abs() <= 1e-9 * h);
-        let (s, c, age) = match from {
-            Some((t0, s0, c0, age)) => {
-                let (cr, sr) = self.step_rotation;
-                let (s1, c1) = (s0 * cr + c0 * sr, c0 * cr - s0 * sr);
-                let eps = hm.omega * ((t - t0) - h);
-                (s1 + eps * c1, c1 - eps * s1, age + 1)
-            }
-            None => {
-                let (s, c) = (hm.omega * t + hm.phase).sin_cos();
-                (s, c, 0)
-            }
+        let (s, c, age) = if age < RESYNC && ((t - t0) - h).abs() <= 1e-9 * h {
+            let (cr, sr) = self.step_rotation;
+            let (s1, c1) = (s0 * cr + c0 * sr, c0 * cr - s0 * sr);
+            let eps = hm.omega * ((t - t0) - h);
+            (s1 + eps * c1, c1 - eps * s1, age + 1)
+        } else {
+            let (s, c) = (hm.omega * t + hm.phase).sin_cos();
+            (s, c, 0)
         };
-        let slot = self.trig_slot.get();
-        cache[slot].set((t, s, c, age));
-        self.trig_slot.set((slot + 1) % cache.len());
+        slot.set((t, s, c, age));
         (s, c)
     }
 
@@ -734,7 +761,7 @@ impl<'a> ChainSimulation<'a> {
                 )
             }
         } else {
-            self.input_jets(t, reference)
+            self.input_jets(t, reference, Line::Now)
         };
         let maps = &self.maps;
         let mut parts: [&mut [f64]; 3] = if order == 1 {
@@ -760,7 +787,7 @@ impl<'a> ChainSimulation<'a> {
                     )
                 }
             } else {
-                self.input_jets(t - d, reference - d)
+                self.input_jets(t - d, reference - d, Line::Delayed)
             };
             for j in 0..order {
                 axpy(u[j], &maps.b1_u, parts[j]);
@@ -784,7 +811,7 @@ impl<'a> ChainSimulation<'a> {
                         _ => 4 + j,
                     };
                     for (a, &row) in rows.iter().enumerate() {
-                        part[row] += block[slot * r + a];
+                        part[row] += block[a * BLOCK + slot];
                     }
                 }
             }
@@ -820,9 +847,13 @@ impl<'a> ChainSimulation<'a> {
     fn end_forcing(&self, t: f64, reference: f64, regime: usize, out: &mut [f64]) {
         let dim = self.maps.dim;
         let maps = &self.maps;
-        let (u, band) = self.input_jets(t, reference);
+        let (u, band) = self.input_jets(t, reference, Line::Now);
         let (ud, band_d) = if maps.input_delay > 0.0 {
-            self.input_jets(t - maps.input_delay, reference - maps.input_delay)
+            self.input_jets(
+                t - maps.input_delay,
+                reference - maps.input_delay,
+                Line::Delayed,
+            )
         } else {
             ([0.0; 3], [0.0; 3])
         };
@@ -845,7 +876,7 @@ impl<'a> ChainSimulation<'a> {
             offset += BLOCK * r;
             for (j, part) in out.chunks_exact_mut(dim).enumerate() {
                 for (a, &row) in rows.iter().enumerate() {
-                    part[row] += block[(4 + j) * r + a];
+                    part[row] += block[a * BLOCK + 4 + j];
                 }
             }
         }
@@ -894,9 +925,9 @@ impl<'a> ChainSimulation<'a> {
         let dim = self.maps.dim;
         if matches!(source, DelayedSource::End) {
             match dim {
-                4 => return self.end_jets_fixed::<4>(t, x, regime, reference, jets),
-                7 => return self.end_jets_fixed::<7>(t, x, regime, reference, jets),
-                10 => return self.end_jets_fixed::<10>(t, x, regime, reference, jets),
+                4 => return self.end_jets_fixed::<4, 4>(t, x, regime, reference, jets),
+                7 => return self.end_jets_fixed::<7, 8>(t, x, regime, reference, jets),
+                10 => return self.end_jets_fixed::<10, 12>(t, x, regime, reference, jets),
                 _ => {}
             }
         }
@@ -908,20 +939,29 @@ impl<'a> ChainSimulation<'a> {
             self.forcing(t, reference, regime, 3, f, None, source);
         }
         let a = &self.regimes[regime].a_columns;
-        jets[..dim].copy_from_slice(x);
+        // By derivative first (each X⁽ʲ⁺¹⁾ = A_s X⁽ʲ⁾ + F⁽ʲ⁾ a column sum), then by component.
+        let mut by_derivative = [0.0; 4 * MAX_DIM];
+        let by_derivative = &mut by_derivative[..4 * dim];
+        by_derivative[..dim].copy_from_slice(x);
         for j in 0..3 {
-            let (lower, upper) = jets.split_at_mut((j + 1) * dim);
+            let (lower, upper) = by_derivative.split_at_mut((j + 1) * dim);
             let prev = &lower[j * dim..];
             let next = &mut upper[..dim];
             next.copy_from_slice(&f[j * dim..(j + 1) * dim]);
             add_columns(a, prev, next);
         }
+        for (i, component) in jets.chunks_exact_mut(4).enumerate() {
+            for (k, v) in component.iter_mut().enumerate() {
+                *v = by_derivative[k * dim + i];
+            }
+        }
     }
 
     /// [`Self::jets_into`] at the end of the piece [`Self::fill_aligned`] prepared
     /// ([`Self::end_forcing`], then X⁽ʲ⁺¹⁾ = A_s X⁽ʲ⁾ + F⁽ʲ⁾) for a state of `D` entries, the
-    /// same sums in the same order on arrays of compile-time length.
-    fn end_jets_fixed<const D: usize>(
+    /// same sums in the same order on arrays of compile-time length `P` = [`padded`]`(D)`
+    /// whose padding lanes stay exactly zero.
+    fn end_jets_fixed<const D: usize, const P: usize>(
         &self,
         t: f64,
         x: &[f64],
@@ -929,11 +969,11 @@ impl<'a> ChainSimulation<'a> {
         reference: f64,
         jets: &mut [f64],
     ) {
-        with_avx!(self.end_jets_body::<D>(t, x, regime, reference, jets))
+        with_avx!(self.end_jets_body::<D, P>(t, x, regime, reference, jets))
     }
 
     #[inline(always)]
-    fn end_jets_body<const D: usize>(
+    fn end_jets_body<const D: usize, const P: usize>(
         &self,
         t: f64,
         x: &[f64],
@@ -942,51 +982,55 @@ impl<'a> ChainSimulation<'a> {
         jets: &mut [f64],
     ) {
         let maps = &self.maps;
-        let (u, band) = self.input_jets(t, reference);
+        let (u, band) = self.input_jets(t, reference, Line::Now);
         let (ud, band_d) = if maps.input_delay > 0.0 {
-            self.input_jets(t - maps.input_delay, reference - maps.input_delay)
+            self.input_jets(
+                t - maps.input_delay,
+                reference - maps.input_delay,
+                Line::Delayed,
+            )
         } else {
             ([0.0; 3], [0.0; 3])
         };
-        let fixed = |v: &[f64]| -> [f64; D] { v[..D].try_into().expect("D entries") };
         let r = &self.regimes[regime];
-        let (c, b_u, b_rho, b1_u, b1_rho) = (
-            fixed(&r.c),
-            fixed(&maps.b_u),
-            fixed(&maps.b_rho),
-            fixed(&maps.b1_u),
-            fixed(&maps.b1_rho),
-        );
-        let (a, _) = r.a_columns.as_chunks::<D>();
-        let a: &[[f64; D]; D] = a.try_into().expect("D columns");
+        let c: &[f64; P] = r.c_padded[..].try_into().expect("P entries");
+        let (inputs, _) = self.inputs_padded.as_chunks::<P>();
+        let [b_u, b_rho, b1_u, b1_rho]: &[[f64; P]; 4] =
+            inputs.try_into().expect("four input columns");
+        let (a, _) = r.a_padded.as_chunks::<P>();
+        let a: &[[f64; P]; D] = a.try_into().expect("D columns");
         let aligned = self.aligned.borrow();
-        let mut prev = fixed(x);
-        let (out, _) = jets.as_chunks_mut::<D>();
-        out[0] = prev;
+        let mut prev = [0.0; P];
+        prev[..D].copy_from_slice(&x[..D]);
+        let (jets, _) = jets.as_chunks_mut::<4>();
+        let jets: &mut [[f64; 4]; D] = jets.try_into().expect("D components");
+        for (component, &v) in jets.iter_mut().zip(x) {
+            component[0] = v;
+        }
         for j in 0..3 {
             let constant = if j == 0 { 1.0 } else { 0.0 };
-            let mut next: [f64; D] = std::array::from_fn(|i| {
+            let mut next: [f64; P] = std::array::from_fn(|i| {
                 constant * c[i]
                     + u[j] * b_u[i]
                     + band[j] * b_rho[i]
                     + ud[j] * b1_u[i]
                     + band_d[j] * b1_rho[i]
             });
-            let mut offset = 0;
-            for rows in &self.delayed_rows {
-                let n = rows.len();
-                let block = &aligned[offset + (4 + j) * n..offset + (5 + j) * n];
-                for (&row, &v) in rows.iter().zip(block) {
-                    next[row] += v;
-                }
-                offset += BLOCK * n;
+            for (&row, block) in self
+                .delayed_rows_flat
+                .iter()
+                .zip(aligned.chunks_exact(BLOCK))
+            {
+                next[row] += block[4 + j];
             }
             for c in 0..D {
-                for i in 0..D {
+                for i in 0..P {
                     next[i] += prev[c] * a[c][i];
                 }
             }
-            out[j + 1] = next;
+            for (component, &v) in jets.iter_mut().zip(&next) {
+                component[j + 1] = v;
+            }
             prev = next;
         }
     }
@@ -1092,24 +1136,24 @@ impl<'a> ChainSimulation<'a> {
             scales[k] = std::array::from_fn(|i| scales[k - 1][i] * (1.0 - self.nodes[i]));
         }
         let a = &self.regimes[regime].a_columns;
-        let mut w = [0.0; MAX_DIM];
-        let mut scaled = [0.0; MAX_DIM];
+        let mut buffers = [[0.0; MAX_DIM]; 3];
+        let [w, v, scaled] = &mut buffers;
+        let (mut w, mut v, scaled) = (&mut w[..dim], &mut v[..dim], &mut scaled[..dim]);
         for k in (0..terms).rev() {
-            let mut v = [0.0; MAX_DIM];
-            v[..dim].copy_from_slice(x);
+            v.copy_from_slice(x);
             for (f, &s) in f_buffer.iter().zip(&scales[k]) {
-                axpy(s, &f[..dim], &mut v[..dim]);
+                axpy(s, &f[..dim], v);
             }
             if k + 1 < terms {
                 let step = len / (k + 1) as f64;
-                for (o, wi) in scaled[..dim].iter_mut().zip(&w[..dim]) {
+                for (o, wi) in scaled.iter_mut().zip(w.iter()) {
                     *o = step * wi;
                 }
-                add_columns(a, &scaled[..dim], &mut v[..dim]);
+                add_columns(a, scaled, v);
             }
-            w = v;
+            std::mem::swap(&mut w, &mut v);
         }
-        out.copy_from_slice(&w[..dim]);
+        out.copy_from_slice(w);
     }
 
     /// X(p + h) = G k for a whole aligned substep ([`FoldedStep`]).
@@ -1117,7 +1161,7 @@ impl<'a> ChainSimulation<'a> {
         let mut k_buffer = self.scratch_fold.borrow_mut();
         let k = &mut *k_buffer;
         let dim = x.len();
-        k.resize(folded.columns.len() / dim, 0.0);
+        k.resize(folded.columns.len() / padded(dim), 0.0);
         k[..dim].copy_from_slice(x);
         k[dim] = 1.0;
         let mid = p + 0.5 * len;
@@ -1150,15 +1194,13 @@ impl<'a> ChainSimulation<'a> {
             slot.copy_from_slice(&[now, dead_band(now, theta), then, dead_band(then, theta)]);
         }
         let aligned = self.aligned.borrow();
-        let (mut offset, mut at) = (0, 0);
-        for rows in &self.delayed_rows {
-            let r = rows.len();
-            rest[at..at + 4 * r].copy_from_slice(&aligned[offset..offset + 4 * r]);
-            at += 4 * r;
-            offset += BLOCK * r;
+        for (slot, block) in rest
+            .chunks_exact_mut(NODES)
+            .zip(aligned.chunks_exact(BLOCK))
+        {
+            slot.copy_from_slice(&block[..NODES]);
         }
-        out.iter_mut().for_each(|v| *v = 0.0);
-        add_columns(&folded.columns, k, out);
+        padded_columns_product(&folded.columns, k, out);
     }
 
     /// A sinusoid's values at the piece's nodes, now and τ_1 earlier, by rotating the phase
@@ -1176,8 +1218,8 @@ impl<'a> ChainSimulation<'a> {
             });
             &computed
         };
-        let at = |t0: f64| -> [f64; NODES] {
-            let (s, c) = self.sin_cos(t0);
+        let at = |t0: f64, line: Line| -> [f64; NODES] {
+            let (s, c) = self.sin_cos(t0, line);
             std::array::from_fn(|i| {
                 let (cr, sr) = rotation[i];
                 let trig = if hm.sine {
@@ -1189,11 +1231,11 @@ impl<'a> ChainSimulation<'a> {
             })
         };
         let then = if self.maps.input_delay > 0.0 {
-            at(p - self.maps.input_delay)
+            at(p - self.maps.input_delay, Line::Delayed)
         } else {
             [0.0; NODES]
         };
-        Some((at(p), then))
+        Some((at(p, Line::Now), then))
     }
 
     /// Integrates one piece [t, q] (q > t), cutting it at the first state event.
@@ -1281,15 +1323,12 @@ impl<'a> ChainSimulation<'a> {
         if self.maps.delays.is_empty() {
             return;
         }
-        let buffer = self.history.buffer();
-        let piece = Piece::new(p, q, self.regime, &self.jets, left, buffer);
-        self.history.push(piece);
+        self.history.push(p, q, self.regime, &self.jets, left);
     }
 
     /// The first sample σ of the piece's Hermite interpolant of a support rate that leaves
     /// its band side: (σ bracket end, level crossed, new side, module).
     fn find_event(&self, p: f64, q: f64, left: &[f64]) -> Option<((f64, f64), f64, i8, usize)> {
-        let dim = self.maps.dim;
         let sides = &self.regimes[self.regime].sides;
         let mut best: Option<((f64, f64), f64, i8, usize)> = None;
         for (k, m) in self.maps.upper.iter().enumerate() {
@@ -1298,14 +1337,14 @@ impl<'a> ChainSimulation<'a> {
             }
             let i = m.support_rate;
             let jets = [
-                self.jets[i],
-                self.jets[dim + i],
-                self.jets[2 * dim + i],
-                self.jets[3 * dim + i],
-                left[i],
-                left[dim + i],
-                left[2 * dim + i],
-                left[3 * dim + i],
+                self.jets[4 * i],
+                self.jets[4 * i + 1],
+                self.jets[4 * i + 2],
+                self.jets[4 * i + 3],
+                left[4 * i],
+                left[4 * i + 1],
+                left[4 * i + 2],
+                left[4 * i + 3],
             ];
             let poly = crate::delayed::history::hermite_coefficients(q - p, jets);
             let s = sides[k];
@@ -1326,13 +1365,17 @@ impl<'a> ChainSimulation<'a> {
                 1 => low >= theta,
                 _ => high <= -theta,
             };
-            if stays && !outside(left[i]) {
+            if stays && !outside(left[4 * i]) {
                 continue;
             }
             let mut prev = 0.0;
             for j in 1..=8 {
                 let sigma = f64::from(j) / 8.0;
-                let v = if j == 8 { left[i] } else { eval(&poly, sigma) };
+                let v = if j == 8 {
+                    left[4 * i]
+                } else {
+                    eval(&poly, sigma)
+                };
                 if outside(v) {
                     let (level, new_side) = match s {
                         0 if v > theta => (theta, 1),
@@ -1351,14 +1394,14 @@ impl<'a> ChainSimulation<'a> {
             // Bisect the interpolant for the first crossing in [a, b].
             let i = self.maps.upper[k].support_rate;
             let jets = [
-                self.jets[i],
-                self.jets[dim + i],
-                self.jets[2 * dim + i],
-                self.jets[3 * dim + i],
-                left[i],
-                left[dim + i],
-                left[2 * dim + i],
-                left[3 * dim + i],
+                self.jets[4 * i],
+                self.jets[4 * i + 1],
+                self.jets[4 * i + 2],
+                self.jets[4 * i + 3],
+                left[4 * i],
+                left[4 * i + 1],
+                left[4 * i + 2],
+                left[4 * i + 3],
             ];
             let poly = crate::delayed::history::hermite_coefficients(q - p, jets);
             let g = |s: f64| eval(&poly, s) - level;
