@@ -190,9 +190,9 @@ pub(super) fn pad_columns(m: &[f64], rows: usize) -> Vec<f64> {
 /// unpadded ones.
 pub(super) fn padded_columns_product(m: &[f64], k: &[f64], out: &mut [f64]) {
     match out.len() {
-        4 => with_avx!(padded_columns_body::<4, 4>(m, k, out)),
-        7 => with_avx!(padded_columns_body::<7, 8>(m, k, out)),
-        10 => with_avx!(padded_columns_body::<10, 12>(m, k, out)),
+        4 => out.copy_from_slice(&with_avx!(padded_columns_body::<4>(m, k))),
+        7 => out.copy_from_slice(&with_avx!(padded_columns_body::<8>(m, k))[..7]),
+        10 => out.copy_from_slice(&with_avx!(padded_columns_body::<12>(m, k))[..10]),
         rows => {
             out.iter_mut().for_each(|v| *v = 0.0);
             for (column, &kj) in m.chunks_exact(rows).zip(k) {
@@ -204,8 +204,11 @@ pub(super) fn padded_columns_product(m: &[f64], k: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The sum of [`padded_columns_product`] on all `P` lanes, returned whole: the padding's
+/// lanes (zero) leave the vector function, so LLVM keeps every column whole vectors
+/// instead of splitting off the unused lanes.
 #[inline(always)]
-fn padded_columns_body<const D: usize, const P: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
+fn padded_columns_body<const P: usize>(m: &[f64], k: &[f64]) -> [f64; P] {
     let mut sum = [0.0; P];
     let (columns, _) = m.as_chunks::<P>();
     for (column, &kj) in columns.iter().zip(k) {
@@ -213,7 +216,7 @@ fn padded_columns_body<const D: usize, const P: usize>(m: &[f64], k: &[f64], out
             sum[r] += kj * column[r];
         }
     }
-    out[..D].copy_from_slice(&sum[..D]);
+    sum
 }
 
 fn add_columns_fixed<const D: usize>(m: &[f64], k: &[f64], out: &mut [f64]) {
@@ -265,25 +268,38 @@ pub(super) fn aligned_block<const D: usize>(
     // a loop over the rows inside one vector function lets LLVM vectorise across rows,
     // whose shuffles and set-up cost more than the work.
     for ((row, &ea), out) in rows.iter().zip(e).zip(out) {
-        *out = with_avx!(aligned_row::<D>(row, ea, jets, weights));
+        let (v, z) = with_avx!(aligned_row::<D>(row, ea, jets, weights));
+        *out = [
+            v[0],
+            v[1],
+            v[2],
+            v[3],
+            z[4] + ea,
+            z[5],
+            z[6],
+            z[0] + ea,
+            z[1],
+            z[2],
+        ];
     }
 }
 
 /// One row of [`aligned_block`]: z_k = Σ_i row_i J_{i,k} (in order of i), then the node
 /// values e + Σ_k W_{k,i} z_k (in order of k), each as whole 4-wide vectors (the start's
-/// jets, the end's, the nodes).
+/// jets, the end's, the nodes), returned whole (the node values and all eight z_k) so
+/// that LLVM keeps them whole vectors.
 #[inline(always)]
 fn aligned_row<const D: usize>(
     row: &[f64; D],
     ea: f64,
     jets: &[[f64; 8]; D],
     weights: &[[f64; NODES]; 8],
-) -> [f64; BLOCK] {
+) -> ([f64; NODES], [f64; 8]) {
     let (mut start, mut end) = ([0.0; 4], [0.0; 4]);
-    for (&ri, j) in row.iter().zip(jets) {
-        let (s, e) = j.split_at(4);
-        start = mul_add4(start, ri, s);
-        end = mul_add4(end, ri, e);
+    for i in 0..D {
+        let (s, e) = jets[i].split_at(4);
+        start = mul_add4(start, row[i], s);
+        end = mul_add4(end, row[i], e);
     }
     let z = [
         start[0], start[1], start[2], start[3], end[0], end[1], end[2], end[3],
@@ -292,18 +308,7 @@ fn aligned_row<const D: usize>(
     for (&zk, w) in z.iter().zip(weights) {
         v = mul_add4(v, zk, w);
     }
-    [
-        v[0],
-        v[1],
-        v[2],
-        v[3],
-        z[4] + ea,
-        z[5],
-        z[6],
-        z[0] + ea,
-        z[1],
-        z[2],
-    ]
+    (v, z)
 }
 
 /// acc + a b, lane by lane (a product then a sum, each rounded).

@@ -969,18 +969,31 @@ impl<'a> ChainSimulation<'a> {
         reference: f64,
         jets: &mut [f64],
     ) {
-        with_avx!(self.end_jets_body::<D, P>(t, x, regime, reference, jets))
+        let mut prev = [0.0; P];
+        prev[..D].copy_from_slice(&x[..D]);
+        let derivatives = with_avx!(self.end_jets_body::<D, P>(t, &prev, regime, reference));
+        let (jets, _) = jets.as_chunks_mut::<4>();
+        let jets: &mut [[f64; 4]; D] = jets.try_into().expect("D components");
+        for (i, component) in jets.iter_mut().enumerate() {
+            *component = [
+                x[i],
+                derivatives[0][i],
+                derivatives[1][i],
+                derivatives[2][i],
+            ];
+        }
     }
 
+    /// X′, X″, X‴ on all `P` lanes (returned whole, so that LLVM keeps each column whole
+    /// vectors), from X padded.
     #[inline(always)]
     fn end_jets_body<const D: usize, const P: usize>(
         &self,
         t: f64,
-        x: &[f64],
+        x: &[f64; P],
         regime: usize,
         reference: f64,
-        jets: &mut [f64],
-    ) {
+    ) -> [[f64; P]; 3] {
         let maps = &self.maps;
         let (u, band) = self.input_jets(t, reference, Line::Now);
         let (ud, band_d) = if maps.input_delay > 0.0 {
@@ -1000,14 +1013,9 @@ impl<'a> ChainSimulation<'a> {
         let (a, _) = r.a_padded.as_chunks::<P>();
         let a: &[[f64; P]; D] = a.try_into().expect("D columns");
         let aligned = self.aligned.borrow();
-        let mut prev = [0.0; P];
-        prev[..D].copy_from_slice(&x[..D]);
-        let (jets, _) = jets.as_chunks_mut::<4>();
-        let jets: &mut [[f64; 4]; D] = jets.try_into().expect("D components");
-        for (component, &v) in jets.iter_mut().zip(x) {
-            component[0] = v;
-        }
-        for j in 0..3 {
+        let mut prev = *x;
+        let mut out = [[0.0; P]; 3];
+        for (j, out) in out.iter_mut().enumerate() {
             let constant = if j == 0 { 1.0 } else { 0.0 };
             let mut next: [f64; P] = std::array::from_fn(|i| {
                 constant * c[i]
@@ -1028,11 +1036,10 @@ impl<'a> ChainSimulation<'a> {
                     next[i] += prev[c] * a[c][i];
                 }
             }
-            for (component, &v) in jets.iter_mut().zip(&next) {
-                component[j + 1] = v;
-            }
+            *out = next;
             prev = next;
         }
+        out
     }
 
     /// X(p + len) from X(p) = `x` in `regime` (the piece's branches by its midpoint).
@@ -1167,30 +1174,25 @@ impl<'a> ChainSimulation<'a> {
         let mid = p + 0.5 * len;
         let maps = &self.maps;
         let delay = maps.input_delay;
-        let given = self.node_inputs(p, len, true);
         let theta = maps.first_dead_band;
-        let (inputs, rest) = k[dim + 1..].split_at_mut(4 * NODES);
-        for (i, slot) in inputs.chunks_exact_mut(4).enumerate() {
-            let t = p + self.nodes[i] * len;
-            let (now, then) = match given {
-                Some((now, then)) => (now[i], then[i]),
-                None => (
-                    self.input.value(t),
-                    if delay > 0.0 {
-                        self.input.value(t - delay)
-                    } else {
-                        0.0
-                    },
-                ),
-            };
-            let (now, then) = (
-                if mid < self.t_start { 0.0 } else { now },
-                if delay > 0.0 && mid - delay >= self.t_start {
-                    then
+        // The input now and τ_1 back at the nodes (zero before the run).
+        let (now, then) = self.node_inputs(p, len, true).unwrap_or_else(|| {
+            let at = |t: f64| std::array::from_fn(|i| self.input.value(t + self.nodes[i] * len));
+            (
+                at(p),
+                if delay > 0.0 {
+                    at(p - delay)
                 } else {
-                    0.0
+                    [0.0; NODES]
                 },
-            );
+            )
+        });
+        let now_on = mid >= self.t_start;
+        let then_on = delay > 0.0 && mid - delay >= self.t_start;
+        let (inputs, rest) = k[dim + 1..].split_at_mut(4 * NODES);
+        for ((slot, &now), &then) in inputs.chunks_exact_mut(4).zip(&now).zip(&then) {
+            let now = if now_on { now } else { 0.0 };
+            let then = if then_on { then } else { 0.0 };
             slot.copy_from_slice(&[now, dead_band(now, theta), then, dead_band(then, theta)]);
         }
         let aligned = self.aligned.borrow();
