@@ -22,8 +22,8 @@
 //! until k starts agree again; it stops at the first agreement at the noise, at the
 //! second agreement above it, or at the budget, which stays the cap. A model that does
 //! not describe the data so costs about twice the starts, not the whole budget (spending
-//! the budget on every misfit made each noisy file without coherence, which rule 4 can
-//! never confirm, search to the end). The extra starts are counted in
+//! the budget on every misfit would make each noisy file without coherence, which rule 4
+//! can never confirm, search to the end). The extra starts are counted in
 //! [`SearchResult::past_misfit`].
 
 use nalgebra::DVector;
