@@ -1,11 +1,19 @@
 //! The chain simulation figure (`dec simulate --params chain.json --plot`): every segment's
 //! in-space angle φ_k and the whole-body COM angle ψ_1 in one panel, each joint's angle
-//! θ_k in a second, the platform tilt α_FS in a third, over a shared time axis
-//! (docs/figures.md: the segments from the feet up as an ordered viridis family with their
-//! own dashes, the COM angle blue, the tilt green; one scale per panel).
+//! θ_k in a second, the platform tilt α_FS in a third, over a shared time axis (one scale
+//! per panel).
+//!
+//! One legend below the panels names every curve, so no two curves of the figure share a
+//! colour (docs/figures.md): the segments and the COM in the styles of every chain figure
+//! (`chain_frf::output_style`: from the feet up vermillion dashed, reddish purple
+//! dash-dot, orange dotted, ..., the COM blue and solid; without the markers, which belong
+//! to curves known only at a few points), the joints from the ankle up as an ordered
+//! viridis family, solid, and the tilt bluish green. A segment k and the joint k below it
+//! thus never look alike, though they are the same index k.
 
+use crate::chain_frf::output_style;
 use crate::common::{envelope, padded_range, MAX_POINTS_PER_CURVE};
-use crate::figure::style::{family, Dash, LineStyle, BLUE, GREEN};
+use crate::figure::style::{family, LineStyle, GREEN};
 use crate::figure::{Axis, Figure, Item, LegendPosition, Panel};
 use crate::PlotError;
 
@@ -35,8 +43,6 @@ pub struct ChainSimulationSeries<'a> {
     pub tilt: &'a [f64],
 }
 
-const DASHES: [Dash; 4] = [Dash::Solid, Dash::Dashed, Dash::Dotted, Dash::DashDot];
-
 /// The figure (module docs).
 pub fn chain_simulation_svg(series: &ChainSimulationSeries<'_>) -> Result<String, PlotError> {
     let n = series.time.len();
@@ -52,17 +58,29 @@ pub fn chain_simulation_svg(series: &ChainSimulationSeries<'_>) -> Result<String
     let (t0, t1) = (series.time[0], series.time[n - 1]);
     let time = || Axis::linear("time t", "s", t0, t1);
     let curve = |values: &[f64]| envelope(series.time, values, MAX_POINTS_PER_CURVE);
-    let count = series.segments.len();
-    let family_lines = |list: &[NamedSeries<'_>], prefix: &str| -> Vec<Item> {
-        list.iter()
-            .enumerate()
-            .map(|(k, s)| Item::Line {
-                label: Some(format!("{prefix}{}", s.name)),
-                points: curve(s.values),
-                style: LineStyle::dashed(family(k, count), DASHES[k % DASHES.len()]),
-            })
-            .collect()
+    // A segment's stroke: its chain-figure style, never the COM's (whatever its name).
+    let segment_style = |k: usize| LineStyle {
+        marker: None,
+        ..output_style("", k)
     };
+    let mut angles: Vec<Item> = series
+        .segments
+        .iter()
+        .enumerate()
+        .map(|(k, s)| Item::Line {
+            label: Some(format!("{} φ_{{{}}}", s.name, k + 1)),
+            points: curve(s.values),
+            style: segment_style(k),
+        })
+        .collect();
+    angles.push(Item::Line {
+        label: Some("whole-body COM ψ_{1}".into()),
+        points: curve(series.com),
+        style: LineStyle {
+            marker: None,
+            ..output_style(dec_sim::chain_frf::COM_OUTPUT, 0)
+        },
+    });
     let (lo, hi) = padded_range(
         series
             .segments
@@ -71,25 +89,26 @@ pub fn chain_simulation_svg(series: &ChainSimulationSeries<'_>) -> Result<String
             .chain(series.com)
             .copied(),
     );
-    let mut angles = family_lines(series.segments, "φ of ");
-    angles.push(Item::Line {
-        label: Some("ψ_{1}, whole-body COM".into()),
-        points: curve(series.com),
-        style: LineStyle::solid(BLUE).width(2.0),
-    });
     let segments = Panel::new(time(), Axis::linear("φ_{k}, ψ_{1}", "rad", lo, hi), angles);
     let (jlo, jhi) = padded_range(series.joints.iter().flat_map(|s| s.values.iter()).copied());
-    let joints = Panel::new(
-        time(),
-        Axis::linear("θ_{k}", "rad", jlo, jhi),
-        family_lines(series.joints, "θ at "),
-    );
+    let count = series.joints.len();
+    let joint_lines = series
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(k, s)| Item::Line {
+            label: Some(format!("{} θ_{{{}}}", s.name, k + 1)),
+            points: curve(s.values),
+            style: LineStyle::solid(family(k, count)),
+        })
+        .collect();
+    let joints = Panel::new(time(), Axis::linear("θ_{k}", "rad", jlo, jhi), joint_lines);
     let (tlo, thi) = padded_range(series.tilt.iter().copied());
     let tilt = Panel::new(
         time(),
         Axis::linear("α_{FS}", "rad", tlo, thi),
         vec![Item::Line {
-            label: Some("α_{FS}, platform tilt".into()),
+            label: Some("platform tilt α_{FS}".into()),
             points: curve(series.tilt),
             style: LineStyle::solid(GREEN),
         }],
@@ -167,5 +186,89 @@ mod tests {
             ..series
         };
         assert!(chain_simulation_svg(&bad).is_err());
+    }
+
+    /// The stroke attributes of an SVG path line (everything after its `d="..."`).
+    fn stroke(line: &str) -> String {
+        let after_d = line.split_once(" d=\"").map_or("", |(_, rest)| rest);
+        after_d
+            .split_once('"')
+            .map_or("", |(_, rest)| rest)
+            .trim_end_matches("/>")
+            .trim()
+            .to_string()
+    }
+
+    /// The `stroke="#..."` colour of a path's attributes.
+    fn colour(attributes: &str) -> &str {
+        attributes
+            .split_once("stroke=\"")
+            .and_then(|(_, rest)| rest.split_once('"'))
+            .map_or("", |(c, _)| c)
+    }
+
+    /// One legend below the panels names every curve, so no two curves may look alike:
+    /// for chains of two to five segments every legend swatch (colour and dash) is its own,
+    /// each is the stroke of exactly one drawn curve, and segment k never shares a colour
+    /// with joint k (they did: the legs and the ankle were both dark purple).
+    #[test]
+    fn every_curve_has_its_own_look_and_segment_k_is_not_joint_k() {
+        let time: Vec<f64> = (0..300).map(|k| k as f64 * 0.01).collect();
+        let names = ["legs", "thigh", "trunk", "neck", "head"];
+        let joint_names = ["ankle", "knee", "hip", "spine", "atlas"];
+        for count in 2..=5 {
+            let values: Vec<Vec<f64>> = (0..2 * count + 2)
+                .map(|j| {
+                    let w = 1.0 + j as f64 * 0.37;
+                    time.iter().map(|t| 0.01 * (w * t).sin()).collect()
+                })
+                .collect();
+            let segments: Vec<NamedSeries<'_>> = (0..count)
+                .map(|k| NamedSeries {
+                    name: names[k],
+                    values: &values[k],
+                })
+                .collect();
+            let joints: Vec<NamedSeries<'_>> = (0..count)
+                .map(|k| NamedSeries {
+                    name: joint_names[k],
+                    values: &values[count + k],
+                })
+                .collect();
+            let svg = chain_simulation_svg(&ChainSimulationSeries {
+                title: "A chain's response",
+                time: &time,
+                segments: &segments,
+                joints: &joints,
+                com: &values[2 * count],
+                tilt: &values[2 * count + 1],
+            })
+            .expect("drawn");
+            assert_eq!(crate::lint::lint(&svg), Vec::<String>::new(), "{count}");
+            let swatches: Vec<String> = svg
+                .lines()
+                .filter(|l| l.contains("class=\"legend-swatch\""))
+                .map(stroke)
+                .collect();
+            let drawn: Vec<String> = svg
+                .lines()
+                .filter(|l| l.contains("class=\"data\""))
+                .map(stroke)
+                .collect();
+            // The segments, the COM, the joints and the tilt, in that order.
+            assert_eq!(swatches.len(), 2 * count + 2, "{count}");
+            assert_eq!(drawn.len(), 2 * count + 2, "{count}");
+            for (i, swatch) in swatches.iter().enumerate() {
+                let looks_alike = swatches.iter().filter(|s| *s == swatch).count();
+                assert_eq!(looks_alike, 1, "{count} segments: swatch {i} {swatch}");
+                let curves = drawn.iter().filter(|d| *d == swatch).count();
+                assert_eq!(curves, 1, "{count} segments: swatch {i} {swatch}");
+            }
+            for k in 0..count {
+                let (segment, joint) = (&swatches[k], &swatches[count + 1 + k]);
+                assert_ne!(colour(segment), colour(joint), "{count} segments: k = {k}");
+                assert!(!colour(segment).is_empty(), "{segment}");
+            }
+        }
     }
 }
