@@ -103,9 +103,12 @@ def region(
     kd: Tuple[float, float, int],
     delay: Optional[float] = None,
     joint: Optional[str] = None,
+    verdict_only: bool = False,
+    max_pieces: Optional[int] = None,
 ) -> Dict[str, Any]:
     """The stability map over a K_p^a × K_d^a grid (for a chain, over ``joint``'s gains,
-    the CLI's JSON); per-point data as 2-D arrays of
+    the CLI's JSON; ``verdict_only`` and ``max_pieces`` as ``--verdict-only`` and
+    ``--max-pieces N``, chain only); per-point data as 2-D arrays of
     shape (n_kd, n_kp): ``verdict`` (str), ``spectral_abscissa`` (float),
     ``lemma1_claims_stable`` (bool); with a delay the same layout plus ``delay`` and
     ``unstable_root_count`` (object array of int or None), without

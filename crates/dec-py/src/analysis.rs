@@ -302,8 +302,16 @@ fn axis(name: &'static str, spec: (f64, f64, usize)) -> PyResult<GridAxis> {
 /// the module whose K_p, K_d the axes vary (the others at the file's gains), and gives the
 /// chart of `dec region --params chain.json --joint NAME` as the CLI's JSON (nested lists:
 /// the combined `verdict` per cell, each regime's verdict and certified count, the
-/// undecided cells with reasons); ``delay`` replaces every module's delay. ``joint`` is refused
-/// for a single link.
+/// undecided cells with reasons); ``delay`` replaces every module's delay. Two options of
+/// the chain's chart, as the CLI's ``--verdict-only`` and ``--max-pieces N``:
+/// ``verdict_only=True`` stops each count once it proves a root in the right half-plane
+/// (the verdict unstable needs no more; such a count is a lower bound, marked in
+/// ``inside_count_is_lower_bound`` and ``outside_count_is_lower_bound``), and
+/// ``max_pieces`` (an int from 1 to 100000000, the default) caps the certified pieces the
+/// whole chart's counts may take: a count past its even share leaves its cells
+/// undecided, the reason naming the cap; ``counting`` reports the options and the pieces
+/// taken. ``joint``, ``verdict_only=True`` and ``max_pieces`` are refused for a single
+/// link, as the CLI refuses their flags.
 ///
 /// Returns a dict with the CLI's keys: ``kp``, ``kd`` (the axes), ``kp_values`` and
 /// ``kd_values`` (1-D float arrays), ``boundaries``, ``counterexample_band``,
@@ -318,7 +326,8 @@ fn axis(name: &'static str, spec: (f64, f64, usize)) -> PyResult<GridAxis> {
 /// Python integers, ``None`` on a boundary or when undecided); ``spectral_abscissa`` is NaN
 /// where no bracket was found (null in the CLI's JSON).
 #[pyfunction]
-#[pyo3(signature = (params=None, *, kp, kd, delay=None, joint=None))]
+#[pyo3(signature = (params=None, *, kp, kd, delay=None, joint=None, verdict_only=false, max_pieces=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn region<'py>(
     py: Python<'py>,
     params: Option<&Bound<'py, PyAny>>,
@@ -326,8 +335,11 @@ pub fn region<'py>(
     kd: (f64, f64, Arg<usize>),
     delay: Option<Arg<f64>>,
     joint: Option<String>,
+    verdict_only: bool,
+    max_pieces: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let delay = optional(delay, "delay")?;
+    let max_pieces = crate::chain_analysis::whole_number(max_pieces, "max_pieces")?;
     let kp = axis("kp", (kp.0, kp.1, kp.2.get("kp")?))?;
     let kd = axis("kd", (kd.0, kd.1, kd.2.get("kd")?))?;
     let (document, source) = input::params_or_chain(params)?;
@@ -335,13 +347,30 @@ pub fn region<'py>(
         input::ParamsOrChain::Single(p) => p,
         input::ParamsOrChain::Chain(text) => {
             let chain = crate::chain_analysis::chain_of(&text, &source, delay)?;
-            return crate::chain_analysis::region(py, &chain, &source, joint.as_deref(), (kp, kd));
+            let options = crate::chain_analysis::region_options(verdict_only, max_pieces)?;
+            return crate::chain_analysis::region(
+                py,
+                &chain,
+                &source,
+                joint.as_deref(),
+                (kp, kd),
+                &options,
+            );
         }
     };
-    if joint.is_some() {
-        return Err(PyValueError::new_err(
-            "joint: applies to a chain only (a dict or file with `segments`, docs/multilink.md)",
-        ));
+    // As `dec region` refuses `--joint`, `--verdict-only` and `--max-pieces` for a single
+    // link (the first one given).
+    for (given, name) in [
+        (joint.is_some(), "joint"),
+        (verdict_only, "verdict_only"),
+        (max_pieces.is_some(), "max_pieces"),
+    ] {
+        if given {
+            return Err(PyValueError::new_err(format!(
+                "{name}: applies to a chain only (a dict or file with `segments`, \
+                 docs/multilink.md)"
+            )));
+        }
     }
     let model = Model::new(p).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let model = crate::signal::with_delay(model, delay)?;

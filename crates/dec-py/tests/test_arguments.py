@@ -22,6 +22,8 @@ WHOLE_ARGUMENTS = [
     (dec.most_human_like, dict(reference="missing.json"), ["starts", "seed"]),
     (dec.design, dict(params="params/two-link.json", fastest=True),
      ["seed", "restarts", "evaluations"]),
+    (dec.region, dict(params="params/two-link.json", joint="hip", kp=(-1.0, 0.0, 2),
+                      kd=(-1.0, 0.0, 2)), ["max_pieces"]),
 ]
 DELAY_FUNCTIONS = [
     (dec.stability, dict()),
