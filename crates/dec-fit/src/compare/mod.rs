@@ -3,7 +3,7 @@
 //! same files under the same noise model, ranked by an information criterion, with the
 //! likelihood-ratio test where the models nest.
 //!
-//! Each model is searched as by [`crate::fit`] (the same Latin-hypercube batches, seed
+//! Each model is searched as by [`crate::fit()`] (the same Latin-hypercube batches, seed
 //! and confirmation rule, on its plain cost F), then its optimum is re-minimised under
 //! one shared noise model: the residuals whitened by Σ₀ of the data alone
 //! ([`Problem::data_structure`]: the bins' overlap, their harmonics' stimulus power and
@@ -14,208 +14,41 @@
 //! incomparable.) If that Σ₀ is not positive definite every model is scored by its plain
 //! cost F instead, which the report says.
 //!
+//! Each model's optimum is judged by the fits' verdict ([`crate::verdict`]): enough starts
+//! reached the best cost, those starts agree in every parameter within half its 95%
+//! interval, no flat direction, and the plain cost F at the optimum is at the data's
+//! noise. The intervals are the linearised ones at the comparison's optimum,
+//! x̂_i ± t_{0.975, n−p} s √[(JᵀJ)⁻¹]_ii of the whitened residuals (the sandwich form on
+//! the plain cost when Σ₀ is not positive definite): a comparison does not profile. A
+//! model whose optimum is not confirmed carries the reasons, and the report's warnings
+//! say that the ranking includes it.
+//!
 //! Nesting: `ic` is `ic-reweighting` with the per-amplitude weights equal, so their
 //! likelihood-ratio test has (amplitudes − 1) × (reweighted parameters) degrees of
 //! freedom. The DEC and the independent-channel model do not nest (neither is a special
 //! case of the other), so only the criteria compare them.
 
+mod options;
+mod score;
+
 use dec_model::{Model, Params};
-use nalgebra::DVector;
 use num_complex::Complex64;
 use serde::Serialize;
 
-use crate::block::BlockDiagonal;
 use crate::cost::Problem;
 use crate::error::FitError;
-use crate::estimate::{global_search, start_inside};
-use crate::fit::{check_options, FitOptions, SearchSettings};
+use crate::fit::check_options;
 use crate::frf_data::Dataset;
-use crate::frf_model::{FrfModel, ParameterName};
 use crate::ic::{ic_problem, IcParameter, IcParams};
 use crate::information::{
     aic, aicc, bic, chi_square_survival, likelihood_ratio, minus_two_log_likelihood, AICC_RATIO,
 };
-use crate::lm::{minimise, LmSettings};
 use crate::model_frf::Plant;
 use crate::parameter::Parameter;
 use crate::search::GlobalOptimum;
 
-/// A model of a comparison.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum CompareModel {
-    /// The DEC.
-    #[serde(rename = "dec")]
-    Dec,
-    /// The independent-channel model, one W_p for every amplitude.
-    #[serde(rename = "ic")]
-    Ic,
-    /// The independent-channel model with a W_p per amplitude.
-    #[serde(rename = "ic-reweighting")]
-    IcReweighting,
-}
-
-impl CompareModel {
-    /// Every model, in report order.
-    pub const ALL: [CompareModel; 3] = [
-        CompareModel::Dec,
-        CompareModel::Ic,
-        CompareModel::IcReweighting,
-    ];
-
-    /// The name of `--compare`.
-    pub fn name(self) -> &'static str {
-        match self {
-            CompareModel::Dec => "dec",
-            CompareModel::Ic => "ic",
-            CompareModel::IcReweighting => "ic-reweighting",
-        }
-    }
-}
-
-/// Parses a `--compare` list such as `dec,ic,ic-reweighting` (each once).
-pub fn parse_models(text: &str) -> Result<Vec<CompareModel>, FitError> {
-    let mut models = Vec::new();
-    for name in text.split(',').map(str::trim) {
-        let model = CompareModel::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                FitError::Options(format!(
-                    "unknown model '{name}' (known: dec,ic,ic-reweighting)"
-                ))
-            })?;
-        if models.contains(&model) {
-            return Err(FitError::Options(format!("model '{name}' named twice")));
-        }
-        models.push(model);
-    }
-    Ok(models)
-}
-
-/// How a comparison runs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CompareOptions {
-    /// The models, in report order.
-    pub models: Vec<CompareModel>,
-    /// The DEC's free parameters (`None`: kp, kd, delay, dead_band, leak_rate and the
-    /// gravity compensation in the start file's form, fraction or gain).
-    pub dec_free: Option<Vec<Parameter>>,
-    /// The independent-channel model's free parameters (default all of
-    /// [`IcParameter::ALL`]).
-    pub ic_free: Vec<IcParameter>,
-    /// The parameters `ic-reweighting` fits per amplitude (default W_p).
-    pub reweighted: Vec<IcParameter>,
-    /// Bounds replacing the DEC's defaults.
-    pub dec_bounds: Vec<(Parameter, [f64; 2])>,
-    /// Bounds replacing the independent-channel model's defaults.
-    pub ic_bounds: Vec<(IcParameter, [f64; 2])>,
-    /// The multi-start search, the same for every model.
-    pub search: SearchSettings,
-    /// Levenberg-Marquardt stopping rules.
-    pub settings: LmSettings,
-}
-
-impl CompareOptions {
-    /// The defaults of [`crate::FitOptions::new`] for `models`.
-    pub fn new(models: Vec<CompareModel>) -> Self {
-        Self::with_search(models, SearchSettings::default())
-    }
-
-    /// The default parameters and bounds of each model, with the search `search`.
-    pub fn with_search(models: Vec<CompareModel>, search: SearchSettings) -> Self {
-        Self {
-            models,
-            dec_free: None,
-            ic_free: IcParameter::ALL.to_vec(),
-            reweighted: vec![IcParameter::Wp],
-            dec_bounds: Vec::new(),
-            ic_bounds: Vec::new(),
-            search,
-            settings: LmSettings::default(),
-        }
-    }
-
-    fn fit_options<P>(&self, free: Vec<P>, bounds: Vec<(P, [f64; 2])>) -> FitOptions<P> {
-        let mut options = self.search.options(free);
-        options.bounds = bounds;
-        options.settings = self.settings;
-        options
-    }
-}
-
-/// The per-model settings of a comparison as text, in the syntax of `dec fit`'s `--free`
-/// and `--bounds` (each `None` keeps the default).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct CompareTexts<'a> {
-    /// The DEC's free parameters.
-    pub free_dec: Option<&'a str>,
-    /// The independent-channel models' free parameters.
-    pub free_ic: Option<&'a str>,
-    /// What `ic-reweighting` fits per amplitude.
-    pub reweight: Option<&'a str>,
-    /// The DEC's bounds.
-    pub bounds_dec: Option<&'a str>,
-    /// The independent-channel models' bounds.
-    pub bounds_ic: Option<&'a str>,
-}
-
-/// Which of [`CompareTexts`] is at fault.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CompareText {
-    /// `free_dec`.
-    FreeDec,
-    /// `free_ic`.
-    FreeIc,
-    /// `reweight`.
-    Reweight,
-    /// `bounds_dec`.
-    BoundsDec,
-    /// `bounds_ic`.
-    BoundsIc,
-}
-
-impl CompareOptions {
-    /// The options for `models` with the per-model settings `texts` parsed (the search
-    /// settings are the defaults): a refusal names the text at fault. What
-    /// `ic-reweighting` fits per amplitude must be free.
-    pub fn from_texts(
-        models: Vec<CompareModel>,
-        texts: &CompareTexts,
-    ) -> Result<Self, (CompareText, FitError)> {
-        use crate::ic::{parse_ic_bounds, parse_ic_free};
-        use crate::{parse_bounds, parse_free};
-        let mut options = CompareOptions::new(models);
-        if let Some(text) = texts.free_dec {
-            options.dec_free = Some(parse_free(text).map_err(|e| (CompareText::FreeDec, e))?);
-        }
-        if let Some(text) = texts.free_ic {
-            options.ic_free = parse_ic_free(text).map_err(|e| (CompareText::FreeIc, e))?;
-        }
-        if let Some(text) = texts.reweight {
-            options.reweighted = parse_ic_free(text).map_err(|e| (CompareText::Reweight, e))?;
-        }
-        if let Some(p) = options
-            .reweighted
-            .iter()
-            .find(|p| !options.ic_free.contains(p))
-        {
-            return Err((
-                CompareText::Reweight,
-                FitError::Options(format!(
-                    "'{}' is not free (the independent-channel models' free parameters)",
-                    p.name()
-                )),
-            ));
-        }
-        if let Some(text) = texts.bounds_dec {
-            options.dec_bounds = parse_bounds(text).map_err(|e| (CompareText::BoundsDec, e))?;
-        }
-        if let Some(text) = texts.bounds_ic {
-            options.ic_bounds = parse_ic_bounds(text).map_err(|e| (CompareText::BoundsIc, e))?;
-        }
-        Ok(options)
-    }
-}
+pub use options::{parse_models, CompareModel, CompareOptions, CompareText, CompareTexts};
+use score::score;
 
 /// Which criterion ranks the models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -259,9 +92,11 @@ pub struct ModelScore {
     pub delta: f64,
     /// The Akaike weight exp(−delta/2)/Σ exp(−delta/2).
     pub akaike_weight: f64,
-    /// The search's verdict on the plain cost.
+    /// The verdict of [`crate::verdict`] on this model's optimum.
     pub global_optimum: GlobalOptimum,
-    /// Starts that reached the best cost, and starts run.
+    /// Why the optimum is not confirmed (empty when it is).
+    pub not_confirmed_reasons: Vec<String>,
+    /// Starts that reached the best cost.
     pub converged_starts: usize,
     /// Starts run.
     pub starts: usize,
@@ -271,7 +106,7 @@ pub struct ModelScore {
     /// figure of `dec fit --compare --plot`; not in the report's JSON).
     #[serde(skip)]
     pub model_bins: Vec<Vec<Complex64>>,
-    /// Starts moved inside their bounds, an unconfirmed optimum.
+    /// Starts moved inside their bounds, an unconfirmed optimum (with its reasons).
     pub warnings: Vec<String>,
 }
 
@@ -308,17 +143,6 @@ pub struct ComparisonReport {
     pub best: CompareModel,
     /// Anything that limits the comparison.
     pub warnings: Vec<String>,
-}
-
-/// A model's optimum under the shared noise model, before ranking.
-struct Scored {
-    cost: f64,
-    values: Vec<NamedValue>,
-    model_bins: Vec<Vec<Complex64>>,
-    global_optimum: GlobalOptimum,
-    converged_starts: usize,
-    starts: usize,
-    warnings: Vec<String>,
 }
 
 /// Fits `options.models` to `data` (the DEC from `dec_start`, the independent-channel
@@ -454,13 +278,14 @@ pub fn compare(
             });
         }
     }
-    if scored
-        .iter()
-        .any(|s| s.global_optimum == GlobalOptimum::NotConfirmed)
-    {
-        warnings.push(
-            "a model's global optimum is not confirmed: its cost may be above its best, and the ranking with it".to_string(),
-        );
+    for (s, model) in scored.iter().zip(&options.models) {
+        if s.global_optimum == GlobalOptimum::NotConfirmed {
+            warnings.push(format!(
+                "the ranking includes {}, whose global optimum is not confirmed: {}",
+                model.name(),
+                s.not_confirmed_reasons.join("; ")
+            ));
+        }
     }
     let models = scored
         .into_iter()
@@ -479,6 +304,7 @@ pub fn compare(
                 delta: values[i] - best_value,
                 akaike_weight: (-(values[i] - best_value) / 2.0).exp() / total,
                 global_optimum: s.global_optimum,
+                not_confirmed_reasons: s.not_confirmed_reasons,
                 converged_starts: s.converged_starts,
                 starts: s.starts,
                 values: s.values,
@@ -518,50 +344,4 @@ pub fn default_dec_free(start: &Params) -> Vec<Parameter> {
         Parameter::LeakRate,
         gravity,
     ]
-}
-
-/// The global search of `problem`, then its optimum re-minimised under `shared` (the
-/// whitening of the shared Σ₀; `None`: the plain cost).
-fn score<M: FrfModel, P>(
-    problem: &Problem<'_, M>,
-    options: &FitOptions<P>,
-    shared: Option<&BlockDiagonal>,
-) -> Result<Scored, FitError> {
-    let mut warnings = Vec::new();
-    let start_x = start_inside(problem, &mut warnings);
-    let (found, _) = global_search(problem, &start_x, options)?;
-    let best = &found.finite[found.best];
-    let whitened = shared.and_then(|s| problem.whitened(s));
-    let target = whitened.as_ref().unwrap_or(problem);
-    let outcome = minimise(target, best.z.clone(), &options.settings)
-        .filter(|o| o.cost.is_finite())
-        .ok_or_else(|| {
-            FitError::Numerical("the model FRF is not finite at the optimum".to_string())
-        })?;
-    let x = target.physical(&outcome.z);
-    let mut r = DVector::zeros(target.residual_count());
-    target.evaluate(&x, &mut r, None);
-    if found.global_optimum == GlobalOptimum::NotConfirmed {
-        warnings.push(format!(
-            "global optimum not confirmed: {} of {} starts reached the best cost ({} needed)",
-            found.converged_starts, found.count, options.confirmations
-        ));
-    }
-    Ok(Scored {
-        cost: r.norm_squared(),
-        values: problem
-            .names()
-            .iter()
-            .zip(&x)
-            .map(|(name, &value)| NamedValue {
-                name: name.label(),
-                value,
-            })
-            .collect(),
-        model_bins: problem.model_bins(&x),
-        global_optimum: found.global_optimum,
-        converged_starts: found.converged_starts,
-        starts: found.count,
-        warnings,
-    })
 }
