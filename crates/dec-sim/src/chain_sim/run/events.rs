@@ -8,6 +8,14 @@ pub(super) fn eval(c: &[f64; 8], s: f64) -> f64 {
 }
 
 impl ChainSimulation<'_> {
+    /// The σ-coefficients of the piece's Hermite interpolant of component `i` (a support
+    /// rate) through its jets at the start (`self.jets`) and at the end (`left`).
+    fn support_interpolant(&self, p: f64, q: f64, left: &[f64], i: usize) -> [f64; 8] {
+        let (start, end) = (&self.jets[4 * i..4 * i + 4], &left[4 * i..4 * i + 4]);
+        let jets = std::array::from_fn(|k| if k < 4 { start[k] } else { end[k - 4] });
+        crate::delayed::history::hermite_coefficients(q - p, jets)
+    }
+
     /// The first sample σ of the piece's Hermite interpolant of a support rate that leaves
     /// its band side: (σ bracket end, level crossed, new side, module).
     pub(super) fn find_event(
@@ -23,17 +31,7 @@ impl ChainSimulation<'_> {
                 continue;
             }
             let i = m.support_rate;
-            let jets = [
-                self.jets[4 * i],
-                self.jets[4 * i + 1],
-                self.jets[4 * i + 2],
-                self.jets[4 * i + 3],
-                left[4 * i],
-                left[4 * i + 1],
-                left[4 * i + 2],
-                left[4 * i + 3],
-            ];
-            let poly = crate::delayed::history::hermite_coefficients(q - p, jets);
+            let poly = self.support_interpolant(p, q, left, i);
             let s = sides[k];
             let theta = m.dead_band;
             let outside = |v: f64| match s {
@@ -79,18 +77,7 @@ impl ChainSimulation<'_> {
         }
         best.map(|((a, b), level, new_side, k)| {
             // Bisect the interpolant for the first crossing in [a, b].
-            let i = self.maps.upper[k].support_rate;
-            let jets = [
-                self.jets[4 * i],
-                self.jets[4 * i + 1],
-                self.jets[4 * i + 2],
-                self.jets[4 * i + 3],
-                left[4 * i],
-                left[4 * i + 1],
-                left[4 * i + 2],
-                left[4 * i + 3],
-            ];
-            let poly = crate::delayed::history::hermite_coefficients(q - p, jets);
+            let poly = self.support_interpolant(p, q, left, self.maps.upper[k].support_rate);
             let g = |s: f64| eval(&poly, s) - level;
             let (mut lo, mut hi) = (a, b);
             let g_hi = g(hi);
