@@ -163,14 +163,9 @@ fn expm(a: &[f64], dim: usize, s: f64) -> Vec<f64> {
     let mut tmp = vec![0.0; dim * dim];
     for k in (1..=16).rev() {
         // e ← I + (M e) / k
-        for r in 0..dim {
-            for c in 0..dim {
-                let mut acc = 0.0;
-                for q in 0..dim {
-                    acc += m[r * dim + q] * e[q * dim + c];
-                }
-                tmp[r * dim + c] = acc / k as f64;
-            }
+        crate::chain_sim::kernels::mat_mul(&m, &e, dim, &mut tmp);
+        for v in &mut tmp {
+            *v /= k as f64;
         }
         for i in 0..dim {
             tmp[i * dim + i] += 1.0;
@@ -178,15 +173,7 @@ fn expm(a: &[f64], dim: usize, s: f64) -> Vec<f64> {
         std::mem::swap(&mut e, &mut tmp);
     }
     for _ in 0..squarings {
-        for r in 0..dim {
-            for c in 0..dim {
-                let mut acc = 0.0;
-                for q in 0..dim {
-                    acc += e[r * dim + q] * e[q * dim + c];
-                }
-                tmp[r * dim + c] = acc;
-            }
-        }
+        crate::chain_sim::kernels::mat_mul(&e, &e, dim, &mut tmp);
         std::mem::swap(&mut e, &mut tmp);
     }
     e

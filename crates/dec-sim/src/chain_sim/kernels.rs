@@ -18,19 +18,23 @@ pub(super) fn powers_of(a: &[f64], dim: usize) -> Vec<f64> {
     }
     for k in 1..=TAYLOR_DEGREE {
         let (done, rest) = out.split_at_mut(k * size);
-        let prev = &done[(k - 1) * size..];
-        let next = &mut rest[..size];
-        for r in 0..dim {
-            for c in 0..dim {
-                let mut v = 0.0;
-                for j in 0..dim {
-                    v += prev[r * dim + j] * a[j * dim + c];
-                }
-                next[r * dim + c] = v;
-            }
-        }
+        mat_mul(&done[(k - 1) * size..], a, dim, &mut rest[..size]);
     }
     out
+}
+
+/// out = L R for row-major dim × dim matrices, each entry summed in order of the inner
+/// index.
+pub(crate) fn mat_mul(left: &[f64], right: &[f64], dim: usize, out: &mut [f64]) {
+    for r in 0..dim {
+        for c in 0..dim {
+            let mut v = 0.0;
+            for j in 0..dim {
+                v += left[r * dim + j] * right[j * dim + c];
+            }
+            out[r * dim + c] = v;
+        }
+    }
 }
 
 /// The largest entry of each power of A (row-major powers, as [`powers_of`]).
@@ -147,7 +151,7 @@ macro_rules! with_avx {
                 f()
             }
             if $crate::chain_sim::kernels::avx() {
-                // SAFETY: the processor has AVX (checked just before).
+                // SAFETY: the processor has AVX2 (checked just before).
                 unsafe { wide(|| $body) }
             } else {
                 $body
@@ -161,7 +165,7 @@ macro_rules! with_avx {
 }
 pub(super) use with_avx;
 
-/// The row stride of the padded column-major matrices of [`add_padded_columns`]: the state's
+/// The row stride of the padded column-major matrices of [`padded_columns_product`]: the state's
 /// size rounded up to whole 4-wide vectors for the sizes with fixed kernels (4, 7, 10 → 4,
 /// 8, 12), the size itself otherwise.
 pub(super) const fn padded(dim: usize) -> usize {
@@ -193,13 +197,10 @@ pub(super) fn padded_columns_product(m: &[f64], k: &[f64], out: &mut [f64]) {
         4 => out.copy_from_slice(&with_avx!(padded_columns_body::<4>(m, k))),
         7 => out.copy_from_slice(&with_avx!(padded_columns_body::<8>(m, k))[..7]),
         10 => out.copy_from_slice(&with_avx!(padded_columns_body::<12>(m, k))[..10]),
-        rows => {
-            out.iter_mut().for_each(|v| *v = 0.0);
-            for (column, &kj) in m.chunks_exact(rows).zip(k) {
-                for (o, c) in out.iter_mut().zip(column) {
-                    *o += kj * c;
-                }
-            }
+        // Unpadded (`padded` is the size itself).
+        _ => {
+            out.fill(0.0);
+            add_columns(m, k, out);
         }
     }
 }

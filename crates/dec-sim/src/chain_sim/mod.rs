@@ -13,7 +13,7 @@
 
 mod columns;
 mod history;
-mod kernels;
+pub(crate) mod kernels;
 pub(crate) mod maps;
 mod run;
 

@@ -176,8 +176,7 @@ pub struct ChainSimulation<'a> {
     delayed_rows: Vec<Vec<usize>>,
     /// `delayed_rows` concatenated (the rows of [`Self::aligned`]'s blocks).
     delayed_rows_flat: Vec<usize>,
-    /// The substep h, and [`scaled_node_weights`] for it.
-    whole_len: f64,
+    /// [`scaled_node_weights`] for the substep h.
     whole_weights: [[f64; NODES]; 8],
     /// The delayed forcing of the piece [`Self::fill_aligned`] prepared: per delay and
     /// delayed row, [`BLOCK`] numbers: the row at the four nodes, then the end's value and
@@ -335,7 +334,6 @@ impl<'a> ChainSimulation<'a> {
             node_weights: [[0.0; 8]; NODES],
             delayed_rows: Vec::new(),
             delayed_rows_flat: Vec::new(),
-            whole_len: h,
             whole_weights: [[0.0; NODES]; 8],
             aligned: std::cell::RefCell::new(Vec::new()),
             t_start,
@@ -597,7 +595,7 @@ impl<'a> ChainSimulation<'a> {
             let computed;
             // A past whole substep (to 1e-9 h, as the folded step takes a piece) reads
             // with the substep's weights.
-            let weights = if (len - self.whole_len).abs() <= 1e-9 * self.whole_len {
+            let weights = if self.is_whole(len) {
                 &self.whole_weights
             } else {
                 computed = scaled_node_weights(&self.node_weights, len);
@@ -611,6 +609,13 @@ impl<'a> ChainSimulation<'a> {
             }
         }
         true
+    }
+
+    /// Whether a piece of length `len` is a whole substep (to 1e-9 h): the folded step and
+    /// the substep's cached maps and weights serve it.
+    #[inline(always)]
+    fn is_whole(&self, len: f64) -> bool {
+        (len - self.h).abs() <= 1e-9 * self.h
     }
 
     /// Queues the breakpoints a kink of level `level` at `p` carries.

@@ -57,7 +57,7 @@ impl ChainSimulation<'_> {
         let dim = self.maps.dim;
         let maps_owned;
         let r = &self.regimes[regime];
-        let whole = (len - self.h).abs() <= 1e-9 * self.h;
+        let whole = self.is_whole(len);
         if let (true, true, Some(folded)) = (aligned, whole, &r.folded) {
             self.folded_step(folded, x, p, len, out);
             return;
